@@ -1,0 +1,1 @@
+# Benchmarks are not tests: `make bench` runs them and prints figures.

@@ -1,0 +1,84 @@
+/* main.c: the fragsed command: dispatch to the subcommands. */
+#include "cli.h"
+#include "fs_version.h"
+
+#include <stdio.h>
+#include <string.h>
+
+struct command {
+    const char *name;
+    int (*fn)(int, char **);
+    const char *what;
+};
+
+static const struct command commands[] = {
+    {"run", fs_cmd_run, "run fragmentation-sedimentation cycles (fragsed run --help)"},
+#ifdef FS_HAVE_DEPOSIT
+    {"deposit", fs_cmd_deposit, "sequential deposition of rigid clusters"},
+#endif
+#ifdef FS_HAVE_ANALYZE
+    {"analyze", fs_cmd_analyze, "exponents, fits and figures from run directories"},
+#endif
+#ifdef FS_HAVE_RENDER
+    {"render", fs_cmd_render, "render a packing as a PNG image"},
+#endif
+#ifdef FS_HAVE_HOPPER
+    {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height"},
+#endif
+};
+#define NCOMMANDS (sizeof commands / sizeof commands[0])
+
+int fs_cli_exit_code(fs_status st)
+{
+    switch (st) {
+    case FS_OK:
+        return 0;
+    case FS_EINVAL:
+        return 2;
+    case FS_EIO:
+        return 3;
+    case FS_ECHECK:
+        return 4;
+    case FS_ENOMEM:
+        return 5;
+    case FS_EINTERRUPT:
+        return 130;
+    }
+    return 1;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "fragsed %s (commit %s): fractal packings from repeated fragmentation and "
+               "sedimentation\n\nusage: fragsed COMMAND [options]\n\ncommands:\n",
+            FS_VERSION, FS_GIT_COMMIT);
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].what);
+    fprintf(f, "\n'fragsed COMMAND --help' lists the options of a command, each with its "
+               "default and allowed range.\nExit status: 0 done, 2 bad input, 3 I/O error, "
+               "4 --check found a violation, 5 out of memory, 130 interrupted.\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("fragsed %s (commit %s)\n", FS_VERSION, FS_GIT_COMMIT);
+        return 0;
+    }
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        if (!strcmp(argv[1], commands[i].name))
+            return commands[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "fragsed: error: unknown command '%s'; commands:", argv[1]);
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        fprintf(stderr, " %s", commands[i].name);
+    fprintf(stderr, " (fragsed --help)\n");
+    return 2;
+}

@@ -1,0 +1,185 @@
+/* internal.h: what the library's modules share and the tests use; not part of
+ * the public API (include/fragsed.h).
+ */
+#ifndef FS_INTERNAL_H
+#define FS_INTERNAL_H
+
+#include "fragsed.h"
+#include "rng.h"
+
+#include <stdint.h>
+#include <stdio.h>
+
+/* ------------------------------------------------------------ utilities */
+
+/* A growable byte buffer (checkpoint serialisation). */
+typedef struct fs_buf {
+    uint8_t *data;
+    size_t len, cap;
+} fs_buf;
+fs_status fs_buf_put(fs_buf *b, const void *p, size_t n);
+void fs_buf_free(fs_buf *b);
+
+/* A reader over a byte range that fails cleanly at its end. */
+typedef struct fs_cursor {
+    const uint8_t *p;
+    size_t left;
+} fs_cursor;
+int fs_cursor_get(fs_cursor *c, void *out, size_t n);   /* 0 ok, -1 past the end */
+
+/* Whole-file read (at most max bytes; NUL-terminated copy). */
+fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e);
+/* Write a file atomically: temporary file, fsync, rename, fsync of the directory. */
+fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e);
+/* Streamed atomic write: open PATH.tmp, then commit (fsync + rename) or abort. */
+typedef struct fs_atomic {
+    FILE *f;
+    char path[FS_PATH_MAX + 8], tmp[FS_PATH_MAX + 16];
+} fs_atomic;
+fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e);
+fs_status fs_atomic_commit(fs_atomic *a, fs_error *e);
+void fs_atomic_abort(fs_atomic *a);
+int fs_path_join(char *out, size_t n, const char *dir, const char *name);
+double fs_now(void);                 /* monotonic seconds */
+int fs_threads_resolve(int64_t requested);
+
+/* ----------------------------------------------------------- parameters */
+
+void fs_params_keys(char *buf, size_t n);
+int fs_params_was_set(const fs_params *p, const char *key);
+/* Parse `key = value` text; keys whose bit is in keep_mask are left alone. */
+fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origin,
+                               unsigned keep_mask, fs_error *e);
+/* Like fs_params_format, but every key (also threads, check, out, ...). */
+size_t fs_params_format_all(const fs_params *p, char *buf, size_t n);
+
+/* ------------------------------------------------------------ rotations */
+
+/* The proper rotations of the cube (dim 3: 24) or of the square in the x-z
+ * plane (dim 2: 4), as integer 3x3 matrices, row-major.  Index 0 is the identity. */
+int fs_rot_lattice_count(int dim);
+const int *fs_rot_lattice(int dim, int k);
+
+/* ------------------------------------------------- the lattice packing */
+
+/* A lattice packing in canonical column form: columns (x, y) in x-fastest
+ * order, each holding the heights of its occupied sites in increasing order.
+ * Particles are indistinguishable, so this is the whole state. */
+typedef struct fs_lat {
+    int dim;             /* 2 or 3 */
+    int32_t L, ny;       /* columns: L x ny (ny = L in 3D, 1 in 2D) */
+    uint32_t ncol;
+    uint32_t n;
+    uint32_t *colstart;  /* ncol + 1 offsets into z */
+    int32_t *z;          /* n heights, strictly increasing within a column */
+} fs_lat;
+
+fs_status fs_lat_alloc(fs_lat *pk, int dim, int32_t L, uint32_t n, fs_error *e);
+void fs_lat_free(fs_lat *pk);
+/* Build from sites (any order): counting sort by column, then by height.
+ * Fails (FS_EINVAL) on a site outside [0,L) x [0,ny) x [0, inf) or occupied twice. */
+fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, const int32_t *z,
+                            fs_error *e);
+/* Rebuild pk (same dim, L, n) from deposited sites given as column and height:
+ * the heights in a column need not be sorted.  Does not check occupancy. */
+void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads);
+void fs_lat_dense(fs_lat *pk);       /* fill the bottom layers row by row */
+void fs_lat_needle(fs_lat *pk);      /* all particles in column (0,0) */
+
+/* Observables of a packing: sum of heights and number of bonds (nearest-
+ * neighbour pairs, periodic in x and y), by merging neighbour columns: the
+ * reference count.  The cycle gets the side bonds from the fragmentation
+ * (which has the box occupancy at hand) and the rest from fs_lat_column_sums. */
+void fs_lat_observe(const fs_lat *pk, int threads, int64_t *sumz, int64_t *bonds);
+/* Sum of heights and number of vertical bonds. */
+void fs_lat_column_sums(const fs_lat *pk, int64_t *sumz, int64_t *vbonds);
+
+/* Fragments: the members of fragment f are member[start[f] .. start[f+1]),
+ * each a site relative to the corner of its box, packed by fs_lat_pack. */
+typedef struct fs_frags {
+    uint32_t nfrag, cap;
+    uint32_t *start;     /* nfrag + 1 */
+    uint32_t *member;
+    uint32_t *sizebuf;   /* scratch, one per particle */
+} fs_frags;
+
+#define FS_PACK_BITS 10
+static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
+{
+    return i | (j << FS_PACK_BITS) | (k << (2 * FS_PACK_BITS));
+}
+#define FS_PACK_MASK ((1u << FS_PACK_BITS) - 1)
+
+void fs_frags_free(fs_frags *fr);
+/* Cut the packing with knives of period ell whose planes pass through
+ * shift[a] (mod ell) along each axis; the fragments are the connected
+ * components inside each box.  Canonical order: boxes by (box column, height),
+ * box columns y-major; inside a box, by first member in column-then-height order. */
+fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
+                          fs_frags *fr, int64_t *side_bonds, fs_error *e);
+
+/* Sediment the fragments onto an empty floor (MODEL.md §3, §4): random order,
+ * random lattice rotation, random lattice translation, first vertical contact.
+ * Writes the column and height of every particle in deposition order, and
+ * order[r] = the fragment dropped r-th.  top: ncol scratch. */
+void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
+                     int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z);
+
+/* Invariant checks (independent of the code that moves particles). */
+fs_status fs_lat_check_packing(const fs_lat *pk, uint32_t n_expected, fs_error *e);
+/* Every fragment (in deposition order, sizes given) rests on the ground or
+ * directly above a site of a fragment dropped before it, and overlaps nothing. */
+fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *dep_col,
+                               const int32_t *dep_z, const uint32_t *dep_size, uint32_t nfrag,
+                               fs_error *e);
+
+/* Extended XYZ of a lattice packing (site centres). */
+fs_status fs_lat_write_xyz(const fs_lat *pk, FILE *f, const char *comment);
+/* Read sites from an extended XYZ file written by fs_lat_write_xyz (or by hand). */
+fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e);
+
+/* ---------------------------------------------------------------- models */
+
+/* What one fragmentation tells the run. */
+typedef struct fs_cut {
+    uint32_t nfrag;
+    const uint32_t *start;   /* nfrag + 1 offsets: masses are differences */
+    double h;                /* filling height of the packing that was cut */
+    double coordination;     /* mean bonds per particle of it */
+} fs_cut;
+
+/* A model is an entry in this table; a new model is a new entry. */
+typedef struct fs_model {
+    const char *name;
+    int dim;
+    int lattice;
+    double particle_volume;      /* v of MODEL.md §8 */
+    const char *rotation;        /* how fragments are rotated */
+    const char *settle;          /* how they settle */
+    const char *contact;         /* what a bond is */
+    fs_status (*validate)(const fs_params *p, fs_error *e);
+    fs_status (*create)(const fs_params *p, void **state, fs_error *e);
+    fs_status (*load)(const fs_params *p, fs_cursor *c, void **state, fs_error *e);
+    fs_status (*save)(void *state, fs_buf *b);
+    /* Cut the current packing for cycle t and measure it. */
+    fs_status (*fragment)(void *state, int64_t t, fs_cut *cut, fs_error *e);
+    /* Sediment the fragments of the last cut: the packing of cycle t + 1. */
+    fs_status (*sediment)(void *state, int64_t t, fs_error *e);
+    /* Verify the invariants of the packing just sedimented. */
+    fs_status (*check)(void *state, fs_error *e);
+    fs_status (*write_xyz)(void *state, FILE *f, const char *comment);
+    void (*set_threads)(void *state, int threads);
+    int64_t (*count)(void *state);
+    void (*destroy)(void *state);
+} fs_model;
+
+const fs_model *fs_model_find(const char *name);
+void fs_model_names(char *buf, size_t n);
+extern const fs_model fs_model_lattice3d, fs_model_lattice2d;
+
+/* ------------------------------------------------------------ checkpoint */
+
+#define FS_CHECKPOINT_VERSION 1u
+#define FS_CHECKPOINT_NAME "checkpoint"
+
+#endif

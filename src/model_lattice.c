@@ -1,0 +1,240 @@
+/* model_lattice.c: the 2D and 3D lattice models (MODEL.md §1-4, §6) as
+ * entries of the model table.  The 2D model is the 3D code with one row of
+ * columns (y = 0) and the rotations of the square in the x-z plane.
+ */
+#include "internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct lat_state {
+    fs_params p;
+    int dim, threads;
+    fs_lat pk;
+    fs_frags fr;
+    int32_t *top;
+    uint32_t *order, *dep_col, *dep_size;
+    int32_t *dep_z;
+} lat_state;
+
+static void lat_destroy(void *sp)
+{
+    lat_state *s = sp;
+    if (!s)
+        return;
+    fs_lat_free(&s->pk);
+    fs_frags_free(&s->fr);
+    free(s->top);
+    free(s->order);
+    free(s->dep_col);
+    free(s->dep_size);
+    free(s->dep_z);
+    free(s);
+}
+
+/* Everything but the packing itself. */
+static fs_status lat_buffers(lat_state *s, fs_error *e)
+{
+    size_t n = s->pk.n ? s->pk.n : 1;
+    s->top = malloc((size_t)s->pk.ncol * sizeof *s->top);
+    s->order = malloc(n * sizeof *s->order);
+    s->dep_col = malloc(n * sizeof *s->dep_col);
+    s->dep_z = malloc(n * sizeof *s->dep_z);
+    if (!s->top || !s->order || !s->dep_col || !s->dep_z)
+        return fs_fail(e, FS_ENOMEM, "out of memory for %u particles", s->pk.n);
+    return FS_OK;
+}
+
+static lat_state *lat_new(const fs_params *p, int dim)
+{
+    lat_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    s->p = *p;
+    s->dim = dim;
+    s->threads = fs_threads_resolve(p->threads);
+    return s;
+}
+
+static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e)
+{
+    lat_state *s = lat_new(p, dim);
+    if (!s)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    fs_status st;
+    if (strcmp(p->init, "dense") == 0 || strcmp(p->init, "needle") == 0) {
+        st = fs_lat_alloc(&s->pk, dim, (int32_t)p->L, (uint32_t)p->N, e);
+        if (!st) {
+            if (p->init[0] == 'd')
+                fs_lat_dense(&s->pk);
+            else
+                fs_lat_needle(&s->pk);
+        }
+    } else {
+        st = fs_lat_read_xyz(p->init, dim, (int32_t)p->L, &s->pk, e);
+    }
+    if (!st)
+        st = lat_buffers(s, e);
+    if (st) {
+        lat_destroy(s);
+        return st;
+    }
+    *out = s;
+    return FS_OK;
+}
+
+static fs_status lat_create3(const fs_params *p, void **out, fs_error *e)
+{
+    return lat_create(p, 3, out, e);
+}
+static fs_status lat_create2(const fs_params *p, void **out, fs_error *e)
+{
+    return lat_create(p, 2, out, e);
+}
+
+static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
+{
+    lat_state *s = sp;
+    int32_t shift[3] = {0, 0, 0};
+    if (s->p.knife_shift) {
+        fs_rng r = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_KNIFE, 0);
+        for (int a = 0; a < 3; a++)
+            shift[a] = (int32_t)fs_rng_below(&r, (uint64_t)s->p.ell);
+        if (s->dim == 2)
+            shift[1] = 0;
+    }
+    int64_t side, sumz, vert;
+    fs_status st =
+        fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &side, e);
+    if (st)
+        return st;
+    fs_lat_column_sums(&s->pk, &sumz, &vert);
+    int64_t bonds = side + vert;
+    cut->nfrag = s->fr.nfrag;
+    cut->start = s->fr.start;
+    cut->h = 2.0 * (double)sumz / (double)s->pk.n + 1.0;
+    cut->coordination = 2.0 * (double)bonds / (double)s->pk.n;
+    return FS_OK;
+}
+
+static fs_status lat_sediment(void *sp, int64_t t, fs_error *e)
+{
+    lat_state *s = sp;
+    (void)e;
+    fs_lat_sediment(&s->fr, s->dim, (int32_t)s->p.L, s->p.seed, t, s->top, s->order,
+                    s->dep_col, s->dep_z);
+    fs_lat_from_columns(&s->pk, s->dep_col, s->dep_z, s->threads);
+    return FS_OK;
+}
+
+static fs_status lat_check(void *sp, fs_error *e)
+{
+    lat_state *s = sp;
+    fs_status st = fs_lat_check_packing(&s->pk, s->pk.n, e);
+    if (st)
+        return st;
+    if (!s->dep_size) {
+        s->dep_size = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *s->dep_size);
+        if (!s->dep_size)
+            return fs_fail(e, FS_ENOMEM, "out of memory for the check");
+    }
+    for (uint32_t r = 0; r < s->fr.nfrag; r++) {
+        uint32_t f = s->order[r];
+        s->dep_size[r] = s->fr.start[f + 1] - s->fr.start[f];
+    }
+    return fs_lat_check_support(s->dim, (int32_t)s->p.L, s->pk.n, s->dep_col, s->dep_z,
+                                s->dep_size, s->fr.nfrag, e);
+}
+
+static fs_status lat_save(void *sp, fs_buf *b)
+{
+    lat_state *s = sp;
+    int32_t head[3] = {s->dim, s->pk.L, (int32_t)s->pk.n};
+    fs_status st = fs_buf_put(b, head, sizeof head);
+    for (uint32_t c = 0; c < s->pk.ncol && !st; c++) {
+        uint32_t m = s->pk.colstart[c + 1] - s->pk.colstart[c];
+        st = fs_buf_put(b, &m, sizeof m);
+    }
+    if (!st)
+        st = fs_buf_put(b, s->pk.z, (size_t)s->pk.n * sizeof *s->pk.z);
+    return st;
+}
+
+static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out, fs_error *e)
+{
+    int32_t head[3];
+    if (fs_cursor_get(c, head, sizeof head) || head[0] != dim || head[1] != p->L ||
+        head[2] < 1)
+        return fs_fail(e, FS_EINVAL, "checkpoint: the packing does not match its parameters");
+    lat_state *s = lat_new(p, dim);
+    if (!s)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    fs_status st = fs_lat_alloc(&s->pk, dim, head[1], (uint32_t)head[2], e);
+    if (!st) {
+        uint32_t k = 0;
+        s->pk.colstart[0] = 0;
+        for (uint32_t col = 0; col < s->pk.ncol && !st; col++) {
+            uint32_t m;
+            if (fs_cursor_get(c, &m, sizeof m) || m > s->pk.n - k)
+                st = fs_fail(e, FS_EINVAL, "checkpoint: corrupt column counts");
+            else
+                s->pk.colstart[col + 1] = (k += m);
+        }
+        if (!st && (k != s->pk.n || fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z)))
+            st = fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
+        fs_error sub;
+        if (!st && fs_lat_check_packing(&s->pk, s->pk.n, &sub))
+            st = fs_fail(e, FS_EINVAL, "checkpoint: invalid packing: %s", sub.msg);
+    }
+    if (!st)
+        st = lat_buffers(s, e);
+    if (st) {
+        lat_destroy(s);
+        return st;
+    }
+    *out = s;
+    return FS_OK;
+}
+
+static fs_status lat_load3(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
+{
+    return lat_load(p, 3, c, out, e);
+}
+static fs_status lat_load2(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
+{
+    return lat_load(p, 2, c, out, e);
+}
+
+static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
+{
+    lat_state *s = sp;
+    return fs_lat_write_xyz(&s->pk, f, comment);
+}
+
+static void lat_set_threads(void *sp, int threads)
+{
+    ((lat_state *)sp)->threads = threads;
+}
+
+static int64_t lat_count(void *sp)
+{
+    return ((lat_state *)sp)->pk.n;
+}
+
+const fs_model fs_model_lattice3d = {
+    "lattice3d", 3, 1, 1.0,
+    "one of the 24 proper rotations of the cube, equally likely",
+    "falls by whole lattice steps until its first vertical contact (or the ground)",
+    "nearest-neighbour sites (6 in 3D), periodic in x and y",
+    NULL, lat_create3, lat_load3, lat_save, lat_fragment, lat_sediment, lat_check,
+    lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
+};
+
+const fs_model fs_model_lattice2d = {
+    "lattice2d", 2, 1, 1.0,
+    "one of the 4 rotations of the square in the x-z plane, equally likely",
+    "falls by whole lattice steps until its first vertical contact (or the ground)",
+    "nearest-neighbour sites (4 in 2D), periodic in x",
+    NULL, lat_create2, lat_load2, lat_save, lat_fragment, lat_sediment, lat_check,
+    lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
+};

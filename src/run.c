@@ -1,0 +1,361 @@
+/* run.c: the life of a run: create (validate everything, then make the run
+ * directory), step (one fragmentation-sedimentation cycle), checkpoint,
+ * resume, finish.  The cycle itself is the model's (model table); this file
+ * owns the run directory contract: params, cycles.csv, fragments.csv,
+ * packing.xyz, checkpoint.
+ */
+#include "fs_version.h"
+#include "run_internal.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char cycles_header[] = "t,h,phi,fragments,mean_mass,coordination,seconds\n";
+
+static int format_row(char *buf, size_t n, const fs_row *w)
+{
+    return snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%.4f\n", w->t,
+                    w->h, w->phi, w->fragments, w->mean_mass, w->coordination, w->seconds);
+}
+
+static double h0_of(const fs_run *r)
+{
+    double area = r->model->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
+    return (double)r->p.N * r->model->particle_volume / area;
+}
+
+/* Record the cut of the current packing as row t. */
+static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error *e)
+{
+    if (r->nrows == r->caprows) {
+        size_t cap = r->caprows ? 2 * r->caprows : 256;
+        fs_row *nr = realloc(r->rows, cap * sizeof *nr);
+        if (!nr)
+            return fs_fail(e, FS_ENOMEM, "out of memory");
+        r->rows = nr;
+        r->caprows = cap;
+    }
+    fs_row *w = &r->rows[r->nrows++];
+    w->t = r->t;
+    w->h = cut->h;
+    w->phi = h0_of(r) / cut->h;
+    w->fragments = cut->nfrag;
+    w->mean_mass = (double)r->p.N / (double)cut->nfrag;
+    w->coordination = cut->coordination;
+    w->seconds = seconds;
+    if (r->t >= fs_params_steady_from(&r->p)) {
+        uint32_t mmax = 0;
+        for (uint32_t f = 0; f < cut->nfrag; f++) {
+            uint32_t m = cut->start[f + 1] - cut->start[f];
+            if (m > mmax)
+                mmax = m;
+        }
+        if (mmax + 1 > r->nhist) {
+            uint64_t *nh = realloc(r->hist, ((size_t)mmax + 1) * sizeof *nh);
+            if (!nh)
+                return fs_fail(e, FS_ENOMEM, "out of memory");
+            memset(nh + r->nhist, 0, ((size_t)mmax + 1 - r->nhist) * sizeof *nh);
+            r->hist = nh;
+            r->nhist = (size_t)mmax + 1;
+        }
+        for (uint32_t f = 0; f < cut->nfrag; f++)
+            r->hist[cut->start[f + 1] - cut->start[f]]++;
+    }
+    if (r->cycles) {
+        char line[256];
+        int n = format_row(line, sizeof line, w);
+        if (fwrite(line, 1, (size_t)n, r->cycles) != (size_t)n || fflush(r->cycles))
+            return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv", r->dir);
+    }
+    return FS_OK;
+}
+
+/* cycles.csv from the rows held in memory (atomic), then open it for appending. */
+static fs_status rewrite_cycles(fs_run *r, fs_error *e)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, "cycles.csv");
+    fs_atomic a;
+    fs_status st = fs_atomic_open(&a, path, e);
+    if (st)
+        return st;
+    fputs(cycles_header, a.f);
+    for (size_t i = 0; i < r->nrows; i++) {
+        char line[256];
+        format_row(line, sizeof line, &r->rows[i]);
+        fputs(line, a.f);
+    }
+    if ((st = fs_atomic_commit(&a, e)))
+        return st;
+    r->cycles = fopen(path, "ab");
+    if (!r->cycles)
+        return fs_fail(e, FS_EIO, "cannot append to %s: %s", path, strerror(errno));
+    return FS_OK;
+}
+
+/* 0: usable (absent or empty); otherwise fills e. */
+static fs_status check_out_dir(const char *dir, fs_error *e)
+{
+    struct stat sb;
+    if (stat(dir, &sb) != 0)
+        return errno == ENOENT ? FS_OK
+                               : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
+                                         strerror(errno));
+    if (!S_ISDIR(sb.st_mode))
+        return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
+    char ck[FS_PATH_MAX + 32];
+    fs_path_join(ck, sizeof ck, dir, FS_CHECKPOINT_NAME);
+    if (access(ck, F_OK) == 0)
+        return fs_fail(e, FS_EINVAL,
+                       "out: %s already holds a run; continue it with 'fragsed run --resume "
+                       "%s' or choose another --out", dir, dir);
+    DIR *d = opendir(dir);
+    if (!d)
+        return fs_fail(e, FS_EINVAL, "out: cannot read %s: %s", dir, strerror(errno));
+    struct dirent *de;
+    int empty = 1;
+    while ((de = readdir(d)))
+        if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
+            empty = 0;
+    closedir(d);
+    if (!empty)
+        return fs_fail(e, FS_EINVAL,
+                       "out: %s exists and is not empty (and is not a resumable run); "
+                       "choose a new directory", dir);
+    return FS_OK;
+}
+
+static fs_status write_params(fs_run *r, fs_error *e)
+{
+    char text[16384];
+    size_t n = fs_params_format_all(&r->p, text, sizeof text);
+    char host[256] = "unknown";
+    gethostname(host, sizeof host - 1);
+    time_t now = time(NULL);
+    struct tm tmv;
+    char when[64];
+    strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", gmtime_r(&now, &tmv));
+    n += (size_t)snprintf(text + n, sizeof text - n,
+                          "# version = %s\n# commit = %s\n# host = %s\n# start = %s\n"
+                          "# model-rotation = %s\n# model-settle = %s\n# model-contact = %s\n",
+                          FS_VERSION, FS_GIT_COMMIT, host, when, r->model->rotation,
+                          r->model->settle, r->model->contact);
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, "params");
+    return fs_write_atomic(path, text, n, e);
+}
+
+static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
+{
+    return r->model->fragment(r->state, r->t, cut, e);
+}
+
+fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
+{
+    *out = NULL;
+    fs_status st = fs_params_validate(pin, e);
+    if (st)
+        return st;
+    if ((st = check_out_dir(pin->out, e)))
+        return st;
+    fs_run *r = calloc(1, sizeof *r);
+    if (!r)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    double t0 = fs_now();
+    r->p = *pin;
+    r->model = fs_model_find(pin->model);
+    snprintf(r->dir, sizeof r->dir, "%s", pin->out);
+    /* Build the initial packing before touching the disk: a bad init file
+     * must leave nothing behind. */
+    if ((st = r->model->create(&r->p, &r->state, e)))
+        goto fail;
+    r->p.N = r->model->count(r->state);
+    if (mkdir(r->dir, 0777) != 0 && errno != EEXIST) {
+        st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
+        goto fail;
+    }
+    if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)))
+        goto fail;
+    fs_cut cut;
+    if ((st = cut_current(r, &cut, e)))
+        goto fail;
+    double dt = fs_now() - t0;
+    r->seconds += dt;
+    if ((st = add_row(r, &cut, dt, e)) || (st = fs_checkpoint_write(r, e)))
+        goto fail;
+    *out = r;
+    return FS_OK;
+fail:
+    fs_run_destroy(r);
+    return st;
+}
+
+fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e)
+{
+    *out = NULL;
+    fs_run *r = calloc(1, sizeof *r);
+    if (!r)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    uint8_t *blob = NULL;
+    fs_cursor c;
+    fs_status st = fs_checkpoint_read(dir, r, &c, &blob, e);
+    if (st)
+        goto fail;
+    snprintf(r->p.out, sizeof r->p.out, "%s", dir);
+    snprintf(r->dir, sizeof r->dir, "%s", dir);
+    if (threads > 0)
+        r->p.threads = threads;
+    r->model = fs_model_find(r->p.model);
+    if (!r->model || fs_params_validate(&r->p, e)) {
+        st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);
+        goto fail;
+    }
+    if ((st = r->model->load(&r->p, &c, &r->state, e)))
+        goto fail;
+    free(blob);
+    blob = NULL;
+    /* The fragments of the current packing are needed for the next cycle;
+     * they are a function of the packing and the cycle, so cut again. */
+    fs_cut cut;
+    if ((st = cut_current(r, &cut, e)) || (st = rewrite_cycles(r, e)))
+        goto fail;
+    *out = r;
+    return FS_OK;
+fail:
+    free(blob);
+    fs_run_destroy(r);
+    return st;
+}
+
+fs_status fs_run_step(fs_run *r, fs_error *e)
+{
+    if (fs_run_done(r))
+        return FS_OK;
+    double t0 = fs_now();
+    fs_status st = r->model->sediment(r->state, r->t, e);
+    if (st)
+        return st;
+    if (r->p.check && (st = r->model->check(r->state, e)))
+        return fs_fail(e, FS_ECHECK, "check failed after cycle %" PRId64 ": %s", r->t + 1,
+                       e->msg);
+    r->t++;
+    fs_cut cut;
+    if ((st = cut_current(r, &cut, e)))
+        return st;
+    double dt = fs_now() - t0;
+    r->seconds += dt;
+    if ((st = add_row(r, &cut, dt, e)))
+        return st;
+    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles)
+        return fs_run_checkpoint(r, e);
+    return FS_OK;
+}
+
+fs_status fs_run_checkpoint(fs_run *r, fs_error *e)
+{
+    /* cycles.csv must be on disk before the checkpoint that vouches for it. */
+    if (r->cycles && (fflush(r->cycles) || fsync(fileno(r->cycles))))
+        return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv", r->dir);
+    return fs_checkpoint_write(r, e);
+}
+
+int fs_run_done(const fs_run *r)
+{
+    return r->t >= r->p.cycles;
+}
+
+fs_status fs_run_finish(fs_run *r, fs_error *e)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_atomic a;
+    fs_status st;
+    fs_path_join(path, sizeof path, r->dir, "fragments.csv");
+    if ((st = fs_atomic_open(&a, path, e)))
+        return st;
+    fputs("m,count\n", a.f);
+    for (size_t m = 1; m < r->nhist; m++)
+        if (r->hist[m])
+            fprintf(a.f, "%zu,%" PRIu64 "\n", m, r->hist[m]);
+    if ((st = fs_atomic_commit(&a, e)))
+        return st;
+    fs_path_join(path, sizeof path, r->dir, "packing.xyz");
+    if ((st = fs_atomic_open(&a, path, e)))
+        return st;
+    char comment[256];
+    snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64, r->p.model,
+             r->t, r->p.seed);
+    if (r->model->write_xyz(r->state, a.f, comment)) {
+        fs_atomic_abort(&a);
+        return fs_fail(e, FS_EIO, "cannot write %s", path);
+    }
+    if ((st = fs_atomic_commit(&a, e)))
+        return st;
+    r->done = 1;
+    return fs_run_checkpoint(r, e);
+}
+
+void fs_run_destroy(fs_run *r)
+{
+    if (!r)
+        return;
+    if (r->state)
+        r->model->destroy(r->state);
+    if (r->cycles)
+        fclose(r->cycles);
+    free(r->rows);
+    free(r->hist);
+    free(r);
+}
+
+const fs_params *fs_run_params(const fs_run *r)
+{
+    return &r->p;
+}
+
+int64_t fs_run_cycle(const fs_run *r)
+{
+    return r->t;
+}
+
+const fs_row *fs_run_rows(const fs_run *r, int64_t *nrows)
+{
+    *nrows = (int64_t)r->nrows;
+    return r->rows;
+}
+
+void fs_run_summary(const fs_run *r, fs_summary *s)
+{
+    memset(s, 0, sizeof *s);
+    int64_t from = fs_params_steady_from(&r->p);
+    double sh = 0, shh = 0, sp = 0, spp = 0, sf = 0, sc = 0;
+    for (size_t i = 0; i < r->nrows; i++) {
+        const fs_row *w = &r->rows[i];
+        if (w->t < from)
+            continue;
+        s->rows++;
+        sh += w->h;
+        shh += w->h * w->h;
+        sp += w->phi;
+        spp += w->phi * w->phi;
+        sf += (double)w->fragments;
+        sc += w->coordination;
+    }
+    if (s->rows) {
+        double n = (double)s->rows;
+        s->h_mean = sh / n;
+        s->phi_mean = sp / n;
+        s->h_sd = s->rows > 1 ? sqrt(fmax(0, (shh - sh * sh / n) / (n - 1))) : 0;
+        s->phi_sd = s->rows > 1 ? sqrt(fmax(0, (spp - sp * sp / n) / (n - 1))) : 0;
+        s->fragments_mean = sf / n;
+        s->coordination_mean = sc / n;
+    }
+    for (size_t i = 0; i < r->nrows; i++)
+        s->seconds += r->rows[i].seconds;
+}

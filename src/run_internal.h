@@ -1,0 +1,28 @@
+/* run_internal.h: the run object (one per simulation; no globals). */
+#ifndef FS_RUN_INTERNAL_H
+#define FS_RUN_INTERNAL_H
+
+#include "internal.h"
+
+struct fs_run {
+    fs_params p;              /* every parameter; p.N is the actual particle count */
+    const fs_model *model;
+    void *state;              /* the model's packing and buffers */
+    char dir[FS_PATH_MAX];
+    int64_t t;                /* cycles done: the current packing is that of row t */
+    int done;                 /* final outputs written */
+    fs_row *rows;             /* rows 0 .. t */
+    size_t nrows, caprows;
+    uint64_t *hist;           /* steady-state fragment counts by mass */
+    size_t nhist;
+    FILE *cycles;             /* cycles.csv, open for appending */
+    double seconds;           /* wall time of the cycles run in this process */
+};
+
+fs_status fs_checkpoint_write(fs_run *r, fs_error *e);
+/* Read dir's checkpoint into r (params, t, rows, histogram); *model is left
+ * at the packing block inside *blob, which the caller frees. */
+fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8_t **blob,
+                             fs_error *e);
+
+#endif

@@ -1,0 +1,174 @@
+/* util.c: byte buffers, whole-file reads, atomic writes, time, threads. */
+#include "internal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <libgen.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+#ifdef FS_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+fs_status fs_buf_put(fs_buf *b, const void *p, size_t n)
+{
+    if (b->len + n > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < b->len + n)
+            cap *= 2;
+        uint8_t *d = realloc(b->data, cap);
+        if (!d)
+            return FS_ENOMEM;
+        b->data = d;
+        b->cap = cap;
+    }
+    if (n)
+        memcpy(b->data + b->len, p, n);
+    b->len += n;
+    return FS_OK;
+}
+
+void fs_buf_free(fs_buf *b)
+{
+    free(b->data);
+    memset(b, 0, sizeof *b);
+}
+
+int fs_cursor_get(fs_cursor *c, void *out, size_t n)
+{
+    if (n > c->left)
+        return -1;
+    memcpy(out, c->p, n);
+    c->p += n;
+    c->left -= n;
+    return 0;
+}
+
+fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "cannot read %s: %s", path, strerror(errno));
+    char *buf = NULL;
+    size_t len = 0, cap = 0;
+    for (;;) {
+        if (len + 65536 + 1 > cap) {
+            cap = cap ? 2 * cap : 65536 * 2;
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                return fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
+            }
+            buf = nb;
+        }
+        size_t got = fread(buf + len, 1, 65536, f);
+        len += got;
+        if (len > max) {
+            free(buf);
+            fclose(f);
+            return fs_fail(e, FS_EINVAL, "%s is larger than %zu bytes", path, max);
+        }
+        if (got < 65536)
+            break;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (err) {
+        free(buf);
+        return fs_fail(e, FS_EINVAL, "cannot read %s", path);
+    }
+    buf[len] = 0;
+    *text = buf;
+    *n = len;
+    return FS_OK;
+}
+
+static void fsync_dir_of(const char *path)
+{
+    char tmp[FS_PATH_MAX + 16];
+    snprintf(tmp, sizeof tmp, "%s", path);
+    int fd = open(dirname(tmp), O_RDONLY);
+    if (fd >= 0) {
+        fsync(fd);
+        close(fd);
+    }
+}
+
+fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e)
+{
+    if (strlen(path) >= FS_PATH_MAX)
+        return fs_fail(e, FS_EINVAL, "path too long: %s", path);
+    snprintf(a->path, sizeof a->path, "%s", path);
+    snprintf(a->tmp, sizeof a->tmp, "%s.tmp", path);
+    a->f = fopen(a->tmp, "wb");
+    if (!a->f)
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->tmp, strerror(errno));
+    return FS_OK;
+}
+
+fs_status fs_atomic_commit(fs_atomic *a, fs_error *e)
+{
+    int bad = fflush(a->f) != 0 || ferror(a->f) || fsync(fileno(a->f)) != 0;
+    bad |= fclose(a->f) != 0;
+    a->f = NULL;
+    if (bad) {
+        unlink(a->tmp);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->path, strerror(errno));
+    }
+    if (rename(a->tmp, a->path) != 0) {
+        unlink(a->tmp);
+        return fs_fail(e, FS_EIO, "cannot rename %s: %s", a->tmp, strerror(errno));
+    }
+    fsync_dir_of(a->path);
+    return FS_OK;
+}
+
+void fs_atomic_abort(fs_atomic *a)
+{
+    if (a->f)
+        fclose(a->f);
+    a->f = NULL;
+    unlink(a->tmp);
+}
+
+fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e)
+{
+    fs_atomic a;
+    fs_status st = fs_atomic_open(&a, path, e);
+    if (st)
+        return st;
+    if (n && fwrite(data, 1, n, a.f) != n) {
+        fs_atomic_abort(&a);
+        return fs_fail(e, FS_EIO, "cannot write %s", path);
+    }
+    return fs_atomic_commit(&a, e);
+}
+
+int fs_path_join(char *out, size_t n, const char *dir, const char *name)
+{
+    int w = snprintf(out, n, "%s/%s", dir, name);
+    return w < 0 || (size_t)w >= n ? -1 : 0;
+}
+
+double fs_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int fs_threads_resolve(int64_t requested)
+{
+#ifdef FS_HAVE_OPENMP
+    if (requested <= 0)
+        return omp_get_num_procs();
+    return (int)requested;
+#else
+    (void)requested;
+    return 1;
+#endif
+}
