@@ -28,7 +28,7 @@ struct key {
 
 static const struct key keys[] = {
     {"model", K_NAME, OFF(model), 0, 0, "lattice3d",
-     "model: lattice3d or lattice2d", 1},
+     "model (the models of MODEL.md that this build has)", 1},
     {"L", K_INT, OFF(L), 1, 65536, "256",
      "horizontal period, a multiple of ell", 1},
     {"ell", K_INT, OFF(ell), 1, 1024, "16",
@@ -336,7 +336,10 @@ void fs_params_help(FILE *f)
             snprintf(range, sizeof range, "[0, 2^64-1]");
             break;
         default:
-            snprintf(range, sizeof range, "text");
+            if (k->offset == OFF(model))
+                fs_model_names(range, sizeof range);
+            else
+                snprintf(range, sizeof range, "text");
         }
         fprintf(f, "  --%-17s %s\n  %-19s default %s, allowed %s\n", k->name, k->help, "",
                 k->def, range);

@@ -7,8 +7,41 @@
  */
 #include "internal.h"
 
+#include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
+
+int32_t fs_lat_land(const uint32_t *member, uint32_t m, const int *R, int32_t tx, int32_t ty,
+                    int32_t L, int32_t ny, int32_t *top, uint32_t *col, int32_t *z)
+{
+    int32_t off = INT32_MIN;
+    /* Pass 1: rotate, translate, and find the landing offset. */
+    for (uint32_t q = 0; q < m; q++) {
+        uint32_t pv = member[q];
+        int32_t i = (int32_t)(pv & FS_PACK_MASK);
+        int32_t j = (int32_t)((pv >> FS_PACK_BITS) & FS_PACK_MASK);
+        int32_t l = (int32_t)(pv >> (2 * FS_PACK_BITS));
+        int32_t x = R[0] * i + R[1] * j + R[2] * l + tx;
+        int32_t y = R[3] * i + R[4] * j + R[5] * l + ty;
+        int32_t h = R[6] * i + R[7] * j + R[8] * l;
+        x = x < 0 ? x + L : (x >= L ? x - L : x);
+        y = y < 0 ? y + ny : (y >= ny ? y - ny : y);
+        uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;
+        col[q] = c;
+        z[q] = h;
+        int32_t need = top[c] - h;
+        if (need > off)
+            off = need;
+    }
+    /* Pass 2: place it and raise the column tops. */
+    for (uint32_t q = 0; q < m; q++) {
+        int32_t h = z[q] + off;
+        z[q] = h;
+        if (h + 1 > top[col[q]])
+            top[col[q]] = h + 1;
+    }
+    return off;
+}
 
 void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
                      int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z)
@@ -46,32 +79,7 @@ void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int6
         const int32_t tx = (int32_t)fs_rng_below(&rp, (uint64_t)L);
         const int32_t ty = dim == 3 ? (int32_t)fs_rng_below(&rp, (uint64_t)L) : 0;
         const uint32_t a = fr->start[f], b = fr->start[f + 1];
-        int32_t off = INT32_MIN;
-        /* Pass 1: rotate, translate, and find the landing offset. */
-        for (uint32_t q = a; q < b; q++) {
-            uint32_t pv = fr->member[q];
-            int32_t i = (int32_t)(pv & FS_PACK_MASK);
-            int32_t j = (int32_t)((pv >> FS_PACK_BITS) & FS_PACK_MASK);
-            int32_t l = (int32_t)(pv >> (2 * FS_PACK_BITS));
-            int32_t x = R[0] * i + R[1] * j + R[2] * l + tx;
-            int32_t y = R[3] * i + R[4] * j + R[5] * l + ty;
-            int32_t z = R[6] * i + R[7] * j + R[8] * l;
-            x = x < 0 ? x + L : (x >= L ? x - L : x);
-            y = y < 0 ? y + ny : (y >= ny ? y - ny : y);
-            uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;
-            dep_col[w + q - a] = c;
-            dep_z[w + q - a] = z;
-            int32_t need = top[c] - z;
-            if (need > off)
-                off = need;
-        }
-        /* Pass 2: place it and raise the column tops. */
-        for (uint32_t q = w; q < w + (b - a); q++) {
-            int32_t z = dep_z[q] + off;
-            dep_z[q] = z;
-            if (z + 1 > top[dep_col[q]])
-                top[dep_col[q]] = z + 1;
-        }
+        fs_lat_land(fr->member + a, b - a, R, tx, ty, L, ny, top, dep_col + w, dep_z + w);
         w += b - a;
     }
 }
@@ -96,6 +104,15 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
     entry *s = malloc((size_t)(n ? n : 1) * sizeof *s);
     if (!s)
         return fs_fail(e, FS_ENOMEM, "out of memory for the support check");
+    uint64_t total = 0;
+    for (uint32_t r = 0; r < nfrag; r++)
+        total += dep_size[r];
+    if (total != n) {
+        free(s);
+        return fs_fail(e, FS_ECHECK,
+                       "mass not conserved: %" PRIu64 " particles deposited, expected %u",
+                       total, n);
+    }
     uint32_t w = 0;
     for (uint32_t r = 0; r < nfrag; r++)
         for (uint32_t q = 0; q < dep_size[r]; q++, w++) {
@@ -107,17 +124,13 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
             s[w].site = (uint64_t)dep_col[w] << 32 | (uint32_t)dep_z[w];
             s[w].rank = r;
         }
-    if (w != n) {
-        free(s);
-        return fs_fail(e, FS_ECHECK, "mass not conserved: %u particles deposited, expected %u",
-                       w, n);
-    }
     qsort(s, n, sizeof *s, cmp_u64);
     for (uint32_t i = 1; i < n; i++)
         if (s[i].site == s[i - 1].site) {
+            uint64_t site = s[i].site;
             free(s);
             return fs_fail(e, FS_ECHECK, "double occupancy of column %u, height %u",
-                           (uint32_t)(s[i].site >> 32), (uint32_t)s[i].site);
+                           (uint32_t)(site >> 32), (uint32_t)site);
         }
     /* Falling from above, a fragment cannot pass another: in every column the
      * drop rank never decreases with height. */
