@@ -1,1 +1,3 @@
-# Benchmarks are not tests: `make bench` runs them and prints figures.
+# Benchmarks are not tests: `make bench` runs them (bench/run.sh) and prints figures.
+add_executable(bench_phases bench_phases.c)
+target_link_libraries(bench_phases PRIVATE fragsed_core)

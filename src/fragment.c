@@ -49,8 +49,16 @@ struct box_scratch {
     uint32_t *loc;     /* packed local site of each particle in the box */
     int32_t *site;     /* its cell in grid */
     int32_t *stack;
-    uint32_t *col_p, *col_end;  /* active columns of the box column */
+    uint32_t *col_p, *col_end;  /* non-empty columns of the box column */
     uint32_t *col_ij;
+    uint32_t *slab;             /* particles per height slab of the box column */
+    uint32_t *hslab;            /* the same for its halo */
+    uint32_t slabcap;
+    uint32_t *halo;             /* packed sites of the halo: the columns just past the
+                                   +x and +y faces, for the bonds that cross them */
+    uint32_t halocap;
+    uint32_t *up;               /* per column of the box column: 2 + the slab whose top
+                                   layer is occupied there (bonds across slab faces) */
 };
 
 struct job {
@@ -59,56 +67,29 @@ struct job {
     int32_t shift[3];
     const uint32_t *bcoff;
     uint32_t *nf;          /* fragments per box column */
-    int64_t *side;         /* bonds along x and y found per box column */
+    int64_t *bonds;        /* bonds found per box column (each counted once) */
     fs_frags *fr;
 };
-
-static int64_t merge_count(const int32_t *a, uint32_t na, const int32_t *b, uint32_t nb)
-{
-    /* Branch-free merge of two sorted height lists: the comparisons are unpredictable. */
-    int64_t n = 0;
-    uint32_t i = 0, j = 0;
-    while (i < na && j < nb) {
-        int32_t x = a[i], y = b[j];
-        n += x == y;
-        i += x <= y;
-        j += y <= x;
-    }
-    return n;
-}
-
-/* Bonds from column c to its +x (dir 0) or +y (dir 1) neighbour column, periodic. */
-static int64_t face_bonds(const fs_lat *pk, uint32_t c, int dir)
-{
-    const uint32_t L = (uint32_t)pk->L, x = c % L, y = c / L;
-    uint32_t d;
-    if (dir == 0) {
-        if (L < 2)
-            return 0;
-        d = (x + 1 == L ? 0 : x + 1) + L * y;
-    } else {
-        if (pk->ny < 2)
-            return 0;
-        d = x + L * (y + 1 == (uint32_t)pk->ny ? 0 : y + 1);
-    }
-    return merge_count(pk->z + pk->colstart[c], pk->colstart[c + 1] - pk->colstart[c],
-                       pk->z + pk->colstart[d], pk->colstart[d + 1] - pk->colstart[d]);
-}
 
 static int scratch_init(struct box_scratch *s, int32_t ell, int32_t elly)
 {
     size_t cells = (size_t)ell * (size_t)elly * (size_t)ell;
     size_t padded = (size_t)(ell + 2) * (size_t)(elly + 2) * (size_t)(ell + 2);
     size_t cols = (size_t)ell * (size_t)elly;
+    size_t allcols = cols + (size_t)ell + (size_t)elly; /* with the halo */
     s->grid = malloc(padded * sizeof *s->grid);
     s->loc = malloc(cells * sizeof *s->loc);
     s->site = malloc(cells * sizeof *s->site);
     /* one slot per particle plus one per neighbour probe that finds nothing */
     s->stack = malloc((cells + 8) * sizeof *s->stack);
-    s->col_p = malloc(cols * sizeof *s->col_p);
-    s->col_end = malloc(cols * sizeof *s->col_end);
-    s->col_ij = malloc(cols * sizeof *s->col_ij);
-    if (!s->grid || !s->loc || !s->site || !s->stack || !s->col_p || !s->col_end || !s->col_ij)
+    s->col_p = malloc(allcols * sizeof *s->col_p);
+    s->col_end = malloc(allcols * sizeof *s->col_end);
+    s->col_ij = malloc(allcols * sizeof *s->col_ij);
+    s->slab = s->hslab = s->halo = NULL;
+    s->slabcap = s->halocap = 0;
+    s->up = malloc(cols * sizeof *s->up);
+    if (!s->grid || !s->loc || !s->site || !s->stack || !s->col_p || !s->col_end || !s->col_ij ||
+        !s->up)
         return -1;
     for (size_t i = 0; i < padded; i++)
         s->grid[i] = -1;
@@ -124,6 +105,10 @@ static void scratch_free(struct box_scratch *s)
     free(s->col_p);
     free(s->col_end);
     free(s->col_ij);
+    free(s->slab);
+    free(s->hslab);
+    free(s->halo);
+    free(s->up);
 }
 
 /* Components of the k particles of one box (packed sites in s->loc, cells in
@@ -170,85 +155,166 @@ static uint32_t box_components(struct box_scratch *s, uint32_t k, int32_t ell, i
     return nfrag;
 }
 
+static int grow(uint32_t **p, uint32_t *cap, uint32_t need)
+{
+    if (need <= *cap)
+        return 0;
+    uint32_t c = 2 * need;
+    uint32_t *q = realloc(*p, (size_t)c * sizeof *q);
+    if (!q)
+        return -1;
+    *p = q;
+    *cap = c;
+    return 0;
+}
+
+/* One box column: bucket its particles by box (height slab) into their part of
+ * the member array, and the particles of its halo columns into a buffer; then,
+ * box by box, count the bonds (each once: towards +x, +y, +z) and find the
+ * fragments.  Heights need not be sorted within a column. */
 static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
 {
     const fs_lat *pk = jb->pk;
     const int32_t ell = jb->ell, elly = jb->elly, L = pk->L;
     const int32_t bx = bc % jb->nbx, by = bc / jb->nbx;
-    uint32_t nact = 0;
-    int64_t side = 0;
-    for (int32_t j = 0; j < elly; j++)
-        for (int32_t i = 0; i < ell; i++) {
+    const int32_t zoff = (ell - jb->shift[2] % ell) % ell;
+    const int32_t *z = pk->z;
+    /* Columns of the box column (local i, j < ell) and of its halo (i = ell or
+     * j = ell), with their largest height. */
+    uint32_t nact = 0, nhal = 0, ncols = (uint32_t)(ell * elly);
+    int32_t zmax = -1;
+    const int xhalo = L > 1, yhalo = pk->dim == 3 && L > 1;
+    for (int32_t j = 0; j < elly + yhalo; j++)
+        for (int32_t i = 0; i < ell + xhalo; i++) {
+            int inside = i < ell && j < elly;
+            if (!inside && (i == ell) == (j == elly))
+                continue; /* the corner is not needed */
             int32_t x = (bx * ell + i + jb->shift[0]) % L;
             int32_t y = pk->dim == 3 ? (by * ell + j + jb->shift[1]) % L : 0;
             uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;
-            /* Bonds that leave the box column through its +x and +y faces. */
-            if (i == ell - 1)
-                side += face_bonds(pk, c, 0);
-            if (j == elly - 1 && pk->dim == 3)
-                side += face_bonds(pk, c, 1);
-            if (pk->colstart[c] < pk->colstart[c + 1]) {
-                s->col_p[nact] = pk->colstart[c];
-                s->col_end[nact] = pk->colstart[c + 1];
-                s->col_ij[nact] = fs_lat_pack((uint32_t)i, (uint32_t)j, 0);
-                nact++;
-            }
+            if (pk->colstart[c] == pk->colstart[c + 1])
+                continue;
+            uint32_t at = inside ? nact++ : ncols + nhal++;
+            s->col_p[at] = pk->colstart[c];
+            s->col_end[at] = pk->colstart[c + 1];
+            s->col_ij[at] = fs_lat_pack((uint32_t)i, (uint32_t)j, 0);
+            if (inside)
+                for (uint32_t p = pk->colstart[c]; p < pk->colstart[c + 1]; p++)
+                    zmax = z[p] > zmax ? z[p] : zmax;
         }
-    const int32_t zoff = (ell - jb->shift[2] % ell) % ell;
-    const int32_t sy = ell + 2, sz = (ell + 2) * (elly + 2);
-    uint32_t w = jb->bcoff[bc];
-    uint32_t *sizes = jb->fr->sizebuf + jb->bcoff[bc];
-    uint32_t nf = 0;
-    while (nact) {
-        /* The lowest non-empty box of this box column. */
-        int32_t bz = INT32_MAX;
-        for (uint32_t a = 0; a < nact; a++) {
-            int32_t b = (pk->z[s->col_p[a]] + zoff) / ell;
-            if (b < bz)
-                bz = b;
-        }
-        const int32_t z0 = bz * ell - zoff;
-        uint32_t k = 0;
-        for (uint32_t a = 0; a < nact;) {
-            uint32_t p = s->col_p[a], end = s->col_end[a];
-            uint32_t ij = s->col_ij[a];
-            int32_t site0 = (int32_t)(ij & FS_PACK_MASK) + 1 +
-                            ((int32_t)((ij >> FS_PACK_BITS) & FS_PACK_MASK) + 1) * sy + sz;
-            while (p < end && pk->z[p] - z0 < ell) {
-                int32_t l = pk->z[p] - z0;
-                s->loc[k] = ij | ((uint32_t)l << (2 * FS_PACK_BITS));
-                s->site[k] = site0 + l * sz;
-                s->grid[site0 + l * sz] = (int32_t)k;
-                k++;
-                p++;
-            }
-            if (p == end) {
-                /* Column exhausted: the last active column takes its place (and
-                 * is visited next, at the same a).  Deterministic, O(1). */
-                nact--;
-                s->col_p[a] = s->col_p[nact];
-                s->col_end[a] = s->col_end[nact];
-                s->col_ij[a] = s->col_ij[nact];
-            } else {
-                s->col_p[a] = p;
-                a++;
-            }
-        }
-        /* Bonds inside the box along +x and +y (the border cells are empty). */
-        for (uint32_t q = 0; q < k; q++) {
-            const int32_t c = s->site[q];
-            side += (s->grid[c + 1] >= 0) + (s->grid[c + sy] >= 0);
-        }
-        uint32_t got = box_components(s, k, ell, elly, jb->fr->member + w, sizes + nf);
-        nf += got;
-        w += k;
+    jb->bonds[bc] = 0;
+    jb->nf[bc] = 0;
+    if (!nact)
+        return;
+    const uint32_t nslab = (uint32_t)((zmax + zoff) / ell) + 1;
+    if (grow(&s->slab, &s->slabcap, nslab + 1) ||
+        (s->slabcap > 0 && !(s->hslab = realloc(s->hslab, s->slabcap * sizeof *s->hslab)))) {
+        jb->nf[bc] = UINT32_MAX; /* out of memory: reported by the caller */
+        return;
     }
+    uint32_t *cnt = s->slab, *hcnt = s->hslab;
+    memset(cnt, 0, (nslab + 1) * sizeof *cnt);
+    memset(hcnt, 0, (nslab + 1) * sizeof *hcnt);
+    /* Division by ell as a multiplication (Lemire, Kaser & Kurz 2019: exact
+     * for every 32-bit dividend); a branch per slab change would mispredict. */
+    const uint64_t M = ell > 1 ? UINT64_MAX / (uint64_t)ell + 1 : 0;
+#define FS_SLAB(v)                                                                           \
+    (ell > 1 ? (uint32_t)(((fs_u128)M * (uint32_t)((v) + zoff)) >> 64) : (uint32_t)((v) + zoff))
+    /* Pass 1: count the particles of every slab (halo particles above the
+     * top slab bond with nothing and are dropped). */
+    for (uint32_t a = 0; a < nact; a++)
+        for (uint32_t p = s->col_p[a]; p < s->col_end[a]; p++)
+            cnt[FS_SLAB(z[p]) + 1]++;
+    uint32_t nh = 0;
+    for (uint32_t a = ncols; a < ncols + nhal; a++)
+        for (uint32_t p = s->col_p[a]; p < s->col_end[a]; p++) {
+            uint32_t b = FS_SLAB(z[p]);
+            if (b < nslab) {
+                hcnt[b + 1]++;
+                nh++;
+            }
+        }
+    for (uint32_t b = 0; b < nslab; b++) {
+        cnt[b + 1] += cnt[b];
+        hcnt[b + 1] += hcnt[b];
+    }
+    if (grow(&s->halo, &s->halocap, nh + 1)) {
+        jb->nf[bc] = UINT32_MAX;
+        return;
+    }
+    /* Pass 2: packed box-local sites into the member array (halo: its buffer), by slab. */
+    uint32_t *const member = jb->fr->member + jb->bcoff[bc];
+    for (uint32_t a = 0; a < nact; a++) {
+        const uint32_t end = s->col_end[a], ij = s->col_ij[a];
+        for (uint32_t p = s->col_p[a]; p < end; p++) {
+            const uint32_t slab = FS_SLAB(z[p]);
+            const uint32_t l = (uint32_t)(z[p] + zoff) - slab * (uint32_t)ell;
+            member[cnt[slab]++] = ij | (l << (2 * FS_PACK_BITS));
+        }
+    }
+    for (uint32_t a = ncols; a < ncols + nhal; a++) {
+        const uint32_t end = s->col_end[a], ij = s->col_ij[a];
+        for (uint32_t p = s->col_p[a]; p < end; p++) {
+            const uint32_t slab = FS_SLAB(z[p]);
+            if (slab >= nslab)
+                continue;
+            const uint32_t l = (uint32_t)(z[p] + zoff) - slab * (uint32_t)ell;
+            s->halo[hcnt[slab]++] = ij | (l << (2 * FS_PACK_BITS));
+        }
+    }
+#undef FS_SLAB
+    /* cnt[b] and hcnt[b] are now the ends of slab b. */
+    const int32_t sy = ell + 2, sz = (ell + 2) * (elly + 2);
+#define FS_SITE(pv)                                                                          \
+    ((int32_t)((pv)&FS_PACK_MASK) + 1 + ((int32_t)(((pv) >> FS_PACK_BITS) & FS_PACK_MASK) + 1) * sy + \
+     ((int32_t)((pv) >> (2 * FS_PACK_BITS)) + 1) * sz)
+    uint32_t *sizes = jb->fr->sizebuf + jb->bcoff[bc];
+    uint32_t nf = 0, first = 0, hfirst = 0;
+    int64_t bonds = 0;
+    memset(s->up, 0, (size_t)ncols * sizeof *s->up);
+    for (uint32_t b = 0; b < nslab; b++) {
+        const uint32_t k = cnt[b] - first, hk = hcnt[b] - hfirst;
+        if (k) {
+            for (uint32_t q = 0; q < k; q++) {
+                const uint32_t pv = member[first + q];
+                const int32_t site = FS_SITE(pv);
+                s->loc[q] = pv;
+                s->site[q] = site;
+                s->grid[site] = (int32_t)q;
+            }
+            for (uint32_t q = 0; q < hk; q++)
+                s->grid[FS_SITE(s->halo[hfirst + q])] = -2; /* bonds, not members */
+            /* Bonds towards +x, +y (into the box or the halo) and +z (inside
+             * the box); and from the slab below, whose top layer is in s->up. */
+            for (uint32_t q = 0; q < k; q++) {
+                const int32_t c = s->site[q];
+                bonds += (s->grid[c + 1] != -1) + (s->grid[c + sy] != -1) +
+                         (s->grid[c + sz] >= 0);
+                const uint32_t pv = s->loc[q], l = pv >> (2 * FS_PACK_BITS);
+                const uint32_t ij = (pv & FS_PACK_MASK) +
+                                    (uint32_t)ell * ((pv >> FS_PACK_BITS) & FS_PACK_MASK);
+                bonds += l == 0 && s->up[ij] == b + 1; /* slab b - 1's top layer is here */
+            }
+            for (uint32_t q = 0; q < k; q++) {
+                const uint32_t pv = s->loc[q];
+                if (pv >> (2 * FS_PACK_BITS) == (uint32_t)ell - 1)
+                    s->up[(pv & FS_PACK_MASK) +
+                          (uint32_t)ell * ((pv >> FS_PACK_BITS) & FS_PACK_MASK)] = b + 2;
+            }
+            for (uint32_t q = 0; q < hk; q++)
+                s->grid[FS_SITE(s->halo[hfirst + q])] = -1;
+            nf += box_components(s, k, ell, elly, member + first, sizes + nf);
+        }
+        first = cnt[b];
+        hfirst = hcnt[b];
+    }
+#undef FS_SITE
     jb->nf[bc] = nf;
-    jb->side[bc] = side;
+    jb->bonds[bc] = bonds;
 }
 
 fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
-                          fs_frags *fr, int64_t *side_bonds, fs_error *e)
+                          fs_frags *fr, int64_t *bonds_out, fs_error *e)
 {
     const int32_t L = pk->L;
     const int32_t nbx = L / ell, nby = pk->dim == 3 ? L / ell : 1;
@@ -259,11 +325,11 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
         return st;
     uint32_t *bcoff = calloc((size_t)nbc + 1, sizeof *bcoff);
     uint32_t *nf = calloc((size_t)nbc, sizeof *nf);
-    int64_t *side = calloc((size_t)nbc, sizeof *side);
-    if (!bcoff || !nf || !side) {
+    int64_t *bonds = calloc((size_t)nbc, sizeof *bonds);
+    if (!bcoff || !nf || !bonds) {
         free(bcoff);
         free(nf);
-        free(side);
+        free(bonds);
         return fs_fail(e, FS_ENOMEM, "out of memory");
     }
     for (uint32_t c = 0; c < pk->ncol; c++) {
@@ -276,7 +342,7 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
         bcoff[b + 1] += bcoff[b];
 
     struct job jb = {pk, ell, elly, nbx, {shift[0] % ell, shift[1] % ell, shift[2] % ell},
-                     bcoff, nf, side, fr};
+                     bcoff, nf, bonds, fr};
     int failed = 0;
     (void)threads;
 #ifdef FS_HAVE_OPENMP
@@ -299,10 +365,13 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
                 box_column(&jb, &s, bc);
         scratch_free(&s);
     }
+    for (int32_t bc = 0; bc < nbc; bc++)
+        if (nf[bc] == UINT32_MAX)
+            failed = 1;
     if (failed) {
         free(bcoff);
         free(nf);
-        free(side);
+        free(bonds);
         return fs_fail(e, FS_ENOMEM, "out of memory for the fragmentation scratch");
     }
     /* Compact the per-box-column sizes into offsets, in canonical order. */
@@ -316,13 +385,13 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
     }
     fr->start[f] = off;
     fr->nfrag = f;
-    int64_t sb = 0;
+    int64_t nb = 0;
     for (int32_t bc = 0; bc < nbc; bc++)
-        sb += side[bc];
-    if (side_bonds)
-        *side_bonds = sb;
+        nb += bonds[bc];
+    if (bonds_out)
+        *bonds_out = nb;
     free(bcoff);
     free(nf);
-    free(side);
+    free(bonds);
     return FS_OK;
 }

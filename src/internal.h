@@ -62,9 +62,10 @@ const int *fs_rot_lattice(int dim, int k);
 
 /* ------------------------------------------------- the lattice packing */
 
-/* A lattice packing in canonical column form: columns (x, y) in x-fastest
- * order, each holding the heights of its occupied sites in increasing order.
- * Particles are indistinguishable, so this is the whole state. */
+/* A lattice packing in column form: columns (x, y) in x-fastest order, each
+ * holding the heights of its occupied sites (in deposition order during a run;
+ * sorted by fs_lat_sort_columns for output and checks).  Particles are
+ * indistinguishable, so this is the whole state. */
 typedef struct fs_lat {
     int dim;             /* 2 or 3 */
     int32_t L, ny;       /* columns: L x ny (ny = L in 3D, 1 in 2D) */
@@ -80,19 +81,22 @@ void fs_lat_free(fs_lat *pk);
  * Fails (FS_EINVAL) on a site outside [0,L) x [0,ny) x [0, inf) or occupied twice. */
 fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, const int32_t *z,
                             fs_error *e);
-/* Rebuild pk (same dim, L, n) from deposited sites given as column and height:
- * the heights in a column need not be sorted.  Does not check occupancy. */
-void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads);
+/* Rebuild pk (same dim, L, n) from deposited sites given as column and height
+ * (a stable counting sort by column: the heights of a column stay in
+ * deposition order).  Does not check occupancy. */
+void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z);
+/* Sort the heights within every column (canonical form). */
+void fs_lat_sort_columns(fs_lat *pk, int threads);
 void fs_lat_dense(fs_lat *pk);       /* fill the bottom layers row by row */
 void fs_lat_needle(fs_lat *pk);      /* all particles in column (0,0) */
 
-/* Observables of a packing: sum of heights and number of bonds (nearest-
- * neighbour pairs, periodic in x and y), by merging neighbour columns: the
- * reference count.  The cycle gets the side bonds from the fragmentation
- * (which has the box occupancy at hand) and the rest from fs_lat_column_sums. */
+/* Observables of a packing with sorted columns: sum of heights and number of
+ * bonds (nearest-neighbour pairs, periodic in x and y), by merging neighbour
+ * columns.  The reference count for tests: a cycle gets its bond count from
+ * the fragmentation, which has the box occupancy at hand. */
 void fs_lat_observe(const fs_lat *pk, int threads, int64_t *sumz, int64_t *bonds);
-/* Sum of heights and number of vertical bonds. */
-void fs_lat_column_sums(const fs_lat *pk, int64_t *sumz, int64_t *vbonds);
+/* Sum of the heights. */
+int64_t fs_lat_sum_heights(const fs_lat *pk);
 
 /* Fragments: the members of fragment f are member[start[f] .. start[f+1]),
  * each a site relative to the corner of its box, packed by fs_lat_pack. */
@@ -114,9 +118,11 @@ void fs_frags_free(fs_frags *fr);
 /* Cut the packing with knives of period ell whose planes pass through
  * shift[a] (mod ell) along each axis; the fragments are the connected
  * components inside each box.  Canonical order: boxes by (box column, height),
- * box columns y-major; inside a box, by first member in column-then-height order. */
+ * box columns y-major; inside a box, by first member in the order of the
+ * columns and of the heights within them.  *bonds (if not NULL): the number of
+ * bonds of the packing, the cut ones included. */
 fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
-                          fs_frags *fr, int64_t *side_bonds, fs_error *e);
+                          fs_frags *fr, int64_t *bonds, fs_error *e);
 
 /* Sediment the fragments onto an empty floor (MODEL.md §3, §4): random order,
  * random lattice rotation, random lattice translation, first vertical contact.

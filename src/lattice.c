@@ -32,8 +32,9 @@ void fs_lat_free(fs_lat *pk)
     pk->z = NULL;
 }
 
-/* Sort each column's heights (insertion sort: deposition leaves them nearly sorted). */
-static void sort_columns(fs_lat *pk, int threads)
+/* Insertion sort per column: deposition leaves the heights nearly sorted
+ * (fragments land on top of each other). */
+void fs_lat_sort_columns(fs_lat *pk, int threads)
 {
     (void)threads;
 #ifdef FS_HAVE_OPENMP
@@ -54,7 +55,7 @@ static void sort_columns(fs_lat *pk, int threads)
     }
 }
 
-void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads)
+void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z)
 {
     uint32_t *cs = pk->colstart;
     memset(cs, 0, ((size_t)pk->ncol + 1) * sizeof *cs);
@@ -68,7 +69,6 @@ void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int 
     for (uint32_t c = pk->ncol; c > 0; c--)
         cs[c] = cs[c - 1];
     cs[0] = 0;
-    sort_columns(pk, threads);
 }
 
 fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, const int32_t *z,
@@ -87,7 +87,8 @@ fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, cons
         }
         col[i] = (uint32_t)x[i] + (uint32_t)pk->L * (uint32_t)yy;
     }
-    fs_lat_from_columns(pk, col, z, 1);
+    fs_lat_from_columns(pk, col, z);
+    fs_lat_sort_columns(pk, 1);
     free(col);
     return fs_lat_check_packing(pk, pk->n, e);
 }

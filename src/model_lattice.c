@@ -103,13 +103,12 @@ static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
         if (s->dim == 2)
             shift[1] = 0;
     }
-    int64_t side, sumz, vert;
+    int64_t bonds;
     fs_status st =
-        fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &side, e);
+        fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &bonds, e);
     if (st)
         return st;
-    fs_lat_column_sums(&s->pk, &sumz, &vert);
-    int64_t bonds = side + vert;
+    int64_t sumz = fs_lat_sum_heights(&s->pk);
     cut->nfrag = s->fr.nfrag;
     cut->start = s->fr.start;
     cut->h = 2.0 * (double)sumz / (double)s->pk.n + 1.0;
@@ -123,14 +122,30 @@ static fs_status lat_sediment(void *sp, int64_t t, fs_error *e)
     (void)e;
     fs_lat_sediment(&s->fr, s->dim, (int32_t)s->p.L, s->p.seed, t, s->top, s->order,
                     s->dep_col, s->dep_z);
-    fs_lat_from_columns(&s->pk, s->dep_col, s->dep_z, s->threads);
+    fs_lat_from_columns(&s->pk, s->dep_col, s->dep_z);
     return FS_OK;
+}
+
+/* Mass and occupancy of a packing whose columns need not be sorted: checked
+ * on a sorted copy. */
+static fs_status lat_verify(const fs_lat *pk, uint32_t n, int threads, fs_error *e)
+{
+    fs_lat sorted;
+    fs_status st = fs_lat_alloc(&sorted, pk->dim, pk->L, pk->n, e);
+    if (st)
+        return st;
+    memcpy(sorted.colstart, pk->colstart, ((size_t)pk->ncol + 1) * sizeof *sorted.colstart);
+    memcpy(sorted.z, pk->z, (size_t)pk->n * sizeof *sorted.z);
+    fs_lat_sort_columns(&sorted, threads);
+    st = fs_lat_check_packing(&sorted, n, e);
+    fs_lat_free(&sorted);
+    return st;
 }
 
 static fs_status lat_check(void *sp, fs_error *e)
 {
     lat_state *s = sp;
-    fs_status st = fs_lat_check_packing(&s->pk, s->pk.n, e);
+    fs_status st = lat_verify(&s->pk, (uint32_t)s->p.N, s->threads, e);
     if (st)
         return st;
     if (!s->dep_size) {
@@ -183,7 +198,7 @@ static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out,
         if (!st && (k != s->pk.n || fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z)))
             st = fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
         fs_error sub;
-        if (!st && fs_lat_check_packing(&s->pk, s->pk.n, &sub))
+        if (!st && lat_verify(&s->pk, s->pk.n, s->threads, &sub))
             st = fs_fail(e, FS_EINVAL, "checkpoint: invalid packing: %s", sub.msg);
     }
     if (!st)
@@ -208,6 +223,9 @@ static fs_status lat_load2(const fs_params *p, fs_cursor *c, void **out, fs_erro
 static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
 {
     lat_state *s = sp;
+    /* Output in canonical (sorted) form; the cycles are over, and sorting
+     * twice changes nothing, so a resumed run writes the same bytes. */
+    fs_lat_sort_columns(&s->pk, s->threads);
     return fs_lat_write_xyz(&s->pk, f, comment);
 }
 

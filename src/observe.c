@@ -1,8 +1,9 @@
 /* observe.c: observables of a lattice packing (MODEL.md §8): the sum of the
- * heights (for h) and the number of bonds (for the coordination).  Bonds are
- * counted column by column: vertical neighbours inside a column, and side
- * neighbours by a merge of the sorted heights of the column and its +x (and,
- * in 3D, +y) neighbour column, periodic.  O(N), no grid.
+ * heights (for h), and the reference count of bonds (for the coordination):
+ * column by column, vertical neighbours inside a column, and side neighbours
+ * by a merge of the sorted heights of the column and its +x (and, in 3D, +y)
+ * neighbour column, periodic.  O(N), no grid.  The cycle itself takes the
+ * bond count from the fragmentation; tests compare the two.
  */
 #include "internal.h"
 
@@ -56,16 +57,10 @@ void fs_lat_observe(const fs_lat *pk, int threads, int64_t *sumz, int64_t *bonds
     *bonds = nb;
 }
 
-void fs_lat_column_sums(const fs_lat *pk, int64_t *sumz, int64_t *vbonds)
+int64_t fs_lat_sum_heights(const fs_lat *pk)
 {
-    int64_t sz = 0, nb = 0;
-    for (uint32_t c = 0; c < pk->ncol; c++) {
-        const uint32_t a = pk->colstart[c], b = pk->colstart[c + 1];
-        for (uint32_t i = a; i < b; i++)
-            sz += pk->z[i];
-        for (uint32_t i = a + 1; i < b; i++)
-            nb += pk->z[i] == pk->z[i - 1] + 1;
-    }
-    *sumz = sz;
-    *vbonds = nb;
+    int64_t sz = 0;
+    for (uint32_t i = 0; i < pk->n; i++)
+        sz += pk->z[i];
+    return sz;
 }

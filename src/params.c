@@ -31,7 +31,7 @@ static const struct key keys[] = {
      "model (the models of MODEL.md that this build has)", 1},
     {"L", K_INT, OFF(L), 1, 65536, "256",
      "horizontal period, a multiple of ell", 1},
-    {"ell", K_INT, OFF(ell), 1, 1024, "16",
+    {"ell", K_INT, OFF(ell), 1, 512, "16",
      "fragmentation length (knife spacing); at most 256 in 3D", 1},
     {"N", K_INT, OFF(N), 1, 1000000000, "1000000",
      "number of particles (with --init PATH: taken from the file)", 1},

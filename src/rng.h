@@ -55,15 +55,21 @@ static inline uint64_t fs_rng_next(fs_rng *r)
     return fs_mix64(r->s);
 }
 
-/* Uniform integer in [0, n), n >= 1, without modulo bias (rejection). */
+/* Uniform integer in [0, n), n >= 1, without bias: Lemire's multiply-and-
+ * reject (ACM TOMACS 2019); a division only in the rare rejection branch. */
+__extension__ typedef unsigned __int128 fs_u128;
 static inline uint64_t fs_rng_below(fs_rng *r, uint64_t n)
 {
-    uint64_t threshold = (0 - n) % n; /* 2^64 mod n */
-    for (;;) {
-        uint64_t x = fs_rng_next(r);
-        if (x >= threshold)
-            return x % n;
+    fs_u128 m = (fs_u128)fs_rng_next(r) * n;
+    uint64_t low = (uint64_t)m;
+    if (low < n) {
+        const uint64_t threshold = (0 - n) % n; /* 2^64 mod n */
+        while (low < threshold) {
+            m = (fs_u128)fs_rng_next(r) * n;
+            low = (uint64_t)m;
+        }
     }
+    return (uint64_t)(m >> 64);
 }
 
 /* Uniform double in [0, 1) with 53 random bits. */

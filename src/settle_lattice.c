@@ -11,9 +11,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-int32_t fs_lat_land(const uint32_t *member, uint32_t m, const int *R, int32_t tx, int32_t ty,
-                    int32_t L, int32_t ny, int32_t *top, uint32_t *col, int32_t *z)
+int32_t fs_lat_land(const uint32_t *restrict member, uint32_t m, const int *R, int32_t tx,
+                    int32_t ty, int32_t L, int32_t ny, int32_t *restrict top,
+                    uint32_t *restrict col, int32_t *restrict z)
 {
+    /* The matrix in registers: the stores below may not alias it. */
+    const int r0 = R[0], r1 = R[1], r2 = R[2], r3 = R[3], r4 = R[4], r5 = R[5], r6 = R[6],
+              r7 = R[7], r8 = R[8];
     int32_t off = INT32_MIN;
     /* Pass 1: rotate, translate, and find the landing offset. */
     for (uint32_t q = 0; q < m; q++) {
@@ -21,9 +25,9 @@ int32_t fs_lat_land(const uint32_t *member, uint32_t m, const int *R, int32_t tx
         int32_t i = (int32_t)(pv & FS_PACK_MASK);
         int32_t j = (int32_t)((pv >> FS_PACK_BITS) & FS_PACK_MASK);
         int32_t l = (int32_t)(pv >> (2 * FS_PACK_BITS));
-        int32_t x = R[0] * i + R[1] * j + R[2] * l + tx;
-        int32_t y = R[3] * i + R[4] * j + R[5] * l + ty;
-        int32_t h = R[6] * i + R[7] * j + R[8] * l;
+        int32_t x = r0 * i + r1 * j + r2 * l + tx;
+        int32_t y = r3 * i + r4 * j + r5 * l + ty;
+        int32_t h = r6 * i + r7 * j + r8 * l;
         x = x < 0 ? x + L : (x >= L ? x - L : x);
         y = y < 0 ? y + ny : (y >= ny ? y - ny : y);
         uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;

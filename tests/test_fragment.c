@@ -119,8 +119,8 @@ static void two_clusters_in_one_box(void **st)
     assert_int_equal(m[1], 2);
     assert_int_equal(m[2], 4);
     free(m);
-    /* Side bonds: (0,0,0)-(1,0,0) and (1,0,0)-(1,1,0). */
-    assert_int_equal(side, 2);
+    /* Bonds: (0,0,0)-(1,0,0), (1,0,0)-(1,1,0), (1,1,0)-(1,1,1), (3,3,2)-(3,3,3). */
+    assert_int_equal(side, 4);
     fs_frags_free(&fr);
     fs_lat_free(&pk);
 }
@@ -286,7 +286,17 @@ static void random_against_reference(int dim, int32_t L, int32_t ell, int32_t H,
     fs_lat pk = make(dim, L, n, x, y, z);
     fs_frags fr1 = {0}, fr2 = {0};
     fs_error e;
-    int64_t side1, side2, sumz, vert, refsum, refbonds;
+    int64_t side1, side2, refsum, refbonds;
+    fs_lat_observe(&pk, 1, &refsum, &refbonds); /* needs sorted columns */
+    /* During a run the heights of a column are in deposition order, not
+     * sorted: shuffle them before cutting. */
+    for (uint32_t c = 0; c < pk.ncol; c++)
+        for (uint32_t i = pk.colstart[c + 1]; i > pk.colstart[c] + 1; i--) {
+            uint32_t j = pk.colstart[c] + (uint32_t)fs_rng_below(&r, i - pk.colstart[c]);
+            int32_t tz = pk.z[i - 1];
+            pk.z[i - 1] = pk.z[j];
+            pk.z[j] = tz;
+        }
     assert_int_equal(fs_lat_fragment(&pk, ell, shift, 1, &fr1, &side1, &e), FS_OK);
     assert_int_equal(fs_lat_fragment(&pk, ell, shift, 2, &fr2, &side2, &e), FS_OK);
     /* 1 and 2 threads: identical arrays, not just equivalent fragments. */
@@ -304,11 +314,9 @@ static void random_against_reference(int dim, int32_t L, int32_t ell, int32_t H,
     }
     free(a);
     free(b);
-    /* Bonds: fragmentation's side bonds + vertical = reference = brute force. */
-    fs_lat_column_sums(&pk, &sumz, &vert);
-    fs_lat_observe(&pk, 1, &refsum, &refbonds);
-    assert_true(sumz == refsum);
-    assert_true(side1 + vert == refbonds);
+    /* Bonds: the fragmentation's count = the column-merge reference = brute force. */
+    assert_true(fs_lat_sum_heights(&pk) == refsum);
+    assert_true(side1 == refbonds);
     assert_true(refbonds == bonds);
     fs_frags_free(&fr1);
     fs_frags_free(&fr2);

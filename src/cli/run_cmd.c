@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 static volatile sig_atomic_t stop_requested;
 
@@ -63,6 +64,11 @@ static void print_summary(fs_run *r)
                s.fragments_mean > 0 ? (double)p->N / s.fragments_mean : 0.0);
         printf("  coordination:         %.4f bonds per particle\n", s.coordination_mean);
     }
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    double mib = (double)ru.ru_maxrss / 1024.0;
+    printf("  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
+           mib * 1048576.0 / (double)p->N);
     printf("  outputs:              %s/{params,cycles.csv,fragments.csv,packing.xyz,"
            "checkpoint}\n", p->out);
 }
