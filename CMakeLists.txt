@@ -34,15 +34,15 @@ endif()
 find_package(ZLIB REQUIRED)
 find_package(OpenMP COMPONENTS C)
 
-# Version and commit, for the provenance written into every run directory.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE FS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT FS_GIT_COMMIT)
-  set(FS_GIT_COMMIT "unknown")
-endif()
-configure_file(src/version.h.in ${CMAKE_BINARY_DIR}/generated/fs_version.h @ONLY)
+# Version and commit, for the provenance written into every run directory:
+# regenerated at every build (cmake/version.cmake).
+set(FS_VERSION_H ${CMAKE_BINARY_DIR}/generated/fs_version.h)
+add_custom_target(fs_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src/version.h.in -DDST=${FS_VERSION_H}
+          -DROOT=${CMAKE_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${FS_VERSION_H}
+  COMMENT "" VERBATIM)
 
 set(FS_CORE_SOURCES
   src/error.c
@@ -63,6 +63,7 @@ add_library(fragsed_core STATIC ${FS_CORE_SOURCES})
 # (the parts below may add sources to it)
 target_include_directories(fragsed_core PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)
+add_dependencies(fragsed_core fs_version)
 if(OpenMP_C_FOUND)
   target_link_libraries(fragsed_core PUBLIC OpenMP::OpenMP_C)
   target_compile_definitions(fragsed_core PUBLIC FS_HAVE_OPENMP=1)
@@ -90,6 +91,7 @@ if(FS_CORE_LIBS_EXTRA)
 endif()
 
 add_executable(fragsed ${FS_CLI_SOURCES} ${FS_CLI_SOURCES_EXTRA})
+add_dependencies(fragsed fs_version)
 target_link_libraries(fragsed PRIVATE fragsed_core)
 target_compile_definitions(fragsed PRIVATE ${FS_CLI_DEFINITIONS})
 

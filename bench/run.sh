@@ -39,4 +39,11 @@ for N in 100000 1000000 10000000; do
     done
 done
 echo
+echo "Where the time of one steady-state cycle goes (bench_phases, minimum of 10 repetitions after 40 warm-up cycles):" | tee -a "$out"
+echo '```' >> "$out"
+for th in 1 2; do
+    "$build/bench/bench_phases" 3 256 16 1000000 40 10 "$th" | tee -a "$out"
+done
+echo '```' >> "$out"
+echo
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" | tee -a "$out"

@@ -18,6 +18,7 @@ typedef struct fs_buf {
     size_t len, cap;
 } fs_buf;
 fs_status fs_buf_put(fs_buf *b, const void *p, size_t n);
+fs_status fs_buf_reserve(fs_buf *b, size_t total);   /* capacity for total bytes */
 void fs_buf_free(fs_buf *b);
 
 /* A reader over a byte range that fails cleanly at its end. */

@@ -165,7 +165,10 @@ static fs_status lat_save(void *sp, fs_buf *b)
 {
     lat_state *s = sp;
     int32_t head[3] = {s->dim, s->pk.L, (int32_t)s->pk.n};
-    fs_status st = fs_buf_put(b, head, sizeof head);
+    /* Exact size up front: a doubling buffer would hold up to twice the packing. */
+    fs_status st = fs_buf_reserve(b, b->len + sizeof head + 4 * ((size_t)s->pk.ncol + s->pk.n) + 8);
+    if (!st)
+        st = fs_buf_put(b, head, sizeof head);
     for (uint32_t c = 0; c < s->pk.ncol && !st; c++) {
         uint32_t m = s->pk.colstart[c + 1] - s->pk.colstart[c];
         st = fs_buf_put(b, &m, sizeof m);

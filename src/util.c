@@ -13,6 +13,18 @@
 #include <omp.h>
 #endif
 
+fs_status fs_buf_reserve(fs_buf *b, size_t total)
+{
+    if (total <= b->cap)
+        return FS_OK;
+    uint8_t *d = realloc(b->data, total);
+    if (!d)
+        return FS_ENOMEM;
+    b->data = d;
+    b->cap = total;
+    return FS_OK;
+}
+
 fs_status fs_buf_put(fs_buf *b, const void *p, size_t n)
 {
     if (b->len + n > b->cap) {

@@ -7,7 +7,7 @@ set -euo pipefail
 bin=$1
 tmp=$(mktemp -d /tmp/fragsed-kill-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-args=(--model lattice3d --L 64 --ell 8 --N 200000 --cycles 40 --seed 4 --checkpoint-every 3 --quiet)
+args=(--model lattice3d --L 64 --ell 8 --N 1000000 --cycles 60 --seed 4 --checkpoint-every 3 --knife-shift 1 --quiet)
 
 "$bin" run "${args[@]}" --out "$tmp/a" >/dev/null
 

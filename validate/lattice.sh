@@ -28,6 +28,10 @@ jobs_list() {
         for s in $seeds; do echo "l3-$ell-dense-$s lattice3d 64 $ell 262144 300 dense $s"; done
     done
     for s in $seeds; do echo "l3-8-needle-$s lattice3d 64 8 262144 300 needle $s"; done
+    # finite-size check and a larger ell: L = 128 (h0 = 64)
+    for ell in 4 8 16 32; do
+        for s in $seeds; do echo "m3-$ell-dense-$s lattice3d 128 $ell 1048576 300 dense $s"; done
+    done
     for ell in 4 8 16 32 64; do
         T=$(( ell * 10 > 300 ? ell * 10 : 300 ))
         for s in $seeds; do echo "l2-$ell-dense-$s lattice2d 1024 $ell 262144 $T dense $s"; done
@@ -81,7 +85,10 @@ fit() { # lines "ell h0 ts v1 v2 ..." -> table + alpha
            printf "| %d | %.2f ± %.2f | %.3f ± %.3f | %s | %d |\n", $1, m, se, m / $2, se / $2, $3, n }
          END { d = W * XX - X * X; a = (W * XY - X * Y) / d; b = (XX * Y - X * XY) / d;
                sa = sqrt(W / d); chi = 0; for (i = 1; i <= k; i++) chi += ew[i] * (ey[i] - b - a * ex[i]) ^ 2;
-               printf "\nalpha = %.4f ± %.4f (weighted fit, chi2/dof = %.2f over %d points)\n", a, sa, chi / (k - 2), k }'
+               printf "\nalpha = %.4f ± %.4f (weighted fit, chi2/dof = %.2f over %d points)\n", a, sa, chi / (k - 2), k;
+               printf "local slopes d ln(h_inf/h0) / d ln ell:";
+               for (i = 2; i <= k; i++) printf " %.3f", (ey[i] - ey[i - 1]) / (ex[i] - ex[i - 1]);
+               printf "\n" }'
 }
 
 {
@@ -94,6 +101,12 @@ fit() { # lines "ell h0 ts v1 v2 ..." -> table + alpha
     echo "| ell | h_inf | h_inf/h0 | t_s (cycles) | seeds |"
     echo "|---|---|---|---|---|"
     report l3 "4 8 16" 64 dense | fit
+    echo
+    echo "## 3D lattice, L = 128, N = 1048576 (h0 = 64), T = 300, dense start"
+    echo
+    echo "| ell | h_inf | h_inf/h0 | t_s (cycles) | seeds |"
+    echo "|---|---|---|---|---|"
+    report m3 "4 8 16 32" 64 dense | fit
     echo
     echo "## 2D lattice, L = 1024, N = 262144 (h0 = 256), T = max(300, 10 ell), dense start"
     echo
