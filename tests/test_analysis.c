@@ -17,7 +17,15 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+/* snprintf into a fixed buffer, failing the test instead of truncating. */
+#define PATHF(buf, ...)                                                   \
+    do {                                                                  \
+        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf) \
+            fail_msg("path too long");                                    \
+    } while (0)
 
 /* ------------------------------------------------------------- helpers */
 
@@ -324,7 +332,7 @@ struct synth {
 static void write_file(const char *dir, const char *name, const char *text)
 {
     char p[4200];
-    snprintf(p, sizeof p, "%s/%s", dir, name);
+    PATHF(p, "%s/%s", dir, name);
     FILE *f = fopen(p, "w");
     assert_non_null(f);
     fputs(text, f);
@@ -337,7 +345,7 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
 {
     assert_int_equal(mkdir(dir, 0755), 0);
     char p[4200];
-    snprintf(p, sizeof p, "%s/params", dir);
+    PATHF(p, "%s/params", dir);
     FILE *f = fopen(p, "w");
     assert_non_null(f);
     fprintf(f, "# version = 0.1.0\n# commit = test\n# host = test\nmodel = %s\nL = %lld\nell = %lld\n"
@@ -346,7 +354,7 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
             (long long)s->seed, s->init);
     fclose(f);
     double h0 = (double)s->N * fs_an_model_volume(s->model) / pow((double)s->L, fs_an_model_dim(s->model) - 1);
-    double hinit = !strcmp(s->init, "needle") ? (double)s->N : h0 * 1.02;
+    double hinit = h0 * 1.02;
     static int64_t m[200000];
     static double c[200000];
     int64_t mmax = (int64_t)(s->mc * 3) + 10;
@@ -358,19 +366,24 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
         cc += c[i];
     }
     double mbar = cm / cc;
-    snprintf(p, sizeof p, "%s/cycles.csv", dir);
+    PATHF(p, "%s/cycles.csv", dir);
     f = fopen(p, "w");
     assert_non_null(f);
     fprintf(f, "t,h,phi,fragments,mean_mass,coordination,seconds,extra\n");
+    int needle = !strcmp(s->init, "needle");
     for (int64_t t = 0; t <= s->cycles; t++) {
-        double h = h0 * s->rel - (h0 * s->rel - hinit) * exp(-(double)t / s->ts);
+        /* A needle: h(0) = N, then (like the real runs) an exponential
+         * relaxation from about twice the steady height, starting at t = 1. */
+        double h = needle ? (t == 0 ? (double)s->N
+                                    : h0 * s->rel * (1 + exp(-(double)(t - 1) / s->ts)))
+                          : h0 * s->rel - (h0 * s->rel - hinit) * exp(-(double)t / s->ts);
         h *= 1 + gsl_ran_gaussian(r, 0.003);
         double fr = floor((double)s->N / mbar * (1 + gsl_ran_gaussian(r, 0.01)));
         fprintf(f, "%lld,%.10g,%.10g,%.0f,%.10g,%.4f,%.3f,7\n", (long long)t, h, h0 / h, fr,
                 (double)s->N / fr, 1.5, 0.01);
     }
     fclose(f);
-    snprintf(p, sizeof p, "%s/fragments.csv", dir);
+    PATHF(p, "%s/fragments.csv", dir);
     f = fopen(p, "w");
     assert_non_null(f);
     fprintf(f, "m,count\n");
@@ -378,7 +391,7 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
         fprintf(f, "%lld,%.0f\n", (long long)m[i], c[i]);
     fclose(f);
     if (s->write_xyz) {
-        snprintf(p, sizeof p, "%s/packing.xyz", dir);
+        PATHF(p, "%s/packing.xyz", dir);
         f = fopen(p, "w");
         assert_non_null(f);
         int64_t np = 0;
@@ -407,7 +420,7 @@ static char *make_tmp(void)
 static void remove_tree(const char *d)
 {
     char cmd[4200];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", d);
+    PATHF(cmd, "rm -rf '%s'", d);
     assert_int_equal(system(cmd), 0);
 }
 
@@ -430,7 +443,7 @@ static void default_synth(struct synth *s)
 static int exists(const char *dir, const char *name)
 {
     char p[4200];
-    snprintf(p, sizeof p, "%s/%s", dir, name);
+    PATHF(p, "%s/%s", dir, name);
     struct stat st;
     return stat(p, &st) == 0 && st.st_size > 0;
 }
@@ -441,7 +454,7 @@ static void test_run_load(void **state)
     (void)state;
     char *root = make_tmp();
     char dir[4200];
-    snprintf(dir, sizeof dir, "%s/run", root);
+    PATHF(dir, "%s/run", root);
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(r, 11);
     struct synth s;
@@ -457,6 +470,13 @@ static void test_run_load(void **state)
     assert_int_equal(run.steady_from, 30);
     assert_string_equal(run.variant, "standard");
     assert_true(fabs(run.h0 - 20000.0 / 256.0) < 1e-12);
+    /* h0 = N v / L^(D-1) with v of MODEL.md §8 */
+    assert_true(fs_an_model_volume("lattice3d") == 1.0 && fs_an_model_volume("lattice2d") == 1.0);
+    assert_true(fabs(fs_an_model_volume("offlattice3d") - 3.14159265358979 / 6) < 1e-14);
+    assert_true(fabs(fs_an_model_volume("offlattice2d") - 3.14159265358979 / 4) < 1e-14);
+    assert_int_equal(fs_an_model_dim("offlattice3d"), 3);
+    assert_int_equal(fs_an_model_dim("offlattice2d"), 2);
+    assert_int_equal(fs_an_model_dim("marbles"), 0);
     assert_true(run.last_xyz[0] != '\0');
     assert_true(run.first_xyz[0] == '\0');
     assert_true(run.nm > 50);
@@ -501,9 +521,9 @@ static void test_run_malformed(void **state)
         {"empty-fragments", "fragments.csv", "m,count\n1,0\n", "holds no fragments"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-        snprintf(dir, sizeof dir, "%s/%s", root, cases[k].what);
+        PATHF(dir, "%s/%s", root, cases[k].what);
         write_run(dir, &s, r);
-        snprintf(p, sizeof p, "%s/%s", dir, cases[k].file);
+        PATHF(p, "%s/%s", dir, cases[k].file);
         if (cases[k].text)
             write_file(dir, cases[k].file, cases[k].text);
         else
@@ -516,7 +536,7 @@ static void test_run_malformed(void **state)
     /* the analysis stops at the first bad one and names it */
     fs_an_options o;
     fs_an_options_default(&o);
-    snprintf(p, sizeof p, "%s/report", root);
+    PATHF(p, "%s/report", root);
     o.out = p;
     o.snapshots = 0;
     o.gnuplot = 0;
@@ -575,7 +595,7 @@ static double csv_get(const char *path, const char *key0, const char *col)
 static void build_campaign(const char *root, gsl_rng *r)
 {
     char dir[4200];
-    snprintf(dir, sizeof dir, "%s/campaign", root);
+    PATHF(dir, "%s/campaign", root);
     assert_int_equal(mkdir(dir, 0755), 0);
     const int64_t ells[4] = {4, 8, 16, 32};
     for (int i = 0; i < 4; i++)
@@ -590,18 +610,18 @@ static void build_campaign(const char *root, gsl_rng *r)
             s.tau = 1.45 - 1.0 / (double)s.ell;
             s.mc = 20 * pow((double)s.ell, 1.6);
             s.write_xyz = seed == 1;
-            snprintf(dir, sizeof dir, "%s/campaign/l%lld_s%lld", root, (long long)s.ell, (long long)seed);
+            PATHF(dir, "%s/campaign/l%lld_s%lld", root, (long long)s.ell, (long long)seed);
             write_run(dir, &s, r);
             if (s.ell == 8) {
                 s.init = "needle";
                 s.rel = 1.5 * pow(8.0, 0.4) * (1 + gsl_ran_gaussian(r, 0.01));
-                snprintf(dir, sizeof dir, "%s/campaign/needle_l8_s%lld", root, (long long)seed);
+                PATHF(dir, "%s/campaign/needle_l8_s%lld", root, (long long)seed);
                 write_run(dir, &s, r);
             }
         }
     struct synth s;
     default_synth(&s);
-    snprintf(dir, sizeof dir, "%s/campaign/broken", root);
+    PATHF(dir, "%s/campaign/broken", root);
     write_run(dir, &s, r);
     write_file(dir, "cycles.csv", "t,h\n0,1\n1,2\n");
 }
@@ -620,19 +640,19 @@ static void check_report_files(const char *rep, int pictures)
     char name[600];
     for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++)
         for (size_t k = 0; k < (pictures ? 4u : 2u); k++) {
-            snprintf(name, sizeof name, "figures/%s.%s", figs[i], ext[k]);
+            PATHF(name, "figures/%s.%s", figs[i], ext[k]);
             if (!exists(rep, name))
                 fail_msg("missing %s/%s", rep, name);
         }
     if (!pictures) {
-        snprintf(name, sizeof name, "figures/%s.png", figs[0]);
+        PATHF(name, "figures/%s.png", figs[0]);
         assert_false(exists(rep, name));
     }
     static const char *gfiles[] = {"h.csv", "fit.csv", "runs.csv", "fragments.csv", "fm.csv", "snapshot_last.png"};
     const int64_t ells[4] = {4, 8, 16, 32};
     for (int i = 0; i < 4; i++)
         for (size_t k = 0; k < sizeof gfiles / sizeof gfiles[0]; k++) {
-            snprintf(name, sizeof name, "groups/lattice2d_standard_dense_ell%lld/%s", (long long)ells[i], gfiles[k]);
+            PATHF(name, "groups/lattice2d_standard_dense_ell%lld/%s", (long long)ells[i], gfiles[k]);
             if (!exists(rep, name))
                 fail_msg("missing %s/%s", rep, name);
         }
@@ -650,8 +670,8 @@ static void test_analyze_synthetic(void **state)
     gsl_rng_set(r, 13);
     build_campaign(root, r);
     char rep[4200], camp[4200];
-    snprintf(rep, sizeof rep, "%s/report", root);
-    snprintf(camp, sizeof camp, "%s/campaign", root);
+    PATHF(rep, "%s/report", root);
+    PATHF(camp, "%s/campaign", root);
     fs_an_options o;
     fs_an_options_default(&o);
     o.out = rep;
@@ -664,7 +684,7 @@ static void test_analyze_synthetic(void **state)
     assert_int_equal(fs_an_analyze(paths, 1, &o, &e), FS_OK);
     check_report_files(rep, fs_plot_have_gnuplot());
     char p[4300];
-    snprintf(p, sizeof p, "%s/summary.csv", rep);
+    PATHF(p, "%s/summary.csv", rep);
     double alpha = csv_get(p, "lattice2d", "alpha"), aerr = csv_get(p, "lattice2d", "alpha_err");
     assert_true(fabs(alpha - 0.4) < 3 * aerr);
     assert_true(aerr > 0 && aerr < 0.02);
@@ -676,8 +696,37 @@ static void test_analyze_synthetic(void **state)
     assert_true(isfinite(csv_get(p, "lattice2d", "tau_col")));
     assert_true(isfinite(csv_get(p, "lattice2d", "tau_mom")));
     assert_true(fabs(csv_get(p, "lattice2d", "chapter_alpha") - 0.398) < 1e-12);
+    /* the needle group (fit from t = 1): its h_inf/h0, the mean of the seeds'
+     * 1.5 8^0.4 (1 + 1% noise), lies within 4.3 errors (Student t, 2 degrees
+     * of freedom, 97.5%) of 1.5 8^0.4, and so does the dense group's */
+    double needle_rel = NAN, needle_err = NAN, dense_rel = NAN, dense_err = NAN;
+    {
+        PATHF(p, "%s/groups.csv", rep);
+        FILE *g = fopen(p, "r");
+        assert_non_null(g);
+        char row[4096];
+        while (fgets(row, sizeof row, g)) {
+            char *fld[40];
+            int nf = 0;
+            for (char *t = strtok(row, ","); t && nf < 40; t = strtok(NULL, ","))
+                fld[nf++] = t;
+            if (nf > 9 && !strcmp(fld[3], "8") && !strcmp(fld[2], "needle")) {
+                needle_rel = strtod(fld[8], NULL);
+                needle_err = strtod(fld[9], NULL);
+            }
+            if (nf > 9 && !strcmp(fld[3], "8") && !strcmp(fld[2], "dense")) {
+                dense_rel = strtod(fld[8], NULL);
+                dense_err = strtod(fld[9], NULL);
+            }
+        }
+        fclose(g);
+    }
+    double truth = 1.5 * pow(8.0, 0.4);
+    assert_true(fabs(needle_rel - truth) < 4.3 * needle_err);
+    assert_true(fabs(dense_rel - truth) < 4.3 * dense_err);
+    assert_true(needle_err < 0.05 && dense_err < 0.05);
     /* report.md names the skipped directory */
-    snprintf(p, sizeof p, "%s/report.md", rep);
+    PATHF(p, "%s/report.md", rep);
     FILE *f = fopen(p, "r");
     assert_non_null(f);
     static char text[1 << 20];
@@ -689,7 +738,7 @@ static void test_analyze_synthetic(void **state)
     /* counts conserved: pooled fm.csv counts = the seeds' fragments.csv sums */
     double sum_seeds = 0, sum_bins = 0;
     for (int64_t seed = 1; seed <= 3; seed++) {
-        snprintf(p, sizeof p, "%s/l16_s%lld/fragments.csv", camp, (long long)seed);
+        PATHF(p, "%s/l16_s%lld/fragments.csv", camp, (long long)seed);
         f = fopen(p, "r");
         assert_non_null(f);
         char line[256];
@@ -700,7 +749,7 @@ static void test_analyze_synthetic(void **state)
             sum_seeds += c;
         fclose(f);
     }
-    snprintf(p, sizeof p, "%s/groups/lattice2d_standard_dense_ell16/fm.csv", rep);
+    PATHF(p, "%s/groups/lattice2d_standard_dense_ell16/fm.csv", rep);
     f = fopen(p, "r");
     assert_non_null(f);
     char line[512];
@@ -716,7 +765,8 @@ static void test_analyze_synthetic(void **state)
 }
 
 /* Without gnuplot (FRAGSED_GNUPLOT=none) the data and scripts are still
- * written, no picture is, and report.md says how to make them. */
+ * written, no picture is, and report.md says how to make them.  Also
+ * exercises --ell-min. */
 static void test_analyze_no_gnuplot(void **state)
 {
     (void)state;
@@ -725,20 +775,21 @@ static void test_analyze_no_gnuplot(void **state)
     gsl_rng_set(r, 14);
     build_campaign(root, r);
     char rep[4200], camp[4200];
-    snprintf(rep, sizeof rep, "%s/report", root);
-    snprintf(camp, sizeof camp, "%s/campaign", root);
+    PATHF(rep, "%s/report", root);
+    PATHF(camp, "%s/campaign", root);
     setenv("FRAGSED_GNUPLOT", "none", 1);
     fs_an_options o;
     fs_an_options_default(&o);
     o.out = rep;
     o.skip_bad = 1;
+    o.ell_min = 8;
     const char *paths[1] = {camp};
     fs_error e;
     assert_int_equal(fs_an_analyze(paths, 1, &o, &e), FS_OK);
     unsetenv("FRAGSED_GNUPLOT");
     check_report_files(rep, 0);
     char p[4300];
-    snprintf(p, sizeof p, "%s/report.md", rep);
+    PATHF(p, "%s/report.md", rep);
     FILE *f = fopen(p, "r");
     assert_non_null(f);
     static char text[1 << 20];
@@ -747,18 +798,30 @@ static void test_analyze_no_gnuplot(void **state)
     fclose(f);
     assert_non_null(strstr(text, "gnuplot was not found"));
     assert_non_null(strstr(text, "for s in *.gp; do gnuplot"));
+    /* --ell-min 8: the fits use ell = 8..32 only, ell = 4 is shown in
+     * parentheses, and alpha is still 0.4 within 3 stated errors */
+    assert_non_null(strstr(text, "| (4), 8, 16, 32 |"));
+    PATHF(p, "%s/summary.csv", rep);
+    assert_true(csv_get(p, "lattice2d", "fit_ell_min") == 8);
+    assert_true(csv_get(p, "lattice2d", "fit_ell_max") == 32);
+    double alpha = csv_get(p, "lattice2d", "alpha"), aerr = csv_get(p, "lattice2d", "alpha_err");
+    assert_true(fabs(alpha - 0.4) < 3 * aerr);
     gsl_rng_free(r);
     remove_tree(root);
     free(root);
 }
 
-/* Real small lattice runs with the fragsed binary (../fragsed from
- * build/tests, or $FS_TEST_FRAGSED): every file is produced, alpha comes out
+/* Real small lattice runs with the fragsed binary ($FS_TEST_FRAGSED, else
+ * FS_BIN from the build, else ../fragsed): every file is produced, alpha comes out
  * positive with a finite error.  Skipped when the binary is absent. */
 static void test_analyze_real_runs(void **state)
 {
     (void)state;
     const char *bin = getenv("FS_TEST_FRAGSED");
+#ifdef FS_BIN
+    if (!bin || !*bin)
+        bin = FS_BIN;
+#endif
     if (!bin || !*bin)
         bin = "../fragsed";
     if (access(bin, X_OK) != 0)
@@ -768,24 +831,24 @@ static void test_analyze_real_runs(void **state)
     const int ells[3] = {4, 8, 16};
     for (int i = 0; i < 3; i++)
         for (int seed = 1; seed <= 2; seed++) {
-            snprintf(cmd, sizeof cmd, "%s run --model lattice2d --L 128 --ell %d --N 8000 --cycles 30 --seed %d "
+            PATHF(cmd, "%s run --model lattice2d --L 128 --ell %d --N 8000 --cycles 30 --seed %d "
                                       "--out %s/runs/l%d_s%d > /dev/null 2>&1",
                      bin, ells[i], seed, root, ells[i], seed);
             if (i == 0 && seed == 1) {
                 char mk[4300];
-                snprintf(mk, sizeof mk, "%s/runs", root);
+                PATHF(mk, "%s/runs", root);
                 assert_int_equal(mkdir(mk, 0755), 0);
             }
             if (system(cmd) != 0)
                 fail_msg("command failed: %s", cmd);
         }
-    snprintf(cmd, sizeof cmd, "%s run --model lattice2d --L 128 --ell 8 --N 8000 --cycles 30 --seed 1 --init needle "
+    PATHF(cmd, "%s run --model lattice2d --L 128 --ell 8 --N 8000 --cycles 30 --seed 1 --init needle "
                               "--out %s/runs/needle_l8 > /dev/null 2>&1", bin, root);
     if (system(cmd) != 0)
         fail_msg("command failed: %s", cmd);
     char rep[4200], runs[4200];
-    snprintf(rep, sizeof rep, "%s/report", root);
-    snprintf(runs, sizeof runs, "%s/runs", root);
+    PATHF(rep, "%s/report", root);
+    PATHF(runs, "%s/runs", root);
     fs_an_options o;
     fs_an_options_default(&o);
     o.out = rep;
@@ -802,10 +865,63 @@ static void test_analyze_real_runs(void **state)
         if (!exists(rep, must[i]))
             fail_msg("missing %s/%s", rep, must[i]);
     char p[4300];
-    snprintf(p, sizeof p, "%s/summary.csv", rep);
+    PATHF(p, "%s/summary.csv", rep);
     double alpha = csv_get(p, "lattice2d", "alpha");
     assert_true(alpha > 0.1 && alpha < 1.0);
     assert_true(isfinite(csv_get(p, "lattice2d", "alpha_err")));
+    remove_tree(root);
+    free(root);
+}
+
+/* The command: a malformed run directory gives exit status 2 and a message
+ * naming it; a directory named twice is read once (the report counts its
+ * runs once).  Needs the fragsed binary; skipped without it. */
+static void test_command_errors(void **state)
+{
+    (void)state;
+    const char *bin = getenv("FS_TEST_FRAGSED");
+#ifdef FS_BIN
+    if (!bin || !*bin)
+        bin = FS_BIN;
+#endif
+    if (!bin || !*bin)
+        bin = "../fragsed";
+    if (access(bin, X_OK) != 0)
+        skip();
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 15);
+    struct synth s;
+    default_synth(&s);
+    s.write_xyz = 0;
+    char good[4200], bad[4200], cmd[13000], errf[4300];
+    PATHF(good, "%s/good", root);
+    PATHF(bad, "%s/bad", root);
+    write_run(good, &s, r);
+    write_run(bad, &s, r);
+    write_file(bad, "params", "model = lattice2d\nL = 256\nN = 100\ncycles = 60\n");
+    PATHF(errf, "%s/err.txt", root);
+    PATHF(cmd, "%s analyze %s %s --out %s/rep --quiet --no-snapshots 2> %s", bin, good, bad, root, errf);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+    FILE *f = fopen(errf, "r");
+    assert_non_null(f);
+    char line[2048] = "";
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    assert_non_null(strstr(line, bad));
+    assert_non_null(strstr(line, "missing key 'ell'"));
+    PATHF(cmd, "%s analyze %s %s/./good --out %s/rep --quiet --no-snapshots --no-gnuplot > /dev/null 2>&1", bin,
+          good, root, root);
+    st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    char p[4300];
+    PATHF(p, "%s/rep/groups.csv", root);
+    assert_true(csv_get(p, "lattice2d", "runs") == 1);
+    PATHF(cmd, "%s analyze %s --out %s/rep --dust-frac 0 2> %s", bin, good, root, errf);
+    st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+    gsl_rng_free(r);
     remove_tree(root);
     free(root);
 }
@@ -825,6 +941,7 @@ int main(void)
         cmocka_unit_test(test_analyze_synthetic),
         cmocka_unit_test(test_analyze_no_gnuplot),
         cmocka_unit_test(test_analyze_real_runs),
+        cmocka_unit_test(test_command_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

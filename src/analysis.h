@@ -1,0 +1,220 @@
+/* analysis.h: turning run directories into the chapter's numbers and figures.
+ *
+ * Owns: reading run directories (the contract of the foundation issue), the
+ * fits (relaxation of h(t), weighted straight lines, power laws), logarithmic
+ * binning of fragment-size histograms, the three tau estimators (MODEL.md §9),
+ * the hopper numbers (MODEL.md §10) and the gnuplot driver.  Like the rest of
+ * the library, nothing here prints or exits: errors come back as fs_status
+ * with a sentence in fs_error, progress and warnings through callbacks.
+ */
+#ifndef FS_ANALYSIS_H
+#define FS_ANALYSIS_H
+
+#include "fragsed.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* ------------------------------------------------------------ run dirs */
+
+/* One run directory, read and checked.  Invariants after a successful
+ * fs_an_run_load: nrows == cycles + 1 and t[i] == i; nm >= 0; m[] strictly
+ * increasing and >= 1; count[] >= 0; D is 2 or 3; h0 > 0. */
+typedef struct fs_an_run {
+    char dir[FS_PATH_MAX];
+    char model[FS_NAME_MAX];
+    char init[FS_PATH_MAX];
+    char variant[FS_NAME_MAX];     /* "standard" or "dust-free" */
+    int D;
+    int64_t L, ell, N, cycles, seed, steady_from;
+    double h0;                     /* N v / L^(D-1) */
+    int64_t nrows;
+    double *t, *h, *fragments;     /* cycles.csv columns, one entry per row */
+    int64_t nm;
+    int64_t *m;                    /* fragments.csv */
+    double *count;
+    char first_xyz[FS_PATH_MAX];   /* initial packing if one is found, else "" */
+    char last_xyz[FS_PATH_MAX];    /* packing.xyz if present, else "" */
+} fs_an_run;
+
+/* Spatial dimension of a model name (lattice3d, lattice2d, offlattice3d,
+ * offlattice2d), 0 if unknown; the particle volume v of MODEL.md §8. */
+int fs_an_model_dim(const char *model);
+double fs_an_model_volume(const char *model);
+
+/* Read dir/params, dir/cycles.csv and dir/fragments.csv.  FS_EINVAL with a
+ * message naming the directory, the file and what is wrong when the directory
+ * is not a complete run. */
+fs_status fs_an_run_load(const char *dir, fs_an_run *r, fs_error *e);
+void fs_an_run_free(fs_an_run *r);
+
+/* A growable list of paths. */
+typedef struct fs_an_paths {
+    char **path;
+    size_t n, cap;
+} fs_an_paths;
+void fs_an_paths_free(fs_an_paths *l);
+
+/* Append root if it holds a `params` file, else every directory below it that
+ * does (depth first, names sorted, so the order is reproducible). */
+fs_status fs_an_find_runs(const char *root, fs_an_paths *out, fs_error *e);
+
+/* ----------------------------------------------------------------- fits */
+
+/* h(t) = hinf - (hinf - hinit) exp(-t/ts).  Errors: square roots of the
+ * diagonal of the covariance (J^T J)^-1 scaled by chi2/(n-3). */
+typedef struct fs_an_relax {
+    double hinf, hinf_err;
+    double hinit, hinit_err;
+    double ts, ts_err;
+    double chi2;
+    size_t n;
+} fs_an_relax;
+fs_status fs_an_fit_relax(const double *t, const double *h, size_t n,
+                          fs_an_relax *out, fs_error *e);
+double fs_an_relax_eval(const fs_an_relax *f, double t);
+
+/* Straight line y = c0 + c1 x.  sigma NULL: ordinary least squares, errors
+ * from the residuals.  sigma given: weights 1/sigma^2 (gsl_fit_wlinear); the
+ * covariance is scaled by chi2/(n-2) when that exceeds 1 (n > 2), so that the
+ * errors are never smaller than the scatter of the points shows. */
+typedef struct fs_an_line {
+    double c0, c1, c0_err, c1_err, cov01;
+    double chi2;
+    size_t n;
+} fs_an_line;
+fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma,
+                         size_t n, fs_an_line *out, fs_error *e);
+
+/* ------------------------------------------------------- log binning */
+
+/* Bins [lo, hi) of integer masses; lower edges round(10^(k/per_decade)),
+ * duplicates removed, so small masses get one bin each.  count is the number
+ * of fragments in the bin (conserved: sum count == total), density the number
+ * per unit mass divided by the total (an estimate of f(m)), density_err its
+ * Poisson error, center the geometric mean of the smallest and largest mass
+ * in the bin.  Only bins up to the largest mass present are made. */
+typedef struct fs_an_bins {
+    size_t n;
+    double *lo, *hi, *center, *count, *density, *density_err;
+    double total;
+} fs_an_bins;
+fs_status fs_an_logbin(const int64_t *m, const double *count, size_t n,
+                       int per_decade, fs_an_bins *out, fs_error *e);
+void fs_an_bins_free(fs_an_bins *b);
+
+/* --------------------------------------------------------------- tau */
+
+/* The dust range: bins with center in [m_min, m_max]; m_max <= 0 means
+ * frac * m_peak, m_peak the position of the maximum of m^2 f(m) over the bins
+ * holding at least peak_min_count fragments (the chunk peak / cutoff). */
+typedef struct fs_an_dust_rule {
+    double m_min;           /* default 2 */
+    double frac;            /* default 0.1 */
+    double m_max;           /* default 0: use frac * m_peak */
+    double peak_min_count;  /* default 10 */
+} fs_an_dust_rule;
+void fs_an_dust_rule_default(fs_an_dust_rule *r);
+double fs_an_peak_mass(const fs_an_bins *b, double min_count);
+
+typedef struct fs_an_tau {
+    double tau, tau_err;
+    double m_lo, m_hi, m_peak;  /* range actually fitted, and the peak */
+    double ln_amp;              /* fitted f(m) = exp(ln_amp) m^-tau over the range */
+    size_t nbins;
+} fs_an_tau;
+/* Weighted fit of ln density vs ln m over the dust range (weights: counts).
+ * FS_EINVAL when fewer than 3 bins with counts lie in the range. */
+fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
+                        fs_an_tau *out, fs_error *e);
+
+/* tau_col: the tau minimising the mismatch S(tau) between the curves
+ * ln(m^tau f) versus ln(m / ell^df) of n distributions (each curve
+ * interpolated linearly at the other curves' points, squared differences over
+ * the summed variances).  Bins with fewer than min_count fragments or centre
+ * below m_min are left out.  Error: sqrt(4/S'') (each pair is compared in
+ * both directions, chi2 = S/2) times sqrt(S_min/(P-1)) when
+ * that exceeds 1 (P compared pairs). */
+typedef struct fs_an_collapse {
+    double tau, tau_err;
+    double cost;
+    size_t pairs;
+} fs_an_collapse;
+fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell,
+                             size_t n, double df, double m_min, double min_count,
+                             fs_an_collapse *out, fs_error *e);
+
+/* ------------------------------------------------------------ analyze */
+
+typedef struct fs_an_options {
+    const char *out;            /* report directory (created; may exist) */
+    int skip_bad;               /* 1: skip bad run directories with a warning */
+    int per_decade;             /* log bins per decade, default 10 */
+    fs_an_dust_rule dust;
+    int snapshots;              /* 1: render first/last packings */
+    int snapshot_width;         /* pixels, default 800 */
+    int gnuplot;                /* 1: run gnuplot when found */
+    int64_t ell_min, ell_max;   /* fits over ell use ell_min <= ell <= ell_max
+                                 * (ell_max 0: no upper limit); default all */
+    int fit_from;               /* first cycle of the h(t) fits; -1: 1 for needle
+                                 * starts (their first cycle is a transient of
+                                 * another kind), 0 otherwise */
+    void (*progress)(void *ctx, const char *stage, size_t done, size_t total);
+    void (*warn)(void *ctx, const char *msg);
+    void *ctx;
+} fs_an_options;
+void fs_an_options_default(fs_an_options *o);
+
+/* Analyse the run directories found under paths and write the report. */
+fs_status fs_an_analyze(const char *const *paths, size_t npaths,
+                        const fs_an_options *o, fs_error *e);
+
+/* -------------------------------------------------------------- hopper */
+
+#define FS_HOP_G 9.81          /* m/s^2 */
+#define FS_HOP_ALPHA_DEFAULT 0.79
+
+typedef struct fs_hop_in {
+    double hamaker;   /* A, J */
+    double density;   /* rho, kg/m^3 */
+    double gap;       /* a, m */
+    double diameter;  /* d, m */
+    double alpha;     /* h_inf/h0 ~ ell^alpha */
+} fs_hop_in;
+typedef struct fs_hop_out {
+    double bo;          /* Bond number */
+    double ell;         /* fragmentation length d max(Bo,1), m */
+    double ell_over_d;
+    double dc;          /* critical diameter, m */
+    double rel_height;  /* h_inf / h_inf(d >= dc) = max(Bo,1)^alpha */
+} fs_hop_out;
+/* Check ranges (all positive and finite, 0 <= alpha <= 3) and compute. */
+fs_status fs_hop_check(const fs_hop_in *in, fs_error *e);
+fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e);
+/* alpha of the first row of REPORT/summary.csv with a finite alpha whose model
+ * is `model` (any model when NULL; offlattice3d preferred, then lattice3d). */
+fs_status fs_hop_alpha_from_report(const char *report, const char *model,
+                                   double *alpha, double *alpha_err,
+                                   char *source, size_t nsource, fs_error *e);
+/* Tabulate over points log-spaced diameters d1..d2 into dir/hopper.csv and
+ * write dir/hopper.gp (+ .dat); run gnuplot when found (*plotted = 1). */
+fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points,
+                       const char *dir, int *plotted, fs_error *e);
+
+/* ---------------------------------------------------------------- plot */
+
+/* 1 if a gnuplot executable is found: $FRAGSED_GNUPLOT (a path, or "none"
+ * to disable), else `gnuplot` on $PATH. */
+int fs_plot_have_gnuplot(void);
+/* Run gnuplot on dir/script with dir as working directory, its output going
+ * to dir/script.log.  *ran = 0 (and FS_OK) when gnuplot is missing. */
+fs_status fs_plot_run(const char *dir, const char *script, int *ran, fs_error *e);
+/* The preamble and closing of a figure script that writes name.png (pngcairo)
+ * and name.svg from the same plot commands. */
+void fs_plot_begin(FILE *f, const char *name, int width, int height);
+void fs_plot_end(FILE *f);
+
+/* Create a directory and missing parents (mkdir -p). */
+fs_status fs_an_mkdirs(const char *path, fs_error *e);
+
+#endif

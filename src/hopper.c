@@ -1,0 +1,199 @@
+/* hopper.c: the hopper prediction of MODEL.md §10 (chapter, Sections 1 and 5).
+ *
+ * Bo = A/(2 pi rho g a^2) d^-2, ell = d max(Bo, 1), d_c = sqrt(A/(2 pi rho g a^2)),
+ * and h_inf/h0 ~ (ell/d)^alpha.  The proportionality constant is unknown, so
+ * the relative height is normalised to the non-cohesive limit: the value 1 for
+ * d >= d_c, and (d/d_c)^(-2 alpha) = Bo^alpha below it.  SI units throughout. */
+#include "analysis.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define HOP_PI 3.14159265358979323846
+
+static fs_status positive(double v, const char *opt, const char *what, const char *example, fs_error *e)
+{
+    if (!(v > 0) || !isfinite(v))
+        return fs_fail(e, FS_EINVAL, "%s: %s must be a finite number > 0 (e.g. %s), got %g", opt, what,
+                       example, v);
+    return FS_OK;
+}
+
+fs_status fs_hop_check(const fs_hop_in *in, fs_error *e)
+{
+    fs_status st;
+    if ((st = positive(in->hamaker, "--hamaker", "the Hamaker constant A in J", "1e-19", e)))
+        return st;
+    if ((st = positive(in->density, "--density", "the particle density rho in kg/m^3", "2200", e)))
+        return st;
+    if ((st = positive(in->gap, "--gap", "the closest surface distance a in m", "4e-10", e)))
+        return st;
+    if ((st = positive(in->diameter, "--diameter", "the particle diameter d in m", "1e-6", e)))
+        return st;
+    if (!(in->alpha >= 0 && in->alpha <= 3))
+        return fs_fail(e, FS_EINVAL, "--alpha: the exponent alpha must be in [0, 3], got %g", in->alpha);
+    return FS_OK;
+}
+
+fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e)
+{
+    fs_status st = fs_hop_check(in, e);
+    if (st)
+        return st;
+    double k = in->hamaker / (2.0 * HOP_PI * in->density * FS_HOP_G * in->gap * in->gap); /* m^2 */
+    out->bo = k / (in->diameter * in->diameter);
+    out->ell_over_d = out->bo > 1 ? out->bo : 1.0;
+    out->ell = in->diameter * out->ell_over_d;
+    out->dc = sqrt(k);
+    out->rel_height = pow(out->ell_over_d, in->alpha);
+    return FS_OK;
+}
+
+fs_status fs_hop_alpha_from_report(const char *report, const char *model, double *alpha,
+                                   double *alpha_err, char *source, size_t nsource, fs_error *e)
+{
+    char path[FS_PATH_MAX];
+    if ((size_t)snprintf(path, sizeof path, "%s/summary.csv", report) >= sizeof path)
+        return fs_fail(e, FS_EINVAL, "--report: path too long");
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "--report: cannot read %s (%s); give the directory written by "
+                       "`fragsed analyze --out`", path, strerror(errno));
+    char *line = NULL;
+    size_t cap = 0;
+    int cm = -1, ca = -1, ce = -1, cv = -1, ci = -1, lineno = 0;
+    /* Preference: the requested model, else offlattice3d, lattice3d, any;
+     * within a model the standard variant and the dense start first. */
+    static const char *pref[] = {"offlattice3d", "lattice3d", "offlattice2d", "lattice2d"};
+    int best_rank = 1 << 30;
+    *alpha = NAN;
+    while (getline(&line, &cap, f) > 0) {
+        lineno++;
+        char *fld[64];
+        int n = 0;
+        char *s = line;
+        while (n < 64) {
+            fld[n++] = s;
+            char *c = strchr(s, ',');
+            if (!c)
+                break;
+            *c = '\0';
+            s = c + 1;
+        }
+        for (int i = 0; i < n; i++)
+            fld[i][strcspn(fld[i], "\r\n")] = '\0';
+        if (lineno == 1) {
+            for (int i = 0; i < n; i++) {
+                if (!strcmp(fld[i], "model"))
+                    cm = i;
+                else if (!strcmp(fld[i], "alpha"))
+                    ca = i;
+                else if (!strcmp(fld[i], "alpha_err"))
+                    ce = i;
+                else if (!strcmp(fld[i], "variant"))
+                    cv = i;
+                else if (!strcmp(fld[i], "init"))
+                    ci = i;
+            }
+            if (cm < 0 || ca < 0)
+                break;
+            continue;
+        }
+        if (n <= cm || n <= ca)
+            continue;
+        double a = strtod(fld[ca], NULL);
+        if (!isfinite(a))
+            continue;
+        int rank;
+        if (model) {
+            if (strcmp(fld[cm], model))
+                continue;
+            rank = 0;
+        } else {
+            rank = 4;
+            for (int k = 0; k < 4; k++)
+                if (!strcmp(fld[cm], pref[k]))
+                    rank = k;
+        }
+        rank *= 4;
+        if (cv >= 0 && cv < n && strcmp(fld[cv], "standard"))
+            rank += 2;
+        if (ci >= 0 && ci < n && strcmp(fld[ci], "dense"))
+            rank += 1;
+        if (rank < best_rank) {
+            best_rank = rank;
+            *alpha = a;
+            *alpha_err = (ce >= 0 && ce < n) ? strtod(fld[ce], NULL) : NAN;
+            snprintf(source, nsource, "%s (model %s, variant %s, init %s)", path, fld[cm],
+                     cv >= 0 && cv < n ? fld[cv] : "?", ci >= 0 && ci < n ? fld[ci] : "?");
+        }
+    }
+    free(line);
+    fclose(f);
+    if (cm < 0 || ca < 0)
+        return fs_fail(e, FS_EINVAL, "--report: %s lacks the columns model and alpha", path);
+    if (!isfinite(*alpha))
+        return fs_fail(e, FS_EINVAL, "--report: %s has no row with a measured alpha%s%s", path,
+                       model ? " for model " : "", model ? model : "");
+    return FS_OK;
+}
+
+fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, const char *dir,
+                       int *plotted, fs_error *e)
+{
+    *plotted = 0;
+    if (!(d1 > 0) || !(d2 > d1) || !isfinite(d2))
+        return fs_fail(e, FS_EINVAL, "--diameter D1:D2 needs 0 < D1 < D2 (in m), got %g:%g", d1, d2);
+    if (points < 2 || points > 100000)
+        return fs_fail(e, FS_EINVAL, "--points must be in 2..100000, got %d", points);
+    fs_hop_in q = *in;
+    q.diameter = d1;
+    fs_status st = fs_hop_check(&q, e);
+    if (st)
+        return st;
+    if ((st = fs_an_mkdirs(dir, e)))
+        return st;
+    char p[FS_PATH_MAX];
+    if ((size_t)snprintf(p, sizeof p, "%s/hopper.csv", dir) >= sizeof p)
+        return fs_fail(e, FS_EINVAL, "--out: path too long");
+    FILE *f = fopen(p, "w");
+    char pd[FS_PATH_MAX];
+    snprintf(pd, sizeof pd, "%s/hopper.dat", dir);
+    FILE *g = f ? fopen(pd, "w") : NULL;
+    if (!f || !g) {
+        if (f)
+            fclose(f);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", f ? pd : p, strerror(errno));
+    }
+    fprintf(f, "d_m,bond_number,ell_m,ell_over_d,dc_m,rel_height\n");
+    fprintf(g, "# d[m] Bo ell[m] ell/d d_c[m] h/h(d>=d_c)   (alpha = %.6g)\n", in->alpha);
+    fs_hop_out o = {0};
+    for (int i = 0; i < points; i++) {
+        q.diameter = d1 * pow(d2 / d1, (double)i / (points - 1));
+        fs_hop_eval(&q, &o, e);
+        fprintf(f, "%.8g,%.8g,%.8g,%.8g,%.8g,%.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
+        fprintf(g, "%.8g %.8g %.8g %.8g %.8g %.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
+    }
+    int bad = ferror(f) || ferror(g);
+    bad |= fclose(f) != 0;
+    bad |= fclose(g) != 0;
+    if (bad)
+        return fs_fail(e, FS_EIO, "error writing %s", p);
+    snprintf(p, sizeof p, "%s/hopper.gp", dir);
+    if (!(f = fopen(p, "w")))
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", p, strerror(errno));
+    fs_plot_begin(f, "hopper", 900, 650);
+    fprintf(f, "  dc = %.10g\n  alpha = %.10g\n", o.dc, in->alpha);
+    fprintf(f, "  set logscale xy\n  set xlabel \"particle diameter d [m]\"\n"
+               "  set ylabel \"relative filling height h_∞(d) / h_∞(d ≥ d_c)\"\n"
+               "  set title sprintf(\"hopper prediction: d_c = %%.3g m, α = %%.3g\", dc, alpha)\n"
+               "  set arrow from dc, graph 0 to dc, graph 1 nohead dashtype 2\n"
+               "  set key bottom left\n  set format x \"10^{%%L}\"\n  set format y \"10^{%%L}\"\n"
+               "  plot \"hopper.dat\" using 1:6 with linespoints pt 7 ps 0.6 lw 2 title \"(d/d_c)^{-2α} for d < d_c, 1 above\"\n");
+    fs_plot_end(f);
+    if (fclose(f) != 0)
+        return fs_fail(e, FS_EIO, "error writing %s", p);
+    return fs_plot_run(dir, "hopper.gp", plotted, e);
+}

@@ -1,0 +1,683 @@
+/* render.c: extended XYZ in, shaded PNG out (`fragsed render`, and the
+ * snapshots of `fragsed analyze`).
+ *
+ * One pass over the particles into a depth buffer: a sphere is a screen-space
+ * impostor whose per-pixel depth and normal follow from the sphere equation,
+ * so no meshes are built and the cost is O(N + covered pixels).  2D disks are
+ * shaded like spheres seen face on; 2D lattice sites are filled squares (they
+ * tile the plane like the chapter's lattice pictures); 3D lattice sites are
+ * drawn as spheres of diameter 1, which shows the pores better than cubes. */
+#include "render.h"
+
+#include <errno.h>
+#include <math.h>
+#include <png.h>
+#include <stdlib.h>
+#include <string.h>
+
+void fs_rn_packing_free(fs_rn_packing *p)
+{
+    if (!p)
+        return;
+    free(p->x);
+    free(p->y);
+    free(p->z);
+    free(p->prop);
+    p->x = p->y = p->z = NULL;
+    p->prop = NULL;
+}
+
+void fs_rn_options_default(fs_rn_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->color = FS_RN_HEIGHT;
+    o->view = FS_RN_SIDE;
+    o->width = 800;
+    o->max_height = 8192;
+}
+
+void fs_rn_image_free(fs_rn_image *img)
+{
+    if (!img)
+        return;
+    free(img->rgb);
+    img->rgb = NULL;
+}
+
+/* ------------------------------------------------------------ reading */
+
+/* Value of key=... in the comment line (quoted or bare), copied into out. */
+static int comment_value(const char *line, const char *key, char *out, size_t n)
+{
+    size_t kl = strlen(key);
+    for (const char *p = line; (p = strstr(p, key)) != NULL; p += kl) {
+        if ((p != line && p[-1] != ' ' && p[-1] != '\t') || p[kl] != '=')
+            continue;
+        const char *v = p + kl + 1;
+        size_t len;
+        if (*v == '"') {
+            v++;
+            const char *q = strchr(v, '"');
+            if (!q)
+                return 0;
+            len = (size_t)(q - v);
+        } else {
+            len = strcspn(v, " \t\r\n");
+        }
+        if (len >= n)
+            return 0;
+        memcpy(out, v, len);
+        out[len] = '\0';
+        return 1;
+    }
+    return 0;
+}
+
+/* ell from the `params` file beside the packing (a run directory), else 0:
+ * fragsed run does not repeat ell in the XYZ comment line. */
+static int64_t ell_from_params(const char *xyz)
+{
+    char p[FS_PATH_MAX];
+    const char *slash = strrchr(xyz, '/');
+    size_t dl = slash ? (size_t)(slash - xyz) : 0;
+    if (dl + 8 >= sizeof p)
+        return 0;
+    if (slash) {
+        memcpy(p, xyz, dl);
+        strcpy(p + dl, "/params");
+    } else {
+        strcpy(p, "params");
+    }
+    FILE *f = fopen(p, "r");
+    if (!f)
+        return 0;
+    char line[512];
+    long long ell = 0;
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, " ell = %lld", &ell) == 1)
+            break;
+    fclose(f);
+    return ell > 0 ? (int64_t)ell : 0;
+}
+
+fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
+{
+    memset(p, 0, sizeof *p);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "%s: cannot open (%s)", path, strerror(errno));
+    char *line = NULL;
+    size_t cap = 0;
+    fs_status st = FS_OK;
+    long long n = -1;
+    if (getline(&line, &cap, f) <= 0 || sscanf(line, "%lld", &n) != 1 || n < 0 || n > (1LL << 40)) {
+        st = fs_fail(e, FS_EINVAL, "%s line 1: expected the number of particles", path);
+        goto out;
+    }
+    if (getline(&line, &cap, f) <= 0) {
+        st = fs_fail(e, FS_EINVAL, "%s line 2: missing comment line", path);
+        goto out;
+    }
+    char val[1024];
+    p->Lx = p->Ly = p->Lz = NAN;
+    if (comment_value(line, "Lattice", val, sizeof val)) {
+        double m[9];
+        if (sscanf(val, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &m[0], &m[1], &m[2], &m[3], &m[4],
+                   &m[5], &m[6], &m[7], &m[8]) == 9) {
+            p->Lx = m[0];
+            p->Ly = m[4];
+            p->Lz = m[8];
+        }
+    }
+    if (comment_value(line, "model", val, sizeof val))
+        {
+        size_t l = strlen(val) < sizeof p->model ? strlen(val) : sizeof p->model - 1;
+        memcpy(p->model, val, l);
+        p->model[l] = '\0';
+    }
+    if (comment_value(line, "ell", val, sizeof val))
+        p->ell = strtoll(val, NULL, 10);
+    /* Column layout from Properties (default species:S:1:pos:R:3). */
+    int cpos = 1, cprop = -1, ncols = 4;
+    if (comment_value(line, "Properties", val, sizeof val)) {
+        int col = 0;
+        cpos = -1;
+        char *save = NULL;
+        for (char *tok = strtok_r(val, ":", &save); tok; tok = strtok_r(NULL, ":", &save)) {
+            char *type = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
+            if (!type || !cnt)
+                break;
+            int k = atoi(cnt);
+            if (!strcmp(tok, "pos") && k == 3)
+                cpos = col;
+            else if ((!strcmp(tok, "fragment") || !strcmp(tok, "cluster") || !strcmp(tok, "frag")) &&
+                     k == 1 && (type[0] == 'I' || type[0] == 'i'))
+                cprop = col;
+            col += k;
+        }
+        ncols = col;
+        if (cpos < 0) {
+            st = fs_fail(e, FS_EINVAL, "%s line 2: Properties has no pos:R:3 column", path);
+            goto out;
+        }
+    }
+    p->n = (size_t)n;
+    p->x = malloc((p->n + 1) * sizeof(double));
+    p->y = malloc((p->n + 1) * sizeof(double));
+    p->z = malloc((p->n + 1) * sizeof(double));
+    if (cprop >= 0)
+        p->prop = malloc((p->n + 1) * sizeof(int64_t));
+    if (!p->x || !p->y || !p->z || (cprop >= 0 && !p->prop)) {
+        st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
+        goto out;
+    }
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < p->n; i++) {
+        if (getline(&line, &cap, f) <= 0) {
+            st = fs_fail(e, FS_EINVAL, "%s: %zu particle lines, the header says %lld", path, i, n);
+            goto out;
+        }
+        char *s = line;
+        double v[3];
+        int got = 0;
+        for (int c = 0; c < ncols; c++) {
+            while (*s == ' ' || *s == '\t')
+                s++;
+            char *end;
+            if (c >= cpos && c < cpos + 3) {
+                v[c - cpos] = strtod(s, &end);
+                if (end == s)
+                    break;
+                got++;
+            } else if (c == cprop) {
+                p->prop[i] = strtoll(s, &end, 10);
+                if (end == s)
+                    break;
+                got++;
+            } else {
+                end = s + strcspn(s, " \t\r\n");
+                if (end == s)
+                    break;
+            }
+            s = end;
+        }
+        if (got != 3 + (cprop >= 0) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+            st = fs_fail(e, FS_EINVAL, "%s line %zu: expected %d columns with a position", path, i + 3,
+                         ncols);
+            goto out;
+        }
+        p->x[i] = v[0];
+        p->y[i] = v[1];
+        p->z[i] = v[2];
+        if (v[1] < ymin)
+            ymin = v[1];
+        if (v[1] > ymax)
+            ymax = v[1];
+    }
+    if (p->ell == 0)
+        p->ell = ell_from_params(path);
+    p->lattice = strncmp(p->model, "lattice", 7) == 0;
+    size_t ml = strlen(p->model);
+    if (ml >= 2 && !strcmp(p->model + ml - 2, "2d"))
+        p->D = 2;
+    else if (ml >= 2 && !strcmp(p->model + ml - 2, "3d"))
+        p->D = 3;
+    else
+        p->D = (p->n == 0 || ymax - ymin < 1e-9) ? 2 : 3;
+    if (!p->lattice && p->model[0] == '\0') {
+        /* No model key: call it a lattice when every coordinate is a site centre. */
+        int lat = p->n > 0;
+        for (size_t i = 0; i < p->n && i < 1000 && lat; i++)
+            lat = fabs(p->x[i] - floor(p->x[i]) - 0.5) < 1e-9 && fabs(p->z[i] - floor(p->z[i]) - 0.5) < 1e-9;
+        p->lattice = lat;
+    }
+    /* Without a Lattice key: the extent of the particles. */
+    if (!isfinite(p->Lx) || !isfinite(p->Ly)) {
+        double xm = 0, ym = 0;
+        for (size_t i = 0; i < p->n; i++) {
+            xm = fmax(xm, p->x[i] + 0.5);
+            ym = fmax(ym, p->y[i] + 0.5);
+        }
+        p->Lx = xm > 0 ? xm : 1;
+        p->Ly = ym > 0 ? ym : 1;
+    }
+out:
+    free(line);
+    fclose(f);
+    if (st)
+        fs_rn_packing_free(p);
+    return st;
+}
+
+/* ---------------------------------------------------------- fragments */
+
+static uint64_t mix64(uint64_t x)
+{
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+}
+
+static size_t uf_find(size_t *par, size_t i)
+{
+    while (par[i] != i) {
+        par[i] = par[par[i]];
+        i = par[i];
+    }
+    return i;
+}
+
+struct cell_entry {
+    uint64_t key;
+    size_t start, count;
+};
+
+static uint64_t cell_key(int64_t cx, int64_t cy, int64_t cz)
+{
+    return ((uint64_t)(cx + (1 << 20)) & 0x1fffff) | (((uint64_t)(cy + (1 << 20)) & 0x1fffff) << 21) |
+           (((uint64_t)(cz + 1) & 0x3fffff) << 42);
+}
+
+struct keyed {
+    uint64_t key;
+    size_t i;
+};
+
+static int cmp_keyed(const void *a, const void *b)
+{
+    const struct keyed *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return x->i < y->i ? -1 : x->i > y->i;
+}
+
+fs_status fs_rn_fragments(const fs_rn_packing *p, int64_t ell, int64_t *id, fs_error *e)
+{
+    if (ell < 1)
+        return fs_fail(e, FS_EINVAL, "--ell: the knife period must be >= 1 to colour by fragment");
+    size_t n = p->n;
+    /* Cells slightly larger than the contact distance 1 + 1e-8: every
+     * contact joins particles in the same or adjacent cells. */
+    const double cs = 1.0 + 1e-6, reach2 = (1.0 + 1e-8) * (1.0 + 1e-8);
+    struct keyed *k = malloc((n + 1) * sizeof *k);
+    size_t *par = malloc((n + 1) * sizeof *par);
+    size_t hcap = 16;
+    while (hcap < 2 * n + 2)
+        hcap *= 2;
+    struct cell_entry *tab = calloc(hcap, sizeof *tab);
+    if (!k || !par || !tab) {
+        free(k);
+        free(par);
+        free(tab);
+        return fs_fail(e, FS_ENOMEM, "out of memory finding fragments");
+    }
+    for (size_t i = 0; i < n; i++) {
+        k[i].key = cell_key((int64_t)floor(p->x[i] / cs), (int64_t)floor(p->y[i] / cs),
+                            (int64_t)floor(p->z[i] / cs));
+        k[i].i = i;
+        par[i] = i;
+    }
+    qsort(k, n, sizeof *k, cmp_keyed);
+    /* Hash table cell key -> run of particles in the sorted array.  Slots
+     * with count 0 are empty (every stored cell holds at least one). */
+    for (size_t a = 0; a < n;) {
+        size_t b = a;
+        while (b < n && k[b].key == k[a].key)
+            b++;
+        size_t h = mix64(k[a].key) & (hcap - 1);
+        while (tab[h].count)
+            h = (h + 1) & (hcap - 1);
+        tab[h].key = k[a].key;
+        tab[h].start = a;
+        tab[h].count = b - a;
+        a = b;
+    }
+    for (size_t i = 0; i < n; i++) {
+        int64_t cx = (int64_t)floor(p->x[i] / cs), cy = (int64_t)floor(p->y[i] / cs),
+                cz = (int64_t)floor(p->z[i] / cs);
+        int64_t bx = (int64_t)floor(p->x[i] / (double)ell), by = (int64_t)floor(p->y[i] / (double)ell),
+                bz = (int64_t)floor(p->z[i] / (double)ell);
+        for (int dz = -1; dz <= 1; dz++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++) {
+                    if (cz + dz < -1)
+                        continue;
+                    uint64_t key = cell_key(cx + dx, cy + dy, cz + dz);
+                    size_t h = mix64(key) & (hcap - 1);
+                    while (tab[h].count && tab[h].key != key)
+                        h = (h + 1) & (hcap - 1);
+                    if (!tab[h].count)
+                        continue;
+                    for (size_t q = tab[h].start; q < tab[h].start + tab[h].count; q++) {
+                        size_t j = k[q].i;
+                        if (j <= i)
+                            continue;
+                        double ddx = p->x[j] - p->x[i], ddy = p->y[j] - p->y[i], ddz = p->z[j] - p->z[i];
+                        if (ddx * ddx + ddy * ddy + ddz * ddz > reach2)
+                            continue;
+                        /* Bonds between boxes are cut by the knives. */
+                        if ((int64_t)floor(p->x[j] / (double)ell) != bx ||
+                            (int64_t)floor(p->y[j] / (double)ell) != by ||
+                            (int64_t)floor(p->z[j] / (double)ell) != bz)
+                            continue;
+                        size_t ri = uf_find(par, i), rj = uf_find(par, j);
+                        if (ri < rj)
+                            par[rj] = ri;
+                        else if (rj < ri)
+                            par[ri] = rj;
+                    }
+                }
+    }
+    for (size_t i = 0; i < n; i++)
+        id[i] = (int64_t)uf_find(par, i);
+    free(k);
+    free(par);
+    free(tab);
+    return FS_OK;
+}
+
+/* ------------------------------------------------------------ drawing */
+
+/* A viridis-like ramp: dark blue-violet at the ground, yellow at the top. */
+static void ramp(double t, double rgb[3])
+{
+    static const double stop[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+    if (!(t > 0))
+        t = 0;
+    if (t > 1)
+        t = 1;
+    double u = t * 4;
+    int k = (int)u;
+    if (k > 3)
+        k = 3;
+    double w = u - k;
+    for (int c = 0; c < 3; c++)
+        rgb[c] = ((1 - w) * stop[k][c] + w * stop[k + 1][c]) / 255.0;
+}
+
+/* Distinct colours for fragment ids: golden-ratio hue steps of a hash. */
+static void id_color(int64_t id, double rgb[3])
+{
+    uint64_t h = mix64((uint64_t)id);
+    double hue = fmod((double)(h >> 11) * (1.0 / 9007199254740992.0) * 7.0 * 0.618033988749895, 1.0) * 6.0;
+    double s = 0.55 + 0.35 * (double)((h >> 3) & 0xff) / 255.0, v = 0.95;
+    int i = (int)hue;
+    double f = hue - i, pp = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+    double r, g, b;
+    switch (i % 6) {
+    case 0: r = v; g = t; b = pp; break;
+    case 1: r = q; g = v; b = pp; break;
+    case 2: r = pp; g = v; b = t; break;
+    case 3: r = pp; g = q; b = v; break;
+    case 4: r = t; g = pp; b = v; break;
+    default: r = v; g = pp; b = q; break;
+    }
+    rgb[0] = r;
+    rgb[1] = g;
+    rgb[2] = b;
+}
+
+struct camera {
+    fs_rn_view view;
+    double s;                 /* pixels per unit (orthographic) or focal length */
+    double u0, v1;            /* world coordinates of the left and top image edges */
+    double cam[3], fw[3], rt[3], up[3];
+    int w, h;
+};
+
+/* Screen position (pixels), depth (smaller is nearer) and pixel radius of a
+ * particle of radius 1/2 at (x, y, z). */
+static int project(const struct camera *c, double x, double y, double z, double *px, double *py,
+                   double *depth, double *rad)
+{
+    switch (c->view) {
+    case FS_RN_SIDE:
+        *px = (x - c->u0) * c->s;
+        *py = (c->v1 - z) * c->s;
+        *depth = y;
+        *rad = 0.5 * c->s;
+        return 1;
+    case FS_RN_TOP:
+        *px = (x - c->u0) * c->s;
+        *py = (c->v1 - y) * c->s;
+        *depth = -z;
+        *rad = 0.5 * c->s;
+        return 1;
+    default: {
+        double q[3] = {x - c->cam[0], y - c->cam[1], z - c->cam[2]};
+        double zc = q[0] * c->fw[0] + q[1] * c->fw[1] + q[2] * c->fw[2];
+        if (zc < 1.0)
+            return 0;
+        double xc = q[0] * c->rt[0] + q[1] * c->rt[1] + q[2] * c->rt[2];
+        double yc = q[0] * c->up[0] + q[1] * c->up[1] + q[2] * c->up[2];
+        *px = (xc / zc - c->u0) * c->s;
+        *py = (c->v1 - yc / zc) * c->s;
+        *depth = zc;
+        *rad = 0.5 * c->s / zc;
+        return 1;
+    }
+    }
+}
+
+static void cross(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void normalize(double a[3])
+{
+    double n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    a[0] /= n;
+    a[1] /= n;
+    a[2] /= n;
+}
+
+fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_image *img, fs_error *e)
+{
+    memset(img, 0, sizeof *img);
+    if (o->width < 16 || o->width > 32768)
+        return fs_fail(e, FS_EINVAL, "--width must be in 16..32768, got %d", o->width);
+    int maxh = o->max_height > 0 ? o->max_height : 8192;
+    if (p->D == 2 && o->view != FS_RN_SIDE)
+        return fs_fail(e, FS_EINVAL, "--view: a 2D packing can only be drawn with --view side");
+    if (o->slab && !(o->slab1 > o->slab0))
+        return fs_fail(e, FS_EINVAL, "--slab Z0:Z1 needs Z0 < Z1, got %g:%g", o->slab0, o->slab1);
+    double zmax = 0.5;
+    for (size_t i = 0; i < p->n; i++)
+        if (p->z[i] + 0.5 > zmax)
+            zmax = p->z[i] + 0.5;
+    struct camera c;
+    memset(&c, 0, sizeof c);
+    c.view = o->view;
+    double lx = p->Lx > 0 ? p->Lx : 1, ly = p->Ly > 0 ? p->Ly : 1;
+    if (o->view == FS_RN_SIDE || o->view == FS_RN_TOP) {
+        double vext = o->view == FS_RN_SIDE ? zmax : ly;
+        c.s = (double)o->width / lx;
+        if (vext * c.s > maxh)
+            c.s = maxh / vext;
+        c.u0 = 0;
+        c.v1 = vext;
+        c.w = (int)ceil(lx * c.s - 1e-9);
+        c.h = (int)ceil(vext * c.s - 1e-9);
+    } else {
+        /* Camera in front (-y), to the left (-x) and above, looking at the
+         * centre of the box [0,Lx]x[0,Ly]x[0,zmax]. */
+        double ctr[3] = {lx / 2, ly / 2, zmax / 2};
+        double rad = sqrt(lx * lx + ly * ly + zmax * zmax) / 2;
+        double az = 30 * 3.14159265358979323846 / 180, el = 25 * 3.14159265358979323846 / 180;
+        double dvec[3] = {-sin(az) * cos(el), -cos(az) * cos(el), sin(el)};
+        double dist = 3.0 * rad;
+        for (int k = 0; k < 3; k++) {
+            c.cam[k] = ctr[k] + dist * dvec[k];
+            c.fw[k] = -dvec[k];
+        }
+        double zup[3] = {0, 0, 1};
+        cross(c.fw, zup, c.rt);
+        normalize(c.rt);
+        cross(c.rt, c.fw, c.up);
+        /* Fit the projected corners of the box into the image. */
+        double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY;
+        c.s = 1;
+        c.u0 = 0;
+        c.v1 = 0;
+        for (int k = 0; k < 8; k++) {
+            double px, py, d, r;
+            project(&c, (k & 1) ? lx : 0, (k & 2) ? ly : 0, (k & 4) ? zmax : 0, &px, &py, &d, &r);
+            /* with s = 1, u0 = v1 = 0: px = u, py = -v */
+            umin = fmin(umin, px);
+            umax = fmax(umax, px);
+            vmin = fmin(vmin, -py);
+            vmax = fmax(vmax, -py);
+        }
+        double pad = 0.03 * (umax - umin);
+        umin -= pad;
+        umax += pad;
+        vmin -= pad;
+        vmax += pad;
+        c.s = o->width / (umax - umin);
+        if ((vmax - vmin) * c.s > maxh)
+            c.s = maxh / (vmax - vmin);
+        c.u0 = umin;
+        c.v1 = vmax;
+        c.w = (int)ceil((umax - umin) * c.s);
+        c.h = (int)ceil((vmax - vmin) * c.s);
+    }
+    if (c.w < 1)
+        c.w = 1;
+    if (c.h < 1)
+        c.h = 1;
+    img->w = c.w;
+    img->h = c.h;
+    size_t npix = (size_t)c.w * (size_t)c.h;
+    img->rgb = malloc(npix * 3);
+    float *zb = malloc(npix * sizeof *zb);
+    int64_t *ids = NULL;
+    if (o->color == FS_RN_FRAGMENT && !p->prop)
+        ids = malloc((p->n + 1) * sizeof *ids);
+    if (!img->rgb || !zb || (o->color == FS_RN_FRAGMENT && !p->prop && !ids)) {
+        free(zb);
+        free(ids);
+        fs_rn_image_free(img);
+        return fs_fail(e, FS_ENOMEM, "out of memory for a %dx%d image", c.w, c.h);
+    }
+    if (ids) {
+        int64_t ell = o->ell > 0 ? o->ell : p->ell;
+        fs_status st = fs_rn_fragments(p, ell, ids, e);
+        if (st) {
+            free(zb);
+            free(ids);
+            fs_rn_image_free(img);
+            return st;
+        }
+    }
+    memset(img->rgb, 255, npix * 3);
+    for (size_t i = 0; i < npix; i++)
+        zb[i] = INFINITY;
+    /* Light from the upper left, in front (camera coordinates: x right,
+     * y up, z toward the viewer). */
+    double L[3] = {-0.45, 0.6, 0.66};
+    normalize(L);
+    double H[3] = {L[0], L[1], L[2] + 1};
+    normalize(H);
+    int squares = p->lattice && p->D == 2;
+    for (size_t i = 0; i < p->n; i++) {
+        if (o->slab) {
+            double dc = o->view == FS_RN_TOP ? p->z[i] : p->y[i];
+            if (dc < o->slab0 || dc > o->slab1)
+                continue;
+        }
+        double px, py, depth, r;
+        if (!project(&c, p->x[i], p->y[i], p->z[i], &px, &py, &depth, &r))
+            continue;
+        /* Below half a pixel a particle could miss every pixel centre: give
+         * it at least the pixel it falls in, so thin structures stay visible. */
+        if (r < 0.5)
+            r = 0.5;
+        double col[3];
+        if (o->color == FS_RN_FRAGMENT)
+            id_color(p->prop ? p->prop[i] : ids[i], col);
+        else
+            ramp(p->z[i] / zmax, col);
+        int x0 = (int)floor(px - r), x1 = (int)ceil(px + r), y0 = (int)floor(py - r), y1 = (int)ceil(py + r);
+        if (x0 < 0)
+            x0 = 0;
+        if (y0 < 0)
+            y0 = 0;
+        if (x1 > c.w - 1)
+            x1 = c.w - 1;
+        if (y1 > c.h - 1)
+            y1 = c.h - 1;
+        for (int yy = y0; yy <= y1; yy++)
+            for (int xx = x0; xx <= x1; xx++) {
+                double dx = (xx + 0.5 - px) / r, dy = (py - (yy + 0.5)) / r;
+                double shade, d;
+                if (squares) {
+                    if (fabs(dx) > 1 || fabs(dy) > 1)
+                        continue;
+                    /* a faint bevel so that neighbouring sites stay visible */
+                    double m = fmax(fabs(dx), fabs(dy));
+                    shade = m > 0.8 ? 0.78 : 1.0;
+                    d = depth;
+                } else {
+                    double q = dx * dx + dy * dy;
+                    if (q > 1)
+                        continue;
+                    double nz = sqrt(1 - q);
+                    double diff = dx * L[0] + dy * L[1] + nz * L[2];
+                    double spec = dx * H[0] + dy * H[1] + nz * H[2];
+                    shade = 0.28 + 0.72 * (diff > 0 ? diff : 0);
+                    if (spec > 0)
+                        shade += 0.25 * pow(spec, 24);
+                    d = depth - 0.5 * nz;   /* world radius 1/2 */
+                }
+                size_t pix = (size_t)yy * (size_t)c.w + (size_t)xx;
+                if (!(d < zb[pix]))
+                    continue;
+                zb[pix] = (float)d;
+                for (int k = 0; k < 3; k++) {
+                    double v = col[k] * shade;
+                    if (v > 1)
+                        v = 1;
+                    img->rgb[3 * pix + (size_t)k] = (unsigned char)(v * 255 + 0.5);
+                }
+            }
+    }
+    free(zb);
+    free(ids);
+    return FS_OK;
+}
+
+fs_status fs_rn_write_png(const fs_rn_image *img, const char *path, fs_error *e)
+{
+    png_image pi;
+    memset(&pi, 0, sizeof pi);
+    pi.version = PNG_IMAGE_VERSION;
+    pi.width = (png_uint_32)img->w;
+    pi.height = (png_uint_32)img->h;
+    pi.format = PNG_FORMAT_RGB;
+    if (!png_image_write_to_file(&pi, path, 0, img->rgb, 0, NULL)) {
+        fs_status st = fs_fail(e, FS_EIO, "cannot write %s: %s", path, pi.message);
+        png_image_free(&pi);
+        return st;
+    }
+    return FS_OK;
+}
+
+fs_status fs_rn_render_file(const char *xyz, const char *png, const fs_rn_options *o, fs_error *e)
+{
+    fs_rn_packing p;
+    fs_status st = fs_rn_read_xyz(xyz, &p, e);
+    if (st)
+        return st;
+    fs_rn_image img;
+    st = fs_rn_render(&p, o, &img, e);
+    fs_rn_packing_free(&p);
+    if (st)
+        return st;
+    st = fs_rn_write_png(&img, png, e);
+    fs_rn_image_free(&img);
+    return st;
+}

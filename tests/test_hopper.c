@@ -1,0 +1,202 @@
+/* test_hopper.c: the hopper numbers of MODEL.md §10 against a hand
+ * calculation, the range checks, alpha from a report, the table, and the
+ * command's exit status for bad input. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "analysis.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+/* snprintf into a fixed buffer, failing the test instead of truncating. */
+#define PATHF(buf, ...)                                                   \
+    do {                                                                  \
+        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf) \
+            fail_msg("path too long");                                    \
+    } while (0)
+
+static int close_rel(double a, double b, double tol)
+{
+    return fabs(a - b) <= tol * fabs(b);
+}
+
+/* A = 1e-19 J, rho = 2000 kg/m^3, a = 4e-10 m, d = 1 um, alpha = 0.79.
+ * By hand: rho g a^2 = 2000 * 9.81 * 1.6e-19 = 3.1392e-15 kg/s^2;
+ * times 2 pi (6.2831853): 1.972417e-14; A / that = K = 5.069925e-6 m^2;
+ * Bo = K / d^2 = 5.069925e6; ell = d Bo = 5.069925 m;
+ * d_c = sqrt(K) = 2.251649e-3 m; h/h(d >= d_c) = Bo^0.79
+ * = exp(0.79 * 15.438837) = exp(12.196681) = 1.98131e5.
+ * Agreement to 1e-5 relative (the hand values have 7 digits). */
+static void test_hand_calculation(void **state)
+{
+    (void)state;
+    fs_hop_in in = {1e-19, 2000, 4e-10, 1e-6, 0.79};
+    fs_hop_out o;
+    fs_error e;
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    assert_true(close_rel(o.bo, 5.069925e6, 1e-5));
+    assert_true(close_rel(o.ell, 5.069925, 1e-5));
+    assert_true(close_rel(o.ell_over_d, 5.069925e6, 1e-5));
+    assert_true(close_rel(o.dc, 2.251649e-3, 1e-5));
+    assert_true(close_rel(o.rel_height, 1.98131e5, 1e-4));
+    /* (d/d_c)^(-2 alpha) is the same number */
+    assert_true(close_rel(o.rel_height, pow(1e-6 / o.dc, -2 * 0.79), 1e-12));
+    /* above d_c: ell = d and the relative height is 1 */
+    in.diameter = 1e-2;
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    assert_true(close_rel(o.bo, 5.069925e-2, 1e-5));
+    assert_true(o.ell == 1e-2 && o.ell_over_d == 1.0 && o.rel_height == 1.0);
+    /* exactly at d_c: Bo = 1 */
+    in.diameter = 2.251649e-3;
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    assert_true(fabs(o.bo - 1) < 1e-5);
+}
+
+/* Each parameter out of range: FS_EINVAL naming the option and the range. */
+static void test_ranges(void **state)
+{
+    (void)state;
+    fs_hop_out o;
+    fs_error e;
+    struct {
+        fs_hop_in in;
+        const char *expect;
+    } cases[] = {
+        {{-1e-19, 2000, 4e-10, 1e-6, 0.79}, "--hamaker"},
+        {{1e-19, 0, 4e-10, 1e-6, 0.79}, "--density"},
+        {{1e-19, 2000, NAN, 1e-6, 0.79}, "--gap"},
+        {{1e-19, 2000, 4e-10, INFINITY, 0.79}, "--diameter"},
+        {{1e-19, 2000, 4e-10, 1e-6, 3.5}, "--alpha: the exponent alpha must be in [0, 3]"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        assert_int_equal(fs_hop_eval(&cases[k].in, &o, &e), FS_EINVAL);
+        if (!strstr(e.msg, cases[k].expect))
+            fail_msg("message '%s' lacks '%s'", e.msg, cases[k].expect);
+    }
+    assert_non_null(strstr(cases[0].expect, "--hamaker"));
+}
+
+/* alpha from a report's summary.csv: offlattice3d preferred without --model,
+ * the requested model with it, an error when none has a finite alpha. */
+static void test_alpha_from_report(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/fs_test_hopper_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char p[256];
+    PATHF(p, "%s/summary.csv", dir);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fprintf(f, "model,variant,init,D,alpha,alpha_err\n"
+               "lattice2d,standard,dense,2,0.41,0.01\n"
+               "offlattice3d,standard,needle,3,0.80,0.03\n"
+               "offlattice3d,standard,dense,3,0.78,0.02\n"
+               "lattice3d,standard,dense,3,nan,nan\n");
+    fclose(f);
+    double a, ae;
+    char src[4200];
+    fs_error e;
+    assert_int_equal(fs_hop_alpha_from_report(dir, NULL, &a, &ae, src, sizeof src, &e), FS_OK);
+    assert_true(a == 0.78 && ae == 0.02);
+    assert_non_null(strstr(src, "offlattice3d"));
+    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice2d", &a, &ae, src, sizeof src, &e), FS_OK);
+    assert_true(a == 0.41);
+    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice3d", &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "no row with a measured alpha"));
+    char missing[300];
+    PATHF(missing, "%s/nothing", dir);
+    assert_int_equal(fs_hop_alpha_from_report(missing, NULL, &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--report"));
+
+    /* the table: points log-spaced from d1 to d2, the plot script beside it */
+    fs_hop_in in = {1e-19, 2000, 4e-10, 1e-6, 0.79};
+    int plotted = -1;
+    setenv("FRAGSED_GNUPLOT", "none", 1);
+    assert_int_equal(fs_hop_table(&in, 1e-8, 1e-2, 7, dir, &plotted, &e), FS_OK);
+    unsetenv("FRAGSED_GNUPLOT");
+    assert_int_equal(plotted, 0);
+    PATHF(p, "%s/hopper.csv", dir);
+    f = fopen(p, "r");
+    assert_non_null(f);
+    char line[512];
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_non_null(strstr(line, "d_m,bond_number,ell_m,ell_over_d,dc_m,rel_height"));
+    int rows = 0;
+    double d, bo, ell, eod, dc, rel, dfirst = 0, rlast = 0;
+    while (fscanf(f, "%lf,%lf,%lf,%lf,%lf,%lf", &d, &bo, &ell, &eod, &dc, &rel) == 6) {
+        if (rows == 0)
+            dfirst = d;
+        if (rows == 2)
+            assert_true(close_rel(d, 1e-6, 1e-6) && close_rel(bo, 5.069925e6, 1e-5));
+        rlast = rel;
+        rows++;
+    }
+    fclose(f);
+    assert_int_equal(rows, 7);
+    assert_true(close_rel(dfirst, 1e-8, 1e-6));
+    assert_true(rlast == 1.0);
+    PATHF(p, "%s/hopper.gp", dir);
+    assert_int_equal(access(p, R_OK), 0);
+    assert_int_equal(fs_hop_table(&in, 1e-2, 1e-8, 7, dir, &plotted, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "0 < D1 < D2"));
+    char cmd[400];
+    PATHF(cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+/* The command: exit status 2 and a message naming the option for bad input;
+ * 0 and the Bond number on stdout for good input.  Needs the binary. */
+static void test_command(void **state)
+{
+    (void)state;
+#ifdef FS_BIN
+    const char *bin = FS_BIN;
+#else
+    const char *bin = "../fragsed";
+#endif
+    if (access(bin, X_OK) != 0)
+        skip();
+    char cmd[1200];
+    PATHF(cmd, "%s hopper --hamaker 1e-19 --density -5 --gap 4e-10 --diameter 1e-6 2>/tmp/fs_hop_err.txt", bin);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+    FILE *f = fopen("/tmp/fs_hop_err.txt", "r");
+    assert_non_null(f);
+    char line[1024] = "";
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    assert_non_null(strstr(line, "--density"));
+    assert_non_null(strstr(line, "> 0"));
+    PATHF(cmd, "%s hopper --hamaker 1e-19 --density 2000 --gap 4e-10 --diameter 1e-6 > /tmp/fs_hop_out.txt", bin);
+    st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    f = fopen("/tmp/fs_hop_out.txt", "r");
+    assert_non_null(f);
+    static char text[8192];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    text[n] = 0;
+    fclose(f);
+    assert_non_null(strstr(text, "Bond number Bo                 = 5.06992e+06"));
+    unlink("/tmp/fs_hop_err.txt");
+    unlink("/tmp/fs_hop_out.txt");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hand_calculation),
+        cmocka_unit_test(test_ranges),
+        cmocka_unit_test(test_alpha_from_report),
+        cmocka_unit_test(test_command),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
