@@ -568,10 +568,11 @@ typedef struct run_result {
 typedef struct group {
     char model[FS_NAME_MAX], variant[FS_NAME_MAX], init[FS_PATH_MAX];
     char name[256];
-    int64_t ell;
+    int64_t L, ell;         /* the group key is (model, variant, init, L, ell) */
     int D;
     size_t *run, nrun;
-    double h0;
+    int64_t N_min, N_max;   /* runs of a group may differ in N (and so in h0) */
+    double h0;              /* mean of the runs' h0 */
     int64_t fit_from;       /* first cycle of the h(t) fits */
     /* h(t), averaged over the seeds (t up to the shortest run) */
     size_t nt;
@@ -619,7 +620,8 @@ static const chapter *chapter_for(const char *model, const char *variant)
 typedef struct series {
     char model[FS_NAME_MAX], variant[FS_NAME_MAX], init[FS_PATH_MAX];
     char name[256];
-    char label[300];        /* for figure titles: "model variant init" */
+    char label[300];        /* for figure titles: "model variant init L = ..." */
+    int64_t L;              /* the series key is (model, variant, init, L) */
     int D;
     size_t *g, ng;          /* groups, sorted by ell */
     size_t nruns;
@@ -690,6 +692,20 @@ static void sanitize(char *s)
         if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') ||
               *s == '-' || *s == '.'))
             *s = '_';
+}
+
+/* prefix + suffix into buf, shortening the prefix when it does not fit, so
+ * that the key parts in the suffix (L, ell) always survive. */
+static void key_name(char *buf, size_t n, const char *prefix, const char *suffix)
+{
+    size_t ls = strlen(suffix), lp = strlen(prefix);
+    if (ls >= n)
+        ls = n - 1;
+    if (lp > n - 1 - ls)
+        lp = n - 1 - ls;
+    memcpy(buf, prefix, lp);
+    memcpy(buf + lp, suffix, ls);
+    buf[lp + ls] = '\0';
 }
 
 static const char *init_label(const char *init)
@@ -1225,8 +1241,8 @@ static fs_status fig_ht(ctx *c, const series *s, const size_t *gi, size_t ng, co
         return st;
     for (size_t i = 0; i < ng; i++) {
         const group *g = &c->groups[gi[i]];
-        fprintf(f, "# block %zu: %s ell = %lld init = %s; columns: t h_mean h_sd h_fit\n", i,
-                g->model, (long long)g->ell, g->init);
+        fprintf(f, "# block %zu: %s L = %lld ell = %lld init = %s; columns: t h_mean h_sd h_fit\n", i,
+                g->model, (long long)g->L, (long long)g->ell, g->init);
         for (size_t j = 0; j < g->nt; j++)
             fprintf(f, "%.0f %.10g %.10g %.10g\n", g->t[j], g->hmean[j], g->hsd[j],
                     g->pooled_ok && g->t[j] >= (double)g->fit_from ? fs_an_relax_eval(&g->pooled, g->t[j]) : NAN);
@@ -1457,7 +1473,7 @@ static fs_status write_summary(ctx *c, fs_error *e)
     FILE *f = open_out(c->o->out, "summary.csv", e, &st);
     if (!f)
         return st;
-    fprintf(f, "model,variant,init,D,n_ell,n_runs,alpha,alpha_err,df,df_err,alpha_steady,"
+    fprintf(f, "model,variant,init,L,D,n_ell,n_runs,alpha,alpha_err,df,df_err,alpha_steady,"
                "alpha_steady_err,ts_slope,ts_slope_err,ts_intercept,ts_intercept_err,tau_inf,"
                "tau_inf_err,beta,beta_err,tau_mom,tau_mom_err,tau_col,tau_col_err,relation_fit,"
                "relation_fit_err,relation_col,relation_col_err,relation_mom,relation_mom_err,"
@@ -1466,7 +1482,8 @@ static fs_status write_summary(ctx *c, fs_error *e)
     for (size_t i = 0; i < c->nser; i++) {
         const series *s = &c->ser[i];
         const chapter *ch = chapter_for(s->model, s->variant);
-        fprintf(f, "%s,%s,%s,%d,%zu,%zu", s->model, s->variant, init_label(s->init), s->D, s->ng, s->nruns);
+        fprintf(f, "%s,%s,%s,%lld,%d,%zu,%zu", s->model, s->variant, init_label(s->init), (long long)s->L,
+                s->D, s->ng, s->nruns);
         csv_num(f, s->alpha);
         csv_num(f, s->alpha_err);
         csv_num(f, s->df);
@@ -1511,8 +1528,9 @@ static fs_status write_summary(ctx *c, fs_error *e)
     for (size_t i = 0; i < c->ngroups; i++) {
         const group *g = &c->groups[i];
         const fs_an_run *r = &c->runs[g->run[0]];
+        /* N: the run with the lowest seed's (runs.csv has every run's) */
         fprintf(f, "%s,%s,%s,%lld,%zu,%lld,%lld", g->model, g->variant, init_label(g->init),
-                (long long)g->ell, g->nrun, (long long)r->L, (long long)r->N);
+                (long long)g->ell, g->nrun, (long long)g->L, (long long)r->N);
         csv_num(f, g->h0);
         csv_num(f, g->rel);
         csv_num(f, g->rel_err);
@@ -1547,8 +1565,9 @@ static fs_status write_report(ctx *c, fs_error *e)
     if (!f)
         return st;
     fprintf(f, "# fragsed analysis report\n\n");
-    fprintf(f, "%zu run directories in %zu groups (model, ell, init, variant) and %zu series "
-               "(model, variant, init).\n\n", c->nruns, c->ngroups, c->nser);
+    fprintf(f, "%zu run directories in %zu groups (model, variant, init, L, ℓ) and %zu series "
+               "(model, variant, init, L). Runs of different L are never pooled: h∞/h0 at fixed ℓ "
+               "depends on L through finite-size effects.\n\n", c->nruns, c->ngroups, c->nser);
     if (c->nskipped) {
         fprintf(f, "Skipped (bad or incomplete, `--skip-bad`):\n\n");
         for (size_t i = 0; i < c->nskipped; i++)
@@ -1564,9 +1583,9 @@ static fs_status write_report(ctx *c, fs_error *e)
         fprintf(f, "> gnuplot failed on at least one figure: %s\n\n", c->gnuplot_msg);
 
     fprintf(f, "## Exponents: this project and the chapter (MODEL.md §9)\n\n");
-    fprintf(f, "| series | runs | ℓ values | α | d_f = D − α | τ_fit (ℓ→∞) | τ_mom | τ_col | "
+    fprintf(f, "| series | L | runs | ℓ values | α | d_f = D − α | τ_fit (ℓ→∞) | τ_mom | τ_col | "
                "d_f(2 − τ_fit) | d_f(2 − τ_col) | β = d_f(2 − τ_mom) |\n");
-    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|\n");
+    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     char a[64], b[64], t1[64], t2[64], t3[64], r1[64], r2[64], r3[64];
     for (size_t i = 0; i < c->nser; i++) {
         const series *s = &c->ser[i];
@@ -1578,7 +1597,7 @@ static fs_status write_report(ctx *c, fs_error *e)
         fmt_pm(r1, sizeof r1, s->rel_fit, s->rel_fit_err);
         fmt_pm(r2, sizeof r2, s->rel_col, s->rel_col_err);
         fmt_pm(r3, sizeof r3, s->beta, s->beta_err);
-        fprintf(f, "| %s | %zu | ", s->name, s->nruns);
+        fprintf(f, "| %s | %lld | %zu | ", s->name, (long long)s->L, s->nruns);
         for (size_t k = 0; k < s->ng; k++) {
             int64_t l = c->groups[s->g[k]].ell;
             /* ell left out of the fits (--ell-min/--ell-max) in parentheses */
@@ -1590,7 +1609,7 @@ static fs_status write_report(ctx *c, fs_error *e)
             fmt_pm(a, sizeof a, ch->alpha, ch->alpha_err);
             fmt_pm(b, sizeof b, ch->df, ch->df_err);
             fmt_pm(t1, sizeof t1, ch->tau, ch->tau_err);
-            fprintf(f, "| *chapter: %s %s* | | | %s | %s | %s | | | %s | | |\n", ch->model, ch->variant, a, b,
+            fprintf(f, "| *chapter: %s %s* | | | | %s | %s | %s | | | %s | | |\n", ch->model, ch->variant, a, b,
                     t1, isfinite(ch->rel) ? (snprintf(r1, sizeof r1, "%.2f", ch->rel), r1) : "(relation fails)");
         }
     }
@@ -1624,8 +1643,8 @@ static fs_status write_report(ctx *c, fs_error *e)
         fprintf(f, "## %s\n\n", s->name);
         if (s->notes[0])
             fprintf(f, "Notes: %s\n\n", s->notes);
-        fprintf(f, "| ℓ | runs | h∞/h0 (fit) | h/h0 (steady mean) | t_s | τ(ℓ) | dust range | m̄ |\n");
-        fprintf(f, "|---|---|---|---|---|---|---|---|\n");
+        fprintf(f, "| L | ℓ | N | runs | h∞/h0 (fit) | h/h0 (steady mean) | t_s | τ(ℓ) | dust range | m̄ |\n");
+        fprintf(f, "|---|---|---|---|---|---|---|---|---|---|\n");
         for (size_t k = 0; k < s->ng; k++) {
             const group *g = &c->groups[s->g[k]];
             fmt_pm(a, sizeof a, g->rel, g->rel_err);
@@ -1633,7 +1652,12 @@ static fs_status write_report(ctx *c, fs_error *e)
             fmt_pm(t1, sizeof t1, g->ts, g->ts_err);
             fmt_pm(t2, sizeof t2, g->tau_ok ? g->tau.tau : NAN, g->tau.tau_err);
             fmt_pm(t3, sizeof t3, g->mbar, g->mbar_err);
-            fprintf(f, "| %lld | %zu | %s | %s | %s | %s | ", (long long)g->ell, g->nrun, a, b, t1, t2);
+            if (g->N_min == g->N_max)
+                fprintf(f, "| %lld | %lld | %lld | %zu | %s | %s | %s | %s | ", (long long)g->L, (long long)g->ell,
+                        (long long)g->N_min, g->nrun, a, b, t1, t2);
+            else
+                fprintf(f, "| %lld | %lld | %lld–%lld | %zu | %s | %s | %s | %s | ", (long long)g->L,
+                        (long long)g->ell, (long long)g->N_min, (long long)g->N_max, g->nrun, a, b, t1, t2);
             if (g->tau_ok)
                 fprintf(f, "%g–%g (%zu bins) | %s |\n", g->tau.m_lo, g->tau.m_hi, g->tau.nbins, t3);
             else
@@ -1683,24 +1707,25 @@ static fs_status write_report(ctx *c, fs_error *e)
         for (size_t j = 0; j < c->ngroups; j++) {
             const group *h = &c->groups[j];
             if (strcmp(h->init, "needle") || strcmp(h->model, g->model) || strcmp(h->variant, g->variant) ||
-                h->ell != g->ell)
+                h->L != g->L || h->ell != g->ell)
                 continue;
             if (!any)
                 fprintf(f, "## dense versus needle\n\n");
             any = 1;
             char name[300];
-            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_ell%lld", g->model, g->variant, (long long)g->ell);
+            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
+                     (long long)g->L, (long long)g->ell);
             sanitize(name);
             fmt_pm(a, sizeof a, g->rel, g->rel_err);
             fmt_pm(b, sizeof b, h->rel, h->rel_err);
-            fprintf(f, "%s %s, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n", g->model, g->variant,
-                    (long long)g->ell, a, b);
+            fprintf(f, "%s %s, L = %lld, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n", g->model,
+                    g->variant, (long long)g->L, (long long)g->ell, a, b);
             md_fig(f, c, name, "h(t) from a dense and from a needle start");
         }
     }
     fprintf(f, "## Files\n\n"
-               "- `summary.csv`: one row per series (model, variant, init): exponents with errors and the chapter's values.\n"
-               "- `groups.csv`: one row per group (model, variant, init, ℓ): h∞/h0, t_s, τ(ℓ), m̄.\n"
+               "- `summary.csv`: one row per series (model, variant, init, L): exponents with errors and the chapter's values.\n"
+               "- `groups.csv`: one row per group (model, variant, init, L, ℓ): h∞/h0, t_s, τ(ℓ), m̄.\n"
                "- `groups/NAME/`: `h.csv` (seed-averaged h(t) and the fit), `fit.csv` (fit parameters), "
                "`runs.csv` (each seed), `fragments.csv` (pooled histogram), `fm.csv` (logarithmic bins), snapshots.\n"
                "- `figures/`: for each figure a `.gp` script, its `.dat` data and (with gnuplot) `.png` and `.svg`.\n");
@@ -1778,8 +1803,11 @@ static fs_status build_groups(ctx *c, fs_error *e)
         size_t j;
         for (j = 0; j < c->ngroups; j++) {
             const group *g = &c->groups[j];
+            /* h_inf/h0 at fixed ell depends on L (finite-size effects), so
+             * runs of different L are never pooled; N is not part of the
+             * key (every height is divided by its own run's h0). */
             if (!strcmp(g->model, r->model) && !strcmp(g->variant, r->variant) &&
-                !strcmp(g->init, r->init) && g->ell == r->ell)
+                !strcmp(g->init, r->init) && g->L == r->L && g->ell == r->ell)
                 break;
         }
         group *g = &c->groups[j];
@@ -1788,21 +1816,34 @@ static fs_status build_groups(ctx *c, fs_error *e)
             strcpy(g->model, r->model);
             strcpy(g->variant, r->variant);
             strcpy(g->init, r->init);
+            g->L = r->L;
             g->ell = r->ell;
             g->D = r->D;
+            g->N_min = g->N_max = r->N;
             g->run = malloc(c->nruns * sizeof *g->run);
             if (!g->run)
                 return fs_fail(e, FS_ENOMEM, "out of memory");
-            /* A long init path may truncate the name; the group stays apart
-             * in memory, only its directory name could collide. */
-            if ((size_t)snprintf(g->name, sizeof g->name, "%s_%s_%s_ell%lld", r->model, r->variant,
-                                 init_label(r->init), (long long)r->ell) >= sizeof g->name)
-                g->name[sizeof g->name - 1] = '\0';
+            /* A long init path may shorten the name (never its L and ell);
+             * the group stays apart in memory, only its directory name could
+             * collide. */
+            char pre[3 * FS_PATH_MAX], suf[64];
+            snprintf(pre, sizeof pre, "%s_%s_%s", r->model, r->variant, init_label(r->init));
+            snprintf(suf, sizeof suf, "_L%lld_ell%lld", (long long)r->L, (long long)r->ell);
+            key_name(g->name, sizeof g->name, pre, suf);
             sanitize(g->name);
         }
         g->run[g->nrun++] = i;
+        if (r->N < g->N_min)
+            g->N_min = r->N;
+        if (r->N > g->N_max)
+            g->N_max = r->N;
     }
-    /* Sort groups by (model, variant, init, ell) for a stable report. */
+    for (size_t j = 0; j < c->ngroups; j++)
+        if (c->groups[j].N_min != c->groups[j].N_max)
+            warn(c, "group %s: runs differ in N (%lld to %lld); pooled anyway, every height is "
+                    "divided by its own run's h0", c->groups[j].name, (long long)c->groups[j].N_min,
+                 (long long)c->groups[j].N_max);
+    /* Sort groups by (model, variant, init, L, ell) for a stable report. */
     for (size_t i = 1; i < c->ngroups; i++) {
         group v = c->groups[i];
         size_t j = i;
@@ -1813,6 +1854,8 @@ static fs_status build_groups(ctx *c, fs_error *e)
                 d = strcmp(p->variant, v.variant);
             if (!d)
                 d = strcmp(p->init, v.init);
+            if (!d)
+                d = p->L > v.L ? 1 : p->L < v.L ? -1 : 0;
             if (!d)
                 d = p->ell > v.ell ? 1 : p->ell < v.ell ? -1 : 0;
             if (d <= 0)
@@ -1828,21 +1871,24 @@ static fs_status build_groups(ctx *c, fs_error *e)
     for (size_t i = 0; i < c->ngroups; i++) {
         const group *g = &c->groups[i];
         series *s = c->nser ? &c->ser[c->nser - 1] : NULL;
-        if (!s || strcmp(s->model, g->model) || strcmp(s->variant, g->variant) || strcmp(s->init, g->init)) {
+        if (!s || strcmp(s->model, g->model) || strcmp(s->variant, g->variant) || strcmp(s->init, g->init) ||
+            s->L != g->L) {
             s = &c->ser[c->nser++];
             strcpy(s->model, g->model);
             strcpy(s->variant, g->variant);
             strcpy(s->init, g->init);
+            s->L = g->L;
             s->D = g->D;
             s->g = malloc(c->ngroups * sizeof *s->g);
             if (!s->g)
                 return fs_fail(e, FS_ENOMEM, "out of memory");
-            if ((size_t)snprintf(s->name, sizeof s->name, "%s_%s_%s", g->model, g->variant,
-                                 init_label(g->init)) >= sizeof s->name)
-                s->name[sizeof s->name - 1] = '\0';
+            char pre[3 * FS_PATH_MAX], suf[32];
+            snprintf(pre, sizeof pre, "%s_%s_%s", g->model, g->variant, init_label(g->init));
+            snprintf(suf, sizeof suf, "_L%lld", (long long)g->L);
+            key_name(s->name, sizeof s->name, pre, suf);
             sanitize(s->name);
-            if ((size_t)snprintf(s->label, sizeof s->label, "%s %s %s", g->model, g->variant,
-                                 init_label(g->init)) >= sizeof s->label)
+            if ((size_t)snprintf(s->label, sizeof s->label, "%s %s %s L = %lld", g->model, g->variant,
+                                 init_label(g->init), (long long)g->L) >= sizeof s->label)
                 s->label[sizeof s->label - 1] = '\0';
             /* gnuplot's enhanced text: no quotes, escapes, sub- or superscripts */
             for (char *q = s->label; *q; q++)
@@ -1987,14 +2033,16 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
         for (size_t j = 0; st == FS_OK && j < c.ngroups; j++) {
             const group *h = &c.groups[j];
             if (strcmp(h->init, "needle") || strcmp(h->model, g->model) ||
-                strcmp(h->variant, g->variant) || h->ell != g->ell)
+                strcmp(h->variant, g->variant) || h->L != g->L || h->ell != g->ell)
                 continue;
             size_t pair[2] = {i, j};
             char name[300];
             series tmp;
             memset(&tmp, 0, sizeof tmp);
-            snprintf(tmp.label, sizeof tmp.label, "%s %s ℓ = %lld", g->model, g->variant, (long long)g->ell);
-            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_ell%lld", g->model, g->variant, (long long)g->ell);
+            snprintf(tmp.label, sizeof tmp.label, "%s %s L = %lld ℓ = %lld", g->model, g->variant,
+                     (long long)g->L, (long long)g->ell);
+            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
+                     (long long)g->L, (long long)g->ell);
             sanitize(name);
             st = fig_ht(&c, &tmp, pair, 2, name, 1, e);
         }

@@ -588,6 +588,60 @@ static double csv_get(const char *path, const char *key0, const char *col)
     return v;
 }
 
+/* Read column col of the first data row whose first column is key0 and whose
+ * column kcol equals kval (as text). */
+static double csv_get_where(const char *path, const char *key0, const char *kcol, const char *kval,
+                            const char *col)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[8192], hdr[8192];
+    assert_non_null(fgets(hdr, sizeof hdr, f));
+    int ci = -1, ki = -1, k = 0;
+    for (char *t = strtok(hdr, ",\n"); t; t = strtok(NULL, ",\n"), k++) {
+        if (!strcmp(t, col))
+            ci = k;
+        if (!strcmp(t, kcol))
+            ki = k;
+    }
+    assert_true(ci >= 0 && ki >= 0);
+    double v = NAN;
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = 0;
+        char *fld[128];
+        int n = 0;
+        char *s = line;
+        while (n < 128) {
+            fld[n++] = s;
+            char *c = strchr(s, ',');
+            if (!c)
+                break;
+            *c = 0;
+            s = c + 1;
+        }
+        if (strcmp(fld[0], key0) || ki >= n || strcmp(fld[ki], kval))
+            continue;
+        if (ci < n)
+            v = strtod(fld[ci], NULL);
+        break;
+    }
+    fclose(f);
+    return v;
+}
+
+/* Data rows of a CSV file (lines after the header). */
+static int csv_rows(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[8192];
+    int n = -1;
+    while (fgets(line, sizeof line, f))
+        n++;
+    fclose(f);
+    return n;
+}
+
 /* Build the synthetic campaign: lattice2d, ell = 4..32, 3 seeds each,
  * h_inf/h0 = 1.5 ell^0.4 (1% seed scatter), t_s = 0.5 ell + 1,
  * tau(ell) = 1.45 - 1/ell, mc = 20 ell^1.6; plus needle runs at ell = 8 and
@@ -632,10 +686,11 @@ static void check_report_files(const char *rep, int pictures)
     for (size_t i = 0; i < 3; i++)
         if (!exists(rep, top[i]))
             fail_msg("missing %s/%s", rep, top[i]);
-    static const char *figs[] = {"ht_lattice2d_standard_dense", "hinf_lattice2d_standard_dense",
-                                 "fm_lattice2d_standard_dense", "collapse_lattice2d_standard_dense",
-                                 "tau_lattice2d_standard_dense", "ht_dense_needle_lattice2d_standard_ell8",
-                                 "ht_lattice2d_standard_needle"};
+    static const char *figs[] = {"ht_lattice2d_standard_dense_L256", "hinf_lattice2d_standard_dense_L256",
+                                 "fm_lattice2d_standard_dense_L256", "collapse_lattice2d_standard_dense_L256",
+                                 "tau_lattice2d_standard_dense_L256",
+                                 "ht_dense_needle_lattice2d_standard_L256_ell8",
+                                 "ht_lattice2d_standard_needle_L256"};
     static const char *ext[] = {"gp", "dat", "png", "svg"};
     char name[600];
     for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++)
@@ -652,7 +707,7 @@ static void check_report_files(const char *rep, int pictures)
     const int64_t ells[4] = {4, 8, 16, 32};
     for (int i = 0; i < 4; i++)
         for (size_t k = 0; k < sizeof gfiles / sizeof gfiles[0]; k++) {
-            PATHF(name, "groups/lattice2d_standard_dense_ell%lld/%s", (long long)ells[i], gfiles[k]);
+            PATHF(name, "groups/lattice2d_standard_dense_L256_ell%lld/%s", (long long)ells[i], gfiles[k]);
             if (!exists(rep, name))
                 fail_msg("missing %s/%s", rep, name);
         }
@@ -696,6 +751,16 @@ static void test_analyze_synthetic(void **state)
     assert_true(isfinite(csv_get(p, "lattice2d", "tau_col")));
     assert_true(isfinite(csv_get(p, "lattice2d", "tau_mom")));
     assert_true(fabs(csv_get(p, "lattice2d", "chapter_alpha") - 0.398) < 1e-12);
+    assert_true(csv_get(p, "lattice2d", "L") == 256);
+    {
+        /* L comes right after init */
+        FILE *h = fopen(p, "r");
+        assert_non_null(h);
+        char hdr[4096];
+        assert_non_null(fgets(hdr, sizeof hdr, h));
+        fclose(h);
+        assert_true(!strncmp(hdr, "model,variant,init,L,D,", 23));
+    }
     /* the needle group (fit from t = 1): its h_inf/h0, the mean of the seeds'
      * 1.5 8^0.4 (1 + 1% noise), lies within 4.3 errors (Student t, 2 degrees
      * of freedom, 97.5%) of 1.5 8^0.4, and so does the dense group's */
@@ -749,7 +814,7 @@ static void test_analyze_synthetic(void **state)
             sum_seeds += c;
         fclose(f);
     }
-    PATHF(p, "%s/groups/lattice2d_standard_dense_ell16/fm.csv", rep);
+    PATHF(p, "%s/groups/lattice2d_standard_dense_L256_ell16/fm.csv", rep);
     f = fopen(p, "r");
     assert_non_null(f);
     char line[512];
@@ -759,6 +824,124 @@ static void test_analyze_synthetic(void **state)
         sum_bins += cnt;
     fclose(f);
     assert_true(sum_seeds > 0 && sum_bins == sum_seeds);
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
+static void count_warning(void *ctx, const char *msg)
+{
+    if (strstr(msg, "differ in N"))
+        ++*(int *)ctx;
+}
+
+/* Two horizontal periods at the same ell: L = 256 with h_inf/h0 = 1.5
+ * ell^0.4 and L = 512 with h_inf/h0 = 1.8 ell^0.3 (each 1% seed scatter),
+ * ell = 4..32, 3 seeds.  At L = 512 N differs between the seeds (so does
+ * h0).  The runs form 8 groups and 2 series (never pooled over L), each
+ * series recovers its own alpha within 3 stated errors, the two alphas are
+ * told apart, and a warning names the groups whose runs differ in N. */
+static void test_analyze_two_L(void **state)
+{
+    (void)state;
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 16);
+    char dir[4200];
+    PATHF(dir, "%s/campaign", root);
+    assert_int_equal(mkdir(dir, 0755), 0);
+    const int64_t ells[4] = {4, 8, 16, 32};
+    const int64_t Ls[2] = {256, 512};
+    const double amp[2] = {1.5, 1.8}, alpha_true[2] = {0.4, 0.3};
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 4; i++)
+            for (int64_t seed = 1; seed <= 3; seed++) {
+                struct synth s;
+                default_synth(&s);
+                s.L = Ls[j];
+                s.N = j == 0 ? 20000 : 36000 + 4000 * seed;
+                s.ell = ells[i];
+                s.seed = seed;
+                s.cycles = 80;
+                s.rel = amp[j] * pow((double)s.ell, alpha_true[j]) * (1 + gsl_ran_gaussian(r, 0.01));
+                s.ts = 0.5 * (double)s.ell + 1;
+                s.tau = 1.45 - 1.0 / (double)s.ell;
+                s.mc = 20 * pow((double)s.ell, 1.6);
+                s.write_xyz = 0;
+                PATHF(dir, "%s/campaign/L%lld_l%lld_s%lld", root, (long long)s.L, (long long)s.ell,
+                      (long long)seed);
+                write_run(dir, &s, r);
+            }
+    char rep[4200], camp[4200];
+    PATHF(rep, "%s/report", root);
+    PATHF(camp, "%s/campaign", root);
+    fs_an_options o;
+    fs_an_options_default(&o);
+    o.out = rep;
+    o.snapshots = 0;
+    o.gnuplot = 0;
+    int nwarn = 0;
+    o.warn = count_warning;
+    o.ctx = &nwarn;
+    const char *paths[1] = {camp};
+    fs_error e;
+    if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
+        fail_msg("analyze failed: %s", e.msg);
+    assert_int_equal(nwarn, 4);   /* the 4 groups at L = 512 */
+    char p[4300];
+    PATHF(p, "%s/summary.csv", rep);
+    assert_int_equal(csv_rows(p), 2);
+    double a[2], ae[2];
+    for (int j = 0; j < 2; j++) {
+        char lv[32];
+        snprintf(lv, sizeof lv, "%lld", (long long)Ls[j]);
+        assert_true(csv_get_where(p, "lattice2d", "L", lv, "n_ell") == 4);
+        assert_true(csv_get_where(p, "lattice2d", "L", lv, "n_runs") == 12);
+        a[j] = csv_get_where(p, "lattice2d", "L", lv, "alpha");
+        ae[j] = csv_get_where(p, "lattice2d", "L", lv, "alpha_err");
+        assert_true(ae[j] > 0 && ae[j] < 0.02);
+        if (!(fabs(a[j] - alpha_true[j]) < 3 * ae[j]))
+            fail_msg("L = %s: alpha = %g +- %g, expected %g", lv, a[j], ae[j], alpha_true[j]);
+        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "df") - (2 - alpha_true[j])) < 3 * ae[j]);
+    }
+    print_message("two L: alpha = %.4f +- %.4f at L = 256 (true 0.4), %.4f +- %.4f at L = 512 (true 0.3)\n",
+                  a[0], ae[0], a[1], ae[1]);
+    assert_true(fabs(a[0] - a[1]) > 5 * sqrt(ae[0] * ae[0] + ae[1] * ae[1]));
+    /* sorted by L: the first row is L = 256 */
+    assert_true(csv_get(p, "lattice2d", "L") == 256);
+    /* groups: one per (L, ell), with their own h_inf/h0 */
+    PATHF(p, "%s/groups.csv", rep);
+    assert_int_equal(csv_rows(p), 8);
+    assert_true(csv_get_where(p, "lattice2d", "L", "512", "runs") == 3);
+    double rel512 = csv_get_where(p, "lattice2d", "L", "512", "h_inf_over_h0");
+    double err512 = csv_get_where(p, "lattice2d", "L", "512", "h_inf_over_h0_err");
+    assert_true(fabs(rel512 - 1.8 * pow(4.0, 0.3)) < 4.3 * err512);   /* Student t, 2 dof */
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 4; i++) {
+            char name[600];
+            PATHF(name, "groups/lattice2d_standard_dense_L%lld_ell%lld/runs.csv", (long long)Ls[j],
+                  (long long)ells[i]);
+            if (!exists(rep, name))
+                fail_msg("missing %s/%s", rep, name);
+        }
+    static const char *figs[] = {"figures/hinf_lattice2d_standard_dense_L256.dat",
+                                 "figures/hinf_lattice2d_standard_dense_L512.dat",
+                                 "figures/ht_lattice2d_standard_dense_L512.gp"};
+    for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++)
+        if (!exists(rep, figs[i]))
+            fail_msg("missing %s/%s", rep, figs[i]);
+    PATHF(p, "%s/report.md", rep);
+    FILE *f = fopen(p, "r");
+    assert_non_null(f);
+    static char text[1 << 20];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    text[n] = 0;
+    fclose(f);
+    assert_non_null(strstr(text, "| lattice2d_standard_dense_L256 | 256 | 12 | 4, 8, 16, 32 |"));
+    assert_non_null(strstr(text, "| lattice2d_standard_dense_L512 | 512 | 12 | 4, 8, 16, 32 |"));
+    assert_non_null(strstr(text, "## lattice2d_standard_dense_L512"));
+    assert_non_null(strstr(text, "| 512 | 4 | 40000–48000 | 3 |"));
+    assert_non_null(strstr(text, "| 256 | 4 | 20000 | 3 |"));
     gsl_rng_free(r);
     remove_tree(root);
     free(root);
@@ -800,7 +983,7 @@ static void test_analyze_no_gnuplot(void **state)
     assert_non_null(strstr(text, "for s in *.gp; do gnuplot"));
     /* --ell-min 8: the fits use ell = 8..32 only, ell = 4 is shown in
      * parentheses, and alpha is still 0.4 within 3 stated errors */
-    assert_non_null(strstr(text, "| (4), 8, 16, 32 |"));
+    assert_non_null(strstr(text, "| lattice2d_standard_dense_L256 | 256 | 12 | (4), 8, 16, 32 |"));
     PATHF(p, "%s/summary.csv", rep);
     assert_true(csv_get(p, "lattice2d", "fit_ell_min") == 8);
     assert_true(csv_get(p, "lattice2d", "fit_ell_max") == 32);
@@ -857,10 +1040,10 @@ static void test_analyze_real_runs(void **state)
     if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
         fail_msg("analyze failed: %s", e.msg);
     static const char *must[] = {"summary.csv", "groups.csv", "report.md",
-                                 "figures/hinf_lattice2d_standard_dense.gp",
-                                 "figures/ht_dense_needle_lattice2d_standard_ell8.dat",
-                                 "groups/lattice2d_standard_dense_ell8/fm.csv",
-                                 "groups/lattice2d_standard_dense_ell8/snapshot_last.png"};
+                                 "figures/hinf_lattice2d_standard_dense_L128.gp",
+                                 "figures/ht_dense_needle_lattice2d_standard_L128_ell8.dat",
+                                 "groups/lattice2d_standard_dense_L128_ell8/fm.csv",
+                                 "groups/lattice2d_standard_dense_L128_ell8/snapshot_last.png"};
     for (size_t i = 0; i < sizeof must / sizeof must[0]; i++)
         if (!exists(rep, must[i]))
             fail_msg("missing %s/%s", rep, must[i]);
@@ -939,6 +1122,7 @@ int main(void)
         cmocka_unit_test(test_run_load),
         cmocka_unit_test(test_run_malformed),
         cmocka_unit_test(test_analyze_synthetic),
+        cmocka_unit_test(test_analyze_two_L),
         cmocka_unit_test(test_analyze_no_gnuplot),
         cmocka_unit_test(test_analyze_real_runs),
         cmocka_unit_test(test_command_errors),
