@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #define TOL 1e-9
 #ifndef M_PI
@@ -217,6 +218,200 @@ static void test_periodic(void **state)
     fs_sdd_destroy(s);
 }
 
+/* Exactly balanced: a sphere dropped exactly above a fixed sphere lands on its
+ * top, where the roll direction is undefined (sdd.md section 4): a seeded tiny
+ * tilt picks a direction, it rolls off and ends on the ground at horizontal
+ * distance 1 from the fixed centre.  Dropped exactly above the middle of two
+ * touching spheres, the M2 sense is undefined: the tilt picks a side, and it
+ * ends on the ground touching both, at y = 5 +- sqrt(3)/2. */
+static void test_balanced_tilt(void **state)
+{
+    (void)state;
+    fs_sdd *s = mk(10);
+    fix(s, 5, 5, 0.5);
+    double b[3] = {0, 0, 0}, out[3];
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    drop(s, b, 1, 5, 5, out, &st);
+    assert_near(out[2], 0.5, TOL);
+    assert_near(hypot(out[0] - 5, out[1] - 5), 1, TOL);
+    assert_int_equal(st.tilts, 1);
+    fs_sdd_destroy(s);
+
+    s = mk(10);
+    fix(s, 4.5, 5, 0.5);
+    fix(s, 5.5, 5, 0.5);
+    fs_sdd_stats_init(&st);
+    drop(s, b, 1, 5, 5, out, &st);
+    assert_near(out[0], 5, TOL);
+    assert_near(fabs(out[1] - 5), sqrt(3) / 2, TOL);
+    assert_near(out[2], 0.5, TOL);
+    assert_int_equal(st.tilts, 1);
+    fs_sdd_destroy(s);
+}
+
+/* A tall needle of 2000 touching spheres: a sphere dropped off-centre onto its
+ * top rolls off (E4 level at the top sphere's height) and then falls 2000
+ * diameters at horizontal distance exactly 1 from the needle's axis, tangent to
+ * every needle sphere: it must neither stop on them nor pass through them, and
+ * ends on the ground at distance 1 from the foot, in the direction of the drop
+ * offset (0.3, 0.4). */
+static void test_needle(void **state)
+{
+    (void)state;
+    fs_sdd *s = mk(10);
+    for (int i = 0; i < 2000; i++)
+        fix(s, 5, 5, 0.5 + i);
+    double b[3] = {0, 0, 0}, out[3];
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    drop(s, b, 1, 5.3, 5.4, out, &st);
+    double r = hypot(0.3, 0.4);
+    assert_near(out[0], 5 + 0.3 / r, TOL);
+    assert_near(out[1], 5 + 0.4 / r, TOL);
+    assert_near(out[2], 0.5, TOL);
+    fs_sdd_destroy(s);
+}
+
+/* The no-progress remedy: with max_events = 1 a sphere that has not descended by
+ * a diameter after one more event is frozen where it is (counted), without
+ * overlap; fs_sdd_clear returns to the empty floor. */
+static void test_freeze_and_clear(void **state)
+{
+    (void)state;
+    fs_sdd *s = mk(10);
+    double cx = 5, cy = 5, h = sqrt(3) / 6;
+    fix(s, cx - 0.5, cy - h, 0.5);
+    fix(s, cx + 0.5, cy - h, 0.5);
+    fix(s, cx, cy + 2 * h, 0.5);
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    p.max_events = 1;
+    fs_rng r = fs_rng_key(1, 0, FS_RNG_TEST, 0);
+    double b[3] = {0, 0, 0}, out[3];
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    fs_error e;
+    assert_int_equal(fs_sdd_drop(s, &p, b, 1, cx + 0.05, cy + 0.02, &r, out, &st, &e), FS_OK);
+    assert_int_equal(st.freezes, 1);
+    assert_int_equal(st.events, 1); /* released 1.5 above the top: the fall is < 1 */
+    double dmin;
+    assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+    assert_true(dmin >= 1 - 1e-9);
+    assert_true(out[2] > 0.5 + sqrt(2.0 / 3.0)); /* stopped above the apex */
+    fs_sdd_clear(s);
+    assert_int_equal(fs_sdd_count(s), 0);
+    drop(s, b, 1, 12.5, -0.25, out, NULL); /* wrapped into the cell */
+    assert_pos(out, 2.5, 9.75, 0.5);
+    double q[3];
+    fs_sdd_position(s, 0, q);
+    assert_memory_equal(q, out, sizeof q);
+    fs_sdd_destroy(s);
+}
+
+/* The command: bad input exits 2 and writes nothing; a good run writes
+ * packing.xyz (extended XYZ, N + 2 lines) and summary.txt.  Needs the built
+ * fragsed (FS_BIN, defined by tests/CMakeLists.txt). */
+static void test_cli_deposit(void **state)
+{
+    (void)state;
+#ifndef FS_BIN
+    skip();
+#else
+    char dir[] = "/tmp/test_sdd3_cli_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char cmd[8192], path[4200];
+    const char *bad[] = {"--count 0", "--L 1", "--shape hexapod:0", "--shape shell:3 --L 4",
+                         "--dphi 0", "--threads -1", "--seed x", "--bogus 3"};
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        snprintf(cmd, sizeof cmd, "%s deposit %s --out %s/bad >/dev/null 2>&1", FS_BIN, bad[i],
+                 dir);
+        int rc = system(cmd);
+        assert_true(WIFEXITED(rc));
+        assert_int_equal(WEXITSTATUS(rc), 2);
+        snprintf(path, sizeof path, "%s/bad", dir);
+        FILE *f = fopen(path, "r");
+        assert_null(f);
+    }
+    snprintf(cmd, sizeof cmd,
+             "%s deposit --shape hexapod:3 --count 50 --L 10 --seed 4 --out %s/ok >/dev/null",
+             FS_BIN, dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(path, sizeof path, "%s/ok/packing.xyz", dir);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[512];
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_int_equal(atoi(line), 650);
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_non_null(strstr(line, "Properties=species:S:1:pos:R:3:radius:R:1"));
+    assert_non_null(strstr(line, "pbc=\"T T F\""));
+    int n = 0;
+    double zs = 0;
+    while (fgets(line, sizeof line, f)) {
+        char sp[8];
+        double x, y, z, r;
+        assert_int_equal(sscanf(line, "%7s %lf %lf %lf %lf", sp, &x, &y, &z, &r), 5);
+        assert_true(x >= 0 && x < 10 && y >= 0 && y < 10 && z >= 0.5 - 1e-12);
+        zs += z;
+        n++;
+    }
+    fclose(f);
+    assert_int_equal(n, 650);
+    snprintf(path, sizeof path, "%s/ok/summary.txt", dir);
+    f = fopen(path, "r");
+    assert_non_null(f);
+    double h = 0, phi = 0;
+    while (fgets(line, sizeof line, f)) {
+        sscanf(line, "h = %lf", &h);
+        sscanf(line, "phi = %lf", &phi);
+    }
+    fclose(f);
+    assert_near(h, 2 * zs / n, 1e-8 * h);
+    assert_near(phi, 650 * (M_PI / 6) / 100 / h, 1e-8);
+    /* the same run again gives the same bytes */
+    snprintf(cmd, sizeof cmd,
+             "%s deposit --shape hexapod:3 --count 50 --L 10 --seed 4 --threads 2 --out %s/ok2 "
+             ">/dev/null && cmp -s %s/ok/packing.xyz %s/ok2/packing.xyz",
+             FS_BIN, dir, dir, dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+#endif
+}
+
+/* The crawl remedy (a chatter of tiny segments between supports that barely
+ * descends, seen for rods and dimers wedged between four spheres): with a tight
+ * window every slow settling is frozen and counted, and nothing overlaps. */
+static void test_crawl_remedy(void **state)
+{
+    (void)state;
+    fs_sdd *s = mk(8);
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    p.crawl_window = 4;
+    p.crawl_descent = 1;
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    fs_error e;
+    double b[6] = {-0.5, 0, 0, 0.5, 0, 0}, rot[6], out[6];
+    for (int i = 0; i < 300; i++) {
+        fs_rng r = fs_rng_key(9, 0, FS_RNG_PLACE, (uint64_t)i);
+        double R[9];
+        fs_sdd_haar_rotation(&r, R);
+        fs_sdd_rotate(R, b, 2, rot);
+        double x = 8 * fs_rng_uniform(&r), y = 8 * fs_rng_uniform(&r);
+        fs_rng t = fs_rng_key(9, 0, FS_RNG_SETTLE, (uint64_t)i);
+        assert_int_equal(fs_sdd_drop(s, &p, rot, 2, x, y, &t, out, &st, &e), FS_OK);
+    }
+    assert_true(st.crawls > 0);
+    assert_true(st.freezes >= st.crawls);
+    double dmin;
+    assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+    assert_true(dmin >= 1 - 1e-9);
+    fs_sdd_destroy(s);
+}
+
 /* ---------------------------------------------------- property helpers */
 
 static double min_image(double v, double L)
@@ -231,11 +426,10 @@ static double min_image(double v, double L)
 /* Internal distances of the landed cluster against the body frame.  The landed
  * centres are unwrapped by walking the cluster's own contacts (all test clusters
  * are connected), so clusters wider than L/2 come out whole. */
-static double internal_error(const double *body, const double *out, int m, double L)
+static int unwrap(const double *out, int m, double L, double *u)
 {
-    double *u = malloc(sizeof(double) * 3 * (size_t)m);
     int *done = calloc((size_t)m, sizeof(int)), *queue = malloc(sizeof(int) * (size_t)m);
-    assert_true(u && done && queue);
+    assert_true(done && queue);
     memcpy(u, out, 3 * sizeof(double));
     int head = 0, tail = 0;
     done[0] = 1;
@@ -256,7 +450,16 @@ static double internal_error(const double *body, const double *out, int m, doubl
             queue[tail++] = k;
         }
     }
-    double worst = tail == m ? 0 : INFINITY;
+    free(done);
+    free(queue);
+    return tail == m;
+}
+
+static double internal_error(const double *body, const double *out, int m, double L)
+{
+    double *u = malloc(sizeof(double) * 3 * (size_t)m);
+    assert_non_null(u);
+    double worst = unwrap(out, m, L, u) ? 0 : INFINITY;
     for (int a = 0; a < m; a++)
         for (int b = a + 1; b < m; b++) {
             double d0 = dist(body + 3 * a, body + 3 * b), d1 = dist(u + 3 * a, u + 3 * b);
@@ -264,8 +467,6 @@ static double internal_error(const double *body, const double *out, int m, doubl
                 worst = fabs(d1 - d0);
         }
     free(u);
-    free(done);
-    free(queue);
     return worst;
 }
 
@@ -298,11 +499,155 @@ static void random_cluster(fs_rng *r, int m, double *xyz)
             xyz[3 * k + i] -= c[i];
 }
 
+/* An independent, simpler statement of the stability rule of sdd.md section 2,
+ * written from the text without the engine's code: contacts by brute force
+ * (distance <= 1 + 1e-8 to the fixed spheres with index < before), candidates
+ * M0, M1(q), M2(qa, qb) with their steepness, and admissibility by the plain
+ * cosine test (a contact opens if cos > 1e-6).  It is weaker than the engine's
+ * rule (which also lets a tangential contact open at second order), so a state
+ * the engine calls stable must be stable here too. */
+typedef struct nv_con {
+    int k;
+    double q[3];
+    int grp;
+} nv_con;
+
+static void nv_cross(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* 1 when every contact outside groups ga, gb opens under the motion (type 0 fall). */
+static int nv_admissible(const nv_con *c, int nc, const double *P, int type, const double u[3],
+                         const double a[3], int ga, int gb)
+{
+    for (int i = 0; i < nc; i++) {
+        if (c[i].grp == ga || c[i].grp == gb)
+            continue;
+        const double *p = P + 3 * c[i].k;
+        double v[3], n[3] = {p[0] - c[i].q[0], p[1] - c[i].q[1], p[2] - c[i].q[2]};
+        if (type == 0) {
+            v[0] = v[1] = 0;
+            v[2] = -1;
+        } else {
+            double w[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+            nv_cross(u, w, v);
+        }
+        double vv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(vv > 0) || !((v[0] * n[0] + v[1] * n[1] + v[2] * n[2]) / (vv * nn) > 1e-6))
+            return 0;
+    }
+    return 1;
+}
+
+static int naive_stable(fs_sdd *s, const double *P, int m, size_t before, double L)
+{
+    double c[3] = {0, 0, 0};
+    for (int k = 0; k < m; k++)
+        for (int i = 0; i < 3; i++)
+            c[i] += P[3 * k + i] / m;
+    nv_con con[64] = {{0, {0, 0, 0}, 0}};
+    double gq[64][3] = {{0, 0, 0}};
+    int nc = 0, ng = 0;
+    for (int k = 0; k < m; k++) {
+        if (P[3 * k + 2] <= 0.5 + 1e-8)
+            return 1; /* on the ground */
+        for (size_t j = 0; j < before; j++) {
+            double q[3];
+            fs_sdd_position(s, j, q);
+            double dx = min_image(q[0] - P[3 * k], L), dy = min_image(q[1] - P[3 * k + 1], L);
+            double dz = q[2] - P[3 * k + 2];
+            if (dx * dx + dy * dy + dz * dz > (1 + 1e-8) * (1 + 1e-8) || nc == 64)
+                continue;
+            double qi[3] = {P[3 * k] + dx, P[3 * k + 1] + dy, q[2]};
+            int g;
+            for (g = 0; g < ng; g++)
+                if (fabs(gq[g][0] - qi[0]) + fabs(gq[g][1] - qi[1]) + fabs(gq[g][2] - qi[2]) < 1e-9)
+                    break;
+            if (g == ng) {
+                memcpy(gq[ng], qi, sizeof qi);
+                ng++;
+            }
+            con[nc].k = k;
+            memcpy(con[nc].q, qi, sizeof qi);
+            con[nc].grp = g;
+            nc++;
+        }
+    }
+    double zero[3] = {0, 0, 0};
+    if (nv_admissible(con, nc, P, 0, zero, zero, -1, -1))
+        return 0; /* free fall */
+    for (int a = 0; a < ng; a++) {
+        double w[3] = {c[0] - gq[a][0], c[1] - gq[a][1], c[2] - gq[a][2]};
+        double rho = hypot(w[0], w[1]);
+        if (!(rho > 1e-11 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])))
+            continue; /* balanced above or hanging below: no descent */
+        double u[3] = {-w[1] / rho, w[0] / rho, 0};
+        if (nv_admissible(con, nc, P, 1, u, gq[a], a, -1))
+            return 0;
+        for (int b = a + 1; b < ng; b++) {
+            double ax[3] = {gq[b][0] - gq[a][0], gq[b][1] - gq[a][1], gq[b][2] - gq[a][2]};
+            double an = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+            for (int i = 0; i < 3; i++)
+                ax[i] /= an;
+            double vc[3];
+            nv_cross(ax, w, vc);
+            double vn = sqrt(vc[0] * vc[0] + vc[1] * vc[1] + vc[2] * vc[2]);
+            if (!(vn > 1e-12))
+                continue;
+            if (vc[2] > 0) {
+                for (int i = 0; i < 3; i++)
+                    ax[i] = -ax[i];
+                vc[2] = -vc[2];
+            }
+            if (!(vc[2] / vn < -1e-12))
+                continue;
+            if (nv_admissible(con, nc, P, 2, ax, gq[a], a, b))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* The independent rule itself must tell rest from motion: a sphere at the apex
+ * of a pocket rests; one touching a single sphere off-centre, or two spheres on
+ * the outside of their groove, does not; the engine's rule agrees. */
+static void test_rules_sanity(void **state)
+{
+    (void)state;
+    fs_sdd *s = mk(10);
+    double h = sqrt(3) / 6;
+    fix(s, 4.5, 5 - h, 0.5);
+    fix(s, 5.5, 5 - h, 0.5);
+    fix(s, 5, 5 + 2 * h, 0.5);
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    fs_error e;
+    int st = -1;
+    double apex[3] = {5, 5, 0.5 + sqrt(2.0 / 3.0)};
+    assert_true(naive_stable(s, apex, 1, 3, 10));
+    assert_int_equal(fs_sdd_check_rest(s, &p, apex, 1, 3, &st, &e), FS_OK);
+    assert_int_equal(st, 1);
+    double one[3] = {4.5 + 0.3, 5 - h, 0.5 + sqrt(1 - 0.09)};
+    assert_false(naive_stable(s, one, 1, 3, 10));
+    assert_int_equal(fs_sdd_check_rest(s, &p, one, 1, 3, &st, &e), FS_OK);
+    assert_int_equal(st, 0);
+    /* in the groove of the first two, outside the triangle */
+    double gr[3] = {5, 5 - h - sqrt(0.75 - 0.25), 0.5 + 0.5};
+    assert_false(naive_stable(s, gr, 1, 3, 10));
+    assert_int_equal(fs_sdd_check_rest(s, &p, gr, 1, 3, &st, &e), FS_OK);
+    assert_int_equal(st, 0);
+    fs_sdd_destroy(s);
+}
+
 typedef struct run_out {
     double *pos;
     size_t n;
     fs_sdd_stats st;
-    int unstable, overlap;
+    int unstable, unstable_naive, overlap;
     double worst_internal;
 } run_out;
 
@@ -324,7 +669,7 @@ static void run_property(uint64_t seed, int kind, int nclu, double L, int nsed, 
     }
     fs_sdd_cluster c = {0, NULL};
     double body[3 * 64], rot[3 * 64], out[3 * 64];
-    ro->unstable = ro->overlap = 0;
+    ro->unstable = ro->unstable_naive = ro->overlap = 0;
     ro->worst_internal = 0;
     for (int i = 0; i < nclu; i++) {
         fs_rng r = fs_rng_key(seed, 1, FS_RNG_PLACE, (uint64_t)i);
@@ -367,6 +712,12 @@ static void run_property(uint64_t seed, int kind, int nclu, double L, int nsed, 
             assert_int_equal(fs_sdd_check_rest(s, &p, out, m, before, &stable, &e), FS_OK);
             if (!stable)
                 ro->unstable++;
+            /* the naive rule on the unwrapped cluster (the landed centres are
+             * unwrapped by the body's own contacts) */
+            double U[3 * 64];
+            unwrap(out, m, L, U);
+            if (!naive_stable(s, U, m, before, L))
+                ro->unstable_naive++;
         }
     }
     double dmin;
@@ -394,6 +745,7 @@ static void check_property(int kind, int nclu, int nsed, uint64_t seed)
     assert_int_equal(a.overlap, 0);
     assert_true(a.st.min_dist >= 1 - 1e-9);
     assert_int_equal(a.unstable, 0);
+    assert_int_equal(a.unstable_naive, 0);
     assert_true(a.worst_internal <= 1e-12);
     assert_true(a.st.max_rise <= 1e-10);
     assert_int_equal(a.st.freezes, 0);
@@ -471,6 +823,9 @@ static void test_hook(void **state)
         assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
         assert_true(dmin >= 1 - 1e-9);
         assert_true(internal_error(rot, out, 5, 10) <= 1e-12);
+        double U[15];
+        unwrap(out, 5, 10, U);
+        assert_true(naive_stable(s, U, 5, 3, 10));
         fs_sdd_destroy(s);
     }
 }
@@ -478,6 +833,7 @@ static void test_hook(void **state)
 /* Dense: sequential deposition of single spheres (Visscher-Bolsterli).  The bulk
  * (centres between z = 4 and z = zmax - 5) has phi = 0.58 +- 0.02 and mean
  * coordination 6 +- 0.15 (each arrival rests on three spheres). */
+static double min_image(double v, double L);
 static void test_dense(void **state)
 {
     (void)state;
@@ -522,6 +878,45 @@ static void test_dense(void **state)
                   "stalls %lld\n", zlo, zhi, nb, phi, coord, (double)st.events / N, dmin,
                   (long long)st.frustrated_steps, (long long)st.tilts, (long long)st.stalls);
     assert_true(dmin >= 1 - 1e-9);
+    /* independent of the engine's own rule: every sphere off the ground rests on
+     * earlier spheres (distance 1 within 1e-8) whose horizontal centres form a
+     * triangle containing its own horizontal centre (Visscher-Bolsterli) */
+    double *P = malloc(sizeof(double) * 3 * (size_t)N);
+    assert_non_null(P);
+    for (int i = 0; i < N; i++)
+        fs_sdd_position(s, (size_t)i, P + 3 * i);
+    int unsupported = 0;
+    for (int i = 0; i < N; i++) {
+        if (P[3 * i + 2] <= 0.5 + 1e-8)
+            continue;
+        double sx[16], sy[16];
+        int ns = 0;
+        for (int j = 0; j < i && ns < 16; j++) {
+            double dx = min_image(P[3 * j] - P[3 * i], L), dy = min_image(P[3 * j + 1] - P[3 * i + 1], L);
+            double dz = P[3 * j + 2] - P[3 * i + 2];
+            if (fabs(sqrt(dx * dx + dy * dy + dz * dz) - 1) <= 1e-8) {
+                sx[ns] = dx;
+                sy[ns] = dy;
+                ns++;
+            }
+        }
+        int inside = 0;
+        for (int a = 0; a < ns && !inside; a++)
+            for (int b = a + 1; b < ns && !inside; b++)
+                for (int c = b + 1; c < ns && !inside; c++) {
+                    /* is the origin inside triangle (a, b, c)? same-sign cross products */
+                    double c1 = sx[a] * sy[b] - sy[a] * sx[b];
+                    double c2 = sx[b] * sy[c] - sy[b] * sx[c];
+                    double c3 = sx[c] * sy[a] - sy[c] * sx[a];
+                    if ((c1 >= -1e-12 && c2 >= -1e-12 && c3 >= -1e-12) ||
+                        (c1 <= 1e-12 && c2 <= 1e-12 && c3 <= 1e-12))
+                        inside = 1;
+                }
+        if (!inside)
+            unsupported++;
+    }
+    free(P);
+    assert_int_equal(unsupported, 0);
     assert_true(fabs(phi - 0.58) <= 0.02);
     assert_true(fabs(coord - 6) <= 0.15);
     assert_int_equal(st.redrops + st.freezes, 0);
@@ -607,6 +1002,16 @@ static void test_bad_input(void **state)
     assert_int_equal(fs_sdd_params_check(&par, &e), FS_OK);
     par.dphi = 0;
     assert_int_equal(fs_sdd_params_check(&par, &e), FS_EINVAL);
+    fs_sdd_params_default(&par);
+    par.crawl_window = -1;
+    assert_int_equal(fs_sdd_params_check(&par, &e), FS_EINVAL);
+    /* a drop with bad parameters fails cleanly and adds nothing */
+    double b[3] = {0, 0, 0}, out[3];
+    fs_rng r = fs_rng_key(1, 0, FS_RNG_TEST, 0);
+    assert_int_equal(fs_sdd_drop(s, &par, b, 1, 1, 1, &r, out, NULL, &e), FS_EINVAL);
+    fs_sdd_params_default(&par);
+    assert_int_equal(fs_sdd_drop(s, &par, b, 0, 1, 1, &r, out, NULL, &e), FS_EINVAL);
+    assert_int_equal(fs_sdd_count(s), 0);
     fs_sdd_destroy(s);
 }
 
@@ -619,6 +1024,12 @@ int main(void)
         cmocka_unit_test(test_groove),
         cmocka_unit_test(test_dimer_pivot),
         cmocka_unit_test(test_periodic),
+        cmocka_unit_test(test_balanced_tilt),
+        cmocka_unit_test(test_needle),
+        cmocka_unit_test(test_freeze_and_clear),
+        cmocka_unit_test(test_crawl_remedy),
+        cmocka_unit_test(test_cli_deposit),
+        cmocka_unit_test(test_rules_sanity),
         cmocka_unit_test(test_hook),
         cmocka_unit_test(test_shapes),
         cmocka_unit_test(test_bad_input),

@@ -1,0 +1,349 @@
+/* deposit_cmd.c: `fragsed deposit`, sequential deposition of K copies of one
+ * rigid cluster onto the empty floor of an L x L periodic cell by the 3D
+ * steepest-descent engine (sdd.md), each copy Haar-randomly rotated about its
+ * centre of mass and placed at a uniformly random horizontal position.
+ * Writes DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
+#include "fragsed.h"
+#include "rng.h"
+#include "sdd.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+int fs_cmd_deposit(int argc, char **argv);
+
+#define DEP_PI 3.14159265358979323846
+
+typedef struct dep_opts {
+    const char *shape;
+    int64_t count;
+    double L;
+    uint64_t seed;
+    const char *out;
+    int64_t threads;
+    double dphi;
+} dep_opts;
+
+static void dep_help(FILE *f)
+{
+    fprintf(f,
+            "usage: fragsed deposit --out DIR [options]\n"
+            "\n"
+            "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
+            "of an L x L periodic cell by steepest descent (sdd.md): each copy is rotated\n"
+            "Haar-randomly about its centre of mass, placed at a uniformly random\n"
+            "horizontal position, released above everything and settled.  Writes\n"
+            "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
+            "\n"
+            "options (default; allowed range):\n"
+            "  --shape SHAPE  cluster (sphere): sphere | hexapod:n (n in [1, 1000], a centre\n"
+            "                 sphere and n-1 touching spheres along each of +-x, +-y, +-z) |\n"
+            "                 shell:n (n in [1, 100], the n^3-(n-2)^3 surface spheres of an\n"
+            "                 n x n x n simple-cubic block) | PATH of an extended XYZ file\n"
+            "                 (count, comment, then `S x y z` lines; <= 100000 spheres)\n"
+            "  --count K      number of clusters (1000; [1, 100000000], K * spheres <= 2^31)\n"
+            "  --L L          horizontal period (30; [2, 100000], and L >= 2 r + 1 for a\n"
+            "                 cluster of radius r so that it never touches its own image)\n"
+            "  --seed S       random seed (1; [0, 18446744073709551615])\n"
+            "  --out DIR      output directory (required; must not exist or be empty)\n"
+            "  --threads T    threads (1; [0, 1024], 0 = all cores); deposition is\n"
+            "                 sequential, so T changes neither the results nor the speed\n"
+            "  --dphi X       angle of one frustrated step, radians (0.01; [1e-6, 1])\n"
+            "  --help         this text\n");
+}
+
+static int dep_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int dep_bad(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "fragsed deposit: ");
+    vfprintf(stderr, fmt, ap);
+    fprintf(stderr, "\n(see fragsed deposit --help)\n");
+    va_end(ap);
+    return 2;
+}
+
+static int dep_i64(const char *s, int64_t lo, int64_t hi, int64_t *v)
+{
+    char *end;
+    errno = 0;
+    long long x = strtoll(s, &end, 10);
+    if (errno || end == s || *end || x < lo || x > hi)
+        return 0;
+    *v = x;
+    return 1;
+}
+
+static int dep_u64(const char *s, uint64_t *v)
+{
+    char *end;
+    if (!*s || *s == '-' || *s == '+')
+        return 0;
+    errno = 0;
+    unsigned long long x = strtoull(s, &end, 10);
+    if (errno || end == s || *end)
+        return 0;
+    *v = x;
+    return 1;
+}
+
+static int dep_dbl(const char *s, double lo, double hi, double *v)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(x) || x < lo || x > hi)
+        return 0;
+    *v = x;
+    return 1;
+}
+
+/* 1 when path exists and is a non-empty directory or not a directory at all. */
+static int dep_dir_unusable(const char *path, int *exists)
+{
+    struct stat sb;
+    *exists = 0;
+    if (stat(path, &sb) != 0)
+        return 0;
+    *exists = 1;
+    if (!S_ISDIR(sb.st_mode))
+        return 1;
+    DIR *d = opendir(path);
+    if (!d)
+        return 1;
+    struct dirent *de;
+    int nonempty = 0;
+    while ((de = readdir(d))) {
+        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..")) {
+            nonempty = 1;
+            break;
+        }
+    }
+    closedir(d);
+    return nonempty;
+}
+
+static double dep_clock(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int dep_write_xyz(const char *path, const double *pos, size_t n, double L)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return 0;
+    double H = 1;
+    for (size_t i = 0; i < n; i++)
+        if (pos[3 * i + 2] + 0.5 > H)
+            H = pos[3 * i + 2] + 0.5;
+    fprintf(f, "%zu\n", n);
+    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" "
+               "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T F\"\n", L, L, H);
+    for (size_t i = 0; i < n; i++)
+        fprintf(f, "X %.17g %.17g %.17g 0.5\n", pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    int ok = !ferror(f);
+    ok = (fclose(f) == 0) && ok;
+    return ok;
+}
+
+int fs_cmd_deposit(int argc, char **argv)
+{
+    dep_opts o = {"sphere", 1000, 30, 1, NULL, 1, 0.01};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            dep_help(stdout);
+            return 0;
+        }
+        if (strncmp(a, "--", 2) != 0)
+            return dep_bad("unexpected argument '%s'", a);
+        char key[32];
+        const char *val = NULL;
+        const char *eq = strchr(a, '=');
+        size_t kl = eq ? (size_t)(eq - a) : strlen(a);
+        if (kl >= sizeof key)
+            return dep_bad("unknown option '%s'", a);
+        memcpy(key, a, kl);
+        key[kl] = 0;
+        if (eq) {
+            val = eq + 1;
+        } else {
+            if (i + 1 >= argc)
+                return dep_bad("option %s needs a value", key);
+            val = argv[++i];
+        }
+        if (strcmp(key, "--shape") == 0) {
+            o.shape = val;
+        } else if (strcmp(key, "--count") == 0) {
+            if (!dep_i64(val, 1, 100000000, &o.count))
+                return dep_bad("--count %s: K must be an integer in [1, 100000000]", val);
+        } else if (strcmp(key, "--L") == 0) {
+            if (!dep_dbl(val, 2, 100000, &o.L))
+                return dep_bad("--L %s: L must be a number in [2, 100000]", val);
+        } else if (strcmp(key, "--seed") == 0) {
+            if (!dep_u64(val, &o.seed))
+                return dep_bad("--seed %s: S must be an integer in [0, 18446744073709551615]",
+                               val);
+        } else if (strcmp(key, "--out") == 0) {
+            if (!*val)
+                return dep_bad("--out: DIR must not be empty");
+            o.out = val;
+        } else if (strcmp(key, "--threads") == 0) {
+            if (!dep_i64(val, 0, 1024, &o.threads))
+                return dep_bad("--threads %s: T must be an integer in [0, 1024]", val);
+        } else if (strcmp(key, "--dphi") == 0) {
+            if (!dep_dbl(val, 1e-6, 1, &o.dphi))
+                return dep_bad("--dphi %s: X must be a number in [1e-6, 1] (radians)", val);
+        } else {
+            return dep_bad("unknown option '%s'", key);
+        }
+    }
+    if (!o.out)
+        return dep_bad("--out DIR is required (a directory that does not exist or is empty)");
+
+    fs_error e;
+    fs_sdd_cluster cl;
+    fs_status st = fs_sdd_cluster_parse(o.shape, &cl, &e);
+    if (st)
+        return st == FS_EINVAL ? dep_bad("%s", e.msg)
+                               : (fprintf(stderr, "fragsed deposit: %s\n", e.msg), 5);
+    double rad = fs_sdd_cluster_radius(&cl);
+    int m = cl.m;
+    if (o.L < 2 * rad + 1) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--L %.17g: a cluster of radius %.6g (--shape %s) needs L >= %.6g so "
+                       "that it never touches its own periodic image", o.L, rad, o.shape,
+                       2 * rad + 1);
+    }
+    if ((double)o.count * m > 2147483647.0) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--count %" PRId64 ": K times %d spheres exceeds 2^31 - 1", o.count, m);
+    }
+    int exists = 0;
+    if (dep_dir_unusable(o.out, &exists)) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--out %s: exists and is not an empty directory", o.out);
+    }
+
+    if (!exists && mkdir(o.out, 0777) != 0) {
+        int err = errno;
+        fs_sdd_cluster_free(&cl);
+        if (err == ENOENT || err == ENOTDIR)
+            return dep_bad("--out %s: cannot create the directory: %s", o.out, strerror(err));
+        fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", o.out,
+                strerror(err));
+        return 3;
+    }
+
+    size_t N = (size_t)o.count * (size_t)m;
+    fs_sdd *s = NULL;
+    double *pos = malloc(sizeof(double) * 3 * N);
+    double *rot = malloc(sizeof(double) * 3 * (size_t)m);
+    int *cnt = malloc(sizeof(int) * N);
+    if (!pos || !rot || !cnt || fs_sdd_create(o.L, N, &s, &e)) {
+        fprintf(stderr, "fragsed deposit: out of memory for %zu spheres\n", N);
+        free(pos);
+        free(rot);
+        free(cnt);
+        fs_sdd_destroy(s);
+        fs_sdd_cluster_free(&cl);
+        return 5;
+    }
+    fs_sdd_params par;
+    fs_sdd_params_default(&par);
+    par.dphi = o.dphi;
+    fs_sdd_stats stats;
+    fs_sdd_stats_init(&stats);
+
+    int code = 0;
+    double t0 = dep_clock(CLOCK_MONOTONIC), c0 = dep_clock(CLOCK_PROCESS_CPUTIME_ID);
+    for (int64_t i = 0; i < o.count; i++) {
+        fs_rng pr = fs_rng_key(o.seed, 0, FS_RNG_PLACE, (uint64_t)i);
+        double R[9];
+        fs_sdd_haar_rotation(&pr, R);
+        fs_sdd_rotate(R, cl.xyz, m, rot);
+        double x = o.L * fs_rng_uniform(&pr), y = o.L * fs_rng_uniform(&pr);
+        fs_rng sr = fs_rng_key(o.seed, 0, FS_RNG_SETTLE, (uint64_t)i);
+        st = fs_sdd_drop(s, &par, rot, m, x, y, &sr, pos + 3 * (size_t)i * (size_t)m, &stats,
+                         &e);
+        if (st) {
+            fprintf(stderr, "fragsed deposit: cluster %" PRId64 ": %s\n", i, e.msg);
+            code = st == FS_ENOMEM ? 5 : 4;
+            break;
+        }
+    }
+    double secs = dep_clock(CLOCK_MONOTONIC) - t0;
+    double csecs = dep_clock(CLOCK_PROCESS_CPUTIME_ID) - c0;
+    if (code == 0 && fs_sdd_contacts(s, par.eps_c, cnt, &e)) {
+        fprintf(stderr, "fragsed deposit: %s\n", e.msg);
+        code = 5;
+    }
+    if (code == 0) {
+        double zs = 0, cs = 0;
+        for (size_t i = 0; i < N; i++) {
+            zs += pos[3 * i + 2];
+            cs += cnt[i];
+        }
+        double h = 2 * zs / (double)N;
+        double h0 = (double)N * (DEP_PI / 6) / (o.L * o.L);
+        double dmin = 0;
+        fs_sdd_min_distance(s, &dmin, &e);
+        char sum[4096];
+        int len = snprintf(
+            sum, sizeof sum,
+            "shape = %s\nspheres_per_cluster = %d\ncount = %" PRId64 "\nN = %zu\nL = %.17g\n"
+            "seed = %" PRIu64 "\ndphi = %.17g\nthreads = %" PRId64 "\n"
+            "h = %.10g\nh0 = %.10g\nphi = %.10g\ncoordination = %.6g\n"
+            "events = %" PRId64 "\nevents_per_cluster = %.6g\n"
+            "segments_fall = %" PRId64 "\nsegments_roll1 = %" PRId64 "\nsegments_roll2 = %" PRId64
+            "\nfrustrated_steps = %" PRId64 "\ntilts = %" PRId64 "\nstalls = %" PRId64
+            "\nredrops = %" PRId64 "\nfreezes = %" PRId64 "\ncrawl_freezes = %" PRId64
+            "\nclusters_on_ground = %" PRId64
+            "\nmax_com_rise = %.3g\nmin_distance = %.17g\n"
+            "seconds = %.6g\nspheres_per_second = %.6g\ncpu_seconds = %.6g\n"
+            "spheres_per_cpu_second = %.6g\n",
+            o.shape, m, o.count, N, o.L, o.seed, o.dphi, o.threads, h, h0, h0 / h,
+            cs / (double)N, stats.events, (double)stats.events / (double)o.count, stats.falls,
+            stats.rolls1, stats.rolls2, stats.frustrated_steps, stats.tilts, stats.stalls,
+            stats.redrops, stats.freezes, stats.crawls, stats.ground, stats.max_rise, dmin, secs,
+            secs > 0 ? (double)N / secs : 0.0, csecs, csecs > 0 ? (double)N / csecs : 0.0);
+        (void)len;
+        {
+            char path[FS_PATH_MAX + 32];
+            snprintf(path, sizeof path, "%s/packing.xyz", o.out);
+            if (!dep_write_xyz(path, pos, N, o.L)) {
+                fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
+                        strerror(errno));
+                code = 3;
+            } else {
+                snprintf(path, sizeof path, "%s/summary.txt", o.out);
+                FILE *f = fopen(path, "w");
+                if (!f || fputs(sum, f) < 0 || fclose(f) != 0) {
+                    fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
+                            strerror(errno));
+                    code = 3;
+                } else {
+                    fputs(sum, stdout);
+                }
+            }
+        }
+    }
+    free(pos);
+    free(rot);
+    free(cnt);
+    fs_sdd_destroy(s);
+    fs_sdd_cluster_free(&cl);
+    return code;
+}

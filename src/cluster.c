@@ -1,0 +1,271 @@
+/* cluster.c: the rigid clusters that fragsed deposit drops (sphere, hexapod:n,
+ * shell:n, a cluster from an extended XYZ file), and Haar-random rotations.
+ * Body-frame coordinates always have their centre of mass at the origin. */
+#include "sdd.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CL_MAX_FILE 100000
+
+void fs_sdd_cluster_free(fs_sdd_cluster *c)
+{
+    if (!c)
+        return;
+    free(c->xyz);
+    c->xyz = NULL;
+    c->m = 0;
+}
+
+/* Subtract the mean, summing in a fixed order. */
+static void cl_center(double *xyz, int m)
+{
+    double c[3] = {0, 0, 0};
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < 3; a++)
+            c[a] += xyz[3 * k + a];
+    for (int a = 0; a < 3; a++)
+        c[a] /= m;
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < 3; a++)
+            xyz[3 * k + a] -= c[a];
+}
+
+fs_status fs_sdd_cluster_from(const double *xyz, int m, fs_sdd_cluster *c, fs_error *e)
+{
+    c->m = 0;
+    c->xyz = NULL;
+    if (m < 1)
+        return fs_fail(e, FS_EINVAL, "a cluster needs at least one sphere (got %d)", m);
+    c->xyz = malloc(sizeof(double) * 3 * (size_t)m);
+    if (!c->xyz)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d spheres", m);
+    memcpy(c->xyz, xyz, sizeof(double) * 3 * (size_t)m);
+    c->m = m;
+    cl_center(c->xyz, m);
+    return FS_OK;
+}
+
+double fs_sdd_cluster_radius(const fs_sdd_cluster *c)
+{
+    double r2 = 0;
+    for (int k = 0; k < c->m; k++) {
+        const double *p = c->xyz + 3 * k;
+        double d = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        if (d > r2)
+            r2 = d;
+    }
+    return sqrt(r2);
+}
+
+static fs_status cl_alloc(fs_sdd_cluster *c, int m, fs_error *e)
+{
+    c->xyz = calloc(3 * (size_t)m, sizeof(double));
+    c->m = c->xyz ? m : 0;
+    if (!c->xyz)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d spheres", m);
+    return FS_OK;
+}
+
+static fs_status cl_hexapod(int n, fs_sdd_cluster *c, fs_error *e)
+{
+    int m = 1 + 6 * (n - 1);
+    fs_status st = cl_alloc(c, m, e);
+    if (st)
+        return st;
+    int k = 1; /* sphere 0 is the centre */
+    for (int axis = 0; axis < 3; axis++)
+        for (int sgn = -1; sgn <= 1; sgn += 2)
+            for (int i = 1; i < n; i++) {
+                c->xyz[3 * k + axis] = (double)(sgn * i);
+                k++;
+            }
+    return FS_OK;
+}
+
+static fs_status cl_shell(int n, fs_sdd_cluster *c, fs_error *e)
+{
+    int inner = n > 2 ? (n - 2) * (n - 2) * (n - 2) : 0;
+    int m = n * n * n - inner;
+    fs_status st = cl_alloc(c, m, e);
+    if (st)
+        return st;
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            for (int l = 0; l < n; l++) {
+                int surf = i == 0 || j == 0 || l == 0 || i == n - 1 || j == n - 1 || l == n - 1;
+                if (!surf)
+                    continue;
+                c->xyz[3 * k] = i;
+                c->xyz[3 * k + 1] = j;
+                c->xyz[3 * k + 2] = l;
+                k++;
+            }
+    cl_center(c->xyz, m);
+    return FS_OK;
+}
+
+/* Parse a whole decimal integer in [lo, hi]. */
+static int cl_int(const char *s, long lo, long hi, long *v)
+{
+    char *end;
+    errno = 0;
+    long x = strtol(s, &end, 10);
+    if (errno || end == s || *end || x < lo || x > hi)
+        return 0;
+    *v = x;
+    return 1;
+}
+
+fs_status fs_sdd_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e)
+{
+    c->m = 0;
+    c->xyz = NULL;
+    long n;
+    if (strcmp(spec, "sphere") == 0) {
+        fs_status st = cl_alloc(c, 1, e);
+        return st;
+    }
+    if (strncmp(spec, "hexapod:", 8) == 0) {
+        if (!cl_int(spec + 8, 1, 1000, &n))
+            return fs_fail(e, FS_EINVAL,
+                           "--shape %s: hexapod:n needs an integer n in [1, 1000]", spec);
+        return cl_hexapod((int)n, c, e);
+    }
+    if (strncmp(spec, "shell:", 6) == 0) {
+        if (!cl_int(spec + 6, 1, 100, &n))
+            return fs_fail(e, FS_EINVAL,
+                           "--shape %s: shell:n needs an integer n in [1, 100]", spec);
+        return cl_shell((int)n, c, e);
+    }
+    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
+        return fs_fail(e, FS_EINVAL,
+                       "--shape %s: unknown shape; allowed: sphere, hexapod:n, shell:n or "
+                       "the path of an extended XYZ file", spec);
+    return fs_sdd_cluster_read_xyz(spec, c, e);
+}
+
+/* Minimum centre distance over all pairs, with a simple cell sort when large. */
+static double cl_min_dist(const double *p, int m)
+{
+    double best = INFINITY;
+    for (int a = 0; a < m; a++)
+        for (int b = a + 1; b < m; b++) {
+            double dx = p[3 * a] - p[3 * b], dy = p[3 * a + 1] - p[3 * b + 1],
+                   dz = p[3 * a + 2] - p[3 * b + 2];
+            double d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 < best)
+                best = d2;
+        }
+    return sqrt(best);
+}
+
+fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error *e)
+{
+    c->m = 0;
+    c->xyz = NULL;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL,
+                       "--shape %s: not a known shape (sphere, hexapod:n, shell:n) and not a "
+                       "readable file: %s", path, strerror(errno));
+    char line[4096];
+    fs_status st = FS_OK;
+    long n = 0;
+    if (!fgets(line, sizeof line, f)) {
+        st = fs_fail(e, FS_EINVAL, "%s: empty file (line 1 must be the sphere count)", path);
+        goto done;
+    }
+    line[strcspn(line, "\r\n")] = 0;
+    {
+        char *end;
+        errno = 0;
+        n = strtol(line, &end, 10);
+        while (*end == ' ' || *end == '\t')
+            end++;
+        if (errno || end == line || *end || n < 1 || n > CL_MAX_FILE) {
+            st = fs_fail(e, FS_EINVAL, "%s line 1: the sphere count must be an integer in "
+                         "[1, %d]", path, CL_MAX_FILE);
+            goto done;
+        }
+    }
+    if (!fgets(line, sizeof line, f)) {
+        st = fs_fail(e, FS_EINVAL, "%s: missing comment line 2", path);
+        goto done;
+    }
+    st = cl_alloc(c, (int)n, e);
+    if (st)
+        goto done;
+    for (long k = 0; k < n; k++) {
+        if (!fgets(line, sizeof line, f)) {
+            st = fs_fail(e, FS_EINVAL, "%s: %ld sphere lines announced, only %ld found", path,
+                         n, k);
+            goto done;
+        }
+        char sp[64];
+        double x, y, z;
+        int used = 0;
+        if (sscanf(line, "%63s %lf %lf %lf %n", sp, &x, &y, &z, &used) != 4 ||
+            !isfinite(x) || !isfinite(y) || !isfinite(z) ||
+            fabs(x) > 1e6 || fabs(y) > 1e6 || fabs(z) > 1e6) {
+            st = fs_fail(e, FS_EINVAL, "%s line %ld: expected `S x y z` with finite "
+                         "coordinates of magnitude <= 1e6", path, k + 3);
+            goto done;
+        }
+        c->xyz[3 * k] = x;
+        c->xyz[3 * k + 1] = y;
+        c->xyz[3 * k + 2] = z;
+    }
+    if (n > 1 && n <= 20000) {
+        double d = cl_min_dist(c->xyz, (int)n);
+        if (d < 1 - 1e-9) {
+            st = fs_fail(e, FS_EINVAL, "%s: two spheres overlap (centre distance %.12g < 1)",
+                         path, d);
+            goto done;
+        }
+    }
+    cl_center(c->xyz, (int)n);
+done:
+    fclose(f);
+    if (st)
+        fs_sdd_cluster_free(c);
+    return st;
+}
+
+void fs_sdd_haar_rotation(fs_rng *r, double R[9])
+{
+    /* Shoemake (Graphics Gems III, 1992): uniform unit quaternion from 3 uniforms. */
+    const double tp = 6.283185307179586476925286766559;
+    double u1 = fs_rng_uniform(r), u2 = fs_rng_uniform(r), u3 = fs_rng_uniform(r);
+    double a = sqrt(1 - u1), b = sqrt(u1);
+    double w = a * sin(tp * u2), x = a * cos(tp * u2);
+    double y = b * sin(tp * u3), z = b * cos(tp * u3);
+    double n = sqrt(w * w + x * x + y * y + z * z);
+    w /= n;
+    x /= n;
+    y /= n;
+    z /= n;
+    R[0] = 1 - 2 * (y * y + z * z);
+    R[1] = 2 * (x * y - w * z);
+    R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z);
+    R[4] = 1 - 2 * (x * x + z * z);
+    R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y);
+    R[7] = 2 * (y * z + w * x);
+    R[8] = 1 - 2 * (x * x + y * y);
+}
+
+void fs_sdd_rotate(const double R[9], const double *in, int m, double *out)
+{
+    for (int k = 0; k < m; k++) {
+        double x = in[3 * k], y = in[3 * k + 1], z = in[3 * k + 2];
+        out[3 * k] = R[0] * x + R[1] * y + R[2] * z;
+        out[3 * k + 1] = R[3] * x + R[4] * y + R[5] * z;
+        out[3 * k + 2] = R[6] * x + R[7] * y + R[8] * z;
+    }
+}

@@ -1,0 +1,121 @@
+/* sdd.h: the steepest-descent deposition (SDD) engine in 3D (sdd.md) and the
+ * rigid clusters it drops.
+ *
+ * A sediment (fs_sdd) holds fixed spheres of diameter 1 in a periodic L x L
+ * cell above a hard ground (centres at z >= 1/2).  fs_sdd_drop releases one
+ * rigid cluster above everything, settles it by the event-driven rules of
+ * sdd.md (fall, roll on one or two supports, events E1-E4, steepest admissible
+ * motion, remedies) and adds its spheres to the sediment.
+ *
+ * Guarantees: no two spheres overlap by more than 1e-9; a cluster moves by one
+ * accumulated rigid transform (unit quaternion plus translation) applied to its
+ * body-frame coordinates, so its internal distances are kept to rounding;
+ * results depend only on the inputs and the rng stream (no globals, no
+ * dependence on threads).  Functions never print and never exit.
+ */
+#ifndef FS_SDD_H
+#define FS_SDD_H
+
+#include "fragsed.h"
+#include "rng.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct fs_sdd fs_sdd;
+
+/* Tolerances of sdd.md section 5 and the remedies of section 4. */
+typedef struct fs_sdd_params {
+    double eps_c;       /* contact tolerance on the centre distance (1e-8) */
+    double eps_open;    /* opening threshold on the cosine of velocity and normal (1e-6) */
+    double eps_g;       /* descent threshold on the steepness (1e-12) */
+    double dphi;        /* angle of one frustrated step, radians (0.01) */
+    int64_t max_events; /* events without descending by a diameter before a freeze (1e6) */
+    int64_t crawl_window;  /* crawl check: every this many events (1e4; 0: off) the COM */
+    double crawl_descent;  /* must have descended by this much, else freeze (0.01) */
+} fs_sdd_params;
+
+/* Counters, accumulated over the drops given the same stats object. */
+typedef struct fs_sdd_stats {
+    int64_t drops;            /* clusters settled */
+    int64_t events;           /* motion segments (events) */
+    int64_t falls, rolls1, rolls2; /* segments by motion M0, M1, M2 */
+    int64_t frustrated_steps; /* finite rotations by dphi (section 4) */
+    int64_t tilts;            /* tiny seeded tilts off an unstable balance */
+    int64_t stalls;           /* events in which the centre of mass moved < 1e-10 */
+    int64_t redrops;          /* re-drops after repeated stalls */
+    int64_t freezes;          /* clusters frozen (no progress, crawling, or jammed) */
+    int64_t crawls;           /* of which frozen while crawling (chattering between supports) */
+    int64_t ground;           /* clusters that came to rest on the ground */
+    double max_rise;          /* largest rise of the centre of mass over one event */
+    double min_dist;          /* smallest contact distance seen at any event (1 ideally) */
+} fs_sdd_stats;
+
+void fs_sdd_params_default(fs_sdd_params *p);
+/* Check the ranges of the parameters (message names the field). */
+fs_status fs_sdd_params_check(const fs_sdd_params *p, fs_error *e);
+void fs_sdd_stats_init(fs_sdd_stats *st);
+
+/* An empty sediment of period L (2 <= L <= 1e6) with room for capacity spheres
+ * (it grows as needed). */
+fs_status fs_sdd_create(double L, size_t capacity, fs_sdd **out, fs_error *e);
+void fs_sdd_destroy(fs_sdd *s);
+/* Back to the empty floor (keeps the memory). */
+void fs_sdd_clear(fs_sdd *s);
+size_t fs_sdd_count(const fs_sdd *s);
+double fs_sdd_period(const fs_sdd *s);
+/* Centre of fixed sphere i, x and y in [0, L). */
+void fs_sdd_position(const fs_sdd *s, size_t i, double p[3]);
+/* Add one fixed sphere (x, y wrapped into [0, L); z >= 1/2).  No overlap check. */
+fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e);
+
+/* Drop one rigid cluster of m spheres: body[3*m] are its sphere centres relative
+ * to its centre of mass, already rotated; (x, y) the horizontal position of the
+ * centre of mass.  Releases it above everything, settles it, adds its spheres to
+ * the sediment (indices count .. count+m-1, in body order) and writes their final
+ * centres (x, y wrapped into [0, L)) into out[3*m].  rng serves tie-breaking
+ * tilts and re-drops (a re-drop takes a new random position and rotation).
+ * st (may be NULL) accumulates the counters. */
+fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m,
+                      double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
+                      fs_error *e);
+
+/* The stability rule of sdd.md section 2 for a cluster whose sphere centres are
+ * pos[3*m] (any periodic images), against the fixed spheres with index < n_below
+ * only: *stable = 1 when it touches the ground or no admissible descending
+ * motion exists. */
+fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos, int m,
+                            size_t n_below, int *stable, fs_error *e);
+
+/* Number of contacts (centre distance <= 1 + eps_c, ground excluded) of every
+ * fixed sphere into count[fs_sdd_count(s)]. */
+fs_status fs_sdd_contacts(fs_sdd *s, double eps_c, int *count, fs_error *e);
+/* Smallest centre distance between two fixed spheres (periodic), or +inf. */
+fs_status fs_sdd_min_distance(fs_sdd *s, double *dmin, fs_error *e);
+
+/* ------------------------------------------------------------- clusters */
+
+/* A rigid cluster in its body frame: m sphere centres, centre of mass at 0. */
+typedef struct fs_sdd_cluster {
+    int m;
+    double *xyz;   /* 3*m */
+} fs_sdd_cluster;
+
+/* "sphere", "hexapod:n" (1 <= n <= 1000), "shell:n" (1 <= n <= 100), or the
+ * path of an extended XYZ file (count, comment, then `S x y z` lines;
+ * at most 100000 spheres, none overlapping another by more than 1e-9). */
+fs_status fs_sdd_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e);
+fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error *e);
+/* Take ownership of a copy of xyz[3*m], moved so that its centre of mass is 0. */
+fs_status fs_sdd_cluster_from(const double *xyz, int m, fs_sdd_cluster *c, fs_error *e);
+void fs_sdd_cluster_free(fs_sdd_cluster *c);
+/* Largest distance of a sphere centre from the centre of mass. */
+double fs_sdd_cluster_radius(const fs_sdd_cluster *c);
+
+/* A Haar-random (uniform on SO(3)) rotation matrix, row major, from a uniform
+ * unit quaternion (Shoemake's method). */
+void fs_sdd_haar_rotation(fs_rng *r, double R[9]);
+/* out[3*m] = R * in[3*m] (out may equal in). */
+void fs_sdd_rotate(const double R[9], const double *in, int m, double *out);
+
+#endif
