@@ -56,6 +56,8 @@ set(FS_CORE_SOURCES
   src/xyz.c
   src/model.c
   src/model_lattice.c
+  src/model_offlattice.c
+  src/fragment_offlattice.c
   src/util.c
   src/run.c
 )

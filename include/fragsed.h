@@ -103,6 +103,7 @@ void fs_run_destroy(fs_run *r);
 
 const fs_params *fs_run_params(const fs_run *r);
 int64_t fs_run_cycle(const fs_run *r);          /* cycles done so far */
+int fs_run_is_lattice(const fs_run *r);
 const fs_row *fs_run_rows(const fs_run *r, int64_t *nrows);
 
 /* Summary over the steady state (rows t >= steady_from). */

@@ -151,6 +151,48 @@ fs_status fs_lat_write_xyz(const fs_lat *pk, FILE *f, const char *comment);
 /* Read sites from an extended XYZ file written by fs_lat_write_xyz (or by hand). */
 fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e);
 
+/* ------------------------------------------- off-lattice packings (spheres, disks) */
+
+/* Centres of N spheres (3D) or disks (2D, y = 0) of diameter 1; x, y in [0, L). */
+typedef struct fs_off {
+    int dim;
+    double L;
+    uint32_t n;
+    double *x, *y, *z;
+} fs_off;
+
+/* Fragments: member[start[f] .. start[f+1]) are particle indices, increasing. */
+typedef struct fs_ofrags {
+    uint32_t nfrag, cap;
+    uint32_t *start, *member, *sizebuf, *local;
+} fs_ofrags;
+void fs_ofrags_free(fs_ofrags *fr);
+/* Cut with knives of period ell (planes through shift[a] mod ell); contacts are
+ * centre distances <= 1 + eps_c inside a box.  Canonical order: box columns
+ * y-major, boxes by height, fragments by smallest member index. */
+fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
+                          int threads, fs_ofrags *fr, fs_error *e);
+/* Position of particle i in the unrolled coordinates of its box. */
+void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t i, double u[3]);
+
+/* -------------------------------------------------------- dust-free variant */
+
+typedef struct fs_dust_out {
+    uint32_t nfrag, cap, mcap;
+    uint32_t *start, *member;   /* the fragments to sediment */
+    uint64_t removed;           /* dust particles removed */
+    uint64_t duplicated;        /* chunks duplicated */
+} fs_dust_out;
+/* Apply MODEL.md §7 with threshold mstar to a fragment list (dustfree.c). */
+fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
+                      uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
+void fs_dust_out_free(fs_dust_out *o);
+/* The automatic threshold from a fragment-size histogram (counts by mass):
+ * the mass at the minimum of the log-binned density between the smallest
+ * fragments and the chunk peak (the largest density in the upper half of the
+ * logarithmic mass range).  At least 2. */
+uint32_t fs_dust_threshold(const uint64_t *hist, size_t nhist);
+
 /* ---------------------------------------------------------------- models */
 
 /* What one fragmentation tells the run. */
@@ -159,6 +201,7 @@ typedef struct fs_cut {
     const uint32_t *start;   /* nfrag + 1 offsets: masses are differences */
     double h;                /* filling height of the packing that was cut */
     double coordination;     /* mean bonds per particle of it */
+    int64_t remedies;        /* settling remedies so far in the run (off-lattice) */
 } fs_cut;
 
 /* A model is an entry in this table; a new model is a new entry. */
@@ -188,7 +231,7 @@ typedef struct fs_model {
 
 const fs_model *fs_model_find(const char *name);
 void fs_model_names(char *buf, size_t n);
-extern const fs_model fs_model_lattice3d, fs_model_lattice2d;
+extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d;
 
 /* ------------------------------------------------------------ checkpoint */
 

@@ -154,7 +154,10 @@ static fs_status write_params(fs_run *r, fs_error *e)
 
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
-    return r->model->fragment(r->state, r->t, cut, e);
+    fs_status st = r->model->fragment(r->state, r->t, cut, e);
+    if (!st)
+        r->remedies = cut->remedies;
+    return st;
 }
 
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
@@ -319,6 +322,11 @@ const fs_params *fs_run_params(const fs_run *r)
     return &r->p;
 }
 
+int fs_run_is_lattice(const fs_run *r)
+{
+    return r->model->lattice;
+}
+
 int64_t fs_run_cycle(const fs_run *r)
 {
     return r->t;
@@ -358,4 +366,5 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     }
     for (size_t i = 0; i < r->nrows; i++)
         s->seconds += r->rows[i].seconds;
+    s->remedies = r->remedies;
 }

@@ -17,6 +17,7 @@ struct fs_run {
     size_t nhist;
     FILE *cycles;             /* cycles.csv, open for appending */
     double seconds;           /* wall time of the cycles run in this process */
+    int64_t remedies;         /* settling remedies so far (from the last cut) */
 };
 
 fs_status fs_checkpoint_write(fs_run *r, fs_error *e);

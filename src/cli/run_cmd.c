@@ -64,6 +64,9 @@ static void print_summary(fs_run *r)
                s.fragments_mean > 0 ? (double)p->N / s.fragments_mean : 0.0);
         printf("  coordination:         %.4f bonds per particle\n", s.coordination_mean);
     }
+    if (!fs_run_is_lattice(r))
+        printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
+               "freezes; sdd.md §4)\n", (long long)s.remedies);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     double mib = (double)ru.ru_maxrss / 1024.0;

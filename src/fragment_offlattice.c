@@ -1,0 +1,354 @@
+/* fragment_offlattice.c: the fragmentation engine for spheres and disks
+ * (MODEL.md §2, §3.1).  The same scheme as the lattice engine (fragment.c):
+ * particles are bucketed by box column, then by box (height slab); inside a
+ * box a cell grid of side >= 1 + eps_c finds the contacts (centre distance
+ * <= 1 + eps_c, in the box's unrolled coordinates, so a fragment never wraps
+ * around the periodic cell), and union-find gives the components.  A box
+ * column writes into a range of the member array known in advance, so the
+ * canonical order (box column, box, smallest member index) does not depend on
+ * the number of threads.
+ */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void fs_ofrags_free(fs_ofrags *fr)
+{
+    free(fr->start);
+    free(fr->member);
+    free(fr->sizebuf);
+    free(fr->local);
+    memset(fr, 0, sizeof *fr);
+}
+
+/* Box coordinates of particle i: column (bx, by), slab bz, and the local
+ * (unrolled) position inside the box. */
+struct place {
+    const fs_off *pk;
+    double ell, shift[3];
+    int32_t nbx;
+};
+
+static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by, int32_t *bz,
+                   double u[3])
+{
+    const double L = pl->pk->L, ell = pl->ell;
+    double a = pl->pk->x[i] - pl->shift[0];
+    if (a < 0)
+        a += L;
+    int32_t ix = (int32_t)(a / ell);
+    if (ix >= pl->nbx) /* a rounded up to L */
+        ix = pl->nbx - 1;
+    *bx = ix;
+    u[0] = a - ix * ell;
+    if (pl->pk->dim == 3) {
+        double b = pl->pk->y[i] - pl->shift[1];
+        if (b < 0)
+            b += L;
+        int32_t iy = (int32_t)(b / ell);
+        if (iy >= pl->nbx)
+            iy = pl->nbx - 1;
+        *by = iy;
+        u[1] = b - iy * ell;
+    } else {
+        *by = 0;
+        u[1] = 0;
+    }
+    /* Knife planes at z = shift + k ell; slab 0 is the one below z = shift. */
+    double c = pl->pk->z[i] - pl->shift[2];
+    int32_t iz = (int32_t)floor(c / ell);
+    *bz = iz + 1;
+    u[2] = c - iz * ell;
+}
+
+static uint32_t uf_find(uint32_t *parent, uint32_t a)
+{
+    while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
+    return a;
+}
+
+struct oscratch {
+    uint32_t *idx;     /* particles of the box column, by slab */
+    uint32_t *slab;    /* counts per slab */
+    uint32_t *cell;    /* cell start offsets (ncell + 1) */
+    uint32_t *incell;  /* box-local particle numbers sorted by cell */
+    uint32_t *cellof;  /* cell of each box-local particle */
+    uint32_t *parent;
+    uint32_t *label;   /* fragment number of each root */
+    double *u;         /* local positions, 3 per box-local particle */
+    size_t cap, slabcap;
+};
+
+static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
+{
+    if (n > s->cap) {
+        size_t c = 2 * n;
+        free(s->idx), free(s->incell), free(s->cellof), free(s->parent), free(s->label),
+            free(s->u);
+        s->idx = malloc(c * sizeof *s->idx);
+        s->incell = malloc(c * sizeof *s->incell);
+        s->cellof = malloc(c * sizeof *s->cellof);
+        s->parent = malloc(c * sizeof *s->parent);
+        s->label = malloc(c * sizeof *s->label);
+        s->u = malloc(3 * c * sizeof *s->u);
+        s->cap = c;
+        if (!s->idx || !s->incell || !s->cellof || !s->parent || !s->label || !s->u)
+            return -1;
+    }
+    if (nslab + 1 > s->slabcap) {
+        free(s->slab);
+        s->slabcap = 2 * (nslab + 1);
+        s->slab = malloc(s->slabcap * sizeof *s->slab);
+        if (!s->slab)
+            return -1;
+    }
+    if (!s->cell) {
+        s->cell = malloc((ncell + 1) * sizeof *s->cell);
+        if (!s->cell)
+            return -1;
+    }
+    return 0;
+}
+
+static void ofree(struct oscratch *s)
+{
+    free(s->idx), free(s->slab), free(s->cell), free(s->incell), free(s->cellof),
+        free(s->parent), free(s->label), free(s->u);
+}
+
+struct ojob {
+    struct place pl;
+    double eps_c;
+    int32_t nc, ncy;       /* cells per box side (ncy = 1 in 2D) */
+    const uint32_t *bcoff; /* particle offsets of the box columns */
+    const uint32_t *bysort;/* particle indices sorted by box column */
+    uint32_t *nf;
+    fs_ofrags *fr;
+};
+
+/* The components of the k particles s->incell... of one box. */
+static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts,
+                     uint32_t k, uint32_t *member, uint32_t *sizes)
+{
+    const int32_t nc = jb->nc, ncy = jb->ncy;
+    const double side = jb->pl.ell / nc, sidey = jb->pl.pk->dim == 3 ? jb->pl.ell / ncy : 1;
+    const uint32_t ncell = (uint32_t)(nc * ncy * nc);
+    const double r2 = (1 + jb->eps_c) * (1 + jb->eps_c);
+    memset(s->cell, 0, (ncell + 1) * sizeof *s->cell);
+    for (uint32_t q = 0; q < k; q++) {
+        int32_t bx, by, bz;
+        locate(&jb->pl, parts[q], &bx, &by, &bz, s->u + 3 * q);
+        int32_t cx = (int32_t)(s->u[3 * q] / side), cy = (int32_t)(s->u[3 * q + 1] / sidey),
+                cz = (int32_t)(s->u[3 * q + 2] / side);
+        cx = cx < 0 ? 0 : cx >= nc ? nc - 1 : cx;
+        cy = cy < 0 ? 0 : cy >= ncy ? ncy - 1 : cy;
+        cz = cz < 0 ? 0 : cz >= nc ? nc - 1 : cz;
+        s->cellof[q] = (uint32_t)(cx + nc * (cy + ncy * cz));
+        s->cell[s->cellof[q] + 1]++;
+        s->parent[q] = q;
+    }
+    for (uint32_t c = 0; c < ncell; c++)
+        s->cell[c + 1] += s->cell[c];
+    for (uint32_t q = 0; q < k; q++)
+        s->incell[s->cell[s->cellof[q]]++] = q;
+    for (uint32_t c = ncell; c > 0; c--)
+        s->cell[c] = s->cell[c - 1];
+    s->cell[0] = 0;
+    /* Contacts with the particles of the same and the neighbouring cells. */
+    for (uint32_t q = 0; q < k; q++) {
+        const uint32_t c = s->cellof[q];
+        const int32_t cx = (int32_t)(c % (uint32_t)nc), cy = (int32_t)(c / (uint32_t)nc % (uint32_t)ncy),
+                      cz = (int32_t)(c / (uint32_t)(nc * ncy));
+        const double *p = s->u + 3 * q;
+        for (int32_t dz = -1; dz <= 1; dz++)
+            for (int32_t dy = ncy > 1 ? -1 : 0; dy <= (ncy > 1 ? 1 : 0); dy++)
+                for (int32_t dx = -1; dx <= 1; dx++) {
+                    int32_t ax = cx + dx, ay = cy + dy, az = cz + dz;
+                    if (ax < 0 || ax >= nc || ay < 0 || ay >= ncy || az < 0 || az >= nc)
+                        continue;
+                    uint32_t d = (uint32_t)(ax + nc * (ay + ncy * az));
+                    for (uint32_t w = s->cell[d]; w < s->cell[d + 1]; w++) {
+                        uint32_t o = s->incell[w];
+                        if (o <= q)
+                            continue; /* each pair once */
+                        const double *r = s->u + 3 * o;
+                        double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
+                        if (ex * ex + ey * ey + ez * ez <= r2) {
+                            uint32_t a = uf_find(s->parent, q), b = uf_find(s->parent, o);
+                            if (a != b)
+                                s->parent[a < b ? b : a] = a < b ? a : b;
+                        }
+                    }
+                }
+    }
+    /* Fragments by smallest member; members in box order. */
+    uint32_t nf = 0;
+    for (uint32_t q = 0; q < k; q++) {
+        uint32_t root = uf_find(s->parent, q);
+        if (root == q) {
+            s->label[q] = nf;
+            sizes[nf++] = 0;
+        }
+        sizes[s->label[root]]++;
+    }
+    uint32_t off = 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t m = sizes[f];
+        s->cellof[f] = off; /* reuse as the write cursor of fragment f */
+        off += m;
+    }
+    for (uint32_t q = 0; q < k; q++)
+        member[s->cellof[s->label[uf_find(s->parent, q)]]++] = parts[q];
+    return nf;
+}
+
+static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
+{
+    const uint32_t a = jb->bcoff[bc], n = jb->bcoff[bc + 1] - a;
+    jb->nf[bc] = 0;
+    if (!n)
+        return 0;
+    /* Slabs of the box column. */
+    int32_t bzmax = 0;
+    for (uint32_t q = 0; q < n; q++) {
+        int32_t bx, by, bz;
+        double u[3];
+        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
+        if (bz > bzmax)
+            bzmax = bz;
+    }
+    const uint32_t ncell = (uint32_t)(jb->nc * jb->ncy * jb->nc);
+    if (ogrow(s, n, (size_t)bzmax + 1, ncell))
+        return -1;
+    memset(s->slab, 0, ((size_t)bzmax + 2) * sizeof *s->slab);
+    for (uint32_t q = 0; q < n; q++) {
+        int32_t bx, by, bz;
+        double u[3];
+        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
+        s->slab[bz + 1]++;
+    }
+    for (int32_t b = 0; b <= bzmax; b++)
+        s->slab[b + 1] += s->slab[b];
+    for (uint32_t q = 0; q < n; q++) {
+        int32_t bx, by, bz;
+        double u[3];
+        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
+        s->idx[s->slab[bz]++] = jb->bysort[a + q];
+    }
+    /* s->slab[b] is now the end of slab b. */
+    uint32_t first = 0, nf = 0;
+    uint32_t *member = jb->fr->member + a, *sizes = jb->fr->sizebuf + a;
+    for (int32_t b = 0; b <= bzmax; b++) {
+        uint32_t k = s->slab[b] - first;
+        if (k)
+            nf += obox(jb, s, s->idx + first, k, member + first, sizes + nf);
+        first = s->slab[b];
+    }
+    jb->nf[bc] = nf;
+    return 0;
+}
+
+fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
+                          int threads, fs_ofrags *fr, fs_error *e)
+{
+    const int32_t nbx = (int32_t)llround(pk->L / ell);
+    const int32_t nby = pk->dim == 3 ? nbx : 1, nbc = nbx * nby;
+    if (fr->cap < pk->n || !fr->start) {
+        fs_ofrags_free(fr);
+        size_t m = pk->n ? pk->n : 1;
+        fr->start = malloc((m + 1) * sizeof *fr->start);
+        fr->member = malloc(m * sizeof *fr->member);
+        fr->sizebuf = malloc(m * sizeof *fr->sizebuf);
+        fr->local = malloc(m * sizeof *fr->local);
+        if (!fr->start || !fr->member || !fr->sizebuf || !fr->local) {
+            fs_ofrags_free(fr);
+            return fs_fail(e, FS_ENOMEM, "out of memory for the fragment lists");
+        }
+        fr->cap = pk->n;
+    }
+    uint32_t *bcoff = calloc((size_t)nbc + 2, sizeof *bcoff);
+    uint32_t *nf = calloc((size_t)nbc, sizeof *nf);
+    uint32_t *bysort = fr->local; /* particle indices sorted by box column */
+    if (!bcoff || !nf) {
+        free(bcoff);
+        free(nf);
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    }
+    struct place pl = {pk, ell, {shift[0], shift[1], shift[2]}, nbx};
+    for (uint32_t i = 0; i < pk->n; i++) {
+        int32_t bx, by, bz;
+        double u[3];
+        locate(&pl, i, &bx, &by, &bz, u);
+        bcoff[bx + nbx * by + 1]++;
+    }
+    for (int32_t b = 0; b < nbc; b++)
+        bcoff[b + 1] += bcoff[b];
+    {
+        uint32_t *cur = malloc(((size_t)nbc + 1) * sizeof *cur);
+        if (!cur) {
+            free(bcoff);
+            free(nf);
+            return fs_fail(e, FS_ENOMEM, "out of memory");
+        }
+        memcpy(cur, bcoff, ((size_t)nbc + 1) * sizeof *cur);
+        for (uint32_t i = 0; i < pk->n; i++) {
+            int32_t bx, by, bz;
+            double u[3];
+            locate(&pl, i, &bx, &by, &bz, u);
+            bysort[cur[bx + nbx * by]++] = i;
+        }
+        free(cur);
+    }
+    int32_t nc = (int32_t)floor(ell / (1 + eps_c));
+    if (nc < 1)
+        nc = 1;
+    struct ojob jb = {pl, eps_c, nc, pk->dim == 3 ? nc : 1, bcoff, bysort, nf, fr};
+    int failed = 0;
+    (void)threads;
+#ifdef FS_HAVE_OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+#endif
+    {
+        struct oscratch s;
+        memset(&s, 0, sizeof s);
+#ifdef FS_HAVE_OPENMP
+#pragma omp for schedule(dynamic, 1)
+#endif
+        for (int32_t bc = 0; bc < nbc; bc++)
+            if (ocolumn(&jb, &s, bc)) {
+#ifdef FS_HAVE_OPENMP
+#pragma omp atomic write
+#endif
+                failed = 1;
+            }
+        ofree(&s);
+    }
+    if (failed) {
+        free(bcoff);
+        free(nf);
+        return fs_fail(e, FS_ENOMEM, "out of memory for the fragmentation scratch");
+    }
+    uint32_t f = 0, off = 0;
+    for (int32_t bc = 0; bc < nbc; bc++) {
+        const uint32_t *sz = fr->sizebuf + bcoff[bc];
+        for (uint32_t q = 0; q < nf[bc]; q++) {
+            fr->start[f++] = off;
+            off += sz[q];
+        }
+    }
+    fr->start[f] = off;
+    fr->nfrag = f;
+    free(bcoff);
+    free(nf);
+    return FS_OK;
+}
+
+void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t i, double u[3])
+{
+    struct place pl = {pk, ell, {shift[0], shift[1], shift[2]}, (int32_t)llround(pk->L / ell)};
+    int32_t bx, by, bz;
+    locate(&pl, i, &bx, &by, &bz, u);
+}

@@ -1,0 +1,404 @@
+/* model_offlattice.c: the 3D off-lattice model (MODEL.md §1-3, §5, §6): rigid
+ * fragments of spheres settled by steepest-descent deposition (sdd.md, the
+ * engine in sdd3.c), as an entry of the model table.
+ */
+#include "internal.h"
+#include "sdd.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EPS_C 1e-8
+
+typedef struct off_state {
+    fs_params p;
+    int threads;
+    fs_off pk;
+    fs_ofrags fr;
+    double shift[3];        /* knife offsets of the last cut */
+    uint32_t *order;
+    double *body, *out;     /* one fragment */
+    fs_sdd *sed;            /* the sediment being built (empty floor each cycle) */
+    int sed_is_packing;     /* 1: sed holds exactly the current packing */
+    fs_sdd_params sp;
+    fs_sdd_stats stats;     /* accumulated over the run */
+} off_state;
+
+static void off_destroy(void *sp)
+{
+    off_state *s = sp;
+    if (!s)
+        return;
+    free(s->pk.x);
+    free(s->pk.y);
+    free(s->pk.z);
+    fs_ofrags_free(&s->fr);
+    free(s->order);
+    free(s->body);
+    free(s->out);
+    if (s->sed)
+        fs_sdd_destroy(s->sed);
+    free(s);
+}
+
+static fs_status off_new(const fs_params *p, uint32_t n, off_state **out, fs_error *e)
+{
+    off_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    s->p = *p;
+    s->threads = fs_threads_resolve(p->threads);
+    s->pk.dim = 3;
+    s->pk.L = (double)p->L;
+    s->pk.n = n;
+    size_t m = n ? n : 1;
+    s->pk.x = malloc(m * sizeof(double));
+    s->pk.y = malloc(m * sizeof(double));
+    s->pk.z = malloc(m * sizeof(double));
+    s->order = malloc(m * sizeof *s->order);
+    size_t fmax = (size_t)p->ell * (size_t)p->ell * (size_t)p->ell * 2 + 8;
+    s->body = malloc(3 * fmax * sizeof(double));
+    s->out = malloc(3 * fmax * sizeof(double));
+    fs_sdd_params_default(&s->sp);
+    fs_sdd_stats_init(&s->stats);
+    fs_status st = FS_OK;
+    if (!s->pk.x || !s->pk.y || !s->pk.z || !s->order || !s->body || !s->out)
+        st = fs_fail(e, FS_ENOMEM, "out of memory for %u particles", n);
+    if (!st)
+        st = fs_sdd_create((double)p->L, n, &s->sed, e);
+    if (st) {
+        off_destroy(s);
+        return st;
+    }
+    *out = s;
+    return FS_OK;
+}
+
+/* Copy the sediment (spheres in deposition order) into the packing. */
+static void take_sediment(off_state *s)
+{
+    for (uint32_t i = 0; i < s->pk.n; i++) {
+        double q[3];
+        fs_sdd_position(s->sed, i, q);
+        s->pk.x[i] = q[0];
+        s->pk.y[i] = q[1];
+        s->pk.z[i] = q[2];
+    }
+    s->sed_is_packing = 1;
+}
+
+static fs_status read_positions(off_state *s, const char *path, fs_error *e);
+
+static fs_status off_create(const fs_params *p, void **out, fs_error *e)
+{
+    uint32_t n = (uint32_t)p->N;
+    off_state *s;
+    fs_status st;
+    int is_file = strcmp(p->init, "dense") && strcmp(p->init, "needle");
+    if (is_file) {
+        /* The count is the file's: read it first. */
+        FILE *f = fopen(p->init, "r");
+        long long cnt = 0;
+        if (!f)
+            return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", p->init, strerror(errno));
+        int ok = fscanf(f, "%lld", &cnt) == 1 && cnt >= 1 && cnt <= 1000000000;
+        fclose(f);
+        if (!ok)
+            return fs_fail(e, FS_EINVAL,
+                           "init: %s:1: expected the number of particles (1 .. 1e9)", p->init);
+        n = (uint32_t)cnt;
+    }
+    if ((st = off_new(p, n, &s, e)))
+        return st;
+    if (!strcmp(p->init, "dense")) {
+        /* Sequential deposition of single spheres (MODEL.md §6). */
+        const double zero[3] = {0, 0, 0};
+        for (uint32_t i = 0; i < n && !st; i++) {
+            fs_rng r = fs_rng_key(p->seed, 0, FS_RNG_INIT, i);
+            double x = fs_rng_uniform(&r) * (double)p->L, y = fs_rng_uniform(&r) * (double)p->L;
+            fs_rng rs = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, i);
+            st = fs_sdd_drop(s->sed, &s->sp, zero, 1, x, y, &rs, s->out, &s->stats, e);
+        }
+        if (!st)
+            take_sediment(s);
+    } else if (!strcmp(p->init, "needle")) {
+        for (uint32_t i = 0; i < n; i++) {
+            s->pk.x[i] = 0;
+            s->pk.y[i] = 0;
+            s->pk.z[i] = 0.5 + (double)i;
+        }
+    } else {
+        st = read_positions(s, p->init, e);
+    }
+    if (st) {
+        off_destroy(s);
+        return st;
+    }
+    *out = s;
+    return FS_OK;
+}
+
+/* Load the sediment with the current packing (for contacts and checks). */
+static fs_status fill_sediment(off_state *s, fs_error *e)
+{
+    if (s->sed_is_packing)
+        return FS_OK;
+    fs_sdd_clear(s->sed);
+    for (uint32_t i = 0; i < s->pk.n; i++) {
+        double q[3] = {s->pk.x[i], s->pk.y[i], s->pk.z[i]};
+        fs_status st = fs_sdd_add_fixed(s->sed, q, e);
+        if (st)
+            return st;
+    }
+    s->sed_is_packing = 1;
+    return FS_OK;
+}
+
+static fs_status read_positions(off_state *s, const char *path, fs_error *e)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
+    char line[4096];
+    fs_status st = FS_OK;
+    if (!fgets(line, sizeof line, f) || !fgets(line, sizeof line, f))
+        st = fs_fail(e, FS_EINVAL, "init: %s: missing header lines", path);
+    for (uint32_t i = 0; i < s->pk.n && !st; i++) {
+        char sp[32];
+        double a, b, c;
+        if (!fgets(line, sizeof line, f) || sscanf(line, "%31s %lf %lf %lf", sp, &a, &b, &c) != 4)
+            st = fs_fail(e, FS_EINVAL, "init: %s:%u: expected 'species x y z' (%u of %u)", path,
+                         i + 3, i + 1, s->pk.n);
+        else if (!isfinite(a) || !isfinite(b) || !isfinite(c) || c < 0.5 - 1e-9)
+            st = fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with z >= 1/2, got "
+                         "(%g, %g, %g)", path, i + 3, a, b, c);
+        else {
+            a = fmod(a, s->pk.L);
+            b = fmod(b, s->pk.L);
+            s->pk.x[i] = a < 0 ? a + s->pk.L : a;
+            s->pk.y[i] = b < 0 ? b + s->pk.L : b;
+            s->pk.z[i] = c;
+        }
+    }
+    fclose(f);
+    if (st)
+        return st;
+    double dmin;
+    fs_error sub;
+    if ((st = fill_sediment(s, &sub)) || (st = fs_sdd_min_distance(s->sed, &dmin, &sub)))
+        return fs_fail(e, FS_EINVAL, "init: %s: %s", path, sub.msg);
+    if (dmin < 1 - 1e-9)
+        return fs_fail(e, FS_EINVAL, "init: %s: two spheres overlap (centre distance %.12g < 1)",
+                       path, dmin);
+    return FS_OK;
+}
+
+static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
+{
+    off_state *s = sp;
+    s->shift[0] = s->shift[1] = s->shift[2] = 0;
+    if (s->p.knife_shift) {
+        fs_rng r = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_KNIFE, 0);
+        for (int a = 0; a < 3; a++)
+            s->shift[a] = fs_rng_uniform(&r) * (double)s->p.ell;
+    }
+    fs_status st =
+        fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, EPS_C, s->threads, &s->fr, e);
+    if (st || (st = fill_sediment(s, e)))
+        return st;
+    int *cnt = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *cnt);
+    if (!cnt)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    if ((st = fs_sdd_contacts(s->sed, EPS_C, cnt, e))) {
+        free(cnt);
+        return st;
+    }
+    int64_t contacts = 0;
+    double sumz = 0;
+    for (uint32_t i = 0; i < s->pk.n; i++) {
+        contacts += cnt[i];
+        sumz += s->pk.z[i];
+    }
+    free(cnt);
+    cut->nfrag = s->fr.nfrag;
+    cut->start = s->fr.start;
+    cut->h = 2.0 * sumz / (double)s->pk.n;
+    cut->coordination = (double)contacts / (double)s->pk.n; /* each contact counted twice */
+    cut->remedies = s->stats.frustrated_steps + s->stats.tilts + s->stats.stalls +
+                    s->stats.redrops + s->stats.freezes;
+    return FS_OK;
+}
+
+static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
+{
+    off_state *s = sp;
+    const uint32_t nf = s->fr.nfrag;
+    fs_rng ro = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_ORDER, 0);
+    for (uint32_t i = 0; i < nf; i++)
+        s->order[i] = i;
+    for (uint32_t i = nf; i > 1; i--) {
+        uint32_t j = (uint32_t)fs_rng_below(&ro, i);
+        uint32_t tmp = s->order[i - 1];
+        s->order[i - 1] = s->order[j];
+        s->order[j] = tmp;
+    }
+    fs_sdd_clear(s->sed);
+    s->sed_is_packing = 0;
+    const double L = s->pk.L;
+    for (uint32_t r = 0; r < nf; r++) {
+        const uint32_t f = s->order[r], a = s->fr.start[f];
+        const int m = (int)(s->fr.start[f + 1] - a);
+        /* Body frame: box-local (unrolled) centres minus their mean. */
+        double c[3] = {0, 0, 0};
+        for (int q = 0; q < m; q++) {
+            fs_off_local(&s->pk, (double)s->p.ell, s->shift, s->fr.member[a + (uint32_t)q],
+                         s->body + 3 * q);
+            for (int k = 0; k < 3; k++)
+                c[k] += s->body[3 * q + k];
+        }
+        for (int k = 0; k < 3; k++)
+            c[k] /= m;
+        for (int q = 0; q < m; q++)
+            for (int k = 0; k < 3; k++)
+                s->body[3 * q + k] -= c[k];
+        fs_rng rp = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_PLACE, f);
+        double R[9];
+        fs_sdd_haar_rotation(&rp, R);
+        fs_sdd_rotate(R, s->body, m, s->body);
+        double x = fs_rng_uniform(&rp) * L, y = fs_rng_uniform(&rp) * L;
+        fs_rng rs = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_SETTLE, f);
+        fs_status st = fs_sdd_drop(s->sed, &s->sp, s->body, m, x, y, &rs, s->out, &s->stats, e);
+        if (st)
+            return st;
+    }
+    take_sediment(s);
+    return FS_OK;
+}
+
+static fs_status off_check(void *sp, fs_error *e)
+{
+    off_state *s = sp;
+    if (fs_sdd_count(s->sed) != s->pk.n || s->pk.n != (uint32_t)s->p.N)
+        return fs_fail(e, FS_ECHECK, "mass not conserved: %zu spheres, expected %lld",
+                       fs_sdd_count(s->sed), (long long)s->p.N);
+    double dmin;
+    fs_status st = fs_sdd_min_distance(s->sed, &dmin, e);
+    if (st)
+        return st;
+    if (dmin < 1 - 1e-9)
+        return fs_fail(e, FS_ECHECK, "overlap: two spheres at centre distance %.12g < 1 - 1e-9",
+                       dmin);
+    /* Every fragment at rest (sdd.md §2) on the spheres dropped before it. */
+    uint32_t at = 0;
+    for (uint32_t r = 0; r < s->fr.nfrag; r++) {
+        const uint32_t f = s->order[r];
+        const int m = (int)(s->fr.start[f + 1] - s->fr.start[f]);
+        for (int q = 0; q < m; q++) {
+            s->body[3 * q] = s->pk.x[at + (uint32_t)q];
+            s->body[3 * q + 1] = s->pk.y[at + (uint32_t)q];
+            s->body[3 * q + 2] = s->pk.z[at + (uint32_t)q];
+        }
+        int stable = 0;
+        if ((st = fs_sdd_check_rest(s->sed, &s->sp, s->body, m, at, &stable, e)))
+            return st;
+        if (!stable)
+            return fs_fail(e, FS_ECHECK,
+                           "fragment dropped %u-th (mass %d) is not at rest: a descending "
+                           "motion is admissible", r + 1, m);
+        at += (uint32_t)m;
+    }
+    return FS_OK;
+}
+
+static fs_status off_save(void *sp, fs_buf *b)
+{
+    off_state *s = sp;
+    uint32_t head[2] = {3, s->pk.n};
+    size_t n = s->pk.n;
+    fs_status st = fs_buf_reserve(b, b->len + sizeof head + 3 * n * sizeof(double) +
+                                         sizeof s->stats + 8);
+    if (!st)
+        st = fs_buf_put(b, head, sizeof head);
+    if (!st)
+        st = fs_buf_put(b, s->pk.x, n * sizeof(double));
+    if (!st)
+        st = fs_buf_put(b, s->pk.y, n * sizeof(double));
+    if (!st)
+        st = fs_buf_put(b, s->pk.z, n * sizeof(double));
+    if (!st)
+        st = fs_buf_put(b, &s->stats, sizeof s->stats);
+    return st;
+}
+
+static fs_status off_load(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
+{
+    uint32_t head[2];
+    if (fs_cursor_get(c, head, sizeof head) || head[0] != 3 || head[1] < 1 ||
+        head[1] != (uint32_t)p->N)
+        return fs_fail(e, FS_EINVAL, "checkpoint: the packing does not match its parameters");
+    off_state *s;
+    fs_status st = off_new(p, head[1], &s, e);
+    if (st)
+        return st;
+    size_t n = head[1];
+    if (fs_cursor_get(c, s->pk.x, n * sizeof(double)) ||
+        fs_cursor_get(c, s->pk.y, n * sizeof(double)) ||
+        fs_cursor_get(c, s->pk.z, n * sizeof(double)) ||
+        fs_cursor_get(c, &s->stats, sizeof s->stats)) {
+        off_destroy(s);
+        return fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
+    }
+    *out = s;
+    return FS_OK;
+}
+
+static fs_status off_write_xyz(void *sp, FILE *f, const char *comment)
+{
+    off_state *s = sp;
+    double hmax = 1;
+    for (uint32_t i = 0; i < s->pk.n; i++)
+        if (s->pk.z[i] + 0.5 > hmax)
+            hmax = s->pk.z[i] + 0.5;
+    fprintf(f, "%u\n", s->pk.n);
+    fprintf(f,
+            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3:radius:R:1 "
+            "pbc=\"T T F\" %s\n",
+            s->pk.L, s->pk.L, ceil(hmax), comment ? comment : "");
+    for (uint32_t i = 0; i < s->pk.n; i++)
+        fprintf(f, "X %.17g %.17g %.17g 0.5\n", s->pk.x[i], s->pk.y[i], s->pk.z[i]);
+    return ferror(f) ? FS_EIO : FS_OK;
+}
+
+static void off_set_threads(void *sp, int threads)
+{
+    ((off_state *)sp)->threads = threads;
+}
+
+static int64_t off_count(void *sp)
+{
+    return ((off_state *)sp)->pk.n;
+}
+
+static fs_status off_validate(const fs_params *p, fs_error *e)
+{
+    if (p->L < 2)
+        return fs_fail(e, FS_EINVAL, "L must be at least 2 for an off-lattice model, got %lld",
+                       (long long)p->L);
+    if (p->ell > 64)
+        return fs_fail(e, FS_EINVAL,
+                       "ell must be in [1, 64] for an off-lattice model, got %lld",
+                       (long long)p->ell);
+    return FS_OK;
+}
+
+const fs_model fs_model_offlattice3d = {
+    "offlattice3d", 3, 0, 0.52359877559829887, /* pi/6 */
+    "Haar-random rotation about the centre of mass",
+    "steepest-descent deposition (sdd.md): falls, rolls on one or two supports, rests on "
+    "three or on the ground",
+    "centre distance <= 1 + 1e-8, periodic in x and y",
+    off_validate, off_create, off_load, off_save, off_fragment, off_sediment, off_check,
+    off_write_xyz, off_set_threads, off_count, off_destroy,
+};
