@@ -58,6 +58,7 @@ set(FS_CORE_SOURCES
   src/model_lattice.c
   src/model_offlattice.c
   src/fragment_offlattice.c
+  src/dustfree.c
   src/util.c
   src/run.c
 )

@@ -55,6 +55,10 @@ typedef struct fs_params {
     int64_t checkpoint_every;  /* cycles between checkpoints */
     int64_t steady_from;       /* first cycle of the steady state; -1: T/2 */
     int64_t knife_shift;       /* 1: shift the knife mesh randomly every cycle */
+    int64_t dust_free;         /* 1: the dust-free variant (MODEL.md §7) */
+    int64_t dust_threshold;    /* m*; 0: automatic */
+    int64_t dust_warmup;       /* automatic m*: normal cycles first; -1: T/4 */
+    char dust_from[FS_PATH_MAX]; /* automatic m* from this run directory, or "none" */
     unsigned set_mask;         /* which keys were given explicitly (bit per key) */
 } fs_params;
 
@@ -71,6 +75,8 @@ size_t fs_params_format(const fs_params *p, char *buf, size_t n);
 void fs_params_help(FILE *f);
 /* The steady-state start cycle after resolving the default (-1 -> T/2). */
 int64_t fs_params_steady_from(const fs_params *p);
+/* First cycle whose fragments go through the dust-free variant (INT64_MAX: never). */
+int64_t fs_params_dust_warmup(const fs_params *p);
 
 /* ----------------------------------------------------------------- the run */
 
@@ -81,6 +87,8 @@ typedef struct fs_row {
     int64_t fragments;
     double mean_mass;
     double coordination;
+    int64_t dust_removed;      /* dust-free: dust particles removed from this cut */
+    int64_t chunks_duplicated; /* dust-free: chunks duplicated */
     double seconds;   /* wall time of the cycle that produced this packing */
 } fs_row;
 
@@ -115,6 +123,8 @@ typedef struct fs_summary {
     double coordination_mean;
     double seconds;            /* wall time of all cycles of this run */
     int64_t remedies;          /* settling remedies (off-lattice models) */
+    uint32_t mstar;            /* dust-free: the threshold used (0: none yet) */
+    int64_t dust_removed, chunks_duplicated;  /* dust-free: totals over the rows */
 } fs_summary;
 void fs_run_summary(const fs_run *r, fs_summary *s);
 

@@ -2,8 +2,10 @@
  *   "FRAGSED\0"  u32 format version  u32 0
  *   u64 length + parameter text (fs_params_format_all)
  *   i64 t (cycles done)  i32 done  i32 0
- *   u64 rows + rows (7 x 8 bytes each: t, h, phi, fragments, mean_mass, coordination, seconds)
+ *   u64 rows + rows (9 x 8 bytes each: t, h, phi, fragments, mean_mass, coordination,
+ *       dust_removed, chunks_duplicated, seconds)
  *   u64 bins + u64 histogram counts by mass
+ *   u32 dust threshold in use (0: none yet)  u32 0  u64 bins + u64 warm-up histogram
  *   u64 length + the model's packing (its save function)
  *   u32 CRC-32 (zlib) of everything before it
  * Written atomically (temporary file, fsync, rename), so a kill leaves either
@@ -39,12 +41,17 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     st |= put_u64(&b, r->nrows);
     for (size_t i = 0; i < r->nrows && !st; i++) {
         const fs_row *w = &r->rows[i];
-        double v[7] = {(double)w->t, w->h, w->phi, (double)w->fragments, w->mean_mass,
-                       w->coordination, w->seconds};
+        double v[9] = {(double)w->t, w->h, w->phi, (double)w->fragments, w->mean_mass,
+                       w->coordination, (double)w->dust_removed, (double)w->chunks_duplicated,
+                       w->seconds};
         st |= fs_buf_put(&b, v, sizeof v);
     }
     st |= put_u64(&b, r->nhist);
     st |= fs_buf_put(&b, r->hist, r->nhist * sizeof *r->hist);
+    uint32_t ms[2] = {r->mstar, 0};
+    st |= fs_buf_put(&b, ms, sizeof ms);
+    st |= put_u64(&b, r->nwhist);
+    st |= fs_buf_put(&b, r->whist, r->nwhist * sizeof *r->whist);
     size_t at = b.len;
     st |= put_u64(&b, 0);
     if (!st)
@@ -114,7 +121,7 @@ fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8
     int32_t flags[2];
     uint64_t nrows, nhist;
     if (fs_cursor_get(&c, &r->t, sizeof r->t) || fs_cursor_get(&c, flags, sizeof flags) ||
-        fs_cursor_get(&c, &nrows, sizeof nrows) || nrows > c.left / 56 ||
+        fs_cursor_get(&c, &nrows, sizeof nrows) || nrows > c.left / 72 ||
         nrows != (uint64_t)r->t + 1)
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt cycle table", path);
     r->done = flags[0];
@@ -123,7 +130,7 @@ fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8
         return fs_fail(e, FS_ENOMEM, "out of memory");
     r->caprows = nrows + 1;
     for (uint64_t i = 0; i < nrows; i++) {
-        double v[7];
+        double v[9];
         fs_cursor_get(&c, v, sizeof v);
         fs_row *w = &r->rows[i];
         w->t = (int64_t)v[0];
@@ -132,7 +139,9 @@ fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8
         w->fragments = (int64_t)v[3];
         w->mean_mass = v[4];
         w->coordination = v[5];
-        w->seconds = v[6];
+        w->dust_removed = (int64_t)v[6];
+        w->chunks_duplicated = (int64_t)v[7];
+        w->seconds = v[8];
     }
     r->nrows = nrows;
     if (fs_cursor_get(&c, &nhist, sizeof nhist) || nhist > c.left / 8)
@@ -142,6 +151,17 @@ fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8
         return fs_fail(e, FS_ENOMEM, "out of memory");
     fs_cursor_get(&c, r->hist, nhist * sizeof *r->hist);
     r->nhist = nhist;
+    uint32_t ms[2];
+    uint64_t nw;
+    if (fs_cursor_get(&c, ms, sizeof ms) || fs_cursor_get(&c, &nw, sizeof nw) ||
+        nw > c.left / 8)
+        return fs_fail(e, FS_EINVAL, "resume: %s: corrupt dust-free block", path);
+    r->mstar = ms[0];
+    r->whist = calloc(nw + 1, sizeof *r->whist);
+    if (!r->whist)
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    fs_cursor_get(&c, r->whist, nw * sizeof *r->whist);
+    r->nwhist = nw;
     if (fs_cursor_get(&c, &len, sizeof len) || len != c.left)
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt packing block", path);
     *model = c;

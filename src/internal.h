@@ -188,9 +188,9 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
                       uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
 /* The automatic threshold from a fragment-size histogram (counts by mass):
- * the mass at the minimum of the log-binned density between the smallest
- * fragments and the chunk peak (the largest density in the upper half of the
- * logarithmic mass range).  At least 2. */
+ * with 10 logarithmic bins per decade and f(m) the density per unit mass, the
+ * chunk peak is the bin of largest m^2 f(m) (most mass); m* is the lower edge
+ * of the bin of smallest f(m) between the first bin and that peak.  At least 2. */
 uint32_t fs_dust_threshold(const uint64_t *hist, size_t nhist);
 
 /* ---------------------------------------------------------------- models */
@@ -221,6 +221,10 @@ typedef struct fs_model {
     fs_status (*fragment)(void *state, int64_t t, fs_cut *cut, fs_error *e);
     /* Sediment the fragments of the last cut: the packing of cycle t + 1. */
     fs_status (*sediment)(void *state, int64_t t, fs_error *e);
+    /* Replace the fragments of the last cut by their dust-free set (MODEL.md
+     * §7, threshold mstar, random numbers from rng); NULL: not available. */
+    fs_status (*dustfree)(void *state, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                          fs_error *e);
     /* Verify the invariants of the packing just sedimented. */
     fs_status (*check)(void *state, fs_error *e);
     fs_status (*write_xyz)(void *state, FILE *f, const char *comment);
@@ -235,7 +239,7 @@ extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattic
 
 /* ------------------------------------------------------------ checkpoint */
 
-#define FS_CHECKPOINT_VERSION 1u
+#define FS_CHECKPOINT_VERSION 2u
 #define FS_CHECKPOINT_NAME "checkpoint"
 
 #endif

@@ -143,6 +143,20 @@ static fs_status lat_verify(const fs_lat *pk, uint32_t n, int threads, fs_error 
     return st;
 }
 
+static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                              fs_error *e)
+{
+    lat_state *s = sp;
+    fs_status st = fs_dustfree(s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
+    if (st)
+        return st;
+    /* at most one fragment per particle: the lists fit where the cut was */
+    memcpy(s->fr.start, o->start, ((size_t)o->nfrag + 1) * sizeof *o->start);
+    memcpy(s->fr.member, o->member, (size_t)s->pk.n * sizeof *o->member);
+    s->fr.nfrag = o->nfrag;
+    return FS_OK;
+}
+
 static fs_status lat_check(void *sp, fs_error *e)
 {
     lat_state *s = sp;
@@ -248,7 +262,7 @@ const fs_model fs_model_lattice3d = {
     "one of the 24 proper rotations of the cube, equally likely",
     "falls by whole lattice steps until its first vertical contact (or the ground)",
     "nearest-neighbour sites (6 in 3D), periodic in x and y",
-    NULL, lat_create3, lat_load3, lat_save, lat_fragment, lat_sediment, lat_check,
+    NULL, lat_create3, lat_load3, lat_save, lat_fragment, lat_sediment, lat_dustfree, lat_check,
     lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
 };
 
@@ -257,6 +271,6 @@ const fs_model fs_model_lattice2d = {
     "one of the 4 rotations of the square in the x-z plane, equally likely",
     "falls by whole lattice steps until its first vertical contact (or the ground)",
     "nearest-neighbour sites (4 in 2D), periodic in x",
-    NULL, lat_create2, lat_load2, lat_save, lat_fragment, lat_sediment, lat_check,
+    NULL, lat_create2, lat_load2, lat_save, lat_fragment, lat_sediment, lat_dustfree, lat_check,
     lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
 };

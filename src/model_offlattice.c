@@ -277,6 +277,19 @@ static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
     return FS_OK;
 }
 
+static fs_status off_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                              fs_error *e)
+{
+    off_state *s = sp;
+    fs_status st = fs_dustfree(s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
+    if (st)
+        return st;
+    memcpy(s->fr.start, o->start, ((size_t)o->nfrag + 1) * sizeof *o->start);
+    memcpy(s->fr.member, o->member, (size_t)s->pk.n * sizeof *o->member);
+    s->fr.nfrag = o->nfrag;
+    return FS_OK;
+}
+
 static fs_status off_check(void *sp, fs_error *e)
 {
     off_state *s = sp;
@@ -399,6 +412,7 @@ const fs_model fs_model_offlattice3d = {
     "steepest-descent deposition (sdd.md): falls, rolls on one or two supports, rests on "
     "three or on the ground",
     "centre distance <= 1 + 1e-8, periodic in x and y",
-    off_validate, off_create, off_load, off_save, off_fragment, off_sediment, off_check,
+    off_validate, off_create, off_load, off_save, off_fragment, off_sediment, off_dustfree,
+    off_check,
     off_write_xyz, off_set_threads, off_count, off_destroy,
 };

@@ -43,6 +43,14 @@ static const struct key keys[] = {
      "initial packing: dense, needle, or the path of an extended XYZ file", 1},
     {"knife-shift", K_BOOL, OFF(knife_shift), 0, 1, "0",
      "1: shift the knife mesh by a random offset every cycle", 1},
+    {"dust-free", K_BOOL, OFF(dust_free), 0, 1, "0",
+     "1: the dust-free variant (MODEL.md 7): dust replaced by duplicated chunks", 1},
+    {"dust-threshold", K_INT, OFF(dust_threshold), 0, 1000000000, "0",
+     "dust-free: fragments lighter than this are dust; 0: automatic (docs/design.md)", 1},
+    {"dust-warmup", K_INT, OFF(dust_warmup), -1, 100000000, "-1",
+     "dust-free, automatic threshold: normal cycles before the variant starts; -1: T/4", 1},
+    {"dust-from", K_PATH, OFF(dust_from), 0, 0, "none",
+     "dust-free, automatic threshold: take it from this normal run's fragments.csv", 1},
     {"steady-from", K_INT, OFF(steady_from), -1, 100000000, "-1",
      "first cycle of the steady state for fragments.csv and the summary; -1: T/2", 1},
     {"checkpoint-every", K_INT, OFF(checkpoint_every), 1, 100000000, "10",
@@ -273,9 +281,23 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
     if (p->steady_from > p->cycles)
         return fs_fail(e, FS_EINVAL, "steady-from must be -1 or in [0, cycles = %" PRId64
                        "], got %" PRId64, p->cycles, p->steady_from);
+    if (p->dust_free && !m->dustfree)
+        return fs_fail(e, FS_EINVAL, "dust-free is not available for model %s", p->model);
+    if (p->dust_warmup > p->cycles)
+        return fs_fail(e, FS_EINVAL, "dust-warmup must be -1 or in [0, cycles = %" PRId64
+                       "], got %" PRId64, p->cycles, p->dust_warmup);
     if (m->validate)
         return m->validate(p, e);
     return FS_OK;
+}
+
+int64_t fs_params_dust_warmup(const fs_params *p)
+{
+    if (!p->dust_free)
+        return INT64_MAX;
+    if (p->dust_threshold > 0 || strcmp(p->dust_from, "none"))
+        return 0; /* the threshold is known from the start */
+    return p->dust_warmup < 0 ? p->cycles / 4 : p->dust_warmup;
 }
 
 static size_t format_keys(const fs_params *p, char *buf, size_t n, int all)

@@ -20,6 +20,7 @@ enum fs_rng_purpose {
     FS_RNG_KNIFE = 3,   /* random offset of the knife mesh in one cycle */
     FS_RNG_INIT = 4,    /* initial packing */
     FS_RNG_SETTLE = 5,  /* tie-breaks and re-drops inside a settling engine */
+    FS_RNG_DUST = 6,    /* dust-free variant: dust order and chunks to duplicate */
     FS_RNG_TEST = 99    /* tests */
 };
 

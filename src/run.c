@@ -17,12 +17,62 @@
 #include <time.h>
 #include <unistd.h>
 
-static const char cycles_header[] = "t,h,phi,fragments,mean_mass,coordination,seconds\n";
-
-static int format_row(char *buf, size_t n, const fs_row *w)
+static const char *cycles_header(const fs_run *r)
 {
+    return r->p.dust_free
+               ? "t,h,phi,fragments,mean_mass,coordination,dust_removed,chunks_duplicated,seconds\n"
+               : "t,h,phi,fragments,mean_mass,coordination,seconds\n";
+}
+
+static int format_row(const fs_run *r, char *buf, size_t n, const fs_row *w)
+{
+    if (r->p.dust_free)
+        return snprintf(buf, n,
+                        "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%" PRId64 ",%" PRId64
+                        ",%.4f\n",
+                        w->t, w->h, w->phi, w->fragments, w->mean_mass, w->coordination,
+                        w->dust_removed, w->chunks_duplicated, w->seconds);
     return snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%.4f\n", w->t,
                     w->h, w->phi, w->fragments, w->mean_mass, w->coordination, w->seconds);
+}
+
+/* Add the fragment masses of a cut to a histogram (counts by mass). */
+static fs_status hist_add(uint64_t **hist, size_t *nhist, const fs_cut *cut, fs_error *e)
+{
+    uint32_t mmax = 0;
+    for (uint32_t f = 0; f < cut->nfrag; f++) {
+        uint32_t m = cut->start[f + 1] - cut->start[f];
+        if (m > mmax)
+            mmax = m;
+    }
+    if (mmax + 1 > *nhist) {
+        uint64_t *nh = realloc(*hist, ((size_t)mmax + 1) * sizeof *nh);
+        if (!nh)
+            return fs_fail(e, FS_ENOMEM, "out of memory");
+        memset(nh + *nhist, 0, ((size_t)mmax + 1 - *nhist) * sizeof *nh);
+        *hist = nh;
+        *nhist = (size_t)mmax + 1;
+    }
+    for (uint32_t f = 0; f < cut->nfrag; f++)
+        (*hist)[cut->start[f + 1] - cut->start[f]]++;
+    return FS_OK;
+}
+
+/* The dust-free variant on the fragments just cut (from the warm-up on). */
+static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
+{
+    const int64_t from = fs_params_dust_warmup(&r->p);
+    if (r->t < from)
+        return FS_OK;
+    if (!r->mstar)
+        r->mstar = fs_dust_threshold(r->whist, r->nwhist);
+    fs_rng rng = fs_rng_key(r->p.seed, (uint64_t)r->t, FS_RNG_DUST, 0);
+    fs_status st = r->model->dustfree(r->state, r->mstar, &rng, &r->dust, e);
+    if (!st && w) {
+        w->dust_removed = (int64_t)r->dust.removed;
+        w->chunks_duplicated = (int64_t)r->dust.duplicated;
+    }
+    return st;
 }
 
 static double h0_of(const fs_run *r)
@@ -31,7 +81,8 @@ static double h0_of(const fs_run *r)
     return (double)r->p.N * r->model->particle_volume / area;
 }
 
-/* Record the cut of the current packing as row t. */
+/* Record the cut of the current packing as row t (then, for the dust-free
+ * variant, transform the fragments; the row describes the cut itself). */
 static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error *e)
 {
     if (r->nrows == r->caprows) {
@@ -43,6 +94,7 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
         r->caprows = cap;
     }
     fs_row *w = &r->rows[r->nrows++];
+    memset(w, 0, sizeof *w);
     w->t = r->t;
     w->h = cut->h;
     w->phi = h0_of(r) / cut->h;
@@ -50,27 +102,18 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
     w->mean_mass = (double)r->p.N / (double)cut->nfrag;
     w->coordination = cut->coordination;
     w->seconds = seconds;
-    if (r->t >= fs_params_steady_from(&r->p)) {
-        uint32_t mmax = 0;
-        for (uint32_t f = 0; f < cut->nfrag; f++) {
-            uint32_t m = cut->start[f + 1] - cut->start[f];
-            if (m > mmax)
-                mmax = m;
-        }
-        if (mmax + 1 > r->nhist) {
-            uint64_t *nh = realloc(r->hist, ((size_t)mmax + 1) * sizeof *nh);
-            if (!nh)
-                return fs_fail(e, FS_ENOMEM, "out of memory");
-            memset(nh + r->nhist, 0, ((size_t)mmax + 1 - r->nhist) * sizeof *nh);
-            r->hist = nh;
-            r->nhist = (size_t)mmax + 1;
-        }
-        for (uint32_t f = 0; f < cut->nfrag; f++)
-            r->hist[cut->start[f + 1] - cut->start[f]]++;
-    }
+    fs_status st;
+    if (r->t >= fs_params_steady_from(&r->p) && (st = hist_add(&r->hist, &r->nhist, cut, e)))
+        return st;
+    const int64_t warm = fs_params_dust_warmup(&r->p);
+    if (r->p.dust_free && !r->mstar && r->t < warm && r->t >= warm / 2 &&
+        (st = hist_add(&r->whist, &r->nwhist, cut, e)))
+        return st;
+    if ((st = apply_dust(r, w, e)))
+        return st;
     if (r->cycles) {
         char line[256];
-        int n = format_row(line, sizeof line, w);
+        int n = format_row(r, line, sizeof line, w);
         if (fwrite(line, 1, (size_t)n, r->cycles) != (size_t)n || fflush(r->cycles))
             return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv", r->dir);
     }
@@ -86,10 +129,10 @@ static fs_status rewrite_cycles(fs_run *r, fs_error *e)
     fs_status st = fs_atomic_open(&a, path, e);
     if (st)
         return st;
-    fputs(cycles_header, a.f);
+    fputs(cycles_header(r), a.f);
     for (size_t i = 0; i < r->nrows; i++) {
         char line[256];
-        format_row(line, sizeof line, &r->rows[i]);
+        format_row(r, line, sizeof line, &r->rows[i]);
         fputs(line, a.f);
     }
     if ((st = fs_atomic_commit(&a, e)))
@@ -160,6 +203,57 @@ static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
     return st;
 }
 
+/* The dust threshold when it is given, or taken from a normal run's
+ * fragments.csv (dust-from); otherwise it is found after the warm-up. */
+static fs_status dust_threshold_given(fs_run *r, fs_error *e)
+{
+    if (r->p.dust_threshold > 0) {
+        r->mstar = (uint32_t)r->p.dust_threshold;
+        return FS_OK;
+    }
+    if (!strcmp(r->p.dust_from, "none"))
+        return FS_OK;
+    char path[FS_PATH_MAX + 32], *text;
+    size_t n;
+    fs_error sub;
+    fs_path_join(path, sizeof path, r->p.dust_from, "fragments.csv");
+    if (fs_read_file(path, &text, &n, (size_t)1 << 30, &sub))
+        return fs_fail(e, FS_EINVAL, "dust-from: %s", sub.msg);
+    uint64_t *h = NULL;
+    size_t nh = 0;
+    fs_status st = FS_OK;
+    char *line = strchr(text, '\n');
+    if (strncmp(text, "m,count", 7) || !line)
+        st = fs_fail(e, FS_EINVAL, "dust-from: %s does not start with 'm,count'", path);
+    for (line = line ? line + 1 : NULL; !st && line && *line; ) {
+        unsigned long long m, c;
+        if (sscanf(line, "%llu,%llu", &m, &c) != 2 || m < 1 || m > 1000000000) {
+            st = fs_fail(e, FS_EINVAL, "dust-from: %s: malformed line '%.40s'", path, line);
+            break;
+        }
+        if (m + 1 > nh) {
+            uint64_t *g = realloc(h, (m + 1) * sizeof *g);
+            if (!g) {
+                st = fs_fail(e, FS_ENOMEM, "out of memory");
+                break;
+            }
+            memset(g + nh, 0, (m + 1 - nh) * sizeof *g);
+            h = g;
+            nh = m + 1;
+        }
+        h[m] += c;
+        line = strchr(line, '\n');
+        line = line ? line + 1 : NULL;
+    }
+    if (!st && nh == 0)
+        st = fs_fail(e, FS_EINVAL, "dust-from: %s holds no fragments", path);
+    if (!st)
+        r->mstar = fs_dust_threshold(h, nh);
+    free(h);
+    free(text);
+    return st;
+}
+
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
 {
     *out = NULL;
@@ -180,6 +274,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     if ((st = r->model->create(&r->p, &r->state, e)))
         goto fail;
     r->p.N = r->model->count(r->state);
+    if (r->p.dust_free && (st = dust_threshold_given(r, e)))
+        goto fail;
     if (mkdir(r->dir, 0777) != 0 && errno != EEXIST) {
         st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
         goto fail;
@@ -227,7 +323,8 @@ fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error
     /* The fragments of the current packing are needed for the next cycle;
      * they are a function of the packing and the cycle, so cut again. */
     fs_cut cut;
-    if ((st = cut_current(r, &cut, e)) || (st = rewrite_cycles(r, e)))
+    if ((st = cut_current(r, &cut, e)) || (st = apply_dust(r, NULL, e)) ||
+        (st = rewrite_cycles(r, e)))
         goto fail;
     *out = r;
     return FS_OK;
@@ -314,6 +411,8 @@ void fs_run_destroy(fs_run *r)
         fclose(r->cycles);
     free(r->rows);
     free(r->hist);
+    free(r->whist);
+    fs_dust_out_free(&r->dust);
     free(r);
 }
 
@@ -367,4 +466,9 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     for (size_t i = 0; i < r->nrows; i++)
         s->seconds += r->rows[i].seconds;
     s->remedies = r->remedies;
+    s->mstar = r->mstar;
+    for (size_t i = 0; i < r->nrows; i++) {
+        s->dust_removed += r->rows[i].dust_removed;
+        s->chunks_duplicated += r->rows[i].chunks_duplicated;
+    }
 }

@@ -16,7 +16,7 @@ function(fs_add_test src)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 
-foreach(t test_rng test_rotation test_fragment test_settle test_run test_cli test_offlattice)
+foreach(t test_rng test_rotation test_fragment test_settle test_run test_cli test_offlattice test_dust)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c)
     fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/${t}.c)
   endif()

@@ -40,7 +40,8 @@ static void help(void)
 
 static int is_bool_key(const char *k)
 {
-    return !strcmp(k, "check") || !strcmp(k, "knife-shift") || !strcmp(k, "knife_shift");
+    return !strcmp(k, "check") || !strcmp(k, "knife-shift") || !strcmp(k, "knife_shift") ||
+           !strcmp(k, "dust-free") || !strcmp(k, "dust_free");
 }
 
 static void print_summary(fs_run *r)
@@ -64,6 +65,10 @@ static void print_summary(fs_run *r)
                s.fragments_mean > 0 ? (double)p->N / s.fragments_mean : 0.0);
         printf("  coordination:         %.4f bonds per particle\n", s.coordination_mean);
     }
+    if (p->dust_free)
+        printf("  dust-free:            threshold m* = %u; %lld dust particles replaced by %lld "
+               "duplicated chunks\n", s.mstar, (long long)s.dust_removed,
+               (long long)s.chunks_duplicated);
     if (!fs_run_is_lattice(r))
         printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
                "freezes; sdd.md §4)\n", (long long)s.remedies);
