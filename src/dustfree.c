@@ -115,6 +115,19 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
     return FS_OK;
 }
 
+fs_status fs_dustfree_in_place(uint32_t *nfrag, uint32_t *start, uint32_t *member,
+                               uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
+{
+    const uint32_t n = start[*nfrag];
+    fs_status st = fs_dustfree(*nfrag, start, member, mstar, rng, o, e);
+    if (st)
+        return st;
+    memcpy(start, o->start, ((size_t)o->nfrag + 1) * sizeof *start);
+    memcpy(member, o->member, (size_t)n * sizeof *member);
+    *nfrag = o->nfrag;
+    return FS_OK;
+}
+
 void fs_dust_out_free(fs_dust_out *o)
 {
     free(o->start);

@@ -313,6 +313,21 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
     jb->bonds[bc] = bonds;
 }
 
+uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
+                         const uint32_t *sizebuf, uint32_t *start)
+{
+    uint32_t f = 0, off = 0;
+    for (int32_t bc = 0; bc < nbc; bc++) {
+        const uint32_t *sz = sizebuf + bcoff[bc];
+        for (uint32_t q = 0; q < nf[bc]; q++) {
+            start[f++] = off;
+            off += sz[q];
+        }
+    }
+    start[f] = off;
+    return f;
+}
+
 fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
                           fs_frags *fr, int64_t *bonds_out, fs_error *e)
 {
@@ -374,17 +389,7 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
         free(bonds);
         return fs_fail(e, FS_ENOMEM, "out of memory for the fragmentation scratch");
     }
-    /* Compact the per-box-column sizes into offsets, in canonical order. */
-    uint32_t f = 0, off = 0;
-    for (int32_t bc = 0; bc < nbc; bc++) {
-        const uint32_t *sz = fr->sizebuf + bcoff[bc];
-        for (uint32_t q = 0; q < nf[bc]; q++) {
-            fr->start[f++] = off;
-            off += sz[q];
-        }
-    }
-    fr->start[f] = off;
-    fr->nfrag = f;
+    fr->nfrag = fs_frag_offsets(nbc, bcoff, nf, fr->sizebuf, fr->start);
     int64_t nb = 0;
     for (int32_t bc = 0; bc < nbc; bc++)
         nb += bonds[bc];

@@ -331,16 +331,7 @@ fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], d
         free(nf);
         return fs_fail(e, FS_ENOMEM, "out of memory for the fragmentation scratch");
     }
-    uint32_t f = 0, off = 0;
-    for (int32_t bc = 0; bc < nbc; bc++) {
-        const uint32_t *sz = fr->sizebuf + bcoff[bc];
-        for (uint32_t q = 0; q < nf[bc]; q++) {
-            fr->start[f++] = off;
-            off += sz[q];
-        }
-    }
-    fr->start[f] = off;
-    fr->nfrag = f;
+    fr->nfrag = fs_frag_offsets(nbc, bcoff, nf, fr->sizebuf, fr->start);
     free(bcoff);
     free(nf);
     return FS_OK;

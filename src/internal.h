@@ -116,6 +116,11 @@ static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
 #define FS_PACK_MASK ((1u << FS_PACK_BITS) - 1)
 
 void fs_frags_free(fs_frags *fr);
+/* Both engines: box column bc found nf[bc] fragments whose sizes are at
+ * sizebuf[bcoff[bc] ...]; write the start offsets in canonical order and
+ * return the number of fragments. */
+uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
+                         const uint32_t *sizebuf, uint32_t *start);
 /* Cut the packing with knives of period ell whose planes pass through
  * shift[a] (mod ell) along each axis; the fragments are the connected
  * components inside each box.  Canonical order: boxes by (box column, height),
@@ -187,6 +192,10 @@ typedef struct fs_dust_out {
 fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
                       uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
+/* fs_dustfree, with the result copied back over the list (it fits: at most
+ * one fragment per particle, n members): what the models call. */
+fs_status fs_dustfree_in_place(uint32_t *nfrag, uint32_t *start, uint32_t *member,
+                               uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
 /* The automatic threshold from a fragment-size histogram (counts by mass):
  * with 10 logarithmic bins per decade and f(m) the density per unit mass, the
  * chunk peak is the bin of largest m^2 f(m) (most mass); m* is the lower edge

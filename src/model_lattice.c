@@ -147,14 +147,7 @@ static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out
                               fs_error *e)
 {
     lat_state *s = sp;
-    fs_status st = fs_dustfree(s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
-    if (st)
-        return st;
-    /* at most one fragment per particle: the lists fit where the cut was */
-    memcpy(s->fr.start, o->start, ((size_t)o->nfrag + 1) * sizeof *o->start);
-    memcpy(s->fr.member, o->member, (size_t)s->pk.n * sizeof *o->member);
-    s->fr.nfrag = o->nfrag;
-    return FS_OK;
+    return fs_dustfree_in_place(&s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
 }
 
 static fs_status lat_check(void *sp, fs_error *e)

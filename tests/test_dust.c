@@ -3,8 +3,7 @@
  * dust left lighter than the lightest chunk and made of leading parts of dust
  * fragments), the automatic threshold, and whole runs (check, determinism over
  * threads, resume across the warm-up). */
-#include "testutil.h"
-#include "run_internal.h"
+#include "testrun.h"
 
 #include <math.h>
 
@@ -127,20 +126,6 @@ static void automatic_threshold(void **st)
     assert_true(t >= 100 && t < 200);
 }
 
-static void run_all(fs_params *p)
-{
-    fs_run *r;
-    fs_error e;
-    if (fs_run_create(p, &r, &e))
-        fail_msg("create: %s", e.msg);
-    while (!fs_run_done(r))
-        if (fs_run_step(r, &e))
-            fail_msg("step: %s", e.msg);
-    if (fs_run_finish(r, &e))
-        fail_msg("finish: %s", e.msg);
-    fs_run_destroy(r);
-}
-
 static void runs(void **st)
 {
     (void)st;
@@ -162,7 +147,7 @@ static void runs(void **st)
         p.check = 1; /* mass, occupancy, support after every cycle */
         p.checkpoint_every = 3;
         snprintf(p.out, sizeof p.out, "%s", a);
-        run_all(&p);
+        fs_test_run_all(&p);
         /* warm-up T/4 = 4 cycles: rows 0..3 without, rows 4.. with the variant */
         char path[300];
         snprintf(path, sizeof path, "%s/cycles.csv", a);
@@ -189,7 +174,7 @@ static void runs(void **st)
         snprintf(p.out, sizeof p.out, "%s", b);
         p.threads = 2;
         p.check = 0;
-        run_all(&p);
+        fs_test_run_all(&p);
         snprintf(p.out, sizeof p.out, "%s", c);
         fs_run *r;
         fs_error e;

@@ -3,8 +3,7 @@
  * against the lattice engine on spheres placed at lattice sites; and whole
  * offlattice3d runs: invariants (--check), determinism over thread counts,
  * crash and resume. */
-#include "testutil.h"
-#include "run_internal.h"
+#include "testrun.h"
 
 #include <math.h>
 
@@ -205,35 +204,6 @@ static void params(fs_params *p, const char *out)
     snprintf(p->out, sizeof p->out, "%s", out);
 }
 
-static void run_all(const fs_params *p)
-{
-    fs_run *r;
-    fs_error e;
-    if (fs_run_create(p, &r, &e))
-        fail_msg("create: %s", e.msg);
-    while (!fs_run_done(r))
-        if (fs_run_step(r, &e))
-            fail_msg("step: %s", e.msg);
-    if (fs_run_finish(r, &e))
-        fail_msg("finish: %s", e.msg);
-    fs_run_destroy(r);
-}
-
-static void same(const char *a, const char *b)
-{
-    char pa[4200], pb[4200];
-    snprintf(pa, sizeof pa, "%s/packing.xyz", a);
-    snprintf(pb, sizeof pb, "%s/packing.xyz", b);
-    assert_true(fs_test_same_file(pa, pb));
-    snprintf(pa, sizeof pa, "%s/fragments.csv", a);
-    snprintf(pb, sizeof pb, "%s/fragments.csv", b);
-    assert_true(fs_test_same_file(pa, pb));
-    char *ca = fs_test_cycles_without_seconds(a), *cb = fs_test_cycles_without_seconds(b);
-    assert_string_equal(ca, cb);
-    free(ca);
-    free(cb);
-}
-
 static void runs_checked_deterministic_resumable(void **st)
 {
     (void)st;
@@ -245,13 +215,13 @@ static void runs_checked_deterministic_resumable(void **st)
     params(&p, a);
     p.check = 1; /* no overlap, mass, every fragment at rest: a violation fails the step */
     p.knife_shift = 1;
-    run_all(&p);
+    fs_test_run_all(&p);
     /* 2 threads, no check: the same bytes */
     snprintf(p.out, sizeof p.out, "%s", b);
     p.check = 0;
     p.threads = 2;
-    run_all(&p);
-    same(a, b);
+    fs_test_run_all(&p);
+    fs_test_same_results(a, b);
     /* killed after 3 cycles (checkpoint at 2), resumed */
     snprintf(p.out, sizeof p.out, "%s", c);
     fs_run *r;
@@ -267,7 +237,7 @@ static void runs_checked_deterministic_resumable(void **st)
         assert_int_equal(fs_run_step(r, &e), FS_OK);
     assert_int_equal(fs_run_finish(r, &e), FS_OK);
     fs_run_destroy(r);
-    same(a, c);
+    fs_test_same_results(a, c);
     /* The dense start is a random deposit: phi of row 0 between 0.45 and 0.62 (a
      * thin layer of 1500 spheres on 12 x 12, floor and surface included). */
     int64_t nrows;

@@ -1,8 +1,7 @@
 /* test_run.c: whole runs through the library API: invariants over many
  * cycles (--check), initial packings, determinism (same seed, 1 vs 2
  * threads), crash and resume, and the run directory contract. */
-#include "testutil.h"
-#include "run_internal.h"
+#include "testrun.h"
 
 #include <math.h>
 
@@ -20,37 +19,6 @@ static void params(fs_params *p, const char *model, int64_t L, int64_t ell, int6
     snprintf(p->out, sizeof p->out, "%s", out);
 }
 
-static void run_all(const fs_params *p)
-{
-    fs_run *r;
-    fs_error e;
-    fs_status st = fs_run_create(p, &r, &e);
-    if (st)
-        fail_msg("create: %s", e.msg);
-    while (!fs_run_done(r))
-        if ((st = fs_run_step(r, &e)))
-            fail_msg("step: %s", e.msg);
-    if ((st = fs_run_finish(r, &e)))
-        fail_msg("finish: %s", e.msg);
-    fs_run_destroy(r);
-}
-
-static void same_outputs(const char *a, const char *b)
-{
-    const char *files[] = {"fragments.csv", "packing.xyz"};
-    for (int i = 0; i < 2; i++) {
-        char pa[4200], pb[4200];
-        snprintf(pa, sizeof pa, "%s/%s", a, files[i]);
-        snprintf(pb, sizeof pb, "%s/%s", b, files[i]);
-        if (!fs_test_same_file(pa, pb))
-            fail_msg("%s differs between %s and %s", files[i], a, b);
-    }
-    char *ca = fs_test_cycles_without_seconds(a), *cb = fs_test_cycles_without_seconds(b);
-    assert_string_equal(ca, cb);
-    free(ca);
-    free(cb);
-}
-
 static void many_cycles_checked(void **st)
 {
     (void)st;
@@ -65,7 +33,7 @@ static void many_cycles_checked(void **st)
             params(&p, models[m], 256, 16, 20000, 40, 3, dir);
         p.check = 1;
         p.knife_shift = 1;
-        run_all(&p); /* a violated invariant fails the step */
+        fs_test_run_all(&p); /* a violated invariant fails the step */
         /* mass: the packing holds N particles */
         char path[300];
         snprintf(path, sizeof path, "%s/packing.xyz", dir);
@@ -122,18 +90,18 @@ static void deterministic_and_thread_independent(void **st)
     fs_params p;
     params(&p, "lattice3d", 32, 8, 30000, 25, 11, a);
     p.knife_shift = 1;
-    run_all(&p);
+    fs_test_run_all(&p);
     snprintf(p.out, sizeof p.out, "%s", b);
-    run_all(&p);
+    fs_test_run_all(&p);
     snprintf(p.out, sizeof p.out, "%s", c);
     p.threads = 2;
-    run_all(&p);
-    same_outputs(a, b);
-    same_outputs(a, c);
+    fs_test_run_all(&p);
+    fs_test_same_results(a, b);
+    fs_test_same_results(a, c);
     /* A different seed gives a different packing (the comparison can fail). */
     snprintf(p.out, sizeof p.out, "%s", d);
     p.seed = 12;
-    run_all(&p);
+    fs_test_run_all(&p);
     char pa[300], pd[300];
     snprintf(pa, sizeof pa, "%s/packing.xyz", a);
     snprintf(pd, sizeof pd, "%s/packing.xyz", d);
@@ -155,7 +123,7 @@ static void crash_and_resume(void **st)
         fs_params p;
         params(&p, models[m], m ? 128 : 32, 8, 20000, 17, 5, a);
         p.checkpoint_every = 5;
-        run_all(&p);
+        fs_test_run_all(&p);
         /* The same run, "killed" after 8 cycles: checkpoint at 5, cycles.csv
          * already holds rows up to 8, no final files. */
         snprintf(p.out, sizeof p.out, "%s", b);
@@ -173,13 +141,13 @@ static void crash_and_resume(void **st)
             assert_int_equal(fs_run_step(r, &e), FS_OK);
         assert_int_equal(fs_run_finish(r, &e), FS_OK);
         fs_run_destroy(r);
-        same_outputs(a, b);
+        fs_test_same_results(a, b);
         /* Resuming a finished run changes nothing. */
         assert_int_equal(fs_run_resume(b, 1, &r, &e), FS_OK);
         assert_true(fs_run_done(r));
         assert_int_equal(fs_run_finish(r, &e), FS_OK);
         fs_run_destroy(r);
-        same_outputs(a, b);
+        fs_test_same_results(a, b);
         fs_test_rmrf(a);
         fs_test_rmrf(b);
     }
@@ -193,7 +161,7 @@ static void run_directory_contract(void **st)
     fs_params p;
     params(&p, "lattice2d", 64, 8, 4000, 10, 2, dir);
     p.steady_from = 4;
-    run_all(&p);
+    fs_test_run_all(&p);
     char path[300];
     snprintf(path, sizeof path, "%s/cycles.csv", dir);
     char *t = fs_test_slurp(path, NULL);
@@ -243,7 +211,7 @@ static void run_directory_contract(void **st)
     fs_params q;
     params(&q, "lattice2d", 64, 8, 1, 0, 2, dir2);
     snprintf(q.init, sizeof q.init, "%s/packing.xyz", dir);
-    run_all(&q);
+    fs_test_run_all(&q);
     char a[300], b[300];
     snprintf(a, sizeof a, "%s/packing.xyz", dir);
     snprintf(b, sizeof b, "%s/packing.xyz", dir2);
