@@ -189,8 +189,11 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
             int inside = i < ell && j < elly;
             if (!inside && (i == ell) == (j == elly))
                 continue; /* the corner is not needed */
-            int32_t x = (bx * ell + i + jb->shift[0]) % L;
-            int32_t y = pk->dim == 3 ? (by * ell + j + jb->shift[1]) % L : 0;
+            /* < L + ell: one subtraction wraps it (no division in this loop) */
+            int32_t x = bx * ell + i + jb->shift[0];
+            x = x >= L ? x - L : x;
+            int32_t y = pk->dim == 3 ? by * ell + j + jb->shift[1] : 0;
+            y = y >= L ? y - L : y;
             uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;
             if (pk->colstart[c] == pk->colstart[c + 1])
                 continue;
@@ -347,12 +350,24 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
         free(bonds);
         return fs_fail(e, FS_ENOMEM, "out of memory");
     }
-    for (uint32_t c = 0; c < pk->ncol; c++) {
-        int32_t x = (int32_t)(c % (uint32_t)L), y = (int32_t)(c / (uint32_t)L);
-        int32_t bx = ((x - shift[0] % ell + L) % L) / ell;
-        int32_t by = pk->dim == 3 ? ((y - shift[1] % ell + L) % L) / ell : 0;
-        bcoff[bx + nbx * by + 1] += pk->colstart[c + 1] - pk->colstart[c];
+    /* The box column of every column, from per-axis tables (the divisions
+     * stay out of the loop over the L^2 columns). */
+    int32_t *bxof = malloc((size_t)L * sizeof *bxof);
+    if (!bxof) {
+        free(bcoff);
+        free(nf);
+        free(bonds);
+        return fs_fail(e, FS_ENOMEM, "out of memory");
     }
+    for (int32_t x = 0; x < L; x++)
+        bxof[x] = ((x - shift[0] % ell + L) % L) / ell;
+    for (int32_t y = 0, c = 0; y < pk->ny; y++) {
+        const int32_t rowbase =
+            pk->dim == 3 ? nbx * (((y - shift[1] % ell + L) % L) / ell) + 1 : 1;
+        for (int32_t x = 0; x < L; x++, c++)
+            bcoff[bxof[x] + rowbase] += pk->colstart[c + 1] - pk->colstart[c];
+    }
+    free(bxof);
     for (int32_t b = 0; b < nbc; b++)
         bcoff[b + 1] += bcoff[b];
 
