@@ -40,6 +40,7 @@
  * of arc length 1, lowest spheres first, and stop at the best event so far.
  */
 #include "sdd.h"
+#include "sdd_common.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -254,41 +255,11 @@ void fs_sdd_position(const fs_sdd *s, size_t i, double p[3])
     p[2] = s->z[i];
 }
 
-/* Wrap into [0, L) by branches (no fmod): exact for the small offsets of a drop. */
-static double wrap(double x, double L)
-{
-    while (x < 0)
-        x += L;
-    while (x >= L)
-        x -= L;
-    return x;
-}
+static double wrap(double x, double L) { return fs_sdd_wrap(x, L); }
 
-/* Column index of an unwrapped cell index, and the image shift it implies. */
-static int wrap_cell(long i, int nc, int *shift)
-{
-    int sh = 0;
-    while (i < 0) {
-        i += nc;
-        sh--;
-    }
-    while (i >= nc) {
-        i -= nc;
-        sh++;
-    }
-    *shift = sh;
-    return (int)i;
-}
+static int wrap_cell(long i, int nc, int *shift) { return fs_sdd_wrap_cell(i, nc, shift); }
 
-static int cell_of(const fs_sdd *s, double x)
-{
-    int i = (int)(x * s->inv_cs);
-    if (i >= s->nc)
-        i = s->nc - 1;
-    if (i < 0)
-        i = 0;
-    return i;
-}
+static int cell_of(const fs_sdd *s, double x) { return fs_sdd_cell_of(x, s->inv_cs, s->nc); }
 
 fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e)
 {
@@ -352,36 +323,10 @@ fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e)
     return FS_OK;
 }
 
-/* First index in the column with z >= v (z > v when strict).  Queries come
- * mostly near the top of a column (clusters land on the surface), so gallop
- * down from the top and finish by bisection: O(log k) for k spheres above v. */
+/* First index in the column with z >= v (z > v when strict): sdd_common.h. */
 static uint32_t col_search(const sdd_col *c, double v, int strict)
 {
-    uint32_t hi = c->n, step = 1, lo;
-    for (;;) {
-        if (step >= hi) {
-            lo = 0;
-            break;
-        }
-        double z = c->z[hi - step];
-        if (strict ? z <= v : z < v) {
-            lo = hi - step + 1;
-            hi = hi - step / 2;
-            break;
-        }
-        step *= 2;
-    }
-    /* the answer lies in [lo, hi] */
-    if (lo > hi)
-        lo = hi;
-    while (lo < hi) {
-        uint32_t mid = lo + (hi - lo) / 2;
-        if (strict ? c->z[mid] <= v : c->z[mid] < v)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo;
+    return fs_sdd_zsearch(c->z, c->n, v, strict);
 }
 
 static uint32_t col_lower(const sdd_col *c, double v) { return col_search(c, v, 0); }
@@ -494,24 +439,9 @@ static void pair_vec(const sdd_state *d, int k, const double q[3], double v[3])
         v[a] = (d->t[a] - q[a]) + d->rel[3 * k + a];
 }
 
-/* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side decreases. */
-static double down_cross(double A, double B, double C)
-{
-    double R = sqrt(A * A + B * B);
-    if (!(R > 0) || fabs(C) > R)
-        return INFINITY;
-    double x = C / R;
-    if (x > 1)
-        x = 1;
-    if (x < -1)
-        x = -1;
-    double th = atan2(B, A) + acos(x);
-    while (th < 0)
-        th += SDD_TWO_PI;
-    while (th >= SDD_TWO_PI)
-        th -= SDD_TWO_PI;
-    return th;
-}
+/* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
+ * decreases: sdd_common.h. */
+static double down_cross(double A, double B, double C) { return fs_sdd_down_cross(A, B, C); }
 
 /* ------------------------------------------------------------- contacts */
 
@@ -1454,14 +1384,7 @@ fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int
 
 /* ----------------------------------------------------------- checks */
 
-static double near_image(double v, double L)
-{
-    while (v > 0.5 * L)
-        v -= L;
-    while (v < -0.5 * L)
-        v += L;
-    return v;
-}
+static double near_image(double v, double L) { return fs_sdd_near_image(v, L); }
 
 fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos, int m,
                             size_t n_below, int *stable, fs_error *e)

@@ -1,11 +1,14 @@
 /* deposit_cmd.c: `fragsed deposit`, sequential deposition of K copies of one
  * rigid cluster onto the empty floor of an L x L periodic cell by the 3D
  * steepest-descent engine (sdd.md), each copy Haar-randomly rotated about its
- * centre of mass and placed at a uniformly random horizontal position.
+ * centre of mass and placed at a uniformly random horizontal position; with
+ * --dim 2, of disks in a periodic strip of width L by the 2D engine (sdd2.c),
+ * each copy rotated by a uniform angle.
  * Writes DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
 #include "fragsed.h"
 #include "rng.h"
 #include "sdd.h"
+#include "sdd2.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -30,6 +33,7 @@ typedef struct dep_opts {
     const char *out;
     int64_t threads;
     double dphi;
+    int64_t dim;
 } dep_opts;
 
 static void dep_help(FILE *f)
@@ -43,12 +47,20 @@ static void dep_help(FILE *f)
             "horizontal position, released above everything and settled.  Writes\n"
             "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
             "\n"
+            "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
+            "into a periodic strip of width L (uniform random angle and position);\n"
+            "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
+            "\n"
             "options (default; allowed range):\n"
-            "  --shape SHAPE  cluster (sphere): sphere | hexapod:n (n in [1, 1000], a centre\n"
-            "                 sphere and n-1 touching spheres along each of +-x, +-y, +-z) |\n"
+            "  --dim D        dimension (3; 2 or 3)\n"
+            "  --shape SHAPE  cluster (sphere; disk with --dim 2):\n"
+            "                 3D: sphere | hexapod:n (n in [1, 1000], a centre sphere and\n"
+            "                 n-1 touching spheres along each of +-x, +-y, +-z) |\n"
             "                 shell:n (n in [1, 100], the n^3-(n-2)^3 surface spheres of an\n"
             "                 n x n x n simple-cubic block) | PATH of an extended XYZ file\n"
             "                 (count, comment, then `S x y z` lines; <= 100000 spheres)\n"
+            "                 2D: disk | chain:n (n in [1, 100000] touching disks in a row\n"
+            "                 along x) | PATH of an extended XYZ file with every y = 0\n"
             "  --count K      number of clusters (1000; [1, 100000000], K * spheres <= 2^31)\n"
             "  --L L          horizontal period (30; [2, 100000], and L >= 2 r + 1 for a\n"
             "                 cluster of radius r so that it never touches its own image)\n"
@@ -158,9 +170,168 @@ static int dep_write_xyz(const char *path, const double *pos, size_t n, double L
     return ok;
 }
 
+static int dep_write_xyz2(const char *path, const double *pos, size_t n, double L)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return 0;
+    double H = 1;
+    for (size_t i = 0; i < n; i++)
+        if (pos[2 * i + 1] + 0.5 > H)
+            H = pos[2 * i + 1] + 0.5;
+    fprintf(f, "%zu\n", n);
+    fprintf(f, "Lattice=\"%.17g 0 0 0 1 0 0 0 %.17g\" "
+               "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T F F\"\n", L, H);
+    for (size_t i = 0; i < n; i++)
+        fprintf(f, "X %.17g 0 %.17g 0.5\n", pos[2 * i], pos[2 * i + 1]);
+    int ok = !ferror(f);
+    ok = (fclose(f) == 0) && ok;
+    return ok;
+}
+
+/* --dim 2: the same deposition with the 2D engine (disks in a strip). */
+static int dep_deposit2(const dep_opts *o)
+{
+    fs_error e;
+    fs_sdd_cluster cl;
+    fs_status st = fs_sdd2_cluster_parse(o->shape, &cl, &e);
+    if (st)
+        return st == FS_EINVAL ? dep_bad("%s", e.msg)
+                               : (fprintf(stderr, "fragsed deposit: %s\n", e.msg), 5);
+    double rad = fs_sdd_cluster_radius(&cl);
+    int m = cl.m;
+    if (o->L < 2 * rad + 1) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--L %.17g: a cluster of radius %.6g (--shape %s) needs L >= %.6g so "
+                       "that it never touches its own periodic image", o->L, rad, o->shape,
+                       2 * rad + 1);
+    }
+    if ((double)o->count * m > 2147483647.0) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--count %" PRId64 ": K times %d disks exceeds 2^31 - 1", o->count, m);
+    }
+    int exists = 0;
+    if (dep_dir_unusable(o->out, &exists)) {
+        fs_sdd_cluster_free(&cl);
+        return dep_bad("--out %s: exists and is not an empty directory", o->out);
+    }
+    if (!exists && mkdir(o->out, 0777) != 0) {
+        int err = errno;
+        fs_sdd_cluster_free(&cl);
+        if (err == ENOENT || err == ENOTDIR)
+            return dep_bad("--out %s: cannot create the directory: %s", o->out, strerror(err));
+        fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", o->out,
+                strerror(err));
+        return 3;
+    }
+    size_t N = (size_t)o->count * (size_t)m;
+    fs_sdd2 *s = NULL;
+    double *pos = malloc(sizeof(double) * 2 * N);
+    double *rot = malloc(sizeof(double) * 2 * (size_t)m);
+    int *cnt = malloc(sizeof(int) * N);
+    if (!pos || !rot || !cnt || fs_sdd2_create(o->L, N, &s, &e)) {
+        fprintf(stderr, "fragsed deposit: out of memory for %zu disks\n", N);
+        free(pos);
+        free(rot);
+        free(cnt);
+        fs_sdd2_destroy(s);
+        fs_sdd_cluster_free(&cl);
+        return 5;
+    }
+    /* touch the output memory before the clock starts: its page faults are not
+     * deposition work */
+    memset(pos, 0, sizeof(double) * 2 * N);
+    fs_sdd_params par;
+    fs_sdd_params_default(&par);
+    par.dphi = o->dphi;
+    fs_sdd_stats stats;
+    fs_sdd_stats_init(&stats);
+    int code = 0;
+    double t0 = dep_clock(CLOCK_MONOTONIC), c0 = dep_clock(CLOCK_PROCESS_CPUTIME_ID);
+    for (int64_t i = 0; i < o->count; i++) {
+        fs_rng pr = fs_rng_key(o->seed, 0, FS_RNG_PLACE, (uint64_t)i);
+        double R[4];
+        if (m == 1) {
+            (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
+            rot[0] = rot[1] = 0;
+        } else {
+            fs_sdd2_rotation(&pr, R);
+            fs_sdd2_rotate(R, cl.xyz, m, rot);
+        }
+        double x = o->L * fs_rng_uniform(&pr);
+        fs_rng sr = fs_rng_key(o->seed, 0, FS_RNG_SETTLE, (uint64_t)i);
+        st = fs_sdd2_drop(s, &par, rot, m, x, &sr, pos + 2 * (size_t)i * (size_t)m, &stats,
+                          &e);
+        if (st) {
+            fprintf(stderr, "fragsed deposit: cluster %" PRId64 ": %s\n", i, e.msg);
+            code = st == FS_ENOMEM ? 5 : 4;
+            break;
+        }
+    }
+    double secs = dep_clock(CLOCK_MONOTONIC) - t0;
+    double csecs = dep_clock(CLOCK_PROCESS_CPUTIME_ID) - c0;
+    if (code == 0 && fs_sdd2_contacts(s, par.eps_c, cnt, &e)) {
+        fprintf(stderr, "fragsed deposit: %s\n", e.msg);
+        code = 5;
+    }
+    if (code == 0) {
+        double zs = 0, cs = 0;
+        for (size_t i = 0; i < N; i++) {
+            zs += pos[2 * i + 1];
+            cs += cnt[i];
+        }
+        double h = 2 * zs / (double)N;
+        double h0 = (double)N * (DEP_PI / 4) / o->L;
+        double dmin = 0;
+        fs_sdd2_min_distance(s, &dmin, &e);
+        char sum[4096];
+        snprintf(
+            sum, sizeof sum,
+            "dim = 2\nshape = %s\ndisks_per_cluster = %d\ncount = %" PRId64 "\nN = %zu\n"
+            "L = %.17g\nseed = %" PRIu64 "\ndphi = %.17g\nthreads = %" PRId64 "\n"
+            "h = %.10g\nh0 = %.10g\nphi = %.10g\ncoordination = %.6g\n"
+            "events = %" PRId64 "\nevents_per_cluster = %.6g\n"
+            "segments_fall = %" PRId64 "\nsegments_roll1 = %" PRId64
+            "\nfrustrated_steps = %" PRId64 "\ntilts = %" PRId64 "\nstalls = %" PRId64
+            "\nredrops = %" PRId64 "\nfreezes = %" PRId64 "\ncrawl_freezes = %" PRId64
+            "\nclusters_on_ground = %" PRId64
+            "\nmax_com_rise = %.3g\nmin_distance = %.17g\n"
+            "seconds = %.6g\ndisks_per_second = %.6g\ncpu_seconds = %.6g\n"
+            "disks_per_cpu_second = %.6g\n",
+            o->shape, m, o->count, N, o->L, o->seed, o->dphi, o->threads, h, h0, h0 / h,
+            cs / (double)N, stats.events, (double)stats.events / (double)o->count,
+            stats.falls, stats.rolls1, stats.frustrated_steps, stats.tilts, stats.stalls,
+            stats.redrops, stats.freezes, stats.crawls, stats.ground, stats.max_rise, dmin,
+            secs, secs > 0 ? (double)N / secs : 0.0, csecs,
+            csecs > 0 ? (double)N / csecs : 0.0);
+        char path[FS_PATH_MAX + 32];
+        snprintf(path, sizeof path, "%s/packing.xyz", o->out);
+        if (!dep_write_xyz2(path, pos, N, o->L)) {
+            fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path, strerror(errno));
+            code = 3;
+        } else {
+            snprintf(path, sizeof path, "%s/summary.txt", o->out);
+            FILE *f = fopen(path, "w");
+            if (!f || fputs(sum, f) < 0 || fclose(f) != 0) {
+                fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
+                        strerror(errno));
+                code = 3;
+            } else {
+                fputs(sum, stdout);
+            }
+        }
+    }
+    free(pos);
+    free(rot);
+    free(cnt);
+    fs_sdd2_destroy(s);
+    fs_sdd_cluster_free(&cl);
+    return code;
+}
+
 int fs_cmd_deposit(int argc, char **argv)
 {
-    dep_opts o = {"sphere", 1000, 30, 1, NULL, 1, 0.01};
+    dep_opts o = {NULL, 1000, 30, 1, NULL, 1, 0.01, 3};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -203,6 +374,9 @@ int fs_cmd_deposit(int argc, char **argv)
         } else if (strcmp(key, "--threads") == 0) {
             if (!dep_i64(val, 0, 1024, &o.threads))
                 return dep_bad("--threads %s: T must be an integer in [0, 1024]", val);
+        } else if (strcmp(key, "--dim") == 0) {
+            if (!dep_i64(val, 2, 3, &o.dim))
+                return dep_bad("--dim %s: D must be 2 or 3", val);
         } else if (strcmp(key, "--dphi") == 0) {
             if (!dep_dbl(val, 1e-6, 1, &o.dphi))
                 return dep_bad("--dphi %s: X must be a number in [1e-6, 1] (radians)", val);
@@ -212,6 +386,10 @@ int fs_cmd_deposit(int argc, char **argv)
     }
     if (!o.out)
         return dep_bad("--out DIR is required (a directory that does not exist or is empty)");
+    if (!o.shape)
+        o.shape = o.dim == 2 ? "disk" : "sphere";
+    if (o.dim == 2)
+        return dep_deposit2(&o);
 
     fs_error e;
     fs_sdd_cluster cl;

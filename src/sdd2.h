@@ -1,0 +1,79 @@
+/* sdd2.h: the steepest-descent deposition (SDD) engine in 2D (sdd.md restricted
+ * to the x-z plane) and the 2D clusters it drops.
+ *
+ * A sediment (fs_sdd2) holds fixed disks of diameter 1 in a periodic strip
+ * [0, L) above the ground (centres at z >= 1/2).  fs_sdd2_drop releases one
+ * rigid cluster of disks above everything and settles it by the 2D rules of
+ * sdd.md: fall M0, roll M1 about the centre of the one fixed disk it touches in
+ * the sense that lowers the centre of mass (no M2); events E1 (new contact), E2
+ * (ground), E3 (lowest point), E4 (level: the supporting disk reaches the height
+ * of its pivot); steepest admissible motion; frustrated steps, tilts, stalls,
+ * re-drops and freezes counted in fs_sdd_stats (shared with the 3D engine, whose
+ * rolls2 stays 0 here).  Rest on two supports whose centres lie on either side,
+ * or on the ground (sticky).
+ *
+ * Guarantees: no two disks overlap by more than 1e-9; a cluster moves by one
+ * accumulated rigid transform (one rotation angle plus a translation) applied to
+ * its body-frame coordinates, so its internal distances are kept to rounding;
+ * results depend only on the inputs and the rng stream.  Functions never print
+ * and never exit.
+ */
+#ifndef FS_SDD2_H
+#define FS_SDD2_H
+
+#include "fragsed.h"
+#include "rng.h"
+#include "sdd.h"
+
+#include <stddef.h>
+
+typedef struct fs_sdd2 fs_sdd2;
+
+/* An empty strip of period L (2 <= L <= 1e6) with room for capacity disks
+ * (it grows as needed). */
+fs_status fs_sdd2_create(double L, size_t capacity, fs_sdd2 **out, fs_error *e);
+void fs_sdd2_destroy(fs_sdd2 *s);
+/* Back to the empty floor (keeps the memory). */
+void fs_sdd2_clear(fs_sdd2 *s);
+size_t fs_sdd2_count(const fs_sdd2 *s);
+double fs_sdd2_period(const fs_sdd2 *s);
+/* Centre of fixed disk i: (x in [0, L), z). */
+void fs_sdd2_position(const fs_sdd2 *s, size_t i, double p[2]);
+/* Add one fixed disk (x wrapped into [0, L); z >= 1/2).  No overlap check. */
+fs_status fs_sdd2_add_fixed(fs_sdd2 *s, const double p[2], fs_error *e);
+
+/* Drop one rigid cluster of m disks: body[2*m] are its disk centres (x, z)
+ * relative to its centre of mass, already rotated; x the horizontal position of
+ * the centre of mass.  Releases it above everything, settles it, adds its disks
+ * to the sediment (indices count .. count+m-1, in body order) and writes their
+ * final centres (x wrapped into [0, L)) into out[2*m].  rng serves tie-breaking
+ * tilts and re-drops (a re-drop takes a new random position and angle).  st (may
+ * be NULL) accumulates the counters. */
+fs_status fs_sdd2_drop(fs_sdd2 *s, const fs_sdd_params *p, const double *body, int m,
+                       double x, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
+
+/* The stability rule of sdd.md section 2 (2D) for a cluster whose disk centres
+ * are pos[2*m] (any periodic images), against the fixed disks with index <
+ * n_below only: *stable = 1 when it touches the ground or no admissible
+ * descending motion exists. */
+fs_status fs_sdd2_check_rest(fs_sdd2 *s, const fs_sdd_params *p, const double *pos, int m,
+                             size_t n_below, int *stable, fs_error *e);
+
+/* Number of contacts (centre distance <= 1 + eps_c, ground excluded) of every
+ * fixed disk into count[fs_sdd2_count(s)]. */
+fs_status fs_sdd2_contacts(fs_sdd2 *s, double eps_c, int *count, fs_error *e);
+/* Smallest centre distance between two fixed disks (periodic), or +inf. */
+fs_status fs_sdd2_min_distance(fs_sdd2 *s, double *dmin, fs_error *e);
+
+/* 2D shapes: "disk", "chain:n" (1 <= n <= 100000 touching disks in a row along
+ * x), or the path of an extended XYZ file (count, comment, `S x y z` lines with
+ * y = 0; x and z are used).  c->xyz holds (x, 0, z) triples, centre of mass 0. */
+fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e);
+
+/* A uniform rotation angle in [0, 2 pi): R = [[cos, -sin], [sin, cos]] acting on
+ * (x, z), row major. */
+void fs_sdd2_rotation(fs_rng *r, double R[4]);
+/* out[2*m] = R * (x, z) of the cluster's triples xyz[3*m]. */
+void fs_sdd2_rotate(const double R[4], const double *xyz, int m, double *out);
+
+#endif

@@ -1,0 +1,121 @@
+/* sdd_common.h: pieces shared by the steepest-descent engines in 3D (sdd3.c)
+ * and 2D (sdd2.c), sdd.md: the root solver of the rotation events, the
+ * branch-only periodic wraps, and the search in a column of the neighbour grid
+ * (heights sorted ascending).  Internal to the engines; header-only (static
+ * inline) so that both keep their inner loops inlined. */
+#ifndef FS_SDD_COMMON_H
+#define FS_SDD_COMMON_H
+
+#include <math.h>
+#include <stdint.h>
+
+#define FS_SDD_TWO_PI 6.283185307179586476925286766559
+
+/* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
+ * decreases (the first decreasing root of sdd.md section 3), or +inf. */
+static inline double fs_sdd_down_cross(double A, double B, double C)
+{
+    double R = sqrt(A * A + B * B);
+    if (!(R > 0) || fabs(C) > R)
+        return INFINITY;
+    double x = C / R;
+    if (x > 1)
+        x = 1;
+    if (x < -1)
+        x = -1;
+    double th = atan2(B, A) + acos(x);
+    while (th < 0)
+        th += FS_SDD_TWO_PI;
+    while (th >= FS_SDD_TWO_PI)
+        th -= FS_SDD_TWO_PI;
+    return th;
+}
+
+/* Wrap into [0, L) by branches (no fmod): exact for the small offsets of a drop. */
+static inline double fs_sdd_wrap(double x, double L)
+{
+    while (x < 0)
+        x += L;
+    while (x >= L)
+        x -= L;
+    return x;
+}
+
+/* Nearest periodic image of a difference v (into [-L/2, L/2]). */
+static inline double fs_sdd_near_image(double v, double L)
+{
+    while (v > 0.5 * L)
+        v -= L;
+    while (v < -0.5 * L)
+        v += L;
+    return v;
+}
+
+/* Column index of an unwrapped cell index, and the image shift it implies. */
+static inline int fs_sdd_wrap_cell(long i, int nc, int *shift)
+{
+    int sh = 0;
+    while (i < 0) {
+        i += nc;
+        sh--;
+    }
+    while (i >= nc) {
+        i -= nc;
+        sh++;
+    }
+    *shift = sh;
+    return (int)i;
+}
+
+/* Cell of a wrapped coordinate x in [0, L), clamped to [0, nc). */
+static inline int fs_sdd_cell_of(double x, double inv_cs, int nc)
+{
+    int i = (int)(x * inv_cs);
+    if (i >= nc)
+        i = nc - 1;
+    if (i < 0)
+        i = 0;
+    return i;
+}
+
+/* First index i in the ascending heights zc[0], zc[stride], ..., zc[(n-1) stride]
+ * with zc[i stride] >= v (> v when strict).  Queries come mostly near the top of
+ * a column (clusters land on the surface), so gallop down from the top and
+ * finish by bisection: O(log k) for k heights above v. */
+static inline uint32_t fs_sdd_zsearch_stride(const double *zc, uint32_t stride, uint32_t n,
+                                             double v, int strict)
+{
+    uint32_t hi = n, step = 1, lo;
+    for (;;) {
+        if (step >= hi) {
+            lo = 0;
+            break;
+        }
+        double z = zc[(size_t)(hi - step) * stride];
+        if (strict ? z <= v : z < v) {
+            lo = hi - step + 1;
+            hi = hi - step / 2;
+            break;
+        }
+        step *= 2;
+    }
+    /* the answer lies in [lo, hi] */
+    if (lo > hi)
+        lo = hi;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (strict ? zc[(size_t)mid * stride] <= v : zc[(size_t)mid * stride] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* The same on a plain array of heights (stride 1). */
+static inline uint32_t fs_sdd_zsearch(const double *zc, uint32_t n, double v, int strict)
+{
+    return fs_sdd_zsearch_stride(zc, 1, n, v, strict);
+}
+
+#endif
