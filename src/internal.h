@@ -244,7 +244,8 @@ typedef struct fs_model {
 
 const fs_model *fs_model_find(const char *name);
 void fs_model_names(char *buf, size_t n);
-extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d;
+extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d,
+    fs_model_offlattice2d;
 
 /* ------------------------------------------------------------ checkpoint */
 

@@ -9,6 +9,7 @@ static const fs_model *const models[] = {
     &fs_model_lattice3d,
     &fs_model_lattice2d,
     &fs_model_offlattice3d,
+    &fs_model_offlattice2d,
 };
 
 const fs_model *fs_model_find(const char *name)

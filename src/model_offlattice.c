@@ -6,9 +6,7 @@
  */
 #include "internal.h"
 #include "sdd.h"
-#ifdef FS_HAVE_SDD2
 #include "sdd2.h"
-#endif
 
 #include <errno.h>
 #include <math.h>
@@ -76,7 +74,6 @@ static const engine engine3 = {3, e3_create, e3_destroy, e3_clear, e3_count, e3_
                                e3_add_fixed, e3_drop, e3_check_rest, e3_contacts,
                                e3_min_distance, e3_rotation};
 
-#ifdef FS_HAVE_SDD2
 /* 2D: (x, 0, z) triples to (x, z) pairs in place (the pairs fill the front). */
 static void to2(double *v, int m)
 {
@@ -153,7 +150,6 @@ static void e2_rotation(fs_rng *r, double *body, int m)
 static const engine engine2 = {2, e2_create, e2_destroy, e2_clear, e2_count, e2_position,
                                e2_add_fixed, e2_drop, e2_check_rest, e2_contacts,
                                e2_min_distance, e2_rotation};
-#endif
 
 typedef struct off_state {
     fs_params p;
@@ -565,7 +561,6 @@ const fs_model fs_model_offlattice3d = {
     off_check, off_write_xyz, off_set_threads, off_count, off_destroy,
 };
 
-#ifdef FS_HAVE_SDD2
 static fs_status off_create2(const fs_params *p, void **out, fs_error *e)
 {
     return off_create(p, &engine2, out, e);
@@ -584,4 +579,3 @@ const fs_model fs_model_offlattice2d = {
     off_validate, off_create2, off_load2, off_save, off_fragment, off_sediment, off_dustfree,
     off_check, off_write_xyz, off_set_threads, off_count, off_destroy,
 };
-#endif

@@ -1,8 +1,8 @@
 /* test_offlattice.c: the off-lattice fragmentation engine against a brute-force
  * reference (random touching chains of spheres, shifted knives, threads), and
  * against the lattice engine on spheres placed at lattice sites; and whole
- * offlattice3d runs: invariants (--check), determinism over thread counts,
- * crash and resume. */
+ * offlattice3d and offlattice2d runs: invariants (--check), determinism over
+ * thread counts, crash and resume. */
 #include "testrun.h"
 
 #include <math.h>
@@ -190,11 +190,11 @@ static void agrees_with_lattice_engine(void **st)
     free(x), free(y), free(z), free(pk.x), free(pk.y), free(pk.z);
 }
 
-static void params(fs_params *p, const char *out)
+static void params(fs_params *p, const char *model, const char *out)
 {
     fs_params_default(p);
-    snprintf(p->model, sizeof p->model, "offlattice3d");
-    p->L = 12;
+    snprintf(p->model, sizeof p->model, "%s", model);
+    p->L = strcmp(model, "offlattice2d") ? 12 : 96;
     p->ell = 4;
     p->N = 1500;
     p->cycles = 6;
@@ -204,15 +204,14 @@ static void params(fs_params *p, const char *out)
     snprintf(p->out, sizeof p->out, "%s", out);
 }
 
-static void runs_checked_deterministic_resumable(void **st)
+static void runs_of(const char *model)
 {
-    (void)st;
     char a[256], b[256], c[256];
     fs_test_tmpdir(a, sizeof a, "offA");
     fs_test_tmpdir(b, sizeof b, "offB");
     fs_test_tmpdir(c, sizeof c, "offC");
     fs_params p;
-    params(&p, a);
+    params(&p, model, a);
     p.check = 1; /* no overlap, mass, every fragment at rest: a violation fails the step */
     p.knife_shift = 1;
     fs_test_run_all(&p);
@@ -238,18 +237,29 @@ static void runs_checked_deterministic_resumable(void **st)
     assert_int_equal(fs_run_finish(r, &e), FS_OK);
     fs_run_destroy(r);
     fs_test_same_results(a, c);
-    /* The dense start is a random deposit: phi of row 0 between 0.45 and 0.62 (a
-     * thin layer of 1500 spheres on 12 x 12, floor and surface included). */
+    /* The dense start is a random deposit: phi of row 0 between 0.45 and 0.62 in
+     * 3D (a thin layer of 1500 spheres on 12 x 12, floor and surface included),
+     * between 0.70 and 0.86 in 2D (disks, near-triangular patches). */
     int64_t nrows;
     assert_int_equal(fs_run_resume(a, 1, &r, &e), FS_OK);
     const fs_row *rows = fs_run_rows(r, &nrows);
-    assert_true(rows[0].phi > 0.45 && rows[0].phi < 0.62);
+    if (!strcmp(model, "offlattice3d"))
+        assert_true(rows[0].phi > 0.45 && rows[0].phi < 0.62);
+    else
+        assert_true(rows[0].phi > 0.70 && rows[0].phi < 0.86);
     /* cycling opens the packing: phi falls */
     assert_true(rows[nrows - 1].phi < rows[0].phi - 0.1);
     fs_run_destroy(r);
     fs_test_rmrf(a);
     fs_test_rmrf(b);
     fs_test_rmrf(c);
+}
+
+static void runs_checked_deterministic_resumable(void **st)
+{
+    (void)st;
+    runs_of("offlattice3d");
+    runs_of("offlattice2d");
 }
 
 int main(void)
