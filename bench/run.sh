@@ -46,4 +46,9 @@ for th in 1 2; do
 done
 echo '```' >> "$out"
 echo
+echo "Steepest-descent deposition (fragsed deposit):" | tee -a "$out"
+echo '```' >> "$out"
+"$here/bench_sdd.sh" "$bin" | tee -a "$out"
+echo '```' >> "$out"
+echo
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" | tee -a "$out"

@@ -27,15 +27,15 @@ struct key {
 #define OFF(f) offsetof(fs_params, f)
 
 static const struct key keys[] = {
-    {"model", K_NAME, OFF(model), 0, 0, "lattice3d",
+    {"model", K_NAME, OFF(model), 0, 0, "offlattice3d",
      "model (the models of MODEL.md that this build has)", 1},
-    {"L", K_INT, OFF(L), 1, 65536, "256",
+    {"L", K_INT, OFF(L), 1, 65536, "48",
      "horizontal period, a multiple of ell", 1},
-    {"ell", K_INT, OFF(ell), 1, 512, "16",
+    {"ell", K_INT, OFF(ell), 1, 512, "8",
      "fragmentation length (knife spacing); at most 256 in 3D", 1},
-    {"N", K_INT, OFF(N), 1, 1000000000, "4000000",
+    {"N", K_INT, OFF(N), 1, 1000000000, "60000",
      "number of particles (with --init PATH: taken from the file)", 1},
-    {"cycles", K_INT, OFF(cycles), 0, 100000000, "300",
+    {"cycles", K_INT, OFF(cycles), 0, 100000000, "60",
      "number of fragmentation-sedimentation cycles T", 1},
     {"seed", K_U64, OFF(seed), 0, 0, "1",
      "random seed, 0 .. 2^64-1", 1},

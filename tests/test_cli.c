@@ -65,6 +65,8 @@ static void bad_inputs(void **st)
     write_file("bad.xyz", "3\ncomment\nX 0.5 0.5 0.5\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\n");
     write_file("short.xyz", "5\ncomment\nX 0.5 0.5 0.5\n");
     write_file("offsite.xyz", "1\ncomment\nX 0.3 0.5 0.5\n");
+    write_file("overlap.xyz", "2\ncomment\nX 1 1 0.5\nX 1.5 1 0.5\n");
+    write_file("sunk.xyz", "1\ncomment\nX 1 1 0.2\n");
     const struct bad cases[] = {
         {"run --L 100 --ell 16 --out o", {"L must be a multiple of ell", "100", "16"}},
         {"run --N 0 --out o", {"N must be", "[1, ", "'0'"}},
@@ -80,10 +82,16 @@ static void bad_inputs(void **st)
         {"run --config missing.conf --out o", {"config", "missing.conf"}},
         {"run --config bad.conf --out o", {"bad.conf:2", "key = value"}},
         {"run --config unknown.conf --out o", {"unknown.conf:2", "colour"}},
-        {"run --init bad.xyz --L 8 --ell 4 --out o", {"init", "double occupancy"}},
-        {"run --init short.xyz --L 8 --ell 4 --out o", {"init", "short.xyz:4"}},
-        {"run --init offsite.xyz --L 8 --ell 4 --out o", {"init", "integer + 0.5"}},
-        {"run --init nothere.xyz --L 8 --ell 4 --out o", {"init", "nothere.xyz"}},
+        {"run --model lattice3d --init bad.xyz --L 8 --ell 4 --out o", {"init", "double occupancy"}},
+        {"run --model lattice3d --init short.xyz --L 8 --ell 4 --out o", {"init", "short.xyz:4"}},
+        {"run --model lattice3d --init offsite.xyz --L 8 --ell 4 --out o", {"init", "integer + 0.5"}},
+        {"run --model lattice3d --init nothere.xyz --L 8 --ell 4 --out o", {"init", "nothere.xyz"}},
+        {"run --model offlattice3d --init overlap.xyz --L 8 --ell 4 --out o",
+         {"init", "overlap", "0.5"}},
+        {"run --model offlattice3d --init sunk.xyz --L 8 --ell 4 --out o", {"init", "z >= 1/2"}},
+        {"run --model offlattice3d --ell 128 --L 256 --out o", {"ell must be in [1, 64]"}},
+        {"run --model lattice3d --dust-warmup 50 --cycles 10 --out o", {"dust-warmup", "cycles"}},
+        {"run --model lattice3d --dust-free --dust-from nowhere --out o", {"dust-from", "nowhere"}},
         {"run --resume nowhere", {"resume", "nowhere"}},
         {"run stray --out o", {"unexpected argument 'stray'"}},
         {"run --out", {"--out needs a value"}},
@@ -107,7 +115,7 @@ static void output_directory_rules(void **st)
 {
     (void)st;
     char out[65536];
-    const char *small = "--L 16 --ell 4 --N 500 --cycles 3 --quiet";
+    const char *small = "--model lattice3d --L 16 --ell 4 --N 500 --cycles 3 --quiet";
     char args[512];
     /* An existing non-empty directory that is not a run is refused. */
     assert_int_equal(system("true"), 0);
@@ -198,7 +206,8 @@ static void check_mode_runs_clean(void **st)
     (void)st;
     char out[65536];
     assert_int_equal(
-        fragsed("run --L 32 --ell 8 --N 5000 --cycles 12 --check --knife-shift --quiet --out ck",
+        fragsed("run --model lattice3d --L 32 --ell 8 --N 5000 --cycles 12 --check --knife-shift "
+                "--quiet --out ck",
                 out, sizeof out),
         0);
 }

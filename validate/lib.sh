@@ -1,7 +1,8 @@
 # lib.sh: shared pieces of the validation scripts (sourced).
 #
-# run_one "NAME MODEL L ELL N T INIT SEED": one run into $out/NAME (skipped
-# when finished, resumed when interrupted).  hinf DIR: mean h over rows t >= T/2.  report PREFIX ELLS H0
+# run_one "NAME MODEL L ELL N T INIT SEED [FLAGS...]": one run into $out/NAME
+# (skipped when finished, resumed when interrupted), its summary in
+# $out/NAME.summary.  hinf DIR: mean h over rows t >= T/2.  report PREFIX ELLS H0
 # INIT: lines "ell h0 t_s h_inf(seed 1) h_inf(seed 2) ...", where t_s is the
 # first cycle at which the seed-averaged h(t) has covered 1 - 1/e of the way
 # from h(0) to h_inf.  fit: a table row per ell and the weighted fit of
@@ -10,14 +11,17 @@
 # Needs: bin (fragsed), out (run directories), seeds.
 
 run_one() {
-    read -r name model L ell N T init seed <<<"$1"
+    local name model L ell N T init seed extra
+    read -r name model L ell N T init seed extra <<<"$1"
     [ -f "$out/$name/packing.xyz" ] && return 0
     if [ -f "$out/$name/checkpoint" ]; then   # interrupted earlier: continue it
-        "$bin" run --resume "$out/$name" --threads 1 --quiet >/dev/null && return 0
+        "$bin" run --resume "$out/$name" --threads 1 --quiet >"$out/$name.summary" && return 0
     fi
     rm -rf "$out/$name"
+    # shellcheck disable=SC2086
     "$bin" run --model "$model" --L "$L" --ell "$ell" --N "$N" --cycles "$T" --init "$init" \
-        --seed "$seed" --threads 1 --checkpoint-every 50 --quiet --out "$out/$name" >/dev/null
+        --seed "$seed" --threads 1 --checkpoint-every 50 --quiet --out "$out/$name" $extra \
+        >"$out/$name.summary"
 }
 export -f run_one
 export bin out
