@@ -33,8 +33,12 @@ test-asan: deps
 bench: build
 	bench/run.sh $(BUILD)
 
+# Science checks (long: the lattice models about 5 minutes, the off-lattice
+# models about half an hour each on 2 cores).
 validate: build
 	validate/lattice.sh $(BUILD)
+	validate/offlattice3d.sh $(BUILD)
+	validate/offlattice2d.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)
