@@ -55,6 +55,8 @@ static const struct key keys[] = {
      "first cycle of the steady state for fragments.csv and the summary; -1: T/2", 1},
     {"checkpoint-every", K_INT, OFF(checkpoint_every), 1, 100000000, "10",
      "cycles between checkpoints (one is also written at the end)", 0},
+    {"save-initial", K_BOOL, OFF(save_initial), 0, 1, "1",
+     "1: also write the initial packing as packing-0.xyz (for snapshots)", 0},
     {"threads", K_INT, OFF(threads), 0, 1024, "0",
      "worker threads; 0: all cores (results do not depend on it)", 0},
     {"check", K_BOOL, OFF(check), 0, 1, "0",

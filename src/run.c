@@ -17,6 +17,8 @@
 #include <time.h>
 #include <unistd.h>
 
+static fs_status write_packing(fs_run *r, const char *name, fs_error *e);
+
 static const char *cycles_header(const fs_run *r)
 {
     return r->p.dust_free
@@ -280,7 +282,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
         st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
         goto fail;
     }
-    if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)))
+    if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
+        (r->p.save_initial && (st = write_packing(r, "packing-0.xyz", e))))
         goto fail;
     fs_cut cut;
     if ((st = cut_current(r, &cut, e)))
@@ -371,6 +374,25 @@ int fs_run_done(const fs_run *r)
     return r->t >= r->p.cycles;
 }
 
+/* The current packing as extended XYZ, atomically, into dir/name. */
+static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_atomic a;
+    fs_status st;
+    fs_path_join(path, sizeof path, r->dir, name);
+    if ((st = fs_atomic_open(&a, path, e)))
+        return st;
+    char comment[256];
+    snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
+             r->p.model, r->t, r->p.seed, r->p.ell);
+    if (r->model->write_xyz(r->state, a.f, comment)) {
+        fs_atomic_abort(&a);
+        return fs_fail(e, FS_EIO, "cannot write %s", path);
+    }
+    return fs_atomic_commit(&a, e);
+}
+
 fs_status fs_run_finish(fs_run *r, fs_error *e)
 {
     char path[FS_PATH_MAX + 32];
@@ -385,17 +407,7 @@ fs_status fs_run_finish(fs_run *r, fs_error *e)
             fprintf(a.f, "%zu,%" PRIu64 "\n", m, r->hist[m]);
     if ((st = fs_atomic_commit(&a, e)))
         return st;
-    fs_path_join(path, sizeof path, r->dir, "packing.xyz");
-    if ((st = fs_atomic_open(&a, path, e)))
-        return st;
-    char comment[256];
-    snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64, r->p.model,
-             r->t, r->p.seed);
-    if (r->model->write_xyz(r->state, a.f, comment)) {
-        fs_atomic_abort(&a);
-        return fs_fail(e, FS_EIO, "cannot write %s", path);
-    }
-    if ((st = fs_atomic_commit(&a, e)))
+    if ((st = write_packing(r, "packing.xyz", e)))
         return st;
     r->done = 1;
     return fs_run_checkpoint(r, e);

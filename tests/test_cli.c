@@ -196,7 +196,7 @@ static void help_lists_every_option(void **st)
     int n = 0;
     for (const char *p = out; (p = strstr(p, ", allowed ")); p++)
         n++;
-    assert_int_equal(n, 17);
+    assert_int_equal(n, 18);
     assert_int_equal(fragsed("--help", out, sizeof out), 0);
     assert_non_null(strstr(out, "run"));
 }
