@@ -5,8 +5,9 @@
 set -eu
 
 required=(cmake gcc make libcmocka-dev zlib1g-dev)
-# Optional parts: analysis fits (GSL), renderer (libpng), figures (gnuplot).
-optional=(libgsl-dev libpng-dev gnuplot-nox)
+# Optional parts: analysis fits (GSL), renderer (libpng), figures (gnuplot),
+# the MPI sweep driver fragsed-mpi (OpenMPI).
+optional=(libgsl-dev libpng-dev gnuplot-nox libopenmpi-dev openmpi-bin)
 
 command -v dpkg-query >/dev/null 2>&1 || exit 0   # not Debian: CMake will tell
 
@@ -35,6 +36,6 @@ if [ -n "${all// /}" ]; then
             echo "fragsed: error: missing Debian packages:$need; install them with: sudo apt-get install$need" >&2
             exit 1
         fi
-        echo "fragsed: warning: optional packages missing ($want): analysis, render and figures are limited; install with: sudo apt-get install $want" >&2
+        echo "fragsed: warning: optional packages missing ($want): analysis, render, figures and fragsed-mpi are limited; install with: sudo apt-get install $want" >&2
     fi
 fi

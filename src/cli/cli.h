@@ -33,5 +33,8 @@ int fs_cmd_render(int argc, char **argv);
 #ifdef FS_HAVE_HOPPER
 int fs_cmd_hopper(int argc, char **argv);
 #endif
+#ifdef FS_HAVE_SWEEP
+int fs_cmd_sweep(int argc, char **argv);
+#endif
 
 #endif

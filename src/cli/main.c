@@ -25,6 +25,9 @@ static const struct command commands[] = {
 #ifdef FS_HAVE_HOPPER
     {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height"},
 #endif
+#ifdef FS_HAVE_SWEEP
+    {"sweep", fs_cmd_sweep, "run the product of parameter axes as jobs (fragsed sweep --help)"},
+#endif
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
