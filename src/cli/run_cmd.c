@@ -77,8 +77,8 @@ static void print_summary(fs_run *r)
     double mib = (double)ru.ru_maxrss / 1024.0;
     printf("  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
            mib * 1048576.0 / (double)p->N);
-    printf("  outputs:              %s/{params,cycles.csv,fragments.csv,packing.xyz,"
-           "checkpoint}\n", p->out);
+    printf("  outputs:              %s/{params,cycles.csv,fragments.csv,%spacking.xyz,"
+           "checkpoint}\n", p->out, p->save_initial ? "packing-0.xyz," : "");
 }
 
 int fs_cmd_run(int argc, char **argv)
