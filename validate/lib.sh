@@ -51,8 +51,9 @@ report() { # prefix ells D-label h0
 
 fit() { # lines "ell h0 ts v1 v2 ..." -> table + alpha
     awk '{ n = NF - 3; s = 0; ss = 0; for (i = 4; i <= NF; i++) { s += $i; ss += $i * $i }
-           m = s / n; sd = sqrt((ss - s * s / n) / (n - 1)); se = sd / sqrt(n);
-           x = log($1); y = log(m / $2); sy = se / m; w = 1 / (sy * sy);
+           m = s / n; sd = n > 1 ? sqrt((ss - s * s / n) / (n - 1)) : 0; se = sd / sqrt(n);
+           # one seed: no scatter to weigh by, so equal weights (an unweighted fit)
+           x = log($1); y = log(m / $2); sy = se / m; w = sy > 0 ? 1 / (sy * sy) : 1;
            W += w; X += w * x; Y += w * y; XX += w * x * x; XY += w * x * y;
            k++; ex[k] = x; ey[k] = y; ew[k] = w;
            printf "| %d | %.2f ± %.2f | %.3f ± %.3f | %s | %d |\n", $1, m, se, m / $2, se / $2, $3, n }
