@@ -125,6 +125,7 @@ struct ojob {
     int32_t nc, ncy;       /* cells per box side (ncy = 1 in 2D) */
     const uint32_t *bcoff; /* particle offsets of the box columns */
     const uint32_t *bysort;/* particle indices sorted by box column */
+    const int32_t *slabof; /* height slab of every particle (located once) */
     uint32_t *nf;
     fs_ofrags *fr;
 };
@@ -213,30 +214,20 @@ static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
         return 0;
     /* Slabs of the box column. */
     int32_t bzmax = 0;
-    for (uint32_t q = 0; q < n; q++) {
-        int32_t bx, by, bz;
-        double u[3];
-        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
-        if (bz > bzmax)
-            bzmax = bz;
-    }
+    for (uint32_t q = 0; q < n; q++)
+        if (jb->slabof[jb->bysort[a + q]] > bzmax)
+            bzmax = jb->slabof[jb->bysort[a + q]];
     const uint32_t ncell = (uint32_t)(jb->nc * jb->ncy * jb->nc);
     if (ogrow(s, n, (size_t)bzmax + 1, ncell))
         return -1;
     memset(s->slab, 0, ((size_t)bzmax + 2) * sizeof *s->slab);
-    for (uint32_t q = 0; q < n; q++) {
-        int32_t bx, by, bz;
-        double u[3];
-        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
-        s->slab[bz + 1]++;
-    }
+    for (uint32_t q = 0; q < n; q++)
+        s->slab[jb->slabof[jb->bysort[a + q]] + 1]++;
     for (int32_t b = 0; b <= bzmax; b++)
         s->slab[b + 1] += s->slab[b];
     for (uint32_t q = 0; q < n; q++) {
-        int32_t bx, by, bz;
-        double u[3];
-        locate(&jb->pl, jb->bysort[a + q], &bx, &by, &bz, u);
-        s->idx[s->slab[bz]++] = jb->bysort[a + q];
+        const uint32_t i = jb->bysort[a + q];
+        s->idx[s->slab[jb->slabof[i]]++] = i;
     }
     /* s->slab[b] is now the end of slab b. */
     uint32_t first = 0, nf = 0;
@@ -278,11 +269,22 @@ fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], d
         return fs_fail(e, FS_ENOMEM, "out of memory");
     }
     struct place pl = {pk, ell, {shift[0], shift[1], shift[2]}, nbx};
+    /* Locate every particle once: its box column (kept in member[], which is
+     * overwritten only later) and its slab. */
+    int32_t *slabof = malloc((size_t)(pk->n ? pk->n : 1) * sizeof *slabof);
+    if (!slabof) {
+        free(bcoff);
+        free(nf);
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    }
+    uint32_t *bcof = fr->member;
     for (uint32_t i = 0; i < pk->n; i++) {
         int32_t bx, by, bz;
         double u[3];
         locate(&pl, i, &bx, &by, &bz, u);
-        bcoff[bx + nbx * by + 1]++;
+        bcof[i] = (uint32_t)(bx + nbx * by);
+        slabof[i] = bz;
+        bcoff[bcof[i] + 1]++;
     }
     for (int32_t b = 0; b < nbc; b++)
         bcoff[b + 1] += bcoff[b];
@@ -291,21 +293,18 @@ fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], d
         if (!cur) {
             free(bcoff);
             free(nf);
+            free(slabof);
             return fs_fail(e, FS_ENOMEM, "out of memory");
         }
         memcpy(cur, bcoff, ((size_t)nbc + 1) * sizeof *cur);
-        for (uint32_t i = 0; i < pk->n; i++) {
-            int32_t bx, by, bz;
-            double u[3];
-            locate(&pl, i, &bx, &by, &bz, u);
-            bysort[cur[bx + nbx * by]++] = i;
-        }
+        for (uint32_t i = 0; i < pk->n; i++)
+            bysort[cur[bcof[i]]++] = i;
         free(cur);
     }
     int32_t nc = (int32_t)floor(ell / (1 + eps_c));
     if (nc < 1)
         nc = 1;
-    struct ojob jb = {pl, eps_c, nc, pk->dim == 3 ? nc : 1, bcoff, bysort, nf, fr};
+    struct ojob jb = {pl, eps_c, nc, pk->dim == 3 ? nc : 1, bcoff, bysort, slabof, nf, fr};
     int failed = 0;
     (void)threads;
 #ifdef FS_HAVE_OPENMP
@@ -326,6 +325,7 @@ fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], d
             }
         ofree(&s);
     }
+    free(slabof);
     if (failed) {
         free(bcoff);
         free(nf);
