@@ -142,21 +142,19 @@ int fs_cmd_run(int argc, char **argv)
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);
             return 2;
         }
-        nflags++;
+        /* on resume only --threads and --check may be given: count the others */
         if (!strcmp(key, "threads"))
             threads_override = p.threads;
         else if (!strcmp(key, "check"))
             check_override = (int)p.check;
-        else if (resume || 1) {
-            /* remembered below: on resume only --threads and --check are allowed */
-        }
+        else
+            nflags++;
     }
 
     fs_run *r = NULL;
     fs_status st;
     if (resume) {
-        int others = nflags - (threads_override ? 1 : 0) - (check_override >= 0 ? 1 : 0);
-        if (others > 0 || config) {
+        if (nflags > 0 || config) {
             fprintf(stderr, "fragsed run: error: --resume takes its parameters from the "
                             "checkpoint; only --threads and --check may be given with it\n");
             return 2;
