@@ -7,10 +7,10 @@
  * taken in a random order (one keyed stream per cycle); repeatedly a chunk is
  * chosen uniformly among the cut's chunks and duplicated, and the same mass of
  * dust is removed from the front of that order, the last dust fragment partly
- * (its leading members are kept: for the lattice engine, whose members are in
- * depth-first order, a leading part of a fragment is connected); this stops
- * when the dust left weighs less than the lightest chunk.  The dust left is
- * sedimented with the chunks and their duplicates.  Mass is conserved exactly.
+ * (its first members); this stops when the dust left weighs less than the
+ * lightest chunk.  The dust left is sedimented with the chunks and their
+ * duplicates, the rest of the partly removed fragment as single particles.
+ * Mass is conserved exactly.
  */
 #include "internal.h"
 
@@ -35,8 +35,8 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
         }
     }
     uint32_t *chunk = malloc((nchunk + 1) * sizeof *chunk), *dust = malloc((ndust + 1) * sizeof *dust);
-    /* at most one fragment per particle plus the chunks again */
-    uint32_t cap = nfrag + n / (mstar ? mstar : 1) + 2;
+    /* every fragment has a member and the mass is kept: at most n fragments */
+    uint32_t cap = n + 1;
     if (!o->start || o->cap < cap) {
         free(o->start);
         o->start = malloc(((size_t)cap + 1) * sizeof *o->start);
@@ -99,11 +99,19 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
         dust_mass -= m;
         o->removed += m;
     }
-    /* The dust that is left: the partly removed fragment keeps its leading members. */
+    /* The dust that is left.  What remains of the partly removed fragment is
+     * sedimented particle by particle: a part of a fragment need not be
+     * connected, and a rigid body must be. */
     for (uint32_t k = d; k < ndust; k++) {
-        uint32_t len = start[dust[k] + 1] - start[dust[k]] - (k == d ? cut_from_last : 0);
-        if (len)
-            EMIT(dust[k], len);
+        const uint32_t f = dust[k], m = start[f + 1] - start[f];
+        if (k == d && cut_from_last) {
+            for (uint32_t q = cut_from_last; q < m; q++) {
+                o->start[nf++] = w;
+                o->member[w++] = member[start[f] + q];
+            }
+        } else {
+            EMIT(f, m);
+        }
     }
 #undef EMIT
     o->start[nf] = w;

@@ -155,6 +155,16 @@ static uint32_t box_components(struct box_scratch *s, uint32_t k, int32_t ell, i
     return nfrag;
 }
 
+/* *p to exactly cap entries (keeps the old block when that fails). */
+static int grow_to(uint32_t **p, uint32_t cap)
+{
+    uint32_t *q = realloc(*p, (size_t)cap * sizeof *q);
+    if (!q)
+        return -1;
+    *p = q;
+    return 0;
+}
+
 static int grow(uint32_t **p, uint32_t *cap, uint32_t need)
 {
     if (need <= *cap)
@@ -210,8 +220,9 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
     if (!nact)
         return;
     const uint32_t nslab = (uint32_t)((zmax + zoff) / ell) + 1;
+    uint32_t hcap = s->slabcap;
     if (grow(&s->slab, &s->slabcap, nslab + 1) ||
-        (s->slabcap > 0 && !(s->hslab = realloc(s->hslab, s->slabcap * sizeof *s->hslab)))) {
+        (s->slabcap != hcap || !s->hslab ? grow_to(&s->hslab, s->slabcap) : 0)) {
         jb->nf[bc] = UINT32_MAX; /* out of memory: reported by the caller */
         return;
     }

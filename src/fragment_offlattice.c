@@ -94,14 +94,15 @@ static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
         s->parent = malloc(c * sizeof *s->parent);
         s->label = malloc(c * sizeof *s->label);
         s->u = malloc(3 * c * sizeof *s->u);
-        s->cap = c;
-        if (!s->idx || !s->incell || !s->cellof || !s->parent || !s->label || !s->u)
+        /* the capacity counts only once every array is there */
+        s->cap = s->idx && s->incell && s->cellof && s->parent && s->label && s->u ? c : 0;
+        if (!s->cap)
             return -1;
     }
     if (nslab + 1 > s->slabcap) {
         free(s->slab);
-        s->slabcap = 2 * (nslab + 1);
-        s->slab = malloc(s->slabcap * sizeof *s->slab);
+        s->slab = malloc(2 * (nslab + 1) * sizeof *s->slab);
+        s->slabcap = s->slab ? 2 * (nslab + 1) : 0;
         if (!s->slab)
             return -1;
     }

@@ -76,6 +76,10 @@ typedef struct fs_lat {
     int32_t *z;          /* n heights, strictly increasing within a column */
 } fs_lat;
 
+/* Largest height accepted from a file or checkpoint: no packing the model
+ * builds from N particles is taller than N; the bound keeps the slab tables
+ * of the fragmentation (height / ell entries) in proportion to N. */
+#define FS_LAT_ZMAX 2000000000
 fs_status fs_lat_alloc(fs_lat *pk, int dim, int32_t L, uint32_t n, fs_error *e);
 void fs_lat_free(fs_lat *pk);
 /* Build from sites (any order): counting sort by column, then by height.

@@ -79,6 +79,7 @@ static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e
         lat_destroy(s);
         return st;
     }
+    s->p.N = s->pk.n; /* from the file for --init PATH */
     *out = s;
     return FS_OK;
 }
@@ -208,6 +209,10 @@ static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out,
         }
         if (!st && (k != s->pk.n || fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z)))
             st = fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
+        for (uint32_t i = 0; !st && i < k; i++)
+            if (s->pk.z[i] < 0 || s->pk.z[i] > FS_LAT_ZMAX)
+                st = fs_fail(e, FS_EINVAL, "checkpoint: a height %d outside [0, %d]",
+                             s->pk.z[i], FS_LAT_ZMAX);
         fs_error sub;
         if (!st && lat_verify(&s->pk, s->pk.n, s->threads, &sub))
             st = fs_fail(e, FS_EINVAL, "checkpoint: invalid packing: %s", sub.msg);

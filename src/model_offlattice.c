@@ -260,7 +260,8 @@ static fs_status off_create(const fs_params *p, const engine *eng, void **out, f
         for (uint32_t i = 0; i < n && !st; i++) {
             fs_rng r = fs_rng_key(p->seed, 0, FS_RNG_INIT, i);
             double x = fs_rng_uniform(&r) * (double)p->L, y = fs_rng_uniform(&r) * (double)p->L;
-            fs_rng rs = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, i);
+            /* its own index range: (0, SETTLE, f) serves cycle 0's fragments */
+            fs_rng rs = fs_rng_key(p->seed, 0, FS_RNG_INIT, ((uint64_t)1 << 40) + i);
             st = s->eng->drop(s->sed, &s->sp, zero, 1, x, y, &rs, s->out, &s->stats, e);
         }
         if (!st)
@@ -278,6 +279,7 @@ static fs_status off_create(const fs_params *p, const engine *eng, void **out, f
         off_destroy(s);
         return st;
     }
+    s->p.N = s->pk.n; /* from the file for --init PATH */
     *out = s;
     return FS_OK;
 }
@@ -313,14 +315,19 @@ static fs_status read_positions(off_state *s, const char *path, fs_error *e)
         if (!fgets(line, sizeof line, f) || sscanf(line, "%31s %lf %lf %lf", sp, &a, &b, &c) != 4)
             st = fs_fail(e, FS_EINVAL, "init: %s:%u: expected 'species x y z' (%u of %u)", path,
                          i + 3, i + 1, s->pk.n);
-        else if (!isfinite(a) || !isfinite(b) || !isfinite(c) || c < 0.5 - 1e-9)
-            st = fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with z >= 1/2, got "
-                         "(%g, %g, %g)", path, i + 3, a, b, c);
+        else if (!isfinite(a) || !isfinite(b) || !isfinite(c) || c < 0.5 - 1e-9 ||
+                 c > (double)s->pk.n + 1024)
+            st = fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with 1/2 <= z <= "
+                         "N + 1024, got (%g, %g, %g)", path, i + 3, a, b, c);
         else {
             a = fmod(a, s->pk.L);
             b = fmod(b, s->pk.L);
-            s->pk.x[i] = a < 0 ? a + s->pk.L : a;
-            s->pk.y[i] = s->pk.dim == 2 ? 0 : b < 0 ? b + s->pk.L : b; /* 2D: the x-z plane */
+            a = a < 0 ? a + s->pk.L : a;
+            b = b < 0 ? b + s->pk.L : b;
+            a = a >= s->pk.L ? a - s->pk.L : a; /* -1e-300 + L rounds to L */
+            b = b >= s->pk.L ? b - s->pk.L : b;
+            s->pk.x[i] = a;
+            s->pk.y[i] = s->pk.dim == 2 ? 0 : b; /* 2D: the x-z plane */
             s->pk.z[i] = c;
         }
     }
@@ -498,6 +505,14 @@ static fs_status off_load(const fs_params *p, const engine *eng, fs_cursor *c, v
         off_destroy(s);
         return fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
     }
+    for (size_t i = 0; i < n; i++)
+        if (!(s->pk.x[i] >= 0 && s->pk.x[i] < s->pk.L && s->pk.y[i] >= 0 &&
+              (s->pk.dim == 2 ? s->pk.y[i] == 0 : s->pk.y[i] < s->pk.L) &&
+              s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + 1024)) {
+            off_destroy(s);
+            return fs_fail(e, FS_EINVAL, "checkpoint: particle %zu at (%g, %g, %g) is outside "
+                           "the cell", i + 1, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
+        }
     *out = s;
     return FS_OK;
 }
@@ -532,9 +547,11 @@ static int64_t off_count(void *sp)
 
 static fs_status off_validate(const fs_params *p, fs_error *e)
 {
-    if (p->L < 2)
-        return fs_fail(e, FS_EINVAL, "L must be at least 2 for an off-lattice model, got %lld",
-                       (long long)p->L);
+    if (p->L < 2 * p->ell)
+        return fs_fail(e, FS_EINVAL,
+                       "L must be at least 2 ell for an off-lattice model (a fragment as wide "
+                       "as the cell would meet its own periodic image), got L = %lld, ell = %lld",
+                       (long long)p->L, (long long)p->ell);
     if (p->ell > 64)
         return fs_fail(e, FS_EINVAL,
                        "ell must be in [1, 64] for an off-lattice model, got %lld",

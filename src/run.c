@@ -149,6 +149,9 @@ static fs_status rewrite_cycles(fs_run *r, fs_error *e)
 static fs_status check_out_dir(const char *dir, fs_error *e)
 {
     struct stat sb;
+    if (strlen(dir) + sizeof "/packing-0.xyz.tmp" > FS_PATH_MAX)
+        return fs_fail(e, FS_EINVAL, "out must be a path of at most %zu characters",
+                       (size_t)FS_PATH_MAX - sizeof "/packing-0.xyz.tmp");
     if (stat(dir, &sb) != 0)
         return errno == ENOENT ? FS_OK
                                : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
@@ -229,7 +232,9 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
         st = fs_fail(e, FS_EINVAL, "dust-from: %s does not start with 'm,count'", path);
     for (line = line ? line + 1 : NULL; !st && line && *line; ) {
         unsigned long long m, c;
-        if (sscanf(line, "%llu,%llu", &m, &c) != 2 || m < 1 || m > 1000000000) {
+        const char *nl = strchr(line, '\n');
+        if (memchr(line, '-', nl ? (size_t)(nl - line) : strlen(line)) ||
+            sscanf(line, "%llu,%llu", &m, &c) != 2 || m < 1 || m > 100000000) {
             st = fs_fail(e, FS_EINVAL, "dust-from: %s: malformed line '%.40s'", path, line);
             break;
         }

@@ -120,6 +120,13 @@ fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_e
                          "got (%g, %g, %g)", path, i + 3, a, b, c);
             goto done;
         }
+        if (z[i] >= (int32_t)n + 1024) {
+            st = fs_fail(e, FS_EINVAL,
+                         "init: %s:%lld: height %d above N + 1024 = %lld: a packing of N "
+                         "particles is never that tall (the model's packings stay below N)",
+                         path, i + 3, z[i], n + 1024);
+            goto done;
+        }
     }
     st = fs_lat_alloc(pk, dim, L, (uint32_t)n, e);
     if (st)

@@ -22,7 +22,7 @@ static int fragsed(const char *args, char *out, size_t n)
 
 static int exists(const char *name)
 {
-    char path[512];
+    char path[8192];
     snprintf(path, sizeof path, "%s/%s", tmp, name);
     struct stat sb;
     return stat(path, &sb) == 0;
@@ -67,6 +67,12 @@ static void bad_inputs(void **st)
     write_file("offsite.xyz", "1\ncomment\nX 0.3 0.5 0.5\n");
     write_file("overlap.xyz", "2\ncomment\nX 1 1 0.5\nX 1.5 1 0.5\n");
     write_file("sunk.xyz", "1\ncomment\nX 1 1 0.2\n");
+    {
+        char path[512];
+        snprintf(path, sizeof path, "%s/negdust", tmp);
+        mkdir(path, 0777);
+        write_file("negdust/fragments.csv", "m,count\n1,5\n2,-7\n");
+    }
     const struct bad cases[] = {
         {"run --L 100 --ell 16 --out o", {"L must be a multiple of ell", "100", "16"}},
         {"run --N 0 --out o", {"N must be", "[1, ", "'0'"}},
@@ -88,7 +94,9 @@ static void bad_inputs(void **st)
         {"run --model lattice3d --init nothere.xyz --L 8 --ell 4 --out o", {"init", "nothere.xyz"}},
         {"run --model offlattice3d --init overlap.xyz --L 8 --ell 4 --out o",
          {"init", "overlap", "0.5"}},
-        {"run --model offlattice3d --init sunk.xyz --L 8 --ell 4 --out o", {"init", "z >= 1/2"}},
+        {"run --model offlattice3d --init sunk.xyz --L 8 --ell 4 --out o", {"init", "1/2 <= z"}},
+        {"run --model offlattice3d --L 4 --ell 4 --out o", {"L must be at least 2 ell"}},
+        {"run --model lattice3d --dust-free --dust-from negdust --out o", {"dust-from", "malformed"}},
         {"run --model offlattice3d --ell 128 --L 256 --out o", {"ell must be in [1, 64]"}},
         {"run --model lattice3d --dust-warmup 50 --cycles 10 --out o", {"dust-warmup", "cycles"}},
         {"run --model lattice3d --dust-free --dust-from nowhere --out o", {"dust-from", "nowhere"}},
@@ -116,7 +124,7 @@ static void output_directory_rules(void **st)
     (void)st;
     char out[65536];
     const char *small = "--model lattice3d --L 16 --ell 4 --N 500 --cycles 3 --quiet";
-    char args[512];
+    char args[8192];
     /* An existing non-empty directory that is not a run is refused. */
     assert_int_equal(system("true"), 0);
     char path[512];
@@ -147,9 +155,37 @@ static void output_directory_rules(void **st)
     fclose(f);
     assert_int_equal(fragsed("run --resume empty", out, sizeof out), 2);
     assert_non_null(strstr(out, "damaged"));
-    /* --resume with result parameters is refused. */
+    /* --resume with result parameters is refused; --threads 0 (all cores) is not. */
     assert_int_equal(fragsed("run --resume empty --L 32", out, sizeof out), 2);
     assert_non_null(strstr(out, "only --threads and --check"));
+    /* An --out too long for the files inside it is refused before anything is made. */
+    char longdir[4200];
+    memset(longdir, 'd', 4090);
+    longdir[4090] = 0;
+    snprintf(args, sizeof args, "run %s --out %s", small, longdir);
+    assert_int_equal(fragsed(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "out must be a path of at most"));
+    assert_false(exists(longdir));
+}
+
+static void check_from_an_init_file(void **st)
+{
+    (void)st;
+    /* --check counts the particles against the file's N, not the --N default */
+    char out[65536];
+    const char *models[2][2] = {{"lattice3d", "--L 16 --ell 4 --N 3000"},
+                                {"offlattice3d", "--L 8 --ell 4 --N 400"}};
+    for (int k = 0; k < 2; k++) {
+        char args[512];
+        snprintf(args, sizeof args, "run --model %s %s --cycles 2 --quiet --out src%d",
+                 models[k][0], models[k][1], k);
+        assert_int_equal(fragsed(args, out, sizeof out), 0);
+        snprintf(args, sizeof args,
+                 "run --model %s %s --init src%d/packing.xyz --cycles 3 --check --quiet "
+                 "--out fromfile%d", models[k][0], models[k][1], k, k);
+        if (fragsed(args, out, sizeof out) != 0)
+            fail_msg("%s: %s", args, out);
+    }
 }
 
 static void config_and_flags(void **st)
@@ -220,6 +256,7 @@ int main(void)
         cmocka_unit_test(config_and_flags),
         cmocka_unit_test(help_lists_every_option),
         cmocka_unit_test(check_mode_runs_clean),
+        cmocka_unit_test(check_from_an_init_file),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
