@@ -41,6 +41,8 @@ fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e);
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e);
 void fs_atomic_abort(fs_atomic *a);
 int fs_path_join(char *out, size_t n, const char *dir, const char *name);
+/* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
+fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
 double fs_now(void);                 /* monotonic seconds */
 int fs_threads_resolve(int64_t requested);
 

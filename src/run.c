@@ -164,15 +164,10 @@ static fs_status check_out_dir(const char *dir, fs_error *e)
         return fs_fail(e, FS_EINVAL,
                        "out: %s already holds a run; continue it with 'fragsed run --resume "
                        "%s' or choose another --out", dir, dir);
-    DIR *d = opendir(dir);
-    if (!d)
-        return fs_fail(e, FS_EINVAL, "out: cannot read %s: %s", dir, strerror(errno));
-    struct dirent *de;
-    int empty = 1;
-    while ((de = readdir(d)))
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
-            empty = 0;
-    closedir(d);
+    int empty;
+    fs_status st = fs_dir_empty(dir, &empty, e);
+    if (st)
+        return st;
     if (!empty)
         return fs_fail(e, FS_EINVAL,
                        "out: %s exists and is not empty (and is not a resumable run); "

@@ -467,15 +467,10 @@ static fs_status dir_usable(const char *dir, fs_error *e)
                                          strerror(errno));
     if (!S_ISDIR(sb.st_mode))
         return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
-    DIR *d = opendir(dir);
-    if (!d)
-        return fs_fail(e, FS_EINVAL, "out: cannot read %s: %s", dir, strerror(errno));
-    struct dirent *de;
-    int empty = 1;
-    while ((de = readdir(d)))
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
-            empty = 0;
-    closedir(d);
+    int empty;
+    fs_status st = fs_dir_empty(dir, &empty, e);
+    if (st)
+        return st;
     if (!empty)
         return fs_fail(e, FS_EINVAL, "out: %s exists and is not empty; continue the sweep in "
                        "it with 'fragsed sweep --resume %s', or choose another --out", dir, dir);

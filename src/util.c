@@ -1,6 +1,7 @@
 /* util.c: byte buffers, whole-file reads, atomic writes, time, threads. */
 #include "internal.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <libgen.h>
@@ -158,6 +159,20 @@ fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error
         return fs_fail(e, FS_EIO, "cannot write %s", path);
     }
     return fs_atomic_commit(&a, e);
+}
+
+fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return fs_fail(e, FS_EINVAL, "out: cannot read %s: %s", dir, strerror(errno));
+    struct dirent *de;
+    *empty = 1;
+    while ((de = readdir(d)))
+        if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
+            *empty = 0;
+    closedir(d);
+    return FS_OK;
 }
 
 int fs_path_join(char *out, size_t n, const char *dir, const char *name)
