@@ -973,6 +973,52 @@ static int in_fit_range(const fs_an_options *o, int64_t ell)
     return ell >= o->ell_min && (o->ell_max <= 0 || ell <= o->ell_max);
 }
 
+/* What a line is fitted to across the ell of a series. */
+enum series_quantity { Q_HINF, Q_HSTEADY, Q_TS, Q_MBAR };
+
+/* The points of series s inside the fit range for a line fit of quantity q:
+ * (ln ell, ln q) with relative errors for the power laws, (ell, t_s) with
+ * absolute errors for t_s.  Groups without the quantity are left out.
+ * Returns the number of points written to x, y, w. */
+static size_t series_points(const ctx *c, const series *s, enum series_quantity q, double *x,
+                            double *y, double *w)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < s->ng; i++) {
+        const group *g = &c->groups[s->g[i]];
+        if (!in_fit_range(c->o, g->ell))
+            continue;
+        double v, err;
+        int ok;
+        switch (q) {
+        case Q_HINF:
+            ok = g->nfit > 0 && g->rel > 0, v = g->rel, err = g->rel_err;
+            break;
+        case Q_HSTEADY:
+            ok = g->srel > 0, v = g->srel, err = g->srel_err;
+            break;
+        case Q_TS:
+            ok = g->nfit > 0, v = g->ts, err = g->ts_err;
+            break;
+        default:
+            ok = g->mbar > 0, v = g->mbar, err = g->mbar_err;
+        }
+        if (!ok)
+            continue;
+        if (q == Q_TS) {
+            x[k] = (double)g->ell;
+            y[k] = v;
+            w[k] = err;
+        } else {
+            x[k] = log((double)g->ell);
+            y[k] = log(v);
+            w[k] = err / v;
+        }
+        k++;
+    }
+    return k;
+}
+
 static void analyse_series(ctx *c, series *s)
 {
     size_t n = s->ng;
@@ -1000,18 +1046,7 @@ static void analyse_series(ctx *c, series *s)
         }
     }
     /* alpha from the fitted h_inf */
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        const group *g = &c->groups[s->g[i]];
-        if (!in_fit_range(c->o, g->ell))
-            continue;
-        if (g->nfit > 0 && g->rel > 0) {
-            x[k] = log((double)g->ell);
-            y[k] = log(g->rel);
-            w[k] = g->rel_err / g->rel;
-            k++;
-        }
-    }
+    size_t k = series_points(c, s, Q_HINF, x, y, w);
     if (k >= 2 && fit_line_auto(x, y, w, k, &s->afit)) {
         s->alpha_ok = 1;
         s->alpha = s->afit.c1;
@@ -1022,50 +1057,17 @@ static void analyse_series(ctx *c, series *s)
         note(s->notes, sizeof s->notes, "alpha needs >= 2 values of ell with a fitted h_inf; ");
     }
     /* alpha from the steady-state means (a check on the fit) */
-    k = 0;
-    for (size_t i = 0; i < n; i++) {
-        const group *g = &c->groups[s->g[i]];
-        if (!in_fit_range(c->o, g->ell))
-            continue;
-        if (g->srel > 0) {
-            x[k] = log((double)g->ell);
-            y[k] = log(g->srel);
-            w[k] = g->srel_err / g->srel;
-            k++;
-        }
-    }
+    k = series_points(c, s, Q_HSTEADY, x, y, w);
     if (k >= 2 && fit_line_auto(x, y, w, k, &s->asfit)) {
         s->alphas_ok = 1;
         s->alpha_s = s->asfit.c1;
         s->alpha_s_err = s->asfit.c1_err;
     }
     /* t_s = c0 + c1 ell */
-    k = 0;
-    for (size_t i = 0; i < n; i++) {
-        const group *g = &c->groups[s->g[i]];
-        if (!in_fit_range(c->o, g->ell))
-            continue;
-        if (g->nfit > 0) {
-            x[k] = (double)g->ell;
-            y[k] = g->ts;
-            w[k] = g->ts_err;
-            k++;
-        }
-    }
+    k = series_points(c, s, Q_TS, x, y, w);
     s->ts_ok = k >= 2 && fit_line_auto(x, y, w, k, &s->tsfit);
     /* beta from the mean fragment mass */
-    k = 0;
-    for (size_t i = 0; i < n; i++) {
-        const group *g = &c->groups[s->g[i]];
-        if (!in_fit_range(c->o, g->ell))
-            continue;
-        if (g->mbar > 0) {
-            x[k] = log((double)g->ell);
-            y[k] = log(g->mbar);
-            w[k] = g->mbar_err / g->mbar;
-            k++;
-        }
-    }
+    k = series_points(c, s, Q_MBAR, x, y, w);
     if (k >= 2 && fit_line_auto(x, y, w, k, &s->bfit)) {
         s->beta_ok = 1;
         s->beta = s->bfit.c1;
