@@ -56,6 +56,8 @@ typedef struct fs_params {
     int64_t checkpoint_every;  /* cycles between checkpoints */
     int64_t steady_from;       /* first cycle of the steady state; -1: T/2 */
     int64_t knife_shift;       /* 1: shift the knife mesh randomly every cycle */
+    double eps_c;              /* off-lattice contact tolerance */
+    double dphi;               /* off-lattice frustrated-step angle */
     int64_t dust_free;         /* 1: the dust-free variant (MODEL.md §7) */
     int64_t dust_threshold;    /* m*; 0: automatic */
     int64_t dust_warmup;       /* automatic m*: normal cycles first; -1: T/4 */

@@ -13,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EPS_C 1e-8
 
 /* The settling engine of a dimension, on 3-vectors (2D: (x, 0, z)). */
 typedef struct engine {
@@ -204,6 +203,8 @@ static fs_status off_new(const fs_params *p, const engine *eng, uint32_t n, off_
     s->body = malloc(3 * fmax * sizeof(double));
     s->out = malloc(3 * fmax * sizeof(double));
     fs_sdd_params_default(&s->sp);
+    s->sp.eps_c = p->eps_c;
+    s->sp.dphi = p->dphi;
     fs_sdd_stats_init(&s->stats);
     fs_status st = FS_OK;
     if (!s->pk.x || !s->pk.y || !s->pk.z || !s->order || !s->body || !s->out)
@@ -354,13 +355,13 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
             s->shift[a] = fs_rng_uniform(&r) * (double)s->p.ell;
     }
     fs_status st =
-        fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, EPS_C, s->threads, &s->fr, e);
+        fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, s->p.eps_c, s->threads, &s->fr, e);
     if (st || (st = fill_sediment(s, e)))
         return st;
     int *cnt = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *cnt);
     if (!cnt)
         return fs_fail(e, FS_ENOMEM, "out of memory");
-    if ((st = s->eng->contacts(s->sed, EPS_C, cnt, e))) {
+    if ((st = s->eng->contacts(s->sed, s->p.eps_c, cnt, e))) {
         free(cnt);
         return st;
     }

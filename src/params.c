@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum kind { K_INT, K_U64, K_NAME, K_PATH, K_BOOL };
+enum kind { K_INT, K_U64, K_NAME, K_PATH, K_BOOL, K_DBL };
 
 struct key {
     const char *name;
@@ -22,47 +22,52 @@ struct key {
     const char *def;      /* default, as text */
     const char *help;
     int result;           /* 1: determines the results (goes into the canonical text) */
+    double dlo, dhi;      /* allowed range for K_DBL */
 };
 
 #define OFF(f) offsetof(fs_params, f)
 
 static const struct key keys[] = {
     {"model", K_NAME, OFF(model), 0, 0, "offlattice3d",
-     "model (the models of MODEL.md that this build has)", 1},
+     "model (the models of MODEL.md that this build has)", 1, 0, 0},
     {"L", K_INT, OFF(L), 1, 65536, "48",
-     "horizontal period, a multiple of ell", 1},
+     "horizontal period, a multiple of ell", 1, 0, 0},
     {"ell", K_INT, OFF(ell), 1, 512, "8",
-     "fragmentation length (knife spacing); at most 256 in 3D", 1},
+     "fragmentation length (knife spacing); at most 256 in 3D", 1, 0, 0},
     {"N", K_INT, OFF(N), 1, 1000000000, "60000",
-     "number of particles (with --init PATH: taken from the file)", 1},
+     "number of particles (with --init PATH: taken from the file)", 1, 0, 0},
     {"cycles", K_INT, OFF(cycles), 0, 100000000, "60",
-     "number of fragmentation-sedimentation cycles T", 1},
+     "number of fragmentation-sedimentation cycles T", 1, 0, 0},
     {"seed", K_U64, OFF(seed), 0, 0, "1",
-     "random seed, 0 .. 2^64-1", 1},
+     "random seed, 0 .. 2^64-1", 1, 0, 0},
     {"init", K_PATH, OFF(init), 0, 0, "dense",
-     "initial packing: dense, needle, or the path of an extended XYZ file", 1},
+     "initial packing: dense, needle, or the path of an extended XYZ file", 1, 0, 0},
     {"knife-shift", K_BOOL, OFF(knife_shift), 0, 1, "0",
-     "1: shift the knife mesh by a random offset every cycle", 1},
+     "1: shift the knife mesh by a random offset every cycle", 1, 0, 0},
+    {"eps-c", K_DBL, OFF(eps_c), 0, 0, "1e-08",
+     "off-lattice: contact tolerance on the centre distance (MODEL.md 2)", 1, 1e-12, 1e-3},
+    {"dphi", K_DBL, OFF(dphi), 0, 0, "0.01",
+     "off-lattice: angle of a frustrated step, radians (sdd.md 4)", 1, 1e-6, 1.0},
     {"dust-free", K_BOOL, OFF(dust_free), 0, 1, "0",
-     "1: the dust-free variant (MODEL.md 7): dust replaced by duplicated chunks", 1},
+     "1: the dust-free variant (MODEL.md 7): dust replaced by duplicated chunks", 1, 0, 0},
     {"dust-threshold", K_INT, OFF(dust_threshold), 0, 1000000000, "0",
-     "dust-free: fragments lighter than this are dust; 0: automatic (docs/design.md)", 1},
+     "dust-free: fragments lighter than this are dust; 0: automatic (docs/design.md)", 1, 0, 0},
     {"dust-warmup", K_INT, OFF(dust_warmup), -1, 100000000, "-1",
-     "dust-free, automatic threshold: normal cycles before the variant starts; -1: T/4", 1},
+     "dust-free, automatic threshold: normal cycles before the variant starts; -1: T/4", 1, 0, 0},
     {"dust-from", K_PATH, OFF(dust_from), 0, 0, "none",
-     "dust-free, automatic threshold: take it from this normal run's fragments.csv", 1},
+     "dust-free, automatic threshold: take it from this normal run's fragments.csv", 1, 0, 0},
     {"steady-from", K_INT, OFF(steady_from), -1, 100000000, "-1",
-     "first cycle of the steady state for fragments.csv and the summary; -1: T/2", 1},
+     "first cycle of the steady state for fragments.csv and the summary; -1: T/2", 1, 0, 0},
     {"checkpoint-every", K_INT, OFF(checkpoint_every), 1, 100000000, "10",
-     "cycles between checkpoints (one is also written at the end)", 0},
+     "cycles between checkpoints (one is also written at the end)", 0, 0, 0},
     {"save-initial", K_BOOL, OFF(save_initial), 0, 1, "1",
-     "1: also write the initial packing as packing-0.xyz (for snapshots)", 0},
+     "1: also write the initial packing as packing-0.xyz (for snapshots)", 0, 0, 0},
     {"threads", K_INT, OFF(threads), 0, 1024, "0",
-     "worker threads; 0: all cores (results do not depend on it)", 0},
+     "worker threads; 0: all cores (results do not depend on it)", 0, 0, 0},
     {"check", K_BOOL, OFF(check), 0, 1, "0",
-     "1: verify mass, no double occupancy and support after every cycle", 0},
+     "1: verify mass, no double occupancy and support after every cycle", 0, 0, 0},
     {"out", K_PATH, OFF(out), 0, 0, "fragsed-run",
-     "run directory to create (must not exist, or be empty)", 0},
+     "run directory to create (must not exist, or be empty)", 0, 0, 0},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
@@ -134,6 +139,18 @@ static fs_status set_key(fs_params *p, const struct key *k, const char *value, f
             return fs_fail(e, FS_EINVAL,
                            "%s must be an integer in [0, 18446744073709551615], got '%s'",
                            k->name, value);
+        memcpy(base, &v, sizeof v);
+        return FS_OK;
+    }
+    case K_DBL: {
+        char *end;
+        errno = 0;
+        double v = strtod(value, &end);
+        while (isspace((unsigned char)*end))
+            end++;
+        if (errno || end == value || *end || !(v >= k->dlo && v <= k->dhi))
+            return fs_fail(e, FS_EINVAL, "%s must be a number in [%g, %g], got '%s'", k->name,
+                           k->dlo, k->dhi, value);
         memcpy(base, &v, sizeof v);
         return FS_OK;
     }
@@ -325,6 +342,12 @@ static size_t format_keys(const fs_params *p, char *buf, size_t n, int all)
             snprintf(val, sizeof val, "%" PRIu64, v);
             break;
         }
+        case K_DBL: {
+            double v;
+            memcpy(&v, base, sizeof v);
+            snprintf(val, sizeof val, "%.17g", v);
+            break;
+        }
         default:
             snprintf(val, sizeof val, "%s", base);
         }
@@ -358,6 +381,9 @@ void fs_params_help(FILE *f)
             break;
         case K_U64:
             snprintf(range, sizeof range, "[0, 2^64-1]");
+            break;
+        case K_DBL:
+            snprintf(range, sizeof range, "[%g, %g]", k->dlo, k->dhi);
             break;
         default:
             if (k->offset == OFF(model))

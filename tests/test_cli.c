@@ -96,6 +96,8 @@ static void bad_inputs(void **st)
          {"init", "overlap", "0.5"}},
         {"run --model offlattice3d --init sunk.xyz --L 8 --ell 4 --out o", {"init", "1/2 <= z"}},
         {"run --model offlattice3d --L 4 --ell 4 --out o", {"L must be at least 2 ell"}},
+        {"run --model offlattice3d --dphi 5 --out o", {"dphi must be a number in [1e-06, 1]", "'5'"}},
+        {"run --model offlattice3d --eps-c abc --out o", {"eps-c must be a number", "'abc'"}},
         {"run --model lattice3d --dust-free --dust-from negdust --out o", {"dust-from", "malformed"}},
         {"run --model offlattice3d --ell 128 --L 256 --out o", {"ell must be in [1, 64]"}},
         {"run --model lattice3d --dust-warmup 50 --cycles 10 --out o", {"dust-warmup", "cycles"}},
@@ -232,7 +234,7 @@ static void help_lists_every_option(void **st)
     int n = 0;
     for (const char *p = out; (p = strstr(p, ", allowed ")); p++)
         n++;
-    assert_int_equal(n, 18);
+    assert_int_equal(n, 20);
     assert_int_equal(fragsed("--help", out, sizeof out), 0);
     assert_non_null(strstr(out, "run"));
 }
