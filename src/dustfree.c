@@ -7,10 +7,11 @@
  * taken in a random order (one keyed stream per cycle); repeatedly a chunk is
  * chosen uniformly among the cut's chunks and duplicated, and the same mass of
  * dust is removed from the front of that order, the last dust fragment partly
- * (its first members); this stops when the dust left weighs less than the
+ * (from the end of its member list, so that its leading members stay: both
+ * fragmentation engines list members depth- or breadth-first, which keeps a
+ * leading part connected); this stops when the dust left weighs less than the
  * lightest chunk.  The dust left is sedimented with the chunks and their
- * duplicates, the rest of the partly removed fragment as single particles.
- * Mass is conserved exactly.
+ * duplicates.  Mass is conserved exactly.
  */
 #include "internal.h"
 
@@ -99,19 +100,13 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
         dust_mass -= m;
         o->removed += m;
     }
-    /* The dust that is left.  What remains of the partly removed fragment is
-     * sedimented particle by particle: a part of a fragment need not be
-     * connected, and a rigid body must be. */
+    /* The dust that is left; the partly removed fragment keeps its leading
+     * members, which both engines list in an order (depth- or breadth-first
+     * over the contacts) that makes every leading part connected. */
     for (uint32_t k = d; k < ndust; k++) {
-        const uint32_t f = dust[k], m = start[f + 1] - start[f];
-        if (k == d && cut_from_last) {
-            for (uint32_t q = cut_from_last; q < m; q++) {
-                o->start[nf++] = w;
-                o->member[w++] = member[start[f] + q];
-            }
-        } else {
-            EMIT(f, m);
-        }
+        uint32_t len = start[dust[k] + 1] - start[dust[k]] - (k == d ? cut_from_last : 0);
+        if (len)
+            EMIT(dust[k], len);
     }
 #undef EMIT
     o->start[nf] = w;

@@ -3,7 +3,7 @@
  * particles are bucketed by box column, then by box (height slab); inside a
  * box a cell grid of side >= 1 + eps_c finds the contacts (centre distance
  * <= 1 + eps_c, in the box's unrolled coordinates, so a fragment never wraps
- * around the periodic cell), and union-find gives the components.  A box
+ * around the periodic cell), and a breadth-first search the components.  A box
  * column writes into a range of the member array known in advance, so the
  * canonical order (box column, box, smallest member index) does not depend on
  * the number of threads.
@@ -63,12 +63,6 @@ static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by,
     u[2] = c - iz * ell;
 }
 
-static uint32_t uf_find(uint32_t *parent, uint32_t a)
-{
-    while (parent[a] != a)
-        a = parent[a] = parent[parent[a]];
-    return a;
-}
 
 struct oscratch {
     uint32_t *idx;     /* particles of the box column, by slab */
@@ -159,51 +153,52 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
     for (uint32_t c = ncell; c > 0; c--)
         s->cell[c] = s->cell[c - 1];
     s->cell[0] = 0;
-    /* Contacts with the particles of the same and the neighbouring cells. */
-    for (uint32_t q = 0; q < k; q++) {
-        const uint32_t c = s->cellof[q];
-        const int32_t cx = (int32_t)(c % (uint32_t)nc), cy = (int32_t)(c / (uint32_t)nc % (uint32_t)ncy),
-                      cz = (int32_t)(c / (uint32_t)(nc * ncy));
-        const double *p = s->u + 3 * q;
-        for (int32_t dz = -1; dz <= 1; dz++)
-            for (int32_t dy = ncy > 1 ? -1 : 0; dy <= (ncy > 1 ? 1 : 0); dy++)
-                for (int32_t dx = -1; dx <= 1; dx++) {
-                    int32_t ax = cx + dx, ay = cy + dy, az = cz + dz;
-                    if (ax < 0 || ax >= nc || ay < 0 || ay >= ncy || az < 0 || az >= nc)
-                        continue;
-                    uint32_t d = (uint32_t)(ax + nc * (ay + ncy * az));
-                    for (uint32_t w = s->cell[d]; w < s->cell[d + 1]; w++) {
-                        uint32_t o = s->incell[w];
-                        if (o <= q)
-                            continue; /* each pair once */
-                        const double *r = s->u + 3 * o;
-                        double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
-                        if (ex * ex + ey * ey + ez * ez <= r2) {
-                            uint32_t a = uf_find(s->parent, q), b = uf_find(s->parent, o);
-                            if (a != b)
-                                s->parent[a < b ? b : a] = a < b ? a : b;
+    /* Breadth-first search over the contacts (centre distance <= 1 + eps_c
+     * with a particle of the same or a neighbouring cell).  Fragments come in
+     * the order of their smallest member, and the members of each in
+     * breadth-first order, so every leading part of a fragment is connected
+     * (the dust-free variant relies on it).  s->parent marks the particles
+     * found, s->label is the queue. */
+    uint32_t nf = 0, w = 0;
+    for (uint32_t q = 0; q < k; q++)
+        s->parent[q] = 0;
+    for (uint32_t q0 = 0; q0 < k; q0++) {
+        if (s->parent[q0])
+            continue;
+        const uint32_t first = w;
+        s->parent[q0] = 1;
+        s->label[w++] = q0;
+        for (uint32_t head = first; head < w; head++) {
+            const uint32_t q = s->label[head];
+            const uint32_t c = s->cellof[q];
+            const int32_t cx = (int32_t)(c % (uint32_t)nc),
+                          cy = (int32_t)(c / (uint32_t)nc % (uint32_t)ncy),
+                          cz = (int32_t)(c / (uint32_t)(nc * ncy));
+            const double *p = s->u + 3 * q;
+            for (int32_t dz = -1; dz <= 1; dz++)
+                for (int32_t dy = ncy > 1 ? -1 : 0; dy <= (ncy > 1 ? 1 : 0); dy++)
+                    for (int32_t dx = -1; dx <= 1; dx++) {
+                        int32_t ax = cx + dx, ay = cy + dy, az = cz + dz;
+                        if (ax < 0 || ax >= nc || ay < 0 || ay >= ncy || az < 0 || az >= nc)
+                            continue;
+                        uint32_t d = (uint32_t)(ax + nc * (ay + ncy * az));
+                        for (uint32_t i = s->cell[d]; i < s->cell[d + 1]; i++) {
+                            uint32_t o = s->incell[i];
+                            if (s->parent[o])
+                                continue;
+                            const double *r = s->u + 3 * o;
+                            double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
+                            if (ex * ex + ey * ey + ez * ez <= r2) {
+                                s->parent[o] = 1;
+                                s->label[w++] = o;
+                            }
                         }
                     }
-                }
-    }
-    /* Fragments by smallest member; members in box order. */
-    uint32_t nf = 0;
-    for (uint32_t q = 0; q < k; q++) {
-        uint32_t root = uf_find(s->parent, q);
-        if (root == q) {
-            s->label[q] = nf;
-            sizes[nf++] = 0;
         }
-        sizes[s->label[root]]++;
+        sizes[nf++] = w - first;
     }
-    uint32_t off = 0;
-    for (uint32_t f = 0; f < nf; f++) {
-        uint32_t m = sizes[f];
-        s->cellof[f] = off; /* reuse as the write cursor of fragment f */
-        off += m;
-    }
-    for (uint32_t q = 0; q < k; q++)
-        member[s->cellof[s->label[uf_find(s->parent, q)]]++] = parts[q];
+    for (uint32_t i = 0; i < k; i++)
+        member[i] = parts[s->label[i]];
     return nf;
 }
 

@@ -172,7 +172,8 @@ typedef struct fs_off {
     double *x, *y, *z;
 } fs_off;
 
-/* Fragments: member[start[f] .. start[f+1]) are particle indices, increasing. */
+/* Fragments: member[start[f] .. start[f+1]) are particle indices in
+ * breadth-first order over the contacts (every leading part is connected). */
 typedef struct fs_ofrags {
     uint32_t nfrag, cap;
     uint32_t *start, *member, *sizebuf, *local;
@@ -180,7 +181,8 @@ typedef struct fs_ofrags {
 void fs_ofrags_free(fs_ofrags *fr);
 /* Cut with knives of period ell (planes through shift[a] mod ell); contacts are
  * centre distances <= 1 + eps_c inside a box.  Canonical order: box columns
- * y-major, boxes by height, fragments by smallest member index. */
+ * y-major, boxes by height, fragments by their first particle in the box's
+ * particle order (increasing index). */
 fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
                           int threads, fs_ofrags *fr, fs_error *e);
 /* Position of particle i in the unrolled coordinates of its box. */

@@ -1,7 +1,7 @@
 /* test_dust.c: the dust-free variant (MODEL.md §7): the transformation of a
  * fragment list (mass conserved exactly, chunks kept and duplicated whole,
  * dust left lighter than the lightest chunk, made of whole dust fragments and
- * single particles of the partly removed one), the automatic threshold, and
+ * the leading part of the partly removed one), the automatic threshold, and
  * whole runs (check, determinism over threads, resume across the warm-up). */
 #include "testrun.h"
 
@@ -33,23 +33,17 @@ static void check_transform(uint32_t nfrag, const uint32_t *start, const uint32_
     for (uint32_t g = nchunk; g < o.nfrag; g++) {
         uint32_t m = o.start[g + 1] - o.start[g];
         const uint32_t *mem = o.member + o.start[g];
-        /* each further fragment is a whole chunk, a whole dust fragment, or a
-         * single particle of the partly removed dust fragment */
+        /* each further fragment is a whole chunk, a whole dust fragment, or
+         * the leading part of the partly removed one */
         int found = 0;
         for (uint32_t f = 0; f < nfrag && !found; f++) {
             uint32_t mf = start[f + 1] - start[f];
             if (mf >= mstar && mf == m && !memcmp(mem, member + start[f], m * 4)) {
                 found = 1;
                 dupmass += m;
-            } else if (mf < mstar && m == mf && !memcmp(mem, member + start[f], m * 4)) {
-                found = 2; /* a whole dust fragment */
+            } else if (mf < mstar && m <= mf && !memcmp(mem, member + start[f], m * 4)) {
+                found = 2; /* a dust fragment, or the leading part of the partly removed one */
                 left += m;
-            } else if (mf < mstar && m == 1) {
-                for (uint32_t q = start[f] + 1; q < start[f + 1] && !found; q++)
-                    if (member[q] == mem[0]) {
-                        found = 3; /* a single particle of the partly removed one */
-                        left += 1;
-                    }
             }
         }
         assert_true(found);

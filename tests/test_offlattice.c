@@ -126,8 +126,17 @@ static void against_reference(void **st)
                 uint32_t want = root[f1.member[a]], size = 0;
                 for (uint32_t q = a; q < b; q++) {
                     assert_int_equal(root[f1.member[q]], want);
-                    if (q > a)
-                        assert_true(f1.member[q] > f1.member[q - 1]); /* increasing */
+                    /* breadth-first: each member touches an earlier one, so
+                     * every leading part of the fragment is connected */
+                    int touches = q == a;
+                    for (uint32_t r = a; r < q && !touches; r++) {
+                        double ui[3], uj[3];
+                        fs_off_local(&pk, 4, shifts[k], f1.member[q], ui);
+                        fs_off_local(&pk, 4, shifts[k], f1.member[r], uj);
+                        double dx = ui[0] - uj[0], dy = ui[1] - uj[1], dz = ui[2] - uj[2];
+                        touches = dx * dx + dy * dy + dz * dz <= (1 + 1e-8) * (1 + 1e-8);
+                    }
+                    assert_true(touches);
                 }
                 for (uint32_t i = 0; i < pk.n; i++)
                     size += root[i] == want;
