@@ -27,3 +27,6 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh)
   add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh $<TARGET_FILE:fragsed>)
 endif()
+# The refactoring guard: fixed-seed outputs of every model, deposit shape and a
+# small analysis must keep their recorded hashes (tests/golden.sh).
+add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden.sh $<TARGET_FILE:fragsed>)
