@@ -44,59 +44,13 @@ add_custom_target(fs_version
   BYPRODUCTS ${FS_VERSION_H}
   COMMENT "" VERBATIM)
 
-set(FS_CORE_SOURCES
-  src/error.c
-  src/params.c
-  src/rotation.c
-  src/lattice.c
-  src/fragment.c
-  src/settle_lattice.c
-  src/observe.c
-  src/checkpoint.c
-  src/xyz.c
-  src/model.c
-  src/model_lattice.c
-  src/model_offlattice.c
-  src/fragment_offlattice.c
-  src/dustfree.c
-  src/util.c
-  src/run.c
-)
-add_library(fragsed_core STATIC ${FS_CORE_SOURCES})
-# (the parts below may add sources to it)
-target_include_directories(fragsed_core PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)
-add_dependencies(fragsed_core fs_version)
-if(OpenMP_C_FOUND)
-  target_link_libraries(fragsed_core PUBLIC OpenMP::OpenMP_C)
-  target_compile_definitions(fragsed_core PUBLIC FS_HAVE_OPENMP=1)
-endif()
-
-set(FS_CLI_SOURCES src/cli/main.c src/cli/run_cmd.c src/cli/progress.c)
-
-# Parts added by later capabilities (each owns one file cmake/part-NAME.cmake,
-# which may append to FS_CORE_SOURCES_EXTRA and FS_CLI_SOURCES_EXTRA, and add tests).
-set(FS_CORE_SOURCES_EXTRA "")
-set(FS_CLI_SOURCES_EXTRA "")
-set(FS_CLI_DEFINITIONS "")
-set(FS_CORE_LIBS_EXTRA "")
-set(FS_PART_TESTS "")
-file(GLOB FS_PARTS ${CMAKE_SOURCE_DIR}/cmake/part-*.cmake)
-list(SORT FS_PARTS)
-foreach(part ${FS_PARTS})
-  include(${part})
-endforeach()
-if(FS_CORE_SOURCES_EXTRA)
-  target_sources(fragsed_core PRIVATE ${FS_CORE_SOURCES_EXTRA})
-endif()
-if(FS_CORE_LIBS_EXTRA)
-  target_link_libraries(fragsed_core PUBLIC ${FS_CORE_LIBS_EXTRA})
-endif()
-
-add_executable(fragsed ${FS_CLI_SOURCES} ${FS_CLI_SOURCES_EXTRA})
-add_dependencies(fragsed fs_version)
-target_link_libraries(fragsed PRIVATE fragsed_core)
-target_compile_definitions(fragsed PRIVATE ${FS_CLI_DEFINITIONS})
+# One CMakeLists per directory: the simulation core (src/), analysis and
+# figures (src/analysis/, needs GSL and libpng), sweeps (src/sweep/), the
+# commands (src/cli/), tests and benchmarks.
+add_subdirectory(src)
+add_subdirectory(src/analysis)
+add_subdirectory(src/sweep)
+add_subdirectory(src/cli)
 
 if(FS_TESTS)
   add_subdirectory(tests)

@@ -1,32 +1,46 @@
-# Tests: cmocka unit and property tests, and command-level tests, run by ctest.
+# Tests, run by ctest: unit and property tests (tests/unit/, cmocka, one file
+# per module) and command-level tests (tests/cmd/: the command's contract,
+# kill-and-resume, sweeps, the golden-output guard).
 find_library(CMOCKA_LIB cmocka)
 find_path(CMOCKA_INCLUDE cmocka.h)
 if(NOT CMOCKA_LIB OR NOT CMOCKA_INCLUDE)
   message(FATAL_ERROR "cmocka not found: install Debian's libcmocka-dev (make deps does it as root)")
 endif()
 
+# A cmocka test program: tests/unit/NAME.c or tests/cmd/NAME.c.
 function(fs_add_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${CMOCKA_INCLUDE})
+  target_include_directories(${name} PRIVATE ${CMOCKA_INCLUDE} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE fragsed_core ${CMOCKA_LIB})
   target_compile_definitions(${name} PRIVATE
-    FS_BIN="$<TARGET_FILE:fragsed>" FS_SRC_DIR="${CMAKE_SOURCE_DIR}")
+    FS_BIN="$<TARGET_FILE:fragsed>" FS_SRC_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 
-foreach(t test_rng test_rotation test_fragment test_settle test_run test_cli test_offlattice test_dust)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c)
-    fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/${t}.c)
-  endif()
+# A shell test: tests/cmd/NAME.sh, given the command (and more arguments).
+function(fs_add_script name)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/${name}.sh ${ARGN})
+endfunction()
+
+set(FS_UNIT_TESTS test_rng test_rotation test_fragment test_settle test_run
+    test_offlattice test_dust test_sdd3 test_sdd2 test_sweep)
+if(FS_HAVE_ANALYSIS)
+  list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
+endif()
+foreach(t ${FS_UNIT_TESTS})
+  fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.c)
 endforeach()
-foreach(src ${FS_PART_TESTS})
-  fs_add_test(${src})
-endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh)
-  add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh $<TARGET_FILE:fragsed>)
+
+fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/cmd/test_cli.c)
+fs_add_script(kill_resume $<TARGET_FILE:fragsed>)
+fs_add_script(sweep_kill $<TARGET_FILE:fragsed>)
+if(FS_HAVE_MPI AND FS_MPIRUN)
+  fs_add_script(sweep_mpi ${FS_MPIRUN} $<TARGET_FILE:fragsed-mpi> $<TARGET_FILE:fragsed>)
 endif()
 # The refactoring guard: fixed-seed outputs of every model, deposit shape and a
-# small analysis must keep their recorded hashes (tests/golden.sh).
-add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden.sh $<TARGET_FILE:fragsed>)
+# small analysis keep their recorded hashes (tests/cmd/golden.sh).
+if(FS_HAVE_ANALYSIS)
+  fs_add_script(golden $<TARGET_FILE:fragsed>)
+endif()

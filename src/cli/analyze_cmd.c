@@ -1,7 +1,7 @@
 /* analyze_cmd.c: `fragsed analyze DIR... --out REPORT`, the command front end
  * of fs_an_analyze: parses the options, shows progress on stderr, prints the
  * error and maps it to the exit status (2 for bad input). */
-#include "analysis.h"
+#include "analysis/analysis.h"
 #include "cli.h"
 
 #include <errno.h>

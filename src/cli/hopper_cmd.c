@@ -1,7 +1,7 @@
 /* hopper_cmd.c: `fragsed hopper`, the front end of hopper.c: prints the Bond
  * number, the fragmentation length, the critical diameter and the predicted
  * relative filling height (MODEL.md §10) for one diameter or a range. */
-#include "analysis.h"
+#include "analysis/analysis.h"
 #include "cli.h"
 
 #include <errno.h>

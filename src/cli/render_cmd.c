@@ -1,7 +1,7 @@
 /* render_cmd.c: `fragsed render PACKING --out FILE.png`, the front end of
  * render.c: options, timing, error messages and exit status (2: bad input). */
 #include "cli.h"
-#include "render.h"
+#include "analysis/render.h"
 
 #include <errno.h>
 #include <math.h>

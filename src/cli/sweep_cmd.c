@@ -8,7 +8,7 @@
  * otherwise), so a finished job is replaced at once, without polling. */
 #include "cli.h"
 #include "internal.h"
-#include "sweep.h"
+#include "sweep/sweep.h"
 
 #include <errno.h>
 #include <signal.h>

@@ -14,7 +14,7 @@
  * receive, it polls with MPI_Iprobe and waitpid every few milliseconds.
  */
 #include "internal.h"
-#include "sweep.h"
+#include "sweep/sweep.h"
 
 #include <errno.h>
 #include <mpi.h>

@@ -7,7 +7,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "render.h"
+#include "analysis/render.h"
 
 #include <math.h>
 #include <png.h>

@@ -9,7 +9,7 @@
 #include "testutil.h"
 
 #include "internal.h"
-#include "sweep.h"
+#include "sweep/sweep.h"
 
 #include <sys/wait.h>
 

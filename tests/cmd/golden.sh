@@ -2,12 +2,12 @@
 # golden.sh: the refactoring guard.  Runs a fixed set of fixed-seed jobs (every
 # model plain, dust-free, knife-shifted and from a needle; `fragsed deposit` of
 # five shapes; `fragsed analyze` of a small series) and compares the SHA-256 of
-# their outputs with tests/golden.sha256.  Timings (the `seconds` column of
+# their outputs with tests/cmd/golden.sha256.  Timings (the `seconds` column of
 # cycles.csv, the timing lines of deposit's summary) are left out; everything
 # else must stay byte-identical when code is moved.
 #
 #   golden.sh FRAGSED            check (exit 1 naming every file that differs)
-#   golden.sh FRAGSED --record   rewrite tests/golden.sha256 (say why in the commit)
+#   golden.sh FRAGSED --record   rewrite tests/cmd/golden.sha256 (say why in the commit)
 set -euo pipefail
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 mode=${2:-check}
@@ -82,6 +82,6 @@ if diff -u "$table" got.sha256 >diff.txt; then
     echo "golden: $(wc -l <got.sha256) files identical"
     exit 0
 fi
-echo "golden: outputs differ from tests/golden.sha256:" >&2
+echo "golden: outputs differ from tests/cmd/golden.sha256:" >&2
 cat diff.txt >&2
 exit 1

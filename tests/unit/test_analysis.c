@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "analysis.h"
+#include "analysis/analysis.h"
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>

@@ -1,0 +1,31 @@
+# The simulation core: one library, fragsed_core, that every command and test
+# links.  src/analysis/ and src/sweep/ add their sources to it.
+add_library(fragsed_core STATIC
+  error.c
+  params.c
+  rotation.c
+  lattice.c
+  fragment.c
+  fragment_offlattice.c
+  settle_lattice.c
+  sdd3.c
+  sdd2.c
+  cluster.c
+  observe.c
+  checkpoint.c
+  xyz.c
+  model.c
+  model_lattice.c
+  model_offlattice.c
+  dustfree.c
+  util.c
+  run.c
+)
+target_include_directories(fragsed_core PUBLIC
+  ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)
+add_dependencies(fragsed_core fs_version)
+if(OpenMP_C_FOUND)
+  target_link_libraries(fragsed_core PUBLIC OpenMP::OpenMP_C)
+  target_compile_definitions(fragsed_core PUBLIC FS_HAVE_OPENMP=1)
+endif()

@@ -1,0 +1,34 @@
+# The commands: `fragsed` (every subcommand) and, when CMake finds MPI, the
+# cluster sweep driver `fragsed-mpi`.
+set(FS_CLI_SOURCES main.c run_cmd.c progress.c deposit_cmd.c sweep_cmd.c)
+if(FS_HAVE_ANALYSIS)
+  list(APPEND FS_CLI_SOURCES analyze_cmd.c render_cmd.c hopper_cmd.c)
+endif()
+add_executable(fragsed ${FS_CLI_SOURCES})
+add_dependencies(fragsed fs_version)
+target_link_libraries(fragsed PRIVATE fragsed_core)
+target_compile_definitions(fragsed PRIVATE FS_HAVE_DEPOSIT=1 FS_HAVE_SWEEP=1)
+if(FS_HAVE_ANALYSIS)
+  target_compile_definitions(fragsed PRIVATE FS_HAVE_ANALYZE=1 FS_HAVE_RENDER=1 FS_HAVE_HOPPER=1)
+endif()
+# Place the command at the top of the build tree, where the docs and scripts
+# expect it (build/fragsed).
+set_target_properties(fragsed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  # fragsed-mpi runs every job as a child process `fragsed run` (the binary
+  # next to it), like the local sweep: it only needs the library for the
+  # sweep file, the directory and the job states.
+  add_executable(fragsed-mpi sweep_mpi.c)
+  add_dependencies(fragsed-mpi fs_version)
+  target_link_libraries(fragsed-mpi PRIVATE fragsed_core MPI::MPI_C)
+  set_target_properties(fragsed-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  set(FS_HAVE_MPI ON PARENT_SCOPE)
+  find_program(FS_MPIRUN NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+  set(FS_MPIRUN ${FS_MPIRUN} PARENT_SCOPE)
+  message(STATUS "MPI found: building fragsed-mpi")
+else()
+  set(FS_HAVE_MPI OFF PARENT_SCOPE)
+  message(STATUS "MPI not found (Debian: libopenmpi-dev openmpi-bin): fragsed-mpi is not built")
+endif()
