@@ -26,6 +26,8 @@ add_compile_definitions(_POSIX_C_SOURCE=200809L)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 if(FS_SANITIZE)
+  # The sanitizer build also checks the invariants stated with FS_ASSERT.
+  add_compile_definitions(FS_ASSERTIONS=1)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)

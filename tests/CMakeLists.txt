@@ -24,7 +24,7 @@ function(fs_add_script name)
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/${name}.sh ${ARGN})
 endfunction()
 
-set(FS_UNIT_TESTS test_rng test_rotation test_fragment test_settle test_run
+set(FS_UNIT_TESTS test_assert test_rng test_rotation test_fragment test_settle test_run
     test_offlattice test_dust test_sdd3 test_sdd2 test_sweep)
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
@@ -44,3 +44,6 @@ endif()
 if(FS_HAVE_ANALYSIS)
   fs_add_script(golden $<TARGET_FILE:fragsed>)
 endif()
+# Habits, mechanised: the fs_ prefix on every exported symbol, and no function
+# over 100 lines in src/.
+fs_add_script(symbols $<TARGET_FILE:fragsed_core>)
