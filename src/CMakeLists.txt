@@ -2,6 +2,7 @@
 # links.  src/analysis/ and src/sweep/ add their sources to it.
 add_library(fragsed_core STATIC
   error.c
+  fault.c
   params.c
   rotation.c
   lattice.c

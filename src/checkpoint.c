@@ -12,6 +12,7 @@
  * the old or the new checkpoint, never a torn one.
  */
 #include "internal.h"
+#include "fault.h"
 #include "run_internal.h"
 
 #include <stdlib.h>
@@ -73,6 +74,7 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     }
     char path[FS_PATH_MAX + 32];
     fs_path_join(path, sizeof path, r->dir, FS_CHECKPOINT_NAME);
+    fs_fault_torn_write("checkpoint.write", r->t, path, b.data, b.len);
     st = fs_write_atomic(path, b.data, b.len, e);
     fs_buf_free(&b);
     return st;

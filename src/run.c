@@ -5,6 +5,7 @@
  * packing.xyz, checkpoint.
  */
 #include "fs_version.h"
+#include "fault.h"
 #include "run_internal.h"
 
 #include <dirent.h>
@@ -356,8 +357,10 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
     r->seconds += dt;
     if ((st = add_row(r, &cut, dt, e)))
         return st;
-    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles)
-        return fs_run_checkpoint(r, e);
+    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles &&
+        (st = fs_run_checkpoint(r, e)))
+        return st;
+    fs_fault_point("run.after-cycle", r->t);
     return FS_OK;
 }
 
@@ -409,6 +412,7 @@ fs_status fs_run_finish(fs_run *r, fs_error *e)
         return st;
     if ((st = write_packing(r, "packing.xyz", e)))
         return st;
+    fs_fault_point("run.before-final", 1);
     r->done = 1;
     return fs_run_checkpoint(r, e);
 }

@@ -1,55 +1,65 @@
 #!/usr/bin/env bash
-# kill_resume.sh FRAGSED: a run killed with SIGKILL at an arbitrary moment and
-# resumed gives the same results as an uninterrupted run; a run stopped with
-# SIGINT writes a checkpoint and exits 130.  (cycles.csv is compared without its
-# seconds column, which is a measurement.)
+# kill_resume.sh FRAGSED: a run that dies at an exact point and is resumed
+# gives the same bytes as an uninterrupted run (fragments.csv, packing.xyz,
+# cycles.csv without its seconds column).  The faults are injected with
+# FRAGSED_FAULT (src/fault.h), never after a sleep or a poll, so the test does
+# not depend on the machine's speed or load:
+#   1. SIGKILL after cycle 8 (the last checkpoint is at cycle 6);
+#   2. SIGKILL in the middle of the checkpoint write for cycle 9 (a torn
+#      temporary file beside the intact checkpoint of cycle 6);
+#   3. SIGKILL between packing.xyz and the final checkpoint;
+#   4. SIGINT after cycle 5: a checkpoint, exit 130 and a resume hint.
 set -euo pipefail
 bin=$1
 tmp=$(mktemp -d /tmp/fragsed-kill-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-args=(--model lattice3d --L 64 --ell 8 --N 1000000 --cycles 60 --seed 4 --checkpoint-every 3 --knife-shift 1 --quiet)
+args=(--model lattice3d --L 32 --ell 4 --N 20000 --cycles 20 --seed 4 --checkpoint-every 3
+      --knife-shift 1 --quiet)
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-"$bin" run "${args[@]}" --out "$tmp/a" >/dev/null
+"$bin" run "${args[@]}" --out "$tmp/ref" >/dev/null
 
-compare() {
+compare() { # DIR WHAT
     for f in fragments.csv packing.xyz; do
-        cmp "$tmp/a/$f" "$tmp/$1/$f" || { echo "FAIL: $f differs after $2"; exit 1; }
+        cmp -s "$tmp/ref/$f" "$tmp/$1/$f" || fail "$f differs after $2"
     done
-    cmp <(cut -d, -f1-6 "$tmp/a/cycles.csv") <(cut -d, -f1-6 "$tmp/$1/cycles.csv") ||
-        { echo "FAIL: cycles.csv differs after $2"; exit 1; }
+    cmp -s <(cut -d, -f1-6 "$tmp/ref/cycles.csv") <(cut -d, -f1-6 "$tmp/$1/cycles.csv") ||
+        fail "cycles.csv differs after $2"
 }
 
-# SIGKILL once a checkpoint beyond cycle 0 exists.
-"$bin" run "${args[@]}" --out "$tmp/b" >/dev/null &
-pid=$!
-for _ in $(seq 1 400); do
-    [ -f "$tmp/b/checkpoint" ] && [ "$(wc -l < "$tmp/b/cycles.csv")" -gt 8 ] && break
-    sleep 0.02
-done
-kill -9 "$pid" 2>/dev/null || true
-wait "$pid" 2>/dev/null || true
-if [ -f "$tmp/b/packing.xyz" ]; then
-    echo "note: the run finished before the kill; resume is then a no-op"
-fi
-"$bin" run --resume "$tmp/b" --threads 2 --quiet >/dev/null
-compare b "SIGKILL and resume"
+# run_fault NAME FAULT EXPECTED_STATUS: run with the fault armed, check how it ended.
+run_fault() {
+    set +e
+    FRAGSED_FAULT=$2 "$bin" run "${args[@]}" --out "$tmp/$1" >/dev/null 2>"$tmp/$1.err"
+    local code=$?
+    set -e
+    [ "$code" = "$3" ] || fail "$1 ($2): exit status $code, expected $3"
+}
 
-# SIGINT: checkpoint and exit 130, then resume.
-"$bin" run "${args[@]}" --out "$tmp/c" >/dev/null 2>"$tmp/c.err" &
-pid=$!
-for _ in $(seq 1 400); do
-    [ -f "$tmp/c/cycles.csv" ] && [ "$(wc -l < "$tmp/c/cycles.csv")" -gt 5 ] && break
-    sleep 0.02
-done
-kill -INT "$pid"
-set +e
-wait "$pid"
-code=$?
-set -e
-if [ ! -f "$tmp/c/packing.xyz" ]; then
-    [ "$code" = 130 ] || { echo "FAIL: SIGINT exit status $code, expected 130"; exit 1; }
-    grep -q "resume" "$tmp/c.err" || { echo "FAIL: no resume hint after SIGINT"; exit 1; }
-fi
+run_fault a run.after-cycle:8:kill 137
+[ -f "$tmp/a/packing.xyz" ] && fail "a: the run went on past the injected kill"
+"$bin" run --resume "$tmp/a" --threads 2 --quiet >/dev/null
+compare a "SIGKILL after cycle 8 and resume on 2 threads"
+
+run_fault b checkpoint.write:9:kill 137
+[ -f "$tmp/b/checkpoint.tmp" ] || fail "b: no torn temporary checkpoint was left"
+"$bin" run --resume "$tmp/b" --quiet >/dev/null
+compare b "SIGKILL inside the checkpoint write and resume"
+
+run_fault c run.before-final:1:kill 137
+[ -f "$tmp/c/packing.xyz" ] || fail "c: packing.xyz missing before the final checkpoint"
 "$bin" run --resume "$tmp/c" --quiet >/dev/null
-compare c "SIGINT and resume"
-echo "kill_resume: 2 passed, 0 failed"
+compare c "SIGKILL between packing.xyz and the final checkpoint, and resume"
+
+run_fault d run.after-cycle:5:int 130
+grep -q "resume" "$tmp/d.err" || fail "d: no resume hint after SIGINT"
+[ -f "$tmp/d/packing.xyz" ] && fail "d: the run went on after SIGINT"
+"$bin" run --resume "$tmp/d" --quiet >/dev/null
+compare d "SIGINT and resume"
+
+if [ "$fails" -gt 0 ]; then
+    echo "kill_resume: $fails failed"
+    exit 1
+fi
+echo "kill_resume: 4 passed, 0 failed"

@@ -1,0 +1,65 @@
+/* fault.c: test-only fault injection at named points (fault.h). */
+#include "fault.h"
+
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* The action named by FRAGSED_FAULT when it is NAME:K for this name and k. */
+static const char *armed(const char *name, int64_t k)
+{
+    const char *spec = getenv("FRAGSED_FAULT");
+    if (!spec || !*spec)
+        return NULL;
+    size_t n = strlen(name);
+    if (strncmp(spec, name, n) != 0 || spec[n] != ':')
+        return NULL;
+    char *end = NULL;
+    long long want = strtoll(spec + n + 1, &end, 10);
+    if (end == spec + n + 1 || *end != ':' || want != k)
+        return NULL;
+    return end + 1;
+}
+
+static void act(const char *action)
+{
+    if (!strcmp(action, "kill"))
+        raise(SIGKILL);
+    else if (!strcmp(action, "int"))
+        raise(SIGINT);
+    else if (!strcmp(action, "term"))
+        raise(SIGTERM);
+    else if (!strcmp(action, "kill-group"))
+        kill(0, SIGKILL);
+    else if (!strcmp(action, "int-parent"))
+        kill(getppid(), SIGINT);
+    else if (!strcmp(action, "kill-parent"))
+        kill(getppid(), SIGKILL);
+}
+
+void fs_fault_point(const char *name, int64_t k)
+{
+    const char *action = armed(name, k);
+    if (action)
+        act(action);
+}
+
+void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data,
+                         size_t n)
+{
+    const char *action = armed(name, k);
+    if (!action)
+        return;
+    char tmp[8192];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "wb");
+    if (f) {
+        fwrite(data, 1, n / 2, f);
+        fflush(f);
+        fsync(fileno(f));
+        fclose(f);
+    }
+    act(action);
+}
