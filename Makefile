@@ -1,9 +1,10 @@
 # A thin front over CMake: make demo | test | bench | validate | clean.
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
+UBSAN_BUILD ?= build-ubsan-clang
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan bench validate clean
+.PHONY: all deps build demo test test-release test-asan test-ubsan-clang bench validate clean
 
 all: build
 
@@ -19,8 +20,9 @@ demo: build
 	@rm -rf demo
 	$(BUILD)/fragsed run --out demo
 
-# All tests, in the release build and under AddressSanitizer + UBSan.
-test: test-release test-asan
+# All tests: in the release build, under AddressSanitizer + UBSan (gcc), and
+# under clang's UBSan with float-cast-overflow (which gcc does not check).
+test: test-release test-asan test-ubsan-clang
 
 test-release: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
@@ -29,6 +31,13 @@ test-asan: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_SANITIZE=ON >/dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS)
+
+test-ubsan-clang: deps
+	@if command -v clang >/dev/null 2>&1; then \
+	  CC=clang cmake -S . -B $(UBSAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_SANITIZE=ubsan >/dev/null && \
+	  cmake --build $(UBSAN_BUILD) -j $(JOBS) && \
+	  ctest --test-dir $(UBSAN_BUILD) --output-on-failure -j $(JOBS); \
+	else echo "make: clang not found (Debian: clang): the clang UBSan lane is skipped"; fi
 
 bench: build
 	bench/run.sh $(BUILD)
@@ -41,4 +50,4 @@ validate: build
 	validate/offlattice2d.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD)

@@ -6,8 +6,9 @@ set -eu
 
 required=(cmake gcc make libcmocka-dev zlib1g-dev)
 # Optional parts: analysis fits (GSL), renderer (libpng), figures (gnuplot),
-# the MPI sweep driver fragsed-mpi (OpenMPI).
-optional=(libgsl-dev libpng-dev gnuplot-nox libopenmpi-dev openmpi-bin)
+# the MPI sweep driver fragsed-mpi (OpenMPI), the clang UBSan test lane (clang),
+# the format check (clang-format) and the source checks of the tests (python3).
+optional=(libgsl-dev libpng-dev gnuplot-nox libopenmpi-dev openmpi-bin clang clang-format python3)
 
 command -v dpkg-query >/dev/null 2>&1 || exit 0   # not Debian: CMake will tell
 
