@@ -3,6 +3,7 @@
 add_library(fragsed_core STATIC
   error.c
   fault.c
+  lock.c
   params.c
   rotation.c
   lattice.c
