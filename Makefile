@@ -15,7 +15,8 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# The built-in default job: 3D lattice model (fragsed run with no parameters).
+# The built-in default job: the 3D off-lattice model on its defaults (fragsed run
+# with no parameters: L = 48, ell = 8, N = 60000, 60 cycles).
 demo: build
 	@rm -rf demo
 	$(BUILD)/fragsed run --out demo
