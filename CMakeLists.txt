@@ -14,6 +14,7 @@ endif()
 set(FS_SANITIZE OFF CACHE STRING
     "Sanitizers: OFF, ON (AddressSanitizer + UBSan), or ubsan (clang: UBSan with float-cast-overflow)")
 option(FS_TESTS "Build the tests" ON)
+option(FS_FUZZ "Build the libFuzzer targets (clang; make fuzz)" OFF)
 if(FS_TESTS)
   enable_testing()
 endif()
@@ -26,7 +27,17 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
-if(FS_SANITIZE STREQUAL "ubsan")
+if(FS_FUZZ)
+  # Coverage for libFuzzer in every object (the fuzz binaries link the runtime),
+  # with ASan and UBSan so that a bad read is a finding, not a silent wrong value.
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FS_FUZZ=ON needs clang (CC=clang)")
+  endif()
+  add_compile_definitions(FS_ASSERTIONS=1)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+elseif(FS_SANITIZE STREQUAL "ubsan")
   # clang's UBSan with the checks gcc lacks: float-to-integer casts out of
   # range (NaN, inf, huge values from hostile input) and implicit integer
   # truncation of signed values; invariants on, as in the other sanitizer build.
@@ -70,3 +81,4 @@ if(FS_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+add_subdirectory(fuzz)

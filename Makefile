@@ -2,9 +2,11 @@
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
 UBSAN_BUILD ?= build-ubsan-clang
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan test-ubsan-clang bench validate clean
+.PHONY: all deps build demo test test-release test-asan test-ubsan-clang bench fuzz validate clean
 
 all: build
 
@@ -40,6 +42,14 @@ test-ubsan-clang: deps
 	  ctest --test-dir $(UBSAN_BUILD) --output-on-failure -j $(JOBS); \
 	else echo "make: clang not found (Debian: clang): the clang UBSan lane is skipped"; fi
 
+# A fuzzing campaign (clang's libFuzzer, ASan + UBSan): FUZZ_SECONDS per target,
+# starting from fuzz/corpus; crash inputs land in fuzz/crashes/TARGET/, where
+# make test replays them (fuzz/README.md).
+fuzz: deps
+	@CC=clang cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ=ON -DFS_TESTS=OFF >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	fuzz/campaign.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
 bench: build
 	bench/run.sh $(BUILD)
 
@@ -51,4 +61,4 @@ validate: build
 	validate/offlattice2d.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(FUZZ_BUILD)
