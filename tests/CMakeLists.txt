@@ -24,7 +24,7 @@ function(fs_add_script name)
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/${name}.sh ${ARGN})
 endfunction()
 
-set(FS_UNIT_TESTS test_assert test_rng test_rotation test_fragment test_settle test_run
+set(FS_UNIT_TESTS test_assert test_fmath test_rng test_rotation test_fragment test_settle test_run
     test_offlattice test_dust test_sdd3 test_sdd2 test_sweep)
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)

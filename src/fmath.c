@@ -1,0 +1,142 @@
+/* fmath.c: deterministic sin, cos, atan2 and acos (fmath.h). */
+#include "fmath.h"
+
+#include <math.h>
+
+/* pi/2 = C1 + C2 + C3, C1 and C2 with 33 significant bits, so that k * C1 and
+ * k * C2 are exact for |k| < 2^20. */
+static const double C1 = 1.5707963267341256;
+static const double C2 = 6.077100506303966e-11;
+static const double C3 = 2.0222662487959506e-21;
+static const double TWO_OVER_PI = 0.6366197723675814;
+static const double PI_HI = 3.141592653589793, PI_LO = 1.2246467991473532e-16;
+static const double PIO2_HI = 1.5707963267948966, PIO2_LO = 6.123233995736766e-17;
+
+/* sin r = r + r^3 (S3 + r^2 (S5 + ...)), Taylor coefficients (-1)^n / (2n+1)!. */
+static double ksin(double r)
+{
+    double z = r * r;
+    double p = -8.22063524662433e-18;
+    p = p * z + 2.8114572543455206e-15;
+    p = p * z + -7.647163731819816e-13;
+    p = p * z + 1.6059043836821613e-10;
+    p = p * z + -2.505210838544172e-08;
+    p = p * z + 2.7557319223985893e-06;
+    p = p * z + -0.0001984126984126984;
+    p = p * z + 0.008333333333333333;
+    p = p * z + -0.16666666666666666;
+    return r + r * z * p;
+}
+
+/* cos r = 1 - r^2/2 + r^4 (C4 + r^2 (C6 + ...)), coefficients (-1)^n / (2n)!. */
+static double kcos(double r)
+{
+    double z = r * r;
+    double p = 4.110317623312165e-19;
+    p = p * z + -1.5619206968586225e-16;
+    p = p * z + 4.779477332387385e-14;
+    p = p * z + -1.1470745597729725e-11;
+    p = p * z + 2.08767569878681e-09;
+    p = p * z + -2.755731922398589e-07;
+    p = p * z + 2.48015873015873e-05;
+    p = p * z + -0.001388888888888889;
+    p = p * z + 0.041666666666666664;
+    double h = 0.5 * z;
+    return (1.0 - h) + ((1.0 - (1.0 - h)) - h + z * z * p);
+}
+
+/* x = k pi/2 + r, |r| <= ~pi/4; returns k mod 4. */
+static int reduce(double x, double *r)
+{
+    if (!(fabs(x) <= 1048576.0)) { /* huge, inf or NaN */
+        if (!isfinite(x)) {
+            *r = x - x; /* NaN */
+            return 0;
+        }
+        x = fmod(x, 2.0 * PI_HI);
+    }
+    double k = nearbyint(x * TWO_OVER_PI);
+    *r = ((x - k * C1) - k * C2) - k * C3;
+    long q = (long)k;
+    return (int)(q & 3);
+}
+
+void fs_sincos(double x, double *s, double *c)
+{
+    double r;
+    int q = reduce(x, &r);
+    double sr = ksin(r), cr = kcos(r);
+    switch (q) {
+    case 0: *s = sr; *c = cr; break;
+    case 1: *s = cr; *c = -sr; break;
+    case 2: *s = -sr; *c = -cr; break;
+    default: *s = -cr; *c = sr; break;
+    }
+}
+
+double fs_sin(double x)
+{
+    double s, c;
+    fs_sincos(x, &s, &c);
+    return s;
+}
+
+double fs_cos(double x)
+{
+    double s, c;
+    fs_sincos(x, &s, &c);
+    return c;
+}
+
+/* atan(k/8), k = 0..8. */
+static const double ATAN_K8[9] = {0.0,
+                                  0.12435499454676144,
+                                  0.24497866312686414,
+                                  0.35877067027057225,
+                                  0.4636476090008061,
+                                  0.5585993153435624,
+                                  0.6435011087932844,
+                                  0.7188299996216245,
+                                  0.7853981633974483};
+
+/* atan t for 0 <= t <= 1: atan(c) + atan(u), c = k/8 nearest t,
+ * u = (t - c) / (1 + t c), |u| <= 1/16, Taylor series to u^15. */
+static double katan(double t)
+{
+    double k = nearbyint(t * 8.0);
+    double c = k * 0.125;
+    double u = (t - c) / (1.0 + t * c);
+    double z = u * u;
+    double p = -1.0 / 15.0;
+    p = p * z + 1.0 / 13.0;
+    p = p * z + -1.0 / 11.0;
+    p = p * z + 1.0 / 9.0;
+    p = p * z + -1.0 / 7.0;
+    p = p * z + 1.0 / 5.0;
+    p = p * z + -1.0 / 3.0;
+    return ATAN_K8[(int)k] + (u + u * z * p);
+}
+
+double fs_atan2(double y, double x)
+{
+    if (isnan(x) || isnan(y))
+        return x + y;
+    double ax = fabs(x), ay = fabs(y);
+    double a;
+    if (ay == 0.0 && ax == 0.0)
+        a = 0.0;
+    else if (ay <= ax)
+        a = katan(ay / ax);
+    else
+        a = (PIO2_HI - katan(ax / ay)) + PIO2_LO;
+    if (signbit(x))
+        a = (PI_HI - a) + PI_LO;
+    return signbit(y) ? -a : a;
+}
+
+double fs_acos(double x)
+{
+    if (!(fabs(x) <= 1.0))
+        return (x - x) / (x - x); /* NaN, as acos does */
+    return fs_atan2(sqrt((1.0 - x) * (1.0 + x)), x);
+}
