@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench_sdd.sh: speed of `fragsed deposit` (the 3D steepest-descent engine, sdd.md)
+# bench_sdd.sh: speed of `fragsed deposit` (the 3D steepest-descent engine, docs/model.md §7)
 # for the cases of issue 3: 2e5 single spheres, 5000 hexapod:3 and 5000 shell:3,
 # all at L = 30, with 1 and 2 threads.  A benchmark, not a test: it prints
 # spheres per second (wall and CPU), events per cluster and the remedies used.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench_sdd2.sh: speed of `fragsed deposit --dim 2` (the 2D steepest-descent
-# engine, sdd.md in the x-z plane): 10^6 single disks at L = 1000 (issue 4's
+# engine, docs/model.md §7 in the x-z plane): 10^6 single disks at L = 1000 (issue 4's
 # target: >= 10^6 disks per second on one core) and 2*10^5 chain:5 clusters
 # (10^6 disks) at L = 1000.  A benchmark, not a test: it prints disks per second
 # (wall and CPU time of the deposition loop; allocation, contact counting and
