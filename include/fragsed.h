@@ -81,6 +81,34 @@ int64_t fs_params_steady_from(const fs_params *p);
 /* First cycle whose fragments go through the dust-free variant (INT64_MAX: never). */
 int64_t fs_params_dust_warmup(const fs_params *p);
 
+/* ------------------------------------------------------------------ models */
+
+/* What a model is (MODEL.md): the facts that every part of fragsed (the run,
+ * params, analysis, render, hopper) takes from the model table and from
+ * nowhere else. */
+typedef struct fs_model_info {
+    const char *name;          /* lattice3d, lattice2d, offlattice3d, offlattice2d */
+    int dim;                   /* 3, or 2 (the x-z plane) */
+    int lattice;               /* 1: particles on the sites of the cubic or square lattice */
+    double particle_volume;    /* v of MODEL.md 8: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
+    const char *rotation;      /* how a fragment is rotated before it settles */
+    const char *settle;        /* how it settles */
+    const char *contact;       /* what a bond is; "{eps-c}" stands for the run's contact
+                                * tolerance, which fs_model_contact_rule fills in */
+} fs_model_info;
+
+/* The models of this build: fs_model_info_at(i) for 0 <= i < fs_model_count()
+ * (NULL beyond), in the order of the table. */
+size_t fs_model_count(void);
+const fs_model_info *fs_model_info_at(size_t i);
+/* Copy the facts of the model called name into *out; FS_EINVAL, with a
+ * message naming the models, when there is no such model. */
+fs_status fs_model_info_get(const char *name, fs_model_info *out, fs_error *e);
+/* The contact rule of model m for the parameters p (p->eps_c in the shortest
+ * text that reads back to the same double, e.g. 1e-8), NUL-terminated in buf
+ * (truncated to n bytes); returns the length of the whole text, like snprintf. */
+size_t fs_model_contact_rule(const fs_model_info *m, const fs_params *p, char *buf, size_t n);
+
 /* ----------------------------------------------------------------- the run */
 
 /* One row of cycles.csv. */

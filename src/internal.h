@@ -221,15 +221,10 @@ typedef struct fs_cut {
     int64_t remedies;        /* settling remedies so far in the run (off-lattice) */
 } fs_cut;
 
-/* A model is an entry in this table; a new model is a new entry. */
+/* A model is an entry in this table; a new model is a new entry.  Its facts
+ * (info) are what fs_model_info_get hands out: nothing else restates them. */
 typedef struct fs_model {
-    const char *name;
-    int dim;
-    int lattice;
-    double particle_volume;      /* v of MODEL.md §8 */
-    const char *rotation;        /* how fragments are rotated */
-    const char *settle;          /* how they settle */
-    const char *contact;         /* what a bond is */
+    fs_model_info info;
     fs_status (*validate)(const fs_params *p, fs_error *e);
     fs_status (*create)(const fs_params *p, void **state, fs_error *e);
     fs_status (*load)(const fs_params *p, fs_cursor *c, void **state, fs_error *e);
@@ -250,7 +245,9 @@ typedef struct fs_model {
     void (*destroy)(void *state);
 } fs_model;
 
+/* The entry called name, or NULL. */
 const fs_model *fs_model_find(const char *name);
+/* The names of the models, comma-separated, for messages and help. */
 void fs_model_names(char *buf, size_t n);
 extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d,
     fs_model_offlattice2d;

@@ -1,8 +1,9 @@
-/* model.c: the table of models.  A model is one entry; adding a model adds an
- * entry and touches nothing else (the run, the checkpoint and the command
- * work through the entry's functions). */
+/* model.c: the table of models and its public lookup.  A model is one entry;
+ * adding a model adds an entry and touches nothing else (the run, the
+ * checkpoint, params, analysis and the commands work through the entry). */
 #include "internal.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 static const fs_model *const models[] = {
@@ -11,11 +12,12 @@ static const fs_model *const models[] = {
     &fs_model_offlattice3d,
     &fs_model_offlattice2d,
 };
+#define NMODELS (sizeof models / sizeof models[0])
 
 const fs_model *fs_model_find(const char *name)
 {
-    for (size_t i = 0; i < sizeof models / sizeof models[0]; i++)
-        if (strcmp(models[i]->name, name) == 0)
+    for (size_t i = 0; i < NMODELS; i++)
+        if (strcmp(models[i]->info.name, name) == 0)
             return models[i];
     return NULL;
 }
@@ -24,6 +26,64 @@ void fs_model_names(char *buf, size_t n)
 {
     size_t used = 0;
     buf[0] = 0;
-    for (size_t i = 0; i < sizeof models / sizeof models[0] && used < n; i++)
-        used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", models[i]->name);
+    for (size_t i = 0; i < NMODELS && used < n; i++)
+        used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "",
+                                 models[i]->info.name);
+}
+
+size_t fs_model_count(void)
+{
+    return NMODELS;
+}
+
+const fs_model_info *fs_model_info_at(size_t i)
+{
+    return i < NMODELS ? &models[i]->info : NULL;
+}
+
+fs_status fs_model_info_get(const char *name, fs_model_info *out, fs_error *e)
+{
+    const fs_model *m = fs_model_find(name);
+    if (!m) {
+        char names[256];
+        fs_model_names(names, sizeof names);
+        return fs_fail(e, FS_EINVAL, "unknown model '%s'; the models are: %s", name, names);
+    }
+    *out = m->info;
+    return FS_OK;
+}
+
+/* The shortest %g text of v that reads back to v, with the exponent written
+ * without a plus sign or leading zeros (1e-08 -> 1e-8), as MODEL.md writes it. */
+static void shortest(double v, char *out, size_t n)
+{
+    char txt[40];
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(txt, sizeof txt, "%.*g", prec, v);
+        if (strtod(txt, NULL) == v)
+            break;
+    }
+    char *x = strchr(txt, 'e');
+    if (x) {
+        char *d = x + 1; /* where the digits go: after a minus sign, over a plus */
+        if (*d == '-')
+            d++;
+        char *s = *d == '+' ? d + 1 : d;
+        while (*s == '0' && s[1])
+            s++;
+        memmove(d, s, strlen(s) + 1);
+    }
+    snprintf(out, n, "%s", txt);
+}
+
+size_t fs_model_contact_rule(const fs_model_info *m, const fs_params *p, char *buf, size_t n)
+{
+    static const char mark[] = "{eps-c}";
+    const char *at = strstr(m->contact, mark);
+    if (!at)
+        return (size_t)snprintf(buf, n, "%s", m->contact);
+    char eps[40];
+    shortest(p->eps_c, eps, sizeof eps);
+    return (size_t)snprintf(buf, n, "%.*s%s%s", (int)(at - m->contact), m->contact, eps,
+                            at + sizeof mark - 1);
 }

@@ -570,13 +570,28 @@ static fs_status off_load3(const fs_params *p, fs_cursor *c, void **out, fs_erro
 }
 
 const fs_model fs_model_offlattice3d = {
-    "offlattice3d", 3, 0, 0.52359877559829887, /* pi/6 */
-    "Haar-random rotation about the centre of mass",
-    "steepest-descent deposition (sdd.md): falls, rolls on one or two supports, rests on "
-    "three or on the ground",
-    "centre distance <= 1 + 1e-8, periodic in x and y",
-    off_validate, off_create3, off_load3, off_save, off_fragment, off_sediment, off_dustfree,
-    off_check, off_write_xyz, off_set_threads, off_count, off_destroy,
+    .info = {
+        .name = "offlattice3d",
+        .dim = 3,
+        .lattice = 0,
+        .particle_volume = 0.52359877559829887, /* pi/6 */
+        .rotation = "Haar-random rotation about the centre of mass",
+        .settle = "steepest-descent deposition (sdd.md): falls, rolls on one or two supports, "
+                  "rests on three or on the ground",
+        .contact = "centre distance <= 1 + {eps-c}, periodic in x and y",
+    },
+    .validate = off_validate,
+    .create = off_create3,
+    .load = off_load3,
+    .save = off_save,
+    .fragment = off_fragment,
+    .sediment = off_sediment,
+    .dustfree = off_dustfree,
+    .check = off_check,
+    .write_xyz = off_write_xyz,
+    .set_threads = off_set_threads,
+    .count = off_count,
+    .destroy = off_destroy,
 };
 
 static fs_status off_create2(const fs_params *p, void **out, fs_error *e)
@@ -589,11 +604,26 @@ static fs_status off_load2(const fs_params *p, fs_cursor *c, void **out, fs_erro
 }
 
 const fs_model fs_model_offlattice2d = {
-    "offlattice2d", 2, 0, 0.78539816339744831, /* pi/4 */
-    "uniform angle in [0, 2 pi) about the centre of mass (x-z plane)",
-    "steepest-descent deposition of disks (sdd.md in the x-z plane): falls, rolls on one "
-    "disk, rests on two or on the ground",
-    "centre distance <= 1 + 1e-8, periodic in x",
-    off_validate, off_create2, off_load2, off_save, off_fragment, off_sediment, off_dustfree,
-    off_check, off_write_xyz, off_set_threads, off_count, off_destroy,
+    .info = {
+        .name = "offlattice2d",
+        .dim = 2,
+        .lattice = 0,
+        .particle_volume = 0.78539816339744831, /* pi/4 */
+        .rotation = "uniform angle in [0, 2 pi) about the centre of mass (x-z plane)",
+        .settle = "steepest-descent deposition of disks (sdd.md in the x-z plane): falls, rolls "
+                  "on one disk, rests on two or on the ground",
+        .contact = "centre distance <= 1 + {eps-c}, periodic in x",
+    },
+    .validate = off_validate,
+    .create = off_create2,
+    .load = off_load2,
+    .save = off_save,
+    .fragment = off_fragment,
+    .sediment = off_sediment,
+    .dustfree = off_dustfree,
+    .check = off_check,
+    .write_xyz = off_write_xyz,
+    .set_threads = off_set_threads,
+    .count = off_count,
+    .destroy = off_destroy,
 };

@@ -291,10 +291,10 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
     if (p->L % p->ell != 0)
         return fs_fail(e, FS_EINVAL, "L must be a multiple of ell: got L = %" PRId64
                        ", ell = %" PRId64, p->L, p->ell);
-    if (m->dim == 3 && p->ell > 256)
+    if (m->info.dim == 3 && p->ell > 256)
         return fs_fail(e, FS_EINVAL, "ell must be in [1, 256] for a 3D model, got %" PRId64,
                        p->ell);
-    if (m->dim == 3 && p->L > 16384)
+    if (m->info.dim == 3 && p->L > 16384)
         return fs_fail(e, FS_EINVAL, "L must be in [1, 16384] for a 3D model, got %" PRId64,
                        p->L);
     if (p->steady_from > p->cycles)

@@ -79,8 +79,9 @@ static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
 
 static double h0_of(const fs_run *r)
 {
-    double area = r->model->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
-    return (double)r->p.N * r->model->particle_volume / area;
+    const fs_model_info *m = &r->model->info;
+    double area = m->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
+    return (double)r->p.N * m->particle_volume / area;
 }
 
 /* Record the cut of the current packing as row t (then, for the dust-free
@@ -185,11 +186,14 @@ static fs_status write_params(fs_run *r, fs_error *e)
     struct tm tmv;
     char when[64];
     strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", gmtime_r(&now, &tmv));
+    /* The model's description as this run uses it (its contact rule holds eps-c). */
+    const fs_model_info *m = &r->model->info;
+    char contact[512];
+    fs_model_contact_rule(m, &r->p, contact, sizeof contact);
     n += (size_t)snprintf(text + n, sizeof text - n,
                           "# version = %s\n# commit = %s\n# host = %s\n# start = %s\n"
                           "# model-rotation = %s\n# model-settle = %s\n# model-contact = %s\n",
-                          FS_VERSION, FS_GIT_COMMIT, host, when, r->model->rotation,
-                          r->model->settle, r->model->contact);
+                          FS_VERSION, FS_GIT_COMMIT, host, when, m->rotation, m->settle, contact);
     char path[FS_PATH_MAX + 32];
     fs_path_join(path, sizeof path, r->dir, "params");
     return fs_write_atomic(path, text, n, e);
@@ -435,7 +439,7 @@ const fs_params *fs_run_params(const fs_run *r)
 
 int fs_run_is_lattice(const fs_run *r)
 {
-    return r->model->lattice;
+    return r->model->info.lattice;
 }
 
 int64_t fs_run_cycle(const fs_run *r)
