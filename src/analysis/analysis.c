@@ -127,29 +127,6 @@ static int parse_f64(const char *s, double *v)
 
 /* ----------------------------------------------------------- run dirs */
 
-/* M_PI is not in C17 (only in XSI), so the constant is spelled out. */
-#define FS_AN_PI 3.14159265358979323846
-
-int fs_an_model_dim(const char *model)
-{
-    if (!strcmp(model, "lattice3d") || !strcmp(model, "offlattice3d"))
-        return 3;
-    if (!strcmp(model, "lattice2d") || !strcmp(model, "offlattice2d"))
-        return 2;
-    return 0;
-}
-
-double fs_an_model_volume(const char *model)
-{
-    if (!strncmp(model, "lattice", 7))
-        return 1.0;
-    if (!strcmp(model, "offlattice3d"))
-        return FS_AN_PI / 6.0;
-    if (!strcmp(model, "offlattice2d"))
-        return FS_AN_PI / 4.0;
-    return NAN;
-}
-
 void fs_an_run_free(fs_an_run *r)
 {
     if (!r)
@@ -239,14 +216,15 @@ static fs_status load_params(const char *dir, fs_an_run *r, fs_error *e)
                         : !have_N ? "N" : !have_cycles ? "cycles" : NULL;
     if (missing)
         return fs_fail(e, FS_EINVAL, "%s: missing key '%s'", path, missing);
-    r->D = fs_an_model_dim(r->model);
-    if (!r->D)
-        return fs_fail(e, FS_EINVAL,
-                       "%s: unknown model '%s' (allowed: lattice3d, lattice2d, offlattice3d, offlattice2d)",
-                       path, r->model);
+    /* Dimension and particle volume are the model table's (never a NaN). */
+    fs_model_info mi;
+    fs_error sub;
+    if (fs_model_info_get(r->model, &mi, &sub))
+        return fs_fail(e, FS_EINVAL, "%s: %s", path, sub.msg);
+    r->D = mi.dim;
     if (r->steady_from < 0)
         r->steady_from = r->cycles / 2;
-    r->h0 = (double)r->N * fs_an_model_volume(r->model) / pow((double)r->L, r->D - 1);
+    r->h0 = (double)r->N * mi.particle_volume / pow((double)r->L, r->D - 1);
     return FS_OK;
 }
 

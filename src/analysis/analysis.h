@@ -37,11 +37,6 @@ typedef struct fs_an_run {
     char last_xyz[FS_PATH_MAX];    /* packing.xyz if present, else "" */
 } fs_an_run;
 
-/* Spatial dimension of a model name (lattice3d, lattice2d, offlattice3d,
- * offlattice2d), 0 if unknown; the particle volume v of MODEL.md §8. */
-int fs_an_model_dim(const char *model);
-double fs_an_model_volume(const char *model);
-
 /* Read dir/params, dir/cycles.csv and dir/fragments.csv.  FS_EINVAL with a
  * message naming the directory, the file and what is wrong when the directory
  * is not a complete run. */

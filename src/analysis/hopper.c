@@ -51,6 +51,19 @@ fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e)
     return FS_OK;
 }
 
+/* Without --model, the model whose alpha a hopper is best sized with: 3D
+ * before 2D (a hopper is three-dimensional), off-lattice before lattice
+ * (closer to real grains); offlattice3d 0, lattice3d 1, offlattice2d 2,
+ * lattice2d 3, a name the table does not know 4. */
+static int model_rank(const char *name)
+{
+    fs_model_info mi;
+    fs_error e;
+    if (fs_model_info_get(name, &mi, &e))
+        return 4;
+    return (mi.dim == 3 ? 0 : 2) + (mi.lattice ? 1 : 0);
+}
+
 fs_status fs_hop_alpha_from_report(const char *report, const char *model, double *alpha,
                                    double *alpha_err, char *source, size_t nsource, fs_error *e)
 {
@@ -61,12 +74,17 @@ fs_status fs_hop_alpha_from_report(const char *report, const char *model, double
     if (!f)
         return fs_fail(e, FS_EINVAL, "--report: cannot read %s (%s); give the directory written by "
                        "`fragsed analyze --out`", path, strerror(errno));
+    fs_model_info want;
+    fs_error sub;
+    if (model && fs_model_info_get(model, &want, &sub)) {
+        fclose(f);
+        return fs_fail(e, FS_EINVAL, "--model: %s", sub.msg);
+    }
     char *line = NULL;
     size_t cap = 0;
     int cm = -1, ca = -1, ce = -1, cv = -1, ci = -1, lineno = 0;
-    /* Preference: the requested model, else offlattice3d, lattice3d, any;
-     * within a model the standard variant and the dense start first. */
-    static const char *pref[] = {"offlattice3d", "lattice3d", "offlattice2d", "lattice2d"};
+    /* Preference: the requested model, else by model_rank; within a model
+     * the standard variant and the dense start first. */
     int best_rank = 1 << 30;
     *alpha = NAN;
     while (getline(&line, &cap, f) > 0) {
@@ -112,10 +130,7 @@ fs_status fs_hop_alpha_from_report(const char *report, const char *model, double
                 continue;
             rank = 0;
         } else {
-            rank = 4;
-            for (int k = 0; k < 4; k++)
-                if (!strcmp(fld[cm], pref[k]))
-                    rank = k;
+            rank = model_rank(fld[cm]);
         }
         rank *= 4;
         if (cv >= 0 && cv < n && strcmp(fld[cv], "standard"))

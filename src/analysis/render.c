@@ -100,6 +100,28 @@ static int64_t ell_from_params(const char *xyz)
     return ell > 0 ? (int64_t)ell : 0;
 }
 
+/* Dimension and lattice of a packing read: the model table's for a named
+ * model (an unknown name is an error), else guessed from the coordinates. */
+static fs_status classify(const char *path, fs_rn_packing *p, double yspread, fs_error *e)
+{
+    if (p->model[0]) {
+        fs_model_info mi;
+        fs_error sub;
+        if (fs_model_info_get(p->model, &mi, &sub))
+            return fs_fail(e, FS_EINVAL, "%s line 2: %s", path, sub.msg);
+        p->D = mi.dim;
+        p->lattice = mi.lattice;
+        return FS_OK;
+    }
+    p->D = (p->n == 0 || yspread < 1e-9) ? 2 : 3;
+    /* No model key: call it a lattice when every coordinate is a site centre. */
+    int lat = p->n > 0;
+    for (size_t i = 0; i < p->n && i < 1000 && lat; i++)
+        lat = fabs(p->x[i] - floor(p->x[i]) - 0.5) < 1e-9 && fabs(p->z[i] - floor(p->z[i]) - 0.5) < 1e-9;
+    p->lattice = lat;
+    return FS_OK;
+}
+
 fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
 {
     memset(p, 0, sizeof *p);
@@ -216,21 +238,8 @@ fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
     }
     if (p->ell == 0)
         p->ell = ell_from_params(path);
-    p->lattice = strncmp(p->model, "lattice", 7) == 0;
-    size_t ml = strlen(p->model);
-    if (ml >= 2 && !strcmp(p->model + ml - 2, "2d"))
-        p->D = 2;
-    else if (ml >= 2 && !strcmp(p->model + ml - 2, "3d"))
-        p->D = 3;
-    else
-        p->D = (p->n == 0 || ymax - ymin < 1e-9) ? 2 : 3;
-    if (!p->lattice && p->model[0] == '\0') {
-        /* No model key: call it a lattice when every coordinate is a site centre. */
-        int lat = p->n > 0;
-        for (size_t i = 0; i < p->n && i < 1000 && lat; i++)
-            lat = fabs(p->x[i] - floor(p->x[i]) - 0.5) < 1e-9 && fabs(p->z[i] - floor(p->z[i]) - 0.5) < 1e-9;
-        p->lattice = lat;
-    }
+    if ((st = classify(path, p, ymax - ymin, e)))
+        goto out;
     /* Without a Lattice key: the extent of the particles. */
     if (!isfinite(p->Lx) || !isfinite(p->Ly)) {
         double xm = 0, ym = 0;

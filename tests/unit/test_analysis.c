@@ -353,7 +353,10 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
             s->model, (long long)s->L, (long long)s->ell, (long long)s->N, (long long)s->cycles,
             (long long)s->seed, s->init);
     fclose(f);
-    double h0 = (double)s->N * fs_an_model_volume(s->model) / pow((double)s->L, fs_an_model_dim(s->model) - 1);
+    fs_model_info mi;
+    fs_error e;
+    assert_int_equal(fs_model_info_get(s->model, &mi, &e), FS_OK);
+    double h0 = (double)s->N * mi.particle_volume / pow((double)s->L, mi.dim - 1);
     double hinit = h0 * 1.02;
     static int64_t m[200000];
     static double c[200000];
@@ -470,13 +473,7 @@ static void test_run_load(void **state)
     assert_int_equal(run.steady_from, 30);
     assert_string_equal(run.variant, "standard");
     assert_true(fabs(run.h0 - 20000.0 / 256.0) < 1e-12);
-    /* h0 = N v / L^(D-1) with v of MODEL.md §8 */
-    assert_true(fs_an_model_volume("lattice3d") == 1.0 && fs_an_model_volume("lattice2d") == 1.0);
-    assert_true(fabs(fs_an_model_volume("offlattice3d") - 3.14159265358979 / 6) < 1e-14);
-    assert_true(fabs(fs_an_model_volume("offlattice2d") - 3.14159265358979 / 4) < 1e-14);
-    assert_int_equal(fs_an_model_dim("offlattice3d"), 3);
-    assert_int_equal(fs_an_model_dim("offlattice2d"), 2);
-    assert_int_equal(fs_an_model_dim("marbles"), 0);
+    /* h0 = N v / L^(D-1) with v of MODEL.md §8 (the volumes: test_model.c) */
     assert_true(run.last_xyz[0] != '\0');
     assert_true(run.first_xyz[0] == '\0');
     assert_true(run.nm > 50);

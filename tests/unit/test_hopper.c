@@ -112,6 +112,8 @@ static void test_alpha_from_report(void **state)
     assert_true(a == 0.41);
     assert_int_equal(fs_hop_alpha_from_report(dir, "lattice3d", &a, &ae, src, sizeof src, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "no row with a measured alpha"));
+    assert_int_equal(fs_hop_alpha_from_report(dir, "marbles", &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "unknown model 'marbles'"));
     char missing[300];
     PATHF(missing, "%s/nothing", dir);
     assert_int_equal(fs_hop_alpha_from_report(missing, NULL, &a, &ae, src, sizeof src, &e), FS_EINVAL);

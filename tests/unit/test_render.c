@@ -259,6 +259,9 @@ static void test_errors(void **state)
     write_xyz(p, "1\nmodel=lattice2d\n", "X 0.5 zz 0.5\n");
     assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "line 3"));
+    write_xyz(p, "1\nmodel=marbles3d\n", "X 0.5 0.5 0.5\n"); /* the table's models only */
+    assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "unknown model 'marbles3d'"));
     PATHF(p, "%s/none.xyz", tmpdir);
     assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_EINVAL);
     /* top view of a 2D packing */
