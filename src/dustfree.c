@@ -19,9 +19,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
-                      uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
+fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                      fs_error *e)
 {
+    const uint32_t nfrag = in->nfrag, *start = in->start, *member = in->member;
     const uint32_t n = start[nfrag];
     uint32_t nchunk = 0, ndust = 0, mmin = UINT32_MAX;
     uint64_t dust_mass = 0;
@@ -37,22 +38,13 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
     }
     uint32_t *chunk = malloc((nchunk + 1) * sizeof *chunk), *dust = malloc((ndust + 1) * sizeof *dust);
     /* every fragment has a member and the mass is kept: at most n fragments */
-    uint32_t cap = n + 1;
-    if (!o->start || o->cap < cap) {
-        free(o->start);
-        o->start = malloc(((size_t)cap + 1) * sizeof *o->start);
-        o->cap = cap;
-    }
-    if (!o->member || o->mcap < n) {
-        free(o->member);
-        o->member = malloc((size_t)(n ? n : 1) * sizeof *o->member);
-        o->mcap = n;
-    }
-    if (!chunk || !dust || !o->start || !o->member) {
+    fs_error sub;
+    if (!chunk || !dust || fs_frags_reserve(&o->fr, n, 0, &sub)) {
         free(chunk);
         free(dust);
         return fs_fail(e, FS_ENOMEM, "out of memory for the dust-free variant");
     }
+    uint32_t *const ostart = o->fr.start, *const omember = o->fr.member;
     nchunk = ndust = 0;
     for (uint32_t f = 0; f < nfrag; f++) {
         if (start[f + 1] - start[f] >= mstar)
@@ -68,8 +60,8 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
     uint32_t nf = 0, w = 0;
 #define EMIT(f, len)                                                                         \
     do {                                                                                     \
-        o->start[nf++] = w;                                                                  \
-        memcpy(o->member + w, member + start[f], (size_t)(len) * sizeof *member);            \
+        ostart[nf++] = w;                                                                    \
+        memcpy(omember + w, member + start[f], (size_t)(len) * sizeof *member);              \
         w += (len);                                                                          \
     } while (0)
     for (uint32_t c = 0; c < nchunk; c++)
@@ -109,8 +101,8 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
             EMIT(dust[k], len);
     }
 #undef EMIT
-    o->start[nf] = w;
-    o->nfrag = nf;
+    ostart[nf] = w;
+    o->fr.nfrag = nf;
     free(chunk);
     free(dust);
     if (w != n)
@@ -118,23 +110,22 @@ fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *mem
     return FS_OK;
 }
 
-fs_status fs_dustfree_in_place(uint32_t *nfrag, uint32_t *start, uint32_t *member,
-                               uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
+fs_status fs_dustfree_in_place(fs_frags *fr, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                               fs_error *e)
 {
-    const uint32_t n = start[*nfrag];
-    fs_status st = fs_dustfree(*nfrag, start, member, mstar, rng, o, e);
+    const uint32_t n = fr->start[fr->nfrag];
+    fs_status st = fs_dustfree(fr, mstar, rng, o, e);
     if (st)
         return st;
-    memcpy(start, o->start, ((size_t)o->nfrag + 1) * sizeof *start);
-    memcpy(member, o->member, (size_t)n * sizeof *member);
-    *nfrag = o->nfrag;
+    memcpy(fr->start, o->fr.start, ((size_t)o->fr.nfrag + 1) * sizeof *fr->start);
+    memcpy(fr->member, o->fr.member, (size_t)n * sizeof *fr->member);
+    fr->nfrag = o->fr.nfrag;
     return FS_OK;
 }
 
 void fs_dust_out_free(fs_dust_out *o)
 {
-    free(o->start);
-    free(o->member);
+    fs_frags_free(&o->fr);
     memset(o, 0, sizeof *o);
 }
 

@@ -22,19 +22,25 @@ void fs_frags_free(fs_frags *fr)
     free(fr->start);
     free(fr->member);
     free(fr->sizebuf);
+    free(fr->local);
     memset(fr, 0, sizeof *fr);
 }
 
-static fs_status frags_reserve(fs_frags *fr, uint32_t n, fs_error *e)
+fs_status fs_frags_reserve(fs_frags *fr, uint32_t n, int nscratch, fs_error *e)
 {
-    if (fr->cap >= n && fr->start)
+    if (fr->cap >= n && fr->start && (nscratch < 1 || fr->sizebuf) &&
+        (nscratch < 2 || fr->local))
         return FS_OK;
     fs_frags_free(fr);
     size_t m = n ? n : 1;
     fr->start = malloc((m + 1) * sizeof *fr->start);
     fr->member = malloc(m * sizeof *fr->member);
-    fr->sizebuf = malloc(m * sizeof *fr->sizebuf);
-    if (!fr->start || !fr->member || !fr->sizebuf) {
+    if (nscratch >= 1)
+        fr->sizebuf = malloc(m * sizeof *fr->sizebuf);
+    if (nscratch >= 2)
+        fr->local = malloc(m * sizeof *fr->local);
+    if (!fr->start || !fr->member || (nscratch >= 1 && !fr->sizebuf) ||
+        (nscratch >= 2 && !fr->local)) {
         fs_frags_free(fr);
         return fs_fail(e, FS_ENOMEM, "out of memory for the fragment lists");
     }
@@ -349,7 +355,7 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
     const int32_t nbx = L / ell, nby = pk->dim == 3 ? L / ell : 1;
     const int32_t nbc = nbx * nby;
     const int32_t elly = pk->dim == 3 ? ell : 1;
-    fs_status st = frags_reserve(fr, pk->n, e);
+    fs_status st = fs_frags_reserve(fr, pk->n, 1, e);
     if (st)
         return st;
     uint32_t *bcoff = calloc((size_t)nbc + 1, sizeof *bcoff);

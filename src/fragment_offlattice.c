@@ -14,15 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-void fs_ofrags_free(fs_ofrags *fr)
-{
-    free(fr->start);
-    free(fr->member);
-    free(fr->sizebuf);
-    free(fr->local);
-    memset(fr, 0, sizeof *fr);
-}
-
 /* Box coordinates of particle i: column (bx, by), slab bz, and the local
  * (unrolled) position inside the box. */
 struct place {
@@ -122,7 +113,7 @@ struct ojob {
     const uint32_t *bysort;/* particle indices sorted by box column */
     const int32_t *slabof; /* height slab of every particle (located once) */
     uint32_t *nf;
-    fs_ofrags *fr;
+    fs_frags *fr;
 };
 
 /* The components of the k particles s->incell... of one box. */
@@ -239,23 +230,13 @@ static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
 }
 
 fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
-                          int threads, fs_ofrags *fr, fs_error *e)
+                          int threads, fs_frags *fr, fs_error *e)
 {
     const int32_t nbx = (int32_t)llround(pk->L / ell);
     const int32_t nby = pk->dim == 3 ? nbx : 1, nbc = nbx * nby;
-    if (fr->cap < pk->n || !fr->start) {
-        fs_ofrags_free(fr);
-        size_t m = pk->n ? pk->n : 1;
-        fr->start = malloc((m + 1) * sizeof *fr->start);
-        fr->member = malloc(m * sizeof *fr->member);
-        fr->sizebuf = malloc(m * sizeof *fr->sizebuf);
-        fr->local = malloc(m * sizeof *fr->local);
-        if (!fr->start || !fr->member || !fr->sizebuf || !fr->local) {
-            fs_ofrags_free(fr);
-            return fs_fail(e, FS_ENOMEM, "out of memory for the fragment lists");
-        }
-        fr->cap = pk->n;
-    }
+    fs_status st = fs_frags_reserve(fr, pk->n, 2, e);
+    if (st)
+        return st;
     uint32_t *bcoff = calloc((size_t)nbc + 2, sizeof *bcoff);
     uint32_t *nf = calloc((size_t)nbc, sizeof *nf);
     uint32_t *bysort = fr->local; /* particle indices sorted by box column */

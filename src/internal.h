@@ -105,14 +105,24 @@ void fs_lat_observe(const fs_lat *pk, int threads, int64_t *sumz, int64_t *bonds
 /* Sum of the heights. */
 int64_t fs_lat_sum_heights(const fs_lat *pk);
 
-/* Fragments: the members of fragment f are member[start[f] .. start[f+1]),
- * each a site relative to the corner of its box, packed by fs_lat_pack. */
+/* A fragment list: what both fragmentation engines (fs_lat_fragment,
+ * fs_off_fragment) produce and the dust-free variant and the sedimentation
+ * consume.  The members of fragment f are member[start[f] .. start[f+1]) (its
+ * mass is the difference): for a lattice model each is a site relative to the
+ * corner of its box, packed by fs_lat_pack, listed depth-first over the bonds;
+ * for an off-lattice model a particle index, listed breadth-first over the
+ * contacts.  Either way every leading part of a fragment is connected. */
 typedef struct fs_frags {
-    uint32_t nfrag, cap;
+    uint32_t nfrag, cap; /* cap: the particles the arrays have room for */
     uint32_t *start;     /* nfrag + 1 */
     uint32_t *member;
-    uint32_t *sizebuf;   /* scratch, one per particle */
+    uint32_t *sizebuf;   /* engine scratch, one per particle: fragment sizes */
+    uint32_t *local;     /* engine scratch, one per particle (off-lattice: by box column) */
 } fs_frags;
+/* Room for n particles: start and member, and the first nscratch (0, 1 or 2)
+ * of the scratch arrays sizebuf and local.  Keeps what is big enough. */
+fs_status fs_frags_reserve(fs_frags *fr, uint32_t n, int nscratch, fs_error *e);
+void fs_frags_free(fs_frags *fr);
 
 #define FS_PACK_BITS 10
 static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
@@ -121,7 +131,6 @@ static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
 }
 #define FS_PACK_MASK ((1u << FS_PACK_BITS) - 1)
 
-void fs_frags_free(fs_frags *fr);
 /* Both engines: box column bc found nf[bc] fragments whose sizes are at
  * sizebuf[bcoff[bc] ...]; write the start offsets in canonical order and
  * return the number of fragments. */
@@ -172,38 +181,30 @@ typedef struct fs_off {
     double *x, *y, *z;
 } fs_off;
 
-/* Fragments: member[start[f] .. start[f+1]) are particle indices in
- * breadth-first order over the contacts (every leading part is connected). */
-typedef struct fs_ofrags {
-    uint32_t nfrag, cap;
-    uint32_t *start, *member, *sizebuf, *local;
-} fs_ofrags;
-void fs_ofrags_free(fs_ofrags *fr);
 /* Cut with knives of period ell (planes through shift[a] mod ell); contacts are
  * centre distances <= 1 + eps_c inside a box.  Canonical order: box columns
  * y-major, boxes by height, fragments by their first particle in the box's
  * particle order (increasing index). */
 fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
-                          int threads, fs_ofrags *fr, fs_error *e);
+                          int threads, fs_frags *fr, fs_error *e);
 /* Position of particle i in the unrolled coordinates of its box. */
 void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t i, double u[3]);
 
 /* -------------------------------------------------------- dust-free variant */
 
 typedef struct fs_dust_out {
-    uint32_t nfrag, cap, mcap;
-    uint32_t *start, *member;   /* the fragments to sediment */
+    fs_frags fr;                /* the fragments to sediment (no scratch arrays) */
     uint64_t removed;           /* dust particles removed */
     uint64_t duplicated;        /* chunks duplicated */
 } fs_dust_out;
 /* Apply MODEL.md §7 with threshold mstar to a fragment list (dustfree.c). */
-fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
-                      uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
+fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                      fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
 /* fs_dustfree, with the result copied back over the list (it fits: at most
  * one fragment per particle, n members): what the models call. */
-fs_status fs_dustfree_in_place(uint32_t *nfrag, uint32_t *start, uint32_t *member,
-                               uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
+fs_status fs_dustfree_in_place(fs_frags *fr, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                               fs_error *e);
 /* The automatic threshold from a fragment-size histogram (counts by mass):
  * with 10 logarithmic bins per decade and f(m) the density per unit mass, the
  * chunk peak is the bin of largest m^2 f(m) (most mass); m* is the lower edge

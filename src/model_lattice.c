@@ -148,7 +148,7 @@ static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out
                               fs_error *e)
 {
     lat_state *s = sp;
-    return fs_dustfree_in_place(&s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
+    return fs_dustfree_in_place(&s->fr, mstar, rng, o, e);
 }
 
 static fs_status lat_check(void *sp, fs_error *e)

@@ -154,7 +154,7 @@ typedef struct off_state {
     fs_params p;
     int threads;
     fs_off pk;
-    fs_ofrags fr;
+    fs_frags fr;
     double shift[3];        /* knife offsets of the last cut */
     uint32_t *order;
     double *body, *out;     /* one fragment */
@@ -173,7 +173,7 @@ static void off_destroy(void *sp)
     free(s->pk.x);
     free(s->pk.y);
     free(s->pk.z);
-    fs_ofrags_free(&s->fr);
+    fs_frags_free(&s->fr);
     free(s->order);
     free(s->body);
     free(s->out);
@@ -429,7 +429,7 @@ static fs_status off_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out
                               fs_error *e)
 {
     off_state *s = sp;
-    return fs_dustfree_in_place(&s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
+    return fs_dustfree_in_place(&s->fr, mstar, rng, o, e);
 }
 
 static fs_status off_check(void *sp, fs_error *e)

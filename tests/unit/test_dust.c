@@ -7,13 +7,22 @@
 
 #include <math.h>
 
-static void check_transform(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
-                            uint32_t mstar, uint64_t seed)
+/* A fragment list over the test's arrays (which fs_dustfree only reads). */
+static fs_frags list_of(uint32_t nfrag, uint32_t *start, uint32_t *member)
 {
-    fs_dust_out o = {0};
+    fs_frags in = {.nfrag = nfrag, .cap = start[nfrag], .start = start, .member = member};
+    return in;
+}
+
+static void check_transform(uint32_t nfrag, uint32_t *start, uint32_t *member, uint32_t mstar,
+                            uint64_t seed)
+{
+    fs_dust_out d = {0};
+    const fs_frags in = list_of(nfrag, start, member);
     fs_error e;
     fs_rng r = fs_rng_key(seed, 0, FS_RNG_TEST, 3);
-    assert_int_equal(fs_dustfree(nfrag, start, member, mstar, &r, &o, &e), FS_OK);
+    assert_int_equal(fs_dustfree(&in, mstar, &r, &d, &e), FS_OK);
+    const fs_frags o = d.fr; /* the list it made */
     const uint32_t n = start[nfrag];
     assert_int_equal(o.start[o.nfrag], n); /* mass conserved exactly */
     uint32_t nchunk = 0, mmin = UINT32_MAX;
@@ -48,13 +57,13 @@ static void check_transform(uint32_t nfrag, const uint32_t *start, const uint32_
         }
         assert_true(found);
     }
-    assert_true(dupmass == o.removed);
-    assert_true(left + o.removed == dust);
+    assert_true(dupmass == d.removed);
+    assert_true(left + d.removed == dust);
     if (nchunk)
         assert_true(left < mmin); /* the stopping rule */
     else
-        assert_true(o.removed == 0);
-    fs_dust_out_free(&o);
+        assert_true(d.removed == 0);
+    fs_dust_out_free(&d);
 }
 
 static void transform_by_hand(void **st)
@@ -72,15 +81,16 @@ static void transform_by_hand(void **st)
     /* exactly one duplication (of the 10 or the 12: the 20 is heavier than the dust) */
     fs_dust_out o = {0};
     fs_error e;
+    const fs_frags in = list_of(10, start, member);
     fs_rng r = fs_rng_key(1, 0, FS_RNG_TEST, 3);
-    assert_int_equal(fs_dustfree(10, start, member, 5, &r, &o, &e), FS_OK);
+    assert_int_equal(fs_dustfree(&in, 5, &r, &o, &e), FS_OK);
     assert_true(o.duplicated == 1);
     assert_true(o.removed == 10 || o.removed == 12);
     fs_dust_out_free(&o);
     /* no chunks: nothing changes */
     r = fs_rng_key(1, 0, FS_RNG_TEST, 3);
-    assert_int_equal(fs_dustfree(10, start, member, 100, &r, &o, &e), FS_OK);
-    assert_true(o.duplicated == 0 && o.nfrag == 10);
+    assert_int_equal(fs_dustfree(&in, 100, &r, &o, &e), FS_OK);
+    assert_true(o.duplicated == 0 && o.fr.nfrag == 10);
     fs_dust_out_free(&o);
 }
 

@@ -107,7 +107,7 @@ static void against_reference(void **st)
         assert_true(pk.n > 500);
         const double shifts[2][3] = {{0, 0, 0}, {1.37, 2.9, 0.61}};
         for (int k = 0; k < 2; k++) {
-            fs_ofrags f1 = {0}, f2 = {0};
+            fs_frags f1 = {0}, f2 = {0};
             fs_error e;
             assert_int_equal(fs_off_fragment(&pk, 4, shifts[k], 1e-8, 1, &f1, &e), FS_OK);
             assert_int_equal(fs_off_fragment(&pk, 4, shifts[k], 1e-8, 2, &f2, &e), FS_OK);
@@ -143,8 +143,8 @@ static void against_reference(void **st)
                 assert_int_equal(size, b - a);
             }
             free(root);
-            fs_ofrags_free(&f1);
-            fs_ofrags_free(&f2);
+            fs_frags_free(&f1);
+            fs_frags_free(&f2);
         }
         free(pk.x);
         free(pk.y);
@@ -178,7 +178,7 @@ static void agrees_with_lattice_engine(void **st)
         int32_t ls[3] = {s, (s + 1) % 4, (s + 2) % 4};
         double os[3] = {s + 0.5, (s + 1) % 4 + 0.5, (s + 2) % 4 + 0.5};
         fs_frags lf = {0};
-        fs_ofrags of = {0};
+        fs_frags of = {0};
         assert_int_equal(fs_lat_fragment(&lat, 4, ls, 1, &lf, NULL, &e), FS_OK);
         assert_int_equal(fs_off_fragment(&pk, 4, os, 1e-8, 1, &of, &e), FS_OK);
         assert_int_equal(lf.nfrag, of.nfrag);
@@ -193,7 +193,7 @@ static void agrees_with_lattice_engine(void **st)
         free(ma);
         free(mb);
         fs_frags_free(&lf);
-        fs_ofrags_free(&of);
+        fs_frags_free(&of);
     }
     fs_lat_free(&lat);
     free(x), free(y), free(z), free(pk.x), free(pk.y), free(pk.z);

@@ -78,7 +78,7 @@ static void used_uniformly(int dim)
     uint32_t *member = dim == 3 ? member3 : member2;
     uint32_t m = dim == 3 ? 4 : 3;
     uint32_t start[2] = {0, m};
-    fs_frags fr = {1, m, start, member, NULL};
+    fs_frags fr = {.nfrag = 1, .cap = m, .start = start, .member = member};
     const int32_t L = 16, ny = dim == 3 ? L : 1;
     int n = fs_rot_lattice_count(dim);
     int32_t top[256];
