@@ -128,7 +128,18 @@ typedef struct fs_run fs_run;
 /* Create the run directory p->out, write `params` and the initial packing's row.
  * Fails with FS_EINVAL, writing nothing, when a parameter or the directory is bad. */
 fs_status fs_run_create(const fs_params *p, fs_run **out, fs_error *e);
-/* Continue the run in directory dir from its last checkpoint. threads > 0 overrides. */
+/* What may be changed when a run is continued: only keys that do not
+ * determine the results (the rest comes from the checkpoint). */
+typedef struct fs_resume_opts {
+    int64_t threads;   /* 1 .. 1024: worker threads; 0: the checkpoint's setting */
+    int64_t check;     /* 0 or 1: --check off or on from now; -1: the checkpoint's setting */
+} fs_resume_opts;
+void fs_resume_opts_default(fs_resume_opts *o);   /* threads 0, check -1: change nothing */
+/* Continue the run in directory dir from its last checkpoint, with the
+ * overrides o (NULL: none); FS_EINVAL for an override out of its range. */
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
+                             fs_error *e);
+/* fs_run_resume_with with only threads overridden (when threads > 0). */
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e);
 /* Do one cycle (fragment, sediment, observe; checkpoint when due). */
 fs_status fs_run_step(fs_run *r, fs_error *e);

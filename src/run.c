@@ -303,9 +303,33 @@ fail:
     return st;
 }
 
+void fs_resume_opts_default(fs_resume_opts *o)
+{
+    o->threads = 0;
+    o->check = -1;
+}
+
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e)
 {
+    fs_resume_opts o;
+    fs_resume_opts_default(&o);
+    o.threads = threads > 0 ? threads : 0;
+    return fs_run_resume_with(dir, &o, out, e);
+}
+
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
+                             fs_error *e)
+{
     *out = NULL;
+    fs_resume_opts none;
+    fs_resume_opts_default(&none);
+    if (!o)
+        o = &none;
+    if (o->threads < 0 || o->threads > 1024)
+        return fs_fail(e, FS_EINVAL, "resume: threads must be in [0, 1024], got %" PRId64,
+                       o->threads);
+    if (o->check < -1 || o->check > 1)
+        return fs_fail(e, FS_EINVAL, "resume: check must be -1, 0 or 1, got %" PRId64, o->check);
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
@@ -316,8 +340,11 @@ fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error
         goto fail;
     snprintf(r->p.out, sizeof r->p.out, "%s", dir);
     snprintf(r->dir, sizeof r->dir, "%s", dir);
-    if (threads > 0)
-        r->p.threads = threads;
+    /* The overrides change how the run goes on, never its results. */
+    if (o->threads > 0)
+        r->p.threads = o->threads;
+    if (o->check >= 0)
+        r->p.check = o->check;
     r->model = fs_model_find(r->p.model);
     if (!r->model || fs_params_validate(&r->p, e)) {
         st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);

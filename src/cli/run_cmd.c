@@ -2,8 +2,6 @@
  * run, loop over the cycles with a progress display, stop cleanly on SIGINT or
  * SIGTERM (checkpoint, exit 130), and print the summary. */
 #include "cli.h"
-#include "internal.h"
-#include "run_internal.h"
 
 #include <inttypes.h>
 #include <signal.h>
@@ -159,9 +157,11 @@ int fs_cmd_run(int argc, char **argv)
                             "checkpoint; only --threads and --check may be given with it\n");
             return 2;
         }
-        st = fs_run_resume(resume, threads_override, &r, &e);
-        if (!st && check_override >= 0)
-            r->p.check = check_override;
+        fs_resume_opts ro;
+        fs_resume_opts_default(&ro);
+        ro.threads = threads_override;
+        ro.check = check_override;
+        st = fs_run_resume_with(resume, &ro, &r, &e);
     } else {
         if (config && fs_params_load(&p, config, &e)) {
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);

@@ -153,6 +153,56 @@ static void crash_and_resume(void **st)
     }
 }
 
+/* Resume with overrides through the API: threads and check change, the
+ * results do not; an override out of range is FS_EINVAL and runs nothing. */
+static void resume_with_overrides(void **st)
+{
+    (void)st;
+    char a[256], b[256];
+    fs_test_tmpdir(a, sizeof a, "rwA");
+    fs_test_tmpdir(b, sizeof b, "rwB");
+    fs_params p;
+    params(&p, "lattice2d", 64, 8, 3000, 9, 4, a);
+    p.checkpoint_every = 3;
+    fs_test_run_all(&p);
+    snprintf(p.out, sizeof p.out, "%s", b);
+    fs_run *r;
+    fs_error e;
+    assert_int_equal(fs_run_create(&p, &r, &e), FS_OK);
+    for (int i = 0; i < 4; i++)
+        assert_int_equal(fs_run_step(r, &e), FS_OK);
+    fs_run_destroy(r);
+    fs_resume_opts o;
+    fs_resume_opts_default(&o);
+    assert_true(o.threads == 0 && o.check == -1);
+    o.check = 2;
+    assert_int_equal(fs_run_resume_with(b, &o, &r, &e), FS_EINVAL);
+    assert_null(r);
+    assert_non_null(strstr(e.msg, "check"));
+    o.check = 1;
+    o.threads = -1;
+    assert_int_equal(fs_run_resume_with(b, &o, &r, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "threads"));
+    o.threads = 2;
+    if (fs_run_resume_with(b, &o, &r, &e))
+        fail_msg("resume: %s", e.msg);
+    assert_int_equal(fs_run_cycle(r), 3);
+    assert_int_equal(fs_run_params(r)->threads, 2);
+    assert_int_equal(fs_run_params(r)->check, 1);
+    while (!fs_run_done(r))
+        assert_int_equal(fs_run_step(r, &e), FS_OK); /* checked after every cycle */
+    assert_int_equal(fs_run_finish(r, &e), FS_OK);
+    fs_run_destroy(r);
+    fs_test_same_results(a, b);
+    /* no overrides: the checkpoint's settings (check stays on, as recorded) */
+    assert_int_equal(fs_run_resume_with(b, NULL, &r, &e), FS_OK);
+    assert_int_equal(fs_run_params(r)->check, 1);
+    assert_true(fs_run_done(r));
+    fs_run_destroy(r);
+    fs_test_rmrf(a);
+    fs_test_rmrf(b);
+}
+
 static void run_directory_contract(void **st)
 {
     (void)st;
@@ -231,6 +281,7 @@ int main(void)
         cmocka_unit_test(initial_heights),
         cmocka_unit_test(deterministic_and_thread_independent),
         cmocka_unit_test(crash_and_resume),
+        cmocka_unit_test(resume_with_overrides),
         cmocka_unit_test(run_directory_contract),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
