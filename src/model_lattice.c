@@ -148,7 +148,7 @@ static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out
                               fs_error *e)
 {
     lat_state *s = sp;
-    return fs_dustfree_in_place(&s->fr.nfrag, s->fr.start, s->fr.member, mstar, rng, o, e);
+    return fs_dustfree_in_place(&s->fr, mstar, rng, o, e);
 }
 
 static fs_status lat_check(void *sp, fs_error *e)
@@ -256,19 +256,49 @@ static int64_t lat_count(void *sp)
 }
 
 const fs_model fs_model_lattice3d = {
-    "lattice3d", 3, 1, 1.0,
-    "one of the 24 proper rotations of the cube, equally likely",
-    "falls by whole lattice steps until its first vertical contact (or the ground)",
-    "nearest-neighbour sites (6 in 3D), periodic in x and y",
-    NULL, lat_create3, lat_load3, lat_save, lat_fragment, lat_sediment, lat_dustfree, lat_check,
-    lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
+    .info = {
+        .name = "lattice3d",
+        .dim = 3,
+        .lattice = 1,
+        .particle_volume = 1.0,
+        .rotation = "one of the 24 proper rotations of the cube, equally likely",
+        .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
+        .contact = "nearest-neighbour sites (6 in 3D), periodic in x and y",
+    },
+    .validate = NULL,
+    .create = lat_create3,
+    .load = lat_load3,
+    .save = lat_save,
+    .fragment = lat_fragment,
+    .sediment = lat_sediment,
+    .dustfree = lat_dustfree,
+    .check = lat_check,
+    .write_xyz = lat_write_xyz,
+    .set_threads = lat_set_threads,
+    .count = lat_count,
+    .destroy = lat_destroy,
 };
 
 const fs_model fs_model_lattice2d = {
-    "lattice2d", 2, 1, 1.0,
-    "one of the 4 rotations of the square in the x-z plane, equally likely",
-    "falls by whole lattice steps until its first vertical contact (or the ground)",
-    "nearest-neighbour sites (4 in 2D), periodic in x",
-    NULL, lat_create2, lat_load2, lat_save, lat_fragment, lat_sediment, lat_dustfree, lat_check,
-    lat_write_xyz, lat_set_threads, lat_count, lat_destroy,
+    .info = {
+        .name = "lattice2d",
+        .dim = 2,
+        .lattice = 1,
+        .particle_volume = 1.0,
+        .rotation = "one of the 4 rotations of the square in the x-z plane, equally likely",
+        .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
+        .contact = "nearest-neighbour sites (4 in 2D), periodic in x",
+    },
+    .validate = NULL,
+    .create = lat_create2,
+    .load = lat_load2,
+    .save = lat_save,
+    .fragment = lat_fragment,
+    .sediment = lat_sediment,
+    .dustfree = lat_dustfree,
+    .check = lat_check,
+    .write_xyz = lat_write_xyz,
+    .set_threads = lat_set_threads,
+    .count = lat_count,
+    .destroy = lat_destroy,
 };

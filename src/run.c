@@ -80,8 +80,9 @@ static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
 
 static double h0_of(const fs_run *r)
 {
-    double area = r->model->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
-    return (double)r->p.N * r->model->particle_volume / area;
+    const fs_model_info *m = &r->model->info;
+    double area = m->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
+    return (double)r->p.N * m->particle_volume / area;
 }
 
 /* Record the cut of the current packing as row t (then, for the dust-free
@@ -186,11 +187,14 @@ static fs_status write_params(fs_run *r, fs_error *e)
     struct tm tmv;
     char when[64];
     strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", gmtime_r(&now, &tmv));
+    /* The model's description as this run uses it (its contact rule holds eps-c). */
+    const fs_model_info *m = &r->model->info;
+    char contact[512];
+    fs_model_contact_rule(m, &r->p, contact, sizeof contact);
     n += (size_t)snprintf(text + n, sizeof text - n,
                           "# version = %s\n# commit = %s\n# host = %s\n# start = %s\n"
                           "# model-rotation = %s\n# model-settle = %s\n# model-contact = %s\n",
-                          FS_VERSION, FS_GIT_COMMIT, host, when, r->model->rotation,
-                          r->model->settle, r->model->contact);
+                          FS_VERSION, FS_GIT_COMMIT, host, when, m->rotation, m->settle, contact);
     char path[FS_PATH_MAX + 32];
     fs_path_join(path, sizeof path, r->dir, "params");
     return fs_write_atomic(path, text, n, e);
@@ -300,9 +304,33 @@ fail:
     return st;
 }
 
+void fs_resume_opts_default(fs_resume_opts *o)
+{
+    o->threads = 0;
+    o->check = -1;
+}
+
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e)
 {
+    fs_resume_opts o;
+    fs_resume_opts_default(&o);
+    o.threads = threads > 0 ? threads : 0;
+    return fs_run_resume_with(dir, &o, out, e);
+}
+
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
+                             fs_error *e)
+{
     *out = NULL;
+    fs_resume_opts none;
+    fs_resume_opts_default(&none);
+    if (!o)
+        o = &none;
+    if (o->threads < 0 || o->threads > 1024)
+        return fs_fail(e, FS_EINVAL, "resume: threads must be in [0, 1024], got %" PRId64,
+                       o->threads);
+    if (o->check < -1 || o->check > 1)
+        return fs_fail(e, FS_EINVAL, "resume: check must be -1, 0 or 1, got %" PRId64, o->check);
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
@@ -313,8 +341,11 @@ fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error
         goto fail;
     snprintf(r->p.out, sizeof r->p.out, "%s", dir);
     snprintf(r->dir, sizeof r->dir, "%s", dir);
-    if (threads > 0)
-        r->p.threads = threads;
+    /* The overrides change how the run goes on, never its results. */
+    if (o->threads > 0)
+        r->p.threads = o->threads;
+    if (o->check >= 0)
+        r->p.check = o->check;
     r->model = fs_model_find(r->p.model);
     if (!r->model || fs_params_validate(&r->p, e)) {
         st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);
@@ -439,7 +470,7 @@ const fs_params *fs_run_params(const fs_run *r)
 
 int fs_run_is_lattice(const fs_run *r)
 {
-    return r->model->lattice;
+    return r->model->info.lattice;
 }
 
 int64_t fs_run_cycle(const fs_run *r)
