@@ -13,6 +13,7 @@ add_library(fragsed_core STATIC
   cluster.c
   observe.c
   checkpoint.c
+  parse.c
   xyz.c
   model.c
   model_lattice.c

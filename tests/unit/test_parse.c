@@ -1,0 +1,125 @@
+/* test_parse.c: the number parser (parse.c): ranges, junk, overflow, empty
+ * strings, NaN and infinities, and messages that name what was parsed. */
+#include "testutil.h"
+#include "parse.h"
+
+#include <math.h>
+
+static void i64_accepts(void **st)
+{
+    (void)st;
+    fs_error e;
+    int64_t v = 0;
+    assert_int_equal(fs_parse_i64("42", 0, 100, "k", &v, &e), FS_OK);
+    assert_int_equal(v, 42);
+    assert_int_equal(fs_parse_i64("  -7 \t\n", -10, 10, "k", &v, &e), FS_OK);
+    assert_int_equal(v, -7);
+    assert_int_equal(fs_parse_i64("+3", 0, 10, "k", &v, &e), FS_OK);
+    assert_int_equal(v, 3);
+    assert_int_equal(fs_parse_i64("-9223372036854775808", INT64_MIN, INT64_MAX, "k", &v, &e),
+                     FS_OK);
+    assert_true(v == INT64_MIN);
+    assert_int_equal(fs_parse_i64("9223372036854775807", INT64_MIN, INT64_MAX, "k", &v, &e),
+                     FS_OK);
+    assert_true(v == INT64_MAX);
+    /* the bounds themselves are inside */
+    assert_int_equal(fs_parse_i64("1", 1, 5, "k", &v, &e), FS_OK);
+    assert_int_equal(fs_parse_i64("5", 1, 5, "k", &v, &e), FS_OK);
+}
+
+static void i64_rejects(void **st)
+{
+    (void)st;
+    const char *bad[] = {"", "   ", "abc", "12abc", "1 2", "1.5", "1e3", "0x10", "--1",
+                         "9223372036854775808", "-9223372036854775809",
+                         "99999999999999999999", "0", "6", "-1"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        fs_error e;
+        int64_t v = 1234;
+        if (fs_parse_i64(bad[i], 1, 5, "--ell", &v, &e) != FS_EINVAL)
+            fail_msg("'%s' accepted", bad[i]);
+        assert_int_equal(v, 1234); /* untouched */
+        assert_non_null(strstr(e.msg, "--ell must be an integer in [1, 5]"));
+        char got[64];
+        snprintf(got, sizeof got, "got '%s'", bad[i]);
+        assert_non_null(strstr(e.msg, got));
+    }
+    fs_error e;
+    int64_t v;
+    assert_int_equal(fs_parse_i64(NULL, 1, 5, "x", &v, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "x must be an integer in [1, 5], got ''"));
+    /* a NULL error is allowed */
+    assert_int_equal(fs_parse_i64("z", 1, 5, "x", &v, NULL), FS_EINVAL);
+}
+
+static void u64_range(void **st)
+{
+    (void)st;
+    fs_error e;
+    uint64_t v = 0;
+    assert_int_equal(fs_parse_u64("18446744073709551615", 0, UINT64_MAX, "seed", &v, &e), FS_OK);
+    assert_true(v == UINT64_MAX);
+    assert_int_equal(fs_parse_u64(" 17 ", 0, UINT64_MAX, "seed", &v, &e), FS_OK);
+    assert_true(v == 17);
+    const char *bad[] = {"", "-1", "+1", " -0", "18446744073709551616", "1.0", "x", "3"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        v = 99;
+        if (fs_parse_u64(bad[i], 0, 2, "seed", &v, &e) != FS_EINVAL)
+            fail_msg("'%s' accepted", bad[i]);
+        assert_true(v == 99);
+        assert_non_null(strstr(e.msg, "seed must be an integer in [0, 2], got '"));
+    }
+    assert_int_equal(fs_parse_u64("1", 0, UINT64_MAX, "seed", &v, &e), FS_OK);
+    assert_int_equal(fs_parse_u64("x", 0, UINT64_MAX, "seed", &v, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "seed must be an integer in [0, 18446744073709551615]"));
+}
+
+static void f64_accepts(void **st)
+{
+    (void)st;
+    fs_error e;
+    double v = 0;
+    assert_int_equal(fs_parse_f64("0.25", 0, 1, "dphi", &v, &e), FS_OK);
+    assert_true(v == 0.25);
+    assert_int_equal(fs_parse_f64(" -1.5e2 \n", -1e3, 0, "z", &v, &e), FS_OK);
+    assert_true(v == -150);
+    assert_int_equal(fs_parse_f64("1", 0, 1, "dphi", &v, &e), FS_OK);
+    assert_int_equal(fs_parse_f64("1e-300", 0, 1, "dphi", &v, &e), FS_OK);
+    /* an unbounded range */
+    assert_int_equal(fs_parse_f64("1e300", -INFINITY, INFINITY, "x", &v, &e), FS_OK);
+    assert_true(v == 1e300);
+}
+
+static void f64_rejects(void **st)
+{
+    (void)st;
+    const char *bad[] = {"", " ", "abc", "1.5x", "1 2", "nan", "NAN", "-nan", "inf",
+                         "-inf", "Infinity", "1e999", "-1e999", "1e-999", "2", "-0.1"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        fs_error e;
+        double v = 7;
+        if (fs_parse_f64(bad[i], 0, 1, "--eps-c", &v, &e) != FS_EINVAL)
+            fail_msg("'%s' accepted", bad[i]);
+        assert_true(v == 7);
+        assert_non_null(strstr(e.msg, "--eps-c must be a number in [0, 1], got '"));
+    }
+    /* NaN and infinities stay refused with an infinite range */
+    fs_error e;
+    double v;
+    assert_int_equal(fs_parse_f64("inf", -INFINITY, INFINITY, "x", &v, &e), FS_EINVAL);
+    assert_int_equal(fs_parse_f64("nan", -INFINITY, INFINITY, "x", &v, &e), FS_EINVAL);
+    assert_int_equal(fs_parse_f64(NULL, 0, 1, "dphi", &v, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "dphi must be a number in [0, 1], got ''"));
+    assert_int_equal(fs_parse_f64("5", 1e-6, 1, "dphi", &v, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "dphi must be a number in [1e-06, 1], got '5'"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(i64_accepts), cmocka_unit_test(i64_rejects),
+        cmocka_unit_test(u64_range),   cmocka_unit_test(f64_accepts),
+        cmocka_unit_test(f64_rejects),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
