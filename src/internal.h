@@ -157,11 +157,6 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
                                const int32_t *dep_z, const uint32_t *dep_size, uint32_t nfrag,
                                fs_error *e);
 
-/* Extended XYZ of a lattice packing (site centres). */
-fs_status fs_lat_write_xyz(const fs_lat *pk, FILE *f, const char *comment);
-/* Read sites from an extended XYZ file written by fs_lat_write_xyz (or by hand). */
-fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e);
-
 /* ------------------------------------------- off-lattice packings (spheres, disks) */
 
 /* Centres of N spheres (3D) or disks (2D, y = 0) of diameter 1; x, y in [0, L). */

@@ -3,7 +3,9 @@
  * columns (y = 0) and the rotations of the square in the x-z plane.
  */
 #include "internal.h"
+#include "xyz.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -56,6 +58,96 @@ static lat_state *lat_new(const fs_params *p, int dim)
     return s;
 }
 
+/* ------------------------------------------------------ extended XYZ */
+
+/* A coordinate of a site centre: must be an integer plus one half. */
+static int site_of(double v, int32_t *out)
+{
+    double s = v - 0.5;
+    double r = (double)(int64_t)(s < 0 ? s - 0.5 : s + 0.5);
+    if (s < -1e9 || s > 2e9 || (s - r) > 1e-6 || (r - s) > 1e-6)
+        return -1;
+    *out = (int32_t)r;
+    return 0;
+}
+
+/* Sites from the rows of an extended XYZ file (site centres; in 2D y is
+ * ignored), checked here: integer + 1/2, not taller than N + 1024. */
+static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32_t *y,
+                           int32_t *z, int dim, fs_error *e)
+{
+    long long n = (long long)xf->n;
+    for (long long i = 0; i < n; i++) {
+        double a = xf->pos[3 * i], b = xf->pos[3 * i + 1], c = xf->pos[3 * i + 2];
+        if (dim == 2)
+            b = 0.5; /* the 2D plane: y is ignored */
+        if (site_of(a, &x[i]) || site_of(b, &y[i]) || site_of(c, &z[i]))
+            return fs_fail(e, FS_EINVAL,
+                           "init: %s:%lld: a lattice site centre has coordinates integer + 0.5, "
+                           "got (%g, %g, %g)", path, i + 3, a, b, c);
+        if (z[i] >= (int32_t)n + 1024)
+            return fs_fail(e, FS_EINVAL,
+                           "init: %s:%lld: height %d above N + 1024 = %lld: a packing of N "
+                           "particles is never that tall (the model's packings stay below N)",
+                           path, i + 3, z[i], n + 1024);
+    }
+    return FS_OK;
+}
+
+/* --init PATH: the packing of an extended XYZ file (as lat_xyz_write writes it,
+ * or by hand). */
+static fs_status lat_xyz_read(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
+    const fs_xyz_rules rules = {1, 1000000000, NULL};
+    fs_xyz xf;
+    fs_error sub;
+    fs_status st = fs_xyz_read(f, path, &rules, &xf, &sub);
+    fclose(f);
+    if (st)
+        return fs_fail(e, st, "init: %s", sub.msg);
+    size_t n = (size_t)xf.n;
+    int32_t *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *z = malloc(n * sizeof *z);
+    if (!x || !y || !z)
+        st = fs_fail(e, FS_ENOMEM, "init: out of memory for %zu particles", n);
+    if (!st)
+        st = lat_sites(path, &xf, x, y, z, dim, e);
+    if (!st)
+        st = fs_lat_alloc(pk, dim, L, (uint32_t)n, e);
+    if (!st && (st = fs_lat_from_sites(pk, x, y, z, &sub))) {
+        fs_lat_free(pk);
+        st = fs_fail(e, FS_EINVAL, "init: %s: %s", path, sub.msg);
+    }
+    fs_xyz_free(&xf);
+    free(x);
+    free(y);
+    free(z);
+    return st;
+}
+
+/* Site centres (x + 1/2, y + 1/2, z + 1/2), y = 0 in 2D; the cell is as tall
+ * as the highest column. */
+static fs_status lat_xyz_write(const fs_lat *pk, FILE *f, const char *comment)
+{
+    int32_t hmax = 0;
+    for (uint32_t c = 0; c < pk->ncol; c++)
+        if (pk->colstart[c + 1] > pk->colstart[c] && pk->z[pk->colstart[c + 1] - 1] + 1 > hmax)
+            hmax = pk->z[pk->colstart[c + 1] - 1] + 1;
+    const fs_xyz_header h = {pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0,
+                             comment ? comment : ""};
+    fs_xyz_writer w;
+    fs_status st = fs_xyz_write_begin(&w, f, &h);
+    for (uint32_t c = 0; c < pk->ncol && !st; c++) {
+        double x = (double)(c % (uint32_t)pk->L) + 0.5;
+        double y = pk->dim == 3 ? (double)(c / (uint32_t)pk->L) + 0.5 : 0;
+        for (uint32_t i = pk->colstart[c]; i < pk->colstart[c + 1] && !st; i++)
+            st = fs_xyz_write_row(&w, x, y, (double)pk->z[i] + 0.5);
+    }
+    return st ? st : fs_xyz_write_end(&w);
+}
+
 static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e)
 {
     lat_state *s = lat_new(p, dim);
@@ -71,7 +163,7 @@ static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e
                 fs_lat_needle(&s->pk);
         }
     } else {
-        st = fs_lat_read_xyz(p->init, dim, (int32_t)p->L, &s->pk, e);
+        st = lat_xyz_read(p->init, dim, (int32_t)p->L, &s->pk, e);
     }
     if (!st)
         st = lat_buffers(s, e);
@@ -242,7 +334,7 @@ static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
     /* Output in canonical (sorted) form; the cycles are over, and sorting
      * twice changes nothing, so a resumed run writes the same bytes. */
     fs_lat_sort_columns(&s->pk, s->threads);
-    return fs_lat_write_xyz(&s->pk, f, comment);
+    return lat_xyz_write(&s->pk, f, comment);
 }
 
 static void lat_set_threads(void *sp, int threads)

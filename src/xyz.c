@@ -1,148 +1,325 @@
-/* xyz.c: extended XYZ (OVITO, ASE) for lattice packings: site centres
- * (x + 1/2, y + 1/2, z + 1/2), y = 0 in 2D.  Writing formats integers by hand,
- * since printf dominates the cost of a 10^7-particle file.
+/* xyz.c: extended XYZ, the format of every packing and cluster file: one
+ * reader (count, comment line, rows laid out by Properties) with one set of
+ * messages, and one buffered writer whose bytes printf's %.17g defines.
  */
-#include "internal.h"
+#include "xyz.h"
+#include "parse.h"
 
-#include <errno.h>
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-static char *put_half(char *p, int32_t v)
+/* ------------------------------------------------------------- reading */
+
+/* One line of any length without its line break; -1 at the end of the file. */
+static long get_line(FILE *f, char **line, size_t *cap)
 {
-    /* v + 0.5 for v >= 0 */
-    char tmp[16];
+    ssize_t len = getline(line, cap, f);
+    if (len < 0)
+        return -1;
+    while (len > 0 && ((*line)[len - 1] == '\n' || (*line)[len - 1] == '\r'))
+        (*line)[--len] = '\0';
+    return (long)len;
+}
+
+static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
+                            uint64_t *n, char **line, size_t *cap, fs_error *e)
+{
+    if (get_line(f, line, cap) < 0)
+        return fs_fail(e, FS_EINVAL, "%s:1: empty file: line 1 must be the number of particles",
+                       name);
+    fs_error sub;
+    if (fs_parse_u64(*line, nmin, nmax, "line 1 (the number of particles)", n, &sub))
+        return fs_fail(e, FS_EINVAL, "%s:1: %s", name, sub.msg);
+    return FS_OK;
+}
+
+fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
+                            uint64_t *n, fs_error *e)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    fs_status st = count_line(f, name, nmin, nmax, n, &line, &cap, e);
+    free(line);
+    return st;
+}
+
+/* Where key=value's value starts in the comment line, and its length. */
+static const char *find_value(const char *comment, const char *key, size_t *len)
+{
+    size_t kl = strlen(key);
+    for (const char *p = comment; (p = strstr(p, key)) != NULL; p += kl) {
+        if ((p != comment && p[-1] != ' ' && p[-1] != '\t') || p[kl] != '=')
+            continue;
+        const char *v = p + kl + 1;
+        if (*v == '"') {
+            v++;
+            const char *q = strchr(v, '"');
+            if (!q)
+                return NULL;
+            *len = (size_t)(q - v);
+        } else {
+            *len = strcspn(v, " \t\r\n");
+        }
+        return v;
+    }
+    return NULL;
+}
+
+int fs_xyz_comment_value(const char *comment, const char *key, char *out, size_t n)
+{
+    size_t len;
+    const char *v = find_value(comment, key, &len);
+    if (!v || len >= n)
+        return 0;
+    memcpy(out, v, len);
+    out[len] = '\0';
+    return 1;
+}
+
+/* The column layout from Properties=name:type:count:...: the first column of
+ * pos:?:3, the column of the rules' integer property, the number of columns. */
+static fs_status layout(const char *name, char *val, const fs_xyz_rules *r, int *cpos,
+                        int *cprop, int *ncols, fs_error *e)
+{
+    int col = 0;
+    *cpos = *cprop = -1;
+    char *save = NULL;
+    for (char *tok = strtok_r(val, ":", &save); tok; tok = strtok_r(NULL, ":", &save)) {
+        char *type = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
+        int64_t k;
+        if (!type || !cnt || fs_parse_i64(cnt, 1, 1000, "count", &k, NULL) || col + k > 10000)
+            return fs_fail(e, FS_EINVAL, "%s:2: Properties must be name:type:count triples "
+                           "with counts in [1, 1000], at %s", name, tok);
+        if (!strcmp(tok, "pos") && k == 3 && *cpos < 0)
+            *cpos = col;
+        for (const char *const *nm = r->int_names; nm && *nm && *cprop < 0; nm++)
+            if (!strcmp(tok, *nm) && k == 1 && (type[0] == 'I' || type[0] == 'i'))
+                *cprop = col;
+        col += (int)k;
+    }
+    *ncols = col;
+    if (*cpos < 0)
+        return fs_fail(e, FS_EINVAL, "%s:2: Properties has no pos:R:3 column", name);
+    return FS_OK;
+}
+
+/* Lattice=, pbc= and Properties= of the comment line. */
+static fs_status header(const char *name, const fs_xyz_rules *r, fs_xyz *x, int *cpos,
+                        int *cprop, fs_error *e)
+{
+    char val[1024];
+    if (fs_xyz_comment_value(x->comment, "Lattice", val, sizeof val)) {
+        double *m = x->cell;
+        x->has_cell = sscanf(val, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &m[0], &m[1], &m[2],
+                             &m[3], &m[4], &m[5], &m[6], &m[7], &m[8]) == 9;
+    }
+    if (fs_xyz_comment_value(x->comment, "pbc", val, sizeof val)) {
+        char fl[3];
+        x->has_pbc = sscanf(val, " %c %c %c", &fl[0], &fl[1], &fl[2]) == 3;
+        for (int a = 0; a < 3 && x->has_pbc; a++) {
+            x->pbc[a] = fl[a] == 'T' || fl[a] == 't';
+            x->has_pbc = x->pbc[a] || fl[a] == 'F' || fl[a] == 'f';
+        }
+    }
+    *cpos = 1;
+    *cprop = -1;
+    x->ncols = 4;
+    size_t len;
+    const char *v = find_value(x->comment, "Properties", &len);
+    if (!v)
+        return FS_OK;
+    char *props = malloc(len + 1);
+    if (!props)
+        return fs_fail(e, FS_ENOMEM, "out of memory reading %s", name);
+    memcpy(props, v, len);
+    props[len] = '\0';
+    fs_status st = layout(name, props, r, cpos, cprop, &x->ncols, e);
+    free(props);
+    return st;
+}
+
+/* Particle i from its line: the ncols blank-separated columns. */
+static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cprop, fs_xyz *x,
+                     fs_error *e)
+{
+    static const char *axis[3] = {"x", "y", "z"};
+    unsigned long long ln = (unsigned long long)i + 3;
+    char *save = NULL, *tok = strtok_r(line, " \t", &save);
+    int c = 0;
+    for (; tok && c < x->ncols; tok = strtok_r(NULL, " \t", &save), c++) {
+        if (c >= cpos && c < cpos + 3) {
+            if (fs_parse_f64(tok, -DBL_MAX, DBL_MAX, "", &x->pos[3 * i + (c - cpos)], NULL))
+                return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: %s "
+                               "must be a finite number, got '%.40s'", name, ln, ln,
+                               (unsigned long long)i + 1, (unsigned long long)x->n,
+                               axis[c - cpos], tok);
+        } else if (c == cprop) {
+            if (fs_parse_i64(tok, INT64_MIN, INT64_MAX, "", &x->prop[i], NULL))
+                return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: "
+                               "column %d must be an integer, got '%.40s'", name, ln, ln,
+                               (unsigned long long)i + 1, (unsigned long long)x->n, c + 1, tok);
+        }
+    }
+    if (c < x->ncols)
+        return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: expected %d "
+                       "columns (species x y z%s), found %d", name, ln, ln,
+                       (unsigned long long)i + 1, (unsigned long long)x->n, x->ncols,
+                       x->ncols > 4 ? " ..." : "", c);
+    return FS_OK;
+}
+
+static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
+                      char **line, size_t *cap, fs_error *e)
+{
+    int cpos, cprop;
+    fs_status st = header(name, r, x, &cpos, &cprop, e);
+    if (st)
+        return st;
+    if (x->n > SIZE_MAX / (3 * sizeof(double)) - 1)
+        return fs_fail(e, FS_ENOMEM, "out of memory for %llu particles reading %s",
+                       (unsigned long long)x->n, name);
+    x->pos = malloc((size_t)(x->n + 1) * 3 * sizeof(double));
+    if (cprop >= 0)
+        x->prop = malloc((size_t)(x->n + 1) * sizeof(int64_t));
+    if (!x->pos || (cprop >= 0 && !x->prop))
+        return fs_fail(e, FS_ENOMEM, "out of memory for %llu particles reading %s",
+                       (unsigned long long)x->n, name);
+    for (uint64_t i = 0; i < x->n; i++) {
+        if (get_line(f, line, cap) < 0)
+            return fs_fail(e, FS_EINVAL, "%s:%llu: the file ends after %llu particle lines, "
+                           "the header says %llu", name, (unsigned long long)i + 3,
+                           (unsigned long long)i, (unsigned long long)x->n);
+        if ((st = row(name, *line, i, cpos, cprop, x, e)))
+            return st;
+    }
+    return FS_OK;
+}
+
+fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
+                      fs_error *e)
+{
+    memset(x, 0, sizeof *x);
+    char *line = NULL;
+    size_t cap = 0;
+    fs_status st = count_line(f, name, r->nmin, r->nmax, &x->n, &line, &cap, e);
+    if (!st && get_line(f, &line, &cap) < 0)
+        st = fs_fail(e, FS_EINVAL, "%s:2: missing comment line", name);
+    if (!st && !(x->comment = strdup(line)))
+        st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", name);
+    if (!st)
+        st = body(f, name, r, x, &line, &cap, e);
+    free(line);
+    if (st)
+        fs_xyz_free(x);
+    return st;
+}
+
+void fs_xyz_free(fs_xyz *x)
+{
+    free(x->pos);
+    free(x->prop);
+    free(x->comment);
+    x->pos = NULL;
+    x->prop = NULL;
+    x->comment = NULL;
+}
+
+/* ------------------------------------------------------------- writing */
+
+static char *put_u64(char *p, uint64_t u)
+{
+    char tmp[24];
     int n = 0;
-    uint32_t u = (uint32_t)v;
     do {
         tmp[n++] = (char)('0' + u % 10);
         u /= 10;
     } while (u);
     while (n)
         *p++ = tmp[--n];
-    *p++ = '.';
-    *p++ = '5';
     return p;
 }
 
-fs_status fs_lat_write_xyz(const fs_lat *pk, FILE *f, const char *comment)
+/* v as %.17g writes it.  An integer or an integer plus one half below 1e15 in
+ * magnitude is exact in a double and printed in full by %.17g, so it is
+ * formatted by hand; -0 and everything else go through snprintf. */
+static char *put_num(char *p, double v)
 {
-    int32_t hmax = 0;
-    for (uint32_t c = 0; c < pk->ncol; c++)
-        if (pk->colstart[c + 1] > pk->colstart[c] && pk->z[pk->colstart[c + 1] - 1] + 1 > hmax)
-            hmax = pk->z[pk->colstart[c + 1] - 1] + 1;
-    fprintf(f, "%u\n", pk->n);
-    fprintf(f,
-            "Lattice=\"%d 0 0 0 %d 0 0 0 %d\" Properties=species:S:1:pos:R:3 pbc=\"%s\" %s\n",
-            pk->L, pk->ny, hmax > 0 ? hmax : 1, pk->dim == 3 ? "T T F" : "T F F",
-            comment ? comment : "");
-    char buf[1 << 16];
-    size_t used = 0;
-    for (uint32_t c = 0; c < pk->ncol; c++) {
-        int32_t x = (int32_t)(c % (uint32_t)pk->L), y = (int32_t)(c / (uint32_t)pk->L);
-        for (uint32_t i = pk->colstart[c]; i < pk->colstart[c + 1]; i++) {
-            if (used > sizeof buf - 64) {
-                if (fwrite(buf, 1, used, f) != used)
-                    return FS_EIO;
-                used = 0;
+    double a = fabs(v);
+    if (a < 1e15 && !(v == 0 && signbit(v))) {
+        double t = 2 * a;
+        uint64_t k2 = (uint64_t)t;
+        if ((double)k2 == t) {
+            if (v < 0)
+                *p++ = '-';
+            p = put_u64(p, k2 >> 1);
+            if (k2 & 1) {
+                *p++ = '.';
+                *p++ = '5';
             }
-            char *p = buf + used;
-            *p++ = 'X';
-            *p++ = ' ';
-            p = put_half(p, x);
-            *p++ = ' ';
-            if (pk->dim == 3)
-                p = put_half(p, y);
-            else
-                *p++ = '0';
-            *p++ = ' ';
-            p = put_half(p, pk->z[i]);
-            *p++ = '\n';
-            used = (size_t)(p - buf);
+            return p;
         }
     }
-    if (used && fwrite(buf, 1, used, f) != used)
-        return FS_EIO;
+    return p + snprintf(p, 32, "%.17g", v);
+}
+
+fs_status fs_xyz_write_begin(fs_xyz_writer *w, FILE *f, const fs_xyz_header *h)
+{
+    w->f = f;
+    w->radius = h->radius;
+    w->used = 0;
+    fprintf(f, "%llu\n", (unsigned long long)h->n);
+    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3%s "
+            "pbc=\"%s\"%s%s\n", h->cell[0], h->cell[1], h->cell[2],
+            h->radius ? ":radius:R:1" : "", h->dim == 3 ? "T T F" : "T F F",
+            h->comment ? " " : "", h->comment ? h->comment : "");
     return ferror(f) ? FS_EIO : FS_OK;
 }
 
-/* A coordinate of a site centre: must be an integer plus one half. */
-static int site_of(double v, int32_t *out)
+fs_status fs_xyz_write_row(fs_xyz_writer *w, double x, double y, double z)
 {
-    double s = v - 0.5;
-    double r = (double)(int64_t)(s < 0 ? s - 0.5 : s + 0.5);
-    if (s < -1e9 || s > 2e9 || (s - r) > 1e-6 || (r - s) > 1e-6)
-        return -1;
-    *out = (int32_t)r;
-    return 0;
+    /* a row is at most 2 + 3 * 25 + 4 + 1 bytes */
+    if (w->used > sizeof w->buf - 128) {
+        if (fwrite(w->buf, 1, w->used, w->f) != w->used)
+            return FS_EIO;
+        w->used = 0;
+    }
+    char *p = w->buf + w->used;
+    *p++ = 'X';
+    *p++ = ' ';
+    p = put_num(p, x);
+    *p++ = ' ';
+    p = put_num(p, y);
+    *p++ = ' ';
+    p = put_num(p, z);
+    if (w->radius) {
+        memcpy(p, " 0.5", 4);
+        p += 4;
+    }
+    *p++ = '\n';
+    w->used = (size_t)(p - w->buf);
+    return FS_OK;
 }
 
-fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e)
+fs_status fs_xyz_write_end(fs_xyz_writer *w)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
-    char line[4096];
-    long long n = -1;
-    fs_status st = FS_OK;
-    int32_t *x = NULL, *y = NULL, *z = NULL;
-    if (!fgets(line, sizeof line, f) || sscanf(line, "%lld", &n) != 1 || n < 1 ||
-        n > 1000000000) {
-        st = fs_fail(e, FS_EINVAL,
-                     "init: %s:1: expected the number of particles (1 .. 1e9)", path);
-        goto done;
-    }
-    if (!fgets(line, sizeof line, f)) {
-        st = fs_fail(e, FS_EINVAL, "init: %s:2: missing comment line", path);
-        goto done;
-    }
-    x = malloc((size_t)n * sizeof *x);
-    y = malloc((size_t)n * sizeof *y);
-    z = malloc((size_t)n * sizeof *z);
-    if (!x || !y || !z) {
-        st = fs_fail(e, FS_ENOMEM, "init: out of memory for %lld particles", n);
-        goto done;
-    }
-    for (long long i = 0; i < n; i++) {
-        char sp[32];
-        double a, b, c;
-        if (!fgets(line, sizeof line, f) ||
-            sscanf(line, "%31s %lf %lf %lf", sp, &a, &b, &c) != 4) {
-            st = fs_fail(e, FS_EINVAL, "init: %s:%lld: expected 'species x y z' (%lld of %lld)",
-                         path, i + 3, i + 1, n);
-            goto done;
-        }
-        if (dim == 2)
-            b = 0.5; /* the 2D plane: y is ignored */
-        if (site_of(a, &x[i]) || site_of(b, &y[i]) || site_of(c, &z[i])) {
-            st = fs_fail(e, FS_EINVAL,
-                         "init: %s:%lld: a lattice site centre has coordinates integer + 0.5, "
-                         "got (%g, %g, %g)", path, i + 3, a, b, c);
-            goto done;
-        }
-        if (z[i] >= (int32_t)n + 1024) {
-            st = fs_fail(e, FS_EINVAL,
-                         "init: %s:%lld: height %d above N + 1024 = %lld: a packing of N "
-                         "particles is never that tall (the model's packings stay below N)",
-                         path, i + 3, z[i], n + 1024);
-            goto done;
-        }
-    }
-    st = fs_lat_alloc(pk, dim, L, (uint32_t)n, e);
-    if (st)
-        goto done;
-    {
-        fs_error sub;
-        st = fs_lat_from_sites(pk, x, y, z, &sub);
-        if (st) {
-            fs_lat_free(pk);
-            st = fs_fail(e, FS_EINVAL, "init: %s: %s", path, sub.msg);
-        }
-    }
-done:
-    free(x);
-    free(y);
-    free(z);
-    fclose(f);
+    if (w->used && fwrite(w->buf, 1, w->used, w->f) != w->used)
+        return FS_EIO;
+    w->used = 0;
+    return ferror(w->f) ? FS_EIO : FS_OK;
+}
+
+fs_status fs_xyz_write(FILE *f, const fs_xyz_header *h, const double *pos)
+{
+    fs_xyz_writer *w = malloc(sizeof *w);
+    if (!w)
+        return FS_ENOMEM;
+    fs_status st = fs_xyz_write_begin(w, f, h);
+    for (uint64_t i = 0; i < h->n && !st; i++)
+        st = fs_xyz_write_row(w, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    if (!st)
+        st = fs_xyz_write_end(w);
+    free(w);
     return st;
 }
