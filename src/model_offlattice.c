@@ -7,6 +7,7 @@
 #include "internal.h"
 #include "sdd.h"
 #include "sdd2.h"
+#include "xyz.h"
 
 #include <errno.h>
 #include <math.h>
@@ -232,6 +233,7 @@ static void take_sediment(off_state *s)
     s->sed_is_packing = 1;
 }
 
+static fs_status init_count(const char *path, uint32_t *n, fs_error *e);
 static fs_status read_positions(off_state *s, const char *path, fs_error *e);
 
 static fs_status off_create(const fs_params *p, const engine *eng, void **out, fs_error *e)
@@ -240,19 +242,8 @@ static fs_status off_create(const fs_params *p, const engine *eng, void **out, f
     off_state *s;
     fs_status st;
     int is_file = strcmp(p->init, "dense") && strcmp(p->init, "needle");
-    if (is_file) {
-        /* The count is the file's: read it first. */
-        FILE *f = fopen(p->init, "r");
-        long long cnt = 0;
-        if (!f)
-            return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", p->init, strerror(errno));
-        int ok = fscanf(f, "%lld", &cnt) == 1 && cnt >= 1 && cnt <= 1000000000;
-        fclose(f);
-        if (!ok)
-            return fs_fail(e, FS_EINVAL,
-                           "init: %s:1: expected the number of particles (1 .. 1e9)", p->init);
-        n = (uint32_t)cnt;
-    }
+    if (is_file && (st = init_count(p->init, &n, e)))
+        return st; /* the count is the file's: read it first */
     if ((st = off_new(p, eng, n, &s, e)))
         return st;
     if (!strcmp(p->init, "dense")) {
@@ -301,38 +292,59 @@ static fs_status fill_sediment(off_state *s, fs_error *e)
     return FS_OK;
 }
 
+/* --init PATH, first pass: the number of particles, which sizes the state. */
+static fs_status init_count(const char *path, uint32_t *n, fs_error *e)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
+    uint64_t cnt;
+    fs_error sub;
+    fs_status st = fs_xyz_read_count(f, path, 1, 1000000000, &cnt, &sub);
+    fclose(f);
+    if (st)
+        return fs_fail(e, st, "init: %s", sub.msg);
+    *n = (uint32_t)cnt;
+    return FS_OK;
+}
+
+/* The centres of an extended XYZ file, wrapped into the cell [0, L) (y = 0 in
+ * 2D); resting on or above the floor, not taller than N + 1024. */
+static fs_status place_positions(off_state *s, const char *path, const fs_xyz *xf, fs_error *e)
+{
+    for (uint32_t i = 0; i < s->pk.n; i++) {
+        double a = xf->pos[3 * i], b = xf->pos[3 * i + 1], c = xf->pos[3 * i + 2];
+        if (c < 0.5 - 1e-9 || c > (double)s->pk.n + 1024)
+            return fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with 1/2 <= z "
+                           "<= N + 1024, got (%g, %g, %g)", path, i + 3, a, b, c);
+        a = fmod(a, s->pk.L);
+        b = fmod(b, s->pk.L);
+        a = a < 0 ? a + s->pk.L : a;
+        b = b < 0 ? b + s->pk.L : b;
+        a = a >= s->pk.L ? a - s->pk.L : a; /* -1e-300 + L rounds to L */
+        b = b >= s->pk.L ? b - s->pk.L : b;
+        s->pk.x[i] = a;
+        s->pk.y[i] = s->pk.dim == 2 ? 0 : b; /* 2D: the x-z plane */
+        s->pk.z[i] = c;
+    }
+    return FS_OK;
+}
+
 static fs_status read_positions(off_state *s, const char *path, fs_error *e)
 {
     FILE *f = fopen(path, "r");
     if (!f)
         return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
-    char line[4096];
-    fs_status st = FS_OK;
-    if (!fgets(line, sizeof line, f) || !fgets(line, sizeof line, f))
-        st = fs_fail(e, FS_EINVAL, "init: %s: missing header lines", path);
-    for (uint32_t i = 0; i < s->pk.n && !st; i++) {
-        char sp[32];
-        double a, b, c;
-        if (!fgets(line, sizeof line, f) || sscanf(line, "%31s %lf %lf %lf", sp, &a, &b, &c) != 4)
-            st = fs_fail(e, FS_EINVAL, "init: %s:%u: expected 'species x y z' (%u of %u)", path,
-                         i + 3, i + 1, s->pk.n);
-        else if (!isfinite(a) || !isfinite(b) || !isfinite(c) || c < 0.5 - 1e-9 ||
-                 c > (double)s->pk.n + 1024)
-            st = fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with 1/2 <= z <= "
-                         "N + 1024, got (%g, %g, %g)", path, i + 3, a, b, c);
-        else {
-            a = fmod(a, s->pk.L);
-            b = fmod(b, s->pk.L);
-            a = a < 0 ? a + s->pk.L : a;
-            b = b < 0 ? b + s->pk.L : b;
-            a = a >= s->pk.L ? a - s->pk.L : a; /* -1e-300 + L rounds to L */
-            b = b >= s->pk.L ? b - s->pk.L : b;
-            s->pk.x[i] = a;
-            s->pk.y[i] = s->pk.dim == 2 ? 0 : b; /* 2D: the x-z plane */
-            s->pk.z[i] = c;
-        }
-    }
+    /* the count of the first pass: the state holds that many particles */
+    const fs_xyz_rules rules = {s->pk.n, s->pk.n, NULL};
+    fs_xyz xf;
+    fs_error rd;
+    fs_status st = fs_xyz_read(f, path, &rules, &xf, &rd);
     fclose(f);
+    if (st)
+        return fs_fail(e, st, "init: %s", rd.msg);
+    st = place_positions(s, path, &xf, e);
+    fs_xyz_free(&xf);
     if (st)
         return st;
     double dmin;
@@ -525,15 +537,14 @@ static fs_status off_write_xyz(void *sp, FILE *f, const char *comment)
     for (uint32_t i = 0; i < s->pk.n; i++)
         if (s->pk.z[i] + 0.5 > hmax)
             hmax = s->pk.z[i] + 0.5;
-    fprintf(f, "%u\n", s->pk.n);
-    fprintf(f,
-            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3:radius:R:1 "
-            "pbc=\"%s\" %s\n",
-            s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax),
-            s->pk.dim == 3 ? "T T F" : "T F F", comment ? comment : "");
-    for (uint32_t i = 0; i < s->pk.n; i++)
-        fprintf(f, "X %.17g %.17g %.17g 0.5\n", s->pk.x[i], s->pk.y[i], s->pk.z[i]);
-    return ferror(f) ? FS_EIO : FS_OK;
+    const fs_xyz_header h = {s->pk.n, s->pk.dim,
+                             {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)}, 1,
+                             comment ? comment : ""};
+    fs_xyz_writer w;
+    fs_status st = fs_xyz_write_begin(&w, f, &h);
+    for (uint32_t i = 0; i < s->pk.n && !st; i++)
+        st = fs_xyz_write_row(&w, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
+    return st ? st : fs_xyz_write_end(&w);
 }
 
 static void off_set_threads(void *sp, int threads)

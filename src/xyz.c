@@ -312,14 +312,9 @@ fs_status fs_xyz_write_end(fs_xyz_writer *w)
 
 fs_status fs_xyz_write(FILE *f, const fs_xyz_header *h, const double *pos)
 {
-    fs_xyz_writer *w = malloc(sizeof *w);
-    if (!w)
-        return FS_ENOMEM;
-    fs_status st = fs_xyz_write_begin(w, f, h);
+    fs_xyz_writer w;
+    fs_status st = fs_xyz_write_begin(&w, f, h);
     for (uint64_t i = 0; i < h->n && !st; i++)
-        st = fs_xyz_write_row(w, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-    if (!st)
-        st = fs_xyz_write_end(w);
-    free(w);
-    return st;
+        st = fs_xyz_write_row(&w, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    return st ? st : fs_xyz_write_end(&w);
 }
