@@ -2,6 +2,7 @@
  * shell:n, a cluster from an extended XYZ file), and Haar-random rotations.
  * Body-frame coordinates always have their centre of mass at the origin. */
 #include "sdd.h"
+#include "xyz.h"
 
 #include <errno.h>
 #include <math.h>
@@ -173,67 +174,35 @@ fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error 
         return fs_fail(e, FS_EINVAL,
                        "--shape %s: not a known shape (sphere, hexapod:n, shell:n) and not a "
                        "readable file: %s", path, strerror(errno));
-    char line[4096];
-    fs_status st = FS_OK;
-    long n = 0;
-    if (!fgets(line, sizeof line, f)) {
-        st = fs_fail(e, FS_EINVAL, "%s: empty file (line 1 must be the sphere count)", path);
-        goto done;
-    }
-    line[strcspn(line, "\r\n")] = 0;
-    {
-        char *end;
-        errno = 0;
-        n = strtol(line, &end, 10);
-        while (*end == ' ' || *end == '\t')
-            end++;
-        if (errno || end == line || *end || n < 1 || n > CL_MAX_FILE) {
-            st = fs_fail(e, FS_EINVAL, "%s line 1: the sphere count must be an integer in "
-                         "[1, %d]", path, CL_MAX_FILE);
-            goto done;
-        }
-    }
-    if (!fgets(line, sizeof line, f)) {
-        st = fs_fail(e, FS_EINVAL, "%s: missing comment line 2", path);
-        goto done;
-    }
-    st = cl_alloc(c, (int)n, e);
-    if (st)
-        goto done;
-    for (long k = 0; k < n; k++) {
-        if (!fgets(line, sizeof line, f)) {
-            st = fs_fail(e, FS_EINVAL, "%s: %ld sphere lines announced, only %ld found", path,
-                         n, k);
-            goto done;
-        }
-        char sp[64];
-        double x, y, z;
-        int used = 0;
-        if (sscanf(line, "%63s %lf %lf %lf %n", sp, &x, &y, &z, &used) != 4 ||
-            !isfinite(x) || !isfinite(y) || !isfinite(z) ||
-            fabs(x) > 1e6 || fabs(y) > 1e6 || fabs(z) > 1e6) {
-            st = fs_fail(e, FS_EINVAL, "%s line %ld: expected `S x y z` with finite "
-                         "coordinates of magnitude <= 1e6", path, k + 3);
-            goto done;
-        }
-        c->xyz[3 * k] = x;
-        c->xyz[3 * k + 1] = y;
-        c->xyz[3 * k + 2] = z;
-    }
-    if (n > 1 && n <= 20000) {
-        double d = cl_min_dist(c->xyz, (int)n);
-        if (d < 1 - 1e-9) {
-            st = fs_fail(e, FS_EINVAL, "%s: two spheres overlap (centre distance %.12g < 1)",
-                         path, d);
-            goto done;
-        }
-    }
-    cl_center(c->xyz, (int)n);
-done:
+    const fs_xyz_rules rules = {1, CL_MAX_FILE, NULL};
+    fs_xyz xf;
+    fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
     fclose(f);
     if (st)
-        fs_sdd_cluster_free(c);
-    return st;
+        return st;
+    long n = (long)xf.n;
+    for (long k = 0; k < n && !st; k++) {
+        const double *q = xf.pos + 3 * k;
+        if (fabs(q[0]) > 1e6 || fabs(q[1]) > 1e6 || fabs(q[2]) > 1e6)
+            st = fs_fail(e, FS_EINVAL, "%s:%ld: sphere %ld: coordinates must be of magnitude "
+                         "<= 1e6, got (%g, %g, %g)", path, k + 3, k + 1, q[0], q[1], q[2]);
+    }
+    if (!st && n > 1 && n <= 20000) {
+        double d = cl_min_dist(xf.pos, (int)n);
+        if (d < 1 - 1e-9)
+            st = fs_fail(e, FS_EINVAL, "%s: two spheres overlap (centre distance %.12g < 1)",
+                         path, d);
+    }
+    if (st) {
+        fs_xyz_free(&xf);
+        return st;
+    }
+    c->xyz = xf.pos; /* the cluster owns the positions from here */
+    c->m = (int)n;
+    xf.pos = NULL;
+    fs_xyz_free(&xf);
+    cl_center(c->xyz, c->m);
+    return FS_OK;
 }
 
 void fs_sdd_haar_rotation(fs_rng *r, double R[9])
