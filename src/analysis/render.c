@@ -8,6 +8,8 @@
  * tile the plane like the chapter's lattice pictures); 3D lattice sites are
  * drawn as spheres of diameter 1, which shows the pores better than cubes. */
 #include "render.h"
+#include "parse.h"
+#include "xyz.h"
 
 #include <errno.h>
 #include <math.h>
@@ -46,33 +48,6 @@ void fs_rn_image_free(fs_rn_image *img)
 
 /* ------------------------------------------------------------ reading */
 
-/* Value of key=... in the comment line (quoted or bare), copied into out. */
-static int comment_value(const char *line, const char *key, char *out, size_t n)
-{
-    size_t kl = strlen(key);
-    for (const char *p = line; (p = strstr(p, key)) != NULL; p += kl) {
-        if ((p != line && p[-1] != ' ' && p[-1] != '\t') || p[kl] != '=')
-            continue;
-        const char *v = p + kl + 1;
-        size_t len;
-        if (*v == '"') {
-            v++;
-            const char *q = strchr(v, '"');
-            if (!q)
-                return 0;
-            len = (size_t)(q - v);
-        } else {
-            len = strcspn(v, " \t\r\n");
-        }
-        if (len >= n)
-            return 0;
-        memcpy(out, v, len);
-        out[len] = '\0';
-        return 1;
-    }
-    return 0;
-}
-
 /* ell from the `params` file beside the packing (a run directory), else 0:
  * fragsed run does not repeat ell in the XYZ comment line. */
 static int64_t ell_from_params(const char *xyz)
@@ -100,122 +75,31 @@ static int64_t ell_from_params(const char *xyz)
     return ell > 0 ? (int64_t)ell : 0;
 }
 
-fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
+/* What the comment line and the positions tell: the model, ell, the
+ * dimension, lattice or not, the cell (the particles' extent without Lattice=). */
+static void rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *p)
 {
-    memset(p, 0, sizeof *p);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "%s: cannot open (%s)", path, strerror(errno));
-    char *line = NULL;
-    size_t cap = 0;
-    fs_status st = FS_OK;
-    long long n = -1;
-    if (getline(&line, &cap, f) <= 0 || sscanf(line, "%lld", &n) != 1 || n < 0 || n > (1LL << 40)) {
-        st = fs_fail(e, FS_EINVAL, "%s line 1: expected the number of particles", path);
-        goto out;
-    }
-    if (getline(&line, &cap, f) <= 0) {
-        st = fs_fail(e, FS_EINVAL, "%s line 2: missing comment line", path);
-        goto out;
-    }
     char val[1024];
     p->Lx = p->Ly = p->Lz = NAN;
-    if (comment_value(line, "Lattice", val, sizeof val)) {
-        double m[9];
-        if (sscanf(val, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &m[0], &m[1], &m[2], &m[3], &m[4],
-                   &m[5], &m[6], &m[7], &m[8]) == 9) {
-            p->Lx = m[0];
-            p->Ly = m[4];
-            p->Lz = m[8];
-        }
+    if (xf->has_cell) {
+        p->Lx = xf->cell[0];
+        p->Ly = xf->cell[4];
+        p->Lz = xf->cell[8];
     }
-    if (comment_value(line, "model", val, sizeof val))
-        {
+    if (fs_xyz_comment_value(xf->comment, "model", val, sizeof val)) {
         size_t l = strlen(val) < sizeof p->model ? strlen(val) : sizeof p->model - 1;
         memcpy(p->model, val, l);
         p->model[l] = '\0';
     }
-    if (comment_value(line, "ell", val, sizeof val))
-        p->ell = strtoll(val, NULL, 10);
-    /* Column layout from Properties (default species:S:1:pos:R:3). */
-    int cpos = 1, cprop = -1, ncols = 4;
-    if (comment_value(line, "Properties", val, sizeof val)) {
-        int col = 0;
-        cpos = -1;
-        char *save = NULL;
-        for (char *tok = strtok_r(val, ":", &save); tok; tok = strtok_r(NULL, ":", &save)) {
-            char *type = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
-            if (!type || !cnt)
-                break;
-            int k = atoi(cnt);
-            if (!strcmp(tok, "pos") && k == 3)
-                cpos = col;
-            else if ((!strcmp(tok, "fragment") || !strcmp(tok, "cluster") || !strcmp(tok, "frag")) &&
-                     k == 1 && (type[0] == 'I' || type[0] == 'i'))
-                cprop = col;
-            col += k;
-        }
-        ncols = col;
-        if (cpos < 0) {
-            st = fs_fail(e, FS_EINVAL, "%s line 2: Properties has no pos:R:3 column", path);
-            goto out;
-        }
-    }
-    p->n = (size_t)n;
-    p->x = malloc((p->n + 1) * sizeof(double));
-    p->y = malloc((p->n + 1) * sizeof(double));
-    p->z = malloc((p->n + 1) * sizeof(double));
-    if (cprop >= 0)
-        p->prop = malloc((p->n + 1) * sizeof(int64_t));
-    if (!p->x || !p->y || !p->z || (cprop >= 0 && !p->prop)) {
-        st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
-        goto out;
-    }
-    double ymin = INFINITY, ymax = -INFINITY;
-    for (size_t i = 0; i < p->n; i++) {
-        if (getline(&line, &cap, f) <= 0) {
-            st = fs_fail(e, FS_EINVAL, "%s: %zu particle lines, the header says %lld", path, i, n);
-            goto out;
-        }
-        char *s = line;
-        double v[3];
-        int got = 0;
-        for (int c = 0; c < ncols; c++) {
-            while (*s == ' ' || *s == '\t')
-                s++;
-            char *end;
-            if (c >= cpos && c < cpos + 3) {
-                v[c - cpos] = strtod(s, &end);
-                if (end == s)
-                    break;
-                got++;
-            } else if (c == cprop) {
-                p->prop[i] = strtoll(s, &end, 10);
-                if (end == s)
-                    break;
-                got++;
-            } else {
-                end = s + strcspn(s, " \t\r\n");
-                if (end == s)
-                    break;
-            }
-            s = end;
-        }
-        if (got != 3 + (cprop >= 0) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
-            st = fs_fail(e, FS_EINVAL, "%s line %zu: expected %d columns with a position", path, i + 3,
-                         ncols);
-            goto out;
-        }
-        p->x[i] = v[0];
-        p->y[i] = v[1];
-        p->z[i] = v[2];
-        if (v[1] < ymin)
-            ymin = v[1];
-        if (v[1] > ymax)
-            ymax = v[1];
-    }
+    if (fs_xyz_comment_value(xf->comment, "ell", val, sizeof val))
+        (void)fs_parse_i64(val, INT64_MIN, INT64_MAX, "ell", &p->ell, NULL);
     if (p->ell == 0)
         p->ell = ell_from_params(path);
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < p->n; i++) {
+        ymin = fmin(ymin, p->y[i]);
+        ymax = fmax(ymax, p->y[i]);
+    }
     p->lattice = strncmp(p->model, "lattice", 7) == 0;
     size_t ml = strlen(p->model);
     if (ml >= 2 && !strcmp(p->model + ml - 2, "2d"))
@@ -241,12 +125,43 @@ fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
         p->Lx = xm > 0 ? xm : 1;
         p->Ly = ym > 0 ? ym : 1;
     }
-out:
-    free(line);
+}
+
+fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
+{
+    memset(p, 0, sizeof *p);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "%s: cannot open (%s)", path, strerror(errno));
+    /* an integer column of one of these names colours by fragment */
+    static const char *const prop_names[] = {"fragment", "cluster", "frag", NULL};
+    const fs_xyz_rules rules = {0, (uint64_t)1 << 40, prop_names};
+    fs_xyz xf;
+    fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
     fclose(f);
     if (st)
+        return st;
+    p->n = (size_t)xf.n;
+    p->x = malloc((p->n + 1) * sizeof(double));
+    p->y = malloc((p->n + 1) * sizeof(double));
+    p->z = malloc((p->n + 1) * sizeof(double));
+    if (xf.prop) {
+        p->prop = xf.prop; /* the packing owns the column from here */
+        xf.prop = NULL;
+    }
+    if (!p->x || !p->y || !p->z) {
+        fs_xyz_free(&xf);
         fs_rn_packing_free(p);
-    return st;
+        return fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
+    }
+    for (size_t i = 0; i < p->n; i++) {
+        p->x[i] = xf.pos[3 * i];
+        p->y[i] = xf.pos[3 * i + 1];
+        p->z[i] = xf.pos[3 * i + 2];
+    }
+    rn_describe(&xf, path, p);
+    fs_xyz_free(&xf);
+    return FS_OK;
 }
 
 /* ---------------------------------------------------------- fragments */
