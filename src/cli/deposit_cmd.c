@@ -9,6 +9,7 @@
 #include "rng.h"
 #include "sdd.h"
 #include "sdd2.h"
+#include "xyz.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -151,6 +152,8 @@ static double dep_clock(clockid_t id)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* packing.xyz: 3D centres pos[3n]; the cell is as tall as the highest sphere
+ * top (not rounded, unlike a run's packing.xyz) and there is no comment. */
 static int dep_write_xyz(const char *path, const double *pos, size_t n, double L)
 {
     FILE *f = fopen(path, "w");
@@ -160,16 +163,13 @@ static int dep_write_xyz(const char *path, const double *pos, size_t n, double L
     for (size_t i = 0; i < n; i++)
         if (pos[3 * i + 2] + 0.5 > H)
             H = pos[3 * i + 2] + 0.5;
-    fprintf(f, "%zu\n", n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" "
-               "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T F\"\n", L, L, H);
-    for (size_t i = 0; i < n; i++)
-        fprintf(f, "X %.17g %.17g %.17g 0.5\n", pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-    int ok = !ferror(f);
+    const fs_xyz_header h = {n, 3, {L, L, H}, 1, NULL};
+    int ok = fs_xyz_write(f, &h, pos) == FS_OK;
     ok = (fclose(f) == 0) && ok;
     return ok;
 }
 
+/* The same for --dim 2: disks pos[2n] as (x, z), written with y = 0. */
 static int dep_write_xyz2(const char *path, const double *pos, size_t n, double L)
 {
     FILE *f = fopen(path, "w");
@@ -179,12 +179,12 @@ static int dep_write_xyz2(const char *path, const double *pos, size_t n, double 
     for (size_t i = 0; i < n; i++)
         if (pos[2 * i + 1] + 0.5 > H)
             H = pos[2 * i + 1] + 0.5;
-    fprintf(f, "%zu\n", n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 1 0 0 0 %.17g\" "
-               "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T F F\"\n", L, H);
-    for (size_t i = 0; i < n; i++)
-        fprintf(f, "X %.17g 0 %.17g 0.5\n", pos[2 * i], pos[2 * i + 1]);
-    int ok = !ferror(f);
+    const fs_xyz_header h = {n, 2, {L, 1, H}, 1, NULL};
+    fs_xyz_writer w;
+    fs_status st = fs_xyz_write_begin(&w, f, &h);
+    for (size_t i = 0; i < n && !st; i++)
+        st = fs_xyz_write_row(&w, pos[2 * i], 0, pos[2 * i + 1]);
+    int ok = (st ? st : fs_xyz_write_end(&w)) == FS_OK;
     ok = (fclose(f) == 0) && ok;
     return ok;
 }
