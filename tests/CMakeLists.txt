@@ -38,6 +38,8 @@ set(FS_UNIT_TESTS
   test_sdd2
   test_sweep
   test_model
+  test_parse
+  test_xyz
 )
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
