@@ -16,6 +16,7 @@
 #include "run_internal.h"
 
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 #include <zlib.h>
 
@@ -75,6 +76,10 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     char path[FS_PATH_MAX + 32];
     fs_path_join(path, sizeof path, r->dir, FS_CHECKPOINT_NAME);
     fs_fault_torn_write("checkpoint.write", r->t, path, b.data, b.len);
+    if (fs_fault_fails("checkpoint.write", r->t)) {
+        fs_buf_free(&b);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(ENOSPC));
+    }
     st = fs_write_atomic(path, b.data, b.len, e);
     fs_buf_free(&b);
     return st;

@@ -46,6 +46,12 @@ void fs_fault_point(const char *name, int64_t k)
         act(action);
 }
 
+int fs_fault_fails(const char *name, int64_t k)
+{
+    const char *action = armed(name, k);
+    return action && !strcmp(action, "enospc");
+}
+
 void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data,
                          size_t n)
 {

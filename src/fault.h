@@ -20,6 +20,7 @@
  *   kill-group  SIGKILL to this process's group (a sweep and all its jobs)
  *   int-parent  SIGINT to the parent process (a job interrupting its sweep)
  *   kill-parent SIGKILL to the parent process (a sweep killed under its jobs)
+ *   enospc      (where the point can fail) fail as a full disk would
  */
 #ifndef FS_FAULT_H
 #define FS_FAULT_H
@@ -29,6 +30,9 @@
 #include <stddef.h>
 
 void fs_fault_point(const char *name, int64_t k);
+/* 1 when the point is armed with the action enospc: the caller then fails
+ * with ENOSPC as if the disk were full. */
+int fs_fault_fails(const char *name, int64_t k);
 /* At a point inside an atomic write of data[n] to path: when armed, leave the
  * first half of it in path.tmp (the temporary file, as a crash mid-write
  * would), then act. */

@@ -6,6 +6,7 @@
  */
 #include "fs_version.h"
 #include "fault.h"
+#include "lock.h"
 #include "run_internal.h"
 
 #include <dirent.h>
@@ -261,6 +262,22 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
     return st;
 }
 
+/* Remove what a failed fs_run_create wrote into dir (which it found empty),
+ * and dir itself when it made it. */
+static void remove_partial(const char *dir, int made)
+{
+    static const char *const names[] = {"params",        "cycles.csv",     "packing-0.xyz",
+                                        "params.tmp",    "cycles.csv.tmp", "packing-0.xyz.tmp",
+                                        "checkpoint",    "checkpoint.tmp", "lock"};
+    char path[FS_PATH_MAX + 32];
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        fs_path_join(path, sizeof path, dir, names[i]);
+        unlink(path);
+    }
+    if (made)
+        rmdir(dir);
+}
+
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
 {
     *out = NULL;
@@ -272,6 +289,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
+    r->lock_fd = -1;
+    int made = 0; /* 1: this call created the directory */
     double t0 = fs_now();
     r->p = *pin;
     r->model = fs_model_find(pin->model);
@@ -283,10 +302,14 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     r->p.N = r->model->count(r->state);
     if (r->p.dust_free && (st = dust_threshold_given(r, e)))
         goto fail;
-    if (mkdir(r->dir, 0777) != 0 && errno != EEXIST) {
+    if (mkdir(r->dir, 0777) == 0)
+        made = 1;
+    else if (errno != EEXIST) {
         st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
         goto fail;
     }
+    if ((st = fs_lock_dir(r->dir, &r->lock_fd, e)))
+        goto fail;
     if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
         (r->p.save_initial && (st = write_packing(r, "packing-0.xyz", e))))
         goto fail;
@@ -300,6 +323,10 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     *out = r;
     return FS_OK;
 fail:
+    /* Nothing half-written: before the first checkpoint the directory is not
+     * a run, and a rerun must find it as it was (empty, or not there). */
+    if (r->lock_fd >= 0)
+        remove_partial(r->dir, made);
     fs_run_destroy(r);
     return st;
 }
@@ -318,6 +345,17 @@ fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error
     return fs_run_resume_with(dir, &o, out, e);
 }
 
+/* The lock of a directory to resume; one that is not a directory is reported
+ * as the checkpoint reader would report it. */
+static fs_status lock_for_resume(const char *dir, int *fd, fs_error *e)
+{
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return fs_fail(e, FS_EINVAL, "resume: %s is not a resumable run (%s)", dir,
+                       stat(dir, &sb) != 0 ? strerror(errno) : "not a directory");
+    return fs_lock_dir(dir, fd, e);
+}
+
 fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
                              fs_error *e)
 {
@@ -334,9 +372,12 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
+    r->lock_fd = -1;
     uint8_t *blob = NULL;
     fs_cursor c;
-    fs_status st = fs_checkpoint_read(dir, r, &c, &blob, e);
+    fs_status st = lock_for_resume(dir, &r->lock_fd, e);
+    if (!st)
+        st = fs_checkpoint_read(dir, r, &c, &blob, e);
     if (st)
         goto fail;
     snprintf(r->p.out, sizeof r->p.out, "%s", dir);
@@ -460,6 +501,7 @@ void fs_run_destroy(fs_run *r)
     free(r->hist);
     free(r->whist);
     fs_dust_out_free(&r->dust);
+    fs_lock_release(r->lock_fd);
     free(r);
 }
 

@@ -22,6 +22,7 @@ struct fs_run {
     uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;
     fs_dust_out dust;         /* scratch of the dust-free variant */
+    int lock_fd;              /* DIR/lock, held for the life of the run (-1: none) */
 };
 
 fs_status fs_checkpoint_write(fs_run *r, fs_error *e);

@@ -8,7 +8,10 @@
 #   2. SIGKILL in the middle of the checkpoint write for cycle 9 (a torn
 #      temporary file beside the intact checkpoint of cycle 6);
 #   3. SIGKILL between packing.xyz and the final checkpoint;
-#   4. SIGINT after cycle 5: a checkpoint, exit 130 and a resume hint.
+#   4. SIGINT after cycle 5: a checkpoint, exit 130 and a resume hint;
+#   5. a full disk at the first checkpoint (cycle 0): exit 3 with the OS
+#      reason, and the directory is gone (or, when it existed empty, empty
+#      again), so that the same command runs once the disk has room.
 set -euo pipefail
 bin=$1
 tmp=$(mktemp -d /tmp/fragsed-kill-XXXXXX)
@@ -58,8 +61,17 @@ grep -q "resume" "$tmp/d.err" || fail "d: no resume hint after SIGINT"
 "$bin" run --resume "$tmp/d" --quiet >/dev/null
 compare d "SIGINT and resume"
 
+run_fault e checkpoint.write:0:enospc 3
+grep -q "No space left on device" "$tmp/e.err" || fail "e: the message lacks the OS reason"
+[ -e "$tmp/e" ] && fail "e: a full disk before the first checkpoint left $tmp/e behind"
+mkdir "$tmp/f"
+run_fault f checkpoint.write:0:enospc 3
+[ -z "$(ls -A "$tmp/f")" ] || fail "f: the empty directory was left with files: $(ls -A "$tmp/f")"
+"$bin" run "${args[@]}" --out "$tmp/e" >/dev/null || fail "e: the rerun after the full disk failed"
+compare e "a full disk before the first checkpoint, then the same command again"
+
 if [ "$fails" -gt 0 ]; then
     echo "kill_resume: $fails failed"
     exit 1
 fi
-echo "kill_resume: 4 passed, 0 failed"
+echo "kill_resume: 5 passed, 0 failed"

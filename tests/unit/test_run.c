@@ -274,6 +274,38 @@ static void run_directory_contract(void **st)
     fs_test_rmrf(dir2);
 }
 
+/* A run directory has one writer: while a run holds it, a resume of it (and a
+ * second resume) fails with FS_EINVAL naming the holder; once the run is
+ * destroyed the directory resumes normally (issue 12: two resumes at once
+ * truncated cycles.csv). */
+static void one_writer_per_directory(void **st)
+{
+    (void)st;
+    char dir[256];
+    fs_test_tmpdir(dir, sizeof dir, "lock");
+    fs_params p;
+    params(&p, "lattice2d", 64, 8, 2000, 4, 3, dir);
+    fs_run *r = NULL, *r2 = NULL;
+    fs_error e;
+    assert_int_equal(fs_run_create(&p, &r, &e), FS_OK);
+    assert_int_equal(fs_run_step(r, &e), FS_OK);
+    assert_int_equal(fs_run_resume(dir, 1, &r2, &e), FS_EINVAL);
+    assert_null(r2);
+    char want[64];
+    snprintf(want, sizeof want, "pid %ld", (long)getpid());
+    assert_non_null(strstr(e.msg, want));
+    assert_non_null(strstr(e.msg, "one writer"));
+    /* the refused resume changed nothing: the run goes on to its end */
+    while (!fs_run_done(r))
+        assert_int_equal(fs_run_step(r, &e), FS_OK);
+    assert_int_equal(fs_run_finish(r, &e), FS_OK);
+    fs_run_destroy(r);
+    assert_int_equal(fs_run_resume(dir, 1, &r2, &e), FS_OK);
+    assert_true(fs_run_done(r2));
+    fs_run_destroy(r2);
+    fs_test_rmrf(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -283,6 +315,7 @@ int main(void)
         cmocka_unit_test(crash_and_resume),
         cmocka_unit_test(resume_with_overrides),
         cmocka_unit_test(run_directory_contract),
+        cmocka_unit_test(one_writer_per_directory),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
