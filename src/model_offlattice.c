@@ -522,9 +522,11 @@ static fs_status off_load(const fs_params *p, const engine *eng, fs_cursor *c, v
         if (!(s->pk.x[i] >= 0 && s->pk.x[i] < s->pk.L && s->pk.y[i] >= 0 &&
               (s->pk.dim == 2 ? s->pk.y[i] == 0 : s->pk.y[i] < s->pk.L) &&
               s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + 1024)) {
+            /* the message first: it reads the packing that off_destroy frees */
+            fs_fail(e, FS_EINVAL, "checkpoint: particle %zu at (%g, %g, %g) is outside the cell",
+                    i + 1, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
             off_destroy(s);
-            return fs_fail(e, FS_EINVAL, "checkpoint: particle %zu at (%g, %g, %g) is outside "
-                           "the cell", i + 1, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
+            return FS_EINVAL;
         }
     *out = s;
     return FS_OK;
