@@ -28,7 +28,10 @@ typedef struct fs_cursor {
 } fs_cursor;
 int fs_cursor_get(fs_cursor *c, void *out, size_t n);   /* 0 ok, -1 past the end */
 
-/* Whole-file read (at most max bytes; NUL-terminated copy). */
+/* Open a regular file for reading; a FIFO, socket, device or directory is
+ * refused at once (never waited on or read forever).  NULL: e says why. */
+FILE *fs_open_regular(const char *path, fs_error *e);
+/* Whole-file read of a regular file (at most max bytes; NUL-terminated copy). */
 fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e);
 /* Write a file atomically: temporary file, fsync, rename, fsync of the directory. */
 fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e);

@@ -60,11 +60,51 @@ int fs_cursor_get(fs_cursor *c, void *out, size_t n)
     return 0;
 }
 
+FILE *fs_open_regular(const char *path, fs_error *e)
+{
+    /* O_NONBLOCK: opening a FIFO for reading would wait for a writer forever;
+     * the check below refuses it (and devices such as /dev/zero, which never
+     * end) before a byte is read. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        fs_fail(e, FS_EINVAL, "cannot read %s: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat sb;
+    if (fstat(fd, &sb) != 0) {
+        fs_fail(e, FS_EINVAL, "cannot read %s: %s", path, strerror(errno));
+        close(fd);
+        return NULL;
+    }
+    if (!S_ISREG(sb.st_mode)) {
+        close(fd);
+        fs_fail(e, FS_EINVAL, "cannot read %s: %s", path,
+                S_ISDIR(sb.st_mode) ? "it is a directory"
+                                    : "not a regular file (a pipe, socket or device is not "
+                                      "accepted)");
+        return NULL;
+    }
+    int flags = fcntl(fd, F_GETFL);
+    if (flags >= 0)
+        fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+    FILE *f = fdopen(fd, "rb");
+    if (!f) {
+        fs_fail(e, FS_ENOMEM, "cannot read %s: %s", path, strerror(errno));
+        close(fd);
+    }
+    return f;
+}
+
 fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = fs_open_regular(path, e);
     if (!f)
-        return fs_fail(e, FS_EINVAL, "cannot read %s: %s", path, strerror(errno));
+        return FS_EINVAL;
+    struct stat sb;
+    if (fstat(fileno(f), &sb) == 0 && (uint64_t)sb.st_size > (uint64_t)max) {
+        fclose(f);
+        return fs_fail(e, FS_EINVAL, "%s is larger than %zu bytes", path, max);
+    }
     char *buf = NULL;
     size_t len = 0, cap = 0;
     for (;;) {
@@ -88,11 +128,11 @@ fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_
         if (got < 65536)
             break;
     }
-    int err = ferror(f);
+    int err = ferror(f) ? errno : 0;
     fclose(f);
     if (err) {
         free(buf);
-        return fs_fail(e, FS_EINVAL, "cannot read %s", path);
+        return fs_fail(e, FS_EINVAL, "cannot read %s: %s", path, strerror(err));
     }
     buf[len] = 0;
     *text = buf;

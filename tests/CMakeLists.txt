@@ -62,3 +62,5 @@ endif()
 # Habits, mechanised: the fs_ prefix on every exported symbol, and no function
 # over 100 lines in src/.
 fs_add_script(symbols $<TARGET_FILE:fragsed_core>)
+# Hostile files: refused at once with exit 2, never read forever (issue 12).
+fs_add_script(hostile $<TARGET_FILE:fragsed>)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# hostile.sh FRAGSED: files that are not what they claim are refused at once,
+# with exit status 2 and a message naming the file and what is wrong, and
+# nothing is written (issue 12).  Every case has a time limit far above what
+# a refusal takes, so a reader that blocks or reads forever fails the test
+# instead of hanging it.
+set -uo pipefail
+bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+tmp=$(mktemp -d /tmp/fragsed-hostile-XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp"
+fails=0
+n=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect NAME WORDS COMMAND...: exit 2 within 60 s, stderr contains WORDS.
+expect() {
+    local name=$1 words=$2
+    shift 2
+    n=$((n + 1))
+    timeout 60 "$@" >"$name.out" 2>"$name.err"
+    local code=$?
+    [ "$code" = 2 ] || fail "$name: exit status $code, expected 2 ($(head -c 300 "$name.err"))"
+    grep -qF -- "$words" "$name.err" || fail "$name: message lacks '$words': $(head -c 300 "$name.err")"
+}
+
+mkfifo fifo
+mkdir zero && ln -s /dev/zero zero/checkpoint
+expect resume-dev-zero "not a regular file" "$bin" run --resume zero
+mkdir fifo-ck && mkfifo fifo-ck/checkpoint
+expect resume-fifo "not a regular file" "$bin" run --resume fifo-ck
+expect config-fifo "not a regular file" "$bin" run --config fifo --out never1
+expect config-dir "it is a directory" "$bin" run --config zero --out never2
+[ -e never1 ] || [ -e never2 ] && fail "a refused config left an output directory"
+
+if [ "$fails" -gt 0 ]; then
+    echo "hostile: $fails of $n cases failed"
+    exit 1
+fi
+echo "hostile: $n passed, 0 failed"
