@@ -14,6 +14,7 @@ add_library(fragsed_core STATIC
   observe.c
   checkpoint.c
   parse.c
+  options.c
   xyz.c
   model.c
   model_lattice.c

@@ -49,6 +49,11 @@ int fs_threads_resolve(int64_t requested);
 /* ----------------------------------------------------------- parameters */
 
 void fs_params_keys(char *buf, size_t n);
+/* The option table of the parameters (options.h), for `fragsed run`. */
+struct fs_opt;
+const struct fs_opt *fs_params_options(size_t *n);
+/* "unknown parameter 'KEY' (known: ...)". */
+fs_status fs_params_unknown(const char *key, fs_error *e);
 int fs_params_was_set(const fs_params *p, const char *key);
 /* Parse `key = value` text; keys whose bit is in keep_mask are left alone. */
 fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origin,
