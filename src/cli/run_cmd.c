@@ -1,8 +1,10 @@
-/* run_cmd.c: `fragsed run`: parse flags (and --config), create or resume a
- * run, loop over the cycles with a progress display, stop cleanly on SIGINT or
- * SIGTERM (checkpoint, exit 130), and print the summary. */
+/* run_cmd.c: `fragsed run`: parse flags (the parameter table of params.c and
+ * the command's own, options.h) and --config, create or resume a run, loop
+ * over the cycles with a progress display, stop cleanly on SIGINT or SIGTERM
+ * (checkpoint, exit 130), and print the summary. */
 #include "cli.h"
 #include "internal.h"
+#include "options.h"
 #include "run_internal.h"
 
 #include <inttypes.h>
@@ -20,6 +22,22 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
+/* The options of the command itself; the run parameters are params.c's table. */
+struct run_opts {
+    const char *config, *resume;
+    int quiet;
+};
+
+#define RO(f) offsetof(struct run_opts, f)
+static const fs_opt run_table[] = {
+    {.name = "config", .kind = FS_OPT_STR, .offset = RO(config), .metavar = "FILE",
+     .help = "read parameters from FILE ('key = value' lines, # comments)"},
+    {.name = "resume", .kind = FS_OPT_STR, .offset = RO(resume), .metavar = "DIR",
+     .help = "continue the run in DIR from its last checkpoint; gives the\n"
+             "same bytes as an uninterrupted run"},
+    {.name = "quiet", .kind = FS_OPT_FLAG, .offset = RO(quiet), .help = "no progress display"},
+};
+
 static void help(void)
 {
     printf("usage: fragsed run [--KEY VALUE | --KEY=VALUE]... [--config FILE]\n"
@@ -27,21 +45,40 @@ static void help(void)
            "Runs fragmentation-sedimentation cycles (MODEL.md) and writes the run directory:\n"
            "params, cycles.csv, fragments.csv, packing.xyz, checkpoint.\n\n"
            "options (also accepted as 'key = value' lines in a --config file; flags win):\n");
-    fs_params_help(stdout);
-    printf("  --config FILE       read parameters from FILE ('key = value' lines, # comments)\n"
-           "  --resume DIR        continue the run in DIR from its last checkpoint; gives the\n"
-           "                      same bytes as an uninterrupted run\n"
-           "  --quiet             no progress display\n"
-           "  --help              this text\n\n"
+    fs_opt_table t[2] = {{.n = 0}, {.opt = run_table, .n = sizeof run_table / sizeof *run_table}};
+    t[0].opt = fs_params_options(&t[0].n);
+    fs_opt_help_all(stdout, t, 2);
+    printf("\n"
            "With no options, runs the built-in default job (the demo).\n"
            "Exit status: 0 done, 2 bad input, 3 I/O error, 4 --check violation, 130 "
            "interrupted (a checkpoint was written; resume with --resume DIR).\n");
 }
 
-static int is_bool_key(const char *k)
+/* Read the command line into p (marking the keys given) and o.  -1: go on;
+ * else the exit status.  *others: parameters given besides threads and check
+ * (which are all --resume accepts). */
+static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o, int *others)
 {
-    return !strcmp(k, "check") || !strcmp(k, "knife-shift") || !strcmp(k, "knife_shift") ||
-           !strcmp(k, "dust-free") || !strcmp(k, "dust_free");
+    fs_opt_table t[2] = {{.base = p}, {.opt = run_table,
+                                        .n = sizeof run_table / sizeof *run_table, .base = o}};
+    t[0].opt = fs_params_options(&t[0].n);
+    fs_opt_args a = {.tables = t, .ntables = 2, .unknown = fs_params_unknown};
+    fs_error e;
+    if (fs_opt_parse(&a, argc, argv, &e)) {
+        fprintf(stderr, "fragsed run: error: %s\n(see fragsed run --help)\n", e.msg);
+        return 2;
+    }
+    if (a.help) {
+        help();
+        return 0;
+    }
+    p->set_mask |= (unsigned)t[0].seen;
+    unsigned mine = 0;
+    const char *overrides[] = {"threads", "check"};
+    for (int k = 0; k < 2; k++)
+        mine |= 1u << (fs_opt_find(t[0].opt, t[0].n, overrides[k]) - t[0].opt);
+    *others = (p->set_mask & ~mine) != 0;
+    return -1;
 }
 
 static void print_summary(fs_run *r)
@@ -81,99 +118,38 @@ static void print_summary(fs_run *r)
            "checkpoint}\n", p->out, p->save_initial ? "packing-0.xyz," : "");
 }
 
-int fs_cmd_run(int argc, char **argv)
+/* Create the run, or resume it; 0 or the exit status (the message printed). */
+static int open_run(fs_params *p, const struct run_opts *o, int others, fs_run **r)
 {
-    fs_params p;
-    fs_params_default(&p);
     fs_error e;
-    const char *config = NULL, *resume = NULL;
-    int quiet = 0;
-    int64_t threads_override = 0;
-    int check_override = -1;
-    int nflags = 0;
-
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            help();
-            return 0;
-        }
-        if (strncmp(a, "--", 2) != 0) {
-            fprintf(stderr, "fragsed run: error: unexpected argument '%s' (options are "
-                            "--KEY VALUE; fragsed run --help)\n", a);
-            return 2;
-        }
-        char key[128];
-        const char *val = NULL;
-        const char *eq = strchr(a + 2, '=');
-        size_t kl = eq ? (size_t)(eq - a - 2) : strlen(a + 2);
-        if (kl >= sizeof key) {
-            fprintf(stderr, "fragsed run: error: unknown option '%s'\n", a);
-            return 2;
-        }
-        memcpy(key, a + 2, kl);
-        key[kl] = 0;
-        if (eq)
-            val = eq + 1;
-        if (!strcmp(key, "quiet")) {
-            quiet = 1;
-            continue;
-        }
-        if (!val) {
-            if (is_bool_key(key) &&
-                (i + 1 >= argc || (strcmp(argv[i + 1], "0") && strcmp(argv[i + 1], "1"))))
-                val = "1";
-            else if (i + 1 < argc)
-                val = argv[++i];
-            else {
-                fprintf(stderr, "fragsed run: error: option --%s needs a value\n", key);
-                return 2;
-            }
-        }
-        if (!strcmp(key, "config")) {
-            config = val;
-            continue;
-        }
-        if (!strcmp(key, "resume")) {
-            resume = val;
-            continue;
-        }
-        if (fs_params_set(&p, key, val, &e)) {
-            fprintf(stderr, "fragsed run: error: %s\n", e.msg);
-            return 2;
-        }
-        /* on resume only --threads and --check may be given: count the others */
-        if (!strcmp(key, "threads"))
-            threads_override = p.threads;
-        else if (!strcmp(key, "check"))
-            check_override = (int)p.check;
-        else
-            nflags++;
-    }
-
-    fs_run *r = NULL;
     fs_status st;
-    if (resume) {
-        if (nflags > 0 || config) {
+    if (o->resume) {
+        if (others || o->config) {
             fprintf(stderr, "fragsed run: error: --resume takes its parameters from the "
                             "checkpoint; only --threads and --check may be given with it\n");
             return 2;
         }
-        st = fs_run_resume(resume, threads_override, &r, &e);
-        if (!st && check_override >= 0)
-            r->p.check = check_override;
+        int64_t threads = fs_params_was_set(p, "threads") ? p->threads : 0;
+        st = fs_run_resume(o->resume, threads, r, &e);
+        if (!st && fs_params_was_set(p, "check"))
+            (*r)->p.check = p->check;
     } else {
-        if (config && fs_params_load(&p, config, &e)) {
+        if (o->config && fs_params_load(p, o->config, &e)) {
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);
             return 2;
         }
-        st = fs_run_create(&p, &r, &e);
+        st = fs_run_create(p, r, &e);
     }
     if (st) {
         fprintf(stderr, "fragsed run: error: %s\n", e.msg);
         return fs_cli_exit_code(st);
     }
+    return 0;
+}
 
+/* The cycles with the progress display; stops with a checkpoint on a signal. */
+static int run_cycles(fs_run *r, int quiet)
+{
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -181,6 +157,8 @@ int fs_cmd_run(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
 
     const fs_params *rp = fs_run_params(r);
+    fs_error e;
+    fs_status st = FS_OK;
     fs_progress pr;
     fs_progress_start(&pr, fs_run_cycle(r), rp->cycles, quiet);
     while (!fs_run_done(r)) {
@@ -196,11 +174,9 @@ int fs_cmd_run(int argc, char **argv)
                 fprintf(stderr, "fragsed run: interrupted after cycle %" PRId64
                                 "; checkpoint written; continue with: fragsed run --resume "
                                 "%s\n", fs_run_cycle(r), rp->out);
-                st = FS_EINTERRUPT;
-            } else {
-                fprintf(stderr, "fragsed run: error: %s\n", e.msg);
+                return fs_cli_exit_code(FS_EINTERRUPT);
             }
-            fs_run_destroy(r);
+            fprintf(stderr, "fragsed run: error: %s\n", e.msg);
             return fs_cli_exit_code(st);
         }
     }
@@ -209,10 +185,26 @@ int fs_cmd_run(int argc, char **argv)
         st = fs_run_finish(r, &e);
     if (st) {
         fprintf(stderr, "fragsed run: error: %s\n", e.msg);
-        fs_run_destroy(r);
         return fs_cli_exit_code(st);
     }
-    print_summary(r);
-    fs_run_destroy(r);
     return 0;
+}
+
+int fs_cmd_run(int argc, char **argv)
+{
+    fs_params p;
+    fs_params_default(&p);
+    struct run_opts o = {0};
+    int others = 0;
+    int code = parse_args(argc, argv, &p, &o, &others);
+    if (code >= 0)
+        return code;
+    fs_run *r = NULL;
+    if ((code = open_run(&p, &o, others, &r)))
+        return code;
+    code = run_cycles(r, o.quiet);
+    if (code == 0)
+        print_summary(r);
+    fs_run_destroy(r);
+    return code;
 }
