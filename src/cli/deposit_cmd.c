@@ -6,6 +6,7 @@
  * each copy rotated by a uniform angle.
  * Writes DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
 #include "fragsed.h"
+#include "options.h"
 #include "rng.h"
 #include "sdd.h"
 #include "sdd2.h"
@@ -36,6 +37,37 @@ typedef struct dep_opts {
     int64_t dim;
 } dep_opts;
 
+/* The options; their defaults are applied from the table (dep_parse). */
+#define DO(f) offsetof(dep_opts, f)
+static const fs_opt dep_table[] = {
+    {.name = "dim", .kind = FS_OPT_I64, .offset = DO(dim), .lo = 2, .hi = 3, .def = "3",
+     .metavar = "D", .help = "dimension"},
+    {.name = "shape", .kind = FS_OPT_STR, .offset = DO(shape), .metavar = "SHAPE",
+     .help = "cluster (default sphere; disk with --dim 2):\n"
+             "3D: sphere | hexapod:n (n in [1, 1000], a centre sphere and\n"
+             "n-1 touching spheres along each of +-x, +-y, +-z) |\n"
+             "shell:n (n in [1, 100], the n^3-(n-2)^3 surface spheres of an\n"
+             "n x n x n simple-cubic block) | PATH of an extended XYZ file\n"
+             "(count, comment, then `S x y z` lines; <= 100000 spheres)\n"
+             "2D: disk | chain:n (n in [1, 100000] touching disks in a row\n"
+             "along x) | PATH of an extended XYZ file with every y = 0"},
+    {.name = "count", .kind = FS_OPT_I64, .offset = DO(count), .lo = 1, .hi = 100000000,
+     .def = "1000", .metavar = "K", .help = "number of clusters (K * spheres <= 2^31)"},
+    {.name = "L", .kind = FS_OPT_F64, .offset = DO(L), .flo = 2, .fhi = 100000, .def = "30",
+     .metavar = "L", .help = "horizontal period (and L >= 2 r + 1 for a cluster of radius r\n"
+                             "so that it never touches its own image)"},
+    {.name = "seed", .kind = FS_OPT_U64, .offset = DO(seed), .def = "1", .metavar = "S",
+     .help = "random seed"},
+    {.name = "out", .kind = FS_OPT_STR, .offset = DO(out), .metavar = "DIR",
+     .help = "output directory (required; must not exist or be empty)"},
+    {.name = "threads", .kind = FS_OPT_I64, .offset = DO(threads), .lo = 0, .hi = 1024,
+     .def = "1", .metavar = "T", .help = "threads (0 = all cores); deposition is sequential,\n"
+                                        "so T changes neither the results nor the speed"},
+    {.name = "dphi", .kind = FS_OPT_F64, .offset = DO(dphi), .flo = 1e-6, .fhi = 1,
+     .def = "0.01", .metavar = "X", .help = "angle of one frustrated step, radians"},
+};
+#define DEP_NOPTS (sizeof dep_table / sizeof dep_table[0])
+
 static void dep_help(FILE *f)
 {
     fprintf(f,
@@ -51,25 +83,9 @@ static void dep_help(FILE *f)
             "into a periodic strip of width L (uniform random angle and position);\n"
             "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
             "\n"
-            "options (default; allowed range):\n"
-            "  --dim D        dimension (3; 2 or 3)\n"
-            "  --shape SHAPE  cluster (sphere; disk with --dim 2):\n"
-            "                 3D: sphere | hexapod:n (n in [1, 1000], a centre sphere and\n"
-            "                 n-1 touching spheres along each of +-x, +-y, +-z) |\n"
-            "                 shell:n (n in [1, 100], the n^3-(n-2)^3 surface spheres of an\n"
-            "                 n x n x n simple-cubic block) | PATH of an extended XYZ file\n"
-            "                 (count, comment, then `S x y z` lines; <= 100000 spheres)\n"
-            "                 2D: disk | chain:n (n in [1, 100000] touching disks in a row\n"
-            "                 along x) | PATH of an extended XYZ file with every y = 0\n"
-            "  --count K      number of clusters (1000; [1, 100000000], K * spheres <= 2^31)\n"
-            "  --L L          horizontal period (30; [2, 100000], and L >= 2 r + 1 for a\n"
-            "                 cluster of radius r so that it never touches its own image)\n"
-            "  --seed S       random seed (1; [0, 18446744073709551615])\n"
-            "  --out DIR      output directory (required; must not exist or be empty)\n"
-            "  --threads T    threads (1; [0, 1024], 0 = all cores); deposition is\n"
-            "                 sequential, so T changes neither the results nor the speed\n"
-            "  --dphi X       angle of one frustrated step, radians (0.01; [1e-6, 1])\n"
-            "  --help         this text\n");
+            "options:\n");
+    fs_opt_table t = {.opt = dep_table, .n = DEP_NOPTS};
+    fs_opt_help_all(f, &t, 1);
 }
 
 static int dep_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -84,39 +100,22 @@ static int dep_bad(const char *fmt, ...)
     return 2;
 }
 
-static int dep_i64(const char *s, int64_t lo, int64_t hi, int64_t *v)
+/* Set o to the defaults, then read the command line into it.  -1: go on;
+ * else the exit status (help printed, or the message). */
+static int dep_parse(int argc, char **argv, dep_opts *o)
 {
-    char *end;
-    errno = 0;
-    long long x = strtoll(s, &end, 10);
-    if (errno || end == s || *end || x < lo || x > hi)
+    fs_error e;
+    fs_status st = fs_opt_defaults(dep_table, DEP_NOPTS, o, &e);
+    (void)st; /* the defaults are values of their kind */
+    fs_opt_table t = {.opt = dep_table, .n = DEP_NOPTS, .base = o};
+    fs_opt_args a = {.tables = &t, .ntables = 1};
+    if (fs_opt_parse(&a, argc, argv, &e))
+        return dep_bad("%s", e.msg);
+    if (a.help) {
+        dep_help(stdout);
         return 0;
-    *v = x;
-    return 1;
-}
-
-static int dep_u64(const char *s, uint64_t *v)
-{
-    char *end;
-    if (!*s || *s == '-' || *s == '+')
-        return 0;
-    errno = 0;
-    unsigned long long x = strtoull(s, &end, 10);
-    if (errno || end == s || *end)
-        return 0;
-    *v = x;
-    return 1;
-}
-
-static int dep_dbl(const char *s, double lo, double hi, double *v)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(x) || x < lo || x > hi)
-        return 0;
-    *v = x;
-    return 1;
+    }
+    return -1;
 }
 
 /* 1 when path exists and is a non-empty directory or not a directory at all. */
@@ -332,58 +331,9 @@ static int dep_deposit2(const dep_opts *o)
 int fs_cmd_deposit(int argc, char **argv)
 {
     dep_opts o = {NULL, 1000, 30, 1, NULL, 1, 0.01, 3};
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            dep_help(stdout);
-            return 0;
-        }
-        if (strncmp(a, "--", 2) != 0)
-            return dep_bad("unexpected argument '%s'", a);
-        char key[32];
-        const char *val = NULL;
-        const char *eq = strchr(a, '=');
-        size_t kl = eq ? (size_t)(eq - a) : strlen(a);
-        if (kl >= sizeof key)
-            return dep_bad("unknown option '%s'", a);
-        memcpy(key, a, kl);
-        key[kl] = 0;
-        if (eq) {
-            val = eq + 1;
-        } else {
-            if (i + 1 >= argc)
-                return dep_bad("option %s needs a value", key);
-            val = argv[++i];
-        }
-        if (strcmp(key, "--shape") == 0) {
-            o.shape = val;
-        } else if (strcmp(key, "--count") == 0) {
-            if (!dep_i64(val, 1, 100000000, &o.count))
-                return dep_bad("--count %s: K must be an integer in [1, 100000000]", val);
-        } else if (strcmp(key, "--L") == 0) {
-            if (!dep_dbl(val, 2, 100000, &o.L))
-                return dep_bad("--L %s: L must be a number in [2, 100000]", val);
-        } else if (strcmp(key, "--seed") == 0) {
-            if (!dep_u64(val, &o.seed))
-                return dep_bad("--seed %s: S must be an integer in [0, 18446744073709551615]",
-                               val);
-        } else if (strcmp(key, "--out") == 0) {
-            if (!*val)
-                return dep_bad("--out: DIR must not be empty");
-            o.out = val;
-        } else if (strcmp(key, "--threads") == 0) {
-            if (!dep_i64(val, 0, 1024, &o.threads))
-                return dep_bad("--threads %s: T must be an integer in [0, 1024]", val);
-        } else if (strcmp(key, "--dim") == 0) {
-            if (!dep_i64(val, 2, 3, &o.dim))
-                return dep_bad("--dim %s: D must be 2 or 3", val);
-        } else if (strcmp(key, "--dphi") == 0) {
-            if (!dep_dbl(val, 1e-6, 1, &o.dphi))
-                return dep_bad("--dphi %s: X must be a number in [1e-6, 1] (radians)", val);
-        } else {
-            return dep_bad("unknown option '%s'", key);
-        }
-    }
+    int parsed = dep_parse(argc, argv, &o);
+    if (parsed >= 0)
+        return parsed;
     if (!o.out)
         return dep_bad("--out DIR is required (a directory that does not exist or is empty)");
     if (!o.shape)
