@@ -3,9 +3,8 @@
  * error and maps it to the exit status (2 for bad input). */
 #include "analysis/analysis.h"
 #include "cli.h"
+#include "options.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,39 +12,6 @@
 #include <unistd.h>
 
 int fs_cmd_analyze(int argc, char **argv);
-
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: fragsed analyze DIR... --out REPORT [options]\n"
-            "\n"
-            "Analyse run directories (or directories holding many, searched recursively for\n"
-            "directories with a params file): group them by model, ell, init and variant, pool\n"
-            "the seeds, fit h(t), alpha, d_f, t_s, the three tau estimators, and write REPORT/\n"
-            "(summary.csv, groups.csv, report.md, groups/, figures/).  See docs/analysis.md.\n"
-            "\n"
-            "options:\n"
-            "  --out REPORT            report directory (required; created, files overwritten)\n"
-            "  --skip-bad              skip bad or incomplete run directories with a warning\n"
-            "                          (default: stop with an error naming the directory)\n"
-            "  --dust-min M            smallest bin centre of the dust range (default 2, > 0)\n"
-            "  --dust-frac Q           dust range ends at Q x the peak of m^2 f(m)\n"
-            "                          (default 0.1, in (0, 1])\n"
-            "  --dust-max M            dust range ends at mass M instead (default: off, > dust-min)\n"
-            "  --bins-per-decade K     logarithmic bins per decade of m (default 10, 1..1000)\n"
-            "  --ell-min L             fits over ell (alpha, t_s, beta, tau extrapolation,\n"
-            "                          collapse) use only ell >= L (default: all; integer >= 1)\n"
-            "  --ell-max L             ... and only ell <= L (default: all; integer >= ell-min)\n"
-            "  --fit-from T            first cycle of the h(t) fits (default: 1 for needle\n"
-            "                          starts, 0 otherwise; integer >= 0)\n"
-            "  --no-snapshots          do not render the first/last packing of each group\n"
-            "  --snapshot-width W      snapshot width in pixels (default 800, 16..32768)\n"
-            "  --no-gnuplot            write the figure scripts and data but do not run gnuplot\n"
-            "  --quiet                 no progress output\n"
-            "\n"
-            "exit status: 0 done, 2 bad input (a bad or incomplete run directory, a bad option),\n"
-            "3 input/output error.\n");
-}
 
 struct prog {
     int tty, quiet;
@@ -82,18 +48,112 @@ static void on_warn(void *ctx, const char *msg)
     fprintf(stderr, "%sfragsed analyze: warning: %s\n", p->tty && !p->quiet ? "\n" : "", msg);
 }
 
-static int num(const char *opt, const char *s, double lo, double hi, int lo_open, double *v)
+#define AO(f) offsetof(fs_an_options, f)
+static const fs_opt an_table[] = {
+    {.name = "out", .kind = FS_OPT_STR, .offset = AO(out), .metavar = "REPORT",
+     .help = "report directory (required; created, files overwritten)"},
+    {.name = "skip-bad", .kind = FS_OPT_FLAG, .offset = AO(skip_bad),
+     .help = "skip bad or incomplete run directories with a warning\n"
+             "(default: stop with an error naming the directory)"},
+    {.name = "dust-min", .kind = FS_OPT_F64, .offset = AO(dust.m_min), .flo = 0, .fhi = 1e18,
+     .open_lo = 1, .metavar = "M", .help = "smallest bin centre of the dust range"},
+    {.name = "dust-frac", .kind = FS_OPT_F64, .offset = AO(dust.frac), .flo = 0, .fhi = 1,
+     .open_lo = 1, .metavar = "Q", .help = "dust range ends at Q x the peak of m^2 f(m)"},
+    {.name = "dust-max", .kind = FS_OPT_F64, .offset = AO(dust.m_max), .flo = 0, .fhi = 1e18,
+     .open_lo = 1, .def = "off", .metavar = "M",
+     .help = "dust range ends at mass M instead (it must exceed dust-min)"},
+    {.name = "bins-per-decade", .kind = FS_OPT_INT, .offset = AO(per_decade), .lo = 1,
+     .hi = 1000, .metavar = "K", .help = "logarithmic bins per decade of m"},
+    {.name = "ell-min", .kind = FS_OPT_I64, .offset = AO(ell_min), .lo = 1,
+     .hi = 1000000000000000, .def = "all", .allowed = "integer >= 1", .metavar = "L",
+     .help = "fits over ell (alpha, t_s, beta, tau extrapolation,\n"
+             "collapse) use only ell >= L"},
+    {.name = "ell-max", .kind = FS_OPT_I64, .offset = AO(ell_max), .lo = 1,
+     .hi = 1000000000000000, .def = "all", .allowed = "integer >= ell-min", .metavar = "L",
+     .help = "... and only ell <= L"},
+    {.name = "fit-from", .kind = FS_OPT_INT, .offset = AO(fit_from), .lo = 0, .hi = 1000000000,
+     .def = "auto (1 for needle starts, else 0)", .allowed = "integer >= 0", .metavar = "T",
+     .help = "first cycle of the h(t) fits"},
+    {.name = "no-snapshots", .kind = FS_OPT_FLAG_OFF, .offset = AO(snapshots),
+     .help = "do not render the first/last packing of each group"},
+    {.name = "snapshot-width", .kind = FS_OPT_INT, .offset = AO(snapshot_width), .lo = 16,
+     .hi = 32768, .metavar = "W", .help = "snapshot width in pixels"},
+    {.name = "no-gnuplot", .kind = FS_OPT_FLAG_OFF, .offset = AO(gnuplot),
+     .help = "write the figure scripts and data but do not run gnuplot"},
+};
+#define AN_NOPTS (sizeof an_table / sizeof an_table[0])
+static const fs_opt prog_table[] = {
+    {.name = "quiet", .kind = FS_OPT_FLAG, .offset = offsetof(struct prog, quiet),
+     .help = "no progress output"},
+};
+
+static void usage(FILE *f)
 {
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(x) || x > hi || (lo_open ? !(x > lo) : !(x >= lo))) {
-        fprintf(stderr, "fragsed analyze: %s: expected a number in %s%g, %g], got '%s'\n", opt,
-                lo_open ? "(" : "[", lo, hi, s);
+    fprintf(f,
+            "usage: fragsed analyze DIR... --out REPORT [options]\n"
+            "\n"
+            "Analyse run directories (or directories holding many, searched recursively for\n"
+            "directories with a params file): group them by model, ell, init and variant, pool\n"
+            "the seeds, fit h(t), alpha, d_f, t_s, the three tau estimators, and write REPORT/\n"
+            "(summary.csv, groups.csv, report.md, groups/, figures/).  See docs/analysis.md.\n"
+            "\n"
+            "options:\n");
+    fs_an_options d;
+    fs_an_options_default(&d);
+    fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = &d},
+                         {.opt = prog_table, .n = 1}};
+    fs_opt_help_all(f, t, 2);
+    fprintf(f,
+            "\n"
+            "exit status: 0 done, 2 bad input (a bad or incomplete run directory, a bad option),\n"
+            "3 input/output error.\n");
+}
+
+/* What the options say together; NULL when they agree. */
+static const char *check_args(const fs_an_options *o, size_t nd, char *msg, size_t n)
+{
+    if (!o->out)
+        return "--out REPORT is required (the report directory)";
+    if (nd == 0)
+        return "no run directory given (usage: fragsed analyze DIR... --out REPORT)";
+    if (o->ell_max > 0 && o->ell_max < o->ell_min) {
+        snprintf(msg, n, "--ell-max (%lld) must be >= --ell-min (%lld)",
+                 (long long)o->ell_max, (long long)o->ell_min);
+        return msg;
+    }
+    if (o->dust.m_max > 0 && !(o->dust.m_max > o->dust.m_min)) {
+        snprintf(msg, n, "--dust-max must exceed --dust-min (%g), got %g", o->dust.m_min,
+                 o->dust.m_max);
+        return msg;
+    }
+    return NULL;
+}
+
+/* Read the command line into o, p and dirs (room for argc).  -1: go on;
+ * else the exit status (help printed, or the message). */
+static int parse_args(int argc, char **argv, fs_an_options *o, struct prog *p,
+                      const char **dirs, size_t *nd)
+{
+    fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = o},
+                         {.opt = prog_table, .n = 1, .base = p}};
+    fs_opt_args a = {.tables = t, .ntables = 2, .pos = dirs, .maxpos = (size_t)argc};
+    fs_error e;
+    if (fs_opt_parse(&a, argc, argv, &e)) {
+        fprintf(stderr, "fragsed analyze: %s (see fragsed analyze --help)\n", e.msg);
+        return 2;
+    }
+    if (a.help) {
+        usage(stdout);
         return 0;
     }
-    *v = x;
-    return 1;
+    *nd = a.npos;
+    char msg[256];
+    const char *bad = check_args(o, *nd, msg, sizeof msg);
+    if (bad) {
+        fprintf(stderr, "fragsed analyze: %s\n", bad);
+        return 2;
+    }
+    return -1;
 }
 
 int fs_cmd_analyze(int argc, char **argv)
@@ -111,110 +171,10 @@ int fs_cmd_analyze(int argc, char **argv)
         return 5;
     }
     size_t nd = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *val = NULL;
-        char key[64];
-        if (a[0] == '-' && a[1] == '-') {
-            const char *eq = strchr(a, '=');
-            size_t kl = eq ? (size_t)(eq - a) : strlen(a);
-            if (kl >= sizeof key)
-                kl = sizeof key - 1;
-            memcpy(key, a, kl);
-            key[kl] = '\0';
-            val = eq ? eq + 1 : NULL;
-        } else {
-            dirs[nd++] = a;
-            continue;
-        }
-        int needs = strcmp(key, "--skip-bad") && strcmp(key, "--no-snapshots") &&
-                    strcmp(key, "--no-gnuplot") && strcmp(key, "--quiet") && strcmp(key, "--help");
-        if (needs && !val) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "fragsed analyze: %s needs a value (see fragsed analyze --help)\n", key);
-                free(dirs);
-                return 2;
-            }
-            val = argv[++i];
-        }
-        double v;
-        int ok = 1;
-        if (!strcmp(key, "--help")) {
-            usage(stdout);
-            free(dirs);
-            return 0;
-        } else if (!strcmp(key, "--out"))
-            o.out = val;
-        else if (!strcmp(key, "--skip-bad"))
-            o.skip_bad = 1;
-        else if (!strcmp(key, "--no-snapshots"))
-            o.snapshots = 0;
-        else if (!strcmp(key, "--no-gnuplot"))
-            o.gnuplot = 0;
-        else if (!strcmp(key, "--quiet"))
-            p.quiet = 1;
-        else if (!strcmp(key, "--dust-min"))
-            ok = num(key, val, 0, 1e18, 1, &o.dust.m_min);
-        else if (!strcmp(key, "--dust-frac"))
-            ok = num(key, val, 0, 1, 1, &o.dust.frac);
-        else if (!strcmp(key, "--dust-max"))
-            ok = num(key, val, 0, 1e18, 1, &o.dust.m_max);
-        else if (!strcmp(key, "--bins-per-decade")) {
-            ok = num(key, val, 1, 1000, 0, &v) && v == floor(v);
-            if (ok)
-                o.per_decade = (int)v;
-            else
-                fprintf(stderr, "fragsed analyze: --bins-per-decade: an integer in 1..1000\n");
-        } else if (!strcmp(key, "--ell-min") || !strcmp(key, "--ell-max")) {
-            ok = num(key, val, 1, 1e15, 0, &v) && v == floor(v);
-            if (ok && !strcmp(key, "--ell-min"))
-                o.ell_min = (int64_t)v;
-            else if (ok)
-                o.ell_max = (int64_t)v;
-            else
-                fprintf(stderr, "fragsed analyze: %s: an integer >= 1\n", key);
-        } else if (!strcmp(key, "--fit-from")) {
-            ok = num(key, val, 0, 1e9, 0, &v) && v == floor(v);
-            if (ok)
-                o.fit_from = (int)v;
-            else
-                fprintf(stderr, "fragsed analyze: --fit-from: an integer >= 0\n");
-        } else if (!strcmp(key, "--snapshot-width")) {
-            ok = num(key, val, 16, 32768, 0, &v) && v == floor(v);
-            if (ok)
-                o.snapshot_width = (int)v;
-            else
-                fprintf(stderr, "fragsed analyze: --snapshot-width: an integer in 16..32768\n");
-        } else {
-            fprintf(stderr, "fragsed analyze: unknown option %s (see fragsed analyze --help)\n", key);
-            ok = 0;
-        }
-        if (!ok) {
-            free(dirs);
-            return 2;
-        }
-    }
-    if (!o.out) {
-        fprintf(stderr, "fragsed analyze: --out REPORT is required (the report directory)\n");
+    int code = parse_args(argc, argv, &o, &p, dirs, &nd);
+    if (code >= 0) {
         free(dirs);
-        return 2;
-    }
-    if (nd == 0) {
-        fprintf(stderr, "fragsed analyze: no run directory given (usage: fragsed analyze DIR... --out REPORT)\n");
-        free(dirs);
-        return 2;
-    }
-    if (o.ell_max > 0 && o.ell_max < o.ell_min) {
-        fprintf(stderr, "fragsed analyze: --ell-max (%lld) must be >= --ell-min (%lld)\n",
-                (long long)o.ell_max, (long long)o.ell_min);
-        free(dirs);
-        return 2;
-    }
-    if (o.dust.m_max > 0 && !(o.dust.m_max > o.dust.m_min)) {
-        fprintf(stderr, "fragsed analyze: --dust-max must exceed --dust-min (%g), got %g\n", o.dust.m_min,
-                o.dust.m_max);
-        free(dirs);
-        return 2;
+        return code;
     }
     o.progress = on_progress;
     o.warn = on_warn;
