@@ -2,15 +2,74 @@
  * render.c: options, timing, error messages and exit status (2: bad input). */
 #include "cli.h"
 #include "analysis/render.h"
+#include "options.h"
+#include "parse.h"
 
-#include <errno.h>
-#include <math.h>
+#include <float.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 int fs_cmd_render(int argc, char **argv);
+
+/* The enum options store an int: the index of the word. */
+_Static_assert(sizeof(fs_rn_color) == sizeof(int) && sizeof(fs_rn_view) == sizeof(int),
+               "fs_rn_color and fs_rn_view are stored as int");
+static const char *const colors[] = {"height", "fragment", NULL};     /* fs_rn_color order */
+static const char *const views[] = {"side", "top", "perspective", NULL}; /* fs_rn_view order */
+
+static fs_status set_slab(void *base, const char *v, const char *what, fs_error *e)
+{
+    fs_rn_options *o = base;
+    const char *colon = strchr(v, ':');
+    char z0s[128];
+    double z0, z1;
+    if (!colon || (size_t)(colon - v) >= sizeof z0s)
+        return fs_fail(e, FS_EINVAL, "%s: expected Z0:Z1 with Z0 < Z1, got '%s'", what, v);
+    memcpy(z0s, v, (size_t)(colon - v));
+    z0s[colon - v] = 0;
+    if (fs_parse_f64(z0s, -DBL_MAX, DBL_MAX, what, &z0, NULL) ||
+        fs_parse_f64(colon + 1, -DBL_MAX, DBL_MAX, what, &z1, NULL) || !(z1 > z0))
+        return fs_fail(e, FS_EINVAL, "%s: expected Z0:Z1 with Z0 < Z1, got '%s'", what, v);
+    o->slab = 1;
+    o->slab0 = z0;
+    o->slab1 = z1;
+    return FS_OK;
+}
+
+#define RO(f) offsetof(fs_rn_options, f)
+static const fs_opt rn_table[] = {
+    {.name = "color", .kind = FS_OPT_ENUM, .offset = RO(color), .words = colors,
+     .metavar = "C",
+     .help = "colour by height or by fragment: the per-particle column\n"
+             "fragment/cluster/frag when the file has one, else the fragments\n"
+             "the knife mesh of period ell (--ell, or ell= in the file) would cut"},
+    {.name = "view", .kind = FS_OPT_ENUM, .offset = RO(view), .words = views, .metavar = "V",
+     .help = "side: looking along +y; top: looking down; perspective: from\n"
+             "the front, left and above (top and perspective need a 3D packing)"},
+    {.name = "slab", .kind = FS_OPT_FUNC, .set = set_slab, .metavar = "Z0:Z1", .def = "all",
+     .allowed = "Z0 < Z1",
+     .help = "keep particles whose depth coordinate lies in [Z0, Z1]:\n"
+             "y for side and perspective, z for top"},
+    {.name = "width", .kind = FS_OPT_INT, .offset = RO(width), .lo = 16, .hi = 32768,
+     .metavar = "W", .help = "image width in pixels"},
+    {.name = "max-height", .kind = FS_OPT_INT, .offset = RO(max_height), .lo = 16,
+     .hi = 65536, .metavar = "H", .help = "cap on the height; the scale shrinks to fit"},
+    {.name = "ell", .kind = FS_OPT_I64, .offset = RO(ell), .lo = 1, .hi = 1000000000000000,
+     .def = "ell= in the file", .allowed = "integer >= 1", .metavar = "L",
+     .help = "knife period for --color fragment"},
+};
+#define RN_NOPTS (sizeof rn_table / sizeof rn_table[0])
+
+/* The option of the command itself. */
+struct rn_cmd {
+    const char *out;
+};
+static const fs_opt cmd_table[] = {
+    {.name = "out", .kind = FS_OPT_STR, .offset = offsetof(struct rn_cmd, out),
+     .metavar = "FILE.png", .help = "output image (required)"},
+};
 
 static void usage(FILE *f)
 {
@@ -20,34 +79,45 @@ static void usage(FILE *f)
             "Draw a packing (extended XYZ as written by fragsed run) as a shaded image:\n"
             "spheres (3D), disks (2D off-lattice), squares (2D lattice sites).\n"
             "\n"
-            "options:\n"
-            "  --out FILE.png                  output image (required)\n"
-            "  --color height|fragment         colour by height (default) or by fragment: the\n"
-            "                                  per-particle column fragment/cluster/frag when the\n"
-            "                                  file has one, else the fragments the knife mesh of\n"
-            "                                  period ell (--ell, or ell= in the file) would cut\n"
-            "  --view side|top|perspective     side: looking along +y (default); top: looking\n"
-            "                                  down; perspective: from the front, left and above\n"
-            "                                  (top and perspective need a 3D packing)\n"
-            "  --slab Z0:Z1                    keep particles whose depth coordinate lies in\n"
-            "                                  [Z0, Z1]: y for side and perspective, z for top\n"
-            "  --width W                       image width in pixels (default 800, 16..32768)\n"
-            "  --max-height H                  cap on the height; the scale shrinks to fit\n"
-            "                                  (default 8192, 16..65536)\n"
-            "  --ell L                         knife period for --color fragment (integer >= 1)\n");
+            "options:\n");
+    fs_rn_options d;
+    fs_rn_options_default(&d);
+    fs_opt_table t[2] = {{.opt = cmd_table, .n = 1}, {.opt = rn_table, .n = RN_NOPTS, .base = &d}};
+    fs_opt_help_all(f, t, 2);
 }
 
-static int num(const char *opt, const char *s, double lo, double hi, double *v)
+/* Read the command line into o, *in and *out.  -1: go on; else the exit
+ * status (help printed, or the message). */
+static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in,
+                      const char **out)
 {
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(x) || x < lo || x > hi || x != floor(x)) {
-        fprintf(stderr, "fragsed render: %s: expected an integer in %g..%g, got '%s'\n", opt, lo, hi, s);
+    struct rn_cmd c = {NULL};
+    const char *pos[2] = {NULL, NULL};
+    fs_opt_table t[2] = {{.opt = cmd_table, .n = 1, .base = &c},
+                         {.opt = rn_table, .n = RN_NOPTS, .base = o}};
+    fs_opt_args a = {.tables = t, .ntables = 2, .pos = pos, .maxpos = 2};
+    fs_error e;
+    if (fs_opt_parse(&a, argc, argv, &e)) {
+        fprintf(stderr, "fragsed render: %s (see fragsed render --help)\n", e.msg);
+        return 2;
+    }
+    if (a.help) {
+        usage(stdout);
         return 0;
     }
-    *v = x;
-    return 1;
+    if (a.npos > 1) {
+        fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", pos[0],
+                pos[1]);
+        return 2;
+    }
+    if (!pos[0] || !c.out) {
+        fprintf(stderr, "fragsed render: usage: fragsed render PACKING.xyz --out FILE.png "
+                        "[options]\n");
+        return 2;
+    }
+    *in = pos[0];
+    *out = c.out;
+    return -1;
 }
 
 int fs_cmd_render(int argc, char **argv)
@@ -55,85 +125,9 @@ int fs_cmd_render(int argc, char **argv)
     fs_rn_options o;
     fs_rn_options_default(&o);
     const char *in = NULL, *out = NULL;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help")) {
-            usage(stdout);
-            return 0;
-        }
-        if (strncmp(a, "--", 2)) {
-            if (in) {
-                fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", in, a);
-                return 2;
-            }
-            in = a;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "fragsed render: %s needs a value (see fragsed render --help)\n", a);
-            return 2;
-        }
-        const char *v = argv[++i];
-        double x;
-        if (!strcmp(a, "--out"))
-            out = v;
-        else if (!strcmp(a, "--color")) {
-            if (!strcmp(v, "height"))
-                o.color = FS_RN_HEIGHT;
-            else if (!strcmp(v, "fragment"))
-                o.color = FS_RN_FRAGMENT;
-            else {
-                fprintf(stderr, "fragsed render: --color: expected height or fragment, got '%s'\n", v);
-                return 2;
-            }
-        } else if (!strcmp(a, "--view")) {
-            if (!strcmp(v, "side"))
-                o.view = FS_RN_SIDE;
-            else if (!strcmp(v, "top"))
-                o.view = FS_RN_TOP;
-            else if (!strcmp(v, "perspective"))
-                o.view = FS_RN_PERSPECTIVE;
-            else {
-                fprintf(stderr, "fragsed render: --view: expected side, top or perspective, got '%s'\n", v);
-                return 2;
-            }
-        } else if (!strcmp(a, "--slab")) {
-            char *end;
-            double z0 = strtod(v, &end), z1 = NAN;
-            if (end != v && *end == ':') {
-                char *e2;
-                z1 = strtod(end + 1, &e2);
-                if (e2 == end + 1 || *e2)
-                    z1 = NAN;
-            }
-            if (!isfinite(z0) || !isfinite(z1) || !(z1 > z0)) {
-                fprintf(stderr, "fragsed render: --slab: expected Z0:Z1 with Z0 < Z1, got '%s'\n", v);
-                return 2;
-            }
-            o.slab = 1;
-            o.slab0 = z0;
-            o.slab1 = z1;
-        } else if (!strcmp(a, "--width")) {
-            if (!num(a, v, 16, 32768, &x))
-                return 2;
-            o.width = (int)x;
-        } else if (!strcmp(a, "--max-height")) {
-            if (!num(a, v, 16, 65536, &x))
-                return 2;
-            o.max_height = (int)x;
-        } else if (!strcmp(a, "--ell")) {
-            if (!num(a, v, 1, 1e15, &x))
-                return 2;
-            o.ell = (int64_t)x;
-        } else {
-            fprintf(stderr, "fragsed render: unknown option %s (see fragsed render --help)\n", a);
-            return 2;
-        }
-    }
-    if (!in || !out) {
-        fprintf(stderr, "fragsed render: usage: fragsed render PACKING.xyz --out FILE.png [options]\n");
-        return 2;
-    }
+    int code = parse_args(argc, argv, &o, &in, &out);
+    if (code >= 0)
+        return code;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     fs_error e;
