@@ -5,6 +5,7 @@
 #include "options.h"
 #include "parse.h"
 
+#include <float.h>
 #include <inttypes.h>
 #include <string.h>
 
@@ -58,7 +59,11 @@ static fs_status set_f64(const fs_opt *o, char *field, const char *value, const 
                          fs_error *e)
 {
     double v;
-    if (!o->open_lo) {
+    if (o->flo == -DBL_MAX && o->fhi == DBL_MAX) {
+        /* any number: a range of +-1.8e308 would only confuse the message */
+        if (fs_parse_f64(value, o->flo, o->fhi, what, &v, NULL))
+            return fs_fail(e, FS_EINVAL, "%s must be a number, got '%s'", what, value);
+    } else if (!o->open_lo) {
         if (fs_parse_f64(value, o->flo, o->fhi, what, &v, e))
             return FS_EINVAL;
     } else if (fs_parse_f64(value, o->flo, o->fhi, what, &v, NULL) || v == o->flo) {
@@ -240,7 +245,10 @@ static void allowed_text(const fs_opt *o, char *buf, size_t n)
         snprintf(buf, n, "[0, 2^64-1]");
         break;
     case FS_OPT_F64:
-        snprintf(buf, n, "%s%g, %g]", o->open_lo ? "(" : "[", o->flo, o->fhi);
+        if (o->flo == -DBL_MAX && o->fhi == DBL_MAX)
+            snprintf(buf, n, "any number");
+        else
+            snprintf(buf, n, "%s%g, %g]", o->open_lo ? "(" : "[", o->flo, o->fhi);
         break;
     case FS_OPT_BOOL:
         snprintf(buf, n, "0 or 1");

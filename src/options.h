@@ -19,7 +19,8 @@ typedef enum fs_opt_kind {
     FS_OPT_INT = 1, /* int: a decimal integer in [lo, hi] */
     FS_OPT_I64,     /* int64_t: a decimal integer in [lo, hi] */
     FS_OPT_U64,     /* uint64_t: a decimal integer in [0, 2^64-1] */
-    FS_OPT_F64,     /* double: a finite number in [flo, fhi], (flo, fhi] with open_lo */
+    FS_OPT_F64,     /* double: a finite number in [flo, fhi], (flo, fhi] with open_lo;
+                     * any finite number when [flo, fhi] = [-DBL_MAX, DBL_MAX] */
     FS_OPT_STR,     /* const char *: the argument itself (not copied), not empty */
     FS_OPT_TEXT,    /* char[size]: a copy, not empty, no line break */
     FS_OPT_ENUM,    /* int: the index of the value in words */
