@@ -6,10 +6,13 @@
 #define _GNU_SOURCE /* flock, prctl, sched_getaffinity: Linux facilities */
 #include "sweep.h"
 #include "internal.h"
+#include "options.h"
+#include "parse.h"
 
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <inttypes.h>
 #include <limits.h>
 #include <dirent.h>
@@ -97,17 +100,17 @@ static fs_status add_value(struct entry *en, const char *val, const char *shown,
 static int parse_range(const char *s, long long *a, long long *b)
 {
     const char *dots = strstr(s, "..");
-    if (!dots)
+    char first[32];
+    if (!dots || (size_t)(dots - s) >= sizeof first)
         return 0;
-    char *end;
-    errno = 0;
-    *a = strtoll(s, &end, 10);
-    if (end == s || end != dots || errno)
+    memcpy(first, s, (size_t)(dots - s));
+    first[dots - s] = 0;
+    int64_t x, y;
+    if (fs_parse_i64(first, INT64_MIN, INT64_MAX, "range", &x, NULL) ||
+        fs_parse_i64(dots + 2, INT64_MIN, INT64_MAX, "range", &y, NULL))
         return 0;
-    const char *t = dots + 2;
-    *b = strtoll(t, &end, 10);
-    if (end == t || *end || errno)
-        return 0;
+    *a = x;
+    *b = y;
     return 1;
 }
 
@@ -387,8 +390,12 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
     }
     size_t njobs = 1;
     for (size_t i = 0; i < nen && !st; i++) {
-        if (!strcmp(en[i].key, "threads"))
-            sw->threads = strtoll(en[i].val[0], NULL, 10);
+        if (!strcmp(en[i].key, "threads")) {
+            fs_params tp; /* the value was checked (check_value): read it the same way */
+            fs_params_default(&tp);
+            if (fs_params_set(&tp, "threads", en[i].val[0], NULL) == FS_OK)
+                sw->threads = tp.threads;
+        }
         if (!en[i].axis)
             continue;
         if (sw->naxes >= FS_SWEEP_MAX_AXES) {
@@ -583,7 +590,10 @@ fs_status fs_sweep_open_dir(const char *dir, fs_sweep *sw, fs_error *e)
         char *axes = name ? strchr(name, '\t') : NULL;
         if (axes)
             *axes = 0;
-        if (!name || strtoull(l, NULL, 10) != sw->njobs || !*name ||
+        if (tab)
+            *tab = 0; /* l: the job index alone */
+        uint64_t index;
+        if (!name || fs_parse_u64(l, sw->njobs, sw->njobs, "job", &index, NULL) || !*name ||
             strlen(name) > FS_SWEEP_NAME_MAX || strchr(name, '/')) {
             st = fs_fail(e, FS_EINVAL, "resume: %s:%d: malformed job line", path, lineno);
             break;
@@ -737,9 +747,12 @@ static int64_t last_row_t(const char *jobdir)
     buf[n - 1] = 0;
     char *l = strrchr(buf, '\n');
     l = l ? l + 1 : buf;
-    char *end;
-    long long t = strtoll(l, &end, 10);
-    return end != l && *end == ',' ? t : -1;
+    char *comma = strchr(l, ',');
+    int64_t t;
+    if (!comma)
+        return -1;
+    *comma = 0;
+    return fs_parse_i64(l, INT64_MIN, INT64_MAX, "t", &t, NULL) ? -1 : t;
 }
 
 fs_sweep_disk fs_sweep_job_disk(const char *dir, const fs_sweep_job *j)
@@ -816,16 +829,20 @@ static void read_status(const char *dir, fs_sweep *sw)
             f[nf++] = t;
         if (nf < 3)
             continue;
-        size_t k = (size_t)strtoull(f[0], NULL, 10);
-        if (k >= sw->njobs || strcmp(f[1], sw->jobs[k].name))
+        uint64_t k;
+        if (!sw->njobs || fs_parse_u64(f[0], 0, sw->njobs - 1, "job", &k, NULL) ||
+            strcmp(f[1], sw->jobs[k].name))
             continue;
         for (int s = 0; s < 5; s++)
             if (!strcmp(f[2], state_names[s]))
                 sw->jobs[k].recorded = s;
         /* Kept for the jobs that are not run again (their time, their place). */
+        int64_t code;
         if (nf >= 6) {
-            sw->jobs[k].exit_code = (int)strtol(f[3], NULL, 10);
-            sw->jobs[k].seconds = strtod(f[4], NULL);
+            if (!fs_parse_i64(f[3], INT_MIN, INT_MAX, "exit", &code, NULL))
+                sw->jobs[k].exit_code = (int)code;
+            if (fs_parse_f64(f[4], 0, DBL_MAX, "seconds", &sw->jobs[k].seconds, NULL))
+                sw->jobs[k].seconds = 0;
             if (strcmp(f[5], "-"))
                 snprintf(sw->jobs[k].where, sizeof sw->jobs[k].where, "%s", f[5]);
         }
@@ -1116,6 +1133,22 @@ void fs_sweep_progress_text(const fs_sweep_tally *t, char *buf, size_t n)
 
 /* ------------------------------------------------------------- options */
 
+#define SO(f) offsetof(fs_sweep_opts, f)
+static const fs_opt sweep_table[] = {
+    {.name = "out", .kind = FS_OPT_STR, .offset = SO(out), .metavar = "DIR",
+     .help = "the sweep directory (must not exist, or be empty)"},
+    {.name = "jobs", .kind = FS_OPT_I64, .offset = SO(jobs), .lo = 1, .hi = 4096,
+     .metavar = "J", .def = "the cores / threads per job", .help = "jobs run at the same time"},
+    {.name = "threads-per-job", .kind = FS_OPT_I64, .offset = SO(threads), .lo = 1, .hi = 1024,
+     .metavar = "T", .def = "the file's `threads` or 1", .help = "--threads of each job"},
+    {.name = "resume", .kind = FS_OPT_FLAG, .offset = SO(resume),
+     .help = "continue: rerun nothing finished, resume the rest from\n"
+             "their checkpoints (same files as an uninterrupted sweep)"},
+    {.name = "quiet", .kind = FS_OPT_FLAG, .offset = SO(quiet),
+     .help = "no progress display (failures are still reported)"},
+};
+#define SWEEP_NOPTS (sizeof sweep_table / sizeof sweep_table[0])
+
 void fs_sweep_help(FILE *f, const char *prog)
 {
     fprintf(f,
@@ -1127,102 +1160,47 @@ void fs_sweep_help(FILE *f, const char *prog)
             "run directory DIR/NAME (docs/sweep.md).  SWEEPFILE holds `key = value` lines of\n"
             "run keys (fragsed run --help); a value with commas (ell = 4,8,16) or a range\n"
             "(seeds = 1..5, i.e. seed) is an axis.  Job names: model=..._KEY=VALUE... .\n\n"
-            "options:\n"
-            "  --out DIR              the sweep directory (must not exist, or be empty)\n"
-            "  --jobs J               jobs run at the same time%s; allowed 1..4096\n"
-            "  --threads-per-job T    --threads of each job; default the file's `threads`, "
-            "else 1;\n"
-            "                         allowed 1..1024\n"
-            "  --resume               continue: rerun nothing finished, resume the rest from\n"
-            "                         their checkpoints (same files as an uninterrupted sweep)\n"
-            "  --quiet                no progress display (failures are still reported)\n"
-            "  --help                 this text\n\n"
+            "options:\n",
+            prog, prog, prog);
+    /* Under MPI --jobs counts per rank, and its default differs. */
+    fs_opt opt[SWEEP_NOPTS];
+    memcpy(opt, sweep_table, sizeof opt);
+    if (strstr(prog, "mpi")) {
+        fs_opt *jobs = (fs_opt *)fs_opt_find(opt, SWEEP_NOPTS, "jobs");
+        jobs->help = "jobs run at the same time per rank";
+        jobs->def = "1";
+    }
+    fs_opt_table t = {.opt = opt, .n = SWEEP_NOPTS};
+    fs_opt_help_all(f, &t, 1);
+    fprintf(f,
+            "\n"
             "Exit status: 0 all jobs done, 1 some jobs failed (see DIR/sweep/status.tsv and\n"
             "DIR/sweep/log/), 2 bad input (nothing written), 3 I/O error, 130 interrupted\n"
-            "(the jobs wrote checkpoints; continue with --resume DIR).\n",
-            prog, prog, prog,
-            strstr(prog, "mpi") ? " per rank; default 1"
-                                : "; default the cores / threads per job");
-}
-
-static fs_status parse_int_opt(const char *name, const char *v, int64_t lo, int64_t hi,
-                               int64_t *out, fs_error *e)
-{
-    char *end;
-    errno = 0;
-    long long x = v ? strtoll(v, &end, 10) : 0;
-    if (!v || errno || end == v || *end || x < lo || x > hi)
-        return fs_fail(e, FS_EINVAL, "--%s must be an integer in [%" PRId64 ", %" PRId64
-                       "], got '%s'", name, lo, hi, v ? v : "");
-    *out = x;
-    return FS_OK;
+            "(the jobs wrote checkpoints; continue with --resume DIR).\n");
 }
 
 fs_status fs_sweep_opts_parse(int argc, char **argv, fs_sweep_opts *o, fs_error *e)
 {
     memset(o, 0, sizeof *o);
     const char *pos[2] = {NULL, NULL};
-    int npos = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            o->help = 1;
-            return FS_OK;
-        }
-        if (strncmp(a, "--", 2) != 0) {
-            if (npos == 2)
-                return fs_fail(e, FS_EINVAL, "unexpected argument '%s' (fragsed sweep --help)", a);
-            pos[npos++] = a;
-            continue;
-        }
-        char key[64];
-        const char *eq = strchr(a + 2, '=');
-        size_t kl = eq ? (size_t)(eq - a - 2) : strlen(a + 2);
-        if (kl >= sizeof key)
-            return fs_fail(e, FS_EINVAL, "unknown option '%s' (fragsed sweep --help)", a);
-        memcpy(key, a + 2, kl);
-        key[kl] = 0;
-        if (!strcmp(key, "resume") && !eq) {
-            o->resume = 1;
-            continue;
-        }
-        if (!strcmp(key, "quiet") && !eq) {
-            o->quiet = 1;
-            continue;
-        }
-        int known = !strcmp(key, "out") || !strcmp(key, "jobs") ||
-                    !strcmp(key, "threads-per-job") || !strcmp(key, "resume");
-        if (!known)
-            return fs_fail(e, FS_EINVAL, "unknown option '--%s' (options: --out, --jobs, "
-                           "--threads-per-job, --resume, --quiet; fragsed sweep --help)", key);
-        const char *v = eq ? eq + 1 : (i + 1 < argc ? argv[++i] : NULL);
-        if (!v || !*v)
-            return fs_fail(e, FS_EINVAL, "option --%s needs a value", key);
-        fs_status st = FS_OK;
-        if (!strcmp(key, "out"))
-            o->out = v;
-        else if (!strcmp(key, "resume")) {
-            o->resume = 1;
-            if (npos == 2)
-                return fs_fail(e, FS_EINVAL, "unexpected argument '%s'", v);
-            pos[npos++] = v;
-        } else if (!strcmp(key, "jobs"))
-            st = parse_int_opt(key, v, 1, 4096, &o->jobs, e);
-        else
-            st = parse_int_opt(key, v, 1, 1024, &o->threads, e);
-        if (st)
-            return st;
+    fs_opt_table t = {.opt = sweep_table, .n = SWEEP_NOPTS, .base = o};
+    fs_opt_args a = {.tables = &t, .ntables = 1, .pos = pos, .maxpos = 2};
+    if (fs_opt_parse(&a, argc, argv, e))
+        return FS_EINVAL;
+    if (a.help) {
+        o->help = 1;
+        return FS_OK;
     }
     if (o->resume && !o->out) {
-        if (npos != 1)
+        if (a.npos != 1)
             return fs_fail(e, FS_EINVAL, "--resume needs the sweep directory: fragsed sweep "
                            "--resume DIR");
         o->out = pos[0];
         return FS_OK;
     }
-    if (npos > 1)
+    if (a.npos > 1)
         return fs_fail(e, FS_EINVAL, "unexpected argument '%s' (one SWEEPFILE)", pos[1]);
-    o->file = npos ? pos[0] : NULL;
+    o->file = a.npos ? pos[0] : NULL;
     if (!o->file && !o->resume)
         return fs_fail(e, FS_EINVAL, "missing SWEEPFILE: fragsed sweep SWEEPFILE --out DIR");
     if (!o->out)
