@@ -60,7 +60,27 @@ static void tally(const fs_sweep *sw, fs_sweep_tally *t)
     }
 }
 
-int fs_cmd_sweep(int argc, char **argv)
+/* The state of one local sweep: the jobs, the queue, the slots that run
+ * them, the signals waited for, and what the progress line needs. */
+struct local {
+    const char *dir;
+    char bin[FS_PATH_MAX];
+    fs_sweep sw;
+    int lock_fd;
+    int64_t threads, jobs;
+    size_t *queue, nq, qi;
+    struct slot *slots;
+    size_t nrunning;
+    sigset_t set, old;
+    char host[64];
+    int tty, quiet, stop, io_error, dirty;
+    double t0, last_line;
+    fs_sweep_tally t;
+};
+
+/* Parse, prepare the sweep directory, size the slots.  -1: go on; else the
+ * exit status (the message printed). */
+static int setup(struct local *L, int argc, char **argv)
 {
     fs_sweep_opts o;
     fs_error e;
@@ -72,194 +92,238 @@ int fs_cmd_sweep(int argc, char **argv)
         fs_sweep_help(stdout, "fragsed");
         return 0;
     }
-    char bin[FS_PATH_MAX];
-    if (fs_sweep_self_bin(NULL, bin, sizeof bin, &e)) {
+    if (fs_sweep_self_bin(NULL, L->bin, sizeof L->bin, &e)) {
         fprintf(stderr, "fragsed sweep: error: %s\n", e.msg);
         return 2;
     }
-    fs_sweep sw;
-    int lock_fd;
-    fs_status st = fs_sweep_prepare(&o, &sw, &lock_fd, &e);
+    fs_status st = fs_sweep_prepare(&o, &L->sw, &L->lock_fd, &e);
     if (st) {
         fprintf(stderr, "fragsed sweep: error: %s\n", e.msg);
         return fs_cli_exit_code(st);
     }
-    const char *dir = o.out;
-    int64_t threads = o.threads ? o.threads : (sw.threads ? sw.threads : 1);
-    int64_t jobs = o.jobs ? o.jobs : fs_sweep_cores() / threads;
-    if (jobs < 1)
-        jobs = 1;
-    for (size_t i = 0; i < sw.njobs; i++)
-        if (sw.jobs[i].state != FS_SWEEP_DONE && sw.jobs[i].recorded == FS_SWEEP_RUNNING)
+    fs_sweep *sw = &L->sw;
+    L->dir = o.out;
+    L->quiet = o.quiet;
+    L->threads = o.threads ? o.threads : (sw->threads ? sw->threads : 1);
+    L->jobs = o.jobs ? o.jobs : fs_sweep_cores() / L->threads;
+    if (L->jobs < 1)
+        L->jobs = 1;
+    for (size_t i = 0; i < sw->njobs; i++)
+        if (sw->jobs[i].state != FS_SWEEP_DONE && sw->jobs[i].recorded == FS_SWEEP_RUNNING)
             fprintf(stderr, "fragsed sweep: job %s was running%s%s when the sweep stopped "
                             "(killed, or its process died); it is resumed\n",
-                    sw.jobs[i].name, sw.jobs[i].where[0] ? " on " : "", sw.jobs[i].where);
-
-    size_t *queue = malloc((sw.njobs ? sw.njobs : 1) * sizeof *queue);
-    struct slot *slots = calloc((size_t)jobs, sizeof *slots);
-    if (!queue || !slots) {
+                    sw->jobs[i].name, sw->jobs[i].where[0] ? " on " : "", sw->jobs[i].where);
+    L->queue = malloc((sw->njobs ? sw->njobs : 1) * sizeof *L->queue);
+    L->slots = calloc((size_t)L->jobs, sizeof *L->slots);
+    if (!L->queue || !L->slots) {
         fprintf(stderr, "fragsed sweep: error: out of memory\n");
-        free(queue);
-        free(slots);
-        fs_sweep_free(&sw);
+        free(L->queue);
+        free(L->slots);
+        fs_sweep_free(sw);
         return 5;
     }
-    size_t nq = fs_sweep_queue(&sw, queue), qi = 0;
-    for (size_t i = 0; i < nq; i++)
-        sw.jobs[queue[i]].state = sw.jobs[queue[i]].state == FS_SWEEP_INTERRUPTED
-                                      ? FS_SWEEP_INTERRUPTED
-                                      : FS_SWEEP_PENDING;
+    L->nq = fs_sweep_queue(sw, L->queue);
+    for (size_t i = 0; i < L->nq; i++)
+        sw->jobs[L->queue[i]].state = sw->jobs[L->queue[i]].state == FS_SWEEP_INTERRUPTED
+                                          ? FS_SWEEP_INTERRUPTED
+                                          : FS_SWEEP_PENDING;
+    return -1;
+}
 
+/* Block SIGCHLD and the stop signals: the loop takes them with sigtimedwait. */
+static void block_signals(struct local *L)
+{
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = noop;
     sigemptyset(&sa.sa_mask);
     int sigs[] = {SIGCHLD, SIGINT, SIGTERM, SIGHUP};
-    sigset_t set, old;
-    sigemptyset(&set);
+    sigemptyset(&L->set);
     for (size_t i = 0; i < 4; i++) {
         sigaction(sigs[i], &sa, NULL);
-        sigaddset(&set, sigs[i]);
+        sigaddset(&L->set, sigs[i]);
     }
-    sigprocmask(SIG_BLOCK, &set, &old);
+    sigprocmask(SIG_BLOCK, &L->set, &L->old);
+}
 
-    char host[64] = "localhost";
-    gethostname(host, sizeof host - 1);
-    int tty = isatty(2) && !o.quiet;
-    double t0 = fs_now(), last_line = 0;
-    fs_sweep_tally t;
-    memset(&t, 0, sizeof t);
-    t.work_done0 = work_done(dir, &sw, slots, 0);
-    /* Resumed jobs have part of their work done already. */
-    for (size_t i = 0; i < sw.njobs; i++)
-        if (sw.jobs[i].state != FS_SWEEP_DONE) {
-            fs_sweep_rows rc = {0};
-            t.work_done0 += sw.jobs[i].work * fs_sweep_job_fraction(dir, &sw.jobs[i], &rc);
-        }
-    int stop = 0, io_error = 0, dirty = 1;
-    size_t nrunning = 0;
-    for (;;) {
-        /* Fill the free slots. */
-        for (size_t s = 0; s < (size_t)jobs && !stop && qi < nq; s++) {
-            if (slots[s].pid)
-                continue;
-            size_t k = queue[qi++];
-            fs_sweep_job *j = &sw.jobs[k];
-            int resumed;
-            pid_t pid;
-            if (fs_sweep_spawn(bin, dir, j, threads, &pid, &resumed, &e)) {
-                fprintf(stderr, "%sfragsed sweep: job %s not started: %s\n", tty ? "\r\033[K" : "",
-                        j->name, e.msg);
-                j->state = FS_SWEEP_FAILED;
-                j->exit_code = -1;
-                dirty = 1;
-                continue;
-            }
-            slots[s] = (struct slot){.pid = pid, .job = k, .t0 = fs_now()};
-            j->state = FS_SWEEP_RUNNING;
-            snprintf(j->where, sizeof j->where, "%s:pid%ld", host, (long)pid);
-            nrunning++;
-            dirty = 1;
-            if (!o.quiet && !tty)
-                fprintf(stderr, "fragsed sweep: %s %s\n", resumed ? "resuming" : "starting",
-                        j->name);
-        }
-        if (dirty) {
-            if (fs_sweep_write_status(dir, &sw, &e) && !io_error) {
-                fprintf(stderr, "fragsed sweep: error: %s\n", e.msg);
-                io_error = 1;
-            }
-            dirty = 0;
-        }
-        if (nrunning == 0 && (stop || qi >= nq))
-            break;
-        double now = fs_now();
-        if (!o.quiet && (tty || now - last_line >= 30)) {
-            tally(&sw, &t);
-            t.elapsed = now - t0;
-            t.work_done = work_done(dir, &sw, slots, (size_t)jobs);
-            char line[512];
-            fs_sweep_progress_text(&t, line, sizeof line);
-            fprintf(stderr, tty ? "\r%s\033[K" : "%s\n", line);
-            last_line = now;
-        }
-        struct timespec to = {tty ? 0 : 5, tty ? 500000000L : 0};
-        int sig = sigtimedwait(&set, NULL, &to);
-        if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP) {
-            /* Forward: each job finishes its cycle, writes a checkpoint, exits 130. */
-            if (!stop && !o.quiet)
-                fprintf(stderr, "%sfragsed sweep: stopping: the running jobs write their "
-                                "checkpoints\n", tty ? "\r\033[K" : "");
-            stop = sig;
-            for (size_t s = 0; s < (size_t)jobs; s++)
-                if (slots[s].pid)
-                    kill(slots[s].pid, sig == SIGHUP ? SIGTERM : sig);
-        }
-        /* Reap whatever ended (SIGCHLD or not: a timeout costs one waitpid). */
-        int wst;
+static void fill_slots(struct local *L)
+{
+    fs_error e;
+    for (size_t s = 0; s < (size_t)L->jobs && !L->stop && L->qi < L->nq; s++) {
+        if (L->slots[s].pid)
+            continue;
+        size_t k = L->queue[L->qi++];
+        fs_sweep_job *j = &L->sw.jobs[k];
+        int resumed;
         pid_t pid;
-        while ((pid = waitpid(-1, &wst, WNOHANG)) > 0) {
-            size_t s = 0;
-            while (s < (size_t)jobs && slots[s].pid != pid)
-                s++;
-            if (s == (size_t)jobs)
-                continue;
-            fs_sweep_job *j = &sw.jobs[slots[s].job];
-            j->seconds = fs_now() - slots[s].t0;
-            j->exit_code = WIFEXITED(wst) ? WEXITSTATUS(wst) : -WTERMSIG(wst);
-            slots[s].pid = 0;
-            nrunning--;
-            dirty = 1;
-            const char *clear = tty ? "\r\033[K" : "";
-            if (j->exit_code == 0 && fs_sweep_job_disk(dir, j) == FS_SWEEP_DISK_FINISHED) {
-                j->state = FS_SWEEP_DONE;
-                if (!o.quiet && !tty)
-                    fprintf(stderr, "fragsed sweep: done %s (%.1f s)\n", j->name, j->seconds);
-            } else if (j->exit_code == 130 ||
-                       (stop && WIFSIGNALED(wst) && (WTERMSIG(wst) == SIGINT ||
-                                                     WTERMSIG(wst) == SIGTERM))) {
-                j->state = FS_SWEEP_INTERRUPTED;
-            } else {
-                j->state = FS_SWEEP_FAILED;
-                char tail[512];
-                fs_sweep_log_tail(dir, j, tail, sizeof tail);
-                if (j->exit_code < 0)
-                    fprintf(stderr, "%sfragsed sweep: job %s failed: killed by signal %d; log "
-                                    "%s/sweep/log/%s.log%s%s\n", clear, j->name, -j->exit_code,
-                            dir, j->name, tail[0] ? ": " : "", tail);
-                else
-                    fprintf(stderr, "%sfragsed sweep: job %s failed (exit %d); log "
-                                    "%s/sweep/log/%s.log%s%s\n", clear, j->name, j->exit_code,
-                            dir, j->name, tail[0] ? ": " : "", tail);
-            }
+        if (fs_sweep_spawn(L->bin, L->dir, j, L->threads, &pid, &resumed, &e)) {
+            fprintf(stderr, "%sfragsed sweep: job %s not started: %s\n",
+                    L->tty ? "\r\033[K" : "", j->name, e.msg);
+            j->state = FS_SWEEP_FAILED;
+            j->exit_code = -1;
+            L->dirty = 1;
+            continue;
         }
+        L->slots[s] = (struct slot){.pid = pid, .job = k, .t0 = fs_now()};
+        j->state = FS_SWEEP_RUNNING;
+        snprintf(j->where, sizeof j->where, "%s:pid%ld", L->host, (long)pid);
+        L->nrunning++;
+        L->dirty = 1;
+        if (!L->quiet && !L->tty)
+            fprintf(stderr, "fragsed sweep: %s %s\n", resumed ? "resuming" : "starting",
+                    j->name);
     }
-    sigprocmask(SIG_SETMASK, &old, NULL);
-    tally(&sw, &t);
-    t.elapsed = fs_now() - t0;
-    if (tty)
+}
+
+static void show_progress(struct local *L)
+{
+    double now = fs_now();
+    if (L->quiet || (!L->tty && now - L->last_line < 30))
+        return;
+    tally(&L->sw, &L->t);
+    L->t.elapsed = now - L->t0;
+    L->t.work_done = work_done(L->dir, &L->sw, L->slots, (size_t)L->jobs);
+    char line[512];
+    fs_sweep_progress_text(&L->t, line, sizeof line);
+    fprintf(stderr, L->tty ? "\r%s\033[K" : "%s\n", line);
+    L->last_line = now;
+}
+
+/* Wait for a child or a stop signal; forward a stop signal to the jobs. */
+static void wait_signal(struct local *L)
+{
+    struct timespec to = {L->tty ? 0 : 5, L->tty ? 500000000L : 0};
+    int sig = sigtimedwait(&L->set, NULL, &to);
+    if (sig != SIGINT && sig != SIGTERM && sig != SIGHUP)
+        return;
+    /* Forward: each job finishes its cycle, writes a checkpoint, exits 130. */
+    if (!L->stop && !L->quiet)
+        fprintf(stderr, "%sfragsed sweep: stopping: the running jobs write their "
+                        "checkpoints\n", L->tty ? "\r\033[K" : "");
+    L->stop = sig;
+    for (size_t s = 0; s < (size_t)L->jobs; s++)
+        if (L->slots[s].pid)
+            kill(L->slots[s].pid, sig == SIGHUP ? SIGTERM : sig);
+}
+
+/* The state of job j whose process ended with wait status wst. */
+static void job_ended(struct local *L, fs_sweep_job *j, int wst)
+{
+    const char *clear = L->tty ? "\r\033[K" : "";
+    if (j->exit_code == 0 && fs_sweep_job_disk(L->dir, j) == FS_SWEEP_DISK_FINISHED) {
+        j->state = FS_SWEEP_DONE;
+        if (!L->quiet && !L->tty)
+            fprintf(stderr, "fragsed sweep: done %s (%.1f s)\n", j->name, j->seconds);
+    } else if (j->exit_code == 130 ||
+               (L->stop && WIFSIGNALED(wst) && (WTERMSIG(wst) == SIGINT ||
+                                                WTERMSIG(wst) == SIGTERM))) {
+        j->state = FS_SWEEP_INTERRUPTED;
+    } else {
+        j->state = FS_SWEEP_FAILED;
+        char tail[512];
+        fs_sweep_log_tail(L->dir, j, tail, sizeof tail);
+        if (j->exit_code < 0)
+            fprintf(stderr, "%sfragsed sweep: job %s failed: killed by signal %d; log "
+                            "%s/sweep/log/%s.log%s%s\n", clear, j->name, -j->exit_code,
+                    L->dir, j->name, tail[0] ? ": " : "", tail);
+        else
+            fprintf(stderr, "%sfragsed sweep: job %s failed (exit %d); log "
+                            "%s/sweep/log/%s.log%s%s\n", clear, j->name, j->exit_code,
+                    L->dir, j->name, tail[0] ? ": " : "", tail);
+    }
+}
+
+/* Reap whatever ended (SIGCHLD or not: a timeout costs one waitpid). */
+static void reap(struct local *L)
+{
+    int wst;
+    pid_t pid;
+    while ((pid = waitpid(-1, &wst, WNOHANG)) > 0) {
+        size_t s = 0;
+        while (s < (size_t)L->jobs && L->slots[s].pid != pid)
+            s++;
+        if (s == (size_t)L->jobs)
+            continue;
+        fs_sweep_job *j = &L->sw.jobs[L->slots[s].job];
+        j->seconds = fs_now() - L->slots[s].t0;
+        j->exit_code = WIFEXITED(wst) ? WEXITSTATUS(wst) : -WTERMSIG(wst);
+        L->slots[s].pid = 0;
+        L->nrunning--;
+        L->dirty = 1;
+        job_ended(L, j, wst);
+    }
+}
+
+/* The closing message and the exit status. */
+static int finish(struct local *L)
+{
+    fs_sweep_tally *t = &L->t;
+    tally(&L->sw, t);
+    t->elapsed = fs_now() - L->t0;
+    if (L->tty)
         fputc('\n', stderr);
-    int code;
-    if (stop || t.interrupted) {
+    if (L->stop || t->interrupted) {
         fprintf(stderr, "fragsed sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
                         "(checkpoints written), %zu failed, %zu not started; continue with: "
-                        "fragsed sweep --resume %s\n", t.done, t.total, t.interrupted, t.failed,
-                t.total - t.done - t.interrupted - t.failed, dir);
-        code = 130;
-    } else if (t.failed) {
-        fprintf(stderr, "fragsed sweep: %zu of %zu jobs failed (DIR/sweep/status.tsv); after a "
-                        "fix, 'fragsed sweep --resume %s' reruns them\n", t.failed, t.total, dir);
-        code = 1;
-    } else {
-        if (!o.quiet)
-            fprintf(stderr, "fragsed sweep: all %zu jobs done in %.1f s (%lld at a time, %lld "
-                            "thread(s) each); run directories %s/NAME\n", t.total, t.elapsed,
-                    (long long)jobs, (long long)threads, dir);
-        code = io_error ? 3 : 0;
+                        "fragsed sweep --resume %s\n", t->done, t->total, t->interrupted,
+                t->failed, t->total - t->done - t->interrupted - t->failed, L->dir);
+        return 130;
     }
-    free(queue);
-    free(slots);
-    fs_sweep_free(&sw);
-    close(lock_fd);
+    if (t->failed) {
+        fprintf(stderr, "fragsed sweep: %zu of %zu jobs failed (DIR/sweep/status.tsv); after a "
+                        "fix, 'fragsed sweep --resume %s' reruns them\n", t->failed, t->total,
+                L->dir);
+        return 1;
+    }
+    if (!L->quiet)
+        fprintf(stderr, "fragsed sweep: all %zu jobs done in %.1f s (%lld at a time, %lld "
+                        "thread(s) each); run directories %s/NAME\n", t->total, t->elapsed,
+                (long long)L->jobs, (long long)L->threads, L->dir);
+    return L->io_error ? 3 : 0;
+}
+
+int fs_cmd_sweep(int argc, char **argv)
+{
+    struct local L;
+    memset(&L, 0, sizeof L);
+    int code = setup(&L, argc, argv);
+    if (code >= 0)
+        return code;
+    block_signals(&L);
+    snprintf(L.host, sizeof L.host, "localhost");
+    gethostname(L.host, sizeof L.host - 1);
+    L.tty = isatty(2) && !L.quiet;
+    L.t0 = fs_now();
+    L.t.work_done0 = work_done(L.dir, &L.sw, L.slots, 0);
+    /* Resumed jobs have part of their work done already. */
+    for (size_t i = 0; i < L.sw.njobs; i++)
+        if (L.sw.jobs[i].state != FS_SWEEP_DONE) {
+            fs_sweep_rows rc = {0};
+            L.t.work_done0 += L.sw.jobs[i].work * fs_sweep_job_fraction(L.dir, &L.sw.jobs[i],
+                                                                        &rc);
+        }
+    fs_error e;
+    L.dirty = 1;
+    for (;;) {
+        fill_slots(&L);
+        if (L.dirty) {
+            if (fs_sweep_write_status(L.dir, &L.sw, &e) && !L.io_error) {
+                fprintf(stderr, "fragsed sweep: error: %s\n", e.msg);
+                L.io_error = 1;
+            }
+            L.dirty = 0;
+        }
+        if (L.nrunning == 0 && (L.stop || L.qi >= L.nq))
+            break;
+        show_progress(&L);
+        wait_signal(&L);
+        reap(&L);
+    }
+    sigprocmask(SIG_SETMASK, &L.old, NULL);
+    code = finish(&L);
+    free(L.queue);
+    free(L.slots);
+    fs_sweep_free(&L.sw);
+    close(L.lock_fd);
     return code;
 }
