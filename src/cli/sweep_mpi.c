@@ -244,107 +244,101 @@ static void progress(struct master *m, double elapsed, double work0)
     fprintf(stderr, m->tty ? "\r%s-mpi\033[K" : "%s (mpi)\n", line);
 }
 
-static int master(struct master *m, const char *bin, int64_t threads, long nslots, int size)
+/* The loop state of rank 0. */
+struct queue {
+    const char *bin;
+    int64_t threads;
+    long nslots;
+    int size;
+    size_t *queue, nq, qi;
+    struct slot *slots;
+    char *bye, *aborted;     /* per rank: said goodbye, was told to stop */
+    int workers_left, stop, io_error;
+};
+
+/* A stop signal: forward it to the local jobs and tell every rank once. */
+static void master_stop(struct master *m, struct queue *q)
+{
+    q->stop = stop_sig;
+    if (!m->quiet)
+        fprintf(stderr, "%sfragsed-mpi sweep: stopping: the running jobs write their "
+                        "checkpoints\n", m->tty ? "\r\033[K" : "");
+    forward(q->slots, q->nslots, q->stop);
+    for (int r = 1; r < q->size; r++)
+        if (!q->bye[r] && !q->aborted[r]) {
+            double msg[4] = {(double)q->stop, 0, 0, 0};
+            MPI_Send(msg, 4, MPI_DOUBLE, r, TAG_ABORT, MPI_COMM_WORLD);
+            q->aborted[r] = 1;
+        }
+}
+
+/* Start queued jobs in rank 0's own free slots; 1 when one was taken. */
+static int master_spawn(struct master *m, struct queue *q)
 {
     fs_sweep *sw = m->sw;
-    size_t *queue = malloc((sw->njobs ? sw->njobs : 1) * sizeof *queue);
-    struct slot *slots = calloc((size_t)nslots, sizeof *slots);
-    char *bye = calloc((size_t)size, 1), *aborted = calloc((size_t)size, 1);
-    if (!queue || !slots || !bye || !aborted)
-        MPI_Abort(MPI_COMM_WORLD, 5);
-    size_t nq = fs_sweep_queue(sw, queue), qi = 0;
-    double work0 = 0;
-    for (size_t i = 0; i < sw->njobs; i++) {
-        if (sw->jobs[i].state == FS_SWEEP_DONE)
-            work0 += sw->jobs[i].work;
-        else
-            work0 += sw->jobs[i].work * fs_sweep_job_fraction(m->dir, &sw->jobs[i], &m->rows[i]);
-    }
-    int workers_left = size - 1, stop = 0, io_error = 0;
-    double t0 = fs_now(), last = 0;
     fs_error e;
-    for (;;) {
-        int busy = reap(slots, nslots, master_done, m);
-        if (stop_sig && !stop) {
-            stop = stop_sig;
-            if (!m->quiet)
-                fprintf(stderr, "%sfragsed-mpi sweep: stopping: the running jobs write their "
-                                "checkpoints\n", m->tty ? "\r\033[K" : "");
-            forward(slots, nslots, stop);
-            for (int r = 1; r < size; r++)
-                if (!bye[r] && !aborted[r]) {
-                    double msg[4] = {(double)stop, 0, 0, 0};
-                    MPI_Send(msg, 4, MPI_DOUBLE, r, TAG_ABORT, MPI_COMM_WORLD);
-                    aborted[r] = 1;
-                }
+    int busy = 0;
+    long s;
+    while (!q->stop && q->qi < q->nq && (s = free_slot(q->slots, q->nslots)) >= 0) {
+        size_t k = q->queue[q->qi++];
+        fs_sweep_job *j = &sw->jobs[k];
+        pid_t pid;
+        int resumed;
+        snprintf(j->where, sizeof j->where, "%s:rank0", m->hosts[0]);
+        m->dirty = busy = 1;
+        if (fs_sweep_spawn(q->bin, m->dir, j, q->threads, &pid, &resumed, &e)) {
+            fprintf(stderr, "fragsed-mpi sweep: job %s not started: %s\n", j->name, e.msg);
+            j->state = FS_SWEEP_FAILED;
+            j->exit_code = -1;
+            continue;
         }
-        long s;
-        while (!stop && qi < nq && (s = free_slot(slots, nslots)) >= 0) {
-            size_t k = queue[qi++];
-            fs_sweep_job *j = &sw->jobs[k];
-            pid_t pid;
-            int resumed;
-            snprintf(j->where, sizeof j->where, "%s:rank0", m->hosts[0]);
-            m->dirty = busy = 1;
-            if (fs_sweep_spawn(bin, m->dir, j, threads, &pid, &resumed, &e)) {
-                fprintf(stderr, "fragsed-mpi sweep: job %s not started: %s\n", j->name, e.msg);
-                j->state = FS_SWEEP_FAILED;
-                j->exit_code = -1;
-                continue;
-            }
-            slots[s] = (struct slot){.pid = pid, .job = (long)k, .t0 = fs_now()};
-            j->state = FS_SWEEP_RUNNING;
-        }
-        int flag;
-        MPI_Status ms;
-        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &ms);
-        while (flag) {
-            busy = 1;
-            double msg[4];
-            int r = ms.MPI_SOURCE;
-            MPI_Recv(msg, 4, MPI_DOUBLE, r, ms.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-            if (ms.MPI_TAG == TAG_REQ) {
-                double job = -1;
-                if (!stop && qi < nq) {
-                    size_t k = queue[qi++];
-                    job = (double)k;
-                    sw->jobs[k].state = FS_SWEEP_RUNNING;
-                    snprintf(sw->jobs[k].where, sizeof sw->jobs[k].where, "%s:rank%d",
-                             m->hosts[r], r);
-                    m->dirty = 1;
-                }
-                double out[4] = {job, 0, 0, 0};
-                MPI_Send(out, 4, MPI_DOUBLE, r, TAG_JOB, MPI_COMM_WORLD);
-            } else if (ms.MPI_TAG == TAG_DONE) {
-                long job = (long)msg[0];
-                if (job >= 0 && (size_t)job < sw->njobs)
-                    record(m, job, (int)msg[1], msg[2]);
-            } else if (ms.MPI_TAG == TAG_BYE) {
-                bye[r] = 1;
-                workers_left--;
-            }
-            MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &ms);
-        }
-        if (m->dirty) {
-            if (fs_sweep_write_status(m->dir, sw, &e) && !io_error) {
-                fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
-                io_error = 1;
-            }
-            m->dirty = 0;
-        }
-        int running = 0;
-        for (long k = 0; k < nslots; k++)
-            running += slots[k].pid != 0;
-        if (!workers_left && !running && (stop || qi >= nq))
-            break;
-        double now = fs_now();
-        if (!m->quiet && now - last >= (m->tty ? 0.5 : 30)) {
-            progress(m, now - t0, work0);
-            last = now;
-        }
-        if (!busy)
-            nap();
+        q->slots[s] = (struct slot){.pid = pid, .job = (long)k, .t0 = fs_now()};
+        j->state = FS_SWEEP_RUNNING;
     }
+    return busy;
+}
+
+/* Answer the messages of the workers; 1 when there was one. */
+static int master_messages(struct master *m, struct queue *q)
+{
+    fs_sweep *sw = m->sw;
+    int flag, busy = 0;
+    MPI_Status ms;
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &ms);
+    while (flag) {
+        busy = 1;
+        double msg[4];
+        int r = ms.MPI_SOURCE;
+        MPI_Recv(msg, 4, MPI_DOUBLE, r, ms.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (ms.MPI_TAG == TAG_REQ) {
+            double job = -1;
+            if (!q->stop && q->qi < q->nq) {
+                size_t k = q->queue[q->qi++];
+                job = (double)k;
+                sw->jobs[k].state = FS_SWEEP_RUNNING;
+                snprintf(sw->jobs[k].where, sizeof sw->jobs[k].where, "%s:rank%d",
+                         m->hosts[r], r);
+                m->dirty = 1;
+            }
+            double out[4] = {job, 0, 0, 0};
+            MPI_Send(out, 4, MPI_DOUBLE, r, TAG_JOB, MPI_COMM_WORLD);
+        } else if (ms.MPI_TAG == TAG_DONE) {
+            long job = (long)msg[0];
+            if (job >= 0 && (size_t)job < sw->njobs)
+                record(m, job, (int)msg[1], msg[2]);
+        } else if (ms.MPI_TAG == TAG_BYE) {
+            q->bye[r] = 1;
+            q->workers_left--;
+        }
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &ms);
+    }
+    return busy;
+}
+
+/* The closing message, the exit status, and the FIN message to every rank. */
+static int master_finish(struct master *m, const struct queue *q, double t0)
+{
+    fs_sweep *sw = m->sw;
     if (m->tty)
         fputc('\n', stderr);
     size_t done = 0, failed = 0, inter = 0;
@@ -354,7 +348,7 @@ static int master(struct master *m, const char *bin, int64_t threads, long nslot
         inter += sw->jobs[i].state == FS_SWEEP_INTERRUPTED;
     }
     int code;
-    if (stop || inter) {
+    if (q->stop || inter) {
         fprintf(stderr, "fragsed-mpi sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
                         "(checkpoints written), %zu failed; continue with: fragsed-mpi sweep "
                         "--resume %s\n", done, sw->njobs, inter, failed, m->dir);
@@ -367,17 +361,69 @@ static int master(struct master *m, const char *bin, int64_t threads, long nslot
         if (!m->quiet)
             fprintf(stderr, "fragsed-mpi sweep: all %zu jobs done in %.1f s on %d ranks (%ld "
                             "at a time each, %lld threads per job); run directories %s/NAME\n",
-                    sw->njobs, fs_now() - t0, size, nslots, (long long)threads, m->dir);
-        code = io_error ? 3 : 0;
+                    sw->njobs, fs_now() - t0, q->size, q->nslots, (long long)q->threads,
+                    m->dir);
+        code = q->io_error ? 3 : 0;
     }
-    for (int r = 1; r < size; r++) {
+    for (int r = 1; r < q->size; r++) {
         double msg[4] = {(double)code, 0, 0, 0};
         MPI_Send(msg, 4, MPI_DOUBLE, r, TAG_FIN, MPI_COMM_WORLD);
     }
-    free(queue);
-    free(slots);
-    free(bye);
-    free(aborted);
+    return code;
+}
+
+static int master(struct master *m, const char *bin, int64_t threads, long nslots, int size)
+{
+    fs_sweep *sw = m->sw;
+    struct queue q = {.bin = bin, .threads = threads, .nslots = nslots, .size = size,
+                      .workers_left = size - 1};
+    q.queue = malloc((sw->njobs ? sw->njobs : 1) * sizeof *q.queue);
+    q.slots = calloc((size_t)nslots, sizeof *q.slots);
+    q.bye = calloc((size_t)size, 1);
+    q.aborted = calloc((size_t)size, 1);
+    if (!q.queue || !q.slots || !q.bye || !q.aborted)
+        MPI_Abort(MPI_COMM_WORLD, 5);
+    q.nq = fs_sweep_queue(sw, q.queue);
+    double work0 = 0;
+    for (size_t i = 0; i < sw->njobs; i++) {
+        if (sw->jobs[i].state == FS_SWEEP_DONE)
+            work0 += sw->jobs[i].work;
+        else
+            work0 += sw->jobs[i].work * fs_sweep_job_fraction(m->dir, &sw->jobs[i], &m->rows[i]);
+    }
+    double t0 = fs_now(), last = 0;
+    fs_error e;
+    for (;;) {
+        int busy = reap(q.slots, nslots, master_done, m);
+        if (stop_sig && !q.stop)
+            master_stop(m, &q);
+        busy |= master_spawn(m, &q);
+        busy |= master_messages(m, &q);
+        if (m->dirty) {
+            if (fs_sweep_write_status(m->dir, sw, &e) && !q.io_error) {
+                fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
+                q.io_error = 1;
+            }
+            m->dirty = 0;
+        }
+        int running = 0;
+        for (long k = 0; k < nslots; k++)
+            running += q.slots[k].pid != 0;
+        if (!q.workers_left && !running && (q.stop || q.qi >= q.nq))
+            break;
+        double now = fs_now();
+        if (!m->quiet && now - last >= (m->tty ? 0.5 : 30)) {
+            progress(m, now - t0, work0);
+            last = now;
+        }
+        if (!busy)
+            nap();
+    }
+    int code = master_finish(m, &q, t0);
+    free(q.queue);
+    free(q.slots);
+    free(q.bye);
+    free(q.aborted);
     return code;
 }
 
@@ -387,6 +433,55 @@ struct setup {
     double code, jobs, threads, quiet;
     char dir[FS_PATH_MAX];
 };
+
+/* Rank 0: parse, prepare the sweep (sw, *lock_fd) and fill su for the
+ * others; su->code: 0 go on, -1 done (help), else the exit status. */
+static void setup(int argc, char **argv, struct setup *su, fs_sweep *sw, int *lock_fd)
+{
+    fs_sweep_opts o;
+    fs_error e;
+    su->code = 0;
+    if (argc < 2 || strcmp(argv[1], "sweep") != 0) {
+        if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+            fs_sweep_help(stdout, "fragsed-mpi");
+            su->code = -1;
+        } else {
+            fprintf(stderr, "fragsed-mpi: error: usage: mpirun -n RANKS fragsed-mpi sweep "
+                            "SWEEPFILE --out DIR (fragsed-mpi sweep --help)\n");
+            su->code = 2;
+        }
+        return;
+    }
+    if (fs_sweep_opts_parse(argc - 1, argv + 1, &o, &e)) {
+        fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
+        su->code = 2;
+        return;
+    }
+    if (o.help) {
+        fs_sweep_help(stdout, "fragsed-mpi");
+        su->code = -1;
+        return;
+    }
+    char bin[FS_PATH_MAX];
+    fs_status st = fs_sweep_self_bin("fragsed", bin, sizeof bin, &e);
+    if (!st)
+        st = fs_sweep_prepare(&o, sw, lock_fd, &e);
+    if (st) {
+        fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
+        su->code = st == FS_EINVAL ? 2 : st == FS_EIO ? 3 : 5;
+        return;
+    }
+    snprintf(su->dir, sizeof su->dir, "%s", o.out);
+    su->threads = (double)(o.threads ? o.threads : (sw->threads ? sw->threads : 1));
+    su->jobs = (double)(o.jobs ? o.jobs : 1);
+    su->quiet = o.quiet;
+    for (size_t i = 0; i < sw->njobs; i++)
+        if (sw->jobs[i].state != FS_SWEEP_DONE && sw->jobs[i].recorded == FS_SWEEP_RUNNING)
+            fprintf(stderr, "fragsed-mpi sweep: job %s was running%s%s when the "
+                            "sweep stopped (its rank or process died, or the sweep "
+                            "was killed); it is resumed\n", sw->jobs[i].name,
+                    sw->jobs[i].where[0] ? " on " : "", sw->jobs[i].where);
+}
 
 int main(int argc, char **argv)
 {
@@ -414,48 +509,8 @@ int main(int argc, char **argv)
     memset(&sw, 0, sizeof sw);
     int lock_fd = -1;
     fs_error e;
-    if (rank == 0) {
-        fs_sweep_opts o;
-        int code = 0;
-        if (argc < 2 || strcmp(argv[1], "sweep") != 0) {
-            if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
-                fs_sweep_help(stdout, "fragsed-mpi");
-                code = -1;
-            } else {
-                fprintf(stderr, "fragsed-mpi: error: usage: mpirun -n RANKS fragsed-mpi sweep "
-                                "SWEEPFILE --out DIR (fragsed-mpi sweep --help)\n");
-                code = 2;
-            }
-        } else if (fs_sweep_opts_parse(argc - 1, argv + 1, &o, &e)) {
-            fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
-            code = 2;
-        } else if (o.help) {
-            fs_sweep_help(stdout, "fragsed-mpi");
-            code = -1;
-        } else {
-            char bin[FS_PATH_MAX];
-            fs_status st = fs_sweep_self_bin("fragsed", bin, sizeof bin, &e);
-            if (!st)
-                st = fs_sweep_prepare(&o, &sw, &lock_fd, &e);
-            if (st) {
-                fprintf(stderr, "fragsed-mpi sweep: error: %s\n", e.msg);
-                code = st == FS_EINVAL ? 2 : st == FS_EIO ? 3 : 5;
-            } else {
-                snprintf(su.dir, sizeof su.dir, "%s", o.out);
-                su.threads = (double)(o.threads ? o.threads : (sw.threads ? sw.threads : 1));
-                su.jobs = (double)(o.jobs ? o.jobs : 1);
-                su.quiet = o.quiet;
-                for (size_t i = 0; i < sw.njobs; i++)
-                    if (sw.jobs[i].state != FS_SWEEP_DONE &&
-                        sw.jobs[i].recorded == FS_SWEEP_RUNNING)
-                        fprintf(stderr, "fragsed-mpi sweep: job %s was running%s%s when the "
-                                        "sweep stopped (its rank or process died, or the sweep "
-                                        "was killed); it is resumed\n", sw.jobs[i].name,
-                                sw.jobs[i].where[0] ? " on " : "", sw.jobs[i].where);
-            }
-        }
-        su.code = code;
-    }
+    if (rank == 0)
+        setup(argc, argv, &su, &sw, &lock_fd);
     MPI_Bcast(&su, (int)sizeof su, MPI_BYTE, 0, MPI_COMM_WORLD);
     if (su.code != 0) {
         free(hosts);
