@@ -303,10 +303,14 @@ static void default_text(const fs_opt *o, const void *base, char *buf, size_t n)
     case FS_OPT_TEXT:
         snprintf(buf, n, "%s", field);
         break;
-    case FS_OPT_ENUM:
+    case FS_OPT_ENUM: {
         memcpy(&iv, field, sizeof iv);
-        snprintf(buf, n, "%s", o->words[iv]);
+        int nw = 0;
+        while (o->words[nw])
+            nw++;
+        snprintf(buf, n, "%s", iv >= 0 && iv < nw ? o->words[iv] : "");
         break;
+    }
     default:
         break;
     }

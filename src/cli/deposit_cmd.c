@@ -54,8 +54,8 @@ static const fs_opt dep_table[] = {
     {.name = "count", .kind = FS_OPT_I64, .offset = DO(count), .lo = 1, .hi = 100000000,
      .def = "1000", .metavar = "K", .help = "number of clusters (K * spheres <= 2^31)"},
     {.name = "L", .kind = FS_OPT_F64, .offset = DO(L), .flo = 2, .fhi = 100000, .def = "30",
-     .metavar = "L", .help = "horizontal period (and L >= 2 r + 1 for a cluster of radius r\n"
-                             "so that it never touches its own image)"},
+     .metavar = "L", .help = "horizontal period (and L >= 2 r + 1 for a cluster of\n"
+                             "radius r so that it never touches its own image)"},
     {.name = "seed", .kind = FS_OPT_U64, .offset = DO(seed), .def = "1", .metavar = "S",
      .help = "random seed"},
     {.name = "out", .kind = FS_OPT_STR, .offset = DO(out), .metavar = "DIR",

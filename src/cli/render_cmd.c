@@ -42,12 +42,14 @@ static fs_status set_slab(void *base, const char *v, const char *what, fs_error 
 static const fs_opt rn_table[] = {
     {.name = "color", .kind = FS_OPT_ENUM, .offset = RO(color), .words = colors,
      .metavar = "C",
-     .help = "colour by height or by fragment: the per-particle column\n"
-             "fragment/cluster/frag when the file has one, else the fragments\n"
-             "the knife mesh of period ell (--ell, or ell= in the file) would cut"},
+     .help = "colour by height or by fragment: the per-particle\n"
+             "column fragment/cluster/frag when the file has one,\n"
+             "else the fragments the knife mesh of period ell (--ell,\n"
+             "or ell= in the file) would cut"},
     {.name = "view", .kind = FS_OPT_ENUM, .offset = RO(view), .words = views, .metavar = "V",
-     .help = "side: looking along +y; top: looking down; perspective: from\n"
-             "the front, left and above (top and perspective need a 3D packing)"},
+     .help = "side: looking along +y; top: looking down;\n"
+             "perspective: from the front, left and above\n"
+             "(top and perspective need a 3D packing)"},
     {.name = "slab", .kind = FS_OPT_FUNC, .set = set_slab, .metavar = "Z0:Z1", .def = "all",
      .allowed = "Z0 < Z1",
      .help = "keep particles whose depth coordinate lies in [Z0, Z1]:\n"
