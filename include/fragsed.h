@@ -81,6 +81,34 @@ int64_t fs_params_steady_from(const fs_params *p);
 /* First cycle whose fragments go through the dust-free variant (INT64_MAX: never). */
 int64_t fs_params_dust_warmup(const fs_params *p);
 
+/* ------------------------------------------------------------------ models */
+
+/* What a model is (MODEL.md): the facts that every part of fragsed (the run,
+ * params, analysis, render, hopper) takes from the model table and from
+ * nowhere else. */
+typedef struct fs_model_info {
+    const char *name;          /* lattice3d, lattice2d, offlattice3d, offlattice2d */
+    int dim;                   /* 3, or 2 (the x-z plane) */
+    int lattice;               /* 1: particles on the sites of the cubic or square lattice */
+    double particle_volume;    /* v of MODEL.md 8: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
+    const char *rotation;      /* how a fragment is rotated before it settles */
+    const char *settle;        /* how it settles */
+    const char *contact;       /* what a bond is; "{eps-c}" stands for the run's contact
+                                * tolerance, which fs_model_contact_rule fills in */
+} fs_model_info;
+
+/* The models of this build: fs_model_info_at(i) for 0 <= i < fs_model_count()
+ * (NULL beyond), in the order of the table. */
+size_t fs_model_count(void);
+const fs_model_info *fs_model_info_at(size_t i);
+/* Copy the facts of the model called name into *out; FS_EINVAL, with a
+ * message naming the models, when there is no such model. */
+fs_status fs_model_info_get(const char *name, fs_model_info *out, fs_error *e);
+/* The contact rule of model m for the parameters p (p->eps_c in the shortest
+ * text that reads back to the same double, e.g. 1e-8), NUL-terminated in buf
+ * (truncated to n bytes); returns the length of the whole text, like snprintf. */
+size_t fs_model_contact_rule(const fs_model_info *m, const fs_params *p, char *buf, size_t n);
+
 /* ----------------------------------------------------------------- the run */
 
 /* One row of cycles.csv. */
@@ -100,7 +128,18 @@ typedef struct fs_run fs_run;
 /* Create the run directory p->out, write `params` and the initial packing's row.
  * Fails with FS_EINVAL, writing nothing, when a parameter or the directory is bad. */
 fs_status fs_run_create(const fs_params *p, fs_run **out, fs_error *e);
-/* Continue the run in directory dir from its last checkpoint. threads > 0 overrides. */
+/* What may be changed when a run is continued: only keys that do not
+ * determine the results (the rest comes from the checkpoint). */
+typedef struct fs_resume_opts {
+    int64_t threads;   /* 1 .. 1024: worker threads; 0: the checkpoint's setting */
+    int64_t check;     /* 0 or 1: --check off or on from now; -1: the checkpoint's setting */
+} fs_resume_opts;
+void fs_resume_opts_default(fs_resume_opts *o);   /* threads 0, check -1: change nothing */
+/* Continue the run in directory dir from its last checkpoint, with the
+ * overrides o (NULL: none); FS_EINVAL for an override out of its range. */
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
+                             fs_error *e);
+/* fs_run_resume_with with only threads overridden (when threads > 0). */
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e);
 /* Do one cycle (fragment, sediment, observe; checkpoint when due). */
 fs_status fs_run_step(fs_run *r, fs_error *e);

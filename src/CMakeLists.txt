@@ -2,6 +2,9 @@
 # links.  src/analysis/ and src/sweep/ add their sources to it.
 add_library(fragsed_core STATIC
   error.c
+  fault.c
+  lock.c
+  fmath.c
   params.c
   rotation.c
   lattice.c

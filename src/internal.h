@@ -49,11 +49,6 @@ int fs_threads_resolve(int64_t requested);
 /* ----------------------------------------------------------- parameters */
 
 void fs_params_keys(char *buf, size_t n);
-/* The option table of the parameters (options.h), for `fragsed run`. */
-struct fs_opt;
-const struct fs_opt *fs_params_options(size_t *n);
-/* "unknown parameter 'KEY' (known: ...)". */
-fs_status fs_params_unknown(const char *key, fs_error *e);
 int fs_params_was_set(const fs_params *p, const char *key);
 /* Parse `key = value` text; keys whose bit is in keep_mask are left alone. */
 fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origin,
@@ -110,14 +105,24 @@ void fs_lat_observe(const fs_lat *pk, int threads, int64_t *sumz, int64_t *bonds
 /* Sum of the heights. */
 int64_t fs_lat_sum_heights(const fs_lat *pk);
 
-/* Fragments: the members of fragment f are member[start[f] .. start[f+1]),
- * each a site relative to the corner of its box, packed by fs_lat_pack. */
+/* A fragment list: what both fragmentation engines (fs_lat_fragment,
+ * fs_off_fragment) produce and the dust-free variant and the sedimentation
+ * consume.  The members of fragment f are member[start[f] .. start[f+1]) (its
+ * mass is the difference): for a lattice model each is a site relative to the
+ * corner of its box, packed by fs_lat_pack, listed depth-first over the bonds;
+ * for an off-lattice model a particle index, listed breadth-first over the
+ * contacts.  Either way every leading part of a fragment is connected. */
 typedef struct fs_frags {
-    uint32_t nfrag, cap;
+    uint32_t nfrag, cap; /* cap: the particles the arrays have room for */
     uint32_t *start;     /* nfrag + 1 */
     uint32_t *member;
-    uint32_t *sizebuf;   /* scratch, one per particle */
+    uint32_t *sizebuf;   /* engine scratch, one per particle: fragment sizes */
+    uint32_t *local;     /* engine scratch, one per particle (off-lattice: by box column) */
 } fs_frags;
+/* Room for n particles: start and member, and the first nscratch (0, 1 or 2)
+ * of the scratch arrays sizebuf and local.  Keeps what is big enough. */
+fs_status fs_frags_reserve(fs_frags *fr, uint32_t n, int nscratch, fs_error *e);
+void fs_frags_free(fs_frags *fr);
 
 #define FS_PACK_BITS 10
 static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
@@ -126,7 +131,6 @@ static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
 }
 #define FS_PACK_MASK ((1u << FS_PACK_BITS) - 1)
 
-void fs_frags_free(fs_frags *fr);
 /* Both engines: box column bc found nf[bc] fragments whose sizes are at
  * sizebuf[bcoff[bc] ...]; write the start offsets in canonical order and
  * return the number of fragments. */
@@ -162,11 +166,6 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
                                const int32_t *dep_z, const uint32_t *dep_size, uint32_t nfrag,
                                fs_error *e);
 
-/* Extended XYZ of a lattice packing (site centres). */
-fs_status fs_lat_write_xyz(const fs_lat *pk, FILE *f, const char *comment);
-/* Read sites from an extended XYZ file written by fs_lat_write_xyz (or by hand). */
-fs_status fs_lat_read_xyz(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e);
-
 /* ------------------------------------------- off-lattice packings (spheres, disks) */
 
 /* Centres of N spheres (3D) or disks (2D, y = 0) of diameter 1; x, y in [0, L). */
@@ -177,38 +176,30 @@ typedef struct fs_off {
     double *x, *y, *z;
 } fs_off;
 
-/* Fragments: member[start[f] .. start[f+1]) are particle indices in
- * breadth-first order over the contacts (every leading part is connected). */
-typedef struct fs_ofrags {
-    uint32_t nfrag, cap;
-    uint32_t *start, *member, *sizebuf, *local;
-} fs_ofrags;
-void fs_ofrags_free(fs_ofrags *fr);
 /* Cut with knives of period ell (planes through shift[a] mod ell); contacts are
  * centre distances <= 1 + eps_c inside a box.  Canonical order: box columns
  * y-major, boxes by height, fragments by their first particle in the box's
  * particle order (increasing index). */
 fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], double eps_c,
-                          int threads, fs_ofrags *fr, fs_error *e);
+                          int threads, fs_frags *fr, fs_error *e);
 /* Position of particle i in the unrolled coordinates of its box. */
 void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t i, double u[3]);
 
 /* -------------------------------------------------------- dust-free variant */
 
 typedef struct fs_dust_out {
-    uint32_t nfrag, cap, mcap;
-    uint32_t *start, *member;   /* the fragments to sediment */
+    fs_frags fr;                /* the fragments to sediment (no scratch arrays) */
     uint64_t removed;           /* dust particles removed */
     uint64_t duplicated;        /* chunks duplicated */
 } fs_dust_out;
 /* Apply MODEL.md §7 with threshold mstar to a fragment list (dustfree.c). */
-fs_status fs_dustfree(uint32_t nfrag, const uint32_t *start, const uint32_t *member,
-                      uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
+fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                      fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
 /* fs_dustfree, with the result copied back over the list (it fits: at most
  * one fragment per particle, n members): what the models call. */
-fs_status fs_dustfree_in_place(uint32_t *nfrag, uint32_t *start, uint32_t *member,
-                               uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
+fs_status fs_dustfree_in_place(fs_frags *fr, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
+                               fs_error *e);
 /* The automatic threshold from a fragment-size histogram (counts by mass):
  * with 10 logarithmic bins per decade and f(m) the density per unit mass, the
  * chunk peak is the bin of largest m^2 f(m) (most mass); m* is the lower edge
@@ -226,15 +217,10 @@ typedef struct fs_cut {
     int64_t remedies;        /* settling remedies so far in the run (off-lattice) */
 } fs_cut;
 
-/* A model is an entry in this table; a new model is a new entry. */
+/* A model is an entry in this table; a new model is a new entry.  Its facts
+ * (info) are what fs_model_info_get hands out: nothing else restates them. */
 typedef struct fs_model {
-    const char *name;
-    int dim;
-    int lattice;
-    double particle_volume;      /* v of MODEL.md §8 */
-    const char *rotation;        /* how fragments are rotated */
-    const char *settle;          /* how they settle */
-    const char *contact;         /* what a bond is */
+    fs_model_info info;
     fs_status (*validate)(const fs_params *p, fs_error *e);
     fs_status (*create)(const fs_params *p, void **state, fs_error *e);
     fs_status (*load)(const fs_params *p, fs_cursor *c, void **state, fs_error *e);
@@ -255,7 +241,9 @@ typedef struct fs_model {
     void (*destroy)(void *state);
 } fs_model;
 
+/* The entry called name, or NULL. */
 const fs_model *fs_model_find(const char *name);
+/* The names of the models, comma-separated, for messages and help. */
 void fs_model_names(char *buf, size_t n);
 extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d,
     fs_model_offlattice2d;

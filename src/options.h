@@ -96,4 +96,9 @@ void fs_opt_help(FILE *f, const fs_opt_table *t);
 /* fs_opt_help of every table, then the --help line. */
 void fs_opt_help_all(FILE *f, const fs_opt_table *t, size_t nt);
 
+/* The run parameters' table (params.c), which `fragsed run` parses with its own. */
+const fs_opt *fs_params_options(size_t *n);
+/* "unknown parameter 'KEY' (known: ...)", the run's message for an unknown option. */
+fs_status fs_params_unknown(const char *key, fs_error *e);
+
 #endif

@@ -5,6 +5,8 @@
  * packing.xyz, checkpoint.
  */
 #include "fs_version.h"
+#include "fault.h"
+#include "lock.h"
 #include "run_internal.h"
 
 #include <dirent.h>
@@ -79,8 +81,9 @@ static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
 
 static double h0_of(const fs_run *r)
 {
-    double area = r->model->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
-    return (double)r->p.N * r->model->particle_volume / area;
+    const fs_model_info *m = &r->model->info;
+    double area = m->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
+    return (double)r->p.N * m->particle_volume / area;
 }
 
 /* Record the cut of the current packing as row t (then, for the dust-free
@@ -185,11 +188,14 @@ static fs_status write_params(fs_run *r, fs_error *e)
     struct tm tmv;
     char when[64];
     strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", gmtime_r(&now, &tmv));
+    /* The model's description as this run uses it (its contact rule holds eps-c). */
+    const fs_model_info *m = &r->model->info;
+    char contact[512];
+    fs_model_contact_rule(m, &r->p, contact, sizeof contact);
     n += (size_t)snprintf(text + n, sizeof text - n,
                           "# version = %s\n# commit = %s\n# host = %s\n# start = %s\n"
                           "# model-rotation = %s\n# model-settle = %s\n# model-contact = %s\n",
-                          FS_VERSION, FS_GIT_COMMIT, host, when, r->model->rotation,
-                          r->model->settle, r->model->contact);
+                          FS_VERSION, FS_GIT_COMMIT, host, when, m->rotation, m->settle, contact);
     char path[FS_PATH_MAX + 32];
     fs_path_join(path, sizeof path, r->dir, "params");
     return fs_write_atomic(path, text, n, e);
@@ -256,6 +262,22 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
     return st;
 }
 
+/* Remove what a failed fs_run_create wrote into dir (which it found empty),
+ * and dir itself when it made it. */
+static void remove_partial(const char *dir, int made)
+{
+    static const char *const names[] = {"params",        "cycles.csv",     "packing-0.xyz",
+                                        "params.tmp",    "cycles.csv.tmp", "packing-0.xyz.tmp",
+                                        "checkpoint",    "checkpoint.tmp", "lock"};
+    char path[FS_PATH_MAX + 32];
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        fs_path_join(path, sizeof path, dir, names[i]);
+        unlink(path);
+    }
+    if (made)
+        rmdir(dir);
+}
+
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
 {
     *out = NULL;
@@ -267,6 +289,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
+    r->lock_fd = -1;
+    int made = 0; /* 1: this call created the directory */
     double t0 = fs_now();
     r->p = *pin;
     r->model = fs_model_find(pin->model);
@@ -278,10 +302,14 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     r->p.N = r->model->count(r->state);
     if (r->p.dust_free && (st = dust_threshold_given(r, e)))
         goto fail;
-    if (mkdir(r->dir, 0777) != 0 && errno != EEXIST) {
+    if (mkdir(r->dir, 0777) == 0)
+        made = 1;
+    else if (errno != EEXIST) {
         st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
         goto fail;
     }
+    if ((st = fs_lock_dir(r->dir, &r->lock_fd, e)))
+        goto fail;
     if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
         (r->p.save_initial && (st = write_packing(r, "packing-0.xyz", e))))
         goto fail;
@@ -295,25 +323,70 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     *out = r;
     return FS_OK;
 fail:
+    /* Nothing half-written: before the first checkpoint the directory is not
+     * a run, and a rerun must find it as it was (empty, or not there). */
+    if (r->lock_fd >= 0)
+        remove_partial(r->dir, made);
     fs_run_destroy(r);
     return st;
 }
 
+void fs_resume_opts_default(fs_resume_opts *o)
+{
+    o->threads = 0;
+    o->check = -1;
+}
+
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e)
 {
+    fs_resume_opts o;
+    fs_resume_opts_default(&o);
+    o.threads = threads > 0 ? threads : 0;
+    return fs_run_resume_with(dir, &o, out, e);
+}
+
+/* The lock of a directory to resume; one that is not a directory is reported
+ * as the checkpoint reader would report it. */
+static fs_status lock_for_resume(const char *dir, int *fd, fs_error *e)
+{
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return fs_fail(e, FS_EINVAL, "resume: %s is not a resumable run (%s)", dir,
+                       stat(dir, &sb) != 0 ? strerror(errno) : "not a directory");
+    return fs_lock_dir(dir, fd, e);
+}
+
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
+                             fs_error *e)
+{
     *out = NULL;
+    fs_resume_opts none;
+    fs_resume_opts_default(&none);
+    if (!o)
+        o = &none;
+    if (o->threads < 0 || o->threads > 1024)
+        return fs_fail(e, FS_EINVAL, "resume: threads must be in [0, 1024], got %" PRId64,
+                       o->threads);
+    if (o->check < -1 || o->check > 1)
+        return fs_fail(e, FS_EINVAL, "resume: check must be -1, 0 or 1, got %" PRId64, o->check);
     fs_run *r = calloc(1, sizeof *r);
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
+    r->lock_fd = -1;
     uint8_t *blob = NULL;
     fs_cursor c;
-    fs_status st = fs_checkpoint_read(dir, r, &c, &blob, e);
+    fs_status st = lock_for_resume(dir, &r->lock_fd, e);
+    if (!st)
+        st = fs_checkpoint_read(dir, r, &c, &blob, e);
     if (st)
         goto fail;
     snprintf(r->p.out, sizeof r->p.out, "%s", dir);
     snprintf(r->dir, sizeof r->dir, "%s", dir);
-    if (threads > 0)
-        r->p.threads = threads;
+    /* The overrides change how the run goes on, never its results. */
+    if (o->threads > 0)
+        r->p.threads = o->threads;
+    if (o->check >= 0)
+        r->p.check = o->check;
     r->model = fs_model_find(r->p.model);
     if (!r->model || fs_params_validate(&r->p, e)) {
         st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);
@@ -356,8 +429,10 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
     r->seconds += dt;
     if ((st = add_row(r, &cut, dt, e)))
         return st;
-    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles)
-        return fs_run_checkpoint(r, e);
+    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles &&
+        (st = fs_run_checkpoint(r, e)))
+        return st;
+    fs_fault_point("run.after-cycle", r->t);
     return FS_OK;
 }
 
@@ -409,6 +484,7 @@ fs_status fs_run_finish(fs_run *r, fs_error *e)
         return st;
     if ((st = write_packing(r, "packing.xyz", e)))
         return st;
+    fs_fault_point("run.before-final", 1);
     r->done = 1;
     return fs_run_checkpoint(r, e);
 }
@@ -425,6 +501,7 @@ void fs_run_destroy(fs_run *r)
     free(r->hist);
     free(r->whist);
     fs_dust_out_free(&r->dust);
+    fs_lock_release(r->lock_fd);
     free(r);
 }
 
@@ -435,7 +512,7 @@ const fs_params *fs_run_params(const fs_run *r)
 
 int fs_run_is_lattice(const fs_run *r)
 {
-    return r->model->lattice;
+    return r->model->info.lattice;
 }
 
 int64_t fs_run_cycle(const fs_run *r)

@@ -3,9 +3,7 @@
  * over the cycles with a progress display, stop cleanly on SIGINT or SIGTERM
  * (checkpoint, exit 130), and print the summary. */
 #include "cli.h"
-#include "internal.h"
 #include "options.h"
-#include "run_internal.h"
 
 #include <inttypes.h>
 #include <signal.h>
@@ -26,6 +24,8 @@ static void on_signal(int sig)
 struct run_opts {
     const char *config, *resume;
     int quiet;
+    fs_resume_opts overrides;   /* --threads and --check given (for --resume) */
+    int others;                 /* parameters given besides threads and check */
 };
 
 #define RO(f) offsetof(struct run_opts, f)
@@ -55,9 +55,8 @@ static void help(void)
 }
 
 /* Read the command line into p (marking the keys given) and o.  -1: go on;
- * else the exit status.  *others: parameters given besides threads and check
- * (which are all --resume accepts). */
-static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o, int *others)
+ * else the exit status. */
+static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o)
 {
     fs_opt_table t[2] = {{.base = p}, {.opt = run_table,
                                         .n = sizeof run_table / sizeof *run_table, .base = o}};
@@ -73,11 +72,18 @@ static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o, i
         return 0;
     }
     p->set_mask |= (unsigned)t[0].seen;
-    unsigned mine = 0;
-    const char *overrides[] = {"threads", "check"};
-    for (int k = 0; k < 2; k++)
-        mine |= 1u << (fs_opt_find(t[0].opt, t[0].n, overrides[k]) - t[0].opt);
-    *others = (p->set_mask & ~mine) != 0;
+    /* on resume only --threads and --check may be given */
+    uint64_t mine = 0;
+    fs_resume_opts_default(&o->overrides);
+    const fs_opt *k = fs_opt_find(t[0].opt, t[0].n, "threads");
+    mine |= UINT64_C(1) << (k - t[0].opt);
+    if (t[0].seen & (UINT64_C(1) << (k - t[0].opt)))
+        o->overrides.threads = p->threads;
+    k = fs_opt_find(t[0].opt, t[0].n, "check");
+    mine |= UINT64_C(1) << (k - t[0].opt);
+    if (t[0].seen & (UINT64_C(1) << (k - t[0].opt)))
+        o->overrides.check = p->check;
+    o->others = (t[0].seen & ~mine) != 0;
     return -1;
 }
 
@@ -119,20 +125,17 @@ static void print_summary(fs_run *r)
 }
 
 /* Create the run, or resume it; 0 or the exit status (the message printed). */
-static int open_run(fs_params *p, const struct run_opts *o, int others, fs_run **r)
+static int open_run(fs_params *p, const struct run_opts *o, fs_run **r)
 {
     fs_error e;
     fs_status st;
     if (o->resume) {
-        if (others || o->config) {
+        if (o->others || o->config) {
             fprintf(stderr, "fragsed run: error: --resume takes its parameters from the "
                             "checkpoint; only --threads and --check may be given with it\n");
             return 2;
         }
-        int64_t threads = fs_params_was_set(p, "threads") ? p->threads : 0;
-        st = fs_run_resume(o->resume, threads, r, &e);
-        if (!st && fs_params_was_set(p, "check"))
-            (*r)->p.check = p->check;
+        st = fs_run_resume_with(o->resume, &o->overrides, r, &e);
     } else {
         if (o->config && fs_params_load(p, o->config, &e)) {
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);
@@ -195,12 +198,11 @@ int fs_cmd_run(int argc, char **argv)
     fs_params p;
     fs_params_default(&p);
     struct run_opts o = {0};
-    int others = 0;
-    int code = parse_args(argc, argv, &p, &o, &others);
+    int code = parse_args(argc, argv, &p, &o);
     if (code >= 0)
         return code;
     fs_run *r = NULL;
-    if ((code = open_run(&p, &o, others, &r)))
+    if ((code = open_run(&p, &o, &r)))
         return code;
     code = run_cycles(r, o.quiet);
     if (code == 0)

@@ -216,7 +216,7 @@ static void params_table(void **st)
 {
     (void)st;
     size_t n;
-    const fs_opt *k = (const fs_opt *)fs_params_options(&n);
+    const fs_opt *k = fs_params_options(&n);
     assert_int_equal(n, 20);
     fs_params p;
     memset(&p, 0, sizeof p);
