@@ -31,8 +31,8 @@ static fs_status set_text(const fs_opt *o, char *field, const char *value, const
 {
     size_t n = strlen(value);
     if (n == 0 || n >= o->size)
-        return fs_fail(e, FS_EINVAL, "%s must be a non-empty text of at most %zu characters",
-                       what, o->size - 1);
+        return fs_fail(e, FS_EINVAL, "%s must be a non-empty text of at most %zu characters", what,
+                       o->size - 1);
     if (strchr(value, '\n'))
         return fs_fail(e, FS_EINVAL, "%s must not contain a line break", what);
     memcpy(field, value, n + 1);
@@ -75,8 +75,7 @@ static fs_status set_f64(const fs_opt *o, char *field, const char *value, const 
     return FS_OK;
 }
 
-fs_status fs_opt_set(const fs_opt *o, void *base, const char *value, const char *what,
-                     fs_error *e)
+fs_status fs_opt_set(const fs_opt *o, void *base, const char *value, const char *what, fs_error *e)
 {
     char *field = (char *)base + o->offset;
     int64_t i64;
@@ -99,23 +98,17 @@ fs_status fs_opt_set(const fs_opt *o, void *base, const char *value, const char 
             return FS_EINVAL;
         memcpy(field, &u64, sizeof u64);
         return FS_OK;
-    case FS_OPT_F64:
-        return set_f64(o, field, value, what, e);
+    case FS_OPT_F64: return set_f64(o, field, value, what, e);
     case FS_OPT_STR:
         if (!value || !*value)
             return fs_fail(e, FS_EINVAL, "%s must not be empty", what);
         memcpy(field, &value, sizeof value);
         return FS_OK;
-    case FS_OPT_TEXT:
-        return set_text(o, field, value, what, e);
-    case FS_OPT_ENUM:
-        return set_enum(o, field, value, what, e);
+    case FS_OPT_TEXT: return set_text(o, field, value, what, e);
+    case FS_OPT_ENUM: return set_enum(o, field, value, what, e);
     case FS_OPT_FLAG:
-    case FS_OPT_FLAG_OFF:
-        memcpy(field, &(int){o->kind == FS_OPT_FLAG}, sizeof(int));
-        return FS_OK;
-    case FS_OPT_FUNC:
-        return o->set(base, value, what, e);
+    case FS_OPT_FLAG_OFF: memcpy(field, &(int){o->kind == FS_OPT_FLAG}, sizeof(int)); return FS_OK;
+    case FS_OPT_FUNC: return o->set(base, value, what, e);
     }
     return fs_fail(e, FS_EINVAL, "%s: option of unknown kind %d", what, (int)o->kind);
 }
@@ -150,8 +143,7 @@ static fs_status unknown_option(const fs_opt_args *a, const char *key, fs_error 
         if (used && used < sizeof list)
             used += (size_t)snprintf(list + used, sizeof list - used, ", ");
         if (used < sizeof list)
-            fs_opt_names(a->tables[k].opt, a->tables[k].n, "--", list + used,
-                         sizeof list - used);
+            fs_opt_names(a->tables[k].opt, a->tables[k].n, "--", list + used, sizeof list - used);
         used += strlen(list + used);
     }
     return fs_fail(e, FS_EINVAL, "unknown option '--%s' (options: %s)", key, list);
@@ -238,29 +230,22 @@ static void allowed_text(const fs_opt *o, char *buf, size_t n)
     }
     switch (o->kind) {
     case FS_OPT_INT:
-    case FS_OPT_I64:
-        snprintf(buf, n, "[%" PRId64 ", %" PRId64 "]", o->lo, o->hi);
-        break;
-    case FS_OPT_U64:
-        snprintf(buf, n, "[0, 2^64-1]");
-        break;
+    case FS_OPT_I64: snprintf(buf, n, "[%" PRId64 ", %" PRId64 "]", o->lo, o->hi); break;
+    case FS_OPT_U64: snprintf(buf, n, "[0, 2^64-1]"); break;
     case FS_OPT_F64:
         if (o->flo == -DBL_MAX && o->fhi == DBL_MAX)
             snprintf(buf, n, "any number");
         else
             snprintf(buf, n, "%s%g, %g]", o->open_lo ? "(" : "[", o->flo, o->fhi);
         break;
-    case FS_OPT_BOOL:
-        snprintf(buf, n, "0 or 1");
-        break;
+    case FS_OPT_BOOL: snprintf(buf, n, "0 or 1"); break;
     case FS_OPT_ENUM: {
         size_t used = 0;
         for (int k = 0; o->words[k] && used < n; k++)
             used += (size_t)snprintf(buf + used, n - used, "%s%s", k ? ", " : "", o->words[k]);
         break;
     }
-    default:
-        break;
+    default: break;
     }
 }
 
@@ -300,9 +285,7 @@ static void default_text(const fs_opt *o, const void *base, char *buf, size_t n)
         memcpy(&s, field, sizeof s);
         snprintf(buf, n, "%s", s ? s : "");
         break;
-    case FS_OPT_TEXT:
-        snprintf(buf, n, "%s", field);
-        break;
+    case FS_OPT_TEXT: snprintf(buf, n, "%s", field); break;
     case FS_OPT_ENUM: {
         memcpy(&iv, field, sizeof iv);
         int nw = 0;
@@ -311,8 +294,7 @@ static void default_text(const fs_opt *o, const void *base, char *buf, size_t n)
         snprintf(buf, n, "%s", iv >= 0 && iv < nw ? o->words[iv] : "");
         break;
     }
-    default:
-        break;
+    default: break;
     }
 }
 

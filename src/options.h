@@ -16,40 +16,40 @@
 
 /* What an option holds: the type of its field and how its value is read. */
 typedef enum fs_opt_kind {
-    FS_OPT_INT = 1, /* int: a decimal integer in [lo, hi] */
-    FS_OPT_I64,     /* int64_t: a decimal integer in [lo, hi] */
-    FS_OPT_U64,     /* uint64_t: a decimal integer in [0, 2^64-1] */
-    FS_OPT_F64,     /* double: a finite number in [flo, fhi], (flo, fhi] with open_lo;
-                     * any finite number when [flo, fhi] = [-DBL_MAX, DBL_MAX] */
-    FS_OPT_STR,     /* const char *: the argument itself (not copied), not empty */
-    FS_OPT_TEXT,    /* char[size]: a copy, not empty, no line break */
-    FS_OPT_ENUM,    /* int: the index of the value in words */
-    FS_OPT_BOOL,    /* int64_t, 0 or 1; on the command line the value may be left out (1) */
-    FS_OPT_FLAG,    /* int: set to 1; takes no value */
+    FS_OPT_INT = 1,  /* int: a decimal integer in [lo, hi] */
+    FS_OPT_I64,      /* int64_t: a decimal integer in [lo, hi] */
+    FS_OPT_U64,      /* uint64_t: a decimal integer in [0, 2^64-1] */
+    FS_OPT_F64,      /* double: a finite number in [flo, fhi], (flo, fhi] with open_lo;
+                      * any finite number when [flo, fhi] = [-DBL_MAX, DBL_MAX] */
+    FS_OPT_STR,      /* const char *: the argument itself (not copied), not empty */
+    FS_OPT_TEXT,     /* char[size]: a copy, not empty, no line break */
+    FS_OPT_ENUM,     /* int: the index of the value in words */
+    FS_OPT_BOOL,     /* int64_t, 0 or 1; on the command line the value may be left out (1) */
+    FS_OPT_FLAG,     /* int: set to 1; takes no value */
     FS_OPT_FLAG_OFF, /* int: set to 0 (a --no-X option); takes no value */
-    FS_OPT_FUNC     /* read by set(), for values with a syntax of their own (Z0:Z1) */
+    FS_OPT_FUNC      /* read by set(), for values with a syntax of their own (Z0:Z1) */
 } fs_opt_kind;
 
 /* One option.  Tables are written with designated initialisers; fields a kind
  * does not use stay zero. */
 typedef struct fs_opt {
-    const char *name;          /* without the leading "--" */
+    const char *name; /* without the leading "--" */
     fs_opt_kind kind;
-    size_t offset;             /* of the field in the options struct (offsetof) */
-    size_t size;               /* FS_OPT_TEXT: bytes of the char array */
-    int64_t lo, hi;            /* FS_OPT_INT, FS_OPT_I64 */
-    double flo, fhi;           /* FS_OPT_F64 */
-    int open_lo;               /* FS_OPT_F64: flo itself is not allowed */
-    const char *const *words;  /* FS_OPT_ENUM: the values, NULL-terminated */
+    size_t offset;            /* of the field in the options struct (offsetof) */
+    size_t size;              /* FS_OPT_TEXT: bytes of the char array */
+    int64_t lo, hi;           /* FS_OPT_INT, FS_OPT_I64 */
+    double flo, fhi;          /* FS_OPT_F64 */
+    int open_lo;              /* FS_OPT_F64: flo itself is not allowed */
+    const char *const *words; /* FS_OPT_ENUM: the values, NULL-terminated */
     /* FS_OPT_FUNC: read value into the options struct base; what names the
      * option in the message. */
     fs_status (*set)(void *base, const char *value, const char *what, fs_error *e);
-    const char *def;           /* default as text; NULL: help shows the field's value */
-    const char *metavar;       /* the value's name in help (DIR, K); NULL: none */
-    const char *help;          /* may hold line breaks: help indents the lines */
-    const char *allowed;       /* allowed values in help, when the kind does not tell */
-    void (*allowed_fn)(char *buf, size_t n);  /* ... or when they are known only at run time */
-    unsigned flags;            /* the caller's own marks (params.c: goes into `params`) */
+    const char *def;     /* default as text; NULL: help shows the field's value */
+    const char *metavar; /* the value's name in help (DIR, K); NULL: none */
+    const char *help;    /* may hold line breaks: help indents the lines */
+    const char *allowed; /* allowed values in help, when the kind does not tell */
+    void (*allowed_fn)(char *buf, size_t n); /* ... or when they are known only at run time */
+    unsigned flags; /* the caller's own marks (params.c: goes into `params`) */
 } fs_opt;
 
 /* A table and the struct its offsets refer to. */
@@ -57,17 +57,17 @@ typedef struct fs_opt_table {
     const fs_opt *opt;
     size_t n;
     void *base;
-    uint64_t seen;             /* out: bit i set when opt[i] was given (n <= 64) */
+    uint64_t seen; /* out: bit i set when opt[i] was given (n <= 64) */
 } fs_opt_table;
 
 /* The arguments of one command line. */
 typedef struct fs_opt_args {
-    fs_opt_table *tables;      /* searched in order */
+    fs_opt_table *tables; /* searched in order */
     size_t ntables;
-    const char **pos;          /* room for the positional arguments, in order */
-    size_t maxpos;             /* more than this: "unexpected argument" */
-    size_t npos;               /* out */
-    int help;                  /* out: --help or -h was given; parsing stopped there */
+    const char **pos; /* room for the positional arguments, in order */
+    size_t maxpos;    /* more than this: "unexpected argument" */
+    size_t npos;      /* out */
+    int help;         /* out: --help or -h was given; parsing stopped there */
     /* The message for an unknown option KEY (NULL: "unknown option '--KEY'"
      * and the list of options). */
     fs_status (*unknown)(const char *key, fs_error *e);
@@ -82,8 +82,7 @@ fs_status fs_opt_parse(fs_opt_args *a, int argc, char **argv, fs_error *e);
 /* The entry called name ('_' and '-' are the same), or NULL. */
 const fs_opt *fs_opt_find(const fs_opt *opt, size_t n, const char *name);
 /* Set the field of o in base from its text value; `what` names it in the message. */
-fs_status fs_opt_set(const fs_opt *o, void *base, const char *value, const char *what,
-                     fs_error *e);
+fs_status fs_opt_set(const fs_opt *o, void *base, const char *value, const char *what, fs_error *e);
 /* Set every field whose entry has a default (def) to it. */
 fs_status fs_opt_defaults(const fs_opt *opt, size_t n, void *base, fs_error *e);
 /* "--a, --b, ..." (prefix "--") or "a, b, ..." (prefix ""), cut to n bytes. */

@@ -36,29 +36,48 @@ static const char *const views[] = {"side", "top", "perspective", NULL};
 
 #define O(f) offsetof(struct t_opts, f)
 static const fs_opt table[] = {
-    {.name = "i", .kind = FS_OPT_INT, .offset = O(i), .lo = 0, .hi = 10, .def = "4",
-     .metavar = "I", .help = "an int"},
+    {.name = "i",
+     .kind = FS_OPT_INT,
+     .offset = O(i),
+     .lo = 0,
+     .hi = 10,
+     .def = "4",
+     .metavar = "I",
+     .help = "an int"},
     {.name = "l", .kind = FS_OPT_I64, .offset = O(l), .lo = -100, .hi = 100, .help = "an int64"},
     {.name = "u", .kind = FS_OPT_U64, .offset = O(u), .help = "a seed"},
     {.name = "d", .kind = FS_OPT_F64, .offset = O(d), .flo = 0.5, .fhi = 2, .help = "a double"},
-    {.name = "open", .kind = FS_OPT_F64, .offset = O(open), .flo = 0, .fhi = 1, .open_lo = 1,
+    {.name = "open",
+     .kind = FS_OPT_F64,
+     .offset = O(open),
+     .flo = 0,
+     .fhi = 1,
+     .open_lo = 1,
      .help = "open at 0"},
     {.name = "s", .kind = FS_OPT_STR, .offset = O(s), .metavar = "DIR", .help = "a string"},
     {.name = "txt", .kind = FS_OPT_TEXT, .offset = O(txt), .size = 8, .help = "a short copy"},
-    {.name = "view", .kind = FS_OPT_ENUM, .offset = O(en), .words = views,
+    {.name = "view",
+     .kind = FS_OPT_ENUM,
+     .offset = O(en),
+     .words = views,
      .help = "a word\nsecond line of help"},
     {.name = "bool-key", .kind = FS_OPT_BOOL, .offset = O(b), .help = "0 or 1"},
     {.name = "fl", .kind = FS_OPT_FLAG, .offset = O(fl), .help = "a flag"},
     {.name = "no-on", .kind = FS_OPT_FLAG_OFF, .offset = O(on), .help = "clears on"},
-    {.name = "slab", .kind = FS_OPT_FUNC, .offset = 0, .set = set_pair, .metavar = "Z0:Z1",
-     .allowed = "Z0 < Z1", .help = "a pair"},
+    {.name = "slab",
+     .kind = FS_OPT_FUNC,
+     .offset = 0,
+     .set = set_pair,
+     .metavar = "Z0:Z1",
+     .allowed = "Z0 < Z1",
+     .help = "a pair"},
 };
 #define NT (sizeof table / sizeof table[0])
 
 static struct t_opts defaults(void)
 {
-    struct t_opts o = {.i = 0, .l = 7, .u = 1, .d = 1, .open = 0.5, .s = NULL, .en = 1,
-                       .b = 0, .fl = 0, .on = 1};
+    struct t_opts o = {
+        .i = 0, .l = 7, .u = 1, .d = 1, .open = 0.5, .s = NULL, .en = 1, .b = 0, .fl = 0, .on = 1};
     snprintf(o.txt, sizeof o.txt, "abc");
     assert_int_equal(fs_opt_defaults(table, NT, &o, NULL), FS_OK);
     return o;
@@ -85,10 +104,11 @@ static void every_kind(void **st)
     fs_opt_args a;
     fs_error e;
     const char *pos[2];
-    char *argv[] = {"cmd", "--i", "9", "--l=-100", "--u", "18446744073709551615", "--d=2",
-                    "--open", "1e-9", "--s", "here", "first", "--txt=1234567", "--view",
-                    "perspective", "--bool-key", "--fl", "--no-on", "--slab=1:2.5", "second",
-                    NULL};
+    char *argv[] = {
+        "cmd",           "--i",    "9",           "--l=-100",   "--u",  "18446744073709551615",
+        "--d=2",         "--open", "1e-9",        "--s",        "here", "first",
+        "--txt=1234567", "--view", "perspective", "--bool-key", "--fl", "--no-on",
+        "--slab=1:2.5",  "second", NULL};
     assert_int_equal(parse(&o, &a, pos, 2, argv, &e), FS_OK);
     assert_int_equal(o.i, 9);
     assert_true(o.l == -100);
@@ -197,11 +217,15 @@ static void help_lists_defaults_and_ranges(void **st)
     const char *must[] = {
         "  --i I               an int\n                      default 4, allowed [0, 10]\n",
         "  --l                 an int64\n                      default 7, allowed [-100, 100]\n",
-        "default 1, allowed [0, 2^64-1]", "default 1, allowed [0.5, 2]",
-        "default 0.5, allowed (0, 1]", "  --s DIR             a string\n  --txt",
-        "default abc\n", "a word\n                      second line of help\n"
-                         "                      default top, allowed side, top, perspective\n",
-        "default 0, allowed 0 or 1", "  --fl                a flag\n  --no-on",
+        "default 1, allowed [0, 2^64-1]",
+        "default 1, allowed [0.5, 2]",
+        "default 0.5, allowed (0, 1]",
+        "  --s DIR             a string\n  --txt",
+        "default abc\n",
+        "a word\n                      second line of help\n"
+        "                      default top, allowed side, top, perspective\n",
+        "default 0, allowed 0 or 1",
+        "  --fl                a flag\n  --no-on",
         "  --slab Z0:Z1        a pair\n                      allowed Z0 < Z1\n",
         "  --help              this text\n"};
     for (size_t k = 0; k < sizeof must / sizeof must[0]; k++)
