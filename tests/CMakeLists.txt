@@ -39,6 +39,7 @@ set(FS_UNIT_TESTS
   test_sweep
   test_model
   test_parse
+  test_options
   test_xyz
 )
 if(FS_HAVE_ANALYSIS)
