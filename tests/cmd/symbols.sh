@@ -5,9 +5,9 @@
 #   symbols.sh LIBRARY.a
 set -euo pipefail
 lib=$1
-# (names starting with a dot are made by the compiler itself, e.g. clang's
-# OpenMP reduction locks)
-names=$(nm -g --defined-only "$lib" | awk 'NF == 3 && $3 !~ /^\./ { print $3 }' | sort -u)
+# (names starting with a dot or __odr_asan are made by the compiler itself:
+# clang's OpenMP reduction locks, ASan's one-definition-rule markers)
+names=$(nm -g --defined-only "$lib" | awk 'NF == 3 && $3 !~ /^(\.|__odr_asan)/ { print $3 }' | sort -u)
 if [ -z "$names" ]; then
     echo "symbols: no exported symbols found in $lib (nm failed?)" >&2
     exit 1
