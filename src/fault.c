@@ -23,6 +23,21 @@ static const char *armed(const char *name, int64_t k)
     return end + 1;
 }
 
+/* The *-parent actions are for a job of a sweep: act only while the parent
+ * is still the fragsed that started us (an orphaned job's parent is some
+ * reaper, which must never be signalled). */
+static int parent_is_fragsed(void)
+{
+    char path[64], comm[64] = "";
+    snprintf(path, sizeof path, "/proc/%ld/comm", (long)getppid());
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    int ok = fgets(comm, sizeof comm, f) && !strcmp(comm, "fragsed\n");
+    fclose(f);
+    return ok && getppid() != 1;
+}
+
 static void act(const char *action)
 {
     if (!strcmp(action, "kill"))
@@ -33,9 +48,9 @@ static void act(const char *action)
         raise(SIGTERM);
     else if (!strcmp(action, "kill-group"))
         kill(0, SIGKILL);
-    else if (!strcmp(action, "int-parent"))
+    else if (!strcmp(action, "int-parent") && parent_is_fragsed())
         kill(getppid(), SIGINT);
-    else if (!strcmp(action, "kill-parent"))
+    else if (!strcmp(action, "kill-parent") && parent_is_fragsed())
         kill(getppid(), SIGKILL);
 }
 

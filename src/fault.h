@@ -20,6 +20,7 @@
  *   kill-group  SIGKILL to this process's group (a sweep and all its jobs)
  *   int-parent  SIGINT to the parent process (a job interrupting its sweep)
  *   kill-parent SIGKILL to the parent process (a sweep killed under its jobs)
+ *               (both only while the parent is a fragsed process)
  *   enospc      (where the point can fail) fail as a full disk would
  */
 #ifndef FS_FAULT_H

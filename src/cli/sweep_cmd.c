@@ -7,6 +7,7 @@
  * The loop waits with sigtimedwait on SIGCHLD and the stop signals (blocked
  * otherwise), so a finished job is replaced at once, without polling. */
 #include "cli.h"
+#include "fault.h"
 #include "internal.h"
 #include "sweep/sweep.h"
 
@@ -74,6 +75,7 @@ struct local {
     sigset_t set, old;
     char host[64];
     int tty, quiet, stop, io_error, dirty;
+    int64_t done_here, done_recorded; /* jobs done in this process; of which in status.tsv */
     double t0, last_line;
     fs_sweep_tally t;
 };
@@ -212,6 +214,7 @@ static void job_ended(struct local *L, fs_sweep_job *j, int wst)
     const char *clear = L->tty ? "\r\033[K" : "";
     if (j->exit_code == 0 && fs_sweep_job_disk(L->dir, j) == FS_SWEEP_DISK_FINISHED) {
         j->state = FS_SWEEP_DONE;
+        L->done_here++;
         if (!L->quiet && !L->tty)
             fprintf(stderr, "fragsed sweep: done %s (%.1f s)\n", j->name, j->seconds);
     } else if (j->exit_code == 130 ||
@@ -312,6 +315,8 @@ int fs_cmd_sweep(int argc, char **argv)
                 L.io_error = 1;
             }
             L.dirty = 0;
+            while (L.done_recorded < L.done_here)
+                fs_fault_point("sweep.job-done", ++L.done_recorded);
         }
         if (L.nrunning == 0 && (L.stop || L.qi >= L.nq))
             break;
