@@ -1,0 +1,1663 @@
+/* sdd_core.inc: the steepest-descent deposition engine of sdd.md, written once
+ * for the dimension SDD_D and included by sdd3.c (spheres, D = 3) and sdd2.c
+ * (disks in the x-z plane, D = 2) after their geometry header (sdd_geom3.h,
+ * sdd_geom2.h), which supplies what really differs: the pose, the rotation
+ * about an axis, the motions' set-up, and M2 with its disconnect event (3D).
+ * The including file defines SDD_T (the sediment type) and SDD_FN(name) (its
+ * public names).
+ *
+ * Owns the sediment (fixed particles and their neighbour columns) and the
+ * settling of one rigid cluster: fall M0, roll on one support M1 (on two, M2,
+ * in 3D); events E1 (new contact), E2 (ground), E3 (lowest point), E4 (level,
+ * and disconnect in 3D); the choice of the steepest admissible motion; and the
+ * remedies of section 4 (frustrated steps, tilts, stalls, re-drops, freezes).
+ *
+ * Why it is exact: the cluster's pose is one orientation and one translation t
+ * (its centre of mass); particle k sits at t + R b_k.  Every geometric quantity
+ * is formed from differences (t - q_j) + R b_k, so heights of order 1e6 cost no
+ * more than the representation of the stored centres.  Contacts are recomputed
+ * by proximity (distance <= 1 + eps_c) at every event, so a pair that closes
+ * within tolerance is never missed; a new contact is snapped to distance 1 by
+ * moving the whole cluster.
+ *
+ * Admissibility (section 2) uses the cosine test with eps_open; a contact whose
+ * cosine lies inside the band |cos| <= eps_open is decided by the second order
+ * of the distance along the motion (it opens if the distance has a minimum there
+ * that stays above 1 - 5e-11).  This is what makes a support that reached the
+ * level of its pivot (E4 level) release the fall, as sdd.md prescribes.
+ *
+ * Remedies, as implemented:
+ *  - frustrated step: the chosen motion B is admissible, and a steeper motion
+ *    on a subset of B's supports is blocked only by contacts that B opens or by
+ *    contacts of B's supports that are tangential to it: one rotation of dphi on
+ *    B (cut short by any event), then choose again;
+ *  - tilt: no descending admissible motion, but the centre of mass balances
+ *    exactly above a pivot (or an M2 axis): a seeded rotation of 1e-7 rad in a
+ *    random direction (sense);
+ *  - stall: an event moving the centre of mass by < 1e-10; 20 in a row re-drop
+ *    the cluster (new random orientation and position), at most 10 times, then
+ *    it is frozen;
+ *  - freeze: no descent by a diameter in max_events events; a crawl (descent
+ *    < crawl_descent over crawl_window events: a chatter of tiny E1 segments
+ *    between supports, seen for rods and dimers wedged between four spheres);
+ *    or more than SDD_MAXC contacts at once.
+ *
+ * Neighbour search (section 6): the horizontal period is cut into columns of
+ * width about 1 (a line of them in 2D, a square grid in 3D) holding their
+ * particles sorted by height, (z, x[, y]) interleaved so that a query touches
+ * one place.  Falls scan each column from the top down and stop below the best
+ * fall found so far; rolls sweep each particle's arc in steps of arc length 1,
+ * lowest particles first, and stop at the best event so far.
+ *
+ * Single particles (the fast path, 2D; the same results as the general path,
+ * checked byte for byte on 10^6 disks): a disk that lands on a fixed disk
+ * gathers at once the region it can reach rolling on it (within 1 of the arc
+ * down to the level of the pivot, on its side; the whole ball of radius 2 when
+ * the sense is undecided or it is below the level).  That one list serves the
+ * contact search after the fall, the roll, and the contact search after the
+ * roll; E3 is not computed when the level event (always a quarter turn
+ * earlier) ends the roll.
+ */
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SDD_Z (SDD_D - 1)    /* index of the vertical coordinate */
+#define SDD_MAXC 64          /* contacts considered at one event */
+#define SDD_TILT 1e-7        /* angle of one tilt, radians */
+#define SDD_STALL 1e-10      /* an event moving the COM less than this is a stall */
+#define SDD_STALL_REDROP 20  /* consecutive stalls that trigger a re-drop */
+#define SDD_MAX_REDROPS 10   /* re-drops of one cluster before it is frozen */
+#define SDD_ROOT_MIN 1e-9    /* E4 roots closer than this to 0 count as passed */
+
+/* ------------------------------------------------------------ sediment */
+
+/* One column of the neighbour grid: its particles sorted by height, with their
+ * horizontal centres beside the heights. */
+typedef struct sdd_col {
+    double *zh;    /* z ascending at [D i], x (and y) at [D i + 1 ..] */
+    uint32_t *id;
+    uint32_t n, cap;
+} sdd_col;
+
+#define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
+#define CH(c, i, a) ((c)->zh[SDD_D * (size_t)(i) + 1 + (a)])
+
+/* A fixed particle image found by a query: index, image shift per horizontal
+ * axis, centre. */
+typedef struct sdd_nb {
+    uint32_t j;
+    int sh[SDD_D - 1];
+    double q[SDD_D];
+} sdd_nb;
+
+typedef struct sdd_contact {
+    int k;                /* cluster particle */
+    uint32_t j;           /* fixed particle */
+    int sh[SDD_D - 1];    /* its periodic image */
+    int grp;              /* support group (fixed image) */
+    double q[SDD_D];      /* image centre */
+} sdd_contact;
+
+typedef struct sdd_group {
+    uint32_t j;
+    int sh[SDD_D - 1];
+    double q[SDD_D];
+    uint64_t mask;        /* contacts of this group */
+} sdd_group;
+
+struct SDD_T {
+    double L, cs, inv_cs;
+    int nc;               /* columns per horizontal axis */
+    size_t ncol;          /* columns in all */
+    size_t n, cap;
+    double *p[SDD_D];     /* centres, one array per coordinate */
+    sdd_col *col;
+    double zmax;
+    /* scratch */
+    sdd_nb *nb;
+    size_t nbn, nbcap;
+    double *rel, *bw;
+    int *ord;
+    int mcap;
+    uint32_t *pend;       /* per column, arrivals of the drop being fixed */
+};
+
+/* The state of the moving cluster during one drop. */
+typedef struct sdd_state {
+    SDD_T *s;
+    const fs_sdd_params *par;
+    int m;
+    const double *body;   /* body frame, D*m */
+    double *rel;          /* R b_k, D*m */
+    sdd_pose pose;
+    double t[SDD_D];      /* centre of mass */
+    size_t nlimit;        /* only fixed particles with index < nlimit */
+    sdd_contact c[SDD_MAXC];
+    int ncon;
+    int overflow;
+    sdd_group g[SDD_MAXC];
+    int ng;
+    int ground;
+    int cls[SDD_MAXC];    /* classification of each contact under the chosen motion */
+    fs_rng *rng;
+    fs_sdd_stats *st;
+    /* the region s->nb holds (the ball lastc, lastr cut to the box lastb: low
+     * and high end per axis), reusable by the next contact search of a single
+     * particle when it covers the query */
+    double lastc[SDD_D], lastr, lastb[2 * SDD_D];
+    int lastok;
+} sdd_state;
+
+static int same_image(uint32_t j, const int *sh, uint32_t j2, const int *sh2)
+{
+    if (j != j2)
+        return 0;
+    for (int a = 0; a < SDD_D - 1; a++)
+        if (sh[a] != sh2[a])
+            return 0;
+    return 1;
+}
+
+static int cell_of(const SDD_T *s, double x) { return fs_sdd_cell_of(x, s->inv_cs, s->nc); }
+
+/* The column of a wrapped horizontal position h (x, and y in 3D). */
+static size_t col_of(const SDD_T *s, const double *h)
+{
+#if SDD_D == 3
+    return (size_t)cell_of(s, h[1]) * (size_t)s->nc + (size_t)cell_of(s, h[0]);
+#else
+    return (size_t)cell_of(s, h[0]);
+#endif
+}
+
+static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
+{
+    if (c->cap >= need)
+        return FS_OK;
+    uint32_t nc = c->cap ? c->cap : 8;
+    while (nc < need)
+        nc *= 2;
+    double *zh = realloc(c->zh, SDD_D * (size_t)nc * sizeof(double));
+    if (zh)
+        c->zh = zh;
+    uint32_t *id = realloc(c->id, nc * sizeof(uint32_t));
+    if (id)
+        c->id = id;
+    if (!zh || !id)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
+    c->cap = nc;
+    return FS_OK;
+}
+
+/* Size the columns for their expected share of capacity (so that a deposit of
+ * that many particles does not keep reallocating them) and touch the pages now
+ * rather than one fault at a time while depositing. */
+static void presize(SDD_T *s, size_t capacity)
+{
+    size_t per = capacity / s->ncol;
+    if (per == 0 && SDD_D == 3)
+        return; /* a sparse 3D grid: columns grow on demand */
+    uint32_t want = per > 1000000 ? 1250000 : (uint32_t)(per + per / 4 + 8);
+    fs_error ign;
+    for (size_t i = 0; i < s->ncol; i++) {
+        if (col_reserve(&s->col[i], want, &ign))
+            break; /* they grow on demand instead */
+        memset(s->col[i].zh, 0, SDD_D * sizeof(double) * s->col[i].cap);
+        memset(s->col[i].id, 0, sizeof(uint32_t) * s->col[i].cap);
+    }
+}
+
+fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
+{
+    *out = NULL;
+    if (!(L >= 2 && L <= 1e6))
+        return fs_fail(e, FS_EINVAL, "L = %g: the period must lie in [2, 1e6]", L);
+    SDD_T *s = calloc(1, sizeof *s);
+    if (!s)
+        return fs_fail(e, FS_ENOMEM, "out of memory for the sediment");
+    s->L = L;
+    s->nc = (int)floor(L);
+    if (s->nc > SDD_MAX_NC)
+        s->nc = SDD_MAX_NC;
+    s->cs = L / s->nc;
+    s->inv_cs = s->nc / L;
+    s->ncol = SDD_D == 3 ? (size_t)s->nc * (size_t)s->nc : (size_t)s->nc;
+    s->col = calloc(s->ncol, sizeof *s->col);
+    if (capacity < 16)
+        capacity = 16;
+    if (s->col)
+        presize(s, capacity);
+    int ok = s->col != NULL;
+    for (int a = 0; a < SDD_D; a++) {
+        s->p[a] = malloc(capacity * sizeof(double));
+        if (s->p[a])
+            memset(s->p[a], 0, capacity * sizeof(double));
+        else
+            ok = 0;
+    }
+    s->cap = capacity;
+    s->nbcap = 256;
+    s->nb = malloc(s->nbcap * sizeof *s->nb);
+    if (!ok || !s->nb) {
+        SDD_FN(destroy)(s);
+        return fs_fail(e, FS_ENOMEM, "out of memory for a sediment of %zu " SDD_NOUN "s",
+                       capacity);
+    }
+    s->zmax = -INFINITY;
+    *out = s;
+    return FS_OK;
+}
+
+void SDD_FN(destroy)(SDD_T *s)
+{
+    if (!s)
+        return;
+    if (s->col) {
+        for (size_t i = 0; i < s->ncol; i++) {
+            free(s->col[i].zh);
+            free(s->col[i].id);
+        }
+    }
+    free(s->col);
+    for (int a = 0; a < SDD_D; a++)
+        free(s->p[a]);
+    free(s->nb);
+    free(s->rel);
+    free(s->bw);
+    free(s->ord);
+    free(s->pend);
+    free(s);
+}
+
+void SDD_FN(clear)(SDD_T *s)
+{
+    for (size_t i = 0; i < s->ncol; i++)
+        s->col[i].n = 0;
+    s->n = 0;
+    s->zmax = -INFINITY;
+}
+
+size_t SDD_FN(count)(const SDD_T *s) { return s->n; }
+double SDD_FN(period)(const SDD_T *s) { return s->L; }
+
+void SDD_FN(position)(const SDD_T *s, size_t i, double p[SDD_D])
+{
+    for (int a = 0; a < SDD_D; a++)
+        p[a] = s->p[a][i];
+}
+
+static fs_status reserve_n(SDD_T *s, size_t need, fs_error *e)
+{
+    if (need <= s->cap)
+        return FS_OK;
+    size_t nc = s->cap;
+    while (nc < need)
+        nc *= 2;
+    int ok = 1;
+    for (int a = 0; a < SDD_D; a++) {
+        double *x = realloc(s->p[a], nc * sizeof(double));
+        if (x)
+            s->p[a] = x;
+        else
+            ok = 0;
+    }
+    if (!ok)
+        return fs_fail(e, FS_ENOMEM, "out of memory for %zu fixed " SDD_NOUN "s", nc);
+    s->cap = nc;
+    return FS_OK;
+}
+
+fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
+{
+    int finite = 1;
+    for (int a = 0; a < SDD_D; a++)
+        finite = finite && isfinite(p[a]);
+    if (!finite || p[SDD_Z] < 0.5 - 1e-9)
+#if SDD_D == 3
+        return fs_fail(e, FS_EINVAL, "fixed sphere at (%g, %g, %g): needs finite x, y and "
+                       "z >= 1/2", p[0], p[1], p[2]);
+#else
+        return fs_fail(e, FS_EINVAL, "fixed disk at (%g, %g): needs finite x and z >= 1/2",
+                       p[0], p[1]);
+#endif
+    if (s->n >= UINT32_MAX - 1)
+        return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s",
+                       UINT32_MAX - 1);
+    fs_status rc = reserve_n(s, s->n + 1, e);
+    if (rc)
+        return rc;
+    double h[SDD_D - 1], z = p[SDD_Z];
+    for (int a = 0; a < SDD_D - 1; a++)
+        h[a] = fs_sdd_wrap(p[a], s->L);
+    sdd_col *c = &s->col[col_of(s, h)];
+    rc = col_reserve(c, c->n + 1, e);
+    if (rc)
+        return rc;
+    /* keep the column sorted by height; new particles usually land on top */
+    uint32_t i = c->n;
+    while (i > 0 && CZ(c, i - 1) > z) {
+        memcpy(&CZ(c, i), &CZ(c, i - 1), SDD_D * sizeof(double));
+        c->id[i] = c->id[i - 1];
+        i--;
+    }
+    CZ(c, i) = z;
+    for (int a = 0; a < SDD_D - 1; a++)
+        CH(c, i, a) = h[a];
+    c->id[i] = (uint32_t)s->n;
+    c->n++;
+    for (int a = 0; a < SDD_D - 1; a++)
+        s->p[a][s->n] = h[a];
+    s->p[SDD_Z][s->n] = z;
+    s->n++;
+    if (z > s->zmax)
+        s->zmax = z;
+    return FS_OK;
+}
+
+static int nb_grow(SDD_T *s)
+{
+    size_t nc = 2 * s->nbcap;
+    sdd_nb *nb = realloc(s->nb, nc * sizeof *nb);
+    if (!nb)
+        return 0;
+    s->nb = nb;
+    s->nbcap = nc;
+    return 1;
+}
+
+/* Gather the fixed particles (index < nlimit) of one column (image shift sh)
+ * whose centre lies within r of p and, when b, inside the box b. */
+static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double p[SDD_D],
+                            double r, const double *b, size_t nlimit)
+{
+    const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
+    /* (the bottom of a column is cold memory: test only its top) */
+    if (c->n == 0 || CZ(c, c->n - 1) < zlo)
+        return FS_OK;
+    double o[SDD_D - 1];
+    for (int a = 0; a < SDD_D - 1; a++)
+        o[a] = sh[a] * s->L;
+    for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, zlo, 0);
+         i < c->n && CZ(c, i) <= zhi; i++) {
+        double q[SDD_D];
+        for (int a = 0; a < SDD_D - 1; a++)
+            q[a] = CH(c, i, a) + o[a];
+        q[SDD_Z] = CZ(c, i);
+        double ex = p[0] - q[0], ez = p[SDD_Z] - q[SDD_Z];
+#if SDD_D == 3
+        double ey = p[1] - q[1];
+        double dd = ex * ex + ey * ey + ez * ez;
+#else
+        double dd = ex * ex + ez * ez;
+#endif
+        if (dd > r * r || c->id[i] >= nlimit)
+            continue;
+        if (b && (q[0] < b[0] || q[0] > b[1]))
+            continue;
+        if (s->nbn == s->nbcap && !nb_grow(s))
+            return FS_ENOMEM;
+        sdd_nb *nb = &s->nb[s->nbn++];
+        nb->j = c->id[i];
+        memcpy(nb->sh, sh, sizeof nb->sh);
+        memcpy(nb->q, q, sizeof q);
+    }
+    return FS_OK;
+}
+
+/* Gather into s->nb the images of the fixed particles (index < nlimit) whose
+ * centre lies within distance r of p, cut to the box b (low and high end per
+ * axis; the horizontal cut along x only) when b is not NULL: columns within r
+ * horizontally, heights by binary search, then the exact ball test. */
+static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b,
+                        size_t nlimit)
+{
+    s->nbn = 0;
+    int sh[2] = {0, 0};
+    size_t row = 0;
+    long iy0 = 0, iy1 = 0;
+#if SDD_D == 3
+    iy0 = (long)floor((b ? b[2] : p[1] - r) * s->inv_cs);
+    iy1 = (long)floor((b ? b[3] : p[1] + r) * s->inv_cs);
+#endif
+    for (long iy = iy0; iy <= iy1; iy++) {
+        double hw = r;
+#if SDD_D == 3
+        double ylo = iy * s->cs, yhi = ylo + s->cs;
+        double dy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
+        /* the cells of this row that the disc of radius r reaches */
+        hw = sqrt(fmax(r * r - dy * dy, 0));
+        row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
+#endif
+        long ix0 = (long)floor((b ? b[0] : p[0] - hw) * s->inv_cs);
+        long ix1 = (long)floor((b ? b[1] : p[0] + hw) * s->inv_cs);
+        int cx = fs_sdd_wrap_cell(ix0, s->nc, &sh[0]);
+        for (long ix = ix0; ix <= ix1; ix++, cx++) {
+            if (cx == s->nc) {
+                cx = 0;
+                sh[0]++;
+            }
+            if (gather_col(s, &s->col[row + (size_t)cx], sh, p, r, b, nlimit))
+                return FS_ENOMEM;
+        }
+    }
+    return FS_OK;
+}
+
+/* The region a single disk at p rolling on the pivot q can reach, or touch at
+ * its end: within 1 of its arc from p down to the level of q (E4 ends it there),
+ * on the side of p, with a margin; the whole ball of radius R about q when it
+ * is not above q or the sense is undecided (a tilt).  level: the roll ends at
+ * the level event (a single disk above its pivot). */
+static void single_box(const double p[SDD_D], const double q[SDD_D], double R, double mg,
+                       int level, double b[2 * SDD_D])
+{
+    double dx = p[0] - q[0];
+    for (int a = 0; a < SDD_D; a++) {
+        b[2 * a] = q[a] - R;
+        b[2 * a + 1] = q[a] + R;
+    }
+    if (level && p[SDD_Z] >= q[SDD_Z] && fabs(dx) > 1e-9) {
+        if (dx > 0) {
+            b[0] = p[0] - 1 - mg;
+            b[1] = q[0] + 2 + mg;
+        } else {
+            b[0] = q[0] - 2 - mg;
+            b[1] = p[0] + 1 + mg;
+        }
+        b[2 * SDD_Z] = q[SDD_Z] - 1 - mg;
+        b[2 * SDD_Z + 1] = p[SDD_Z] + 1 + mg;
+    }
+}
+
+/* --------------------------------------------------------- pose, vectors */
+
+static void update_rel(sdd_state *d) { geom_pose_rel(&d->pose, d->body, d->m, d->rel); }
+
+/* Vector from fixed image q to cluster particle k. */
+static void pair_vec(const sdd_state *d, int k, const double q[SDD_D], double v[SDD_D])
+{
+    for (int a = 0; a < SDD_D; a++)
+        v[a] = (d->t[a] - q[a]) + d->rel[SDD_D * k + a];
+}
+
+static void decompose(const sdd_state *d, const sdd_motion *mo, int k, double *wpar,
+                      double wp[SDD_D], double uw[SDD_D])
+{
+    geom_decompose(d->t, d->rel + SDD_D * k, mo, wpar, wp, uw);
+}
+
+/* ------------------------------------------------------------- contacts */
+
+/* Does the region s->nb holds cover the ball of radius r about p? */
+static int last_covers(const sdd_state *d, const double p[SDD_D], double r)
+{
+    double dd = 0;
+    for (int a = 0; a < SDD_D; a++) {
+        double ea = p[a] - d->lastc[a];
+        dd = a ? dd + ea * ea : ea * ea;
+        if (p[a] - r < d->lastb[2 * a] || p[a] + r > d->lastb[2 * a + 1])
+            return 0;
+    }
+    return sqrt(dd) + r <= d->lastr;
+}
+
+/* Record the contact of cluster particle k with the fixed image nb. */
+static void add_contact(sdd_state *d, int k, const sdd_nb *nb)
+{
+    sdd_contact *c = &d->c[d->ncon];
+    c->k = k;
+    c->j = nb->j;
+    memcpy(c->sh, nb->sh, sizeof c->sh);
+    memcpy(c->q, nb->q, sizeof c->q);
+    int gi;
+    for (gi = 0; gi < d->ng; gi++)
+        if (same_image(d->g[gi].j, d->g[gi].sh, c->j, c->sh))
+            break;
+    if (gi == d->ng) {
+        d->g[gi].j = c->j;
+        memcpy(d->g[gi].sh, c->sh, sizeof c->sh);
+        memcpy(d->g[gi].q, c->q, sizeof c->q);
+        d->g[gi].mask = 0;
+        d->ng++;
+    }
+    d->g[gi].mask |= UINT64_C(1) << d->ncon;
+    c->grp = gi;
+    d->ncon++;
+}
+
+static fs_status find_contacts(sdd_state *d)
+{
+    SDD_T *s = d->s;
+    double ec = d->par->eps_c, r = 1 + ec;
+    d->ncon = 0;
+    d->ng = 0;
+    d->ground = 0;
+    d->overflow = 0;
+    int reused = 0;
+    for (int k = 0; k < d->m; k++) {
+        double p[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            p[a] = d->t[a] + d->rel[SDD_D * k + a];
+        if (p[SDD_Z] <= 0.5 + ec) {
+            d->ground = 1;
+#if SDD_D == 2
+            /* sticky: the contacts do not matter any more */
+            d->ncon = 0;
+            d->ng = 0;
+            d->lastok = 0;
+            return FS_OK;
+#endif
+        }
+        if (p[SDD_Z] - r > s->zmax)
+            continue;
+        int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
+        if (!reuse && gather(s, p, r, NULL, d->nlimit))
+            return FS_ENOMEM;
+        reused = reuse;
+        for (size_t i = 0; i < s->nbn; i++) {
+            double v[SDD_D];
+            pair_vec(d, k, s->nb[i].q, v);
+            double dd = geom_dot(v, v);
+            if (dd > r * r)
+                continue;
+            if (d->st && sqrt(dd) < d->st->min_dist)
+                d->st->min_dist = sqrt(dd);
+            if (d->ncon == SDD_MAXC) {
+                d->overflow = 1;
+                continue;
+            }
+            add_contact(d, k, &s->nb[i]);
+        }
+    }
+    /* s->nb still holds the last region only when it was reused (one particle) */
+#if SDD_D == 2
+    d->lastok = d->m == 1 && reused;
+#else
+    (void)reused;
+    d->lastok = 0;
+#endif
+    return FS_OK;
+}
+
+/* Index of the contact of particle k with the image (j, sh), or -1. */
+static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
+{
+    for (int i = 0; i < d->ncon; i++)
+        if (d->c[i].k == k && same_image(d->c[i].j, d->c[i].sh, j, sh))
+            return i;
+    return -1;
+}
+
+/* ------------------------------------------------------------ motions */
+
+/* Classify contact c under the motion:  1 opens (first order),  2 opens at second
+ * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
+ * -3 the particle does not move. */
+static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
+{
+    double n[SDD_D], v[SDD_D], w[SDD_D] = {0};
+    pair_vec(d, c->k, c->q, n);
+    if (mo->type == MO_FALL) {
+        memset(v, 0, sizeof v);
+        v[SDD_Z] = -1;
+    } else {
+        for (int a = 0; a < SDD_D; a++)
+            w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * c->k + a];
+        geom_velocity(mo, w, v);
+    }
+    double vv = geom_dot(v, v), nn = geom_dot(n, n);
+    if (vv < 1e-28)
+        return -3;
+    double vn = geom_dot(v, n);
+    double cs = vn / sqrt(vv * nn);
+    if (cs > d->par->eps_open)
+        return 1;
+    if (cs < -d->par->eps_open)
+        return -1;
+    /* second order: f(theta) = |n|^2 + 2 vn theta + fpp theta^2 */
+    double fpp = vv;
+    if (mo->type != MO_FALL)
+        fpp += geom_accel_n(mo, w, v, n);
+    if (!(fpp > 0))
+        return -2;
+    if (vn >= 0)
+        return 2;
+    double fmin = nn - vn * vn / fpp;
+    return fmin >= 1 - 1e-10 ? 2 : -2;
+}
+
+typedef struct sdd_cand {
+    sdd_motion mo;
+    int adm;
+    uint64_t sup;   /* contacts of its support groups */
+    uint64_t block; /* contacts that forbid it */
+    uint64_t tang;  /* blocking contacts that are tangential (-2) */
+} sdd_cand;
+
+static void evaluate(const sdd_state *d, sdd_cand *cd)
+{
+    cd->sup = 0;
+    if (cd->mo.ga >= 0)
+        cd->sup |= d->g[cd->mo.ga].mask;
+    if (cd->mo.gb >= 0)
+        cd->sup |= d->g[cd->mo.gb].mask;
+    cd->block = 0;
+    cd->tang = 0;
+    for (int i = 0; i < d->ncon; i++) {
+        uint64_t bit = UINT64_C(1) << i;
+        if (cd->sup & bit)
+            continue;
+        int cl = classify(d, &cd->mo, &d->c[i]);
+        if (cl < 0) {
+            cd->block |= bit;
+            if (cl == -2)
+                cd->tang |= bit;
+        }
+    }
+    cd->adm = cd->block == 0;
+}
+
+static void set_cls(sdd_state *d, const sdd_motion *mo, uint64_t sup)
+{
+    for (int c = 0; c < d->ncon; c++)
+        d->cls[c] = (sup >> c) & 1 ? 0 : classify(d, mo, &d->c[c]);
+}
+
+#if SDD_D == 3
+#define SDD_NCAND (1 + SDD_MAXG + SDD_MAXG * (SDD_MAXG - 1) / 2)
+#else
+#define SDD_NCAND (1 + SDD_MAXG)
+#endif
+
+/* The candidate motions: the fall, M1 about each support group (and M2 about
+ * each pair in 3D) that descends; the degenerate ones (centre of mass exactly
+ * above the pivot or axis) into deg. */
+static void candidates(const sdd_state *d, sdd_cand *cand, int *nc, sdd_cand *deg, int *nd)
+{
+    double eg = d->par->eps_g;
+    memset(&cand[0].mo, 0, sizeof cand[0].mo);
+    cand[0].mo.type = MO_FALL;
+    cand[0].mo.ga = cand[0].mo.gb = -1;
+    cand[0].mo.g = -1;
+    *nc = 1;
+    *nd = 0;
+    int ngu = d->ng < SDD_MAXG ? d->ng : SDD_MAXG;
+    for (int a = 0; a < ngu; a++) {
+        sdd_motion mo;
+        int r = geom_roll1(d->t, d->g[a].q, a, &mo);
+        if (r == 0 && mo.g < -eg)
+            cand[(*nc)++].mo = mo;
+        else if (r == 1)
+            deg[(*nd)++].mo = mo;
+    }
+#if SDD_D == 3
+    for (int a = 0; a < ngu; a++)
+        for (int b = a + 1; b < ngu; b++) {
+            sdd_motion mo;
+            int r = geom_roll2(d->t, d->g[a].q, d->g[b].q, a, b, &mo);
+            if (r == 0 && mo.g < -eg)
+                cand[(*nc)++].mo = mo;
+            else if (r == 1)
+                deg[(*nd)++].mo = mo;
+        }
+#endif
+}
+
+/* Choose the motion (section 2).  Returns 1 with *best set, 0 at rest.
+ * *frustrated: a steeper motion on fewer supports waits for an infinitesimal step. */
+static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_tilt)
+{
+    sdd_cand cand[SDD_NCAND], deg[SDD_NCAND];
+    int nc, nd;
+    *frustrated = 0;
+    candidates(d, cand, &nc, deg, &nd);
+    int ib = -1;
+    for (int i = 0; i < nc; i++) {
+        evaluate(d, &cand[i]);
+        if (cand[i].adm && (ib < 0 || cand[i].mo.g < cand[ib].mo.g))
+            ib = i;
+    }
+    if (ib < 0) {
+        if (!allow_tilt)
+            return 0;
+        /* a centre of mass balanced exactly above a support: tilt by a seeded angle */
+        for (int i = 0; i < nd; i++) {
+            sdd_cand *cd = &deg[i];
+            geom_tilt(&cd->mo, d->rng);
+            cd->mo.tilt = 1;
+            evaluate(d, cd);
+            if (cd->adm) {
+                *best = cd->mo;
+                set_cls(d, best, cd->sup);
+                return 1;
+            }
+        }
+        return 0;
+    }
+    *best = cand[ib].mo;
+    uint64_t sb = cand[ib].sup;
+    for (int i = 0; i < nc; i++) {
+        const sdd_cand *y = &cand[i];
+        if (i == ib || y->adm || !(y->mo.g < best->g - 1e-12))
+            continue;
+        /* its supports must be among the best's (a motion on fewer supports) */
+        if (y->mo.ga >= 0 && y->mo.ga != best->ga && y->mo.ga != best->gb)
+            continue;
+        if (y->mo.gb >= 0 && y->mo.gb != best->ga && y->mo.gb != best->gb)
+            continue;
+        /* blocked only by contacts that the best opens, or by tangential
+         * contacts of its own supports */
+        uint64_t ok = ~sb | (sb & y->tang);
+        if ((y->block & ~ok) == 0) {
+            *frustrated = 1;
+            break;
+        }
+    }
+    set_cls(d, best, sb);
+    return 1;
+}
+
+/* -------------------------------------------------------------- motion */
+
+/* Move the whole cluster so that contact pair (k, q) is at distance exactly 1. */
+static void snap(sdd_state *d, int k, const double q[SDD_D])
+{
+    double v[SDD_D];
+    pair_vec(d, k, q, v);
+    double dn = sqrt(geom_dot(v, v));
+    if (!(dn > 0.5))
+        return;
+    double f = (1 - dn) / dn;
+    for (int a = 0; a < SDD_D; a++)
+        d->t[a] += f * v[a];
+}
+
+/* The fall of particle k (at p, horizontal image shifts sh) onto the fixed
+ * particles of column c: the best fall so far *sbest shortened, with its
+ * particle *kb and fixed image qb; *hit when a fixed particle stops it. */
+static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
+                     const double p[SDD_D], int all, double *sbest, int *kb, double qb[SDD_D],
+                     int *hit)
+{
+    const SDD_T *s = d->s;
+    if (c->n == 0)
+        return;
+    double o[SDD_D - 1];
+    for (int a = 0; a < SDD_D - 1; a++)
+        o[a] = sh[a] * s->L;
+    /* from the highest particle below p_z downwards, stop below the best */
+    for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, p[SDD_Z], 1); i-- > 0;) {
+        double qz = CZ(c, i);
+        if (qz < p[SDD_Z] - *sbest - 1)
+            break;
+        double dx = (d->t[0] - (CH(c, i, 0) + o[0])) + d->rel[SDD_D * k];
+#if SDD_D == 3
+        double dy = (d->t[1] - (CH(c, i, 1) + o[1])) + d->rel[SDD_D * k + 1];
+        double rho2 = dx * dx + dy * dy;
+#else
+        double rho2 = dx * dx;
+#endif
+        if (rho2 >= 1)
+            continue;
+        uint32_t j = c->id[i];
+        if (!all && j >= d->nlimit)
+            continue;
+        double dz = (d->t[SDD_Z] - qz) + d->rel[SDD_D * k + SDD_Z];
+        double sv = dz - sqrt(1 - rho2);
+        if (sv >= *sbest)
+            continue;
+        if (d->ncon && contact_index(d, k, j, sh) >= 0)
+            continue;
+        if (sv < 0)
+            sv = 0;
+        *sbest = sv;
+        *kb = k;
+        *hit = 1;
+        for (int a = 0; a < SDD_D - 1; a++)
+            qb[a] = CH(c, i, a) + o[a];
+        qb[SDD_Z] = qz;
+    }
+}
+
+/* The fall of particle k: the columns within 1 of it horizontally. */
+static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb,
+                     double qb[SDD_D], int *hit)
+{
+    const SDD_T *s = d->s;
+    double p[SDD_D];
+    for (int a = 0; a < SDD_D; a++)
+        p[a] = d->t[a] + d->rel[SDD_D * k + a];
+    int sh[2] = {0, 0};
+    size_t row = 0;
+    long iy0 = 0, iy1 = 0;
+    double ddy = 0;
+#if SDD_D == 3
+    iy0 = (long)floor((p[1] - 1) * s->inv_cs);
+    iy1 = (long)floor((p[1] + 1) * s->inv_cs);
+#endif
+    long ix0 = (long)floor((p[0] - 1) * s->inv_cs), ix1 = (long)floor((p[0] + 1) * s->inv_cs);
+    for (long iy = iy0; iy <= iy1; iy++) {
+#if SDD_D == 3
+        double ylo = iy * s->cs, yhi = ylo + s->cs;
+        ddy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
+        row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
+#endif
+        for (long ix = ix0; ix <= ix1; ix++) {
+            if (SDD_D == 3) {
+                /* skip the corner cells beyond reach */
+                double xlo = ix * s->cs, xhi = xlo + s->cs;
+                double ddx = p[0] < xlo ? xlo - p[0] : (p[0] > xhi ? p[0] - xhi : 0);
+                if (ddx * ddx + ddy * ddy >= 1)
+                    continue;
+            }
+            int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+            fall_col(d, &s->col[row + (size_t)cx], sh, k, p, all, sbest, kb, qb, hit);
+        }
+    }
+}
+
+/* Fall M0 until E1 or E2.  A single disk that lands on a fixed disk gathers
+ * the region it can reach rolling on it at once (single_box): it serves the
+ * contact search and the roll that usually follows (the same lists in the same
+ * order as their own gathers, so the results do not change). */
+static fs_status do_fall(sdd_state *d)
+{
+    SDD_T *s = d->s;
+    double sbest = INFINITY;
+    int kb = -1, hit = 0;
+    double qb[SDD_D] = {0};
+    const int all = d->nlimit >= s->n; /* every fixed particle counts: no index test */
+    for (int k = 0; k < d->m; k++) {
+        double zk = d->t[SDD_Z] + d->rel[SDD_D * k + SDD_Z];
+        if (zk - 0.5 < sbest) {
+            sbest = zk - 0.5;
+            kb = k;
+        }
+    }
+    for (int k = 0; k < d->m; k++)
+        fall_one(d, k, all, &sbest, &kb, qb, &hit);
+    d->t[SDD_Z] -= sbest;
+    if (!hit)
+        return FS_OK;
+    /* the ground may still be the earlier one */
+    double zmin = INFINITY;
+    for (int k = 0; k < d->m; k++) {
+        double zk = d->t[SDD_Z] + d->rel[SDD_D * k + SDD_Z];
+        if (zk < zmin)
+            zmin = zk;
+    }
+    if (zmin <= 0.5) {
+        d->t[SDD_Z] += 0.5 - zmin;
+        return FS_OK;
+    }
+    snap(d, kb, qb);
+    if (SDD_D == 2 && d->m == 1) {
+        double R = 2 + 4 * d->par->eps_c, p0[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            p0[a] = d->t[a] + d->rel[a];
+        single_box(p0, qb, R, 4 * d->par->eps_c, 1, d->lastb);
+        if (gather(s, qb, R, d->lastb, d->nlimit))
+            return FS_ENOMEM;
+        memcpy(d->lastc, qb, sizeof qb);
+        d->lastr = R;
+        d->lastok = 1;
+    }
+    return FS_OK;
+}
+
+/* Rotate the cluster by th about the motion's axis: orientation and COM. */
+static void rotate_state(sdd_state *d, const sdd_motion *mo, double th)
+{
+    geom_rotate(&d->pose, d->t, mo, th);
+    update_rel(d);
+}
+
+/* Angle at which every support contact of mask is below the height of its pivot
+ * (first angle > SDD_ROOT_MIN where this is newly so), or +inf. */
+static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mask, double cap)
+{
+    double thl = 0;
+    int any_above = 0;
+    for (int i = 0; i < d->ncon; i++) {
+        if (!((mask >> i) & 1))
+            continue;
+        const sdd_contact *c = &d->c[i];
+        double wpar, wp[SDD_D], uw[SDD_D];
+        decompose(d, mo, c->k, &wpar, wp, uw);
+        /* height of p_k above its pivot: base + wp_z cos + uw_z sin */
+        double base = geom_level_base(mo, c->q, wpar);
+        double z0 = base + wp[SDD_Z];
+        if (z0 <= 0)
+            continue;
+        any_above = 1;
+        double th = fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], -base);
+        if (th > thl)
+            thl = th;
+    }
+    if (!any_above || !(thl > SDD_ROOT_MIN) || thl >= cap)
+        return INFINITY;
+    if ((mask & (mask - 1)) == 0)
+        return thl; /* one support contact: level at thl by construction */
+    /* all of them must be below (or at) the level at thl */
+    double cl = cos(thl), sl = sin(thl);
+    for (int i = 0; i < d->ncon; i++) {
+        if (!((mask >> i) & 1))
+            continue;
+        const sdd_contact *c = &d->c[i];
+        double wpar, wp[SDD_D], uw[SDD_D];
+        decompose(d, mo, c->k, &wpar, wp, uw);
+        double base = geom_level_base(mo, c->q, wpar);
+        if (base + wp[SDD_Z] * cl + uw[SDD_Z] * sl > 1e-9)
+            return INFINITY;
+    }
+    return thl;
+}
+
+#if SDD_D == 3
+/* Disconnect (E4) on M2: the angle at which M1 about group gk stops pushing into every
+ * contact of group go (opening rate a_z (c'.d') - d'_z (c'.a) > 0). */
+static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk, int go,
+                               double cap)
+{
+    const double *qk = d->g[gk].q, *qo = d->g[go].q;
+    double A[3] = {qo[0] - qk[0], qo[1] - qk[1], qo[2] - qk[2]};
+    double cp[3] = {d->t[0] - qk[0], d->t[1] - qk[1], d->t[2] - qk[2]};
+    double P = geom_dot(cp, A);
+    if (fabs(P) < 1e-14)
+        return INFINITY;
+    double thd = 0;
+    int any = 0;
+    for (int i = 0; i < d->ncon; i++) {
+        if (!((d->g[go].mask >> i) & 1))
+            continue;
+        const sdd_contact *c = &d->c[i];
+        double dp[3];
+        pair_vec(d, c->k, qk, dp);
+        double H = A[2] * geom_dot(cp, dp) / P;
+        double wpar, wp[3], uw[3];
+        decompose(d, mo, c->k, &wpar, wp, uw);
+        /* d'_z(theta) = (a_z - qk_z) + wpar u_z + wp_z cos + uw_z sin */
+        double base = geom_level_base(mo, qk, wpar);
+        double dz0 = base + wp[2];
+        double th;
+        if (P > 0) {
+            if (dz0 < H)
+                continue;
+            th = fs_sdd_down_cross(wp[2], uw[2], H - base);
+        } else {
+            if (dz0 > H)
+                continue;
+            th = fs_sdd_down_cross(-wp[2], -uw[2], base - H);
+        }
+        any = 1;
+        if (th > thd)
+            thd = th;
+    }
+    if (!any || !(thd > SDD_ROOT_MIN) || thd >= cap)
+        return INFINITY;
+    return thd;
+}
+#endif
+
+enum { EV_E1 = 1, EV_E2, EV_E3, EV_E4, EV_CAP };
+
+/* The first event of a roll: angle, kind, the particle and fixed image of E1
+ * (or the particle of E2). */
+typedef struct sdd_hit {
+    double th, cth, sth;
+    int ev, kb;
+    double qb[SDD_D];
+} sdd_hit;
+
+/* E4 of the roll before h->th: level (and disconnect on M2). */
+static void roll_e4(const sdd_state *d, const sdd_motion *mo, sdd_hit *h)
+{
+    uint64_t sm = d->g[mo->ga].mask;
+    if (mo->gb >= 0)
+        sm |= d->g[mo->gb].mask;
+    double t4 = level_event(d, mo, sm, h->th);
+    if (t4 < h->th) {
+        h->th = t4;
+        h->ev = EV_E4;
+    }
+#if SDD_D == 3
+    if (mo->type == MO_ROLL2) {
+        t4 = disconnect_event(d, mo, mo->ga, mo->gb, h->th);
+        if (t4 < h->th) {
+            h->th = t4;
+            h->ev = EV_E4;
+        }
+        t4 = disconnect_event(d, mo, mo->gb, mo->ga, h->th);
+        if (t4 < h->th) {
+            h->th = t4;
+            h->ev = EV_E4;
+        }
+    }
+#endif
+}
+
+/* E1 candidates of particle k (circle wpar, wp, uw about the axis, radius r)
+ * among s->nb, before angle h->th. */
+static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wpar,
+                      const double wp[SDD_D], const double uw[SDD_D], double r, sdd_hit *h)
+{
+    const SDD_T *s = d->s;
+    for (size_t i = 0; i < s->nbn; i++) {
+        const sdd_nb *nb = &s->nb[i];
+        const sdd_group *ga = &d->g[mo->ga];
+        if (same_image(nb->j, nb->sh, ga->j, ga->sh))
+            continue;
+        if (mo->gb >= 0) {
+            const sdd_group *gb = &d->g[mo->gb];
+            if (same_image(nb->j, nb->sh, gb->j, gb->sh))
+                continue;
+        }
+        if (d->ncon) {
+            int ci = contact_index(d, k, nb->j, nb->sh);
+            if (ci >= 0 && d->cls[ci] != 1)
+                continue; /* tangential opening: no re-entry within half a turn */
+        }
+        const double *q = nb->q;
+        double b[SDD_D];
+        geom_offset(mo, wpar, q, b);
+        double bb = geom_dot(b, b);
+        if (bb > (r + 1.00000001) * (r + 1.00000001))
+            continue; /* beyond reach (implies the test below, without the sqrt) */
+        /* the circle's closest approach to q */
+        if (geom_approach2(mo, b, bb, r) > 1 + 1e-9)
+            continue;
+        double Ac = 2 * geom_dot(b, wp), Bc = 2 * geom_dot(b, uw), Cc = 1 - bb - r * r;
+        /* g = |p - q|^2 - 1 = Ac cos + Bc sin - Cc; no root in [0, th] when g >= 0
+         * at both ends and its minimum is not inside (th < pi): skip the
+         * trigonometry */
+        double g0 = Ac - Cc, g1 = Ac * h->cth + Bc * h->sth - Cc;
+        if (g0 >= 0 && g1 >= 0 &&
+            !(-Bc > 0 && Ac * h->sth - Bc * h->cth < 0 && sqrt(Ac * Ac + Bc * Bc) + Cc > 0))
+            continue;
+        double t1 = fs_sdd_down_cross(Ac, Bc, Cc);
+        if (t1 < h->th) {
+            h->th = t1;
+            h->cth = cos(t1);
+            h->sth = sin(t1);
+            h->ev = EV_E1;
+            h->kb = k;
+            memcpy(h->qb, q, sizeof h->qb);
+        }
+    }
+}
+
+/* E1 of a single particle: one region about the pivot covers the whole circle
+ * (cut to the arc down to the level of the pivot when E4 ends the roll); the
+ * one gathered by the fall onto this pivot serves when it covers it (any extra
+ * particle it holds lies beyond reach within th, rejected by roll_hits). */
+static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double lev,
+                             sdd_hit *h)
+{
+    SDD_T *s = d->s;
+    double ec2 = 2 * d->par->eps_c;
+    double wpar, wp[SDD_D], uw[SDD_D];
+    decompose(d, mo, 0, &wpar, wp, uw);
+    double r = sqrt(geom_dot(wp, wp));
+    double R = r + 1 + ec2;
+    if (mo->a[SDD_Z] - R > s->zmax)
+        return FS_OK;
+    double b[2 * SDD_D], p0[SDD_D];
+    for (int a = 0; a < SDD_D; a++)
+        p0[a] = d->t[a] + d->rel[a];
+    single_box(p0, mo->a, R, ec2, lev < INFINITY && h->th <= lev, b);
+    int covered = had && d->lastr >= R;
+    for (int a = 0; a < SDD_D; a++)
+        covered = covered && d->lastc[a] == mo->a[a] && d->lastb[2 * a] <= b[2 * a] &&
+                  d->lastb[2 * a + 1] >= b[2 * a + 1];
+    if (covered) {
+        R = d->lastr;
+        memcpy(b, d->lastb, sizeof b);
+    } else if (gather(s, mo->a, R, b, d->nlimit)) {
+        return FS_ENOMEM;
+    }
+    memcpy(d->lastc, mo->a, sizeof d->lastc);
+    d->lastr = R;
+    memcpy(d->lastb, b, sizeof b);
+    d->lastok = 1;
+    roll_hits(d, mo, 0, wpar, wp, uw, r, h);
+    return FS_OK;
+}
+
+/* E1 of a cluster: sweep every particle's arc in steps, candidates near each
+ * step.  Lowest particles first: they usually meet the sediment first, and
+ * every root found shortens the sweeps of the others. */
+static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
+{
+    SDD_T *s = d->s;
+    int *ord = s->ord;
+    for (int k = 0; k < d->m; k++) {
+        double zk = d->rel[SDD_D * k + SDD_Z];
+        int i = k;
+        while (i > 0 && d->rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
+            ord[i] = ord[i - 1];
+            i--;
+        }
+        ord[i] = k;
+    }
+    for (int ik = 0; ik < d->m; ik++) {
+        int k = ord[ik];
+        double wpar, wp[SDD_D], uw[SDD_D];
+        decompose(d, mo, k, &wpar, wp, uw);
+        double r = sqrt(geom_dot(wp, wp));
+        if (!(r > 1e-12))
+            continue;
+        /* steps of arc length 1: their points lie within 1/2 of the step's midpoint */
+        double step = 1.0 / r;
+        for (double th0 = 0; th0 < h->th; th0 += step) {
+            double th1 = th0 + step < h->th ? th0 + step : h->th;
+            double thm = 0.5 * (th0 + th1), half = 0.5 * r * (th1 - th0);
+            double pm[SDD_D];
+            geom_arc_point(mo, wpar, wp, uw, cos(thm), sin(thm), pm);
+            double R = 1 + half + 2 * d->par->eps_c;
+            if (pm[SDD_Z] - R > s->zmax)
+                continue;
+            if (gather(s, pm, R, NULL, d->nlimit))
+                return FS_ENOMEM;
+            memcpy(d->lastc, pm, sizeof pm);
+            d->lastr = R;
+            for (int a = 0; a < SDD_D; a++) {
+                d->lastb[2 * a] = -INFINITY;
+                d->lastb[2 * a + 1] = INFINITY;
+            }
+            d->lastok = SDD_D == 3;
+            roll_hits(d, mo, k, wpar, wp, uw, r, h);
+        }
+    }
+    return FS_OK;
+}
+
+/* Roll (M1, or M2 in 3D) until the first event or the angle cap. */
+static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *event)
+{
+    int had = d->lastok;
+    d->lastok = 0;
+    /* E3: the bottom of the circle of the centre of mass.  A single disk above
+     * its pivot reaches the level of the pivot (E4) a quarter turn before the
+     * bottom, so E3 cannot come first and is not computed then (every other
+     * event is compared with the level angle, the same result). */
+    const int single = SDD_D == 2 && d->m == 1;
+    sdd_hit h = {.th = INFINITY, .ev = EV_E3, .kb = -1};
+    double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
+    if (!(lev < INFINITY))
+        h.th = geom_bottom(d->t, mo);
+    if (cap < h.th) {
+        h.th = cap;
+        h.ev = EV_CAP;
+    }
+    /* E2: ground */
+    for (int k = 0; k < d->m; k++) {
+        double wpar, wp[SDD_D], uw[SDD_D];
+        decompose(d, mo, k, &wpar, wp, uw);
+        double zc = geom_axis_z(mo, wpar);
+        if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
+            continue;
+        double t2 = fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc);
+        if (t2 < h.th) {
+            h.th = t2;
+            h.ev = EV_E2;
+            h.kb = k;
+        }
+    }
+    /* E4 (for a single particle: its level angle, known, when before th) */
+    if (single) {
+        if (lev < h.th) {
+            h.th = lev;
+            h.ev = EV_E4;
+        }
+    } else {
+        roll_e4(d, mo, &h);
+    }
+    h.cth = cos(h.th);
+    h.sth = sin(h.th);
+    fs_status rc = single ? roll_single(d, mo, had, lev, &h) : roll_sweep(d, mo, &h);
+    if (rc)
+        return rc;
+    if (h.th > 0)
+        rotate_state(d, mo, h.th);
+    if (h.ev == EV_E1) {
+        snap(d, h.kb, h.qb);
+    } else if (h.ev == EV_E2) {
+        double zk = d->t[SDD_Z] + d->rel[SDD_D * h.kb + SDD_Z];
+        d->t[SDD_Z] += 0.5 - zk;
+    }
+    *event = h.ev;
+    return FS_OK;
+}
+
+/* ----------------------------------------------------------------- drop */
+
+static fs_status ensure_scratch(SDD_T *s, int m, fs_error *e)
+{
+    if (m <= s->mcap)
+        return FS_OK;
+    double *rel = realloc(s->rel, SDD_D * sizeof(double) * (size_t)m);
+    if (rel)
+        s->rel = rel;
+    double *bw = realloc(s->bw, SDD_D * sizeof(double) * (size_t)m);
+    if (bw)
+        s->bw = bw;
+    int *ord = realloc(s->ord, sizeof(int) * (size_t)m);
+    if (ord)
+        s->ord = ord;
+    if (!rel || !bw || !ord)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d " SDD_NOUN "s", m);
+    s->mcap = m;
+    return FS_OK;
+}
+
+/* Grow the arrays and the columns for the m particles at pos (wrapped), so
+ * that the sediment gets all of them or none. */
+static fs_status reserve(SDD_T *s, const double *pos, int m, fs_error *e)
+{
+    fs_status rc = reserve_n(s, s->n + (size_t)m, e);
+    if (rc)
+        return rc;
+    /* count the arrivals per column, then grow each column once */
+    if (!s->pend) {
+        s->pend = calloc(s->ncol, sizeof(uint32_t));
+        if (!s->pend)
+            return fs_fail(e, FS_ENOMEM, "out of memory for the neighbour grid");
+    }
+    for (int k = 0; k < m; k++)
+        s->pend[col_of(s, pos + SDD_D * k)]++;
+    for (int k = 0; k < m; k++) {
+        size_t ci = col_of(s, pos + SDD_D * k);
+        if (s->pend[ci] == 0)
+            continue;
+        if (!rc)
+            rc = col_reserve(&s->col[ci], s->col[ci].n + s->pend[ci], e);
+        s->pend[ci] = 0;
+    }
+    return rc;
+}
+
+/* Release the cluster at the horizontal position h above everything. */
+static void place(sdd_state *d, const double h[SDD_D - 1])
+{
+    const SDD_T *s = d->s;
+    geom_pose_identity(&d->pose);
+    update_rel(d);
+    double bmin = INFINITY;
+    for (int k = 0; k < d->m; k++)
+        if (d->rel[SDD_D * k + SDD_Z] < bmin)
+            bmin = d->rel[SDD_D * k + SDD_Z];
+    double top = s->n ? s->zmax : 0.5;
+    if (top < 0.5)
+        top = 0.5;
+    for (int a = 0; a < SDD_D - 1; a++)
+        d->t[a] = h[a];
+    d->t[SDD_Z] = top + 1.5 - bmin;
+    d->ncon = 0;
+    d->lastok = 0;
+}
+
+static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, size_t nlimit,
+                       fs_rng *rng, fs_sdd_stats *st)
+{
+    d->s = s;
+    d->par = p;
+    d->m = m;
+    d->body = s->bw;
+    d->rel = s->rel;
+    d->nlimit = nlimit;
+    d->rng = rng;
+    d->st = st;
+    d->ncon = 0;
+    d->lastok = 0;
+}
+
+/* One event of the settling: choose and make the motion.  *rest = 1 when the
+ * cluster is at rest (ground, jammed or no admissible descending motion). */
+static fs_status step(sdd_state *d, int *rest)
+{
+    fs_sdd_stats *st = d->st;
+    *rest = 1;
+    if (find_contacts(d))
+        return FS_ENOMEM;
+    if (d->ground) {
+        st->ground++;
+        return FS_OK;
+    }
+    if (d->overflow) {
+        /* more than SDD_MAXC contacts at once: jammed, frozen where it is */
+        st->freezes++;
+        return FS_OK;
+    }
+    sdd_motion mo;
+    int frus = 0;
+    if (!choose(d, &mo, &frus, 1))
+        return FS_OK;
+    *rest = 0;
+    if (mo.type == MO_FALL) {
+        st->falls++;
+        return do_fall(d);
+    }
+    double cap = INFINITY;
+    int evt = 0;
+    if (mo.tilt) {
+        cap = SDD_TILT;
+        st->tilts++;
+    } else if (frus) {
+        cap = d->par->dphi;
+        st->frustrated_steps++;
+    }
+    if (mo.type == MO_ROLL1)
+        st->rolls1++;
+    else
+        st->rolls2++;
+    return do_roll(d, &mo, cap, &evt);
+}
+
+/* Settle the placed cluster by events until it rests or is frozen. */
+static fs_status settle(sdd_state *d)
+{
+    SDD_T *s = d->s;
+    const fs_sdd_params *p = d->par;
+    fs_sdd_stats *st = d->st;
+    int redrops = 0, consec = 0;
+    int64_t ev = 0, evref = 0, evwin = 0;
+    double zref = d->t[SDD_Z], zwin = d->t[SDD_Z];
+    for (;;) {
+        double t0[SDD_D];
+        memcpy(t0, d->t, sizeof t0);
+        int rest;
+        if (step(d, &rest))
+            return FS_ENOMEM;
+        if (rest)
+            return FS_OK;
+        st->events++;
+        ev++;
+        double rise = d->t[SDD_Z] - t0[SDD_Z];
+        if (rise > st->max_rise)
+            st->max_rise = rise;
+        double mv[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            mv[a] = d->t[a] - t0[a];
+        if (sqrt(geom_dot(mv, mv)) < SDD_STALL) {
+            st->stalls++;
+            consec++;
+        } else {
+            consec = 0;
+        }
+        if (consec >= SDD_STALL_REDROP) {
+            consec = 0;
+            if (redrops >= SDD_MAX_REDROPS) {
+                st->freezes++;
+                return FS_OK;
+            }
+            /* re-drop with a new random orientation and position */
+            double h[SDD_D - 1];
+            geom_redraw(s->bw, d->m, d->rng, s->L, h);
+            redrops++;
+            st->redrops++;
+            place(d, h);
+            zref = zwin = d->t[SDD_Z];
+            evref = evwin = ev;
+            continue;
+        }
+        if (d->t[SDD_Z] < zref - 1) {
+            zref = d->t[SDD_Z];
+            evref = ev;
+        } else if (ev - evref >= p->max_events) {
+            st->freezes++;
+            return FS_OK;
+        }
+        /* crawling: a chatter of tiny E1 segments between supports (each segment
+         * ends on a new contact before any finite step) that keeps descending
+         * but by almost nothing; frozen and counted rather than run to max_events */
+        if (p->crawl_window > 0 && ev - evwin >= p->crawl_window) {
+            if (zwin - d->t[SDD_Z] < p->crawl_descent) {
+                st->freezes++;
+                st->crawls++;
+                return FS_OK;
+            }
+            zwin = d->t[SDD_Z];
+            evwin = ev;
+        }
+    }
+}
+
+/* Drop one rigid cluster at the horizontal position h (the public drop). */
+static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int m,
+                      const double h[SDD_D - 1], fs_rng *rng, double *out, fs_sdd_stats *st,
+                      fs_error *e)
+{
+    fs_sdd_stats local;
+    if (!st) {
+        fs_sdd_stats_init(&local);
+        st = &local;
+    }
+    if (m < 1)
+        return fs_fail(e, FS_EINVAL, "a cluster needs at least one " SDD_NOUN " (got %d)", m);
+    fs_status rc = fs_sdd_params_check(p, e);
+    if (rc)
+        return rc;
+#if SDD_D == 3
+    if (!isfinite(h[0]) || !isfinite(h[1]))
+        return fs_fail(e, FS_EINVAL, "drop position (%g, %g) is not finite", h[0], h[1]);
+#else
+    if (!isfinite(h[0]))
+        return fs_fail(e, FS_EINVAL, "drop position %g is not finite", h[0]);
+#endif
+    for (int i = 0; i < SDD_D * m; i++)
+        if (!isfinite(body[i]))
+            return fs_fail(e, FS_EINVAL, "cluster coordinate %d is not finite", i);
+    rc = ensure_scratch(s, m, e);
+    if (rc)
+        return rc;
+    memcpy(s->bw, body, SDD_D * sizeof(double) * (size_t)m);
+    sdd_state d;
+    state_init(&d, s, p, m, s->n, rng, st);
+    place(&d, h);
+    if (settle(&d))
+        return fs_fail(e, FS_ENOMEM, "out of memory in the neighbour search");
+    /* the final pose: write and fix */
+    for (int k = 0; k < m; k++) {
+        double *q = out + SDD_D * k;
+        for (int a = 0; a < SDD_D; a++)
+            q[a] = d.t[a] + d.rel[SDD_D * k + a];
+        for (int a = 0; a < SDD_D - 1; a++)
+            q[a] = fs_sdd_wrap(q[a], s->L);
+        if (q[SDD_Z] < 0.5)
+            q[SDD_Z] = 0.5;
+    }
+    /* reserve all memory first, so that the sediment gets all m particles or none */
+    rc = reserve(s, out, m, e);
+    if (rc)
+        return rc;
+    for (int k = 0; k < m; k++) {
+        rc = SDD_FN(add_fixed)(s, out + SDD_D * k, e);
+        if (rc)
+            return rc; /* cannot happen after reserve() */
+    }
+    st->drops++;
+    return FS_OK;
+}
+
+/* ----------------------------------------------------------- checks */
+
+/* Body-frame coordinates into s->bw of a cluster at pos (any periodic images):
+ * walk the cluster's own contacts from particle 0 (nearest images), so that
+ * clusters wider than L/2 come out whole; unreached particles take the image
+ * nearest to particle 0.  c receives the centre of mass relative to pos[0..]. */
+static fs_status unwrap(SDD_T *s, const double *pos, int m, double c[SDD_D], fs_error *e)
+{
+    double L = s->L;
+    int *done = calloc((size_t)m, sizeof(int)), *queue = malloc(sizeof(int) * (size_t)m);
+    if (!done || !queue) {
+        free(done);
+        free(queue);
+        return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d " SDD_NOUN "s", m);
+    }
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < SDD_D; a++) {
+            double v = pos[SDD_D * k + a] - pos[a];
+            s->bw[SDD_D * k + a] = a < SDD_Z ? fs_sdd_near_image(v, L) : v;
+        }
+    int head = 0, tail = 0;
+    done[0] = 1;
+    queue[tail++] = 0;
+    while (head < tail) {
+        int i = queue[head++];
+        for (int k = 0; k < m; k++) {
+            if (done[k])
+                continue;
+            double v[SDD_D];
+            for (int a = 0; a < SDD_D; a++) {
+                v[a] = pos[SDD_D * k + a] - pos[SDD_D * i + a];
+                if (a < SDD_Z)
+                    v[a] = fs_sdd_near_image(v[a], L);
+            }
+            if (geom_dot(v, v) > 1.0001)
+                continue;
+            for (int a = 0; a < SDD_D; a++)
+                s->bw[SDD_D * k + a] = s->bw[SDD_D * i + a] + v[a];
+            done[k] = 1;
+            queue[tail++] = k;
+        }
+    }
+    free(done);
+    free(queue);
+    for (int a = 0; a < SDD_D; a++)
+        c[a] = 0;
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < SDD_D; a++)
+            c[a] += s->bw[SDD_D * k + a];
+    for (int a = 0; a < SDD_D; a++)
+        c[a] /= m;
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < SDD_D; a++)
+            s->bw[SDD_D * k + a] -= c[a];
+    return FS_OK;
+}
+
+fs_status SDD_FN(check_rest)(SDD_T *s, const fs_sdd_params *p, const double *pos, int m,
+                             size_t n_below, int *stable, fs_error *e)
+{
+    *stable = 0;
+    if (m < 1)
+        return fs_fail(e, FS_EINVAL, "a cluster needs at least one " SDD_NOUN " (got %d)", m);
+    fs_status rc = ensure_scratch(s, m, e);
+    if (rc)
+        return rc;
+    double c[SDD_D] = {0};
+    rc = unwrap(s, pos, m, c, e);
+    if (rc)
+        return rc;
+    sdd_state d;
+    fs_rng dummy = {0};
+    state_init(&d, s, p, m, n_below < s->n ? n_below : s->n, &dummy, NULL);
+    geom_pose_identity(&d.pose);
+    update_rel(&d);
+    for (int a = 0; a < SDD_D; a++)
+        d.t[a] = pos[a] + c[a];
+    if (find_contacts(&d))
+        return fs_fail(e, FS_ENOMEM, "out of memory in the neighbour search");
+    if (d.ground) {
+        *stable = 1;
+        return FS_OK;
+    }
+    sdd_motion mo;
+    int frus;
+    *stable = d.overflow ? 1 : !choose(&d, &mo, &frus, 0);
+    return FS_OK;
+}
+
+/* The images within r of fixed particle i of column a (column index ca) in the
+ * column b (index cb, image shift sh), from *lo up: their number, the smallest
+ * squared distance into *best. */
+static int pair_col(const SDD_T *s, const sdd_col *a, size_t ca, uint32_t i, const sdd_col *b,
+                    size_t cb, const int *sh, double r, uint32_t *lo, double *best)
+{
+    double o[SDD_D - 1];
+    int self = cb == ca;
+    for (int x = 0; x < SDD_D - 1; x++) {
+        o[x] = sh[x] * s->L;
+        self = self && sh[x] == 0;
+    }
+    double pz = CZ(a, i);
+    while (*lo < b->n && CZ(b, *lo) < pz - r)
+        (*lo)++;
+    int n = 0;
+    for (uint32_t j = *lo; j < b->n && CZ(b, j) <= pz + r; j++) {
+        if (self && j == i)
+            continue;
+        double ex = CH(a, i, 0) - (CH(b, j, 0) + o[0]), ez = pz - CZ(b, j);
+#if SDD_D == 3
+        double ey = CH(a, i, 1) - (CH(b, j, 1) + o[1]);
+        double dd = ex * ex + ey * ey + ez * ez;
+#else
+        double dd = ex * ex + ez * ez;
+#endif
+        if (dd > r * r)
+            continue;
+        n++;
+        if (dd < *best)
+            *best = dd;
+    }
+    return n;
+}
+
+/* Every pair of fixed particle images within distance r, by a sweep over the
+ * columns: for each column, its neighbour columns within r, merged by height
+ * with a pointer that only moves up (linear in the particles, and local in
+ * memory, unlike one gather per particle).  The same predicate and arithmetic
+ * as gather(): count[i] (if count) receives the number of images within r of
+ * particle i, not counting itself; *best (if best) the smallest squared
+ * distance among them. */
+static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
+{
+    const long K = (long)ceil(r * s->inv_cs);
+    const long ky = SDD_D == 3 ? K : 0;
+    if (count)
+        for (size_t i = 0; i < s->n; i++)
+            count[i] = 0;
+    double bb = INFINITY;
+    for (size_t ca = 0; ca < s->ncol; ca++) {
+        const sdd_col *a = &s->col[ca];
+        if (a->n == 0)
+            continue;
+        long ax = (long)(ca % (size_t)s->nc), ay = (long)(ca / (size_t)s->nc);
+        for (long iy = ay - ky; iy <= ay + ky; iy++) {
+            int sh[2] = {0, 0};
+            size_t row = SDD_D == 3 ? (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc : 0;
+            for (long ix = ax - K; ix <= ax + K; ix++) {
+                size_t cb = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+                const sdd_col *b = &s->col[cb];
+                if (b->n == 0)
+                    continue;
+                uint32_t lo = 0;
+                for (uint32_t i = 0; i < a->n; i++) {
+                    int n = pair_col(s, a, ca, i, b, cb, sh, r, &lo, &bb);
+                    if (count)
+                        count[a->id[i]] += n;
+                }
+            }
+        }
+    }
+    if (best)
+        *best = bb;
+}
+
+fs_status SDD_FN(contacts)(SDD_T *s, double eps_c, int *count, fs_error *e)
+{
+    (void)e;
+    pair_sweep(s, 1 + eps_c, count, NULL);
+    return FS_OK;
+}
+
+fs_status SDD_FN(min_distance)(SDD_T *s, double *dmin, fs_error *e)
+{
+    (void)e;
+    double best;
+    pair_sweep(s, 1, NULL, &best);
+    *dmin = sqrt(best);
+    return FS_OK;
+}

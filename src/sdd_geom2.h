@@ -1,0 +1,185 @@
+/* sdd_geom2.h: what the 2D instance of the SDD core (sdd_core.inc) does not
+ * share with 3D: disks in the x-z plane, the pose as one angle, the roll as a
+ * rotation in the plane in the sense om = +-1, the tilt as a random sense.
+ * Coordinates are (x, z); a roll maps p = a + w to a + w cos + uw sin with
+ * uw = om (-w_z, w_x), the 3D formulas with no component along the axis. */
+#ifndef FS_SDD_GEOM2_H
+#define FS_SDD_GEOM2_H
+
+#include "rng.h"
+#include "sdd_common.h"
+
+#define SDD_D 2
+#define SDD_NOUN "disk"
+#define SDD_MAXG 64         /* support groups: every contact may be one (no M2) */
+#define SDD_MAX_NC 262144   /* columns of the neighbour grid at most */
+
+enum { MO_FALL = 0, MO_ROLL1 = 1 };
+
+typedef struct sdd_motion {
+    int type;
+    int ga, gb;   /* support group (-1 for the fall); gb is always -1 */
+    double om;    /* sense of the roll: +1 counter-clockwise in (x, z) */
+    double a[2];  /* pivot */
+    double g;     /* steepness of the centre of mass */
+    int tilt;
+} sdd_motion;
+
+/* The orientation of the cluster: one angle. */
+typedef struct sdd_pose {
+    double psi;
+} sdd_pose;
+
+static inline double geom_dot(const double a[2], const double b[2])
+{
+    return a[0] * b[0] + a[1] * b[1];
+}
+
+static inline void geom_pose_identity(sdd_pose *po) { po->psi = 0; }
+
+/* rel_k = R(psi) b_k; a single disk needs no trigonometry. */
+static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, double *rel)
+{
+    if (m == 1 && body[0] == 0 && body[1] == 0) {
+        rel[0] = rel[1] = 0;
+        return;
+    }
+    double c = cos(po->psi), sn = sin(po->psi);
+    for (int k = 0; k < m; k++) {
+        double bx = body[2 * k], bz = body[2 * k + 1];
+        rel[2 * k] = c * bx - sn * bz;
+        rel[2 * k + 1] = sn * bx + c * bz;
+    }
+}
+
+/* Rotate the centre of mass t by th about the motion's pivot, and the pose. */
+static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th)
+{
+    double wx = t[0] - mo->a[0], wz = t[1] - mo->a[1];
+    double c = cos(th), sn = mo->om * sin(th);
+    t[0] = mo->a[0] + (c * wx - sn * wz);
+    t[1] = mo->a[1] + (sn * wx + c * wz);
+    po->psi = fs_sdd_wrap(po->psi + mo->om * th, FS_SDD_TWO_PI);
+}
+
+/* p_k = a + w: w and uw = om (-w_z, w_x), so p(theta) = a + w cos + uw sin. */
+static inline void geom_decompose(const double t[2], const double *relk, const sdd_motion *mo,
+                                  double *wpar, double wp[2], double uw[2])
+{
+    *wpar = 0;
+    wp[0] = (t[0] - mo->a[0]) + relk[0];
+    wp[1] = (t[1] - mo->a[1]) + relk[1];
+    uw[0] = -mo->om * wp[1];
+    uw[1] = mo->om * wp[0];
+}
+
+/* Height of the circle's centre: the pivot's. */
+static inline double geom_axis_z(const sdd_motion *mo, double wpar)
+{
+    (void)wpar;
+    return mo->a[1];
+}
+
+/* Height of the circle's centre above the contact's fixed disk: 0, it is the pivot. */
+static inline double geom_level_base(const sdd_motion *mo, const double q[2], double wpar)
+{
+    (void)mo;
+    (void)q;
+    (void)wpar;
+    return 0;
+}
+
+static inline void geom_arc_point(const sdd_motion *mo, double wpar, const double wp[2],
+                                  const double uw[2], double c, double s, double p[2])
+{
+    (void)wpar;
+    p[0] = mo->a[0] + (wp[0] * c + uw[0] * s);
+    p[1] = mo->a[1] + (wp[1] * c + uw[1] * s);
+}
+
+/* Offset b of the circle's centre from q. */
+static inline void geom_offset(const sdd_motion *mo, double wpar, const double q[2], double b[2])
+{
+    (void)wpar;
+    b[0] = mo->a[0] - q[0];
+    b[1] = mo->a[1] - q[1];
+}
+
+/* Squared distance of q from the circle of radius r (bb = |b|^2). */
+static inline double geom_approach2(const sdd_motion *mo, const double b[2], double bb, double r)
+{
+    (void)mo;
+    (void)b;
+    double bq = sqrt(bb) - r;
+    return bq * bq;
+}
+
+/* Velocity v of the disk at w from the pivot, and the term the acceleration of
+ * the rotation (-w at unit rate) adds to the second order of |n|^2. */
+static inline void geom_velocity(const sdd_motion *mo, const double w[2], double v[2])
+{
+    v[0] = -mo->om * w[1];
+    v[1] = mo->om * w[0];
+}
+
+static inline double geom_accel_n(const sdd_motion *mo, const double w[2], const double v[2],
+                                  const double n[2])
+{
+    (void)mo;
+    (void)v;
+    return -geom_dot(w, n);
+}
+
+/* M1 about the fixed disk at q (group gi) for the centre of mass t: 0 ok,
+ * 1 degenerate (t above the pivot), -1 unusable. */
+static inline int geom_roll1(const double t[2], const double q[2], int gi, sdd_motion *mo)
+{
+    double cx = t[0] - q[0], cz = t[1] - q[1];
+    double cn = sqrt(cx * cx + cz * cz);
+    mo->type = MO_ROLL1;
+    mo->ga = gi;
+    mo->gb = -1;
+    mo->tilt = 0;
+    mo->a[0] = q[0];
+    mo->a[1] = q[1];
+    if (!(fabs(cx) > 1e-11 * cn)) {
+        mo->g = 0;
+        mo->om = 1;
+        return cz > 0 ? 1 : -1;
+    }
+    mo->om = cx > 0 ? -1 : 1;
+    mo->g = -fabs(cx) / cn;
+    return 0;
+}
+
+/* A centre of mass balanced exactly above its pivot: a seeded sense. */
+static inline void geom_tilt(sdd_motion *mo, fs_rng *rng)
+{
+    mo->om = (fs_rng_next(rng) >> 63) ? 1 : -1;
+}
+
+/* E3: the angle at which the centre of mass t is lowest on its circle. */
+static inline double geom_bottom(const double t[2], const sdd_motion *mo)
+{
+    double wc[2] = {t[0] - mo->a[0], t[1] - mo->a[1]};
+    double uwcz = mo->om * wc[0];
+    double thmax = atan2(uwcz, wc[1]) + 3.14159265358979323846264338327950;
+    if (thmax >= FS_SDD_TWO_PI)
+        thmax -= FS_SDD_TWO_PI;
+    return thmax;
+}
+
+/* A re-drop: a new uniform angle for the body, then a new position. */
+static inline void geom_redraw(double *body, int m, fs_rng *rng, double L, double h[1])
+{
+    double ang = FS_SDD_TWO_PI * fs_rng_uniform(rng);
+    double c = cos(ang), sn = sin(ang);
+    for (int k = 0; k < m; k++) {
+        double x = body[2 * k], z = body[2 * k + 1];
+        body[2 * k] = c * x - sn * z;
+        body[2 * k + 1] = sn * x + c * z;
+    }
+    h[0] = L * fs_rng_uniform(rng);
+}
+
+#endif
