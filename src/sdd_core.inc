@@ -541,14 +541,11 @@ static fs_status find_contacts(sdd_state *d)
         for (int a = 0; a < SDD_D; a++)
             p[a] = d->t[a] + d->rel[SDD_D * k + a];
         if (p[SDD_Z] <= 0.5 + ec) {
-            d->ground = 1;
-#if SDD_D == 2
-            /* sticky: the contacts do not matter any more */
+            d->ground = 1; /* sticky: the contacts do not matter any more */
             d->ncon = 0;
             d->ng = 0;
             d->lastok = 0;
             return FS_OK;
-#endif
         }
         if (p[SDD_Z] - r > s->zmax)
             continue;
