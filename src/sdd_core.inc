@@ -367,6 +367,15 @@ static int nb_grow(SDD_T *s)
     return 1;
 }
 
+/* Is the centre q horizontally outside the box b (low and high end per axis)? */
+static int out_of_box(const double q[SDD_D], const double *b)
+{
+    for (int a = 0; a < SDD_D - 1; a++)
+        if (q[a] < b[2 * a] || q[a] > b[2 * a + 1])
+            return 1;
+    return 0;
+}
+
 /* Gather the fixed particles (index < nlimit) of one column (image shift sh)
  * whose centre lies within r of p and, when b, inside the box b. */
 static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double p[SDD_D],
@@ -394,7 +403,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
 #endif
         if (dd > r * r || c->id[i] >= nlimit)
             continue;
-        if (b && (q[0] < b[0] || q[0] > b[1]))
+        if (b && out_of_box(q, b))
             continue;
         if (s->nbn == s->nbcap && !nb_grow(s))
             return FS_ENOMEM;
@@ -408,7 +417,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
 
 /* Gather into s->nb the images of the fixed particles (index < nlimit) whose
  * centre lies within distance r of p, cut to the box b (low and high end per
- * axis; the horizontal cut along x only) when b is not NULL: columns within r
+ * axis) when b is not NULL: columns within r
  * horizontally, heights by binary search, then the exact ball test. */
 static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b,
                         size_t nlimit)
@@ -443,32 +452,6 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
         }
     }
     return FS_OK;
-}
-
-/* The region a single disk at p rolling on the pivot q can reach, or touch at
- * its end: within 1 of its arc from p down to the level of q (E4 ends it there),
- * on the side of p, with a margin; the whole ball of radius R about q when it
- * is not above q or the sense is undecided (a tilt).  level: the roll ends at
- * the level event (a single disk above its pivot). */
-static void single_box(const double p[SDD_D], const double q[SDD_D], double R, double mg,
-                       int level, double b[2 * SDD_D])
-{
-    double dx = p[0] - q[0];
-    for (int a = 0; a < SDD_D; a++) {
-        b[2 * a] = q[a] - R;
-        b[2 * a + 1] = q[a] + R;
-    }
-    if (level && p[SDD_Z] >= q[SDD_Z] && fabs(dx) > 1e-9) {
-        if (dx > 0) {
-            b[0] = p[0] - 1 - mg;
-            b[1] = q[0] + 2 + mg;
-        } else {
-            b[0] = q[0] - 2 - mg;
-            b[1] = p[0] + 1 + mg;
-        }
-        b[2 * SDD_Z] = q[SDD_Z] - 1 - mg;
-        b[2 * SDD_Z + 1] = p[SDD_Z] + 1 + mg;
-    }
 }
 
 /* --------------------------------------------------------- pose, vectors */
@@ -569,12 +552,7 @@ static fs_status find_contacts(sdd_state *d)
         }
     }
     /* s->nb still holds the last region only when it was reused (one particle) */
-#if SDD_D == 2
     d->lastok = d->m == 1 && reused;
-#else
-    (void)reused;
-    d->lastok = 0;
-#endif
     return FS_OK;
 }
 
@@ -856,7 +834,7 @@ static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb,
 }
 
 /* Fall M0 until E1 or E2.  A single disk that lands on a fixed disk gathers
- * the region it can reach rolling on it at once (single_box): it serves the
+ * the region it can reach rolling on it at once (geom_single_box): it serves the
  * contact search and the roll that usually follows (the same lists in the same
  * order as their own gathers, so the results do not change). */
 static fs_status do_fall(sdd_state *d)
@@ -890,11 +868,11 @@ static fs_status do_fall(sdd_state *d)
         return FS_OK;
     }
     snap(d, kb, qb);
-    if (SDD_D == 2 && d->m == 1) {
+    if (d->m == 1) {
         double R = 2 + 4 * d->par->eps_c, p0[SDD_D];
         for (int a = 0; a < SDD_D; a++)
             p0[a] = d->t[a] + d->rel[a];
-        single_box(p0, qb, R, 4 * d->par->eps_c, 1, d->lastb);
+        geom_single_box(p0, qb, R, 4 * d->par->eps_c, 1, d->lastb);
         if (gather(s, qb, R, d->lastb, d->nlimit))
             return FS_ENOMEM;
         memcpy(d->lastc, qb, sizeof qb);
@@ -1103,7 +1081,7 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     double b[2 * SDD_D], p0[SDD_D];
     for (int a = 0; a < SDD_D; a++)
         p0[a] = d->t[a] + d->rel[a];
-    single_box(p0, mo->a, R, ec2, lev < INFINITY && h->th <= lev, b);
+    geom_single_box(p0, mo->a, R, ec2, lev < INFINITY && h->th <= lev, b);
     int covered = had && d->lastr >= R;
     for (int a = 0; a < SDD_D; a++)
         covered = covered && d->lastc[a] == mo->a[a] && d->lastb[2 * a] <= b[2 * a] &&
@@ -1179,7 +1157,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *ev
      * its pivot reaches the level of the pivot (E4) a quarter turn before the
      * bottom, so E3 cannot come first and is not computed then (every other
      * event is compared with the level angle, the same result). */
-    const int single = SDD_D == 2 && d->m == 1;
+    const int single = d->m == 1 && mo->type == MO_ROLL1;
     sdd_hit h = {.th = INFINITY, .ev = EV_E3, .kb = -1};
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))

@@ -169,6 +169,33 @@ static inline double geom_bottom(const double t[2], const sdd_motion *mo)
     return thmax;
 }
 
+/* The region a single disk at p rolling on the pivot q can reach, or touch at
+ * its end: within 1 of its arc from p down to the level of q (E4 ends it there),
+ * on the side of p, with a margin mg; the whole ball of radius R about q when
+ * it is not above q or the sense is undecided (a tilt).  level: the roll ends
+ * at the level event.  b: low and high end per axis. */
+static inline void geom_single_box(const double p[2], const double q[2], double R, double mg,
+                                   int level, double b[4])
+{
+    double dx = p[0] - q[0];
+    if (level && p[1] >= q[1] && fabs(dx) > 1e-9) {
+        if (dx > 0) {
+            b[0] = p[0] - 1 - mg;
+            b[1] = q[0] + 2 + mg;
+        } else {
+            b[0] = q[0] - 2 - mg;
+            b[1] = p[0] + 1 + mg;
+        }
+        b[2] = q[1] - 1 - mg;
+        b[3] = p[1] + 1 + mg;
+    } else {
+        b[0] = q[0] - R;
+        b[1] = q[0] + R;
+        b[2] = q[1] - R;
+        b[3] = q[1] + R;
+    }
+}
+
 /* A re-drop: a new uniform angle for the body, then a new position. */
 static inline void geom_redraw(double *body, int m, fs_rng *rng, double L, double h[1])
 {

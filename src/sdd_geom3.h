@@ -245,6 +245,32 @@ static inline double geom_bottom(const double t[3], const sdd_motion *mo)
     return thmax;
 }
 
+/* The region a single sphere at p rolling on the pivot q can reach, or touch
+ * at its end: within 1 (plus a margin mg) of its arc from p down to the level
+ * of q, which lies in the vertical plane through q and p and ends at
+ * horizontal distance 1 from q; the whole ball of radius R about q when it is
+ * not above q or the direction is undecided (a tilt).  level: the roll ends at
+ * the level event.  b: low and high end per axis. */
+static inline void geom_single_box(const double p[3], const double q[3], double R, double mg,
+                                   int level, double b[6])
+{
+    double dx = p[0] - q[0], dy = p[1] - q[1], rho = sqrt(dx * dx + dy * dy);
+    if (level && p[2] >= q[2] && rho > 1e-9) {
+        double e[2] = {q[0] + dx / rho, q[1] + dy / rho}; /* the end of the arc */
+        for (int a = 0; a < 2; a++) {
+            b[2 * a] = fmin(p[a], e[a]) - 1 - mg;
+            b[2 * a + 1] = fmax(p[a], e[a]) + 1 + mg;
+        }
+        b[4] = q[2] - 1 - mg;
+        b[5] = p[2] + 1 + mg;
+    } else {
+        for (int a = 0; a < 3; a++) {
+            b[2 * a] = q[a] - R;
+            b[2 * a + 1] = q[a] + R;
+        }
+    }
+}
+
 /* A re-drop: a new Haar-random rotation of the body, then a new position. */
 static inline void geom_redraw(double *body, int m, fs_rng *rng, double L, double h[2])
 {
