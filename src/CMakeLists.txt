@@ -8,6 +8,7 @@ add_library(fragsed_core STATIC
   fragment.c
   fragment_offlattice.c
   settle_lattice.c
+  sdd.c
   sdd3.c
   sdd2.c
   cluster.c

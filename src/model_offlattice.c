@@ -1,154 +1,17 @@
 /* model_offlattice.c: the off-lattice models (MODEL.md §1-3, §5, §6) as
  * entries of the model table: rigid fragments of spheres (3D) or disks (2D,
  * the x-z plane, y = 0) settled by steepest-descent deposition (sdd.md; the
- * engines are sdd3.c and sdd2.c).  One implementation serves both: the few
- * calls that differ go through a small engine table below.
+ * engine, sdd.h, serves both dimensions on (x, y, z)).  One implementation
+ * serves both models.
  */
 #include "internal.h"
 #include "sdd.h"
-#include "sdd2.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-
-/* The settling engine of a dimension, on 3-vectors (2D: (x, 0, z)). */
-typedef struct engine {
-    int dim;
-    fs_status (*create)(double L, size_t cap, void **out, fs_error *e);
-    void (*destroy)(void *s);
-    void (*clear)(void *s);
-    size_t (*count)(const void *s);
-    void (*position)(const void *s, size_t i, double p[3]);
-    fs_status (*add_fixed)(void *s, const double p[3], fs_error *e);
-    /* body[3m] relative to the COM, rotated; (x, y): COM position (y unused in 2D) */
-    fs_status (*drop)(void *s, const fs_sdd_params *p, double *body, int m, double x, double y,
-                      fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
-    fs_status (*check_rest)(void *s, const fs_sdd_params *p, double *pos, int m, size_t below,
-                            int *stable, fs_error *e);
-    fs_status (*contacts)(void *s, double eps, int *count, fs_error *e);
-    fs_status (*min_distance)(void *s, double *d, fs_error *e);
-    void (*rotation)(fs_rng *r, double *body, int m); /* a uniformly random rotation */
-} engine;
-
-static fs_status e3_create(double L, size_t cap, void **out, fs_error *e)
-{
-    return fs_sdd_create(L, cap, (fs_sdd **)out, e);
-}
-static void e3_destroy(void *s) { fs_sdd_destroy(s); }
-static void e3_clear(void *s) { fs_sdd_clear(s); }
-static size_t e3_count(const void *s) { return fs_sdd_count(s); }
-static void e3_position(const void *s, size_t i, double p[3]) { fs_sdd_position(s, i, p); }
-static fs_status e3_add_fixed(void *s, const double p[3], fs_error *e)
-{
-    return fs_sdd_add_fixed(s, p, e);
-}
-static fs_status e3_drop(void *s, const fs_sdd_params *p, double *body, int m, double x,
-                         double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
-{
-    return fs_sdd_drop(s, p, body, m, x, y, rng, out, st, e);
-}
-static fs_status e3_check_rest(void *s, const fs_sdd_params *p, double *pos, int m, size_t below,
-                               int *stable, fs_error *e)
-{
-    return fs_sdd_check_rest(s, p, pos, m, below, stable, e);
-}
-static fs_status e3_contacts(void *s, double eps, int *count, fs_error *e)
-{
-    return fs_sdd_contacts(s, eps, count, e);
-}
-static fs_status e3_min_distance(void *s, double *d, fs_error *e)
-{
-    return fs_sdd_min_distance(s, d, e);
-}
-static void e3_rotation(fs_rng *r, double *body, int m)
-{
-    double R[9];
-    fs_sdd_haar_rotation(r, R);
-    fs_sdd_rotate(R, body, m, body);
-}
-static const engine engine3 = {3, e3_create, e3_destroy, e3_clear, e3_count, e3_position,
-                               e3_add_fixed, e3_drop, e3_check_rest, e3_contacts,
-                               e3_min_distance, e3_rotation};
-
-/* 2D: (x, 0, z) triples to (x, z) pairs in place (the pairs fill the front). */
-static void to2(double *v, int m)
-{
-    for (int q = 0; q < m; q++) {
-        v[2 * q] = v[3 * q];
-        v[2 * q + 1] = v[3 * q + 2];
-    }
-}
-static void to3(double *v, int m)
-{
-    for (int q = m - 1; q >= 0; q--) {
-        v[3 * q + 2] = v[2 * q + 1];
-        v[3 * q + 1] = 0;
-        v[3 * q] = v[2 * q];
-    }
-}
-static fs_status e2_create(double L, size_t cap, void **out, fs_error *e)
-{
-    return fs_sdd2_create(L, cap, (fs_sdd2 **)out, e);
-}
-static void e2_destroy(void *s) { fs_sdd2_destroy(s); }
-static void e2_clear(void *s) { fs_sdd2_clear(s); }
-static size_t e2_count(const void *s) { return fs_sdd2_count(s); }
-static void e2_position(const void *s, size_t i, double p[3])
-{
-    double q[2];
-    fs_sdd2_position(s, i, q);
-    p[0] = q[0];
-    p[1] = 0;
-    p[2] = q[1];
-}
-static fs_status e2_add_fixed(void *s, const double p[3], fs_error *e)
-{
-    const double q[2] = {p[0], p[2]};
-    return fs_sdd2_add_fixed(s, q, e);
-}
-static fs_status e2_drop(void *s, const fs_sdd_params *p, double *body, int m, double x,
-                         double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
-{
-    (void)y;
-    to2(body, m);
-    fs_status r = fs_sdd2_drop(s, p, body, m, x, rng, out, st, e);
-    to3(body, m);
-    if (!r)
-        to3(out, m);
-    return r;
-}
-static fs_status e2_check_rest(void *s, const fs_sdd_params *p, double *pos, int m, size_t below,
-                               int *stable, fs_error *e)
-{
-    to2(pos, m);
-    fs_status r = fs_sdd2_check_rest(s, p, pos, m, below, stable, e);
-    to3(pos, m);
-    return r;
-}
-static fs_status e2_contacts(void *s, double eps, int *count, fs_error *e)
-{
-    return fs_sdd2_contacts(s, eps, count, e);
-}
-static fs_status e2_min_distance(void *s, double *d, fs_error *e)
-{
-    return fs_sdd2_min_distance(s, d, e);
-}
-static void e2_rotation(fs_rng *r, double *body, int m)
-{
-    double R[4];
-    fs_sdd2_rotation(r, R);
-    for (int q = 0; q < m; q++) {
-        double x = body[3 * q], z = body[3 * q + 2];
-        body[3 * q] = R[0] * x + R[1] * z;
-        body[3 * q + 2] = R[2] * x + R[3] * z;
-    }
-}
-static const engine engine2 = {2, e2_create, e2_destroy, e2_clear, e2_count, e2_position,
-                               e2_add_fixed, e2_drop, e2_check_rest, e2_contacts,
-                               e2_min_distance, e2_rotation};
 
 typedef struct off_state {
     fs_params p;
@@ -158,8 +21,7 @@ typedef struct off_state {
     double shift[3];        /* knife offsets of the last cut */
     uint32_t *order;
     double *body, *out;     /* one fragment */
-    const engine *eng;
-    void *sed;              /* the sediment being built (empty floor each cycle) */
+    fs_sdd *sed;            /* the sediment being built (empty floor each cycle) */
     int sed_is_packing;     /* 1: sed holds exactly the current packing */
     fs_sdd_params sp;
     fs_sdd_stats stats;     /* accumulated over the run */
@@ -178,20 +40,19 @@ static void off_destroy(void *sp)
     free(s->body);
     free(s->out);
     if (s->sed)
-        s->eng->destroy(s->sed);
+        fs_sdd_destroy(s->sed);
     free(s);
 }
 
-static fs_status off_new(const fs_params *p, const engine *eng, uint32_t n, off_state **out,
+static fs_status off_new(const fs_params *p, int dim, uint32_t n, off_state **out,
                          fs_error *e)
 {
     off_state *s = calloc(1, sizeof *s);
     if (!s)
         return fs_fail(e, FS_ENOMEM, "out of memory");
     s->p = *p;
-    s->eng = eng;
     s->threads = fs_threads_resolve(p->threads);
-    s->pk.dim = eng->dim;
+    s->pk.dim = dim;
     s->pk.L = (double)p->L;
     s->pk.n = n;
     size_t m = n ? n : 1;
@@ -210,7 +71,7 @@ static fs_status off_new(const fs_params *p, const engine *eng, uint32_t n, off_
     if (!s->pk.x || !s->pk.y || !s->pk.z || !s->order || !s->body || !s->out)
         st = fs_fail(e, FS_ENOMEM, "out of memory for %u particles", n);
     if (!st)
-        st = eng->create((double)p->L, n, &s->sed, e);
+        st = fs_sdd_create(dim, (double)p->L, n, &s->sed, e);
     if (st) {
         off_destroy(s);
         return st;
@@ -224,7 +85,7 @@ static void take_sediment(off_state *s)
 {
     for (uint32_t i = 0; i < s->pk.n; i++) {
         double q[3];
-        s->eng->position(s->sed, i, q);
+        fs_sdd_position(s->sed, i, q);
         s->pk.x[i] = q[0];
         s->pk.y[i] = q[1];
         s->pk.z[i] = q[2];
@@ -234,7 +95,7 @@ static void take_sediment(off_state *s)
 
 static fs_status read_positions(off_state *s, const char *path, fs_error *e);
 
-static fs_status off_create(const fs_params *p, const engine *eng, void **out, fs_error *e)
+static fs_status off_create(const fs_params *p, int dim, void **out, fs_error *e)
 {
     uint32_t n = (uint32_t)p->N;
     off_state *s;
@@ -253,7 +114,7 @@ static fs_status off_create(const fs_params *p, const engine *eng, void **out, f
                            "init: %s:1: expected the number of particles (1 .. 1e9)", p->init);
         n = (uint32_t)cnt;
     }
-    if ((st = off_new(p, eng, n, &s, e)))
+    if ((st = off_new(p, dim, n, &s, e)))
         return st;
     if (!strcmp(p->init, "dense")) {
         /* Sequential deposition of single particles (MODEL.md §6). */
@@ -263,7 +124,7 @@ static fs_status off_create(const fs_params *p, const engine *eng, void **out, f
             double x = fs_rng_uniform(&r) * (double)p->L, y = fs_rng_uniform(&r) * (double)p->L;
             /* its own index range: (0, SETTLE, f) serves cycle 0's fragments */
             fs_rng rs = fs_rng_key(p->seed, 0, FS_RNG_INIT, ((uint64_t)1 << 40) + i);
-            st = s->eng->drop(s->sed, &s->sp, zero, 1, x, y, &rs, s->out, &s->stats, e);
+            st = fs_sdd_drop(s->sed, &s->sp, zero, 1, x, y, &rs, s->out, &s->stats, e);
         }
         if (!st)
             take_sediment(s);
@@ -290,10 +151,10 @@ static fs_status fill_sediment(off_state *s, fs_error *e)
 {
     if (s->sed_is_packing)
         return FS_OK;
-    s->eng->clear(s->sed);
+    fs_sdd_clear(s->sed);
     for (uint32_t i = 0; i < s->pk.n; i++) {
         double q[3] = {s->pk.x[i], s->pk.y[i], s->pk.z[i]};
-        fs_status st = s->eng->add_fixed(s->sed, q, e);
+        fs_status st = fs_sdd_add_fixed(s->sed, q, e);
         if (st)
             return st;
     }
@@ -337,7 +198,7 @@ static fs_status read_positions(off_state *s, const char *path, fs_error *e)
         return st;
     double dmin;
     fs_error sub;
-    if ((st = fill_sediment(s, &sub)) || (st = s->eng->min_distance(s->sed, &dmin, &sub)))
+    if ((st = fill_sediment(s, &sub)) || (st = fs_sdd_min_distance(s->sed, &dmin, &sub)))
         return fs_fail(e, FS_EINVAL, "init: %s: %s", path, sub.msg);
     if (dmin < 1 - 1e-9)
         return fs_fail(e, FS_EINVAL, "init: %s: two spheres overlap (centre distance %.12g < 1)",
@@ -361,7 +222,7 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
     int *cnt = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *cnt);
     if (!cnt)
         return fs_fail(e, FS_ENOMEM, "out of memory");
-    if ((st = s->eng->contacts(s->sed, s->p.eps_c, cnt, e))) {
+    if ((st = fs_sdd_contacts(s->sed, s->p.eps_c, cnt, e))) {
         free(cnt);
         return st;
     }
@@ -394,7 +255,7 @@ static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
         s->order[i - 1] = s->order[j];
         s->order[j] = tmp;
     }
-    s->eng->clear(s->sed);
+    fs_sdd_clear(s->sed);
     s->sed_is_packing = 0;
     const double L = s->pk.L;
     for (uint32_t r = 0; r < nf; r++) {
@@ -414,10 +275,10 @@ static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
             for (int k = 0; k < 3; k++)
                 s->body[3 * q + k] -= c[k];
         fs_rng rp = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_PLACE, f);
-        s->eng->rotation(&rp, s->body, m);
+        fs_sdd_random_rotation(s->pk.dim, &rp, s->body, m);
         double x = fs_rng_uniform(&rp) * L, y = s->pk.dim == 3 ? fs_rng_uniform(&rp) * L : 0;
         fs_rng rs = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_SETTLE, f);
-        fs_status st = s->eng->drop(s->sed, &s->sp, s->body, m, x, y, &rs, s->out, &s->stats, e);
+        fs_status st = fs_sdd_drop(s->sed, &s->sp, s->body, m, x, y, &rs, s->out, &s->stats, e);
         if (st)
             return st;
     }
@@ -435,11 +296,11 @@ static fs_status off_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out
 static fs_status off_check(void *sp, fs_error *e)
 {
     off_state *s = sp;
-    if (s->eng->count(s->sed) != s->pk.n || s->pk.n != (uint32_t)s->p.N)
+    if (fs_sdd_count(s->sed) != s->pk.n || s->pk.n != (uint32_t)s->p.N)
         return fs_fail(e, FS_ECHECK, "mass not conserved: %zu particles, expected %lld",
-                       s->eng->count(s->sed), (long long)s->p.N);
+                       fs_sdd_count(s->sed), (long long)s->p.N);
     double dmin;
-    fs_status st = s->eng->min_distance(s->sed, &dmin, e);
+    fs_status st = fs_sdd_min_distance(s->sed, &dmin, e);
     if (st)
         return st;
     if (dmin < 1 - 1e-9)
@@ -456,7 +317,7 @@ static fs_status off_check(void *sp, fs_error *e)
             s->body[3 * q + 2] = s->pk.z[at + (uint32_t)q];
         }
         int stable = 0;
-        if ((st = s->eng->check_rest(s->sed, &s->sp, s->body, m, at, &stable, e)))
+        if ((st = fs_sdd_check_rest(s->sed, &s->sp, s->body, m, at, &stable, e)))
             return st;
         if (!stable)
             return fs_fail(e, FS_ECHECK,
@@ -487,15 +348,15 @@ static fs_status off_save(void *sp, fs_buf *b)
     return st;
 }
 
-static fs_status off_load(const fs_params *p, const engine *eng, fs_cursor *c, void **out,
+static fs_status off_load(const fs_params *p, int dim, fs_cursor *c, void **out,
                           fs_error *e)
 {
     uint32_t head[2];
-    if (fs_cursor_get(c, head, sizeof head) || head[0] != (uint32_t)eng->dim || head[1] < 1 ||
+    if (fs_cursor_get(c, head, sizeof head) || head[0] != (uint32_t)dim || head[1] < 1 ||
         head[1] != (uint32_t)p->N)
         return fs_fail(e, FS_EINVAL, "checkpoint: the packing does not match its parameters");
     off_state *s;
-    fs_status st = off_new(p, eng, head[1], &s, e);
+    fs_status st = off_new(p, dim, head[1], &s, e);
     if (st)
         return st;
     size_t n = head[1];
@@ -562,11 +423,11 @@ static fs_status off_validate(const fs_params *p, fs_error *e)
 
 static fs_status off_create3(const fs_params *p, void **out, fs_error *e)
 {
-    return off_create(p, &engine3, out, e);
+    return off_create(p, 3, out, e);
 }
 static fs_status off_load3(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
 {
-    return off_load(p, &engine3, c, out, e);
+    return off_load(p, 3, c, out, e);
 }
 
 const fs_model fs_model_offlattice3d = {
@@ -581,11 +442,11 @@ const fs_model fs_model_offlattice3d = {
 
 static fs_status off_create2(const fs_params *p, void **out, fs_error *e)
 {
-    return off_create(p, &engine2, out, e);
+    return off_create(p, 2, out, e);
 }
 static fs_status off_load2(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
 {
-    return off_load(p, &engine2, c, out, e);
+    return off_load(p, 2, c, out, e);
 }
 
 const fs_model fs_model_offlattice2d = {

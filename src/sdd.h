@@ -56,42 +56,51 @@ void fs_sdd_params_default(fs_sdd_params *p);
 fs_status fs_sdd_params_check(const fs_sdd_params *p, fs_error *e);
 void fs_sdd_stats_init(fs_sdd_stats *st);
 
-/* An empty sediment of period L (2 <= L <= 1e6) with room for capacity spheres
- * (it grows as needed). */
-fs_status fs_sdd_create(double L, size_t capacity, fs_sdd **out, fs_error *e);
+/* ---------------------------------------------------------- sediment */
+
+/* A sediment of dimension dim (3: spheres in an L x L cell; 2: disks in a
+ * strip of width L, the x-z plane) on (x, y, z) always: in 2D y is 0 on output
+ * and ignored on input.  An empty sediment of period L (2 <= L <= 1e6) with
+ * room for capacity particles (it grows as needed). */
+fs_status fs_sdd_create(int dim, double L, size_t capacity, fs_sdd **out, fs_error *e);
 void fs_sdd_destroy(fs_sdd *s);
+int fs_sdd_dim(const fs_sdd *s);
 /* Back to the empty floor (keeps the memory). */
 void fs_sdd_clear(fs_sdd *s);
 size_t fs_sdd_count(const fs_sdd *s);
 double fs_sdd_period(const fs_sdd *s);
-/* Centre of fixed sphere i, x and y in [0, L). */
+/* Centre of fixed particle i, x (and y) in [0, L). */
 void fs_sdd_position(const fs_sdd *s, size_t i, double p[3]);
-/* Add one fixed sphere (x, y wrapped into [0, L); z >= 1/2).  No overlap check. */
+/* Add one fixed particle (x, y wrapped into [0, L); z >= 1/2).  No overlap check. */
 fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e);
 
-/* Drop one rigid cluster of m spheres: body[3*m] are its sphere centres relative
+/* Drop one rigid cluster of m particles: body[3*m] are their centres relative
  * to its centre of mass, already rotated; (x, y) the horizontal position of the
- * centre of mass.  Releases it above everything, settles it, adds its spheres to
- * the sediment (indices count .. count+m-1, in body order) and writes their final
- * centres (x, y wrapped into [0, L)) into out[3*m].  rng serves tie-breaking
- * tilts and re-drops (a re-drop takes a new random position and rotation).
- * st (may be NULL) accumulates the counters. */
+ * centre of mass.  Releases it above everything, settles it by the rules of
+ * sdd.md, adds its particles to the sediment (indices count .. count+m-1, in
+ * body order) and writes their final centres (x, y wrapped into [0, L)) into
+ * out[3*m].  rng serves tie-breaking tilts and re-drops (a re-drop takes a new
+ * random position and rotation).  st (may be NULL) accumulates the counters. */
 fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m,
                       double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
                       fs_error *e);
 
-/* The stability rule of sdd.md section 2 for a cluster whose sphere centres are
- * pos[3*m] (any periodic images), against the fixed spheres with index < n_below
- * only: *stable = 1 when it touches the ground or no admissible descending
- * motion exists. */
+/* The stability rule of sdd.md section 2 for a cluster whose particle centres
+ * are pos[3*m] (any periodic images), against the fixed particles with index
+ * < n_below only: *stable = 1 when it touches the ground or no admissible
+ * descending motion exists. */
 fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos, int m,
                             size_t n_below, int *stable, fs_error *e);
 
 /* Number of contacts (centre distance <= 1 + eps_c, ground excluded) of every
- * fixed sphere into count[fs_sdd_count(s)]. */
+ * fixed particle into count[fs_sdd_count(s)]. */
 fs_status fs_sdd_contacts(fs_sdd *s, double eps_c, int *count, fs_error *e);
-/* Smallest centre distance between two fixed spheres (periodic), or +inf. */
+/* Smallest centre distance between two fixed particles (periodic), or +inf. */
 fs_status fs_sdd_min_distance(fs_sdd *s, double *dmin, fs_error *e);
+
+/* A uniformly random rotation of body[3*m] in place: Haar on SO(3) in 3D, a
+ * uniform angle in the x-z plane in 2D. */
+void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m);
 
 /* ------------------------------------------------------------- clusters */
 

@@ -1602,7 +1602,9 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
         long ax = (long)(ca % (size_t)s->nc), ay = (long)(ca / (size_t)s->nc);
         for (long iy = ay - ky; iy <= ay + ky; iy++) {
             int sh[2] = {0, 0};
-            size_t row = SDD_D == 3 ? (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc : 0;
+            size_t row = 0;
+            if (SDD_D == 3)
+                row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
             for (long ix = ax - K; ix <= ax + K; ix++) {
                 size_t cb = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
                 const sdd_col *b = &s->col[cb];

@@ -430,7 +430,7 @@ int fs_cmd_deposit(int argc, char **argv)
     double *pos = malloc(sizeof(double) * 3 * N);
     double *rot = malloc(sizeof(double) * 3 * (size_t)m);
     int *cnt = malloc(sizeof(int) * N);
-    if (!pos || !rot || !cnt || fs_sdd_create(o.L, N, &s, &e)) {
+    if (!pos || !rot || !cnt || fs_sdd_create(3, o.L, N, &s, &e)) {
         fprintf(stderr, "fragsed deposit: out of memory for %zu spheres\n", N);
         free(pos);
         free(rot);

@@ -24,7 +24,7 @@ static fs_sdd *mk(double L)
 {
     fs_sdd *s = NULL;
     fs_error e;
-    assert_int_equal(fs_sdd_create(L, 64, &s, &e), FS_OK);
+    assert_int_equal(fs_sdd_create(3, L, 64, &s, &e), FS_OK);
     return s;
 }
 
@@ -992,7 +992,7 @@ static void test_bad_input(void **state)
     (void)state;
     fs_sdd *s = NULL;
     fs_error e;
-    assert_int_equal(fs_sdd_create(1.5, 10, &s, &e), FS_EINVAL);
+    assert_int_equal(fs_sdd_create(3, 1.5, 10, &s, &e), FS_EINVAL);
     assert_null(s);
     s = mk(10);
     double p[3] = {1, 1, 0.2};
