@@ -1,5 +1,6 @@
 /* cluster.c: the rigid clusters that fragsed deposit drops (sphere, hexapod:n,
- * shell:n, a cluster from an extended XYZ file), and Haar-random rotations.
+ * shell:n, a cluster from an extended XYZ file; in 2D disk, chain:n), and
+ * their random rotations (Haar in 3D, a uniform angle in 2D).
  * Body-frame coordinates always have their centre of mass at the origin. */
 #include "sdd.h"
 
@@ -267,5 +268,72 @@ void fs_sdd_rotate(const double R[9], const double *in, int m, double *out)
         out[3 * k] = R[0] * x + R[1] * y + R[2] * z;
         out[3 * k + 1] = R[3] * x + R[4] * y + R[5] * z;
         out[3 * k + 2] = R[6] * x + R[7] * y + R[8] * z;
+    }
+}
+
+/* ---------------------------------------------------------- 2D clusters */
+
+fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e)
+{
+    c->m = 0;
+    c->xyz = NULL;
+    if (strcmp(spec, "disk") == 0) {
+        double z[3] = {0, 0, 0};
+        return fs_sdd_cluster_from(z, 1, c, e);
+    }
+    if (strncmp(spec, "chain:", 6) == 0) {
+        long n;
+        if (!cl_int(spec + 6, 1, 100000, &n))
+            return fs_fail(e, FS_EINVAL,
+                           "--shape %s: chain:n needs an integer n in [1, 100000]", spec);
+        double *xyz = calloc(3 * (size_t)n, sizeof(double));
+        if (!xyz)
+            return fs_fail(e, FS_ENOMEM, "out of memory for a chain of %ld disks", n);
+        for (long i = 0; i < n; i++)
+            xyz[3 * i] = (double)i;
+        fs_status rc = fs_sdd_cluster_from(xyz, (int)n, c, e);
+        free(xyz);
+        return rc;
+    }
+    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
+        return fs_fail(e, FS_EINVAL,
+                       "--shape %s: unknown 2D shape; allowed: disk, chain:n or the path of "
+                       "an extended XYZ file", spec);
+    FILE *f = fopen(spec, "r");
+    if (!f)
+        return fs_fail(e, FS_EINVAL,
+                       "--shape %s: not a 2D shape (disk, chain:n) and not a readable file: %s",
+                       spec, strerror(errno));
+    fclose(f);
+    fs_status rc = fs_sdd_cluster_read_xyz(spec, c, e);
+    if (rc)
+        return rc;
+    for (int k = 0; k < c->m; k++) {
+        if (fabs(c->xyz[3 * k + 1]) > 1e-9) {
+            fs_sdd_cluster_free(c);
+            return fs_fail(e, FS_EINVAL, "--shape %s: disk %d has y != 0 (a 2D cluster "
+                           "lies in the x-z plane: every y must be 0)", spec, k + 1);
+        }
+        c->xyz[3 * k + 1] = 0;
+    }
+    return FS_OK;
+}
+
+void fs_sdd2_rotation(fs_rng *r, double R[4])
+{
+    double a = 6.283185307179586476925286766559 * fs_rng_uniform(r);
+    double c = cos(a), sn = sin(a);
+    R[0] = c;
+    R[1] = -sn;
+    R[2] = sn;
+    R[3] = c;
+}
+
+void fs_sdd2_rotate(const double R[4], const double *xyz, int m, double *out)
+{
+    for (int k = 0; k < m; k++) {
+        double x = xyz[3 * k], z = xyz[3 * k + 2];
+        out[2 * k] = R[0] * x + R[1] * z;
+        out[2 * k + 1] = R[2] * x + R[3] * z;
     }
 }

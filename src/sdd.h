@@ -127,4 +127,15 @@ void fs_sdd_haar_rotation(fs_rng *r, double R[9]);
 /* out[3*m] = R * in[3*m] (out may equal in). */
 void fs_sdd_rotate(const double R[9], const double *in, int m, double *out);
 
+/* 2D shapes: "disk", "chain:n" (1 <= n <= 100000 touching disks in a row along
+ * x), or the path of an extended XYZ file (count, comment, `S x y z` lines with
+ * y = 0; x and z are used).  c->xyz holds (x, 0, z) triples, centre of mass 0. */
+fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e);
+
+/* A uniform rotation angle in [0, 2 pi): R = [[cos, -sin], [sin, cos]] acting on
+ * (x, z), row major. */
+void fs_sdd2_rotation(fs_rng *r, double R[4]);
+/* out[2*m] = R * (x, z) of the cluster's triples xyz[3*m]. */
+void fs_sdd2_rotate(const double R[4], const double *xyz, int m, double *out);
+
 #endif

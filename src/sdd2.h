@@ -1,5 +1,6 @@
-/* sdd2.h: the steepest-descent deposition (SDD) engine in 2D (sdd.md restricted
- * to the x-z plane) and the 2D clusters it drops.
+/* sdd2.h: the 2D instance of the steepest-descent deposition core
+ * (sdd_core.inc), sdd.md restricted to the x-z plane, on (x, z) pairs.  The
+ * library reaches it through the dimension-free face of sdd.h.
  *
  * A sediment (fs_sdd2) holds fixed disks of diameter 1 in a periodic strip
  * [0, L) above the ground (centres at z >= 1/2).  fs_sdd2_drop releases one
@@ -8,9 +9,8 @@
  * the sense that lowers the centre of mass (no M2); events E1 (new contact), E2
  * (ground), E3 (lowest point), E4 (level: the supporting disk reaches the height
  * of its pivot); steepest admissible motion; frustrated steps, tilts, stalls,
- * re-drops and freezes counted in fs_sdd_stats (shared with the 3D engine, whose
- * rolls2 stays 0 here).  Rest on two supports whose centres lie on either side,
- * or on the ground (sticky).
+ * re-drops and freezes counted in fs_sdd_stats (rolls2 stays 0).  Rest on two
+ * supports whose centres lie on either side, or on the ground (sticky).
  *
  * Guarantees: no two disks overlap by more than 1e-9; a cluster moves by one
  * accumulated rigid transform (one rotation angle plus a translation) applied to
@@ -64,16 +64,5 @@ fs_status fs_sdd2_check_rest(fs_sdd2 *s, const fs_sdd_params *p, const double *p
 fs_status fs_sdd2_contacts(fs_sdd2 *s, double eps_c, int *count, fs_error *e);
 /* Smallest centre distance between two fixed disks (periodic), or +inf. */
 fs_status fs_sdd2_min_distance(fs_sdd2 *s, double *dmin, fs_error *e);
-
-/* 2D shapes: "disk", "chain:n" (1 <= n <= 100000 touching disks in a row along
- * x), or the path of an extended XYZ file (count, comment, `S x y z` lines with
- * y = 0; x and z are used).  c->xyz holds (x, 0, z) triples, centre of mass 0. */
-fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e);
-
-/* A uniform rotation angle in [0, 2 pi): R = [[cos, -sin], [sin, cos]] acting on
- * (x, z), row major. */
-void fs_sdd2_rotation(fs_rng *r, double R[4]);
-/* out[2*m] = R * (x, z) of the cluster's triples xyz[3*m]. */
-void fs_sdd2_rotate(const double R[4], const double *xyz, int m, double *out);
 
 #endif
