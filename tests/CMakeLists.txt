@@ -25,7 +25,7 @@ function(fs_add_script name)
 endfunction()
 
 set(FS_UNIT_TESTS test_rng test_rotation test_fragment test_settle test_run
-    test_offlattice test_dust test_sdd3 test_sdd2 test_sweep)
+    test_offlattice test_dust test_sdd test_sdd3 test_sdd2 test_sweep)
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
 endif()

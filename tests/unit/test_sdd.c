@@ -1,0 +1,316 @@
+/* test_sdd.c: the steepest-descent deposition engine through its one face
+ * (sdd.h), every case and property written once and run for both dimensions:
+ * analytic cases in a vertical plane (a 3D drop in the plane y = const behaves
+ * as the 2D one), then properties of random sequential deposits (no overlap,
+ * every cluster at rest by the rule of sdd.md section 2, rigid clusters, no
+ * rise of the centre of mass, symmetric contacts, determinism). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "sdd.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TOL 1e-9
+
+static const int dims[2] = {2, 3};
+
+static fs_sdd *mk(int dim, double L)
+{
+    fs_sdd *s = NULL;
+    fs_error e;
+    assert_int_equal(fs_sdd_create(dim, L, 64, &s, &e), FS_OK);
+    assert_int_equal(fs_sdd_dim(s), dim);
+    return s;
+}
+
+static void fix(fs_sdd *s, double x, double y, double z)
+{
+    double p[3] = {x, y, z};
+    fs_error e;
+    assert_int_equal(fs_sdd_add_fixed(s, p, &e), FS_OK);
+}
+
+static void drop1(fs_sdd *s, double x, double y, double *out, fs_sdd_stats *st)
+{
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    fs_rng r = fs_rng_key(1, 0, FS_RNG_TEST, 0);
+    double b[3] = {0, 0, 0};
+    fs_error e;
+    if (fs_sdd_drop(s, &p, b, 1, x, y, &r, out, st, &e))
+        fail_msg("drop failed: %s", e.msg);
+}
+
+static void assert_near(double a, double b, double tol)
+{
+    if (!(fabs(a - b) <= tol))
+        fail_msg("%.17g != %.17g (|diff| = %.3g > %.3g)", a, b, fabs(a - b), tol);
+}
+
+static void assert_pos(const double *p, double x, double y, double z)
+{
+    assert_near(p[0], x, TOL);
+    assert_near(p[1], y, TOL);
+    assert_near(p[2], z, TOL);
+}
+
+/* The plane of the analytic cases: y = 0 in 2D (its only plane), y = 3.7 in 3D. */
+static double plane_y(int dim) { return dim == 3 ? 3.7 : 0; }
+
+static void test_on_ground(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 2; i++) {
+        int dim = dims[i];
+        fs_sdd *s = mk(dim, 10);
+        double out[3], y = plane_y(dim);
+        fs_sdd_stats st;
+        fs_sdd_stats_init(&st);
+        drop1(s, 3.3, y, out, &st);
+        assert_pos(out, 3.3, y, 0.5);
+        assert_int_equal(st.ground, 1);
+        assert_int_equal(st.events, 1);
+        assert_int_equal(fs_sdd_count(s), 1);
+        double p[3];
+        fs_sdd_position(s, 0, p);
+        assert_pos(p, 3.3, y, 0.5);
+        fs_sdd_destroy(s);
+    }
+}
+
+/* Off-centre onto one fixed particle (on the ground, or floating): contact at
+ * horizontal offset +-0.3, roll about the fixed centre until level with it
+ * (E4) at x = q_x +- 1 on the side it started, then fall to the ground. */
+static void test_off_centre(void **state)
+{
+    (void)state;
+    double zs[2] = {0.5, 3.5}, off[2] = {0.3, -0.3};
+    for (int i = 0; i < 2; i++)
+        for (int h = 0; h < 2; h++)
+            for (int side = 0; side < 2; side++) {
+                int dim = dims[i];
+                double y = plane_y(dim), out[3];
+                fs_sdd *s = mk(dim, 10);
+                fix(s, 5, y, zs[h]);
+                fs_sdd_stats st;
+                fs_sdd_stats_init(&st);
+                drop1(s, 5 + off[side], y, out, &st);
+                assert_pos(out, side ? 4 : 6, y, 0.5);
+                assert_int_equal(st.rolls1, 1);
+                assert_int_equal(st.rolls2, 0);
+                assert_int_equal(st.tilts + st.stalls + st.freezes + st.frustrated_steps, 0);
+                assert_int_equal(st.falls, h ? 2 : 1);
+                assert_true(st.max_rise <= 1e-10);
+                fs_sdd_destroy(s);
+            }
+}
+
+/* Across the periodic boundary: a fixed particle at x = 0.1 catches a drop at
+ * x = L - 0.2 (offset -0.3 through the seam); it rolls off to x = -0.9 = L - 0.9. */
+static void test_periodic(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 2; i++) {
+        int dim = dims[i];
+        double L = 7, y = plane_y(dim), out[3];
+        fs_sdd *s = mk(dim, L);
+        fix(s, 0.1, y, 0.5);
+        fs_sdd_stats st;
+        fs_sdd_stats_init(&st);
+        drop1(s, L - 0.2, y, out, &st);
+        assert_pos(out, L - 0.9, y, 0.5);
+        assert_int_equal(st.rolls1, 1);
+        fs_sdd_destroy(s);
+    }
+}
+
+/* -------------------------------------------------------- properties */
+
+/* A cluster of the sequence: one particle, a rod of two or three, or (3D) a
+ * bent trimer; body-frame coordinates (x, y, z), y = 0 in 2D. */
+static int shape(int dim, int kind, double *b)
+{
+    memset(b, 0, 9 * sizeof(double));
+    if (kind == 0)
+        return 1;
+    if (kind == 1) {
+        b[0] = -0.5;
+        b[3] = 0.5;
+        return 2;
+    }
+    b[0] = -1;
+    b[6] = 1;
+    if (dim == 3 && kind == 3) {
+        b[6] = 0;
+        b[7] = 1;
+    }
+    double c[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++)
+        for (int a = 0; a < 3; a++)
+            c[a] += b[3 * k + a] / 3;
+    for (int k = 0; k < 3; k++)
+        for (int a = 0; a < 3; a++)
+            b[3 * k + a] -= c[a];
+    return 3;
+}
+
+static double near_image(double v, double L)
+{
+    while (v > 0.5 * L)
+        v -= L;
+    while (v < -0.5 * L)
+        v += L;
+    return v;
+}
+
+/* Squared distance of particles i and k of pos[3*m] (nearest horizontal image). */
+static double dist2(const double *pos, int i, int k, double L)
+{
+    double d2 = 0;
+    for (int a = 0; a < 3; a++) {
+        double v = pos[3 * i + a] - pos[3 * k + a];
+        if (a < 2)
+            v = near_image(v, L);
+        d2 += v * v;
+    }
+    return d2;
+}
+
+/* ndrop random clusters onto the floor of period L; their final centres into
+ * pos (3 per particle), the first index of each cluster into first[]. */
+static size_t deposit(fs_sdd *s, uint64_t seed, int ndrop, double *pos, size_t *first,
+                      fs_sdd_stats *st)
+{
+    int dim = fs_sdd_dim(s);
+    double L = fs_sdd_period(s);
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    fs_rng r = fs_rng_key(seed, 0, FS_RNG_TEST, 0);
+    size_t n = 0;
+    for (int i = 0; i < ndrop; i++) {
+        double b[9], rb[9];
+        int m = shape(dim, (int)(fs_rng_next(&r) % 4), b);
+        memcpy(rb, b, sizeof b);
+        fs_sdd_random_rotation(dim, &r, rb, m);
+        double x = L * fs_rng_uniform(&r), y = L * fs_rng_uniform(&r);
+        first[i] = n;
+        fs_error e;
+        if (fs_sdd_drop(s, &p, rb, m, x, y, &r, pos + 3 * n, st, &e))
+            fail_msg("drop %d failed: %s", i, e.msg);
+        /* rigid: the internal distances are kept */
+        for (int a = 0; a < m; a++)
+            for (int k = a + 1; k < m; k++)
+                assert_near(sqrt(dist2(pos + 3 * n, a, k, L)), sqrt(dist2(b, a, k, INFINITY)), TOL);
+        for (int k = 0; k < m; k++) {
+            assert_true(pos[3 * (n + (size_t)k) + 2] >= 0.5);
+            if (dim == 2)
+                assert_true(pos[3 * (n + (size_t)k) + 1] == 0);
+        }
+        n += (size_t)m;
+    }
+    first[ndrop] = n;
+    return n;
+}
+
+static void check_sequence(int dim, double L, uint64_t seed)
+{
+    enum { NDROP = 1000 };
+    double *pos = malloc(sizeof(double) * 9 * NDROP), *pos2 = malloc(sizeof(double) * 9 * NDROP);
+    size_t first[NDROP + 1];
+    assert_non_null(pos);
+    assert_non_null(pos2);
+    fs_sdd *s = mk(dim, L);
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    size_t n = deposit(s, seed, NDROP, pos, first, &st);
+    assert_int_equal(fs_sdd_count(s), n);
+    assert_true(st.max_rise <= 1e-10);
+    assert_true(st.rolls1 > 0 && (dim == 2 || st.rolls2 > 0)); /* the rolls are exercised */
+    fs_error e;
+    double dmin;
+    assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+    assert_true(dmin >= 1 - TOL);
+    /* every cluster at rest on what lay below it when it landed */
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    int unstable = 0;
+    for (int i = 0; i < NDROP; i++) {
+        int stable = 0, m = (int)(first[i + 1] - first[i]);
+        assert_int_equal(fs_sdd_check_rest(s, &p, pos + 3 * first[i], m, first[i], &stable, &e),
+                         FS_OK);
+        unstable += !stable;
+    }
+    assert_true(unstable <= st.freezes);
+    /* contacts come in pairs, at most the kissing number each */
+    int *cnt = malloc(sizeof(int) * n);
+    assert_non_null(cnt);
+    assert_int_equal(fs_sdd_contacts(s, p.eps_c, cnt, &e), FS_OK);
+    long sum = 0;
+    for (size_t i = 0; i < n; i++) {
+        assert_true(cnt[i] >= 0 && cnt[i] <= (dim == 3 ? 12 : 6));
+        sum += cnt[i];
+    }
+    assert_int_equal(sum % 2, 0);
+    /* determinism: the same inputs give the same bytes, also after a clear */
+    fs_sdd_clear(s);
+    fs_sdd_stats st2;
+    fs_sdd_stats_init(&st2);
+    assert_int_equal(deposit(s, seed, NDROP, pos2, first, &st2), n);
+    assert_memory_equal(pos, pos2, sizeof(double) * 3 * n);
+    assert_int_equal(st.events, st2.events);
+    free(cnt);
+    free(pos);
+    free(pos2);
+    fs_sdd_destroy(s);
+}
+
+static void test_random_properties(void **state)
+{
+    (void)state;
+    const double Ls[3] = {4.5, 8, 12}; /* >= twice the widest cluster */
+    for (int i = 0; i < 2; i++)
+        for (int l = 0; l < 3; l++)
+            check_sequence(dims[i], Ls[l], (uint64_t)(10 * l + dims[i]));
+}
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    fs_sdd *s = NULL;
+    fs_error e;
+    assert_int_equal(fs_sdd_create(4, 10, 16, &s, &e), FS_EINVAL);
+    assert_null(s);
+    assert_int_equal(fs_sdd_create(2, 1.5, 16, &s, &e), FS_EINVAL);
+    assert_int_equal(fs_sdd_create(3, 1.5, 16, &s, &e), FS_EINVAL);
+    for (int i = 0; i < 2; i++) {
+        s = mk(dims[i], 10);
+        double p[3] = {1, 1, 0.2};
+        assert_int_equal(fs_sdd_add_fixed(s, p, &e), FS_EINVAL);
+        fs_sdd_params par;
+        fs_sdd_params_default(&par);
+        fs_rng r = fs_rng_key(1, 0, FS_RNG_TEST, 0);
+        double b[3] = {0, 0, 0}, out[3];
+        assert_int_equal(fs_sdd_drop(s, &par, b, 0, 1, 1, &r, out, NULL, &e), FS_EINVAL);
+        assert_int_equal(fs_sdd_drop(s, &par, b, 1, NAN, 1, &r, out, NULL, &e), FS_EINVAL);
+        assert_int_equal(fs_sdd_count(s), 0);
+        fs_sdd_destroy(s);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_on_ground),
+        cmocka_unit_test(test_off_centre),
+        cmocka_unit_test(test_periodic),
+        cmocka_unit_test(test_random_properties),
+        cmocka_unit_test(test_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
