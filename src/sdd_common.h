@@ -1,8 +1,8 @@
-/* sdd_common.h: pieces shared by the steepest-descent engines in 3D (sdd3.c)
- * and 2D (sdd2.c), sdd.md: the root solver of the rotation events, the
+/* sdd_common.h: small pieces of the steepest-descent core (sdd_core.inc) and
+ * its geometry headers, sdd.md: the root solver of the rotation events, the
  * branch-only periodic wraps, and the search in a column of the neighbour grid
- * (heights sorted ascending).  Internal to the engines; header-only (static
- * inline) so that both keep their inner loops inlined. */
+ * (heights sorted ascending).  Header-only (static inline) so that the inner
+ * loops stay inlined. */
 #ifndef FS_SDD_COMMON_H
 #define FS_SDD_COMMON_H
 
@@ -110,12 +110,6 @@ static inline uint32_t fs_sdd_zsearch_stride(const double *zc, uint32_t stride, 
             hi = mid;
     }
     return lo;
-}
-
-/* The same on a plain array of heights (stride 1). */
-static inline uint32_t fs_sdd_zsearch(const double *zc, uint32_t n, double v, int strict)
-{
-    return fs_sdd_zsearch_stride(zc, 1, n, v, strict);
 }
 
 #endif
