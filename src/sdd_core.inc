@@ -49,14 +49,14 @@
  * fall found so far; rolls sweep each particle's arc in steps of arc length 1,
  * lowest particles first, and stop at the best event so far.
  *
- * Single particles (the fast path, 2D; the same results as the general path,
- * checked byte for byte on 10^6 disks): a disk that lands on a fixed disk
- * gathers at once the region it can reach rolling on it (within 1 of the arc
- * down to the level of the pivot, on its side; the whole ball of radius 2 when
- * the sense is undecided or it is below the level).  That one list serves the
- * contact search after the fall, the roll, and the contact search after the
- * roll; E3 is not computed when the level event (always a quarter turn
- * earlier) ends the roll.
+ * Single particles (the fast path; the same results as the general path,
+ * checked byte for byte on 10^6 disks and on the golden runs): a particle that
+ * lands on a fixed one gathers at once the region it can reach rolling on it
+ * (within 1 of the arc down to the level of the pivot, on its side, from
+ * geom_single_box; the whole ball of radius 2 when the direction is undecided
+ * or it is below the level).  That one list serves the contact search after
+ * the fall, the roll (M1), and the contact search after the roll; E3 is not
+ * computed when the level event (always a quarter turn earlier) ends the roll.
  */
 
 #include <math.h>
@@ -193,12 +193,13 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
 
 /* Size the columns for their expected share of capacity (so that a deposit of
  * that many particles does not keep reallocating them) and touch the pages now
- * rather than one fault at a time while depositing. */
+ * rather than one fault at a time while depositing.  Sparse grids (fewer than
+ * 8 particles a column expected, as in a wide 3D cell) grow on demand. */
 static void presize(SDD_T *s, size_t capacity)
 {
     size_t per = capacity / s->ncol;
-    if (per == 0 && SDD_D == 3)
-        return; /* a sparse 3D grid: columns grow on demand */
+    if (per < 8)
+        return;
     uint32_t want = per > 1000000 ? 1250000 : (uint32_t)(per + per / 4 + 8);
     fs_error ign;
     for (size_t i = 0; i < s->ncol; i++) {
