@@ -418,8 +418,8 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
 
 /* Gather into s->nb the images of the fixed particles (index < nlimit) whose
  * centre lies within distance r of p, cut to the box b (low and high end per
- * axis) when b is not NULL: columns within r
- * horizontally, heights by binary search, then the exact ball test. */
+ * axis) when b is not NULL: columns within r horizontally, heights by binary
+ * search, then the exact ball test. */
 static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b,
                         size_t nlimit)
 {
