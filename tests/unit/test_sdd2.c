@@ -1,5 +1,6 @@
 /* test_sdd2.c: the 2D steepest-descent deposition engine (sdd.md in the x-z
- * plane).  Analytic cases with positions checked to 1e-9, then properties over
+ * plane) through its instance API; the cases both dimensions share are in
+ * test_sdd.c.  Analytic cases with positions checked to 1e-9, then properties over
  * many random clusters on random sediments (checked against an independent
  * brute-force implementation of the 2D rest rule), then a deposit of 20000
  * single disks (bulk solid fraction and coordination). */
@@ -67,48 +68,6 @@ static int remedies(const fs_sdd_stats *st)
 }
 
 /* --------------------------------------------------------------- cases */
-
-static void test_disk_on_ground(void **state)
-{
-    (void)state;
-    fs_sdd2 *s = mk(10);
-    double b[2] = {0, 0}, out[2];
-    fs_sdd_stats st;
-    fs_sdd_stats_init(&st);
-    drop(s, b, 1, 3.3, out, &st);
-    assert_pos(out, 3.3, 0.5);
-    assert_int_equal(st.ground, 1);
-    assert_int_equal(st.events, 1);
-    assert_int_equal(fs_sdd2_count(s), 1);
-    double p[2];
-    fs_sdd2_position(s, 0, p);
-    assert_pos(p, 3.3, 0.5);
-    fs_sdd2_destroy(s);
-}
-
-/* Off-centre onto one disk: contact at horizontal offset +-0.3, roll about the
- * fixed centre until the disk is level with it (E4) at x = q_x +- 1, on the side
- * it started; then it falls (floating pivot) or is on the ground already. */
-static void test_off_centre_one_disk(void **state)
-{
-    (void)state;
-    double zs[2] = {0.5, 3.5}, off[2] = {0.3, -0.3};
-    for (int i = 0; i < 2; i++)
-        for (int side = 0; side < 2; side++) {
-            fs_sdd2 *s = mk(10);
-            fix(s, 5, zs[i]);
-            double b[2] = {0, 0}, out[2];
-            fs_sdd_stats st;
-            fs_sdd_stats_init(&st);
-            drop(s, b, 1, 5 + off[side], out, &st);
-            assert_pos(out, side ? 4 : 6, 0.5);
-            assert_int_equal(st.rolls1, 1);
-            assert_int_equal(remedies(&st), 0);
-            assert_int_equal(st.falls, i ? 2 : 1); /* fell again after rolling off */
-            assert_true(st.max_rise <= 1e-10);
-            fs_sdd2_destroy(s);
-        }
-}
 
 /* Into the pocket between two touching disks on the ground: rests at the apex
  * z = 1/2 + sqrt(3)/2 touching both, also at the height of a tall needle. */
@@ -892,8 +851,6 @@ static void test_cli_deposit2(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_disk_on_ground),
-        cmocka_unit_test(test_off_centre_one_disk),
         cmocka_unit_test(test_pocket),
         cmocka_unit_test(test_two_apart),
         cmocka_unit_test(test_chain_pivot),

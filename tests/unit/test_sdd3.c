@@ -1,5 +1,6 @@
-/* test_sdd3.c: the 3D steepest-descent deposition engine (sdd.md).
- * Analytic cases with positions checked to 1e-9, then properties over many
+/* test_sdd3.c: the 3D steepest-descent deposition engine (sdd.md); the cases
+ * both dimensions share are in test_sdd.c.  Analytic cases with positions
+ * checked to 1e-9, then properties over many
  * random clusters on random sediments, then a dense deposit of single spheres. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -68,46 +69,6 @@ static double dist(const double *a, const double *b)
 }
 
 /* --------------------------------------------------------------- cases */
-
-static void test_sphere_on_ground(void **state)
-{
-    (void)state;
-    fs_sdd *s = mk(10);
-    double b[3] = {0, 0, 0}, out[3];
-    fs_sdd_stats st;
-    fs_sdd_stats_init(&st);
-    drop(s, b, 1, 3.3, 4.7, out, &st);
-    assert_pos(out, 3.3, 4.7, 0.5);
-    assert_int_equal(st.ground, 1);
-    assert_int_equal(st.events, 1);
-    assert_int_equal(fs_sdd_count(s), 1);
-    fs_sdd_destroy(s);
-}
-
-/* Off-centre onto one sphere: contact at horizontal offset 0.3, roll in the x-z
- * plane about the fixed centre; the support reaches the level of its pivot at
- * x = q_x + 1, where it falls (floating pivot) or touches the ground (pivot on
- * the ground).  Either way it ends at (q_x + 1, q_y, 1/2). */
-static void test_off_centre_one_sphere(void **state)
-{
-    (void)state;
-    double zs[2] = {0.5, 3.5};
-    for (int i = 0; i < 2; i++) {
-        fs_sdd *s = mk(10);
-        fix(s, 5, 5, zs[i]);
-        double b[3] = {0, 0, 0}, out[3];
-        fs_sdd_stats st;
-        fs_sdd_stats_init(&st);
-        drop(s, b, 1, 5.3, 5, out, &st);
-        assert_pos(out, 6, 5, 0.5);
-        assert_true(st.rolls1 >= 1);
-        assert_int_equal(st.frustrated_steps + st.tilts + st.stalls + st.redrops + st.freezes,
-                         0);
-        if (i == 1)
-            assert_true(st.falls >= 2); /* fell again after rolling off */
-        fs_sdd_destroy(s);
-    }
-}
 
 /* Into the pocket of three touching spheres on the ground: rests at the apex
  * of the regular tetrahedron, z = 1/2 + sqrt(2/3), on three supports. */
@@ -1018,8 +979,6 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sphere_on_ground),
-        cmocka_unit_test(test_off_centre_one_sphere),
         cmocka_unit_test(test_pocket),
         cmocka_unit_test(test_groove),
         cmocka_unit_test(test_dimer_pivot),
