@@ -1,9 +1,9 @@
 /* test_sdd2.c: the 2D steepest-descent deposition engine (sdd.md in the x-z
  * plane) through its instance API; the cases both dimensions share are in
- * test_sdd.c.  Analytic cases with positions checked to 1e-9, then properties over
- * many random clusters on random sediments (checked against an independent
- * brute-force implementation of the 2D rest rule), then a deposit of 20000
- * single disks (bulk solid fraction and coordination). */
+ * test_sdd.c.  Analytic cases with positions checked to 1e-9, then properties
+ * over many random clusters on random sediments (checked against an
+ * independent brute-force implementation of the 2D rest rule), then a deposit
+ * of 20000 single disks (bulk solid fraction and coordination). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

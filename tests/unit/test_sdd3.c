@@ -1,7 +1,7 @@
 /* test_sdd3.c: the 3D steepest-descent deposition engine (sdd.md); the cases
  * both dimensions share are in test_sdd.c.  Analytic cases with positions
- * checked to 1e-9, then properties over many
- * random clusters on random sediments, then a dense deposit of single spheres. */
+ * checked to 1e-9, then properties over many random clusters on random
+ * sediments, then a dense deposit of single spheres. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
