@@ -2,6 +2,9 @@
 # links.  src/analysis/ and src/sweep/ add their sources to it.
 add_library(fragsed_core STATIC
   error.c
+  fault.c
+  lock.c
+  fmath.c
   params.c
   rotation.c
   lattice.c
@@ -14,6 +17,7 @@ add_library(fragsed_core STATIC
   cluster.c
   observe.c
   checkpoint.c
+  parse.c
   xyz.c
   model.c
   model_lattice.c
