@@ -14,7 +14,7 @@ struct fs_sdd {
     int dim;
     fs_sdd3 *s3;
     fs_sdd2 *s2;
-    double *pairs;   /* 2D: a cluster as (x, z) pairs, body then out (4 per particle) */
+    double *pairs; /* 2D: a cluster as (x, z) pairs, body then out (4 per particle) */
     int pcap;
 };
 
@@ -34,21 +34,18 @@ fs_status fs_sdd_params_check(const fs_sdd_params *p, fs_error *e)
     if (!(p->eps_c >= 1e-14 && p->eps_c <= 1e-3))
         return fs_fail(e, FS_EINVAL, "eps_c = %g: allowed range [1e-14, 1e-3]", p->eps_c);
     if (!(p->eps_open >= 1e-12 && p->eps_open <= 1e-2))
-        return fs_fail(e, FS_EINVAL, "eps_open = %g: allowed range [1e-12, 1e-2]",
-                       p->eps_open);
+        return fs_fail(e, FS_EINVAL, "eps_open = %g: allowed range [1e-12, 1e-2]", p->eps_open);
     if (!(p->eps_g >= 0 && p->eps_g <= 1e-3))
         return fs_fail(e, FS_EINVAL, "eps_g = %g: allowed range [0, 1e-3]", p->eps_g);
     if (!(p->dphi >= 1e-6 && p->dphi <= 1))
         return fs_fail(e, FS_EINVAL, "dphi = %g: allowed range [1e-6, 1]", p->dphi);
     if (p->max_events < 1)
-        return fs_fail(e, FS_EINVAL, "max_events = %lld: must be >= 1",
-                       (long long)p->max_events);
+        return fs_fail(e, FS_EINVAL, "max_events = %lld: must be >= 1", (long long)p->max_events);
     if (p->crawl_window < 0)
         return fs_fail(e, FS_EINVAL, "crawl_window = %lld: must be >= 0 (0: off)",
                        (long long)p->crawl_window);
     if (!(p->crawl_descent >= 0 && p->crawl_descent <= 1))
-        return fs_fail(e, FS_EINVAL, "crawl_descent = %g: allowed range [0, 1]",
-                       p->crawl_descent);
+        return fs_fail(e, FS_EINVAL, "crawl_descent = %g: allowed range [0, 1]", p->crawl_descent);
     return FS_OK;
 }
 
@@ -96,10 +93,7 @@ void fs_sdd_clear(fs_sdd *s)
         fs_sdd2_clear(s->s2);
 }
 
-size_t fs_sdd_count(const fs_sdd *s)
-{
-    return s->s3 ? fs_sdd3_count(s->s3) : fs_sdd2_count(s->s2);
-}
+size_t fs_sdd_count(const fs_sdd *s) { return s->s3 ? fs_sdd3_count(s->s3) : fs_sdd2_count(s->s2); }
 
 double fs_sdd_period(const fs_sdd *s)
 {
@@ -148,9 +142,8 @@ static void to_pairs(const double *v, int m, double *pr)
     }
 }
 
-fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m,
-                      double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
-                      fs_error *e)
+fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m, double x,
+                      double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
 {
     if (s->s3)
         return fs_sdd3_drop(s->s3, p, body, m, x, y, rng, out, st, e);

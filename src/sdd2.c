@@ -12,8 +12,8 @@
 #define SDD_FN(name) fs_sdd2_##name
 #include "sdd_core.inc"
 
-fs_status fs_sdd2_drop(fs_sdd2 *s, const fs_sdd_params *p, const double *body, int m,
-                       double x, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
+fs_status fs_sdd2_drop(fs_sdd2 *s, const fs_sdd_params *p, const double *body, int m, double x,
+                       fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
 {
     double h[1] = {x};
     return drop(s, p, body, m, h, rng, out, st, e);

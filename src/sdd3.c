@@ -10,9 +10,8 @@
 #define SDD_FN(name) fs_sdd3_##name
 #include "sdd_core.inc"
 
-fs_status fs_sdd3_drop(fs_sdd3 *s, const fs_sdd_params *p, const double *body, int m,
-                       double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
-                       fs_error *e)
+fs_status fs_sdd3_drop(fs_sdd3 *s, const fs_sdd_params *p, const double *body, int m, double x,
+                       double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e)
 {
     double h[2] = {x, y};
     return drop(s, p, body, m, h, rng, out, st, e);

@@ -17,9 +17,8 @@ size_t fs_sdd3_count(const fs_sdd3 *s);
 double fs_sdd3_period(const fs_sdd3 *s);
 void fs_sdd3_position(const fs_sdd3 *s, size_t i, double p[3]);
 fs_status fs_sdd3_add_fixed(fs_sdd3 *s, const double p[3], fs_error *e);
-fs_status fs_sdd3_drop(fs_sdd3 *s, const fs_sdd_params *p, const double *body, int m,
-                       double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
-                       fs_error *e);
+fs_status fs_sdd3_drop(fs_sdd3 *s, const fs_sdd_params *p, const double *body, int m, double x,
+                       double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
 fs_status fs_sdd3_check_rest(fs_sdd3 *s, const fs_sdd_params *p, const double *pos, int m,
                              size_t n_below, int *stable, fs_error *e);
 fs_status fs_sdd3_contacts(fs_sdd3 *s, double eps_c, int *count, fs_error *e);

@@ -63,20 +63,20 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SDD_Z (SDD_D - 1)    /* index of the vertical coordinate */
-#define SDD_MAXC 64          /* contacts considered at one event */
-#define SDD_TILT 1e-7        /* angle of one tilt, radians */
-#define SDD_STALL 1e-10      /* an event moving the COM less than this is a stall */
-#define SDD_STALL_REDROP 20  /* consecutive stalls that trigger a re-drop */
-#define SDD_MAX_REDROPS 10   /* re-drops of one cluster before it is frozen */
-#define SDD_ROOT_MIN 1e-9    /* E4 roots closer than this to 0 count as passed */
+#define SDD_Z (SDD_D - 1)   /* index of the vertical coordinate */
+#define SDD_MAXC 64         /* contacts considered at one event */
+#define SDD_TILT 1e-7       /* angle of one tilt, radians */
+#define SDD_STALL 1e-10     /* an event moving the COM less than this is a stall */
+#define SDD_STALL_REDROP 20 /* consecutive stalls that trigger a re-drop */
+#define SDD_MAX_REDROPS 10  /* re-drops of one cluster before it is frozen */
+#define SDD_ROOT_MIN 1e-9   /* E4 roots closer than this to 0 count as passed */
 
 /* ------------------------------------------------------------ sediment */
 
 /* One column of the neighbour grid: its particles sorted by height, with their
  * horizontal centres beside the heights. */
 typedef struct sdd_col {
-    double *zh;    /* z ascending at [D i], x (and y) at [D i + 1 ..] */
+    double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..] */
     uint32_t *id;
     uint32_t n, cap;
 } sdd_col;
@@ -93,26 +93,26 @@ typedef struct sdd_nb {
 } sdd_nb;
 
 typedef struct sdd_contact {
-    int k;                /* cluster particle */
-    uint32_t j;           /* fixed particle */
-    int sh[SDD_D - 1];    /* its periodic image */
-    int grp;              /* support group (fixed image) */
-    double q[SDD_D];      /* image centre */
+    int k;             /* cluster particle */
+    uint32_t j;        /* fixed particle */
+    int sh[SDD_D - 1]; /* its periodic image */
+    int grp;           /* support group (fixed image) */
+    double q[SDD_D];   /* image centre */
 } sdd_contact;
 
 typedef struct sdd_group {
     uint32_t j;
     int sh[SDD_D - 1];
     double q[SDD_D];
-    uint64_t mask;        /* contacts of this group */
+    uint64_t mask; /* contacts of this group */
 } sdd_group;
 
 struct SDD_T {
     double L, cs, inv_cs;
-    int nc;               /* columns per horizontal axis */
-    size_t ncol;          /* columns in all */
+    int nc;      /* columns per horizontal axis */
+    size_t ncol; /* columns in all */
     size_t n, cap;
-    double *p[SDD_D];     /* centres, one array per coordinate */
+    double *p[SDD_D]; /* centres, one array per coordinate */
     sdd_col *col;
     double zmax;
     /* scratch */
@@ -121,7 +121,7 @@ struct SDD_T {
     double *rel, *bw;
     int *ord;
     int mcap;
-    uint32_t *pend;       /* per column, arrivals of the drop being fixed */
+    uint32_t *pend; /* per column, arrivals of the drop being fixed */
 };
 
 /* The state of the moving cluster during one drop. */
@@ -129,18 +129,18 @@ typedef struct sdd_state {
     SDD_T *s;
     const fs_sdd_params *par;
     int m;
-    const double *body;   /* body frame, D*m */
-    double *rel;          /* R b_k, D*m */
+    const double *body; /* body frame, D*m */
+    double *rel;        /* R b_k, D*m */
     sdd_pose pose;
-    double t[SDD_D];      /* centre of mass */
-    size_t nlimit;        /* only fixed particles with index < nlimit */
+    double t[SDD_D]; /* centre of mass */
+    size_t nlimit;   /* only fixed particles with index < nlimit */
     sdd_contact c[SDD_MAXC];
     int ncon;
     int overflow;
     sdd_group g[SDD_MAXC];
     int ng;
     int ground;
-    int cls[SDD_MAXC];    /* classification of each contact under the chosen motion */
+    int cls[SDD_MAXC]; /* classification of each contact under the chosen motion */
     fs_rng *rng;
     fs_sdd_stats *st;
     /* the region s->nb holds (the ball lastc, lastr cut to the box lastb: low
@@ -243,8 +243,7 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     s->nb = malloc(s->nbcap * sizeof *s->nb);
     if (!ok || !s->nb) {
         SDD_FN(destroy)(s);
-        return fs_fail(e, FS_ENOMEM, "out of memory for a sediment of %zu " SDD_NOUN "s",
-                       capacity);
+        return fs_fail(e, FS_ENOMEM, "out of memory for a sediment of %zu " SDD_NOUN "s", capacity);
     }
     s->zmax = -INFINITY;
     *out = s;
@@ -317,15 +316,16 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
         finite = finite && isfinite(p[a]);
     if (!finite || p[SDD_Z] < 0.5 - 1e-9)
 #if SDD_D == 3
-        return fs_fail(e, FS_EINVAL, "fixed sphere at (%g, %g, %g): needs finite x, y and "
-                       "z >= 1/2", p[0], p[1], p[2]);
+        return fs_fail(e, FS_EINVAL,
+                       "fixed sphere at (%g, %g, %g): needs finite x, y and "
+                       "z >= 1/2",
+                       p[0], p[1], p[2]);
 #else
-        return fs_fail(e, FS_EINVAL, "fixed disk at (%g, %g): needs finite x and z >= 1/2",
-                       p[0], p[1]);
+        return fs_fail(e, FS_EINVAL, "fixed disk at (%g, %g): needs finite x and z >= 1/2", p[0],
+                       p[1]);
 #endif
     if (s->n >= UINT32_MAX - 1)
-        return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s",
-                       UINT32_MAX - 1);
+        return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s", UINT32_MAX - 1);
     fs_status rc = reserve_n(s, s->n + 1, e);
     if (rc)
         return rc;
@@ -420,8 +420,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
  * centre lies within distance r of p, cut to the box b (low and high end per
  * axis) when b is not NULL: columns within r horizontally, heights by binary
  * search, then the exact ball test. */
-static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b,
-                        size_t nlimit)
+static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b, size_t nlimit)
 {
     s->nbn = 0;
     int sh[2] = {0, 0};
@@ -798,8 +797,8 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
 }
 
 /* The fall of particle k: the columns within 1 of it horizontally. */
-static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb,
-                     double qb[SDD_D], int *hit)
+static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb, double qb[SDD_D],
+                     int *hit)
 {
     const SDD_T *s = d->s;
     double p[SDD_D];
@@ -934,8 +933,7 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
 #if SDD_D == 3
 /* Disconnect (E4) on M2: the angle at which M1 about group gk stops pushing into every
  * contact of group go (opening rate a_z (c'.d') - d'_z (c'.a) > 0). */
-static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk, int go,
-                               double cap)
+static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk, int go, double cap)
 {
     const double *qk = d->g[gk].q, *qo = d->g[go].q;
     double A[3] = {qo[0] - qk[0], qo[1] - qk[1], qo[2] - qk[2]};
@@ -1068,8 +1066,7 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
  * (cut to the arc down to the level of the pivot when E4 ends the roll); the
  * one gathered by the fall onto this pivot serves when it covers it (any extra
  * particle it holds lies beyond reach within th, rejected by roll_hits). */
-static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double lev,
-                             sdd_hit *h)
+static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double lev, sdd_hit *h)
 {
     SDD_T *s = d->s;
     double ec2 = 2 * d->par->eps_c;

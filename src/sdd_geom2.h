@@ -11,17 +11,17 @@
 
 #define SDD_D 2
 #define SDD_NOUN "disk"
-#define SDD_MAXG 64         /* support groups: every contact may be one (no M2) */
-#define SDD_MAX_NC 262144   /* columns of the neighbour grid at most */
+#define SDD_MAXG 64       /* support groups: every contact may be one (no M2) */
+#define SDD_MAX_NC 262144 /* columns of the neighbour grid at most */
 
 enum { MO_FALL = 0, MO_ROLL1 = 1 };
 
 typedef struct sdd_motion {
     int type;
-    int ga, gb;   /* support group (-1 for the fall); gb is always -1 */
-    double om;    /* sense of the roll: +1 counter-clockwise in (x, z) */
-    double a[2];  /* pivot */
-    double g;     /* steepness of the centre of mass */
+    int ga, gb;  /* support group (-1 for the fall); gb is always -1 */
+    double om;   /* sense of the roll: +1 counter-clockwise in (x, z) */
+    double a[2]; /* pivot */
+    double g;    /* steepness of the centre of mass */
     int tilt;
 } sdd_motion;
 

@@ -13,17 +13,17 @@
 
 #define SDD_D 3
 #define SDD_NOUN "sphere"
-#define SDD_MAXG 16         /* support groups used for M2 pairs */
-#define SDD_MAX_NC 4096     /* columns of the neighbour grid at most, per axis */
+#define SDD_MAXG 16     /* support groups used for M2 pairs */
+#define SDD_MAX_NC 4096 /* columns of the neighbour grid at most, per axis */
 
 enum { MO_FALL = 0, MO_ROLL1 = 1, MO_ROLL2 = 2 };
 
 typedef struct sdd_motion {
     int type;
-    int ga, gb;       /* support groups (-1 when absent) */
-    double u[3];      /* rotation axis (unit) */
-    double a[3];      /* a point of the axis (a fixed centre) */
-    double g;         /* steepness of the centre of mass */
+    int ga, gb;  /* support groups (-1 when absent) */
+    double u[3]; /* rotation axis (unit) */
+    double a[3]; /* a point of the axis (a fixed centre) */
+    double g;    /* steepness of the centre of mass */
     int tilt;
 } sdd_motion;
 
@@ -59,9 +59,9 @@ static inline void geom_pose_identity(sdd_pose *po)
 static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, double *rel)
 {
     double w = po->qt[0], x = po->qt[1], y = po->qt[2], z = po->qt[3];
-    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                   2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                   2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
     fs_sdd_rotate(R, body, m, rel);
 }
 
@@ -235,8 +235,7 @@ static inline double geom_bottom(const double t[3], const sdd_motion *mo)
 {
     double wc[3] = {t[0] - mo->a[0], t[1] - mo->a[1], t[2] - mo->a[2]};
     double wcp = geom_dot(wc, mo->u);
-    double wcperp[3] = {wc[0] - wcp * mo->u[0], wc[1] - wcp * mo->u[1],
-                        wc[2] - wcp * mo->u[2]};
+    double wcperp[3] = {wc[0] - wcp * mo->u[0], wc[1] - wcp * mo->u[1], wc[2] - wcp * mo->u[2]};
     double uwc[3];
     geom_cross(mo->u, wcperp, uwc);
     double thmax = atan2(uwc[2], wcperp[2]) + 3.14159265358979323846264338327950;

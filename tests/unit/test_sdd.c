@@ -306,10 +306,8 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_on_ground),
-        cmocka_unit_test(test_off_centre),
-        cmocka_unit_test(test_periodic),
-        cmocka_unit_test(test_random_properties),
+        cmocka_unit_test(test_on_ground), cmocka_unit_test(test_off_centre),
+        cmocka_unit_test(test_periodic),  cmocka_unit_test(test_random_properties),
         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
