@@ -34,6 +34,7 @@ set(FS_UNIT_TESTS
   test_run
   test_offlattice
   test_dust
+  test_sdd
   test_sdd3
   test_sdd2
   test_sweep
