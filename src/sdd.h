@@ -30,9 +30,9 @@ typedef struct fs_sdd_params {
     double eps_open;    /* opening threshold on the cosine of velocity and normal (1e-6) */
     double eps_g;       /* descent threshold on the steepness (1e-12) */
     double dphi;        /* angle of one frustrated step, radians (0.01) */
-    int64_t max_events; /* events without descending by a diameter before a freeze (1e6) */
+    int64_t max_events; /* events without descending by a diameter before a re-drop (1e6) */
     int64_t crawl_window;  /* crawl check: every this many events (1e4; 0: off) the COM */
-    double crawl_descent;  /* must have descended by this much, else freeze (0.01) */
+    double crawl_descent;  /* must have descended by this much, else re-drop (0.01) */
 } fs_sdd_params;
 
 /* Counters, accumulated over the drops given the same stats object. */
@@ -43,8 +43,8 @@ typedef struct fs_sdd_stats {
     int64_t frustrated_steps; /* finite rotations by dphi (section 4) */
     int64_t tilts;            /* tiny seeded tilts off an unstable balance */
     int64_t stalls;           /* events in which the centre of mass moved < 1e-10 */
-    int64_t redrops;          /* re-drops after repeated stalls */
-    int64_t freezes;          /* clusters frozen (no progress, crawling, or jammed) */
+    int64_t redrops;          /* re-drops (repeated stalls, no progress, crawling) */
+    int64_t freezes;          /* clusters frozen (re-drops used up, or jammed) */
     int64_t crawls;           /* of which frozen while crawling (chattering between supports) */
     int64_t ground;           /* clusters that came to rest on the ground */
     double max_rise;          /* largest rise of the centre of mass over one event */

@@ -34,13 +34,14 @@
  *  - tilt: no descending admissible motion, but the centre of mass balances
  *    exactly above a pivot (or an M2 axis): a seeded rotation of 1e-7 rad in a
  *    random direction (sense);
- *  - stall: an event moving the centre of mass by < 1e-10; 20 in a row re-drop
- *    the cluster (new random orientation and position), at most 10 times, then
- *    it is frozen;
- *  - freeze: no descent by a diameter in max_events events; a crawl (descent
- *    < crawl_descent over crawl_window events: a chatter of tiny E1 segments
- *    between supports, seen for rods and dimers wedged between four spheres);
- *    or more than SDD_MAXC contacts at once.
+ *  - re-drop (new random orientation and position from the cluster's own
+ *    stream): after 20 stalls in a row (events moving the centre of mass by
+ *    < 1e-10); after no descent by a diameter in max_events events; after a
+ *    crawl (descent < crawl_descent over crawl_window events: a chatter of tiny
+ *    E1 segments between supports, seen for rods and dimers wedged between four
+ *    spheres), since such a cluster can still descend;
+ *  - freeze: when 10 re-drops of one cluster are used up, or more than
+ *    SDD_MAXC contacts at once.
  *
  * Neighbour search (section 6): the horizontal period is cut into columns of
  * width about 1 (a line of them in 2D, a square grid in 3D) holding their
@@ -1359,41 +1360,42 @@ static fs_status settle(sdd_state *d)
         } else {
             consec = 0;
         }
+        /* sdd.md section 4: a stall, no progress (no descent by a diameter in
+         * max_events events) or a crawl (a chatter of tiny E1 segments between
+         * supports that descends by less than crawl_descent over crawl_window
+         * events) must not leave the cluster where it is: it may still be able
+         * to descend.  Re-drop it; freeze it only when its re-drops are used up. */
+        int again = 0; /* 1 stall, 2 no progress, 3 crawl */
         if (consec >= SDD_STALL_REDROP) {
             consec = 0;
-            if (redrops >= SDD_MAX_REDROPS) {
-                st->freezes++;
-                return FS_OK;
-            }
-            /* re-drop with a new random orientation and position */
-            double h[SDD_D - 1];
-            geom_redraw(s->bw, d->m, d->rng, s->L, h);
-            redrops++;
-            st->redrops++;
-            place(d, h);
-            zref = zwin = d->t[SDD_Z];
-            evref = evwin = ev;
-            continue;
-        }
-        if (d->t[SDD_Z] < zref - 1) {
+            again = 1;
+        } else if (d->t[SDD_Z] < zref - 1) {
             zref = d->t[SDD_Z];
             evref = ev;
         } else if (ev - evref >= p->max_events) {
-            st->freezes++;
-            return FS_OK;
+            again = 2;
         }
-        /* crawling: a chatter of tiny E1 segments between supports (each segment
-         * ends on a new contact before any finite step) that keeps descending
-         * but by almost nothing; frozen and counted rather than run to max_events */
-        if (p->crawl_window > 0 && ev - evwin >= p->crawl_window) {
-            if (zwin - d->t[SDD_Z] < p->crawl_descent) {
-                st->freezes++;
-                st->crawls++;
-                return FS_OK;
-            }
+        if (!again && p->crawl_window > 0 && ev - evwin >= p->crawl_window) {
+            if (zwin - d->t[SDD_Z] < p->crawl_descent)
+                again = 3;
             zwin = d->t[SDD_Z];
             evwin = ev;
         }
+        if (!again)
+            continue;
+        if (redrops >= SDD_MAX_REDROPS) {
+            st->freezes++;
+            st->crawls += again == 3;
+            return FS_OK;
+        }
+        /* re-drop with a new random orientation and position */
+        double h[SDD_D - 1];
+        geom_redraw(s->bw, d->m, d->rng, s->L, h);
+        redrops++;
+        st->redrops++;
+        place(d, h);
+        zref = zwin = d->t[SDD_Z];
+        evref = evwin = ev;
     }
 }
 

@@ -271,12 +271,45 @@ static void runs_checked_deterministic_resumable(void **st)
     runs_of("offlattice2d");
 }
 
+/* Issue 12, item 1: fragments that crawl (a chatter of tiny segments between
+ * four supports, descending by ~1e-7 per event) were frozen where they were, so
+ * that --check found a descending admissible motion ("fragment dropped 219-th
+ * (mass 32) is not at rest" after cycle 13 of seed 7).  sdd.md section 4: a
+ * crawl re-drops the fragment; the checked run must pass. */
+static void crawling_fragment_is_redropped(void **st)
+{
+    (void)st;
+    static const struct {
+        uint64_t seed;
+        int knife;
+    } cases[] = {{7, 0}, {23, 1}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char a[256];
+        fs_test_tmpdir(a, sizeof a, "offCrawl");
+        fs_params p;
+        fs_params_default(&p);
+        snprintf(p.model, sizeof p.model, "%s", "offlattice3d");
+        p.L = 16;
+        p.ell = 4;
+        p.N = 2000;
+        p.cycles = 15;
+        p.seed = cases[i].seed;
+        p.knife_shift = cases[i].knife;
+        p.threads = 1;
+        p.check = 1;
+        snprintf(p.out, sizeof p.out, "%s", a);
+        fs_test_run_all(&p);
+        fs_test_rmrf(a);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(against_reference),
         cmocka_unit_test(agrees_with_lattice_engine),
         cmocka_unit_test(runs_checked_deterministic_resumable),
+        cmocka_unit_test(crawling_fragment_is_redropped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

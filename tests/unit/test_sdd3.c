@@ -234,9 +234,11 @@ static void test_needle(void **state)
     fs_sdd_destroy(s);
 }
 
-/* The no-progress remedy: with max_events = 1 a sphere that has not descended by
- * a diameter after one more event is frozen where it is (counted), without
- * overlap; fs_sdd_clear returns to the empty floor. */
+/* The no-progress remedy (sdd.md section 4): with max_events = 1 a sphere that
+ * has not descended by a diameter after one more event is re-dropped (counted),
+ * never left where it could still descend; once its 10 re-drops are used up it
+ * is frozen (counted).  Either way nothing overlaps, and a sphere that was not
+ * frozen is at rest.  fs_sdd_clear returns to the empty floor. */
 static void test_freeze_and_clear(void **state)
 {
     (void)state;
@@ -254,12 +256,15 @@ static void test_freeze_and_clear(void **state)
     fs_sdd_stats_init(&st);
     fs_error e;
     assert_int_equal(fs_sdd_drop(s, &p, b, 1, cx + 0.05, cy + 0.02, &r, out, &st, &e), FS_OK);
-    assert_int_equal(st.freezes, 1);
-    assert_int_equal(st.events, 1); /* released 1.5 above the top: the fall is < 1 */
+    /* released 1.5 above the top: the first fall is < 1, so it is re-dropped */
+    assert_true(st.redrops >= 1 && st.redrops <= 10);
+    assert_true(st.freezes == 0 || st.redrops == 10);
     double dmin;
     assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
     assert_true(dmin >= 1 - 1e-9);
-    assert_true(out[2] > 0.5 + sqrt(2.0 / 3.0)); /* stopped above the apex */
+    int stable = 0;
+    assert_int_equal(fs_sdd_check_rest(s, &p, out, 1, 3, &stable, &e), FS_OK);
+    assert_true(stable || st.freezes == 1);
     fs_sdd_clear(s);
     assert_int_equal(fs_sdd_count(s), 0);
     drop(s, b, 1, 12.5, -0.25, out, NULL); /* wrapped into the cell */
@@ -343,7 +348,9 @@ static void test_cli_deposit(void **state)
 
 /* The crawl remedy (a chatter of tiny segments between supports that barely
  * descends, seen for rods and dimers wedged between four spheres): with a tight
- * window every slow settling is frozen and counted, and nothing overlaps. */
+ * window every slow settling is re-dropped (counted), a dimer is frozen only
+ * after 10 re-drops (counted as a crawl freeze), every dimer not frozen is at
+ * rest (sdd.md section 2), and nothing overlaps. */
 static void test_crawl_remedy(void **state)
 {
     (void)state;
@@ -363,9 +370,16 @@ static void test_crawl_remedy(void **state)
         fs_sdd_rotate(R, b, 2, rot);
         double x = 8 * fs_rng_uniform(&r), y = 8 * fs_rng_uniform(&r);
         fs_rng t = fs_rng_key(9, 0, FS_RNG_SETTLE, (uint64_t)i);
+        int64_t fz = st.freezes, rd = st.redrops;
+        size_t before = fs_sdd_count(s);
         assert_int_equal(fs_sdd_drop(s, &p, rot, 2, x, y, &t, out, &st, &e), FS_OK);
+        assert_true(st.redrops - rd <= 10);
+        assert_true(st.freezes == fz || st.redrops - rd == 10);
+        int stable = 0;
+        assert_int_equal(fs_sdd_check_rest(s, &p, out, 2, before, &stable, &e), FS_OK);
+        assert_true(stable || st.freezes > fz);
     }
-    assert_true(st.crawls > 0);
+    assert_true(st.redrops > 0);
     assert_true(st.freezes >= st.crawls);
     double dmin;
     assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
