@@ -1,63 +1,26 @@
-/* sdd_core.inc: the steepest-descent deposition engine of sdd.md, written once
- * for the dimension SDD_D and included by sdd3.c (spheres, D = 3) and sdd2.c
- * (disks in the x-z plane, D = 2) after their geometry header (sdd_geom3.h,
- * sdd_geom2.h), which supplies what really differs: the pose, the rotation
- * about an axis, the motions' set-up, and M2 with its disconnect event (3D).
- * The including file defines SDD_T (the sediment type) and SDD_FN(name) (its
- * public names).
+/* sdd_core.inc: the steepest-descent deposition engine of sdd.md (the rules
+ * as docs/model.md section 7 states them), written once for the dimension
+ * SDD_D.  sdd3.c (spheres) and sdd2.c (disks in the x-z plane) include it after
+ * their geometry header (sdd_geom3.h, sdd_geom2.h: the pose, the rotation about
+ * an axis, the motions' set-up, M2 and its disconnect event in 3D) and define
+ * SDD_T (the sediment type) and SDD_FN(name) (its public names).
  *
- * Owns the sediment (fixed particles and their neighbour columns) and the
- * settling of one rigid cluster: fall M0, roll on one support M1 (on two, M2,
- * in 3D); events E1 (new contact), E2 (ground), E3 (lowest point), E4 (level,
- * and disconnect in 3D); the choice of the steepest admissible motion; and the
- * remedies of section 4 (frustrated steps, tilts, stalls, re-drops, freezes).
+ * Why it is exact: the cluster's state is one orientation and its centre of
+ * mass t; particle k sits at t + R b_k, and every geometric quantity is formed
+ * from differences (t - q_j) + R b_k, so heights of order 1e6 cost no more than
+ * the stored centres do.  Contacts are rebuilt by proximity (distance
+ * <= 1 + eps_c) at every event, so a pair that closes within tolerance is never
+ * missed; a new contact is snapped to distance 1 by moving the whole cluster.
+ * A contact whose cosine lies inside the band |cos| <= eps_open is decided by
+ * the second order of the distance along the motion: this is what lets a
+ * support that reached the level of its pivot (E4) release the fall.
  *
- * Why it is exact: the cluster's pose is one orientation and one translation t
- * (its centre of mass); particle k sits at t + R b_k.  Every geometric quantity
- * is formed from differences (t - q_j) + R b_k, so heights of order 1e6 cost no
- * more than the representation of the stored centres.  Contacts are recomputed
- * by proximity (distance <= 1 + eps_c) at every event, so a pair that closes
- * within tolerance is never missed; a new contact is snapped to distance 1 by
- * moving the whole cluster.
- *
- * Admissibility (section 2) uses the cosine test with eps_open; a contact whose
- * cosine lies inside the band |cos| <= eps_open is decided by the second order
- * of the distance along the motion (it opens if the distance has a minimum there
- * that stays above 1 - 5e-11).  This is what makes a support that reached the
- * level of its pivot (E4 level) release the fall, as sdd.md prescribes.
- *
- * Remedies, as implemented:
- *  - frustrated step: the chosen motion B is admissible, and a steeper motion
- *    on a subset of B's supports is blocked only by contacts that B opens or by
- *    contacts of B's supports that are tangential to it: one rotation of dphi on
- *    B (cut short by any event), then choose again;
- *  - tilt: no descending admissible motion, but the centre of mass balances
- *    exactly above a pivot (or an M2 axis): a seeded rotation of 1e-7 rad in a
- *    random direction (sense);
- *  - re-drop (new random orientation and position from the cluster's own
- *    stream): after 20 stalls in a row (events moving the centre of mass by
- *    < 1e-10); after no descent by a diameter in max_events events; after a
- *    crawl (descent < crawl_descent over crawl_window events: a chatter of tiny
- *    E1 segments between supports, seen for rods and dimers wedged between four
- *    spheres), since such a cluster can still descend;
- *  - freeze: when 10 re-drops of one cluster are used up, or more than
- *    SDD_MAXC contacts at once.
- *
- * Neighbour search (section 6): the horizontal period is cut into columns of
- * width about 1 (a line of them in 2D, a square grid in 3D) holding their
- * particles sorted by height, (z, x[, y]) interleaved so that a query touches
- * one place.  Falls scan each column from the top down and stop below the best
- * fall found so far; rolls sweep each particle's arc in steps of arc length 1,
- * lowest particles first, and stop at the best event so far.
- *
- * Single particles (the fast path; the same results as the general path,
- * checked byte for byte on 10^6 disks and on the golden runs): a particle that
- * lands on a fixed one gathers at once the region it can reach rolling on it
- * (within 1 of the arc down to the level of the pivot, on its side, from
- * geom_single_box; the whole ball of radius 2 when the direction is undecided
- * or it is below the level).  That one list serves the contact search after
- * the fall, the roll (M1), and the contact search after the roll; E3 is not
- * computed when the level event (always a quarter turn earlier) ends the roll.
+ * Neighbour search (section 6): columns of width about 1 over the horizontal
+ * period (a line in 2D, a square grid in 3D) hold their particles sorted by
+ * height, (z, x[, y]) interleaved so that a query touches one place.  A single
+ * particle (the fast path, byte for byte the general path's results) gathers
+ * once the region it can reach rolling on the pivot it lands on, and that one
+ * list serves the next contact searches and the roll (do_fall, roll_single).
  */
 
 #include <math.h>
@@ -396,14 +359,10 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         for (int a = 0; a < SDD_D - 1; a++)
             q[a] = CH(c, i, a) + o[a];
         q[SDD_Z] = CZ(c, i);
-        double ex = p[0] - q[0], ez = p[SDD_Z] - q[SDD_Z];
-#if SDD_D == 3
-        double ey = p[1] - q[1];
-        double dd = ex * ex + ey * ey + ez * ez;
-#else
-        double dd = ex * ex + ez * ez;
-#endif
-        if (dd > r * r || c->id[i] >= nlimit)
+        double ev[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            ev[a] = p[a] - q[a];
+        if (geom_dot(ev, ev) > r * r || c->id[i] >= nlimit)
             continue;
         if (b && out_of_box(q, b))
             continue;
@@ -466,6 +425,32 @@ static void pair_vec(const sdd_state *d, int k, const double q[SDD_D], double v[
         v[a] = (d->t[a] - q[a]) + d->rel[SDD_D * k + a];
 }
 
+/* Centre of cluster particle k, and the lowest height of them all. */
+static void particle_pos(const sdd_state *d, int k, double p[SDD_D])
+{
+    for (int a = 0; a < SDD_D; a++)
+        p[a] = d->t[a] + d->rel[SDD_D * k + a];
+}
+
+static double lowest_z(const sdd_state *d)
+{
+    double z = INFINITY;
+    for (int k = 0; k < d->m; k++) {
+        double zk = d->t[SDD_Z] + d->rel[SDD_D * k + SDD_Z];
+        z = zk < z ? zk : z;
+    }
+    return z;
+}
+
+/* Record that s->nb holds the ball of radius r about c cut to the box b. */
+static void remember(sdd_state *d, const double c[SDD_D], double r, const double *b)
+{
+    memcpy(d->lastc, c, sizeof d->lastc);
+    d->lastr = r;
+    memcpy(d->lastb, b, sizeof d->lastb);
+    d->lastok = 1;
+}
+
 static void decompose(const sdd_state *d, const sdd_motion *mo, int k, double *wpar,
                       double wp[SDD_D], double uw[SDD_D])
 {
@@ -522,8 +507,7 @@ static fs_status find_contacts(sdd_state *d)
     int reused = 0;
     for (int k = 0; k < d->m; k++) {
         double p[SDD_D];
-        for (int a = 0; a < SDD_D; a++)
-            p[a] = d->t[a] + d->rel[SDD_D * k + a];
+        particle_pos(d, k, p);
         if (p[SDD_Z] <= 0.5 + ec) {
             d->ground = 1; /* sticky: the contacts do not matter any more */
             d->ncon = 0;
@@ -750,12 +734,19 @@ static void snap(sdd_state *d, int k, const double q[SDD_D])
         d->t[a] += f * v[a];
 }
 
+/* The best fall found so far: its length s, the particle kb and the fixed
+ * image qb that stop it (hit: a fixed particle, not the ground); all: every
+ * fixed particle counts, no index test. */
+typedef struct sdd_fall {
+    double s;
+    int kb, hit, all;
+    double qb[SDD_D];
+} sdd_fall;
+
 /* The fall of particle k (at p, horizontal image shifts sh) onto the fixed
- * particles of column c: the best fall so far *sbest shortened, with its
- * particle *kb and fixed image qb; *hit when a fixed particle stops it. */
+ * particles of column c, shortening the best fall f. */
 static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
-                     const double p[SDD_D], int all, double *sbest, int *kb, double qb[SDD_D],
-                     int *hit)
+                     const double p[SDD_D], sdd_fall *f)
 {
     const SDD_T *s = d->s;
     if (c->n == 0)
@@ -766,45 +757,41 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
     /* from the highest particle below p_z downwards, stop below the best */
     for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, p[SDD_Z], 1); i-- > 0;) {
         double qz = CZ(c, i);
-        if (qz < p[SDD_Z] - *sbest - 1)
+        if (qz < p[SDD_Z] - f->s - 1)
             break;
-        double dx = (d->t[0] - (CH(c, i, 0) + o[0])) + d->rel[SDD_D * k];
-#if SDD_D == 3
-        double dy = (d->t[1] - (CH(c, i, 1) + o[1])) + d->rel[SDD_D * k + 1];
-        double rho2 = dx * dx + dy * dy;
-#else
-        double rho2 = dx * dx;
-#endif
+        double rho2 = 0;
+        for (int a = 0; a < SDD_D - 1; a++) {
+            double da = (d->t[a] - (CH(c, i, a) + o[a])) + d->rel[SDD_D * k + a];
+            rho2 += da * da;
+        }
         if (rho2 >= 1)
             continue;
         uint32_t j = c->id[i];
-        if (!all && j >= d->nlimit)
+        if (!f->all && j >= d->nlimit)
             continue;
         double dz = (d->t[SDD_Z] - qz) + d->rel[SDD_D * k + SDD_Z];
         double sv = dz - sqrt(1 - rho2);
-        if (sv >= *sbest)
+        if (sv >= f->s)
             continue;
         if (d->ncon && contact_index(d, k, j, sh) >= 0)
             continue;
         if (sv < 0)
             sv = 0;
-        *sbest = sv;
-        *kb = k;
-        *hit = 1;
+        f->s = sv;
+        f->kb = k;
+        f->hit = 1;
         for (int a = 0; a < SDD_D - 1; a++)
-            qb[a] = CH(c, i, a) + o[a];
-        qb[SDD_Z] = qz;
+            f->qb[a] = CH(c, i, a) + o[a];
+        f->qb[SDD_Z] = qz;
     }
 }
 
 /* The fall of particle k: the columns within 1 of it horizontally. */
-static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb, double qb[SDD_D],
-                     int *hit)
+static void fall_one(const sdd_state *d, int k, sdd_fall *f)
 {
     const SDD_T *s = d->s;
     double p[SDD_D];
-    for (int a = 0; a < SDD_D; a++)
-        p[a] = d->t[a] + d->rel[SDD_D * k + a];
+    particle_pos(d, k, p);
     int sh[2] = {0, 0};
     size_t row = 0;
     long iy0 = 0, iy1 = 0;
@@ -829,7 +816,7 @@ static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb,
                     continue;
             }
             int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
-            fall_col(d, &s->col[row + (size_t)cx], sh, k, p, all, sbest, kb, qb, hit);
+            fall_col(d, &s->col[row + (size_t)cx], sh, k, p, f);
         }
     }
 }
@@ -841,44 +828,27 @@ static void fall_one(const sdd_state *d, int k, int all, double *sbest, int *kb,
 static fs_status do_fall(sdd_state *d)
 {
     SDD_T *s = d->s;
-    double sbest = INFINITY;
-    int kb = -1, hit = 0;
-    double qb[SDD_D] = {0};
-    const int all = d->nlimit >= s->n; /* every fixed particle counts: no index test */
-    for (int k = 0; k < d->m; k++) {
-        double zk = d->t[SDD_Z] + d->rel[SDD_D * k + SDD_Z];
-        if (zk - 0.5 < sbest) {
-            sbest = zk - 0.5;
-            kb = k;
-        }
-    }
+    /* first the ground (min of z - 1/2 is min z - 1/2: rounding is monotonic) */
+    sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = d->nlimit >= s->n};
     for (int k = 0; k < d->m; k++)
-        fall_one(d, k, all, &sbest, &kb, qb, &hit);
-    d->t[SDD_Z] -= sbest;
-    if (!hit)
+        fall_one(d, k, &f);
+    d->t[SDD_Z] -= f.s;
+    if (!f.hit)
         return FS_OK;
     /* the ground may still be the earlier one */
-    double zmin = INFINITY;
-    for (int k = 0; k < d->m; k++) {
-        double zk = d->t[SDD_Z] + d->rel[SDD_D * k + SDD_Z];
-        if (zk < zmin)
-            zmin = zk;
-    }
+    double zmin = lowest_z(d);
     if (zmin <= 0.5) {
         d->t[SDD_Z] += 0.5 - zmin;
         return FS_OK;
     }
-    snap(d, kb, qb);
+    snap(d, f.kb, f.qb);
     if (d->m == 1) {
-        double R = 2 + 4 * d->par->eps_c, p0[SDD_D];
-        for (int a = 0; a < SDD_D; a++)
-            p0[a] = d->t[a] + d->rel[a];
-        geom_single_box(p0, qb, R, 4 * d->par->eps_c, 1, d->lastb);
-        if (gather(s, qb, R, d->lastb, d->nlimit))
+        double R = 2 + 4 * d->par->eps_c, p0[SDD_D], b[2 * SDD_D];
+        particle_pos(d, 0, p0);
+        geom_single_box(p0, f.qb, R, 4 * d->par->eps_c, 1, b);
+        if (gather(s, f.qb, R, b, d->nlimit))
             return FS_ENOMEM;
-        memcpy(d->lastc, qb, sizeof qb);
-        d->lastr = R;
-        d->lastok = 1;
+        remember(d, f.qb, R, b);
     }
     return FS_OK;
 }
@@ -1078,8 +1048,7 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     if (mo->a[SDD_Z] - R > s->zmax)
         return FS_OK;
     double b[2 * SDD_D], p0[SDD_D];
-    for (int a = 0; a < SDD_D; a++)
-        p0[a] = d->t[a] + d->rel[a];
+    particle_pos(d, 0, p0);
     geom_single_box(p0, mo->a, R, ec2, lev < INFINITY && h->th <= lev, b);
     int covered = had && d->lastr >= R;
     for (int a = 0; a < SDD_D; a++)
@@ -1091,10 +1060,7 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     } else if (gather(s, mo->a, R, b, d->nlimit)) {
         return FS_ENOMEM;
     }
-    memcpy(d->lastc, mo->a, sizeof d->lastc);
-    d->lastr = R;
-    memcpy(d->lastb, b, sizeof b);
-    d->lastok = 1;
+    remember(d, mo->a, R, b);
     roll_hits(d, mo, 0, wpar, wp, uw, r, h);
     return FS_OK;
 }
@@ -1106,6 +1072,9 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 {
     SDD_T *s = d->s;
     int *ord = s->ord;
+    double unbounded[2 * SDD_D];
+    for (int a = 0; a < 2 * SDD_D; a++)
+        unbounded[a] = a % 2 ? INFINITY : -INFINITY;
     for (int k = 0; k < d->m; k++) {
         double zk = d->rel[SDD_D * k + SDD_Z];
         int i = k;
@@ -1134,12 +1103,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
                 continue;
             if (gather(s, pm, R, NULL, d->nlimit))
                 return FS_ENOMEM;
-            memcpy(d->lastc, pm, sizeof pm);
-            d->lastr = R;
-            for (int a = 0; a < SDD_D; a++) {
-                d->lastb[2 * a] = -INFINITY;
-                d->lastb[2 * a + 1] = INFINITY;
-            }
+            remember(d, pm, R, unbounded);
             d->lastok = SDD_D == 3;
             roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
@@ -1564,13 +1528,11 @@ static int pair_col(const SDD_T *s, const sdd_col *a, size_t ca, uint32_t i, con
     for (uint32_t j = *lo; j < b->n && CZ(b, j) <= pz + r; j++) {
         if (self && j == i)
             continue;
-        double ex = CH(a, i, 0) - (CH(b, j, 0) + o[0]), ez = pz - CZ(b, j);
-#if SDD_D == 3
-        double ey = CH(a, i, 1) - (CH(b, j, 1) + o[1]);
-        double dd = ex * ex + ey * ey + ez * ez;
-#else
-        double dd = ex * ex + ez * ez;
-#endif
+        double ev[SDD_D];
+        for (int x = 0; x < SDD_D - 1; x++)
+            ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
+        ev[SDD_Z] = pz - CZ(b, j);
+        double dd = geom_dot(ev, ev);
         if (dd > r * r)
             continue;
         n++;
