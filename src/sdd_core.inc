@@ -596,13 +596,15 @@ typedef struct sdd_cand {
     uint64_t tang;  /* blocking contacts that are tangential (-2) */
 } sdd_cand;
 
+/* The contacts of the motion's support groups. */
+static uint64_t support_mask(const sdd_state *d, const sdd_motion *mo)
+{
+    return (mo->ga >= 0 ? d->g[mo->ga].mask : 0) | (mo->gb >= 0 ? d->g[mo->gb].mask : 0);
+}
+
 static void evaluate(const sdd_state *d, sdd_cand *cd)
 {
-    cd->sup = 0;
-    if (cd->mo.ga >= 0)
-        cd->sup |= d->g[cd->mo.ga].mask;
-    if (cd->mo.gb >= 0)
-        cd->sup |= d->g[cd->mo.gb].mask;
+    cd->sup = support_mask(d, &cd->mo);
     cd->block = 0;
     cd->tang = 0;
     for (int i = 0; i < d->ncon; i++) {
@@ -632,36 +634,39 @@ static void set_cls(sdd_state *d, const sdd_motion *mo, uint64_t sup)
 #endif
 
 /* The candidate motions: the fall, M1 about each support group (and M2 about
- * each pair in 3D) that descends; the degenerate ones (centre of mass exactly
- * above the pivot or axis) into deg. */
-static void candidates(const sdd_state *d, sdd_cand *cand, int *nc, sdd_cand *deg, int *nd)
+ * each pair in 3D) that descends (c); the degenerate ones (centre of mass
+ * exactly above the pivot or axis) apart (deg), for a tilt. */
+typedef struct sdd_cands {
+    sdd_cand c[SDD_NCAND], deg[SDD_NCAND];
+    int nc, nd;
+} sdd_cands;
+
+/* File motion mo as geom_roll1/2 judged it (r). */
+static void cand_add(sdd_cands *cs, const sdd_motion *mo, int r, double eg)
+{
+    if (r == 0 && mo->g < -eg)
+        cs->c[cs->nc++].mo = *mo;
+    else if (r == 1)
+        cs->deg[cs->nd++].mo = *mo;
+}
+
+static void candidates(const sdd_state *d, sdd_cands *cs)
 {
     double eg = d->par->eps_g;
-    memset(&cand[0].mo, 0, sizeof cand[0].mo);
-    cand[0].mo.type = MO_FALL;
-    cand[0].mo.ga = cand[0].mo.gb = -1;
-    cand[0].mo.g = -1;
-    *nc = 1;
-    *nd = 0;
+    memset(&cs->c[0].mo, 0, sizeof cs->c[0].mo);
+    cs->c[0].mo.type = MO_FALL;
+    cs->c[0].mo.ga = cs->c[0].mo.gb = -1;
+    cs->c[0].mo.g = -1;
+    cs->nc = 1;
+    cs->nd = 0;
     int ngu = d->ng < SDD_MAXG ? d->ng : SDD_MAXG;
-    for (int a = 0; a < ngu; a++) {
-        sdd_motion mo;
-        int r = geom_roll1(d->t, d->g[a].q, a, &mo);
-        if (r == 0 && mo.g < -eg)
-            cand[(*nc)++].mo = mo;
-        else if (r == 1)
-            deg[(*nd)++].mo = mo;
-    }
+    sdd_motion mo;
+    for (int a = 0; a < ngu; a++)
+        cand_add(cs, &mo, geom_roll1(d->t, d->g[a].q, a, &mo), eg);
 #if SDD_D == 3
     for (int a = 0; a < ngu; a++)
-        for (int b = a + 1; b < ngu; b++) {
-            sdd_motion mo;
-            int r = geom_roll2(d->t, d->g[a].q, d->g[b].q, a, b, &mo);
-            if (r == 0 && mo.g < -eg)
-                cand[(*nc)++].mo = mo;
-            else if (r == 1)
-                deg[(*nd)++].mo = mo;
-        }
+        for (int b = a + 1; b < ngu; b++)
+            cand_add(cs, &mo, geom_roll2(d->t, d->g[a].q, d->g[b].q, a, b, &mo), eg);
 #endif
 }
 
@@ -669,12 +674,12 @@ static void candidates(const sdd_state *d, sdd_cand *cand, int *nc, sdd_cand *de
  * *frustrated: a steeper motion on fewer supports waits for an infinitesimal step. */
 static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_tilt)
 {
-    sdd_cand cand[SDD_NCAND], deg[SDD_NCAND];
-    int nc, nd;
+    sdd_cands cs;
+    sdd_cand *cand = cs.c;
     *frustrated = 0;
-    candidates(d, cand, &nc, deg, &nd);
+    candidates(d, &cs);
     int ib = -1;
-    for (int i = 0; i < nc; i++) {
+    for (int i = 0; i < cs.nc; i++) {
         evaluate(d, &cand[i]);
         if (cand[i].adm && (ib < 0 || cand[i].mo.g < cand[ib].mo.g))
             ib = i;
@@ -683,8 +688,8 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
         if (!allow_tilt)
             return 0;
         /* a centre of mass balanced exactly above a support: tilt by a seeded angle */
-        for (int i = 0; i < nd; i++) {
-            sdd_cand *cd = &deg[i];
+        for (int i = 0; i < cs.nd; i++) {
+            sdd_cand *cd = &cs.deg[i];
             geom_tilt(&cd->mo, d->rng);
             cd->mo.tilt = 1;
             evaluate(d, cd);
@@ -698,7 +703,7 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
     }
     *best = cand[ib].mo;
     uint64_t sb = cand[ib].sup;
-    for (int i = 0; i < nc; i++) {
+    for (int i = 0; i < cs.nc; i++) {
         const sdd_cand *y = &cand[i];
         if (i == ib || y->adm || !(y->mo.g < best->g - 1e-12))
             continue;
@@ -864,21 +869,21 @@ static void rotate_state(sdd_state *d, const sdd_motion *mo, double th)
  * (first angle > SDD_ROOT_MIN where this is newly so), or +inf. */
 static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mask, double cap)
 {
-    double thl = 0;
+    /* the height of p_k above its pivot is z[0] + z[1] cos + z[2] sin */
+    double thl = 0, z[SDD_MAXC][3];
     int any_above = 0;
     for (int i = 0; i < d->ncon; i++) {
         if (!((mask >> i) & 1))
             continue;
-        const sdd_contact *c = &d->c[i];
         double wpar, wp[SDD_D], uw[SDD_D];
-        decompose(d, mo, c->k, &wpar, wp, uw);
-        /* height of p_k above its pivot: base + wp_z cos + uw_z sin */
-        double base = geom_level_base(mo, c->q, wpar);
-        double z0 = base + wp[SDD_Z];
-        if (z0 <= 0)
+        decompose(d, mo, d->c[i].k, &wpar, wp, uw);
+        z[i][0] = geom_level_base(mo, d->c[i].q, wpar);
+        z[i][1] = wp[SDD_Z];
+        z[i][2] = uw[SDD_Z];
+        if (z[i][0] + z[i][1] <= 0)
             continue;
         any_above = 1;
-        double th = fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], -base);
+        double th = fs_sdd_down_cross(z[i][1], z[i][2], -z[i][0]);
         if (th > thl)
             thl = th;
     }
@@ -888,16 +893,9 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
         return thl; /* one support contact: level at thl by construction */
     /* all of them must be below (or at) the level at thl */
     double cl = cos(thl), sl = sin(thl);
-    for (int i = 0; i < d->ncon; i++) {
-        if (!((mask >> i) & 1))
-            continue;
-        const sdd_contact *c = &d->c[i];
-        double wpar, wp[SDD_D], uw[SDD_D];
-        decompose(d, mo, c->k, &wpar, wp, uw);
-        double base = geom_level_base(mo, c->q, wpar);
-        if (base + wp[SDD_Z] * cl + uw[SDD_Z] * sl > 1e-9)
+    for (int i = 0; i < d->ncon; i++)
+        if ((mask >> i) & 1 && z[i][0] + z[i][1] * cl + z[i][2] * sl > 1e-9)
             return INFINITY;
-    }
     return thl;
 }
 
@@ -956,29 +954,24 @@ typedef struct sdd_hit {
     double qb[SDD_D];
 } sdd_hit;
 
+/* Take the event ev at th if it comes first. */
+static int hit_take(sdd_hit *h, double th, int ev)
+{
+    if (!(th < h->th))
+        return 0;
+    h->th = th;
+    h->ev = ev;
+    return 1;
+}
+
 /* E4 of the roll before h->th: level (and disconnect on M2). */
 static void roll_e4(const sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 {
-    uint64_t sm = d->g[mo->ga].mask;
-    if (mo->gb >= 0)
-        sm |= d->g[mo->gb].mask;
-    double t4 = level_event(d, mo, sm, h->th);
-    if (t4 < h->th) {
-        h->th = t4;
-        h->ev = EV_E4;
-    }
+    hit_take(h, level_event(d, mo, support_mask(d, mo), h->th), EV_E4);
 #if SDD_D == 3
     if (mo->type == MO_ROLL2) {
-        t4 = disconnect_event(d, mo, mo->ga, mo->gb, h->th);
-        if (t4 < h->th) {
-            h->th = t4;
-            h->ev = EV_E4;
-        }
-        t4 = disconnect_event(d, mo, mo->gb, mo->ga, h->th);
-        if (t4 < h->th) {
-            h->th = t4;
-            h->ev = EV_E4;
-        }
+        hit_take(h, disconnect_event(d, mo, mo->ga, mo->gb, h->th), EV_E4);
+        hit_take(h, disconnect_event(d, mo, mo->gb, mo->ga, h->th), EV_E4);
     }
 #endif
 }
@@ -1021,12 +1014,9 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
         if (g0 >= 0 && g1 >= 0 &&
             !(-Bc > 0 && Ac * h->sth - Bc * h->cth < 0 && sqrt(Ac * Ac + Bc * Bc) + Cc > 0))
             continue;
-        double t1 = fs_sdd_down_cross(Ac, Bc, Cc);
-        if (t1 < h->th) {
-            h->th = t1;
-            h->cth = cos(t1);
-            h->sth = sin(t1);
-            h->ev = EV_E1;
+        if (hit_take(h, fs_sdd_down_cross(Ac, Bc, Cc), EV_E1)) {
+            h->cth = cos(h->th);
+            h->sth = sin(h->th);
             h->kb = k;
             memcpy(h->qb, q, sizeof h->qb);
         }
@@ -1112,7 +1102,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 }
 
 /* Roll (M1, or M2 in 3D) until the first event or the angle cap. */
-static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *event)
+static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
 {
     int had = d->lastok;
     d->lastok = 0;
@@ -1125,10 +1115,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *ev
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
         h.th = geom_bottom(d->t, mo);
-    if (cap < h.th) {
-        h.th = cap;
-        h.ev = EV_CAP;
-    }
+    hit_take(&h, cap, EV_CAP);
     /* E2: ground */
     for (int k = 0; k < d->m; k++) {
         double wpar, wp[SDD_D], uw[SDD_D];
@@ -1136,22 +1123,14 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *ev
         double zc = geom_axis_z(mo, wpar);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
-        double t2 = fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc);
-        if (t2 < h.th) {
-            h.th = t2;
-            h.ev = EV_E2;
+        if (hit_take(&h, fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
             h.kb = k;
-        }
     }
     /* E4 (for a single particle: its level angle, known, when before th) */
-    if (single) {
-        if (lev < h.th) {
-            h.th = lev;
-            h.ev = EV_E4;
-        }
-    } else {
+    if (single)
+        hit_take(&h, lev, EV_E4);
+    else
         roll_e4(d, mo, &h);
-    }
     h.cth = cos(h.th);
     h.sth = sin(h.th);
     fs_status rc = single ? roll_single(d, mo, had, lev, &h) : roll_sweep(d, mo, &h);
@@ -1165,7 +1144,6 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap, int *ev
         double zk = d->t[SDD_Z] + d->rel[SDD_D * h.kb + SDD_Z];
         d->t[SDD_Z] += 0.5 - zk;
     }
-    *event = h.ev;
     return FS_OK;
 }
 
@@ -1278,7 +1256,6 @@ static fs_status step(sdd_state *d, int *rest)
         return do_fall(d);
     }
     double cap = INFINITY;
-    int evt = 0;
     if (mo.tilt) {
         cap = SDD_TILT;
         st->tilts++;
@@ -1290,7 +1267,7 @@ static fs_status step(sdd_state *d, int *rest)
         st->rolls1++;
     else
         st->rolls2++;
-    return do_roll(d, &mo, cap, &evt);
+    return do_roll(d, &mo, cap);
 }
 
 /* Settle the placed cluster by events until it rests or is frozen. */
