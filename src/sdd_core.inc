@@ -56,19 +56,16 @@ typedef struct sdd_nb {
     double q[SDD_D];
 } sdd_nb;
 
+/* A contact: cluster particle k touches the fixed image f. */
 typedef struct sdd_contact {
-    int k;             /* cluster particle */
-    uint32_t j;        /* fixed particle */
-    int sh[SDD_D - 1]; /* its periodic image */
-    int grp;           /* support group (fixed image) */
-    double q[SDD_D];   /* image centre */
+    int k;
+    sdd_nb f;
 } sdd_contact;
 
+/* A support group: one fixed image and its contacts (a bit per contact). */
 typedef struct sdd_group {
-    uint32_t j;
-    int sh[SDD_D - 1];
-    double q[SDD_D];
-    uint64_t mask; /* contacts of this group */
+    sdd_nb f;
+    uint64_t mask;
 } sdd_group;
 
 struct SDD_T {
@@ -114,12 +111,13 @@ typedef struct sdd_state {
     int lastok;
 } sdd_state;
 
-static int same_image(uint32_t j, const int *sh, uint32_t j2, const int *sh2)
+/* Is f the image sh of fixed particle j? */
+static int same_image(const sdd_nb *f, uint32_t j, const int *sh)
 {
-    if (j != j2)
+    if (f->j != j)
         return 0;
     for (int a = 0; a < SDD_D - 1; a++)
-        if (sh[a] != sh2[a])
+        if (f->sh[a] != sh[a])
             return 0;
     return 1;
 }
@@ -475,24 +473,18 @@ static int last_covers(const sdd_state *d, const double p[SDD_D], double r)
 /* Record the contact of cluster particle k with the fixed image nb. */
 static void add_contact(sdd_state *d, int k, const sdd_nb *nb)
 {
-    sdd_contact *c = &d->c[d->ncon];
-    c->k = k;
-    c->j = nb->j;
-    memcpy(c->sh, nb->sh, sizeof c->sh);
-    memcpy(c->q, nb->q, sizeof c->q);
+    d->c[d->ncon].k = k;
+    d->c[d->ncon].f = *nb;
     int gi;
     for (gi = 0; gi < d->ng; gi++)
-        if (same_image(d->g[gi].j, d->g[gi].sh, c->j, c->sh))
+        if (same_image(&d->g[gi].f, nb->j, nb->sh))
             break;
     if (gi == d->ng) {
-        d->g[gi].j = c->j;
-        memcpy(d->g[gi].sh, c->sh, sizeof c->sh);
-        memcpy(d->g[gi].q, c->q, sizeof c->q);
+        d->g[gi].f = *nb;
         d->g[gi].mask = 0;
         d->ng++;
     }
     d->g[gi].mask |= UINT64_C(1) << d->ncon;
-    c->grp = gi;
     d->ncon++;
 }
 
@@ -545,7 +537,7 @@ static fs_status find_contacts(sdd_state *d)
 static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
 {
     for (int i = 0; i < d->ncon; i++)
-        if (d->c[i].k == k && same_image(d->c[i].j, d->c[i].sh, j, sh))
+        if (d->c[i].k == k && same_image(&d->c[i].f, j, sh))
             return i;
     return -1;
 }
@@ -558,7 +550,7 @@ static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
 static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
 {
     double n[SDD_D], v[SDD_D], w[SDD_D] = {0};
-    pair_vec(d, c->k, c->q, n);
+    pair_vec(d, c->k, c->f.q, n);
     if (mo->type == MO_FALL) {
         memset(v, 0, sizeof v);
         v[SDD_Z] = -1;
@@ -662,11 +654,11 @@ static void candidates(const sdd_state *d, sdd_cands *cs)
     int ngu = d->ng < SDD_MAXG ? d->ng : SDD_MAXG;
     sdd_motion mo;
     for (int a = 0; a < ngu; a++)
-        cand_add(cs, &mo, geom_roll1(d->t, d->g[a].q, a, &mo), eg);
+        cand_add(cs, &mo, geom_roll1(d->t, d->g[a].f.q, a, &mo), eg);
 #if SDD_D == 3
     for (int a = 0; a < ngu; a++)
         for (int b = a + 1; b < ngu; b++)
-            cand_add(cs, &mo, geom_roll2(d->t, d->g[a].q, d->g[b].q, a, b, &mo), eg);
+            cand_add(cs, &mo, geom_roll2(d->t, d->g[a].f.q, d->g[b].f.q, a, b, &mo), eg);
 #endif
 }
 
@@ -877,7 +869,7 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
             continue;
         double wpar, wp[SDD_D], uw[SDD_D];
         decompose(d, mo, d->c[i].k, &wpar, wp, uw);
-        z[i][0] = geom_level_base(mo, d->c[i].q, wpar);
+        z[i][0] = geom_level_base(mo, d->c[i].f.q, wpar);
         z[i][1] = wp[SDD_Z];
         z[i][2] = uw[SDD_Z];
         if (z[i][0] + z[i][1] <= 0)
@@ -904,7 +896,7 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
  * contact of group go (opening rate a_z (c'.d') - d'_z (c'.a) > 0). */
 static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk, int go, double cap)
 {
-    const double *qk = d->g[gk].q, *qo = d->g[go].q;
+    const double *qk = d->g[gk].f.q, *qo = d->g[go].f.q;
     double A[3] = {qo[0] - qk[0], qo[1] - qk[1], qo[2] - qk[2]};
     double cp[3] = {d->t[0] - qk[0], d->t[1] - qk[1], d->t[2] - qk[2]};
     double P = geom_dot(cp, A);
@@ -984,14 +976,9 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
     const SDD_T *s = d->s;
     for (size_t i = 0; i < s->nbn; i++) {
         const sdd_nb *nb = &s->nb[i];
-        const sdd_group *ga = &d->g[mo->ga];
-        if (same_image(nb->j, nb->sh, ga->j, ga->sh))
-            continue;
-        if (mo->gb >= 0) {
-            const sdd_group *gb = &d->g[mo->gb];
-            if (same_image(nb->j, nb->sh, gb->j, gb->sh))
-                continue;
-        }
+        if (same_image(&d->g[mo->ga].f, nb->j, nb->sh) ||
+            (mo->gb >= 0 && same_image(&d->g[mo->gb].f, nb->j, nb->sh)))
+            continue; /* a support */
         if (d->ncon) {
             int ci = contact_index(d, k, nb->j, nb->sh);
             if (ci >= 0 && d->cls[ci] != 1)

@@ -83,9 +83,7 @@ static inline double geom_axis_z(const sdd_motion *mo, double wpar)
 /* Height of the circle's centre above the contact's fixed disk: 0, it is the pivot. */
 static inline double geom_level_base(const sdd_motion *mo, const double q[2], double wpar)
 {
-    (void)mo;
-    (void)q;
-    (void)wpar;
+    (void)mo, (void)q, (void)wpar;
     return 0;
 }
 
@@ -108,8 +106,7 @@ static inline void geom_offset(const sdd_motion *mo, double wpar, const double q
 /* Squared distance of q from the circle of radius r (bb = |b|^2). */
 static inline double geom_approach2(const sdd_motion *mo, const double b[2], double bb, double r)
 {
-    (void)mo;
-    (void)b;
+    (void)mo, (void)b;
     double bq = sqrt(bb) - r;
     return bq * bq;
 }
@@ -125,8 +122,7 @@ static inline void geom_velocity(const sdd_motion *mo, const double w[2], double
 static inline double geom_accel_n(const sdd_motion *mo, const double w[2], const double v[2],
                                   const double n[2])
 {
-    (void)mo;
-    (void)v;
+    (void)mo, (void)v;
     return -geom_dot(w, n);
 }
 
