@@ -449,10 +449,25 @@ static void remember(sdd_state *d, const double c[SDD_D], double r, const double
     d->lastok = 1;
 }
 
+/* Particle k on the circle of the motion: a + w_par u + wp cos + uw sin. */
 static void decompose(const sdd_state *d, const sdd_motion *mo, int k, double *wpar,
                       double wp[SDD_D], double uw[SDD_D])
 {
-    geom_decompose(d->t, d->rel + SDD_D * k, mo, wpar, wp, uw);
+    double w[SDD_D];
+    for (int a = 0; a < SDD_D; a++)
+        w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * k + a];
+    geom_perp(mo, w, wpar, wp, uw);
+}
+
+/* E3: the angle at which the centre of mass is lowest on its circle. */
+static double bottom(const sdd_state *d, const sdd_motion *mo)
+{
+    double w[SDD_D], wpar, wp[SDD_D], uw[SDD_D];
+    for (int a = 0; a < SDD_D; a++)
+        w[a] = d->t[a] - mo->a[a];
+    geom_perp(mo, w, &wpar, wp, uw);
+    double th = atan2(uw[SDD_Z], wp[SDD_Z]) + 3.14159265358979323846264338327950;
+    return th >= FS_SDD_TWO_PI ? th - FS_SDD_TWO_PI : th;
 }
 
 /* ------------------------------------------------------------- contacts */
@@ -1101,7 +1116,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     sdd_hit h = {.th = INFINITY, .ev = EV_E3, .kb = -1};
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
-        h.th = geom_bottom(d->t, mo);
+        h.th = bottom(d, mo);
     hit_take(&h, cap, EV_CAP);
     /* E2: ground */
     for (int k = 0; k < d->m; k++) {

@@ -62,13 +62,14 @@ static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, 
     po->psi = fs_sdd_wrap(po->psi + mo->om * th, FS_SDD_TWO_PI);
 }
 
-/* p_k = a + w: w and uw = om (-w_z, w_x), so p(theta) = a + w cos + uw sin. */
-static inline void geom_decompose(const double t[2], const double *relk, const sdd_motion *mo,
-                                  double *wpar, double wp[2], double uw[2])
+/* A point at w from the pivot: wp = w and uw = om (-w_z, w_x), so that it
+ * moves on a + w cos + uw sin. */
+static inline void geom_perp(const sdd_motion *mo, const double w[2], double *wpar, double wp[2],
+                             double uw[2])
 {
     *wpar = 0;
-    wp[0] = (t[0] - mo->a[0]) + relk[0];
-    wp[1] = (t[1] - mo->a[1]) + relk[1];
+    wp[0] = w[0];
+    wp[1] = w[1];
     uw[0] = -mo->om * wp[1];
     uw[1] = mo->om * wp[0];
 }
@@ -152,17 +153,6 @@ static inline int geom_roll1(const double t[2], const double q[2], int gi, sdd_m
 static inline void geom_tilt(sdd_motion *mo, fs_rng *rng)
 {
     mo->om = (fs_rng_next(rng) >> 63) ? 1 : -1;
-}
-
-/* E3: the angle at which the centre of mass t is lowest on its circle. */
-static inline double geom_bottom(const double t[2], const sdd_motion *mo)
-{
-    double wc[2] = {t[0] - mo->a[0], t[1] - mo->a[1]};
-    double uwcz = mo->om * wc[0];
-    double thmax = atan2(uwcz, wc[1]) + 3.14159265358979323846264338327950;
-    if (thmax >= FS_SDD_TWO_PI)
-        thmax -= FS_SDD_TWO_PI;
-    return thmax;
 }
 
 /* The region a single disk at p rolling on the pivot q can reach, or touch at

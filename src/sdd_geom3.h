@@ -89,14 +89,11 @@ static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, 
         po->qt[i] = r[i] / rn;
 }
 
-/* p_k = a + w: w_par along the axis, wp perpendicular to it, uw = u x wp, so
- * p(theta) = a + w_par u + wp cos + uw sin. */
-static inline void geom_decompose(const double t[3], const double *relk, const sdd_motion *mo,
-                                  double *wpar, double wp[3], double uw[3])
+/* A point at w from the axis point a: w_par along the axis, wp perpendicular
+ * to it, uw = u x wp, so that it moves on a + w_par u + wp cos + uw sin. */
+static inline void geom_perp(const sdd_motion *mo, const double w[3], double *wpar, double wp[3],
+                             double uw[3])
 {
-    double w[3];
-    for (int a = 0; a < 3; a++)
-        w[a] = (t[a] - mo->a[a]) + relk[a];
     *wpar = geom_dot(w, mo->u);
     for (int a = 0; a < 3; a++)
         wp[a] = w[a] - *wpar * mo->u[a];
@@ -228,20 +225,6 @@ static inline void geom_tilt(sdd_motion *mo, fs_rng *rng)
         for (int a = 0; a < 3; a++)
             mo->u[a] = -mo->u[a];
     }
-}
-
-/* E3: the angle at which the centre of mass t is lowest on its circle. */
-static inline double geom_bottom(const double t[3], const sdd_motion *mo)
-{
-    double wc[3] = {t[0] - mo->a[0], t[1] - mo->a[1], t[2] - mo->a[2]};
-    double wcp = geom_dot(wc, mo->u);
-    double wcperp[3] = {wc[0] - wcp * mo->u[0], wc[1] - wcp * mo->u[1], wc[2] - wcp * mo->u[2]};
-    double uwc[3];
-    geom_cross(mo->u, wcperp, uwc);
-    double thmax = atan2(uwc[2], wcperp[2]) + 3.14159265358979323846264338327950;
-    if (thmax >= FS_SDD_TWO_PI)
-        thmax -= FS_SDD_TWO_PI;
-    return thmax;
 }
 
 /* The region a single sphere at p rolling on the pivot q can reach, or touch
