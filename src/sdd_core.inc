@@ -657,6 +657,15 @@ static void cand_add(sdd_cands *cs, const sdd_motion *mo, int r, double eg)
         cs->deg[cs->nd++].mo = *mo;
 }
 
+/* A roll about the fixed image of group ga (and gb for M2), before the
+ * geometry sets its axis and steepness. */
+static sdd_motion motion_on(const sdd_state *d, int type, int ga, int gb)
+{
+    sdd_motion mo = {.type = type, .ga = ga, .gb = gb};
+    memcpy(mo.a, d->g[ga].f.q, sizeof mo.a);
+    return mo;
+}
+
 static void candidates(const sdd_state *d, sdd_cands *cs)
 {
     double eg = d->par->eps_g;
@@ -667,13 +676,16 @@ static void candidates(const sdd_state *d, sdd_cands *cs)
     cs->nc = 1;
     cs->nd = 0;
     int ngu = d->ng < SDD_MAXG ? d->ng : SDD_MAXG;
-    sdd_motion mo;
-    for (int a = 0; a < ngu; a++)
-        cand_add(cs, &mo, geom_roll1(d->t, d->g[a].f.q, a, &mo), eg);
+    for (int a = 0; a < ngu; a++) {
+        sdd_motion mo = motion_on(d, MO_ROLL1, a, -1);
+        cand_add(cs, &mo, geom_roll1(d->t, &mo), eg);
+    }
 #if SDD_D == 3
     for (int a = 0; a < ngu; a++)
-        for (int b = a + 1; b < ngu; b++)
-            cand_add(cs, &mo, geom_roll2(d->t, d->g[a].f.q, d->g[b].f.q, a, b, &mo), eg);
+        for (int b = a + 1; b < ngu; b++) {
+            sdd_motion mo = motion_on(d, MO_ROLL2, a, b);
+            cand_add(cs, &mo, geom_roll2(d->t, d->g[b].f.q, &mo), eg);
+        }
 #endif
 }
 
@@ -882,9 +894,10 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
     for (int i = 0; i < d->ncon; i++) {
         if (!((mask >> i) & 1))
             continue;
-        double wpar, wp[SDD_D], uw[SDD_D];
+        double wpar, wp[SDD_D], uw[SDD_D], b[SDD_D];
         decompose(d, mo, d->c[i].k, &wpar, wp, uw);
-        z[i][0] = geom_level_base(mo, d->c[i].f.q, wpar);
+        geom_offset(mo, wpar, d->c[i].f.q, b); /* (2D: zero, the pivot is q) */
+        z[i][0] = b[SDD_Z];
         z[i][1] = wp[SDD_Z];
         z[i][2] = uw[SDD_Z];
         if (z[i][0] + z[i][1] <= 0)
@@ -926,10 +939,11 @@ static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk,
         double dp[3];
         pair_vec(d, c->k, qk, dp);
         double H = A[2] * geom_dot(cp, dp) / P;
-        double wpar, wp[3], uw[3];
+        double wpar, wp[3], uw[3], b[3];
         decompose(d, mo, c->k, &wpar, wp, uw);
         /* d'_z(theta) = (a_z - qk_z) + wpar u_z + wp_z cos + uw_z sin */
-        double base = geom_level_base(mo, qk, wpar);
+        geom_offset(mo, wpar, qk, b);
+        double base = b[2];
         double dz0 = base + wp[2];
         double th;
         if (P > 0) {

@@ -81,13 +81,6 @@ static inline double geom_axis_z(const sdd_motion *mo, double wpar)
     return mo->a[1];
 }
 
-/* Height of the circle's centre above the contact's fixed disk: 0, it is the pivot. */
-static inline double geom_level_base(const sdd_motion *mo, const double q[2], double wpar)
-{
-    (void)mo, (void)q, (void)wpar;
-    return 0;
-}
-
 static inline void geom_arc_point(const sdd_motion *mo, double wpar, const double wp[2],
                                   const double uw[2], double c, double s, double p[2])
 {
@@ -127,18 +120,13 @@ static inline double geom_accel_n(const sdd_motion *mo, const double w[2], const
     return -geom_dot(w, n);
 }
 
-/* M1 about the fixed disk at q (group gi) for the centre of mass t: 0 ok,
+/* M1 about the fixed disk at mo->a for the centre of mass t: 0 ok,
  * 1 degenerate (t above the pivot), -1 unusable. */
-static inline int geom_roll1(const double t[2], const double q[2], int gi, sdd_motion *mo)
+static inline int geom_roll1(const double t[2], sdd_motion *mo)
 {
+    const double *q = mo->a;
     double cx = t[0] - q[0], cz = t[1] - q[1];
     double cn = sqrt(cx * cx + cz * cz);
-    mo->type = MO_ROLL1;
-    mo->ga = gi;
-    mo->gb = -1;
-    mo->tilt = 0;
-    mo->a[0] = q[0];
-    mo->a[1] = q[1];
     if (!(fabs(cx) > 1e-11 * cn)) {
         mo->g = 0;
         mo->om = 1;

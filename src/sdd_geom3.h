@@ -106,12 +106,6 @@ static inline double geom_axis_z(const sdd_motion *mo, double wpar)
     return mo->a[2] + wpar * mo->u[2];
 }
 
-/* The same above the fixed sphere q (a support of the motion). */
-static inline double geom_level_base(const sdd_motion *mo, const double q[3], double wpar)
-{
-    return (mo->a[2] - q[2]) + wpar * mo->u[2];
-}
-
 static inline void geom_arc_point(const sdd_motion *mo, double wpar, const double wp[3],
                                   const double uw[3], double c, double s, double p[3])
 {
@@ -150,18 +144,14 @@ static inline double geom_accel_n(const sdd_motion *mo, const double w[3], const
     return geom_dot(acc, n);
 }
 
-/* M1 about the fixed sphere at q (group gi) for the centre of mass t: 0 ok,
+/* M1 about the fixed sphere at mo->a for the centre of mass t: 0 ok,
  * 1 degenerate (t above the pivot), -1 unusable. */
-static inline int geom_roll1(const double t[3], const double q[3], int gi, sdd_motion *mo)
+static inline int geom_roll1(const double t[3], sdd_motion *mo)
 {
+    const double *q = mo->a;
     double c[3] = {t[0] - q[0], t[1] - q[1], t[2] - q[2]};
     double rho = sqrt(c[0] * c[0] + c[1] * c[1]);
     double cn = geom_norm(c);
-    mo->type = MO_ROLL1;
-    mo->ga = gi;
-    mo->gb = -1;
-    mo->tilt = 0;
-    memcpy(mo->a, q, 3 * sizeof(double));
     if (!(rho > 1e-11 * cn)) {
         mo->g = 0;
         return c[2] > 0 ? 1 : -1;
@@ -173,19 +163,13 @@ static inline int geom_roll1(const double t[3], const double q[3], int gi, sdd_m
     return 0;
 }
 
-/* M2 about the fixed spheres qa, qb (groups ga, gb): 0 ok, 1 degenerate (t
+/* M2 about the fixed spheres at qa = mo->a and qb: 0 ok, 1 degenerate (t
  * above the axis), -1 unusable. */
-static inline int geom_roll2(const double t[3], const double qa[3], const double qb[3], int ga,
-                             int gb, sdd_motion *mo)
+static inline int geom_roll2(const double t[3], const double qb[3], sdd_motion *mo)
 {
+    const double *qa = mo->a;
     double u[3] = {qb[0] - qa[0], qb[1] - qa[1], qb[2] - qa[2]};
     double un = geom_norm(u);
-    mo->type = MO_ROLL2;
-    mo->ga = ga;
-    mo->gb = gb;
-    mo->tilt = 0;
-    mo->g = 0;
-    memcpy(mo->a, qa, 3 * sizeof(double));
     if (!(un > 1e-9))
         return -1;
     for (int a = 0; a < 3; a++)
