@@ -2,6 +2,7 @@
  * shell:n, a cluster from an extended XYZ file; in 2D disk, chain:n), and
  * their random rotations (Haar in 3D, a uniform angle in 2D).
  * Body-frame coordinates always have their centre of mass at the origin. */
+#include "fmath.h"
 #include "sdd.h"
 #include "xyz.h"
 
@@ -212,8 +213,11 @@ void fs_sdd_haar_rotation(fs_rng *r, double R[9])
     const double tp = 6.283185307179586476925286766559;
     double u1 = fs_rng_uniform(r), u2 = fs_rng_uniform(r), u3 = fs_rng_uniform(r);
     double a = sqrt(1 - u1), b = sqrt(u1);
-    double w = a * sin(tp * u2), x = a * cos(tp * u2);
-    double y = b * sin(tp * u3), z = b * cos(tp * u3);
+    double s2, c2, s3, c3;
+    fs_sincos(tp * u2, &s2, &c2);
+    fs_sincos(tp * u3, &s3, &c3);
+    double w = a * s2, x = a * c2;
+    double y = b * s3, z = b * c3;
     double n = sqrt(w * w + x * x + y * y + z * z);
     w /= n;
     x /= n;
@@ -291,7 +295,8 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
 void fs_sdd2_rotation(fs_rng *r, double R[4])
 {
     double a = 6.283185307179586476925286766559 * fs_rng_uniform(r);
-    double c = cos(a), sn = sin(a);
+    double c, sn;
+    fs_sincos(a, &sn, &c);
     R[0] = c;
     R[1] = -sn;
     R[2] = sn;

@@ -6,6 +6,8 @@
 #ifndef FS_SDD_COMMON_H
 #define FS_SDD_COMMON_H
 
+#include "fmath.h"
+
 #include <math.h>
 #include <stdint.h>
 
@@ -23,7 +25,7 @@ static inline double fs_sdd_down_cross(double A, double B, double C)
         x = 1;
     if (x < -1)
         x = -1;
-    double th = atan2(B, A) + acos(x);
+    double th = fs_atan2(B, A) + fs_acos(x);
     while (th < 0)
         th += FS_SDD_TWO_PI;
     while (th >= FS_SDD_TWO_PI)

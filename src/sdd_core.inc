@@ -466,7 +466,7 @@ static double bottom(const sdd_state *d, const sdd_motion *mo)
     for (int a = 0; a < SDD_D; a++)
         w[a] = d->t[a] - mo->a[a];
     geom_perp(mo, w, &wpar, wp, uw);
-    double th = atan2(uw[SDD_Z], wp[SDD_Z]) + 3.14159265358979323846264338327950;
+    double th = fs_atan2(uw[SDD_Z], wp[SDD_Z]) + 3.14159265358979323846264338327950;
     return th >= FS_SDD_TWO_PI ? th - FS_SDD_TWO_PI : th;
 }
 
@@ -912,7 +912,8 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
     if ((mask & (mask - 1)) == 0)
         return thl; /* one support contact: level at thl by construction */
     /* all of them must be below (or at) the level at thl */
-    double cl = cos(thl), sl = sin(thl);
+    double cl, sl;
+    fs_sincos(thl, &sl, &cl);
     for (int i = 0; i < d->ncon; i++)
         if ((mask >> i) & 1 && z[i][0] + z[i][1] * cl + z[i][2] * sl > 1e-9)
             return INFINITY;
@@ -1031,8 +1032,7 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
             !(-Bc > 0 && Ac * h->sth - Bc * h->cth < 0 && sqrt(Ac * Ac + Bc * Bc) + Cc > 0))
             continue;
         if (hit_take(h, fs_sdd_down_cross(Ac, Bc, Cc), EV_E1)) {
-            h->cth = cos(h->th);
-            h->sth = sin(h->th);
+            fs_sincos(h->th, &h->sth, &h->cth);
             h->kb = k;
             memcpy(h->qb, q, sizeof h->qb);
         }
@@ -1103,7 +1103,9 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             double th1 = th0 + step < h->th ? th0 + step : h->th;
             double thm = 0.5 * (th0 + th1), half = 0.5 * r * (th1 - th0);
             double pm[SDD_D];
-            geom_arc_point(mo, wpar, wp, uw, cos(thm), sin(thm), pm);
+            double cm, sm;
+            fs_sincos(thm, &sm, &cm);
+            geom_arc_point(mo, wpar, wp, uw, cm, sm, pm);
             double R = 1 + half + 2 * d->par->eps_c;
             if (pm[SDD_Z] - R > s->zmax)
                 continue;
@@ -1147,8 +1149,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
         hit_take(&h, lev, EV_E4);
     else
         roll_e4(d, mo, &h);
-    h.cth = cos(h.th);
-    h.sth = sin(h.th);
+    fs_sincos(h.th, &h.sth, &h.cth);
     fs_status rc = single ? roll_single(d, mo, had, lev, &h) : roll_sweep(d, mo, &h);
     if (rc)
         return rc;

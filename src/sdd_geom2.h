@@ -44,7 +44,8 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
         rel[0] = rel[1] = 0;
         return;
     }
-    double c = cos(po->psi), sn = sin(po->psi);
+    double c, sn;
+    fs_sincos(po->psi, &sn, &c);
     for (int k = 0; k < m; k++) {
         double bx = body[2 * k], bz = body[2 * k + 1];
         rel[2 * k] = c * bx - sn * bz;
@@ -56,7 +57,9 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
 static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th)
 {
     double wx = t[0] - mo->a[0], wz = t[1] - mo->a[1];
-    double c = cos(th), sn = mo->om * sin(th);
+    double c, sn;
+    fs_sincos(th, &sn, &c);
+    sn *= mo->om;
     t[0] = mo->a[0] + (c * wx - sn * wz);
     t[1] = mo->a[1] + (sn * wx + c * wz);
     po->psi = fs_sdd_wrap(po->psi + mo->om * th, FS_SDD_TWO_PI);
@@ -174,7 +177,8 @@ static inline void geom_single_box(const double p[2], const double q[2], double 
 static inline void geom_redraw(double *body, int m, fs_rng *rng, double L, double h[1])
 {
     double ang = FS_SDD_TWO_PI * fs_rng_uniform(rng);
-    double c = cos(ang), sn = sin(ang);
+    double c, sn;
+    fs_sincos(ang, &sn, &c);
     for (int k = 0; k < m; k++) {
         double x = body[2 * k], z = body[2 * k + 1];
         body[2 * k] = c * x - sn * z;

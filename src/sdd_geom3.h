@@ -70,14 +70,16 @@ static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, 
 {
     const double *u = mo->u, *a = mo->a;
     double w[3] = {t[0] - a[0], t[1] - a[1], t[2] - a[2]};
-    double c = cos(th), sn = sin(th);
+    double c, sn;
+    fs_sincos(th, &sn, &c);
     double uw[3];
     geom_cross(u, w, uw);
     double ud = geom_dot(u, w);
     for (int i = 0; i < 3; i++)
         t[i] = a[i] + (w[i] * c + uw[i] * sn + u[i] * ud * (1 - c));
-    double h = 0.5 * th;
-    double dq[4] = {cos(h), u[0] * sin(h), u[1] * sin(h), u[2] * sin(h)};
+    double ch, sh;
+    fs_sincos(0.5 * th, &sh, &ch);
+    double dq[4] = {ch, u[0] * sh, u[1] * sh, u[2] * sh};
     const double *q = po->qt;
     double r[4];
     r[0] = dq[0] * q[0] - dq[1] * q[1] - dq[2] * q[2] - dq[3] * q[3];
@@ -202,8 +204,10 @@ static inline void geom_tilt(sdd_motion *mo, fs_rng *rng)
 {
     if (mo->type == MO_ROLL1) {
         double ph = FS_SDD_TWO_PI * fs_rng_uniform(rng);
-        mo->u[0] = -sin(ph);
-        mo->u[1] = cos(ph);
+        double sp, cp;
+        fs_sincos(ph, &sp, &cp);
+        mo->u[0] = -sp;
+        mo->u[1] = cp;
         mo->u[2] = 0;
     } else if (fs_rng_next(rng) >> 63) {
         for (int a = 0; a < 3; a++)
