@@ -58,8 +58,11 @@ if(FS_HAVE_MPI AND FS_MPIRUN)
 endif()
 # The refactoring guard: fixed-seed outputs of every model, deposit shape and a
 # small analysis keep their recorded hashes (tests/cmd/golden.sh).
+# The same guard with glibc's FMA and AVX2 variants switched off: the same
+# bytes on every x86-64 machine (tests/cmd/hwcaps.sh).
 if(FS_HAVE_ANALYSIS)
   fs_add_script(golden $<TARGET_FILE:fragsed>)
+  fs_add_script(hwcaps $<TARGET_FILE:fragsed>)
 endif()
 # Habits, mechanised: the fs_ prefix on every exported symbol, and no function
 # over 100 lines in src/.
