@@ -165,6 +165,10 @@ typedef struct fs_summary {
     double coordination_mean;
     double seconds;            /* wall time of all cycles of this run */
     int64_t remedies;          /* settling remedies (off-lattice models) */
+    int64_t redrops;           /* of which re-drops of a fragment that stalled, crawled
+                                * or made no progress (docs/model.md §7.6) */
+    int64_t freezes;           /* of which fragments frozen after their re-drops were
+                                * used up: the only way a fragment ends not at rest */
     uint32_t mstar;            /* dust-free: the threshold used (0: none yet) */
     int64_t dust_removed, chunks_duplicated;  /* dust-free: totals over the rows */
 } fs_summary;

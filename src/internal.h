@@ -218,6 +218,8 @@ typedef struct fs_cut {
     double h;                /* filling height of the packing that was cut */
     double coordination;     /* mean bonds per particle of it */
     int64_t remedies;        /* settling remedies so far in the run (off-lattice) */
+    int64_t redrops;         /* of which re-drops (docs/model.md §7.6) */
+    int64_t freezes;         /* of which fragments frozen, not at rest (ideally 0) */
 } fs_cut;
 
 /* A model is an entry in this table; a new model is a new entry.  Its facts

@@ -206,7 +206,7 @@ static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
     cut->start = s->fr.start;
     cut->h = 2.0 * (double)sumz / (double)s->pk.n + 1.0;
     cut->coordination = 2.0 * (double)bonds / (double)s->pk.n;
-    cut->remedies = 0;
+    cut->remedies = cut->redrops = cut->freezes = 0;
     return FS_OK;
 }
 

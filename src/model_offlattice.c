@@ -251,6 +251,8 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
     cut->coordination = (double)contacts / (double)s->pk.n; /* each contact counted twice */
     cut->remedies = s->stats.frustrated_steps + s->stats.tilts + s->stats.stalls +
                     s->stats.redrops + s->stats.freezes;
+    cut->redrops = s->stats.redrops;
+    cut->freezes = s->stats.freezes;
     return FS_OK;
 }
 

@@ -204,8 +204,11 @@ static fs_status write_params(fs_run *r, fs_error *e)
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
     fs_status st = r->model->fragment(r->state, r->t, cut, e);
-    if (!st)
+    if (!st) {
         r->remedies = cut->remedies;
+        r->redrops = cut->redrops;
+        r->freezes = cut->freezes;
+    }
     return st;
 }
 
@@ -555,6 +558,8 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     for (size_t i = 0; i < r->nrows; i++)
         s->seconds += r->rows[i].seconds;
     s->remedies = r->remedies;
+    s->redrops = r->redrops;
+    s->freezes = r->freezes;
     s->mstar = r->mstar;
     for (size_t i = 0; i < r->nrows; i++) {
         s->dust_removed += r->rows[i].dust_removed;

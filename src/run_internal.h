@@ -18,6 +18,7 @@ struct fs_run {
     FILE *cycles;             /* cycles.csv, open for appending */
     double seconds;           /* wall time of the cycles run in this process */
     int64_t remedies;         /* settling remedies so far (from the last cut) */
+    int64_t redrops, freezes; /* of which re-drops and freezes */
     uint32_t mstar;           /* dust threshold in use (0: not yet known) */
     uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;

@@ -112,9 +112,12 @@ static void print_summary(fs_run *r)
         printf("  dust-free:            threshold m* = %u; %lld dust particles replaced by %lld "
                "duplicated chunks\n", s.mstar, (long long)s.dust_removed,
                (long long)s.chunks_duplicated);
-    if (!fs_run_is_lattice(r))
+    if (!fs_run_is_lattice(r)) {
         printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
                "freezes; sdd.md §4)\n", (long long)s.remedies);
+        printf("  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
+               "ideally 0)\n", (long long)s.redrops, (long long)s.freezes);
+    }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     double mib = (double)ru.ru_maxrss / 1024.0;
