@@ -7,6 +7,11 @@ if(GSL_FOUND AND PNG_FOUND)
   set(FS_HAVE_ANALYSIS ON PARENT_SCOPE)
   target_sources(fragsed_core PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/analysis.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/analyze.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/group.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/series.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/figures.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/report.c
     ${CMAKE_CURRENT_SOURCE_DIR}/fit.c
     ${CMAKE_CURRENT_SOURCE_DIR}/plot.c
     ${CMAKE_CURRENT_SOURCE_DIR}/hopper.c
