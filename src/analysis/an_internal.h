@@ -49,11 +49,33 @@ typedef struct group {
     char snap_first[FS_PATH_MAX], snap_last[FS_PATH_MAX];
 } group;
 
-
+/* The chapter's values for one model and variant (MODEL.md §9), and the ell
+ * range (and L) of its alpha where the chapter states one (ell_lo 0: none). */
 typedef struct chapter {
     const char *model, *variant;
     double alpha, alpha_err, df, df_err, tau, tau_err, rel;
+    int64_t ell_lo, ell_hi, L;
+    const char *range_source;
 } chapter;
+
+/* Local exponents between successive ell of a series (ell1 < ell2), at
+ * ell_mid = sqrt(ell1 ell2); errors propagated from the per-ell errors,
+ * which are the scatter between seeds. */
+typedef struct local_exp {
+    int64_t ell1, ell2;
+    double ell_mid;
+    double alpha, alpha_err, beta, beta_err, df, tau_mom, tau_mom_err;
+} local_exp;
+
+/* A headline number: its value, where it comes from, on how many ell it
+ * rests, and the verdict against the chapter. */
+typedef struct headline {
+    double v, err;
+    int n_ell;
+    int two;                /* an extrapolation through two points */
+    char source[160];
+    fs_an_verdict verdict;
+} headline;
 
 typedef struct series {
     char model[FS_NAME_MAX], variant[FS_NAME_MAX], init[FS_PATH_MAX];
@@ -73,6 +95,14 @@ typedef struct series {
     double rel_fit, rel_fit_err, rel_col, rel_col_err;
     int fig_ht, fig_hinf, fig_fm, fig_col, fig_tau;   /* which figures were written */
     int64_t fit_lo, fit_hi;   /* smallest and largest ell used by the fits over ell */
+    local_exp *loc;           /* ng - 1 slots; nloc used */
+    size_t nloc;
+    fs_an_extrap x_alpha, x_beta, x_taumom, x_taufit;
+    int cr_ok;                /* alpha fitted over the chapter's ell range */
+    fs_an_line crfit;
+    int cr_nell;
+    headline h_alpha, h_df, h_tau, h_rel;
+    int fig_local;
     char notes[2048];
 } series;
 
@@ -109,6 +139,10 @@ fs_status fs_an_analyse_run(const fs_an_options *o, const fs_an_run *r, run_resu
 fs_status fs_an_build_groups(ctx *c, fs_error *e);
 fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e);
 
+/* local.c: local exponents, their extrapolation and the headline numbers */
+void fs_an_series_local(ctx *c, series *s);
+void fs_an_series_headline(ctx *c, series *s);
+
 /* series.c */
 const chapter *fs_an_chapter_for(const char *model, const char *variant);
 int fs_an_in_fit_range(const fs_an_options *o, int64_t ell);
@@ -120,6 +154,7 @@ fs_status fs_an_fig_ht(ctx *c, const series *s, const size_t *gi, size_t ng, con
 fs_status fs_an_fig_hinf(ctx *c, const series *s, const char *name, fs_error *e);
 fs_status fs_an_fig_fm(ctx *c, const series *s, const char *name, int collapse, fs_error *e);
 fs_status fs_an_fig_tau(ctx *c, const series *s, const char *name, fs_error *e);
+fs_status fs_an_fig_local(ctx *c, const series *s, const char *name, fs_error *e);
 
 /* report.c */
 fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e);

@@ -144,6 +144,58 @@ fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell,
                              size_t n, double df, double m_min, double min_count,
                              fs_an_collapse *out, fs_error *e);
 
+/* ----------------------------------------------------- local exponents */
+
+/* The slope of ln q between two values of ell, and its error propagated from
+ * the errors of q (independent): sqrt((e1/q1)^2 + (e2/q2)^2) / ln(ell2/ell1).
+ * NaN when a value or an error is unusable. */
+void fs_an_local_slope(double ell1, double q1, double e1, double ell2, double q2, double e2,
+                       double *slope, double *err);
+/* tau_mom = 2 - beta/d_f and its error propagated from beta and d_f
+ * (treated as independent). */
+void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, double *tau,
+                   double *err);
+
+/* The extrapolation of y(ell) to ell -> infinity, linear in 1/ell:
+ * y = value + slope/ell.  How honest it can be depends on the points:
+ *   FS_AN_X_NONE  no point;
+ *   FS_AN_X_ONE   one point: no extrapolation (value NaN);
+ *   FS_AN_X_TWO   the line through two points, its error propagated from
+ *                 theirs (no residual to check it against);
+ *   FS_AN_X_FIT   weighted least squares (gsl_fit_wlinear), the covariance
+ *                 scaled by chi2/(n - 2) when that exceeds 1. */
+enum { FS_AN_X_NONE, FS_AN_X_ONE, FS_AN_X_TWO, FS_AN_X_FIT };
+typedef struct fs_an_extrap {
+    int kind;
+    size_t n;                  /* points */
+    double value, value_err;   /* at 1/ell = 0 */
+    double slope, slope_err;
+    double chi2_dof;           /* NaN unless FS_AN_X_FIT */
+} fs_an_extrap;
+/* Points with a non-finite value are left out; errors must be > 0 (else
+ * FS_EINVAL).  ell is where each point belongs (for a local exponent the
+ * geometric mean of its two ell). */
+fs_status fs_an_extrapolate(const double *ell, const double *y, const double *err, size_t n,
+                            fs_an_extrap *out, fs_error *e);
+
+/* A number compared with the chapter's: z = |v - ch| / sqrt(err^2 + ch_err^2)
+ * (a missing error counts as 0); far when z > 2, few when it rests on fewer
+ * than three ell.  text says it in words, e.g. "0.8σ from the chapter" or
+ * "3.4σ: > 2σ from the chapter; rests on fewer than three ℓ". */
+typedef struct fs_an_verdict {
+    double z;
+    int far, few;
+    char text[200];
+} fs_an_verdict;
+void fs_an_verdict_make(double v, double err, double ch, double ch_err, int n_ell,
+                        fs_an_verdict *out);
+
+/* t_s for a reader: "t_s < 1 cycle" below one cycle, "unresolved" when the
+ * error exceeds the value or is missing, "no fit" without a value, else
+ * "v ± err".  fs_an_ts_resolved is 1 only in the last case. */
+int fs_an_ts_resolved(double ts, double err);
+void fs_an_fmt_ts(char *buf, size_t n, double ts, double err);
+
 /* ------------------------------------------------------------ analyze */
 
 typedef struct fs_an_options {
@@ -156,6 +208,8 @@ typedef struct fs_an_options {
     int gnuplot;                /* 1: run gnuplot when found */
     int64_t ell_min, ell_max;   /* fits over ell use ell_min <= ell <= ell_max
                                  * (ell_max 0: no upper limit); default all */
+    const char *command;        /* the command line, for the report's provenance
+                                 * (NULL: not stated) */
     int fit_from;               /* first cycle of the h(t) fits; -1: 1 for needle
                                  * starts (their first cycle is a transient of
                                  * another kind), 0 otherwise */

@@ -99,8 +99,10 @@ static void free_ctx(ctx *c)
         fs_an_bins_free(&g->bins);
     }
     free(c->groups);
-    for (size_t i = 0; i < c->nser; i++)
+    for (size_t i = 0; i < c->nser; i++) {
         free(c->ser[i].g);
+        free(c->ser[i].loc);
+    }
     free(c->ser);
     for (size_t i = 0; i < c->nskipped; i++)
         free(c->skipped[i]);
@@ -118,23 +120,18 @@ void fs_an_options_default(fs_an_options *o)
     o->fit_from = -1;
 }
 
-fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_options *o,
-                        fs_error *e)
+/* Find the run directories under paths and load them into c (with
+ * skip_bad, bad ones are listed in c->skipped instead). */
+static fs_status read_runs(ctx *c, const char *const *paths, size_t npaths, fs_error *e)
 {
-    ctx c;
-    memset(&c, 0, sizeof c);
-    c.o = o;
-    if (!o->out || !*o->out)
-        return fs_fail(e, FS_EINVAL, "--out: a report directory is required");
-    if (npaths == 0)
-        return fs_fail(e, FS_EINVAL, "no run directory given");
+    const fs_an_options *o = c->o;
     fs_an_paths dirs = {0};
     fs_status st = FS_OK;
     for (size_t i = 0; i < npaths && st == FS_OK; i++) {
         fs_error fe;
         fs_status s1 = fs_an_find_runs(paths[i], &dirs, &fe);
         if (s1 == FS_EINVAL && o->skip_bad) {
-            fs_an_warn(&c, "skipping %s", fe.msg);
+            fs_an_warn(c, "skipping %s", fe.msg);
         } else if (s1) {
             st = s1;
             *e = fe;
@@ -146,12 +143,11 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
     }
     struct stat *seen = calloc(dirs.n + 1, sizeof *seen);   /* identities of the dirs read */
     size_t nseen = 0;
-    c.runs = calloc(dirs.n + 1, sizeof *c.runs);
-    c.skipped = calloc(dirs.n + 1, sizeof *c.skipped);
-    if (!c.runs || !c.skipped || !seen) {
+    c->runs = calloc(dirs.n + 1, sizeof *c->runs);
+    c->skipped = calloc(dirs.n + 1, sizeof *c->skipped);
+    if (!c->runs || !c->skipped || !seen) {
         free(seen);
         fs_an_paths_free(&dirs);
-        free_ctx(&c);
         return fs_fail(e, FS_ENOMEM, "out of memory");
     }
     for (size_t i = 0; i < dirs.n; i++) {
@@ -166,27 +162,99 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
                 seen[nseen++] = sb;
         }
         if (dup) {
-            fs_an_warn(&c, "%s: given more than once, read once", dirs.path[i]);
+            fs_an_warn(c, "%s: given more than once, read once", dirs.path[i]);
             continue;
         }
         fs_error fe;
-        fs_status s1 = fs_an_run_load(dirs.path[i], &c.runs[c.nruns], &fe);
+        fs_status s1 = fs_an_run_load(dirs.path[i], &c->runs[c->nruns], &fe);
         if (s1 == FS_OK) {
-            c.nruns++;
+            c->nruns++;
         } else if (s1 == FS_EINVAL && o->skip_bad) {
-            fs_an_warn(&c, "skipping %s", fe.msg);
-            c.skipped[c.nskipped++] = strdup(fe.msg);
+            fs_an_warn(c, "skipping %s", fe.msg);
+            c->skipped[c->nskipped++] = strdup(fe.msg);
         } else {
             *e = fe;
             st = s1;
             break;
         }
-        fs_an_progress(&c, "reading", i + 1, dirs.n);
+        fs_an_progress(c, "reading", i + 1, dirs.n);
     }
     fs_an_paths_free(&dirs);
     free(seen);
-    if (st == FS_OK && c.nruns == 0)
+    if (st == FS_OK && c->nruns == 0)
         st = fs_fail(e, FS_EINVAL, "no complete run directory to analyse");
+    return st;
+}
+
+/* The figures of every series, then h(t) of dense against needle starts
+ * where both exist at the same model, variant, L and ell. */
+static fs_status write_figures(ctx *c, fs_error *e)
+{
+    fs_status st = FS_OK;
+    size_t nfig = 6 * c->nser, done = 0;
+    char name[300];
+    for (size_t i = 0; st == FS_OK && i < c->nser; i++) {
+        series *s = &c->ser[i];
+        int any_bins = 0, any_tau = 0;
+        for (size_t k = 0; k < s->ng; k++) {
+            any_bins |= c->groups[s->g[k]].bins_ok;
+            any_tau |= c->groups[s->g[k]].tau_ok;
+        }
+        snprintf(name, sizeof name, "ht_%s", s->name);
+        st = fs_an_fig_ht(c, s, s->g, s->ng, name, 0, e);
+        s->fig_ht = st == FS_OK;
+        snprintf(name, sizeof name, "hinf_%s", s->name);
+        if (!st && (s->fig_hinf = isfinite(c->groups[s->g[0]].rel) || s->ng > 1))
+            st = fs_an_fig_hinf(c, s, name, e);
+        snprintf(name, sizeof name, "local_%s", s->name);
+        if (!st && (s->fig_local = s->nloc > 0))
+            st = fs_an_fig_local(c, s, name, e);
+        snprintf(name, sizeof name, "fm_%s", s->name);
+        if (!st && (s->fig_fm = any_bins))
+            st = fs_an_fig_fm(c, s, name, 0, e);
+        snprintf(name, sizeof name, "collapse_%s", s->name);
+        if (!st && (s->fig_col = any_bins && s->alpha_ok && (s->col_ok || s->tauinf_ok)))
+            st = fs_an_fig_fm(c, s, name, 1, e);
+        snprintf(name, sizeof name, "tau_%s", s->name);
+        if (!st && (s->fig_tau = any_tau || s->nloc > 0))
+            st = fs_an_fig_tau(c, s, name, e);
+        done += 6;
+        fs_an_progress(c, "figures", done, nfig);
+    }
+    for (size_t i = 0; st == FS_OK && i < c->ngroups; i++) {
+        const group *g = &c->groups[i];
+        if (strcmp(g->init, "dense"))
+            continue;
+        for (size_t j = 0; st == FS_OK && j < c->ngroups; j++) {
+            const group *h = &c->groups[j];
+            if (strcmp(h->init, "needle") || strcmp(h->model, g->model) ||
+                strcmp(h->variant, g->variant) || h->L != g->L || h->ell != g->ell)
+                continue;
+            size_t pair[2] = {i, j};
+            series tmp;
+            memset(&tmp, 0, sizeof tmp);
+            snprintf(tmp.label, sizeof tmp.label, "%s %s L = %lld ℓ = %lld", g->model, g->variant,
+                     (long long)g->L, (long long)g->ell);
+            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
+                     (long long)g->L, (long long)g->ell);
+            fs_an_sanitize(name);
+            st = fs_an_fig_ht(c, &tmp, pair, 2, name, 1, e);
+        }
+    }
+    return st;
+}
+
+fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_options *o,
+                        fs_error *e)
+{
+    ctx c;
+    memset(&c, 0, sizeof c);
+    c.o = o;
+    if (!o->out || !*o->out)
+        return fs_fail(e, FS_EINVAL, "--out: a report directory is required");
+    if (npaths == 0)
+        return fs_fail(e, FS_EINVAL, "no run directory given");
+    fs_status st = read_runs(&c, paths, npaths, e);
     if (st == FS_OK) {
         c.res = calloc(c.nruns, sizeof *c.res);
         if (!c.res)
@@ -200,8 +268,11 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
         st = fs_an_build_groups(&c, e);
     for (size_t i = 0; st == FS_OK && i < c.ngroups; i++)
         st = fs_an_analyse_group(&c, &c.groups[i], e);
-    for (size_t i = 0; st == FS_OK && i < c.nser; i++)
+    for (size_t i = 0; st == FS_OK && i < c.nser; i++) {
         fs_an_analyse_series(&c, &c.ser[i]);
+        fs_an_series_local(&c, &c.ser[i]);
+        fs_an_series_headline(&c, &c.ser[i]);
+    }
     if (st == FS_OK)
         st = fs_an_mkdirs(o->out, e);
     if (st == FS_OK && (size_t)snprintf(c.figdir, sizeof c.figdir, "%s/figures", o->out) >= sizeof c.figdir)
@@ -211,59 +282,8 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
     for (size_t i = 0; st == FS_OK && i < c.ngroups; i++)
         st = fs_an_write_group_files(&c, &c.groups[i], e);
     c.gnuplot_found = o->gnuplot && fs_plot_have_gnuplot();
-    size_t nfig = 0, done = 0;
-    for (size_t i = 0; i < c.nser; i++)
-        nfig += 5;
-    for (size_t i = 0; st == FS_OK && i < c.nser; i++) {
-        series *s = &c.ser[i];
-        int any_bins = 0, any_tau = 0;
-        for (size_t k = 0; k < s->ng; k++) {
-            any_bins |= c.groups[s->g[k]].bins_ok;
-            any_tau |= c.groups[s->g[k]].tau_ok;
-        }
-        char name[300];
-        snprintf(name, sizeof name, "ht_%s", s->name);
-        st = fs_an_fig_ht(&c, s, s->g, s->ng, name, 0, e);
-        s->fig_ht = st == FS_OK;
-        fs_an_progress(&c, "figures", ++done, nfig);
-        snprintf(name, sizeof name, "hinf_%s", s->name);
-        if (!st && (s->fig_hinf = isfinite(c.groups[s->g[0]].rel) || s->ng > 1))
-            st = fs_an_fig_hinf(&c, s, name, e);
-        fs_an_progress(&c, "figures", ++done, nfig);
-        snprintf(name, sizeof name, "fm_%s", s->name);
-        if (!st && (s->fig_fm = any_bins))
-            st = fs_an_fig_fm(&c, s, name, 0, e);
-        fs_an_progress(&c, "figures", ++done, nfig);
-        snprintf(name, sizeof name, "collapse_%s", s->name);
-        if (!st && (s->fig_col = any_bins && s->alpha_ok && (s->col_ok || s->tauinf_ok)))
-            st = fs_an_fig_fm(&c, s, name, 1, e);
-        fs_an_progress(&c, "figures", ++done, nfig);
-        snprintf(name, sizeof name, "tau_%s", s->name);
-        if (!st && (s->fig_tau = any_tau))
-            st = fs_an_fig_tau(&c, s, name, e);
-        fs_an_progress(&c, "figures", ++done, nfig);
-    }
-    for (size_t i = 0; st == FS_OK && i < c.ngroups; i++) {
-        const group *g = &c.groups[i];
-        if (strcmp(g->init, "dense"))
-            continue;
-        for (size_t j = 0; st == FS_OK && j < c.ngroups; j++) {
-            const group *h = &c.groups[j];
-            if (strcmp(h->init, "needle") || strcmp(h->model, g->model) ||
-                strcmp(h->variant, g->variant) || h->L != g->L || h->ell != g->ell)
-                continue;
-            size_t pair[2] = {i, j};
-            char name[300];
-            series tmp;
-            memset(&tmp, 0, sizeof tmp);
-            snprintf(tmp.label, sizeof tmp.label, "%s %s L = %lld ℓ = %lld", g->model, g->variant,
-                     (long long)g->L, (long long)g->ell);
-            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
-                     (long long)g->L, (long long)g->ell);
-            fs_an_sanitize(name);
-            st = fs_an_fig_ht(&c, &tmp, pair, 2, name, 1, e);
-        }
-    }
+    if (st == FS_OK)
+        st = write_figures(&c, e);
     for (size_t i = 0; st == FS_OK && o->snapshots && i < c.ngroups; i++)
         render_snapshots(&c, &c.groups[i], i);
     if (st == FS_OK)

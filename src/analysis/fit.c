@@ -353,9 +353,16 @@ fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
         k++;
     }
     fs_status st;
-    if (k < 3) {
+    if (hi < rule->m_min) {
+        /* the rule's upper end lies below its lower end: say so rather than
+         * print the range backwards */
         st = fs_fail(e, FS_EINVAL,
-                     "dust range m = %g..%g holds %zu bins with fragments (need >= 3); "
+                     "no dust range (its upper end %.3g lies below its lower end %g; "
+                     "the chunk peak is at m = %.3g); widen it with --dust-min/--dust-frac/--dust-max",
+                     hi, rule->m_min, out->m_peak);
+    } else if (k < 3) {
+        st = fs_fail(e, FS_EINVAL,
+                     "dust range m = %g..%.3g holds %zu bins with fragments (need >= 3); "
                      "widen it with --dust-min/--dust-frac/--dust-max",
                      rule->m_min, hi, k);
     } else {

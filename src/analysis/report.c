@@ -1,10 +1,23 @@
-/* report.c: the text outputs of a report: report.md, summary.csv,
+/* report.c: the tables of a report: summary.csv (headline numbers first),
  * groups.csv, and per group h.csv, fit.csv, runs.csv, fragments.csv, fm.csv. */
 #include "an_internal.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+static void csv_num(FILE *f, double v)
+{
+    fprintf(f, ",%.10g", v);
+}
+
+/* A text field: commas would split it, so they become semicolons. */
+static void csv_text(FILE *f, const char *s)
+{
+    fputc(',', f);
+    for (; *s; s++)
+        fputc(*s == ',' || *s == '\n' ? ';' : *s, f);
+}
 
 fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e)
 {
@@ -39,9 +52,14 @@ fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e)
     fprintf(f, "t_s_seeds,%.10g,%.10g,mean of the seeds' fits; error: scatter between seeds\n", g->ts, g->ts_err);
     fprintf(f, "h_steady/h0,%.10g,%.10g,mean h over t >= steady-from\n", g->srel, g->srel_err);
     fprintf(f, "mean_mass,%.10g,%.10g,mean fragment mass over the steady state\n", g->mbar, g->mbar_err);
-    fprintf(f, "tau,%.10g,%.10g,power-law fit over m = %g..%g (peak of m^2 f at %g)\n",
-            g->tau_ok ? g->tau.tau : NAN, g->tau_ok ? g->tau.tau_err : NAN, g->tau.m_lo, g->tau.m_hi,
-            g->tau.m_peak);
+    if (g->tau_ok) {
+        fprintf(f, "tau,%.10g,%.10g,power-law fit over m = %g..%g (peak of m^2 f at %g)\n",
+                g->tau.tau, g->tau.tau_err, g->tau.m_lo, g->tau.m_hi, g->tau.m_peak);
+    } else {
+        fprintf(f, "tau,nan,nan");
+        csv_text(f, g->tau_note);
+        fputc('\n', f);
+    }
     if ((st = fs_an_close_out(f, dir, "fit.csv", e)))
         return st;
 
@@ -77,19 +95,57 @@ fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e)
     return fs_an_close_out(f, dir, "fm.csv", e);
 }
 
-static void fmt_pm(char *buf, size_t n, double v, double err)
+/* Words for the verdicts of a series: NAME_far (> 2 sigma from the chapter)
+ * NAME_few (fewer than three ell) and NAME_two_points (an extrapolation
+ * through two points), space separated. */
+static void csv_flags(FILE *f, const series *s)
 {
-    if (!isfinite(v))
-        snprintf(buf, n, "—");
-    else if (!isfinite(err))
-        snprintf(buf, n, "%.4f", v);
-    else
-        snprintf(buf, n, "%.4f ± %.4f", v, err);
+    const headline *h[4] = {&s->h_alpha, &s->h_df, &s->h_tau, &s->h_rel};
+    const char *nm[4] = {"alpha", "d_f", "tau", "relation"};
+    int any = 0;
+    fputc(',', f);
+    for (int k = 0; k < 4; k++) {
+        if (h[k]->verdict.far)
+            fprintf(f, "%s%s_far", any++ ? " " : "", nm[k]);
+        if (h[k]->verdict.few)
+            fprintf(f, "%s%s_few", any++ ? " " : "", nm[k]);
+        if (h[k]->two)
+            fprintf(f, "%s%s_two_points", any++ ? " " : "", nm[k]);
+    }
 }
 
-static void csv_num(FILE *f, double v)
+/* The headline columns, then every other estimator, labelled. */
+static void summary_row(FILE *f, const series *s, const chapter *ch)
 {
-    fprintf(f, ",%.10g", v);
+    fprintf(f, "%s,%s,%s,%lld,%d", s->model, s->variant, fs_an_init_label(s->init), (long long)s->L, s->D);
+    const headline *h[4] = {&s->h_alpha, &s->h_df, &s->h_tau, &s->h_rel};
+    for (int k = 0; k < 4; k++) {
+        csv_num(f, h[k]->v);
+        csv_num(f, h[k]->err);
+    }
+    for (int k = 0; k < 4; k++)
+        csv_num(f, h[k]->verdict.z);
+    fprintf(f, ",%d,%d", s->h_alpha.n_ell, s->h_tau.n_ell);
+    csv_flags(f, s);
+    csv_text(f, s->h_alpha.source);
+    csv_text(f, s->h_tau.source);
+    fprintf(f, ",%zu,%zu", s->ng, s->nruns);
+    const double v[] = {
+        s->alpha, s->alpha_err, s->df, s->df_err, s->alpha_s, s->alpha_s_err,
+        s->ts_ok ? s->tsfit.c1 : NAN, s->ts_ok ? s->tsfit.c1_err : NAN,
+        s->ts_ok ? s->tsfit.c0 : NAN, s->ts_ok ? s->tsfit.c0_err : NAN,
+        s->tau_inf, s->tau_inf_err, s->beta, s->beta_err, s->tau_mom, s->tau_mom_err,
+        s->col.tau, s->col.tau_err, s->rel_fit, s->rel_fit_err, s->rel_col, s->rel_col_err,
+        s->beta, s->beta_err,   /* d_f (2 - tau_mom) = beta by construction */
+        s->cr_ok ? s->crfit.c1 : NAN, s->cr_ok ? s->crfit.c1_err : NAN,
+        s->x_alpha.value, s->x_alpha.value_err, s->x_beta.value, s->x_beta.value_err,
+        s->x_taumom.value, s->x_taumom.value_err, s->x_taufit.value, s->x_taufit.value_err,
+        ch ? ch->alpha : NAN, ch ? ch->alpha_err : NAN, ch ? ch->df : NAN, ch ? ch->df_err : NAN,
+        ch ? ch->tau : NAN, ch ? ch->tau_err : NAN, ch ? ch->rel : NAN,
+    };
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
+        csv_num(f, v[k]);
+    fprintf(f, ",%zu,%lld,%lld\n", s->nloc, (long long)s->fit_lo, (long long)s->fit_hi);
 }
 
 fs_status fs_an_write_summary(ctx *c, fs_error *e)
@@ -98,50 +154,20 @@ fs_status fs_an_write_summary(ctx *c, fs_error *e)
     FILE *f = fs_an_open_out(c->o->out, "summary.csv", e, &st);
     if (!f)
         return st;
-    fprintf(f, "model,variant,init,L,D,n_ell,n_runs,alpha,alpha_err,df,df_err,alpha_steady,"
+    fprintf(f, "model,variant,init,L,D,alpha,alpha_err,d_f,d_f_err,tau,tau_err,relation,relation_err,"
+               "alpha_sigma,d_f_sigma,tau_sigma,relation_sigma,alpha_n_ell,tau_n_ell,flags,"
+               "alpha_source,tau_source,n_ell,n_runs,"
+               "alpha_fit,alpha_fit_err,df_fit,df_fit_err,alpha_steady,"
                "alpha_steady_err,ts_slope,ts_slope_err,ts_intercept,ts_intercept_err,tau_inf,"
                "tau_inf_err,beta,beta_err,tau_mom,tau_mom_err,tau_col,tau_col_err,relation_fit,"
                "relation_fit_err,relation_col,relation_col_err,relation_mom,relation_mom_err,"
+               "alpha_chapter_range,alpha_chapter_range_err,alpha_local_inf,alpha_local_inf_err,"
+               "beta_local_inf,beta_local_inf_err,tau_mom_local_inf,tau_mom_local_inf_err,"
+               "tau_fit_local_inf,tau_fit_local_inf_err,"
                "chapter_alpha,chapter_alpha_err,chapter_df,chapter_df_err,chapter_tau,"
-               "chapter_tau_err,chapter_relation,fit_ell_min,fit_ell_max\n");
-    for (size_t i = 0; i < c->nser; i++) {
-        const series *s = &c->ser[i];
-        const chapter *ch = fs_an_chapter_for(s->model, s->variant);
-        fprintf(f, "%s,%s,%s,%lld,%d,%zu,%zu", s->model, s->variant, fs_an_init_label(s->init), (long long)s->L,
-                s->D, s->ng, s->nruns);
-        csv_num(f, s->alpha);
-        csv_num(f, s->alpha_err);
-        csv_num(f, s->df);
-        csv_num(f, s->df_err);
-        csv_num(f, s->alpha_s);
-        csv_num(f, s->alpha_s_err);
-        csv_num(f, s->ts_ok ? s->tsfit.c1 : NAN);
-        csv_num(f, s->ts_ok ? s->tsfit.c1_err : NAN);
-        csv_num(f, s->ts_ok ? s->tsfit.c0 : NAN);
-        csv_num(f, s->ts_ok ? s->tsfit.c0_err : NAN);
-        csv_num(f, s->tau_inf);
-        csv_num(f, s->tau_inf_err);
-        csv_num(f, s->beta);
-        csv_num(f, s->beta_err);
-        csv_num(f, s->tau_mom);
-        csv_num(f, s->tau_mom_err);
-        csv_num(f, s->col.tau);
-        csv_num(f, s->col.tau_err);
-        csv_num(f, s->rel_fit);
-        csv_num(f, s->rel_fit_err);
-        csv_num(f, s->rel_col);
-        csv_num(f, s->rel_col_err);
-        csv_num(f, s->beta);   /* d_f (2 - tau_mom) = beta by construction */
-        csv_num(f, s->beta_err);
-        csv_num(f, ch ? ch->alpha : NAN);
-        csv_num(f, ch ? ch->alpha_err : NAN);
-        csv_num(f, ch ? ch->df : NAN);
-        csv_num(f, ch ? ch->df_err : NAN);
-        csv_num(f, ch ? ch->tau : NAN);
-        csv_num(f, ch ? ch->tau_err : NAN);
-        csv_num(f, ch ? ch->rel : NAN);
-        fprintf(f, ",%lld,%lld\n", (long long)s->fit_lo, (long long)s->fit_hi);
-    }
+               "chapter_tau_err,chapter_relation,n_local,fit_ell_min,fit_ell_max\n");
+    for (size_t i = 0; i < c->nser; i++)
+        summary_row(f, &c->ser[i], fs_an_chapter_for(c->ser[i].model, c->ser[i].variant));
     if ((st = fs_an_close_out(f, c->o->out, "summary.csv", e)))
         return st;
 
@@ -174,185 +200,4 @@ fs_status fs_an_write_summary(ctx *c, fs_error *e)
         fprintf(f, ",groups/%s\n", g->name);
     }
     return fs_an_close_out(f, c->o->out, "groups.csv", e);
-}
-
-static void md_fig(FILE *f, const ctx *c, const char *name, const char *caption)
-{
-    fprintf(f, "![%s](figures/%s.png)\n\n*%s.* Script `figures/%s.gp`, data `figures/%s.dat`, "
-               "vector image `figures/%s.svg`%s.\n\n",
-            caption, name, caption, name, name, name, c->gnuplot_found ? "" : " (made when gnuplot runs)");
-}
-
-fs_status fs_an_write_report(ctx *c, fs_error *e)
-{
-    fs_status st;
-    FILE *f = fs_an_open_out(c->o->out, "report.md", e, &st);
-    if (!f)
-        return st;
-    fprintf(f, "# fragsed analysis report\n\n");
-    fprintf(f, "%zu run directories in %zu groups (model, variant, init, L, ℓ) and %zu series "
-               "(model, variant, init, L). Runs of different L are never pooled: h∞/h0 at fixed ℓ "
-               "depends on L through finite-size effects.\n\n", c->nruns, c->ngroups, c->nser);
-    if (c->nskipped) {
-        fprintf(f, "Skipped (bad or incomplete, `--skip-bad`):\n\n");
-        for (size_t i = 0; i < c->nskipped; i++)
-            fprintf(f, "- %s\n", c->skipped[i]);
-        fprintf(f, "\n");
-    }
-    if (!c->gnuplot_found)
-        fprintf(f, "> **gnuplot was %s**, so the figures below are not drawn yet. Their data and "
-                   "scripts are in `figures/`; install gnuplot (Debian: `apt-get install gnuplot-nox`) and "
-                   "run `cd figures && for s in *.gp; do gnuplot \"$s\"; done` to make the PNG and SVG files.\n\n",
-                c->o->gnuplot ? "not found" : "not run (--no-gnuplot)");
-    else if (c->gnuplot_failed)
-        fprintf(f, "> gnuplot failed on at least one figure: %s\n\n", c->gnuplot_msg);
-
-    fprintf(f, "## Exponents: this project and the chapter (MODEL.md §9)\n\n");
-    fprintf(f, "| series | L | runs | ℓ values | α | d_f = D − α | τ_fit (ℓ→∞) | τ_mom | τ_col | "
-               "d_f(2 − τ_fit) | d_f(2 − τ_col) | β = d_f(2 − τ_mom) |\n");
-    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    char a[64], b[64], t1[64], t2[64], t3[64], r1[64], r2[64], r3[64];
-    for (size_t i = 0; i < c->nser; i++) {
-        const series *s = &c->ser[i];
-        fmt_pm(a, sizeof a, s->alpha, s->alpha_err);
-        fmt_pm(b, sizeof b, s->df, s->df_err);
-        fmt_pm(t1, sizeof t1, s->tau_inf, s->tau_inf_err);
-        fmt_pm(t2, sizeof t2, s->tau_mom, s->tau_mom_err);
-        fmt_pm(t3, sizeof t3, s->col.tau, s->col.tau_err);
-        fmt_pm(r1, sizeof r1, s->rel_fit, s->rel_fit_err);
-        fmt_pm(r2, sizeof r2, s->rel_col, s->rel_col_err);
-        fmt_pm(r3, sizeof r3, s->beta, s->beta_err);
-        fprintf(f, "| %s | %lld | %zu | ", s->name, (long long)s->L, s->nruns);
-        for (size_t k = 0; k < s->ng; k++) {
-            int64_t l = c->groups[s->g[k]].ell;
-            /* ell left out of the fits (--ell-min/--ell-max) in parentheses */
-            fprintf(f, fs_an_in_fit_range(c->o, l) ? "%s%lld" : "%s(%lld)", k ? ", " : "", (long long)l);
-        }
-        fprintf(f, " | %s | %s | %s | %s | %s | %s | %s | %s |\n", a, b, t1, t2, t3, r1, r2, r3);
-        const chapter *ch = fs_an_chapter_for(s->model, s->variant);
-        if (ch) {
-            fmt_pm(a, sizeof a, ch->alpha, ch->alpha_err);
-            fmt_pm(b, sizeof b, ch->df, ch->df_err);
-            fmt_pm(t1, sizeof t1, ch->tau, ch->tau_err);
-            fprintf(f, "| *chapter: %s %s* | | | | %s | %s | %s | | | %s | | |\n", ch->model, ch->variant, a, b,
-                    t1, isfinite(ch->rel) ? (snprintf(r1, sizeof r1, "%.2f", ch->rel), r1) : "(relation fails)");
-        }
-    }
-    fprintf(f, "\nErrors are one standard error. α and d_f come from the weighted log–log fit of "
-               "h∞/h0 versus ℓ, the weights from the scatter of h∞ between seeds (the fit error when a "
-               "group has one seed). τ_fit is the power-law fit of the dust range of f(m) at each ℓ, "
-               "extrapolated linearly in 1/ℓ. τ_mom = 2 − β/d_f with m̄ ∝ ℓ^β. τ_col is the τ that best "
-               "collapses m^τ f(m) versus m/ℓ^(d_f). The chapter's τ is the ℓ→∞ extrapolation "
-               "(off-lattice 3D) or its Table 1 value. See `docs/analysis.md` for the rules.\n\n");
-    if (c->o->ell_min > 0 || c->o->ell_max > 0) {
-        char rng[128];
-        if (c->o->ell_min > 0 && c->o->ell_max > 0)
-            snprintf(rng, sizeof rng, "%lld ≤ ℓ ≤ %lld", (long long)c->o->ell_min, (long long)c->o->ell_max);
-        else if (c->o->ell_min > 0)
-            snprintf(rng, sizeof rng, "ℓ ≥ %lld", (long long)c->o->ell_min);
-        else
-            snprintf(rng, sizeof rng, "ℓ ≤ %lld", (long long)c->o->ell_max);
-        fprintf(f, "Fits over ℓ (α, t_s, β, τ extrapolation, collapse) use only %s "
-                   "(--ell-min/--ell-max); values of ℓ left out are in parentheses.\n\n", rng);
-    }
-    fprintf(f, "Dust range rule: bins with centre m from %g up to %s.\n\n", c->o->dust.m_min,
-            c->o->dust.m_max > 0 ? "the given --dust-max" : "--dust-frac × the position of the maximum of m² f(m) (the chunk peak / cutoff)");
-    if (c->o->dust.m_max > 0)
-        fprintf(f, "(--dust-max = %g)\n\n", c->o->dust.m_max);
-    else
-        fprintf(f, "(--dust-frac = %g)\n\n", c->o->dust.frac);
-
-    for (size_t i = 0; i < c->nser; i++) {
-        const series *s = &c->ser[i];
-        char name[300];
-        fprintf(f, "## %s\n\n", s->name);
-        if (s->notes[0])
-            fprintf(f, "Notes: %s\n\n", s->notes);
-        fprintf(f, "| L | ℓ | N | runs | h∞/h0 (fit) | h/h0 (steady mean) | t_s | τ(ℓ) | dust range | m̄ |\n");
-        fprintf(f, "|---|---|---|---|---|---|---|---|---|---|\n");
-        for (size_t k = 0; k < s->ng; k++) {
-            const group *g = &c->groups[s->g[k]];
-            fmt_pm(a, sizeof a, g->rel, g->rel_err);
-            fmt_pm(b, sizeof b, g->srel, g->srel_err);
-            fmt_pm(t1, sizeof t1, g->ts, g->ts_err);
-            fmt_pm(t2, sizeof t2, g->tau_ok ? g->tau.tau : NAN, g->tau.tau_err);
-            fmt_pm(t3, sizeof t3, g->mbar, g->mbar_err);
-            if (g->N_min == g->N_max)
-                fprintf(f, "| %lld | %lld | %lld | %zu | %s | %s | %s | %s | ", (long long)g->L, (long long)g->ell,
-                        (long long)g->N_min, g->nrun, a, b, t1, t2);
-            else
-                fprintf(f, "| %lld | %lld | %lld–%lld | %zu | %s | %s | %s | %s | ", (long long)g->L,
-                        (long long)g->ell, (long long)g->N_min, (long long)g->N_max, g->nrun, a, b, t1, t2);
-            if (g->tau_ok)
-                fprintf(f, "%g–%g (%zu bins) | %s |\n", g->tau.m_lo, g->tau.m_hi, g->tau.nbins, t3);
-            else
-                fprintf(f, "%s | %s |\n", g->tau_note, t3);
-        }
-        fprintf(f, "\n");
-        if (s->ts_ok)
-            fprintf(f, "t_s = (%.4g ± %.3g) + (%.4g ± %.3g) ℓ.\n\n", s->tsfit.c0, s->tsfit.c0_err,
-                    s->tsfit.c1, s->tsfit.c1_err);
-        if (s->alphas_ok)
-            fprintf(f, "Check: α from the steady-state mean heights = %.4f ± %.4f.\n\n", s->alpha_s,
-                    s->alpha_s_err);
-        snprintf(name, sizeof name, "ht_%s", s->name);
-        if (s->fig_ht)
-            md_fig(f, c, name, "h(t) for each ℓ (points: mean over seeds) with the fitted relaxation");
-        snprintf(name, sizeof name, "hinf_%s", s->name);
-        if (s->fig_hinf)
-            md_fig(f, c, name, "h∞/h0 versus ℓ (log–log) with the fit; inset: t_s versus ℓ with a linear fit");
-        snprintf(name, sizeof name, "fm_%s", s->name);
-        if (s->fig_fm)
-            md_fig(f, c, name, "fragment-size distribution f(m), logarithmic bins");
-        snprintf(name, sizeof name, "collapse_%s", s->name);
-        if (s->fig_col)
-            md_fig(f, c, name, "data collapse m^τ f(m) versus m/ℓ^(d_f), τ = τ_col (τ_fit∞ when there is no τ_col)");
-        snprintf(name, sizeof name, "tau_%s", s->name);
-        if (s->fig_tau)
-            md_fig(f, c, name, "τ(ℓ) versus 1/ℓ with the linear extrapolation and the other estimators");
-        for (size_t k = 0; k < s->ng; k++) {
-            const group *g = &c->groups[s->g[k]];
-            if (g->snap_first[0] || g->snap_last[0]) {
-                fprintf(f, "Snapshots, ℓ = %lld (seed %lld):", (long long)g->ell,
-                        (long long)c->runs[g->run[0]].seed);
-                if (g->snap_first[0])
-                    fprintf(f, " first ![first](%s)", g->snap_first);
-                if (g->snap_last[0])
-                    fprintf(f, " last ![last](%s)", g->snap_last);
-                fprintf(f, "\n\n");
-            }
-        }
-    }
-    /* dense versus needle */
-    int any = 0;
-    for (size_t i = 0; i < c->ngroups; i++) {
-        const group *g = &c->groups[i];
-        if (strcmp(g->init, "dense"))
-            continue;
-        for (size_t j = 0; j < c->ngroups; j++) {
-            const group *h = &c->groups[j];
-            if (strcmp(h->init, "needle") || strcmp(h->model, g->model) || strcmp(h->variant, g->variant) ||
-                h->L != g->L || h->ell != g->ell)
-                continue;
-            if (!any)
-                fprintf(f, "## dense versus needle\n\n");
-            any = 1;
-            char name[300];
-            snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
-                     (long long)g->L, (long long)g->ell);
-            fs_an_sanitize(name);
-            fmt_pm(a, sizeof a, g->rel, g->rel_err);
-            fmt_pm(b, sizeof b, h->rel, h->rel_err);
-            fprintf(f, "%s %s, L = %lld, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n", g->model,
-                    g->variant, (long long)g->L, (long long)g->ell, a, b);
-            md_fig(f, c, name, "h(t) from a dense and from a needle start");
-        }
-    }
-    fprintf(f, "## Files\n\n"
-               "- `summary.csv`: one row per series (model, variant, init, L): exponents with errors and the chapter's values.\n"
-               "- `groups.csv`: one row per group (model, variant, init, L, ℓ): h∞/h0, t_s, τ(ℓ), m̄.\n"
-               "- `groups/NAME/`: `h.csv` (seed-averaged h(t) and the fit), `fit.csv` (fit parameters), "
-               "`runs.csv` (each seed), `fragments.csv` (pooled histogram), `fm.csv` (logarithmic bins), snapshots.\n"
-               "- `figures/`: for each figure a `.gp` script, its `.dat` data and (with gnuplot) `.png` and `.svg`.\n");
-    return fs_an_close_out(f, c->o->out, "report.md", e);
 }

@@ -7,13 +7,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* MODEL.md §9 (the chapter's Table 1 and text). */
+/* MODEL.md §9 (the chapter's Table 1 and text).  The alpha ranges: the
+ * chapter's 3D off-lattice figures (h(t), f(m)) show ell = 4, 8, 16, 32 at
+ * L = 128; for the 3D lattice it states none, and its 0.876 is the 8 -> 16
+ * slope (MODEL.md §9, "Curvature"); for the 2D models it states none. */
 static const chapter chapter_values[] = {
-    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02},
-    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02},
-    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97},
-    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00},
-    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN},
+    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02, 4, 32, 128,
+     "the chapter's figures: ℓ = 4…32 at L = 128"},
+    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02, 8, 16, 0,
+     "MODEL.md §9: the chapter's 0.876 is the 8→16 slope"},
+    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97, 0, 0, 0, NULL},
+    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00, 0, 0, 0, NULL},
+    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN, 0, 0, 0, NULL},
 };
 
 const chapter *fs_an_chapter_for(const char *model, const char *variant)
@@ -71,7 +76,9 @@ static size_t series_points(const ctx *c, const series *s, enum series_quantity 
             ok = g->srel > 0, v = g->srel, err = g->srel_err;
             break;
         case Q_TS:
-            ok = g->nfit > 0, v = g->ts, err = g->ts_err;
+            /* an unresolved t_s (below a cycle, or an error above the
+             * value) would only pull the line about */
+            ok = g->nfit > 0 && fs_an_ts_resolved(g->ts, g->ts_err), v = g->ts, err = g->ts_err;
             break;
         default:
             ok = g->mbar > 0, v = g->mbar, err = g->mbar_err;
@@ -90,6 +97,36 @@ static size_t series_points(const ctx *c, const series *s, enum series_quantity 
         k++;
     }
     return k;
+}
+
+/* tau_col over the groups in the fit range that have bins. */
+static void series_collapse(ctx *c, series *s)
+{
+    size_t n = s->ng;
+    if (s->alpha_ok) {
+        const fs_an_bins **b = calloc(n, sizeof *b);
+        double *ell = calloc(n, sizeof *ell);
+        size_t nb = 0;
+        for (size_t i = 0; b && ell && i < n; i++) {
+            const group *g = &c->groups[s->g[i]];
+            if (!fs_an_in_fit_range(c->o, g->ell))
+                continue;
+            if (g->bins_ok) {
+                b[nb] = &g->bins;
+                ell[nb] = (double)g->ell;
+                nb++;
+            }
+        }
+        fs_error e;
+        if (b && ell && nb >= 2 &&
+            fs_an_collapse_tau(b, ell, nb, s->df, c->o->dust.m_min, 10, &s->col, &e) == FS_OK)
+            s->col_ok = 1;
+        else
+            fs_an_note(s->notes, sizeof s->notes, "no collapse: %s; ",
+                 nb < 2 ? "needs >= 2 values of ell" : e.msg);
+        free(b);
+        free(ell);
+    }
 }
 
 void fs_an_analyse_series(ctx *c, series *s)
@@ -171,31 +208,7 @@ void fs_an_analyse_series(ctx *c, series *s)
     } else {
         fs_an_note(s->notes, sizeof s->notes, "tau extrapolation needs >= 2 values of ell with a tau fit; ");
     }
-    /* tau_col */
-    if (s->alpha_ok) {
-        const fs_an_bins **b = calloc(n, sizeof *b);
-        double *ell = calloc(n, sizeof *ell);
-        size_t nb = 0;
-        for (size_t i = 0; b && ell && i < n; i++) {
-            const group *g = &c->groups[s->g[i]];
-            if (!fs_an_in_fit_range(c->o, g->ell))
-                continue;
-            if (g->bins_ok) {
-                b[nb] = &g->bins;
-                ell[nb] = (double)g->ell;
-                nb++;
-            }
-        }
-        fs_error e;
-        if (b && ell && nb >= 2 &&
-            fs_an_collapse_tau(b, ell, nb, s->df, c->o->dust.m_min, 10, &s->col, &e) == FS_OK)
-            s->col_ok = 1;
-        else
-            fs_an_note(s->notes, sizeof s->notes, "no collapse: %s; ",
-                 nb < 2 ? "needs >= 2 values of ell" : e.msg);
-        free(b);
-        free(ell);
-    }
+    series_collapse(c, s);
     if (s->alpha_ok && s->tauinf_ok) {
         s->rel_fit = s->df * (2 - s->tau_inf);
         s->rel_fit_err = sqrt(pow((2 - s->tau_inf) * s->df_err, 2) + pow(s->df * s->tau_inf_err, 2));

@@ -96,6 +96,24 @@ static int num(const char *opt, const char *s, double lo, double hi, int lo_open
     return 1;
 }
 
+/* The command line, for the report's provenance (arguments with a space
+ * or a quote are quoted); NULL when out of memory. */
+static char *command_line(int argc, char **argv)
+{
+    size_t clen = 16;
+    for (int i = 0; i < argc; i++)
+        clen += 3 * strlen(argv[i]) + 3;
+    char *cmd = malloc(clen);
+    if (!cmd)
+        return NULL;
+    size_t k = (size_t)snprintf(cmd, clen, "fragsed");
+    for (int i = 0; i < argc; i++) {
+        int q = strpbrk(argv[i], " \t'\"") != NULL || !argv[i][0];
+        k += (size_t)snprintf(cmd + k, clen - k, q ? " '%s'" : " %s", argv[i]);
+    }
+    return cmd;
+}
+
 int fs_cmd_analyze(int argc, char **argv)
 {
     fs_an_options o;
@@ -221,7 +239,10 @@ int fs_cmd_analyze(int argc, char **argv)
     o.ctx = &p;
     fs_error e;
     e.msg[0] = '\0';
+    char *cmd = command_line(argc, argv);
+    o.command = cmd;
     fs_status st = fs_an_analyze(dirs, nd, &o, &e);
+    free(cmd);
     free(dirs);
     if (st != FS_OK) {
         fprintf(stderr, "%sfragsed analyze: %s\n", p.tty && !p.quiet ? "\n" : "", e.msg);

@@ -45,6 +45,9 @@ for ell in 4 8 16; do
     done
 done
 "$bin" analyze runs/series --out report --no-gnuplot --no-snapshots --quiet >/dev/null
+# report.md names the version and commit that made it (provenance); that line
+# changes with every commit, so it is left out of the hash.
+sed -i '/^- fragsed version /d' report/report.md
 
 dep() { # name, then options
     local name=$1

@@ -743,7 +743,7 @@ static void test_analyze_synthetic(void **state)
     double alpha = csv_get(p, "lattice2d", "alpha"), aerr = csv_get(p, "lattice2d", "alpha_err");
     assert_true(fabs(alpha - 0.4) < 3 * aerr);
     assert_true(aerr > 0 && aerr < 0.02);
-    assert_true(fabs(csv_get(p, "lattice2d", "df") - 1.6) < 3 * aerr);
+    assert_true(fabs(csv_get(p, "lattice2d", "d_f") - 1.6) < 3 * aerr);
     double tss = csv_get(p, "lattice2d", "ts_slope"), tse = csv_get(p, "lattice2d", "ts_slope_err");
     assert_true(fabs(tss - 0.5) < 3 * tse);
     double ti = csv_get(p, "lattice2d", "tau_inf"), tie = csv_get(p, "lattice2d", "tau_inf_err");
@@ -799,7 +799,18 @@ static void test_analyze_synthetic(void **state)
     text[n] = 0;
     fclose(f);
     assert_non_null(strstr(text, "broken"));
-    assert_non_null(strstr(text, "| *chapter: lattice2d standard*"));
+    /* the headline table, with the chapter's value and a verdict beside each
+     * number, comes before the other estimators */
+    const char *head = strstr(text, "## Headline numbers"), *rest = strstr(text, "## Every estimator");
+    assert_non_null(head);
+    assert_non_null(rest);
+    assert_true(head < rest);
+    assert_non_null(strstr(text, "| lattice2d_standard_dense_L256 | α | "));
+    assert_non_null(strstr(text, "| 0.3980 ± 0.0050 | "));
+    assert_non_null(strstr(text, "σ from the chapter"));
+    assert_null(strstr(text, "nan ±"));
+    assert_null(strstr(text, "± nan"));
+    assert_null(strstr(text, "| nan"));
     /* counts conserved: pooled fm.csv counts = the seeds' fragments.csv sums */
     double sum_seeds = 0, sum_bins = 0;
     for (int64_t seed = 1; seed <= 3; seed++) {
@@ -902,7 +913,7 @@ static void test_analyze_two_L(void **state)
         assert_true(ae[j] > 0 && ae[j] < 0.02);
         if (!(fabs(a[j] - alpha_true[j]) < 3 * ae[j]))
             fail_msg("L = %s: alpha = %g +- %g, expected %g", lv, a[j], ae[j], alpha_true[j]);
-        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "df") - (2 - alpha_true[j])) < 3 * ae[j]);
+        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "d_f") - (2 - alpha_true[j])) < 3 * ae[j]);
     }
     print_message("two L: alpha = %.4f +- %.4f at L = 256 (true 0.4), %.4f +- %.4f at L = 512 (true 0.3)\n",
                   a[0], ae[0], a[1], ae[1]);
