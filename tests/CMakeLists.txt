@@ -27,7 +27,7 @@ endfunction()
 set(FS_UNIT_TESTS test_assert test_rng test_rotation test_fragment test_settle test_run
     test_offlattice test_dust test_sdd3 test_sdd2 test_sweep)
 if(FS_HAVE_ANALYSIS)
-  list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
+  list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
 endif()
 foreach(t ${FS_UNIT_TESTS})
   fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.c)

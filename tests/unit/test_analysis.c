@@ -958,6 +958,72 @@ static void test_analyze_two_L(void **state)
     free(root);
 }
 
+/* Read a whole file into a static buffer (report.md, a figure script). */
+static const char *slurp_file(const char *path)
+{
+    static char text[1 << 20];
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    text[n] = 0;
+    fclose(f);
+    return text;
+}
+
+/* Unresolved quantities say so in words: a series of one ell whose h(t)
+ * relaxes within a cycle gives "only one ℓ" and "t_s < 1 cycle" in
+ * report.md, in the figure titles and in the flags of summary.csv, and
+ * never "nan ± nan". */
+static void test_analyze_unresolved(void **state)
+{
+    (void)state;
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 17);
+    char camp[4200], dir[4300], rep[4200], p[4300];
+    PATHF(camp, "%s/campaign", root);
+    assert_int_equal(mkdir(camp, 0755), 0);
+    for (int64_t seed = 1; seed <= 2; seed++) {
+        struct synth s;
+        default_synth(&s);
+        s.seed = seed;
+        s.ts = 0.2;
+        s.write_xyz = 0;
+        PATHF(dir, "%s/s%lld", camp, (long long)seed);
+        write_run(dir, &s, r);
+    }
+    PATHF(rep, "%s/report", root);
+    setenv("FRAGSED_GNUPLOT", "none", 1);
+    fs_an_options o;
+    fs_an_options_default(&o);
+    o.out = rep;
+    o.snapshots = 0;
+    const char *paths[1] = {camp};
+    fs_error e;
+    assert_int_equal(fs_an_analyze(paths, 1, &o, &e), FS_OK);
+    unsetenv("FRAGSED_GNUPLOT");
+    PATHF(p, "%s/report.md", rep);
+    const char *text = slurp_file(p);
+    assert_non_null(strstr(text, "| α | only one ℓ |"));
+    assert_non_null(strstr(text, "not determined; only one ℓ"));
+    assert_non_null(strstr(text, "| t_s < 1 cycle |"));
+    assert_non_null(strstr(text, "Local exponents: only one ℓ."));
+    assert_null(strstr(text, "nan ±"));
+    assert_null(strstr(text, "± nan"));
+    assert_null(strstr(text, "e+"));
+    PATHF(p, "%s/figures/hinf_lattice2d_standard_dense_L256.gp", rep);
+    text = slurp_file(p);
+    assert_non_null(strstr(text, "α: only one ℓ"));
+    assert_null(strstr(text, "nan"));
+    PATHF(p, "%s/summary.csv", rep);
+    text = slurp_file(p);
+    assert_non_null(strstr(text, "alpha_few"));
+    assert_non_null(strstr(text, "tau_few"));
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
 /* Without gnuplot (FRAGSED_GNUPLOT=none) the data and scripts are still
  * written, no picture is, and report.md says how to make them.  Also
  * exercises --ell-min. */
@@ -1135,6 +1201,7 @@ int main(void)
         cmocka_unit_test(test_analyze_synthetic),
         cmocka_unit_test(test_analyze_two_L),
         cmocka_unit_test(test_analyze_no_gnuplot),
+        cmocka_unit_test(test_analyze_unresolved),
         cmocka_unit_test(test_analyze_real_runs),
         cmocka_unit_test(test_command_errors),
     };
