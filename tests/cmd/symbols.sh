@@ -6,8 +6,9 @@
 set -euo pipefail
 lib=$1
 # (names starting with a dot are made by the compiler itself, e.g. clang's
-# OpenMP reduction locks)
-names=$(nm -g --defined-only "$lib" | awk 'NF == 3 && $3 !~ /^\./ { print $3 }' | sort -u)
+# OpenMP reduction locks; so are AddressSanitizer's one-definition-rule
+# indicators, __odr_asan.NAME, one per exported global in the sanitizer build)
+names=$(nm -g --defined-only "$lib" | awk 'NF == 3 && $3 !~ /^\./ && $3 !~ /^__odr_asan\./ { print $3 }' | sort -u)
 if [ -z "$names" ]; then
     echo "symbols: no exported symbols found in $lib (nm failed?)" >&2
     exit 1
