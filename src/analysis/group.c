@@ -129,10 +129,9 @@ static fs_status pool_fragments(ctx *c, group *g, fs_error *e)
     return FS_OK;
 }
 
-fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
+/* Mean h(t) over the seeds, up to the shortest run, and the mean h0. */
+static fs_status mean_curve(ctx *c, group *g, fs_error *e)
 {
-    sort_runs(g->run, g->nrun, c->runs);
-    /* Mean h(t) over the seeds, up to the shortest run. */
     size_t nt = (size_t)c->runs[g->run[0]].nrows;
     double h0 = 0;
     for (size_t k = 0; k < g->nrun; k++) {
@@ -159,9 +158,18 @@ fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
         g->hmean[i] = s / (double)g->nrun;
         g->hsd[i] = g->nrun > 1 ? sqrt(fmax(0, (s2 - s * s / (double)g->nrun) / (double)(g->nrun - 1))) : 0;
     }
+    return FS_OK;
+}
+
+fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
+{
+    sort_runs(g->run, g->nrun, c->runs);
+    fs_status st0 = mean_curve(c, g, e);
+    if (st0)
+        return st0;
     fs_error fe;
-    g->fit_from = fit_start(c->o, g->init, (int64_t)nt);
-    g->pooled_ok = fs_an_fit_relax(g->t + g->fit_from, g->hmean + g->fit_from, nt - (size_t)g->fit_from,
+    g->fit_from = fit_start(c->o, g->init, (int64_t)g->nt);
+    g->pooled_ok = fs_an_fit_relax(g->t + g->fit_from, g->hmean + g->fit_from, g->nt - (size_t)g->fit_from,
                                    &g->pooled, &fe) == FS_OK;
 
     /* Seed statistics: h_inf/h0 and t_s from each seed's own fit; the error is
@@ -256,6 +264,32 @@ static void key_name(char *buf, size_t n, const char *prefix, const char *suffix
     buf[lp + ls] = '\0';
 }
 
+/* Sort groups by (model, variant, init, L, ell) for a stable report. */
+static void sort_groups(ctx *c)
+{
+    for (size_t i = 1; i < c->ngroups; i++) {
+        group v = c->groups[i];
+        size_t j = i;
+        while (j > 0) {
+            const group *p = &c->groups[j - 1];
+            int d = strcmp(p->model, v.model);
+            if (!d)
+                d = strcmp(p->variant, v.variant);
+            if (!d)
+                d = strcmp(p->init, v.init);
+            if (!d)
+                d = p->L > v.L ? 1 : p->L < v.L ? -1 : 0;
+            if (!d)
+                d = p->ell > v.ell ? 1 : p->ell < v.ell ? -1 : 0;
+            if (d <= 0)
+                break;
+            c->groups[j] = c->groups[j - 1];
+            j--;
+        }
+        c->groups[j] = v;
+    }
+}
+
 fs_status fs_an_build_groups(ctx *c, fs_error *e)
 {
     c->groups = calloc(c->nruns, sizeof *c->groups);
@@ -306,28 +340,7 @@ fs_status fs_an_build_groups(ctx *c, fs_error *e)
             fs_an_warn(c, "group %s: runs differ in N (%lld to %lld); pooled anyway, every height is "
                     "divided by its own run's h0", c->groups[j].name, (long long)c->groups[j].N_min,
                  (long long)c->groups[j].N_max);
-    /* Sort groups by (model, variant, init, L, ell) for a stable report. */
-    for (size_t i = 1; i < c->ngroups; i++) {
-        group v = c->groups[i];
-        size_t j = i;
-        while (j > 0) {
-            const group *p = &c->groups[j - 1];
-            int d = strcmp(p->model, v.model);
-            if (!d)
-                d = strcmp(p->variant, v.variant);
-            if (!d)
-                d = strcmp(p->init, v.init);
-            if (!d)
-                d = p->L > v.L ? 1 : p->L < v.L ? -1 : 0;
-            if (!d)
-                d = p->ell > v.ell ? 1 : p->ell < v.ell ? -1 : 0;
-            if (d <= 0)
-                break;
-            c->groups[j] = c->groups[j - 1];
-            j--;
-        }
-        c->groups[j] = v;
-    }
+    sort_groups(c);
     c->ser = calloc(c->ngroups, sizeof *c->ser);
     if (!c->ser)
         return fs_fail(e, FS_ENOMEM, "out of memory");
