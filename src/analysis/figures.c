@@ -368,7 +368,7 @@ fs_status fs_an_fig_tau(ctx *c, const series *s, const char *name, fs_error *e)
     else
         snprintf(title, sizeof title, "τ: %s", src);
     gp_yrange(fg.gp, lo, hi, cht);
-    fprintf(fg.gp, "  set xlabel \"1/ℓ (1/d)\"\n  set ylabel \"τ\"\n  set key bottom left font \",9\"\n"
+    fprintf(fg.gp, "  set xlabel \"1/ℓ (1/d)\"\n  set ylabel \"τ\"\n  set key outside right top font \",9\"\n"
                    "  set xrange [-0.01:*]\n  set title \"%s:\\n%s\"\n  plot 1/0 notitle", s->label, title);
     const char *d = fg.dat_name;
     static const char *lab[4] = {"τ_{fit} extrapolated", "τ_{mom} (fit over all ℓ)", "τ_{col}",
