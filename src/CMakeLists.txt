@@ -3,17 +3,22 @@
 add_library(fragsed_core STATIC
   error.c
   fault.c
+  lock.c
+  fmath.c
   params.c
   rotation.c
   lattice.c
   fragment.c
   fragment_offlattice.c
   settle_lattice.c
+  sdd.c
   sdd3.c
   sdd2.c
   cluster.c
   observe.c
   checkpoint.c
+  parse.c
+  options.c
   xyz.c
   model.c
   model_lattice.c

@@ -107,7 +107,7 @@ static void against_reference(void **st)
         assert_true(pk.n > 500);
         const double shifts[2][3] = {{0, 0, 0}, {1.37, 2.9, 0.61}};
         for (int k = 0; k < 2; k++) {
-            fs_ofrags f1 = {0}, f2 = {0};
+            fs_frags f1 = {0}, f2 = {0};
             fs_error e;
             assert_int_equal(fs_off_fragment(&pk, 4, shifts[k], 1e-8, 1, &f1, &e), FS_OK);
             assert_int_equal(fs_off_fragment(&pk, 4, shifts[k], 1e-8, 2, &f2, &e), FS_OK);
@@ -143,8 +143,8 @@ static void against_reference(void **st)
                 assert_int_equal(size, b - a);
             }
             free(root);
-            fs_ofrags_free(&f1);
-            fs_ofrags_free(&f2);
+            fs_frags_free(&f1);
+            fs_frags_free(&f2);
         }
         free(pk.x);
         free(pk.y);
@@ -178,7 +178,7 @@ static void agrees_with_lattice_engine(void **st)
         int32_t ls[3] = {s, (s + 1) % 4, (s + 2) % 4};
         double os[3] = {s + 0.5, (s + 1) % 4 + 0.5, (s + 2) % 4 + 0.5};
         fs_frags lf = {0};
-        fs_ofrags of = {0};
+        fs_frags of = {0};
         assert_int_equal(fs_lat_fragment(&lat, 4, ls, 1, &lf, NULL, &e), FS_OK);
         assert_int_equal(fs_off_fragment(&pk, 4, os, 1e-8, 1, &of, &e), FS_OK);
         assert_int_equal(lf.nfrag, of.nfrag);
@@ -193,7 +193,7 @@ static void agrees_with_lattice_engine(void **st)
         free(ma);
         free(mb);
         fs_frags_free(&lf);
-        fs_ofrags_free(&of);
+        fs_frags_free(&of);
     }
     fs_lat_free(&lat);
     free(x), free(y), free(z), free(pk.x), free(pk.y), free(pk.z);
@@ -271,12 +271,45 @@ static void runs_checked_deterministic_resumable(void **st)
     runs_of("offlattice2d");
 }
 
+/* Issue 12, item 1: fragments that crawl (a chatter of tiny segments between
+ * four supports, descending by ~1e-7 per event) were frozen where they were, so
+ * that --check found a descending admissible motion ("fragment dropped 219-th
+ * (mass 32) is not at rest" after cycle 13 of seed 7).  sdd.md section 4: a
+ * crawl re-drops the fragment; the checked run must pass. */
+static void crawling_fragment_is_redropped(void **st)
+{
+    (void)st;
+    static const struct {
+        uint64_t seed;
+        int knife;
+    } cases[] = {{7, 0}, {23, 1}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char a[256];
+        fs_test_tmpdir(a, sizeof a, "offCrawl");
+        fs_params p;
+        fs_params_default(&p);
+        snprintf(p.model, sizeof p.model, "%s", "offlattice3d");
+        p.L = 16;
+        p.ell = 4;
+        p.N = 2000;
+        p.cycles = 15;
+        p.seed = cases[i].seed;
+        p.knife_shift = cases[i].knife;
+        p.threads = 1;
+        p.check = 1;
+        snprintf(p.out, sizeof p.out, "%s", a);
+        fs_test_run_all(&p);
+        fs_test_rmrf(a);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(against_reference),
         cmocka_unit_test(agrees_with_lattice_engine),
         cmocka_unit_test(runs_checked_deterministic_resumable),
+        cmocka_unit_test(crawling_fragment_is_redropped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
