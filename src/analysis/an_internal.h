@@ -49,13 +49,12 @@ typedef struct group {
     char snap_first[FS_PATH_MAX], snap_last[FS_PATH_MAX];
 } group;
 
-/* The chapter's values for one model and variant (MODEL.md §9), and the ell
+/* The chapter's values for one model and variant (docs/model.md §13), and the ell
  * range (and L) of its alpha where the chapter states one (ell_lo 0: none). */
 typedef struct chapter {
     const char *model, *variant;
     double alpha, alpha_err, df, df_err, tau, tau_err, rel;
     int64_t ell_lo, ell_hi, L;
-    const char *range_source;
 } chapter;
 
 /* Local exponents between successive ell of a series (ell1 < ell2), at

@@ -66,7 +66,7 @@ static void md_headline_row(FILE *f, const series *s, const char *what, const he
 
 static void md_headlines(FILE *f, const ctx *c)
 {
-    fprintf(f, "## Headline numbers and the chapter (MODEL.md §9)\n\n");
+    fprintf(f, "## Headline numbers and the chapter (docs/model.md §13)\n\n");
     fprintf(f, "| series | quantity | this project | chapter | verdict | from |\n");
     fprintf(f, "|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < c->nser; i++) {

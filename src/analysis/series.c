@@ -1,24 +1,23 @@
 /* series.c: the exponents of a series over ell: alpha and d_f from h_inf/h0,
  * the t_s line, beta and tau_mom from the mean fragment mass, tau_fit's
- * extrapolation in 1/ell, tau_col; and the chapter's values (MODEL.md §9). */
+ * extrapolation in 1/ell, tau_col; and the chapter's values (docs/model.md §13). */
 #include "an_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* MODEL.md §9 (the chapter's Table 1 and text).  The alpha ranges: the
+/* The chapter's Table 1 and text (docs/model.md §13).  The alpha ranges: the
  * chapter's 3D off-lattice figures (h(t), f(m)) show ell = 4, 8, 16, 32 at
  * L = 128; for the 3D lattice it states none, and its 0.876 is the 8 -> 16
- * slope (MODEL.md §9, "Curvature"); for the 2D models it states none. */
+ * local slope (3D lattice at L = 128: 0.912, 0.877, 0.821 for 4 -> 8 -> 16 ->
+ * 32, the last at L/ell = 4); for the 2D models it states none. */
 static const chapter chapter_values[] = {
-    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02, 4, 32, 128,
-     "the chapter's figures: ℓ = 4…32 at L = 128"},
-    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02, 8, 16, 0,
-     "MODEL.md §9: the chapter's 0.876 is the 8→16 slope"},
-    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97, 0, 0, 0, NULL},
-    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00, 0, 0, 0, NULL},
-    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN, 0, 0, 0, NULL},
+    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02, 4, 32, 128},
+    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02, 8, 16, 0},
+    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97, 0, 0, 0},
+    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00, 0, 0, 0},
+    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN, 0, 0, 0},
 };
 
 const chapter *fs_an_chapter_for(const char *model, const char *variant)
