@@ -740,7 +740,7 @@ static void test_analyze_synthetic(void **state)
     double alpha = csv_get(p, "lattice2d", "alpha"), aerr = csv_get(p, "lattice2d", "alpha_err");
     assert_true(fabs(alpha - 0.4) < 3 * aerr);
     assert_true(aerr > 0 && aerr < 0.02);
-    assert_true(fabs(csv_get(p, "lattice2d", "df") - 1.6) < 3 * aerr);
+    assert_true(fabs(csv_get(p, "lattice2d", "d_f") - 1.6) < 3 * aerr);
     double tss = csv_get(p, "lattice2d", "ts_slope"), tse = csv_get(p, "lattice2d", "ts_slope_err");
     assert_true(fabs(tss - 0.5) < 3 * tse);
     double ti = csv_get(p, "lattice2d", "tau_inf"), tie = csv_get(p, "lattice2d", "tau_inf_err");
@@ -796,7 +796,18 @@ static void test_analyze_synthetic(void **state)
     text[n] = 0;
     fclose(f);
     assert_non_null(strstr(text, "broken"));
-    assert_non_null(strstr(text, "| *chapter: lattice2d standard*"));
+    /* the headline table, with the chapter's value and a verdict beside each
+     * number, comes before the other estimators */
+    const char *head = strstr(text, "## Headline numbers"), *rest = strstr(text, "## Every estimator");
+    assert_non_null(head);
+    assert_non_null(rest);
+    assert_true(head < rest);
+    assert_non_null(strstr(text, "| lattice2d_standard_dense_L256 | α | "));
+    assert_non_null(strstr(text, "| 0.3980 ± 0.0050 | "));
+    assert_non_null(strstr(text, "σ from the chapter"));
+    assert_null(strstr(text, "nan ±"));
+    assert_null(strstr(text, "± nan"));
+    assert_null(strstr(text, "| nan"));
     /* counts conserved: pooled fm.csv counts = the seeds' fragments.csv sums */
     double sum_seeds = 0, sum_bins = 0;
     for (int64_t seed = 1; seed <= 3; seed++) {
@@ -899,7 +910,7 @@ static void test_analyze_two_L(void **state)
         assert_true(ae[j] > 0 && ae[j] < 0.02);
         if (!(fabs(a[j] - alpha_true[j]) < 3 * ae[j]))
             fail_msg("L = %s: alpha = %g +- %g, expected %g", lv, a[j], ae[j], alpha_true[j]);
-        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "df") - (2 - alpha_true[j])) < 3 * ae[j]);
+        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "d_f") - (2 - alpha_true[j])) < 3 * ae[j]);
     }
     print_message("two L: alpha = %.4f +- %.4f at L = 256 (true 0.4), %.4f +- %.4f at L = 512 (true 0.3)\n",
                   a[0], ae[0], a[1], ae[1]);
@@ -939,6 +950,72 @@ static void test_analyze_two_L(void **state)
     assert_non_null(strstr(text, "## lattice2d_standard_dense_L512"));
     assert_non_null(strstr(text, "| 512 | 4 | 40000–48000 | 3 |"));
     assert_non_null(strstr(text, "| 256 | 4 | 20000 | 3 |"));
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
+/* Read a whole file into a static buffer (report.md, a figure script). */
+static const char *slurp_file(const char *path)
+{
+    static char text[1 << 20];
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    text[n] = 0;
+    fclose(f);
+    return text;
+}
+
+/* Unresolved quantities say so in words: a series of one ell whose h(t)
+ * relaxes within a cycle gives "only one ℓ" and "t_s < 1 cycle" in
+ * report.md, in the figure titles and in the flags of summary.csv, and
+ * never "nan ± nan". */
+static void test_analyze_unresolved(void **state)
+{
+    (void)state;
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 17);
+    char camp[4200], dir[4300], rep[4200], p[4300];
+    PATHF(camp, "%s/campaign", root);
+    assert_int_equal(mkdir(camp, 0755), 0);
+    for (int64_t seed = 1; seed <= 2; seed++) {
+        struct synth s;
+        default_synth(&s);
+        s.seed = seed;
+        s.ts = 0.2;
+        s.write_xyz = 0;
+        PATHF(dir, "%s/s%lld", camp, (long long)seed);
+        write_run(dir, &s, r);
+    }
+    PATHF(rep, "%s/report", root);
+    setenv("FRAGSED_GNUPLOT", "none", 1);
+    fs_an_options o;
+    fs_an_options_default(&o);
+    o.out = rep;
+    o.snapshots = 0;
+    const char *paths[1] = {camp};
+    fs_error e;
+    assert_int_equal(fs_an_analyze(paths, 1, &o, &e), FS_OK);
+    unsetenv("FRAGSED_GNUPLOT");
+    PATHF(p, "%s/report.md", rep);
+    const char *text = slurp_file(p);
+    assert_non_null(strstr(text, "| α | only one ℓ |"));
+    assert_non_null(strstr(text, "not determined; only one ℓ"));
+    assert_non_null(strstr(text, "| t_s < 1 cycle |"));
+    assert_non_null(strstr(text, "Local exponents: only one ℓ."));
+    assert_null(strstr(text, "nan ±"));
+    assert_null(strstr(text, "± nan"));
+    assert_null(strstr(text, "e+"));
+    PATHF(p, "%s/figures/hinf_lattice2d_standard_dense_L256.gp", rep);
+    text = slurp_file(p);
+    assert_non_null(strstr(text, "α: only one ℓ"));
+    assert_null(strstr(text, "nan"));
+    PATHF(p, "%s/summary.csv", rep);
+    text = slurp_file(p);
+    assert_non_null(strstr(text, "alpha_few"));
+    assert_non_null(strstr(text, "tau_few"));
     gsl_rng_free(r);
     remove_tree(root);
     free(root);
@@ -1121,6 +1198,7 @@ int main(void)
         cmocka_unit_test(test_analyze_synthetic),
         cmocka_unit_test(test_analyze_two_L),
         cmocka_unit_test(test_analyze_no_gnuplot),
+        cmocka_unit_test(test_analyze_unresolved),
         cmocka_unit_test(test_analyze_real_runs),
         cmocka_unit_test(test_command_errors),
     };
