@@ -6,7 +6,7 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan test-ubsan-clang bench fuzz validate clean
+.PHONY: all deps build demo test test-release test-asan test-ubsan-clang format format-check bench fuzz validate clean
 
 all: build
 
@@ -41,6 +41,16 @@ test-ubsan-clang: deps
 	  cmake --build $(UBSAN_BUILD) -j $(JOBS) && \
 	  ctest --test-dir $(UBSAN_BUILD) --output-on-failure -j $(JOBS); \
 	else echo "make: clang not found (Debian: clang): the clang UBSan lane is skipped"; fi
+
+# The layout of the C sources (.clang-format): format rewrites them, format-check
+# (run by .ci/run) fails on any difference.
+FORMAT_FILES = $(shell git ls-files '*.c' '*.h' '*.inc' 2>/dev/null)
+format:
+	clang-format -i $(FORMAT_FILES)
+format-check:
+	@if command -v clang-format >/dev/null 2>&1; then \
+	  clang-format --dry-run -Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files follow .clang-format"; \
+	else echo "make: clang-format not found (Debian: clang-format): the format check is skipped"; fi
 
 # A fuzzing campaign (clang's libFuzzer, ASan + UBSan): FUZZ_SECONDS per target,
 # starting from fuzz/corpus; crash inputs land in fuzz/crashes/TARGET/, where
