@@ -15,6 +15,7 @@ add_library(fragsed_core STATIC
   sdd3.c
   sdd2.c
   cluster.c
+  deposit.c
   observe.c
   checkpoint.c
   parse.c

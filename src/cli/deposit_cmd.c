@@ -1,31 +1,22 @@
-/* deposit_cmd.c: `fragsed deposit`, sequential deposition of K copies of one
- * rigid cluster onto the empty floor of an L x L periodic cell by the 3D
- * steepest-descent engine (sdd.md), each copy Haar-randomly rotated about its
- * centre of mass and placed at a uniformly random horizontal position; with
- * --dim 2, of disks in a periodic strip of width L by the 2D engine (sdd2.c),
- * each copy rotated by a uniform angle.
- * Writes DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
+/* deposit_cmd.c: `fragsed deposit`, its option table and a short body: the
+ * cluster of --shape, the checks, the deposition of the library (deposit.c:
+ * K copies dropped by the steepest-descent engine, sdd.md, in 3D or in the x-z
+ * plane), then DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
+#include "deposit.h"
 #include "fragsed.h"
 #include "options.h"
-#include "rng.h"
 #include "sdd.h"
-#include "sdd2.h"
 #include "xyz.h"
 
 #include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 
 int fs_cmd_deposit(int argc, char **argv);
-
-#define DEP_PI 3.14159265358979323846
 
 typedef struct dep_opts {
     const char *shape;
@@ -40,6 +31,9 @@ typedef struct dep_opts {
 
 /* The options; their defaults are applied from the table (dep_parse). */
 #define DO(f) offsetof(dep_opts, f)
+/* Kept as a table, one option to an entry (clang-format would put every field
+ * on a line of its own). */
+/* clang-format off */
 static const fs_opt dep_table[] = {
     {.name = "dim", .kind = FS_OPT_I64, .offset = DO(dim), .lo = 2, .hi = 3, .def = "3",
      .metavar = "D", .help = "dimension"},
@@ -67,24 +61,24 @@ static const fs_opt dep_table[] = {
     {.name = "dphi", .kind = FS_OPT_F64, .offset = DO(dphi), .flo = 1e-6, .fhi = 1,
      .def = "0.01", .metavar = "X", .help = "angle of one frustrated step, radians"},
 };
+/* clang-format on */
 #define DEP_NOPTS (sizeof dep_table / sizeof dep_table[0])
 
 static void dep_help(FILE *f)
 {
-    fprintf(f,
-            "usage: fragsed deposit --out DIR [options]\n"
-            "\n"
-            "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
-            "of an L x L periodic cell by steepest descent (sdd.md): each copy is rotated\n"
-            "Haar-randomly about its centre of mass, placed at a uniformly random\n"
-            "horizontal position, released above everything and settled.  Writes\n"
-            "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
-            "\n"
-            "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
-            "into a periodic strip of width L (uniform random angle and position);\n"
-            "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
-            "\n"
-            "options:\n");
+    fprintf(f, "usage: fragsed deposit --out DIR [options]\n"
+               "\n"
+               "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
+               "of an L x L periodic cell by steepest descent (sdd.md): each copy is rotated\n"
+               "Haar-randomly about its centre of mass, placed at a uniformly random\n"
+               "horizontal position, released above everything and settled.  Writes\n"
+               "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
+               "\n"
+               "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
+               "into a periodic strip of width L (uniform random angle and position);\n"
+               "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
+               "\n"
+               "options:\n");
     fs_opt_table t = {.opt = dep_table, .n = DEP_NOPTS};
     fs_opt_help_all(f, &t, 1);
 }
@@ -144,334 +138,138 @@ static int dep_dir_unusable(const char *path, int *exists)
     return nonempty;
 }
 
-static double dep_clock(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* packing.xyz: 3D centres pos[3n]; the cell is as tall as the highest sphere
- * top (not rounded, unlike a run's packing.xyz) and there is no comment. */
-static int dep_write_xyz(const char *path, const double *pos, size_t n, double L)
+/* packing.xyz: the cell is as tall as the highest particle top (not rounded,
+ * unlike a run's packing.xyz), one unit deep in 2D, and there is no comment. */
+static int dep_write_xyz(const char *path, const fs_deposit_result *r, int dim, double L)
 {
     FILE *f = fopen(path, "w");
     if (!f)
         return 0;
     double H = 1;
-    for (size_t i = 0; i < n; i++)
-        if (pos[3 * i + 2] + 0.5 > H)
-            H = pos[3 * i + 2] + 0.5;
-    const fs_xyz_header h = {n, 3, {L, L, H}, 1, NULL};
-    int ok = fs_xyz_write(f, &h, pos) == FS_OK;
+    for (size_t i = 0; i < r->n; i++)
+        if (r->pos[3 * i + 2] + 0.5 > H)
+            H = r->pos[3 * i + 2] + 0.5;
+    const fs_xyz_header h = {r->n, dim, {L, dim == 3 ? L : 1, H}, 1, NULL};
+    int ok = fs_xyz_write(f, &h, r->pos) == FS_OK;
     ok = (fclose(f) == 0) && ok;
     return ok;
 }
 
-/* The same for --dim 2: disks pos[2n] as (x, z), written with y = 0. */
-static int dep_write_xyz2(const char *path, const double *pos, size_t n, double L)
+/* summary.txt, key by key; the 2D file opens with its dimension, counts disks
+ * and has no M2 segments. */
+static void dep_summary(char *buf, size_t n, const dep_opts *o, int m, const fs_deposit_result *r)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    double H = 1;
-    for (size_t i = 0; i < n; i++)
-        if (pos[2 * i + 1] + 0.5 > H)
-            H = pos[2 * i + 1] + 0.5;
-    const fs_xyz_header h = {n, 2, {L, 1, H}, 1, NULL};
-    fs_xyz_writer w;
-    fs_status st = fs_xyz_write_begin(&w, f, &h);
-    for (size_t i = 0; i < n && !st; i++)
-        st = fs_xyz_write_row(&w, pos[2 * i], 0, pos[2 * i + 1]);
-    int ok = (st ? st : fs_xyz_write_end(&w)) == FS_OK;
-    ok = (fclose(f) == 0) && ok;
-    return ok;
+    const char *w = o->dim == 2 ? "disks" : "spheres";
+    const fs_sdd_stats *st = &r->stats;
+    size_t u = 0;
+#define PUT(...) (u += (size_t)snprintf(buf + (u < n ? u : n), u < n ? n - u : 0, __VA_ARGS__))
+    if (o->dim == 2)
+        PUT("dim = 2\n");
+    PUT("shape = %s\n%s_per_cluster = %d\ncount = %" PRId64 "\nN = %zu\n", o->shape, w, m, o->count,
+        r->n);
+    PUT("L = %.17g\nseed = %" PRIu64 "\ndphi = %.17g\nthreads = %" PRId64 "\n", o->L, o->seed,
+        o->dphi, o->threads);
+    PUT("h = %.10g\nh0 = %.10g\nphi = %.10g\ncoordination = %.6g\n", r->h, r->h0, r->phi,
+        r->coordination);
+    PUT("events = %" PRId64 "\nevents_per_cluster = %.6g\n", st->events,
+        (double)st->events / (double)o->count);
+    PUT("segments_fall = %" PRId64 "\nsegments_roll1 = %" PRId64 "\n", st->falls, st->rolls1);
+    if (o->dim == 3)
+        PUT("segments_roll2 = %" PRId64 "\n", st->rolls2);
+    PUT("frustrated_steps = %" PRId64 "\ntilts = %" PRId64 "\nstalls = %" PRId64 "\n",
+        st->frustrated_steps, st->tilts, st->stalls);
+    PUT("redrops = %" PRId64 "\nfreezes = %" PRId64 "\ncrawl_freezes = %" PRId64 "\n", st->redrops,
+        st->freezes, st->crawls);
+    PUT("clusters_on_ground = %" PRId64 "\nmax_com_rise = %.3g\nmin_distance = %.17g\n", st->ground,
+        st->max_rise, r->min_distance);
+    double N = (double)r->n, s = r->seconds, c = r->cpu_seconds;
+    PUT("seconds = %.6g\n%s_per_second = %.6g\ncpu_seconds = %.6g\n%s_per_cpu_second = %.6g\n", s,
+        w, s > 0 ? N / s : 0.0, c, w, c > 0 ? N / c : 0.0);
+#undef PUT
 }
 
-/* --dim 2: the same deposition with the 2D engine (disks in a strip). */
-static int dep_deposit2(const dep_opts *o)
+/* The cluster of --shape in --dim; -1: go on, else the exit status. */
+static int dep_cluster(const dep_opts *o, fs_sdd_cluster *cl)
 {
     fs_error e;
-    fs_sdd_cluster cl;
-    fs_status st = fs_sdd2_cluster_parse(o->shape, &cl, &e);
-    if (st)
-        return st == FS_EINVAL ? dep_bad("%s", e.msg)
-                               : (fprintf(stderr, "fragsed deposit: %s\n", e.msg), 5);
-    double rad = fs_sdd_cluster_radius(&cl);
-    int m = cl.m;
-    if (o->L < 2 * rad + 1) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--L %.17g: a cluster of radius %.6g (--shape %s) needs L >= %.6g so "
-                       "that it never touches its own periodic image", o->L, rad, o->shape,
-                       2 * rad + 1);
-    }
-    if ((double)o->count * m > 2147483647.0) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--count %" PRId64 ": K times %d disks exceeds 2^31 - 1", o->count, m);
-    }
+    fs_status st = o->dim == 2 ? fs_sdd2_cluster_parse(o->shape, cl, &e)
+                               : fs_sdd_cluster_parse(o->shape, cl, &e);
+    if (!st)
+        return -1;
+    if (st == FS_EINVAL)
+        return dep_bad("%s", e.msg);
+    fprintf(stderr, "fragsed deposit: %s\n", e.msg);
+    return 5;
+}
+
+/* --out: an empty directory, made when absent; -1: go on, else the exit status. */
+static int dep_outdir(const char *out)
+{
     int exists = 0;
-    if (dep_dir_unusable(o->out, &exists)) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--out %s: exists and is not an empty directory", o->out);
-    }
-    if (!exists && mkdir(o->out, 0777) != 0) {
-        int err = errno;
-        fs_sdd_cluster_free(&cl);
-        if (err == ENOENT || err == ENOTDIR)
-            return dep_bad("--out %s: cannot create the directory: %s", o->out, strerror(err));
-        fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", o->out,
-                strerror(err));
+    if (dep_dir_unusable(out, &exists))
+        return dep_bad("--out %s: exists and is not an empty directory", out);
+    if (exists || mkdir(out, 0777) == 0)
+        return -1;
+    int err = errno;
+    if (err == ENOENT || err == ENOTDIR)
+        return dep_bad("--out %s: cannot create the directory: %s", out, strerror(err));
+    fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", out, strerror(err));
+    return 3;
+}
+
+/* packing.xyz, then summary.txt (also on stdout); the exit status. */
+static int dep_write(const dep_opts *o, int m, const fs_deposit_result *r)
+{
+    char sum[4096], path[FS_PATH_MAX + 32];
+    dep_summary(sum, sizeof sum, o, m, r);
+    snprintf(path, sizeof path, "%s/packing.xyz", o->out);
+    if (!dep_write_xyz(path, r, (int)o->dim, o->L)) {
+        fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path, strerror(errno));
         return 3;
     }
-    size_t N = (size_t)o->count * (size_t)m;
-    fs_sdd2 *s = NULL;
-    double *pos = malloc(sizeof(double) * 2 * N);
-    double *rot = malloc(sizeof(double) * 2 * (size_t)m);
-    int *cnt = malloc(sizeof(int) * N);
-    if (!pos || !rot || !cnt || fs_sdd2_create(o->L, N, &s, &e)) {
-        fprintf(stderr, "fragsed deposit: out of memory for %zu disks\n", N);
-        free(pos);
-        free(rot);
-        free(cnt);
-        fs_sdd2_destroy(s);
-        fs_sdd_cluster_free(&cl);
-        return 5;
+    snprintf(path, sizeof path, "%s/summary.txt", o->out);
+    FILE *f = fopen(path, "w");
+    if (!f || fputs(sum, f) < 0 || fclose(f) != 0) {
+        fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path, strerror(errno));
+        return 3;
     }
-    /* touch the output memory before the clock starts: its page faults are not
-     * deposition work */
-    memset(pos, 0, sizeof(double) * 2 * N);
-    fs_sdd_params par;
-    fs_sdd_params_default(&par);
-    par.dphi = o->dphi;
-    fs_sdd_stats stats;
-    fs_sdd_stats_init(&stats);
-    int code = 0;
-    double t0 = dep_clock(CLOCK_MONOTONIC), c0 = dep_clock(CLOCK_PROCESS_CPUTIME_ID);
-    for (int64_t i = 0; i < o->count; i++) {
-        fs_rng pr = fs_rng_key(o->seed, 0, FS_RNG_PLACE, (uint64_t)i);
-        double R[4];
-        if (m == 1) {
-            (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
-            rot[0] = rot[1] = 0;
-        } else {
-            fs_sdd2_rotation(&pr, R);
-            fs_sdd2_rotate(R, cl.xyz, m, rot);
-        }
-        double x = o->L * fs_rng_uniform(&pr);
-        fs_rng sr = fs_rng_key(o->seed, 0, FS_RNG_SETTLE, (uint64_t)i);
-        st = fs_sdd2_drop(s, &par, rot, m, x, &sr, pos + 2 * (size_t)i * (size_t)m, &stats,
-                          &e);
-        if (st) {
-            fprintf(stderr, "fragsed deposit: cluster %" PRId64 ": %s\n", i, e.msg);
-            code = st == FS_ENOMEM ? 5 : 4;
-            break;
-        }
-    }
-    double secs = dep_clock(CLOCK_MONOTONIC) - t0;
-    double csecs = dep_clock(CLOCK_PROCESS_CPUTIME_ID) - c0;
-    if (code == 0 && fs_sdd2_contacts(s, par.eps_c, cnt, &e)) {
-        fprintf(stderr, "fragsed deposit: %s\n", e.msg);
-        code = 5;
-    }
-    if (code == 0) {
-        double zs = 0, cs = 0;
-        for (size_t i = 0; i < N; i++) {
-            zs += pos[2 * i + 1];
-            cs += cnt[i];
-        }
-        double h = 2 * zs / (double)N;
-        double h0 = (double)N * (DEP_PI / 4) / o->L;
-        double dmin = 0;
-        fs_sdd2_min_distance(s, &dmin, &e);
-        char sum[4096];
-        snprintf(
-            sum, sizeof sum,
-            "dim = 2\nshape = %s\ndisks_per_cluster = %d\ncount = %" PRId64 "\nN = %zu\n"
-            "L = %.17g\nseed = %" PRIu64 "\ndphi = %.17g\nthreads = %" PRId64 "\n"
-            "h = %.10g\nh0 = %.10g\nphi = %.10g\ncoordination = %.6g\n"
-            "events = %" PRId64 "\nevents_per_cluster = %.6g\n"
-            "segments_fall = %" PRId64 "\nsegments_roll1 = %" PRId64
-            "\nfrustrated_steps = %" PRId64 "\ntilts = %" PRId64 "\nstalls = %" PRId64
-            "\nredrops = %" PRId64 "\nfreezes = %" PRId64 "\ncrawl_freezes = %" PRId64
-            "\nclusters_on_ground = %" PRId64
-            "\nmax_com_rise = %.3g\nmin_distance = %.17g\n"
-            "seconds = %.6g\ndisks_per_second = %.6g\ncpu_seconds = %.6g\n"
-            "disks_per_cpu_second = %.6g\n",
-            o->shape, m, o->count, N, o->L, o->seed, o->dphi, o->threads, h, h0, h0 / h,
-            cs / (double)N, stats.events, (double)stats.events / (double)o->count,
-            stats.falls, stats.rolls1, stats.frustrated_steps, stats.tilts, stats.stalls,
-            stats.redrops, stats.freezes, stats.crawls, stats.ground, stats.max_rise, dmin,
-            secs, secs > 0 ? (double)N / secs : 0.0, csecs,
-            csecs > 0 ? (double)N / csecs : 0.0);
-        char path[FS_PATH_MAX + 32];
-        snprintf(path, sizeof path, "%s/packing.xyz", o->out);
-        if (!dep_write_xyz2(path, pos, N, o->L)) {
-            fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path, strerror(errno));
-            code = 3;
-        } else {
-            snprintf(path, sizeof path, "%s/summary.txt", o->out);
-            FILE *f = fopen(path, "w");
-            if (!f || fputs(sum, f) < 0 || fclose(f) != 0) {
-                fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
-                        strerror(errno));
-                code = 3;
-            } else {
-                fputs(sum, stdout);
-            }
-        }
-    }
-    free(pos);
-    free(rot);
-    free(cnt);
-    fs_sdd2_destroy(s);
-    fs_sdd_cluster_free(&cl);
-    return code;
+    fputs(sum, stdout);
+    return 0;
 }
 
 int fs_cmd_deposit(int argc, char **argv)
 {
-    dep_opts o = {NULL, 1000, 30, 1, NULL, 1, 0.01, 3};
-    int parsed = dep_parse(argc, argv, &o);
-    if (parsed >= 0)
-        return parsed;
+    dep_opts o = {0};
+    int code = dep_parse(argc, argv, &o);
+    if (code >= 0)
+        return code;
     if (!o.out)
         return dep_bad("--out DIR is required (a directory that does not exist or is empty)");
     if (!o.shape)
         o.shape = o.dim == 2 ? "disk" : "sphere";
-    if (o.dim == 2)
-        return dep_deposit2(&o);
-
-    fs_error e;
     fs_sdd_cluster cl;
-    fs_status st = fs_sdd_cluster_parse(o.shape, &cl, &e);
-    if (st)
-        return st == FS_EINVAL ? dep_bad("%s", e.msg)
-                               : (fprintf(stderr, "fragsed deposit: %s\n", e.msg), 5);
-    double rad = fs_sdd_cluster_radius(&cl);
-    int m = cl.m;
-    if (o.L < 2 * rad + 1) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--L %.17g: a cluster of radius %.6g (--shape %s) needs L >= %.6g so "
-                       "that it never touches its own periodic image", o.L, rad, o.shape,
-                       2 * rad + 1);
+    if ((code = dep_cluster(&o, &cl)) >= 0)
+        return code;
+    const fs_deposit_params p = {.dim = (int)o.dim,
+                                 .cluster = &cl,
+                                 .shape = o.shape,
+                                 .count = o.count,
+                                 .L = o.L,
+                                 .seed = o.seed,
+                                 .dphi = o.dphi};
+    fs_error e;
+    fs_deposit_result r;
+    if (fs_deposit_check(&p, &e))
+        code = dep_bad("%s", e.msg);
+    else
+        code = dep_outdir(o.out);
+    if (code < 0) {
+        fs_status st = fs_deposit_run(&p, &r, &e);
+        if (st)
+            fprintf(stderr, "fragsed deposit: %s\n", e.msg);
+        code = st ? (st == FS_ENOMEM ? 5 : 4) : dep_write(&o, cl.m, &r);
+        fs_deposit_result_free(&r);
     }
-    if ((double)o.count * m > 2147483647.0) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--count %" PRId64 ": K times %d spheres exceeds 2^31 - 1", o.count, m);
-    }
-    int exists = 0;
-    if (dep_dir_unusable(o.out, &exists)) {
-        fs_sdd_cluster_free(&cl);
-        return dep_bad("--out %s: exists and is not an empty directory", o.out);
-    }
-
-    if (!exists && mkdir(o.out, 0777) != 0) {
-        int err = errno;
-        fs_sdd_cluster_free(&cl);
-        if (err == ENOENT || err == ENOTDIR)
-            return dep_bad("--out %s: cannot create the directory: %s", o.out, strerror(err));
-        fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", o.out,
-                strerror(err));
-        return 3;
-    }
-
-    size_t N = (size_t)o.count * (size_t)m;
-    fs_sdd *s = NULL;
-    double *pos = malloc(sizeof(double) * 3 * N);
-    double *rot = malloc(sizeof(double) * 3 * (size_t)m);
-    int *cnt = malloc(sizeof(int) * N);
-    if (!pos || !rot || !cnt || fs_sdd_create(3, o.L, N, &s, &e)) {
-        fprintf(stderr, "fragsed deposit: out of memory for %zu spheres\n", N);
-        free(pos);
-        free(rot);
-        free(cnt);
-        fs_sdd_destroy(s);
-        fs_sdd_cluster_free(&cl);
-        return 5;
-    }
-    fs_sdd_params par;
-    fs_sdd_params_default(&par);
-    par.dphi = o.dphi;
-    fs_sdd_stats stats;
-    fs_sdd_stats_init(&stats);
-
-    int code = 0;
-    double t0 = dep_clock(CLOCK_MONOTONIC), c0 = dep_clock(CLOCK_PROCESS_CPUTIME_ID);
-    for (int64_t i = 0; i < o.count; i++) {
-        fs_rng pr = fs_rng_key(o.seed, 0, FS_RNG_PLACE, (uint64_t)i);
-        double R[9];
-        fs_sdd_haar_rotation(&pr, R);
-        fs_sdd_rotate(R, cl.xyz, m, rot);
-        double x = o.L * fs_rng_uniform(&pr), y = o.L * fs_rng_uniform(&pr);
-        fs_rng sr = fs_rng_key(o.seed, 0, FS_RNG_SETTLE, (uint64_t)i);
-        st = fs_sdd_drop(s, &par, rot, m, x, y, &sr, pos + 3 * (size_t)i * (size_t)m, &stats,
-                         &e);
-        if (st) {
-            fprintf(stderr, "fragsed deposit: cluster %" PRId64 ": %s\n", i, e.msg);
-            code = st == FS_ENOMEM ? 5 : 4;
-            break;
-        }
-    }
-    double secs = dep_clock(CLOCK_MONOTONIC) - t0;
-    double csecs = dep_clock(CLOCK_PROCESS_CPUTIME_ID) - c0;
-    if (code == 0 && fs_sdd_contacts(s, par.eps_c, cnt, &e)) {
-        fprintf(stderr, "fragsed deposit: %s\n", e.msg);
-        code = 5;
-    }
-    if (code == 0) {
-        double zs = 0, cs = 0;
-        for (size_t i = 0; i < N; i++) {
-            zs += pos[3 * i + 2];
-            cs += cnt[i];
-        }
-        double h = 2 * zs / (double)N;
-        double h0 = (double)N * (DEP_PI / 6) / (o.L * o.L);
-        double dmin = 0;
-        fs_sdd_min_distance(s, &dmin, &e);
-        char sum[4096];
-        int len = snprintf(
-            sum, sizeof sum,
-            "shape = %s\nspheres_per_cluster = %d\ncount = %" PRId64 "\nN = %zu\nL = %.17g\n"
-            "seed = %" PRIu64 "\ndphi = %.17g\nthreads = %" PRId64 "\n"
-            "h = %.10g\nh0 = %.10g\nphi = %.10g\ncoordination = %.6g\n"
-            "events = %" PRId64 "\nevents_per_cluster = %.6g\n"
-            "segments_fall = %" PRId64 "\nsegments_roll1 = %" PRId64 "\nsegments_roll2 = %" PRId64
-            "\nfrustrated_steps = %" PRId64 "\ntilts = %" PRId64 "\nstalls = %" PRId64
-            "\nredrops = %" PRId64 "\nfreezes = %" PRId64 "\ncrawl_freezes = %" PRId64
-            "\nclusters_on_ground = %" PRId64
-            "\nmax_com_rise = %.3g\nmin_distance = %.17g\n"
-            "seconds = %.6g\nspheres_per_second = %.6g\ncpu_seconds = %.6g\n"
-            "spheres_per_cpu_second = %.6g\n",
-            o.shape, m, o.count, N, o.L, o.seed, o.dphi, o.threads, h, h0, h0 / h,
-            cs / (double)N, stats.events, (double)stats.events / (double)o.count, stats.falls,
-            stats.rolls1, stats.rolls2, stats.frustrated_steps, stats.tilts, stats.stalls,
-            stats.redrops, stats.freezes, stats.crawls, stats.ground, stats.max_rise, dmin, secs,
-            secs > 0 ? (double)N / secs : 0.0, csecs, csecs > 0 ? (double)N / csecs : 0.0);
-        (void)len;
-        {
-            char path[FS_PATH_MAX + 32];
-            snprintf(path, sizeof path, "%s/packing.xyz", o.out);
-            if (!dep_write_xyz(path, pos, N, o.L)) {
-                fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
-                        strerror(errno));
-                code = 3;
-            } else {
-                snprintf(path, sizeof path, "%s/summary.txt", o.out);
-                FILE *f = fopen(path, "w");
-                if (!f || fputs(sum, f) < 0 || fclose(f) != 0) {
-                    fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path,
-                            strerror(errno));
-                    code = 3;
-                } else {
-                    fputs(sum, stdout);
-                }
-            }
-        }
-    }
-    free(pos);
-    free(rot);
-    free(cnt);
-    fs_sdd_destroy(s);
     fs_sdd_cluster_free(&cl);
     return code;
 }

@@ -1,0 +1,150 @@
+/* deposit.c: sequential deposition of K copies of one rigid cluster (deposit.h)
+ * on the engine face of sdd.h, the same code for spheres and disks: the keyed
+ * streams of every drop, the drop loop, contacts and the packing's statistics. */
+#include "deposit.h"
+
+#include "internal.h"
+#include "rng.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double dp_cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const char *dp_word(int dim) { return dim == 2 ? "disks" : "spheres"; }
+
+fs_status fs_deposit_check(const fs_deposit_params *p, fs_error *e)
+{
+    if (p->dim != 2 && p->dim != 3)
+        return fs_fail(e, FS_EINVAL, "dimension %d: must be 2 or 3", p->dim);
+    if (!p->cluster || p->cluster->m < 1)
+        return fs_fail(e, FS_EINVAL, "a cluster needs at least one particle");
+    if (p->count < 1)
+        return fs_fail(e, FS_EINVAL, "--count %" PRId64 ": must be >= 1", p->count);
+    double rad = fs_sdd_cluster_radius(p->cluster);
+    if (!(p->L >= 2 * rad + 1))
+        return fs_fail(e, FS_EINVAL,
+                       "--L %.17g: a cluster of radius %.6g (--shape %s) needs L >= %.6g so "
+                       "that it never touches its own periodic image",
+                       p->L, rad, p->shape ? p->shape : "the cluster", 2 * rad + 1);
+    if ((double)p->count * p->cluster->m > 2147483647.0)
+        return fs_fail(e, FS_EINVAL, "--count %" PRId64 ": K times %d %s exceeds 2^31 - 1",
+                       p->count, p->cluster->m, dp_word(p->dim));
+    return FS_OK;
+}
+
+/* Drop the K copies into s, their final centres into pos; the clocks run
+ * around this loop alone. */
+static fs_status dp_drops(const fs_deposit_params *p, const fs_sdd_params *par, fs_sdd *s,
+                          double *body, fs_deposit_result *r, fs_error *e)
+{
+    const fs_sdd_cluster *cl = p->cluster;
+    int m = cl->m;
+    fs_sdd_stats_init(&r->stats);
+    double t0 = fs_now(), c0 = dp_cpu_now();
+    fs_status st = FS_OK;
+    for (int64_t i = 0; i < p->count && !st; i++) {
+        fs_rng pr = fs_rng_key(p->seed, 0, FS_RNG_PLACE, (uint64_t)i);
+        memcpy(body, cl->xyz, sizeof(double) * 3 * (size_t)m);
+        if (p->dim == 2 && m == 1)
+            (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
+        else
+            fs_sdd_random_rotation(p->dim, &pr, body, m);
+        double x = p->L * fs_rng_uniform(&pr);
+        double y = p->dim == 3 ? p->L * fs_rng_uniform(&pr) : 0;
+        fs_rng sr = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, (uint64_t)i);
+        double *out = r->pos + 3 * (size_t)i * (size_t)m;
+        st = fs_sdd_drop(s, par, body, m, x, y, &sr, out, &r->stats, e);
+        if (st && e) {
+            fs_error inner = *e;
+            fs_fail(e, st, "cluster %" PRId64 ": %s", i, inner.msg);
+        }
+    }
+    r->seconds = fs_now() - t0;
+    r->cpu_seconds = dp_cpu_now() - c0;
+    return st;
+}
+
+/* h, h0, phi, coordination and the smallest distance of the finished packing. */
+static fs_status dp_statistics(const fs_deposit_params *p, double eps_c, fs_sdd *s,
+                               fs_deposit_result *r, fs_error *e)
+{
+    fs_model_info mi;
+    fs_status st = fs_model_info_get(p->dim == 3 ? "offlattice3d" : "offlattice2d", &mi, e);
+    if (st)
+        return st;
+    size_t N = r->n;
+    int *cnt = malloc(sizeof(int) * N);
+    if (!cnt)
+        return fs_fail(e, FS_ENOMEM, "out of memory for the contacts of %zu %s", N,
+                       dp_word(p->dim));
+    st = fs_sdd_contacts(s, eps_c, cnt, e);
+    if (!st) {
+        double zs = 0, cs = 0;
+        for (size_t i = 0; i < N; i++) {
+            zs += r->pos[3 * i + 2];
+            cs += cnt[i];
+        }
+        r->h = 2 * zs / (double)N;
+        double area = p->dim == 3 ? p->L * p->L : p->L;
+        r->h0 = (double)N * mi.particle_volume / area;
+        r->phi = r->h0 / r->h;
+        r->coordination = cs / (double)N;
+        r->min_distance = 0;
+        st = fs_sdd_min_distance(s, &r->min_distance, e);
+    }
+    free(cnt);
+    return st;
+}
+
+fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_error *e)
+{
+    memset(r, 0, sizeof *r);
+    fs_sdd_params par;
+    fs_sdd_params_default(&par);
+    par.dphi = p->dphi;
+    fs_status st = fs_deposit_check(p, e);
+    if (!st)
+        st = fs_sdd_params_check(&par, e);
+    if (st)
+        return st;
+    int m = p->cluster->m;
+    size_t N = (size_t)p->count * (size_t)m;
+    fs_sdd *s = NULL;
+    double *body = malloc(sizeof(double) * 3 * (size_t)m);
+    r->pos = malloc(sizeof(double) * 3 * N);
+    r->n = N;
+    if (!body || !r->pos)
+        st = fs_fail(e, FS_ENOMEM, "out of memory for %zu %s", N, dp_word(p->dim));
+    else /* touch the output before the clock starts: its page faults are not
+          * deposition work */
+        memset(r->pos, 0, sizeof(double) * 3 * N);
+    if (!st)
+        st = fs_sdd_create(p->dim, p->L, N, &s, e);
+    if (!st)
+        st = dp_drops(p, &par, s, body, r, e);
+    if (!st)
+        st = dp_statistics(p, par.eps_c, s, r, e);
+    fs_sdd_destroy(s);
+    free(body);
+    if (st)
+        fs_deposit_result_free(r);
+    return st;
+}
+
+void fs_deposit_result_free(fs_deposit_result *r)
+{
+    if (!r)
+        return;
+    free(r->pos);
+    r->pos = NULL;
+    r->n = 0;
+}
