@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -134,39 +135,138 @@ fs_status fs_sdd_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e)
     }
     if (strncmp(spec, "hexapod:", 8) == 0) {
         if (!cl_int(spec + 8, 1, 1000, &n))
-            return fs_fail(e, FS_EINVAL,
-                           "--shape %s: hexapod:n needs an integer n in [1, 1000]", spec);
+            return fs_fail(e, FS_EINVAL, "--shape %s: hexapod:n needs an integer n in [1, 1000]",
+                           spec);
         return cl_hexapod((int)n, c, e);
     }
     if (strncmp(spec, "shell:", 6) == 0) {
         if (!cl_int(spec + 6, 1, 100, &n))
-            return fs_fail(e, FS_EINVAL,
-                           "--shape %s: shell:n needs an integer n in [1, 100]", spec);
+            return fs_fail(e, FS_EINVAL, "--shape %s: shell:n needs an integer n in [1, 100]",
+                           spec);
         return cl_shell((int)n, c, e);
     }
     if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
         return fs_fail(e, FS_EINVAL,
                        "--shape %s: unknown shape; allowed: sphere, hexapod:n, shell:n or "
-                       "the path of an extended XYZ file", spec);
+                       "the path of an extended XYZ file",
+                       spec);
     return fs_sdd_cluster_read_xyz(spec, c, e);
 }
 
-/* Minimum centre distance over all pairs, with a simple cell sort when large. */
-static double cl_min_dist(const double *p, int m)
+/* The overlap check of a cluster file, O(m) at every size: a cell list of
+ * cells of side 1 (a diameter), so that two centres closer than 1 lie in the
+ * same or adjacent cells (27 in 3D, 9 in the x-z plane in 2D).  The cells are
+ * hashed, since the coordinates may span 2e6 cells per axis.  Particles enter
+ * in file order after their neighbours are compared, and the first overlap
+ * ends the check: until then a cell holds at most 8 particles (a unit cube
+ * holds no 9 points 1 apart), so also a file of coincident spheres costs O(m). */
+#define CL_OFF 1048576 /* 2^20 > 1e6 + 2: a cell index plus CL_OFF fits 21 bits */
+#define CL_NONE UINT64_MAX
+
+typedef struct cl_cells {
+    size_t mask;
+    uint64_t *key; /* per slot: the cell's key, or CL_NONE */
+    long *head;    /* per slot: the last particle put into the cell */
+    long *next;    /* per particle: the one put into its cell before it, or -1 */
+} cl_cells;
+
+static uint64_t cl_key(long ix, long iy, long iz)
 {
-    double best = INFINITY;
-    for (int a = 0; a < m; a++)
-        for (int b = a + 1; b < m; b++) {
-            double dx = p[3 * a] - p[3 * b], dy = p[3 * a + 1] - p[3 * b + 1],
-                   dz = p[3 * a + 2] - p[3 * b + 2];
-            double d2 = dx * dx + dy * dy + dz * dz;
-            if (d2 < best)
-                best = d2;
-        }
-    return sqrt(best);
+    return (uint64_t)(ix + CL_OFF) | (uint64_t)(iy + CL_OFF) << 21 | (uint64_t)(iz + CL_OFF) << 42;
 }
 
-fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error *e)
+/* The slot of cell k: where it is, or the empty slot where it would go. */
+static size_t cl_slot(const cl_cells *g, uint64_t k)
+{
+    uint64_t h = k; /* the SplitMix64 finaliser: every bit of the key moves the slot */
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9u;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBu;
+    h ^= h >> 31;
+    size_t i = (size_t)h & g->mask;
+    while (g->key[i] != CL_NONE && g->key[i] != k)
+        i = (i + 1) & g->mask;
+    return i;
+}
+
+static fs_status cl_cells_init(cl_cells *g, long n, fs_error *e)
+{
+    size_t cap = 16;
+    while (cap < 2 * (size_t)n)
+        cap *= 2;
+    g->mask = cap - 1;
+    g->key = malloc(sizeof(uint64_t) * cap);
+    g->head = malloc(sizeof(long) * cap);
+    g->next = malloc(sizeof(long) * (size_t)n);
+    if (!g->key || !g->head || !g->next)
+        return fs_fail(e, FS_ENOMEM, "out of memory checking a cluster of %ld spheres", n);
+    memset(g->key, 0xff, sizeof(uint64_t) * cap); /* every slot CL_NONE */
+    return FS_OK;
+}
+
+static void cl_cells_free(cl_cells *g)
+{
+    free(g->key);
+    free(g->head);
+    free(g->next);
+}
+
+/* Distance of particle a to the first earlier one of cell k closer than
+ * 1 - 1e-9, that one into *hit; +inf and -1 when there is none. */
+static double cl_near_in(const cl_cells *g, uint64_t k, const double *p, long a, int dim, long *hit)
+{
+    size_t i = cl_slot(g, k);
+    *hit = -1;
+    if (g->key[i] == CL_NONE)
+        return INFINITY;
+    for (long b = g->head[i]; b >= 0; b = g->next[b]) {
+        double dx = p[3 * a] - p[3 * b], dz = p[3 * a + 2] - p[3 * b + 2];
+        double dy = dim == 3 ? p[3 * a + 1] - p[3 * b + 1] : 0;
+        double d = sqrt(dx * dx + dy * dy + dz * dz);
+        if (d < 1 - 1e-9) {
+            *hit = b;
+            return d;
+        }
+    }
+    return INFINITY;
+}
+
+/* FS_EINVAL naming the first particle (in file order) that overlaps one before it. */
+static fs_status cl_check_overlap(const char *path, const double *p, long n, int dim, fs_error *e)
+{
+    cl_cells g = {0};
+    fs_status st = cl_cells_init(&g, n, e);
+    const char *w = dim == 3 ? "sphere" : "disk";
+    for (long a = 0; a < n && !st; a++) {
+        long c[3] = {(long)floor(p[3 * a]), dim == 3 ? (long)floor(p[3 * a + 1]) : 0,
+                     (long)floor(p[3 * a + 2])};
+        int ry = dim == 3 ? 1 : 0;
+        for (int dx = -1; dx <= 1 && !st; dx++)
+            for (int dy = -ry; dy <= ry && !st; dy++)
+                for (int dz = -1; dz <= 1 && !st; dz++) {
+                    long b;
+                    double d = cl_near_in(&g, cl_key(c[0] + dx, c[1] + dy, c[2] + dz), p, a, dim,
+                                          &b);
+                    if (b >= 0)
+                        st = fs_fail(e, FS_EINVAL,
+                                     "%s:%ld: %s %ld overlaps %s %ld (centre distance %.12g < 1)",
+                                     path, a + 3, w, a + 1, w, b + 1, d);
+                }
+        size_t i = cl_slot(&g, cl_key(c[0], c[1], c[2]));
+        if (g.key[i] == CL_NONE) {
+            g.key[i] = cl_key(c[0], c[1], c[2]);
+            g.head[i] = -1;
+        }
+        g.next[a] = g.head[i];
+        g.head[i] = a;
+    }
+    cl_cells_free(&g);
+    return st;
+}
+
+/* A cluster file of dimension dim: the xyz module's format checks, then
+ * coordinates of magnitude <= 1e6, no overlap (in 2D in the x-z plane), and
+ * the centre of mass moved to the origin. */
+static fs_status cl_read_file(const char *path, int dim, fs_sdd_cluster *c, fs_error *e)
 {
     c->m = 0;
     c->xyz = NULL;
@@ -174,7 +274,8 @@ fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error 
     if (!f)
         return fs_fail(e, FS_EINVAL,
                        "--shape %s: not a known shape (sphere, hexapod:n, shell:n) and not a "
-                       "readable file: %s", path, strerror(errno));
+                       "readable file: %s",
+                       path, strerror(errno));
     const fs_xyz_rules rules = {1, CL_MAX_FILE, NULL};
     fs_xyz xf;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
@@ -185,15 +286,13 @@ fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error 
     for (long k = 0; k < n && !st; k++) {
         const double *q = xf.pos + 3 * k;
         if (fabs(q[0]) > 1e6 || fabs(q[1]) > 1e6 || fabs(q[2]) > 1e6)
-            st = fs_fail(e, FS_EINVAL, "%s:%ld: sphere %ld: coordinates must be of magnitude "
-                         "<= 1e6, got (%g, %g, %g)", path, k + 3, k + 1, q[0], q[1], q[2]);
+            st = fs_fail(e, FS_EINVAL,
+                         "%s:%ld: sphere %ld: coordinates must be of magnitude "
+                         "<= 1e6, got (%g, %g, %g)",
+                         path, k + 3, k + 1, q[0], q[1], q[2]);
     }
-    if (!st && n > 1 && n <= 20000) {
-        double d = cl_min_dist(xf.pos, (int)n);
-        if (d < 1 - 1e-9)
-            st = fs_fail(e, FS_EINVAL, "%s: two spheres overlap (centre distance %.12g < 1)",
-                         path, d);
-    }
+    if (!st && n > 1)
+        st = cl_check_overlap(path, xf.pos, n, dim, e);
     if (st) {
         fs_xyz_free(&xf);
         return st;
@@ -204,6 +303,11 @@ fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error 
     fs_xyz_free(&xf);
     cl_center(c->xyz, c->m);
     return FS_OK;
+}
+
+fs_status fs_sdd_cluster_read_xyz(const char *path, fs_sdd_cluster *c, fs_error *e)
+{
+    return cl_read_file(path, 3, c, e);
 }
 
 void fs_sdd_haar_rotation(fs_rng *r, double R[9])
@@ -253,8 +357,8 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
     if (strncmp(spec, "chain:", 6) == 0) {
         long n;
         if (!cl_int(spec + 6, 1, 100000, &n))
-            return fs_fail(e, FS_EINVAL,
-                           "--shape %s: chain:n needs an integer n in [1, 100000]", spec);
+            return fs_fail(e, FS_EINVAL, "--shape %s: chain:n needs an integer n in [1, 100000]",
+                           spec);
         double *xyz = calloc(3 * (size_t)n, sizeof(double));
         if (!xyz)
             return fs_fail(e, FS_ENOMEM, "out of memory for a chain of %ld disks", n);
@@ -267,21 +371,24 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
     if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
         return fs_fail(e, FS_EINVAL,
                        "--shape %s: unknown 2D shape; allowed: disk, chain:n or the path of "
-                       "an extended XYZ file", spec);
+                       "an extended XYZ file",
+                       spec);
     FILE *f = fopen(spec, "r");
     if (!f)
         return fs_fail(e, FS_EINVAL,
                        "--shape %s: not a 2D shape (disk, chain:n) and not a readable file: %s",
                        spec, strerror(errno));
     fclose(f);
-    fs_status rc = fs_sdd_cluster_read_xyz(spec, c, e);
+    fs_status rc = cl_read_file(spec, 2, c, e);
     if (rc)
         return rc;
     for (int k = 0; k < c->m; k++) {
         if (fabs(c->xyz[3 * k + 1]) > 1e-9) {
             fs_sdd_cluster_free(c);
-            return fs_fail(e, FS_EINVAL, "--shape %s: disk %d has y != 0 (a 2D cluster "
-                           "lies in the x-z plane: every y must be 0)", spec, k + 1);
+            return fs_fail(e, FS_EINVAL,
+                           "--shape %s: disk %d has y != 0 (a 2D cluster "
+                           "lies in the x-z plane: every y must be 0)",
+                           spec, k + 1);
         }
         c->xyz[3 * k + 1] = 0;
     }

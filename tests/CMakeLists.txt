@@ -37,6 +37,7 @@ set(FS_UNIT_TESTS
   test_sdd
   test_sdd3
   test_sdd2
+  test_cluster
   test_sweep
   test_model
   test_parse
