@@ -38,6 +38,7 @@ set(FS_UNIT_TESTS
   test_sdd3
   test_sdd2
   test_cluster
+  test_deposit
   test_sweep
   test_model
   test_parse
