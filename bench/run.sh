@@ -48,7 +48,8 @@ echo '```' >> "$out"
 echo
 echo "Steepest-descent deposition (fragsed deposit):" | tee -a "$out"
 echo '```' >> "$out"
-"$here/bench_sdd.sh" "$bin" | tee -a "$out"
+"$here/bench_sdd.sh" --dim 3 "$bin" | tee -a "$out"
+"$here/bench_sdd.sh" --dim 2 "$bin" | tee -a "$out"
 echo '```' >> "$out"
 echo
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" | tee -a "$out"
