@@ -142,9 +142,8 @@ fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_er
 
 void fs_deposit_result_free(fs_deposit_result *r)
 {
-    if (!r)
-        return;
-    free(r->pos);
-    r->pos = NULL;
-    r->n = 0;
+    if (r) {
+        free(r->pos);
+        memset(r, 0, sizeof *r);
+    }
 }
