@@ -220,7 +220,7 @@ static int dep_outdir(const char *out)
 /* packing.xyz, then summary.txt (also on stdout); the exit status. */
 static int dep_write(const dep_opts *o, int m, const fs_deposit_result *r)
 {
-    char sum[4096], path[FS_PATH_MAX + 32];
+    char sum[FS_PATH_MAX + 4096], path[FS_PATH_MAX + 32]; /* room for a --shape path */
     dep_summary(sum, sizeof sum, o, m, r);
     snprintf(path, sizeof path, "%s/packing.xyz", o->out);
     if (!dep_write_xyz(path, r, (int)o->dim, o->L)) {
