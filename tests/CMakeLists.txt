@@ -37,6 +37,8 @@ set(FS_UNIT_TESTS
   test_sdd
   test_sdd3
   test_sdd2
+  test_cluster
+  test_deposit
   test_sweep
   test_model
   test_parse
@@ -44,7 +46,7 @@ set(FS_UNIT_TESTS
   test_xyz
 )
 if(FS_HAVE_ANALYSIS)
-  list(APPEND FS_UNIT_TESTS test_analysis test_render test_hopper)
+  list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
 endif()
 foreach(t ${FS_UNIT_TESTS})
   fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.c)
