@@ -2,6 +2,7 @@
  * fragments.csv (the run-directory contract), finding runs below a path, and
  * the file helpers the other modules of `fragsed analyze` write with. */
 #include "an_internal.h"
+#include "internal.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -137,92 +138,70 @@ void fs_an_run_free(fs_an_run *r)
     r->m = NULL;
 }
 
+/* The keys without which a directory is not a run; the others have the
+ * defaults of the params table. */
+static const char *const required_keys[] = {"model", "L", "ell", "N", "cycles"};
+
+/* Take what the analysis needs from the parameters the params reader read.
+ * fs_params_validate is not applied as a whole: its model rules have been
+ * tightened over time, and a run an older fragsed wrote stays readable; only
+ * what the analysis itself relies on is checked here. */
+static fs_status take_params(const fs_params *p, const char *path, fs_an_run *r, fs_error *e)
+{
+    for (size_t i = 0; i < sizeof required_keys / sizeof required_keys[0]; i++)
+        if (!fs_params_was_set(p, required_keys[i]))
+            return fs_fail(e, FS_EINVAL, "%s: missing key '%s'", path, required_keys[i]);
+    /* fs_an_run keeps the seed signed (the report prints it so) */
+    if (p->seed > (uint64_t)INT64_MAX)
+        return fs_fail(e, FS_EINVAL, "%s: seed %llu is above the analysis' limit 2^63 - 1", path,
+                       (unsigned long long)p->seed);
+    if (p->steady_from > p->cycles)
+        return fs_fail(e, FS_EINVAL,
+                       "%s: steady-from must be -1 or in [0, cycles = %lld], got %lld", path,
+                       (long long)p->cycles, (long long)p->steady_from);
+    /* Dimension and particle volume are the model table's (never a NaN). */
+    fs_model_info mi;
+    fs_error sub;
+    if (fs_model_info_get(p->model, &mi, &sub))
+        return fs_fail(e, FS_EINVAL, "%s: %s", path, sub.msg);
+    fs_an_scopy(r->model, sizeof r->model, p->model);
+    fs_an_scopy(r->init, sizeof r->init, p->init);
+    strcpy(r->variant, p->dust_free ? "dust-free" : "standard");
+    r->L = p->L;
+    r->ell = p->ell;
+    r->N = p->N;
+    r->cycles = p->cycles;
+    r->seed = (int64_t)p->seed;
+    r->steady_from = fs_params_steady_from(p);
+    r->D = mi.dim;
+    r->h0 = (double)r->N * mi.particle_volume / pow((double)r->L, r->D - 1);
+    return FS_OK;
+}
+
+/* dir/params through the one params reader: its key table gives the ranges
+ * (so `cycles = 10^12` is refused before anything is sized by it), unknown
+ * keys are errors, `#` lines (version, host, model description) comments. */
 static fs_status load_params(const char *dir, fs_an_run *r, fs_error *e)
 {
     char path[FS_PATH_MAX];
     fs_status st = join(path, sizeof path, dir, "params", e);
     if (st)
         return st;
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "%s: no readable params file (not a run directory)", dir);
-    char *line = NULL;
-    size_t cap = 0;
-    int have_model = 0, have_L = 0, have_ell = 0, have_N = 0, have_cycles = 0;
-    int lineno = 0;
-    r->steady_from = -1;
-    strcpy(r->init, "dense");
-    strcpy(r->variant, "standard");
-    st = FS_OK;
-    while (getline(&line, &cap, f) > 0 && st == FS_OK) {
-        lineno++;
-        char *s = trim(line);
-        if (*s == '\0' || *s == '#')
-            continue;
-        char *eq = strchr(s, '=');
-        if (!eq) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: expected `key = value`, got '%s'", path, lineno, s);
-            break;
-        }
-        *eq = '\0';
-        char *key = trim(s), *val = trim(eq + 1);
-        int64_t v = 0;
-        int bad = 0;
-        if (!strcmp(key, "model")) {
-            if (strlen(val) >= sizeof r->model)
-                bad = 1;
-            else {
-                strcpy(r->model, val);
-                have_model = 1;
-            }
-        } else if (!strcmp(key, "init")) {
-            if (strlen(val) >= sizeof r->init)
-                bad = 1;
-            else
-                strcpy(r->init, val);
-        } else if (!strcmp(key, "L")) {
-            bad = !parse_i64(val, &r->L) || r->L < 1;
-            have_L = 1;
-        } else if (!strcmp(key, "ell")) {
-            bad = !parse_i64(val, &r->ell) || r->ell < 1;
-            have_ell = 1;
-        } else if (!strcmp(key, "N")) {
-            bad = !parse_i64(val, &r->N) || r->N < 1;
-            have_N = 1;
-        } else if (!strcmp(key, "cycles")) {
-            bad = !parse_i64(val, &r->cycles) || r->cycles < 0;
-            have_cycles = 1;
-        } else if (!strcmp(key, "seed")) {
-            bad = !parse_i64(val, &v);
-            r->seed = v;
-        } else if (!strcmp(key, "steady-from")) {
-            bad = !parse_i64(val, &r->steady_from) || r->steady_from < -1;
-        } else if (!strcmp(key, "dust-free")) {
-            bad = !parse_i64(val, &v);
-            if (!bad && v)
-                strcpy(r->variant, "dust-free");
-        }
-        if (bad)
-            st = fs_fail(e, FS_EINVAL, "%s line %d: bad value '%s' for key '%s'", path, lineno, val, key);
-    }
-    free(line);
-    fclose(f);
-    if (st)
-        return st;
-    const char *missing = !have_model ? "model" : !have_L ? "L" : !have_ell ? "ell"
-                        : !have_N ? "N" : !have_cycles ? "cycles" : NULL;
-    if (missing)
-        return fs_fail(e, FS_EINVAL, "%s: missing key '%s'", path, missing);
-    /* Dimension and particle volume are the model table's (never a NaN). */
-    fs_model_info mi;
+    char *text;
+    size_t n;
     fs_error sub;
-    if (fs_model_info_get(r->model, &mi, &sub))
-        return fs_fail(e, FS_EINVAL, "%s: %s", path, sub.msg);
-    r->D = mi.dim;
-    if (r->steady_from < 0)
-        r->steady_from = r->cycles / 2;
-    r->h0 = (double)r->N * mi.particle_volume / pow((double)r->L, r->D - 1);
-    return FS_OK;
+    /* a params file is a few hundred bytes; 1 MiB bounds what is read */
+    if (fs_read_file(path, &text, &n, (size_t)1 << 20, &sub))
+        return fs_fail(e, FS_EINVAL, "%s: no readable params file (not a run directory): %s", dir,
+                       sub.msg);
+    fs_params p;
+    fs_params_default(&p);
+    if (memchr(text, 0, n))
+        st = fs_fail(e, FS_EINVAL, "%s: not a text file", path);
+    else
+        st = fs_params_parse_text(&p, text, path, 0, e);
+    free(text);
+    return st ? st : take_params(&p, path, r, e);
 }
 
 /* Split a CSV line in place; returns the number of fields (at most max). */
