@@ -3,9 +3,11 @@
  * the file helpers the other modules of `fragsed analyze` write with. */
 #include "an_internal.h"
 #include "internal.h"
+#include "parse.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -26,6 +28,7 @@ void fs_an_scopy(char *d, size_t n, const char *s)
     d[l] = '\0';
 }
 
+/* s without leading and trailing blanks (in place). */
 static char *trim(char *s)
 {
     while (*s == ' ' || *s == '\t')
@@ -95,32 +98,6 @@ fs_status fs_an_close_out(FILE *f, const char *dir, const char *name, fs_error *
     if (fclose(f) != 0 || bad)
         return fs_fail(e, FS_EIO, "error writing %s/%s", dir, name);
     return FS_OK;
-}
-
-static int parse_i64(const char *s, int64_t *v)
-{
-    char *end;
-    errno = 0;
-    long long x = strtoll(s, &end, 10);
-    if (errno || end == s || *trim(end) != '\0')
-        return 0;
-    *v = x;
-    return 1;
-}
-
-static int parse_f64(const char *s, double *v)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (end == s)
-        return 0;
-    while (*end == ' ' || *end == '\t' || *end == '\r' || *end == '\n')
-        end++;
-    if (*end != '\0')
-        return 0;
-    *v = x;
-    return 1;
 }
 
 /* ----------------------------------------------------------- run dirs */
@@ -204,189 +181,275 @@ static fs_status load_params(const char *dir, fs_an_run *r, fs_error *e)
     return st ? st : take_params(&p, path, r, e);
 }
 
-/* Split a CSV line in place; returns the number of fields (at most max). */
-static int split_csv(char *s, char **field, int max)
-{
-    int n = 0;
-    while (n < max) {
-        field[n++] = s;
-        char *c = strchr(s, ',');
-        if (!c)
-            break;
-        *c = '\0';
-        s = c + 1;
-    }
-    for (int i = 0; i < n; i++)
-        field[i] = trim(field[i]);
-    return n;
-}
+/* ---------------------------------------------------------- CSV files */
 
 #define MAXCOL 64
 
+/* A CSV file of a run directory read row by row: lines of any length
+ * (getline), a header on line 1, every row with the header's field count. */
+typedef struct csv {
+    FILE *f;
+    char path[FS_PATH_MAX];
+    char *line;
+    size_t cap;
+    long lineno;
+    int ncol;
+    char *field[MAXCOL];
+} csv;
+
+static void csv_close(csv *c)
+{
+    if (c->f)
+        fclose(c->f);
+    free(c->line);
+    c->f = NULL;
+    c->line = NULL;
+}
+
+/* Split the current line in place at commas; returns the number of fields,
+ * or MAXCOL + 1 when there are more than MAXCOL. */
+static int csv_split(csv *c)
+{
+    char *s = c->line;
+    int n = 0;
+    for (;;) {
+        if (n == MAXCOL)
+            return MAXCOL + 1;
+        char *comma = strchr(s, ',');
+        if (comma)
+            *comma = '\0';
+        c->field[n++] = trim(s);
+        if (!comma)
+            return n;
+        s = comma + 1;
+    }
+}
+
+/* Read the next line that is not blank; 0 at the end of the file. */
+static int csv_getline(csv *c)
+{
+    while (getline(&c->line, &c->cap, c->f) > 0) {
+        c->lineno++;
+        if (*trim(c->line))
+            return 1;
+    }
+    return 0;
+}
+
+/* Open dir/name (a regular file only) and read its header line.  missing:
+ * what the absence of the file means, for the message. */
+static fs_status csv_open(csv *c, const char *dir, const char *name, const char *missing,
+                          fs_error *e)
+{
+    memset(c, 0, sizeof *c);
+    fs_status st = join(c->path, sizeof c->path, dir, name, e);
+    if (st)
+        return st;
+    fs_error sub;
+    c->f = fs_open_regular(c->path, &sub);
+    if (!c->f)
+        return fs_fail(e, FS_EINVAL, "%s: no readable %s (%s): %s", dir, name, missing, sub.msg);
+    if (!csv_getline(c))
+        return fs_fail(e, FS_EINVAL, "%s: empty file", c->path);
+    if (c->lineno != 1)
+        return fs_fail(e, FS_EINVAL, "%s: no header line", c->path);
+    c->ncol = csv_split(c);
+    if (c->ncol > MAXCOL)
+        return fs_fail(e, FS_EINVAL, "%s: more than %d columns", c->path, MAXCOL);
+    return FS_OK;
+}
+
+/* The header's column called name, or -1. */
+static int csv_column(const csv *c, const char *name)
+{
+    for (int i = 0; i < c->ncol; i++)
+        if (!strcmp(c->field[i], name))
+            return i;
+    return -1;
+}
+
+/* The next row: 1 (fields in c->field), 0 at the end, -1 on a bad row (e says). */
+static int csv_row(csv *c, fs_error *e)
+{
+    if (!csv_getline(c))
+        return 0;
+    int n = csv_split(c);
+    if (n != c->ncol) {
+        fs_fail(e, FS_EINVAL, "%s:%ld: %d fields, the header has %d", c->path, c->lineno, n,
+                c->ncol);
+        return -1;
+    }
+    return 1;
+}
+
+/* Integers a double holds exactly: counts above this would be rounded. */
+#define EXACT_MAX ((INT64_C(1) << 53) - 1)
+
+/* Field col of the current row as an integer in [lo, hi]. */
+static fs_status csv_int(const csv *c, int col, const char *what, int64_t lo, int64_t hi,
+                         int64_t *v, fs_error *e)
+{
+    fs_error sub;
+    if (fs_parse_i64(c->field[col], lo, hi, what, v, &sub))
+        return fs_fail(e, FS_EINVAL, "%s:%ld: %s", c->path, c->lineno, sub.msg);
+    return FS_OK;
+}
+
+/* Field col of the current row as a finite number in (0, hi]. */
+static fs_status csv_positive(const csv *c, int col, const char *what, double hi, double *v,
+                              fs_error *e)
+{
+    fs_error sub;
+    if (!fs_parse_f64(c->field[col], 0, hi, what, v, &sub) && *v > 0)
+        return FS_OK;
+    char range[64] = "> 0";
+    if (hi < DBL_MAX)
+        snprintf(range, sizeof range, "in (0, %g]", hi);
+    return fs_fail(e, FS_EINVAL, "%s:%ld: %s must be a finite number %s, got '%s'", c->path,
+                   c->lineno, what, range, c->field[col]);
+}
+
+/* realloc p to n elements of size bytes; on failure p stays and *fail is set. */
+static void *grown(void *p, size_t n, size_t size, int *fail)
+{
+    void *q = realloc(p, n * size);
+    if (!q) {
+        *fail = 1;
+        return p;
+    }
+    return q;
+}
+
+/* ------------------------------------------------------ cycles.csv */
+
+/* Room for row r->nrows of cycles.csv.  The arrays grow as rows arrive, so
+ * their size is bounded by the file's own length, never by what params
+ * declares. */
+static fs_status cycles_room(fs_an_run *r, size_t *cap, const char *path, fs_error *e)
+{
+    if ((size_t)r->nrows < *cap)
+        return FS_OK;
+    size_t n = *cap ? 2 * *cap : 256;
+    int fail = 0;
+    r->t = grown(r->t, n, sizeof *r->t, &fail);
+    r->h = grown(r->h, n, sizeof *r->h, &fail);
+    r->fragments = grown(r->fragments, n, sizeof *r->fragments, &fail);
+    if (fail)
+        return fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
+    *cap = n;
+    return FS_OK;
+}
+
+/* The columns of cycles.csv the analysis reads (-1: absent). */
+typedef struct cycles_cols {
+    int t, h, phi, fragments;
+} cycles_cols;
+
+/* One row of cycles.csv: t the next of 0, 1, ..., h finite and > 0, phi
+ * finite in (0, 1], fragments an integer >= 0. */
+static fs_status cycles_take(const csv *c, const cycles_cols *k, fs_an_run *r, fs_error *e)
+{
+    int64_t t, fr = 0;
+    double h, phi;
+    fs_status st = csv_int(c, k->t, "t", 0, INT64_MAX, &t, e);
+    if (!st && t != r->nrows)
+        st = fs_fail(e, FS_EINVAL, "%s:%ld: t = %lld, expected %lld (rows must be t = 0, 1, ...)",
+                     c->path, c->lineno, (long long)t, (long long)r->nrows);
+    if (!st && t > r->cycles)
+        st = fs_fail(e, FS_EINVAL, "%s:%ld: more rows than cycles = %lld", c->path, c->lineno,
+                     (long long)r->cycles);
+    if (!st)
+        st = csv_positive(c, k->h, "h", DBL_MAX, &h, e);
+    if (!st && k->phi >= 0)
+        st = csv_positive(c, k->phi, "phi", 1, &phi, e);
+    if (!st && k->fragments >= 0)
+        st = csv_int(c, k->fragments, "fragments", 0, EXACT_MAX, &fr, e);
+    if (st)
+        return st;
+    r->t[r->nrows] = (double)t;
+    r->h[r->nrows] = h;
+    r->fragments[r->nrows] = k->fragments >= 0 ? (double)fr : NAN;
+    r->nrows++;
+    return FS_OK;
+}
+
 static fs_status load_cycles(const char *dir, fs_an_run *r, fs_error *e)
 {
-    char path[FS_PATH_MAX];
-    fs_status st = join(path, sizeof path, dir, "cycles.csv", e);
-    if (st)
-        return st;
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "%s: no readable cycles.csv (incomplete run directory)", dir);
-    char *line = NULL;
+    csv c;
+    fs_status st = csv_open(&c, dir, "cycles.csv", "incomplete run directory", e);
+    cycles_cols k = {-1, -1, -1, -1};
+    if (!st) {
+        k = (cycles_cols){csv_column(&c, "t"), csv_column(&c, "h"), csv_column(&c, "phi"),
+                          csv_column(&c, "fragments")};
+        if (k.t < 0 || k.h < 0)
+            st = fs_fail(e, FS_EINVAL, "%s: header line lacks the column '%s'", c.path,
+                         k.t < 0 ? "t" : "h");
+    }
     size_t cap = 0;
-    char *field[MAXCOL];
-    int ct = -1, ch = -1, cf = -1;
-    size_t rcap = (size_t)r->cycles + 1;
-    r->t = malloc(rcap * sizeof(double));
-    r->h = malloc(rcap * sizeof(double));
-    r->fragments = malloc(rcap * sizeof(double));
-    if (!r->t || !r->h || !r->fragments) {
-        fclose(f);
-        return fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
-    }
-    int lineno = 0, ncol = 0;
     r->nrows = 0;
-    while (getline(&line, &cap, f) > 0) {
-        lineno++;
-        char *s = trim(line);
-        if (*s == '\0')
-            continue;
-        if (ct < 0 && lineno == 1) {
-            ncol = split_csv(s, field, MAXCOL);
-            for (int i = 0; i < ncol; i++) {
-                if (!strcmp(field[i], "t"))
-                    ct = i;
-                else if (!strcmp(field[i], "h"))
-                    ch = i;
-                else if (!strcmp(field[i], "fragments"))
-                    cf = i;
-            }
-            if (ct < 0 || ch < 0) {
-                st = fs_fail(e, FS_EINVAL, "%s: header line lacks the column '%s'", path,
-                             ct < 0 ? "t" : "h");
-                break;
-            }
-            continue;
-        }
-        if (ct < 0) {
-            st = fs_fail(e, FS_EINVAL, "%s: no header line", path);
-            break;
-        }
-        int n = split_csv(s, field, MAXCOL);
-        if (n != ncol) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: %d fields, the header has %d", path, lineno, n, ncol);
-            break;
-        }
-        double t, h, fr = NAN;
-        if (!parse_f64(field[ct], &t) || !parse_f64(field[ch], &h) || !isfinite(h) ||
-            (cf >= 0 && !parse_f64(field[cf], &fr))) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: not a number in column t, h or fragments", path, lineno);
-            break;
-        }
-        if (t != (double)r->nrows) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: t = %g, expected %lld (rows must be t = 0, 1, ...)",
-                         path, lineno, t, (long long)r->nrows);
-            break;
-        }
-        if ((size_t)r->nrows >= rcap) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: more rows than cycles = %lld", path, lineno,
-                         (long long)r->cycles);
-            break;
-        }
-        r->t[r->nrows] = t;
-        r->h[r->nrows] = h;
-        r->fragments[r->nrows] = fr;
-        r->nrows++;
+    int got;
+    while (!st && (got = csv_row(&c, e)) != 0) {
+        st = got < 0 ? FS_EINVAL : cycles_room(r, &cap, c.path, e);
+        if (!st)
+            st = cycles_take(&c, &k, r, e);
     }
-    free(line);
-    fclose(f);
+    csv_close(&c);
+    if (!st && r->nrows != r->cycles + 1)
+        st = fs_fail(e, FS_EINVAL,
+                     "%s: incomplete run (cycles.csv has rows up to t = %lld of %lld)", dir,
+                     (long long)r->nrows - 1, (long long)r->cycles);
+    return st;
+}
+
+/* --------------------------------------------------- fragments.csv */
+
+/* One row of fragments.csv: m >= 1 above the previous, count an integer >= 0. */
+static fs_status fragments_take(const csv *c, int cm, int cc, fs_an_run *r, size_t *cap,
+                                fs_error *e)
+{
+    int64_t m, n;
+    fs_status st = csv_int(c, cm, "m", 1, EXACT_MAX, &m, e);
+    if (!st)
+        st = csv_int(c, cc, "count", 0, EXACT_MAX, &n, e);
+    if (!st && r->nm > 0 && m <= r->m[r->nm - 1])
+        st = fs_fail(e, FS_EINVAL, "%s:%ld: masses must increase", c->path, c->lineno);
     if (st)
         return st;
-    if (ct < 0)
-        return fs_fail(e, FS_EINVAL, "%s: empty file", path);
-    if (r->nrows != r->cycles + 1)
-        return fs_fail(e, FS_EINVAL,
-                       "%s: incomplete run (cycles.csv has rows up to t = %lld of %lld)", dir,
-                       (long long)r->nrows - 1, (long long)r->cycles);
+    if ((size_t)r->nm == *cap) {
+        size_t k = *cap ? 2 * *cap : 256;
+        int fail = 0;
+        r->m = grown(r->m, k, sizeof *r->m, &fail);
+        r->count = grown(r->count, k, sizeof *r->count, &fail);
+        if (fail)
+            return fs_fail(e, FS_ENOMEM, "out of memory reading %s", c->path);
+        *cap = k;
+    }
+    r->m[r->nm] = m;
+    r->count[r->nm] = (double)n;
+    r->nm++;
     return FS_OK;
 }
 
 static fs_status load_fragments(const char *dir, fs_an_run *r, fs_error *e)
 {
-    char path[FS_PATH_MAX];
-    fs_status st = join(path, sizeof path, dir, "fragments.csv", e);
-    if (st)
-        return st;
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "%s: no readable fragments.csv (the run has not finished)", dir);
-    char *line = NULL;
-    size_t cap = 0, mcap = 256;
-    char *field[MAXCOL];
-    int cm = -1, cc = -1, ncol = 0, lineno = 0;
-    r->m = malloc(mcap * sizeof *r->m);
-    r->count = malloc(mcap * sizeof *r->count);
+    csv c;
+    fs_status st = csv_open(&c, dir, "fragments.csv", "the run has not finished", e);
+    int cm = st ? -1 : csv_column(&c, "m"), cc = st ? -1 : csv_column(&c, "count");
+    if (!st && (cm < 0 || cc < 0))
+        st = fs_fail(e, FS_EINVAL, "%s: header must name the columns m and count", c.path);
+    size_t cap = 0;
     r->nm = 0;
     double total = 0;
-    if (!r->m || !r->count)
-        st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
-    while (st == FS_OK && getline(&line, &cap, f) > 0) {
-        lineno++;
-        char *s = trim(line);
-        if (*s == '\0')
-            continue;
-        if (lineno == 1) {
-            ncol = split_csv(s, field, MAXCOL);
-            for (int i = 0; i < ncol; i++) {
-                if (!strcmp(field[i], "m"))
-                    cm = i;
-                else if (!strcmp(field[i], "count"))
-                    cc = i;
-            }
-            if (cm < 0 || cc < 0)
-                st = fs_fail(e, FS_EINVAL, "%s: header must name the columns m and count", path);
-            continue;
-        }
-        int n = split_csv(s, field, MAXCOL);
-        int64_t m;
-        double c;
-        if (n != ncol || !parse_i64(field[cm], &m) || !parse_f64(field[cc], &c) || m < 1 ||
-            !(c >= 0)) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: expected `m,count` with m >= 1, count >= 0",
-                         path, lineno);
-            break;
-        }
-        if (r->nm > 0 && m <= r->m[r->nm - 1]) {
-            st = fs_fail(e, FS_EINVAL, "%s line %d: masses must increase", path, lineno);
-            break;
-        }
-        if ((size_t)r->nm == mcap) {
-            mcap *= 2;
-            int64_t *a = realloc(r->m, mcap * sizeof *a);
-            if (a)
-                r->m = a;
-            double *b = realloc(r->count, mcap * sizeof *b);
-            if (b)
-                r->count = b;
-            if (!a || !b) {
-                st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", path);
-                break;
-            }
-        }
-        r->m[r->nm] = m;
-        r->count[r->nm] = c;
-        r->nm++;
-        total += c;
+    int got;
+    while (!st && (got = csv_row(&c, e)) != 0) {
+        st = got < 0 ? FS_EINVAL : fragments_take(&c, cm, cc, r, &cap, e);
+        if (!st)
+            total += r->count[r->nm - 1];
     }
-    free(line);
-    fclose(f);
-    if (st)
-        return st;
-    if (cm < 0)
-        return fs_fail(e, FS_EINVAL, "%s: empty file", path);
-    if (!(total > 0))
-        return fs_fail(e, FS_EINVAL, "%s: the histogram holds no fragments", path);
-    return FS_OK;
+    csv_close(&c);
+    if (!st && !(total > 0))
+        st = fs_fail(e, FS_EINVAL, "%s: the histogram holds no fragments", c.path);
+    return st;
 }
 
 /* The initial packing, if the run kept one: a file of a conventional name in

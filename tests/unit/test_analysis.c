@@ -525,11 +525,35 @@ static void test_run_malformed(void **state)
          "steady-from must be -1 or in [0, cycles = 60]"},
         {"short", "cycles.csv", "t,h,phi\n0,1,1\n1,2,0.5\n2,3,0.3\n",
          "incomplete run (cycles.csv has rows up to t = 2 of 60)"},
-        {"bad-number", "cycles.csv", "t,h,phi\n0,1,1\n1,x,0.5\n", "line 3: not a number"},
+        {"bad-number", "cycles.csv", "t,h,phi\n0,1,1\n1,x,0.5\n",
+         "cycles.csv:3: h must be a finite number > 0, got 'x'"},
+        {"nan-h", "cycles.csv", "t,h,phi\n0,1,1\n1,nan,0.5\n",
+         "cycles.csv:3: h must be a finite number > 0, got 'nan'"},
+        {"inf-h", "cycles.csv", "t,h,phi\n0,1,1\n1,inf,0.5\n", "cycles.csv:3: h must be"},
+        {"negative-h", "cycles.csv", "t,h,phi\n0,1,1\n1,-2,0.5\n", "cycles.csv:3: h must be"},
+        {"zero-h", "cycles.csv", "t,h,phi\n0,0,1\n", "cycles.csv:2: h must be"},
+        {"big-phi", "cycles.csv", "t,h,phi\n0,1,1.5\n",
+         "cycles.csv:2: phi must be a finite number in (0, 1], got '1.5'"},
+        {"nan-phi", "cycles.csv", "t,h,phi\n0,1,nan\n", "cycles.csv:2: phi must be"},
+        {"inf-fragments", "cycles.csv", "t,h,fragments\n0,1,inf\n",
+         "cycles.csv:2: fragments must be an integer in [0, "},
+        {"negative-fragments", "cycles.csv", "t,h,fragments\n0,1,-4\n",
+         "cycles.csv:2: fragments must be"},
+        {"t-not-integer", "cycles.csv", "t,h\n0.5,1\n", "cycles.csv:2: t must be an integer"},
+        {"t-repeated", "cycles.csv", "t,h\n0,1\n0,1\n", "cycles.csv:3: t = 0, expected 1"},
+        {"t-from-1", "cycles.csv", "t,h\n1,1\n", "cycles.csv:2: t = 1, expected 0"},
         {"no-h", "cycles.csv", "t,height\n0,1\n", "lacks the column 'h'"},
         {"gap-t", "cycles.csv", "t,h\n0,1\n2,1\n", "t = 2, expected 1"},
         {"no-fragments", "fragments.csv", NULL, "has not finished"},
-        {"bad-fragments", "fragments.csv", "m,count\n1,10\n0,3\n", "line 3: expected `m,count`"},
+        {"bad-fragments", "fragments.csv", "m,count\n1,10\n0,3\n",
+         "fragments.csv:3: m must be an integer in [1, "},
+        {"inf-count", "fragments.csv", "m,count\n1,10\n2,inf\n",
+         "fragments.csv:3: count must be an integer in [0, "},
+        {"nan-count", "fragments.csv", "m,count\n1,nan\n", "fragments.csv:2: count must be"},
+        {"huge-count", "fragments.csv", "m,count\n1,1e300\n", "fragments.csv:2: count must be"},
+        {"negative-count", "fragments.csv", "m,count\n1,10\n2,-1\n",
+         "fragments.csv:3: count must be"},
+        {"fraction-count", "fragments.csv", "m,count\n1,2.5\n", "fragments.csv:2: count must be"},
         {"empty-fragments", "fragments.csv", "m,count\n1,0\n", "holds no fragments"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
@@ -559,6 +583,74 @@ static void test_run_malformed(void **state)
     o.skip_bad = 1;
     assert_int_equal(fs_an_analyze(paths, 1, &o, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "no complete run"));
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
+/* Files a run directory must not be trusted with: a FIFO or a directory in
+ * place of a file is refused at once (never waited on), rows beyond the
+ * declared cycles are an error, a declared size the file does not back is
+ * not allocated, and a line of any length is read. */
+static void test_run_hostile(void **state)
+{
+    (void)state;
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 16);
+    struct synth s;
+    default_synth(&s);
+    s.write_xyz = 0;
+    char dir[4200], p[4300];
+    fs_an_run run;
+    fs_error e;
+    const char *fifos[] = {"params", "cycles.csv", "fragments.csv"};
+    for (size_t k = 0; k < 3; k++) {
+        PATHF(dir, "%s/fifo%zu", root, k);
+        write_run(dir, &s, r);
+        PATHF(p, "%s/%s", dir, fifos[k]);
+        assert_int_equal(unlink(p), 0);
+        assert_int_equal(mkfifo(p, 0644), 0);
+        assert_int_equal(fs_an_run_load(dir, &run, &e), FS_EINVAL);
+        if (!strstr(e.msg, "not a regular file") || !strstr(e.msg, p))
+            fail_msg("fifo %s: '%s'", fifos[k], e.msg);
+    }
+    PATHF(dir, "%s/dirparams", root);
+    write_run(dir, &s, r);
+    PATHF(p, "%s/params", dir);
+    assert_int_equal(unlink(p), 0);
+    assert_int_equal(mkdir(p, 0755), 0);
+    assert_int_equal(fs_an_run_load(dir, &run, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "it is a directory"));
+    /* one row too many */
+    PATHF(dir, "%s/long", root);
+    write_run(dir, &s, r);
+    write_file(dir, "params", "model = lattice2d\nL = 256\nell = 8\nN = 20000\ncycles = 1\n");
+    write_file(dir, "cycles.csv", "t,h\n0,1\n1,1\n2,1\n");
+    assert_int_equal(fs_an_run_load(dir, &run, &e), FS_EINVAL);
+    if (!strstr(e.msg, "cycles.csv:4: more rows than cycles = 1"))
+        fail_msg("'%s'", e.msg);
+    /* the largest declared size the table allows, three rows on disk: the
+     * arrays follow the rows, the run is incomplete */
+    write_file(dir, "params",
+               "model = lattice2d\nL = 256\nell = 8\nN = 20000\ncycles = 100000000\n");
+    assert_int_equal(fs_an_run_load(dir, &run, &e), FS_EINVAL);
+    if (!strstr(e.msg, "incomplete run (cycles.csv has rows up to t = 2 of 100000000)"))
+        fail_msg("'%s'", e.msg);
+    /* a 1 MB line (an extra column) is read like a short one */
+    size_t big = 1 << 20;
+    char *text = malloc(big + 64);
+    assert_non_null(text);
+    int w = snprintf(text, 64, "t,h,extra\n0,1,");
+    memset(text + w, 'x', big);
+    strcpy(text + w + big, "\n1,2,y\n");
+    write_file(dir, "params", "model = lattice2d\nL = 256\nell = 8\nN = 20000\ncycles = 1\n");
+    write_file(dir, "cycles.csv", text);
+    free(text);
+    assert_int_equal(fs_an_run_load(dir, &run, &e), FS_OK);
+    assert_int_equal(run.nrows, 2);
+    assert_true(run.h[1] == 2);
+    fs_an_run_free(&run);
     gsl_rng_free(r);
     remove_tree(root);
     free(root);
@@ -1198,24 +1290,113 @@ static void test_command_errors(void **state)
     free(root);
 }
 
+/* The path of the fragsed binary for the command tests; NULL: skip. */
+static const char *fragsed_bin(void)
+{
+    const char *bin = getenv("FS_TEST_FRAGSED");
+#ifdef FS_BIN
+    if (!bin || !*bin)
+        bin = FS_BIN;
+#endif
+    if (!bin || !*bin)
+        bin = "../fragsed";
+    return access(bin, X_OK) == 0 ? bin : NULL;
+}
+
+/* Whether file path holds the text needle. */
+static int file_has(const char *path, const char *needle)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    static char buf[1 << 16];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, needle) != NULL;
+}
+
+/* A bad value in a run directory's files is bad input: `fragsed analyze`
+ * exits 2 naming the file and the line (never exit 0 with NaN in the
+ * report); with --skip-bad each is skipped with a warning naming it and the
+ * good run is analysed. */
+static void test_command_bad_files(void **state)
+{
+    (void)state;
+    const char *bin = fragsed_bin();
+    if (!bin)
+        skip();
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 17);
+    struct synth s;
+    default_synth(&s);
+    s.write_xyz = 0;
+    const char *params = "model = lattice2d\nL = 256\nell = 8\nN = 20000\n";
+    char huge[256], unknown[256];
+    PATHF(huge, "%scycles = 1000000000000\n", params);
+    PATHF(unknown, "%scycles = 60\nknife-shift = 0\ncolor = blue\n", params);
+    struct {
+        const char *what, *file, *text, *expect;
+    } cases[] = {
+        {"nan-h", "cycles.csv", "t,h,phi\n0,1,1\n1,nan,0.5\n", "/nan-h/cycles.csv:3: h must"},
+        {"negative-h", "cycles.csv", "t,h,phi\n0,1,1\n1,-1,1\n",
+         "/negative-h/cycles.csv:3: h must"},
+        {"inf-fragments", "cycles.csv", "t,h,fragments\n0,1,inf\n",
+         "/inf-fragments/cycles.csv:2: fragments must"},
+        {"t-sequence", "cycles.csv", "t,h\n0,1\n2,1\n",
+         "/t-sequence/cycles.csv:3: t = 2, expected 1"},
+        {"inf-count", "fragments.csv", "m,count\n1,inf\n",
+         "/inf-count/fragments.csv:2: count must"},
+        {"huge-cycles", "params", huge, "/huge-cycles/params:5: cycles must be an integer in"},
+        {"unknown-key", "params", unknown, "/unknown-key/params:7: unknown parameter 'color'"},
+    };
+    size_t nc = sizeof cases / sizeof cases[0];
+    char good[4200], dir[4200], errf[4300], cmd[13000], all[8000] = "";
+    PATHF(good, "%s/good", root);
+    write_run(good, &s, r);
+    PATHF(errf, "%s/err.txt", root);
+    for (size_t k = 0; k < nc; k++) {
+        PATHF(dir, "%s/%s", root, cases[k].what);
+        write_run(dir, &s, r);
+        write_file(dir, cases[k].file, cases[k].text);
+        size_t used = strlen(all);
+        PATHF(all + used, " %s", dir);
+        PATHF(cmd, "%s analyze %s %s --out %s/rep --quiet --no-snapshots --no-gnuplot 2> %s", bin,
+              good, dir, root, errf);
+        int st = system(cmd);
+        if (!WIFEXITED(st) || WEXITSTATUS(st) != 2 || !file_has(errf, cases[k].expect))
+            fail_msg("case %s: exit %d, stderr lacks '%s'", cases[k].what,
+                     WIFEXITED(st) ? WEXITSTATUS(st) : -1, cases[k].expect);
+    }
+    PATHF(cmd,
+          "%s analyze %s%s --out %s/rep --skip-bad --quiet --no-snapshots --no-gnuplot > /dev/null "
+          "2> %s",
+          bin, good, all, root, errf);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    for (size_t k = 0; k < nc; k++)
+        if (!file_has(errf, cases[k].expect))
+            fail_msg("--skip-bad: no warning naming %s", cases[k].what);
+    char p[4300];
+    PATHF(p, "%s/rep/groups.csv", root);
+    assert_true(csv_get(p, "lattice2d", "runs") == 1);
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_relax_fit),
-        cmocka_unit_test(test_relax_fit_needle),
-        cmocka_unit_test(test_line_fit),
-        cmocka_unit_test(test_logbin_conserves),
-        cmocka_unit_test(test_tau_powerlaw),
-        cmocka_unit_test(test_tau_extrapolation),
-        cmocka_unit_test(test_collapse),
-        cmocka_unit_test(test_run_load),
-        cmocka_unit_test(test_run_malformed),
-        cmocka_unit_test(test_analyze_synthetic),
-        cmocka_unit_test(test_analyze_two_L),
-        cmocka_unit_test(test_analyze_no_gnuplot),
-        cmocka_unit_test(test_analyze_unresolved),
-        cmocka_unit_test(test_analyze_real_runs),
-        cmocka_unit_test(test_command_errors),
+        cmocka_unit_test(test_relax_fit),          cmocka_unit_test(test_relax_fit_needle),
+        cmocka_unit_test(test_line_fit),           cmocka_unit_test(test_logbin_conserves),
+        cmocka_unit_test(test_tau_powerlaw),       cmocka_unit_test(test_tau_extrapolation),
+        cmocka_unit_test(test_collapse),           cmocka_unit_test(test_run_load),
+        cmocka_unit_test(test_run_malformed),      cmocka_unit_test(test_run_hostile),
+        cmocka_unit_test(test_analyze_synthetic),  cmocka_unit_test(test_analyze_two_L),
+        cmocka_unit_test(test_analyze_no_gnuplot), cmocka_unit_test(test_analyze_unresolved),
+        cmocka_unit_test(test_analyze_real_runs),  cmocka_unit_test(test_command_errors),
+        cmocka_unit_test(test_command_bad_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
