@@ -8,16 +8,22 @@
 #include <stdio.h>
 #include <string.h>
 
-/* A figure being written: name.dat and name.gp, both open. */
+/* A figure being written: name.dat and name.gp, both open, and the
+ * chapter's values for its series (NULL: none known, or no series). */
 typedef struct fig {
     FILE *dat, *gp;
     char dat_name[400], gp_name[400];
+    const chapter *ch;
 } fig;
 
-static fs_status fig_open(ctx *c, const char *name, fig *fg, fs_error *e)
+/* Open name.dat (starting with the comment line header, if not NULL) and
+ * name.gp for series s. */
+static fs_status fig_open(ctx *c, const char *name, const series *s, const char *header, fig *fg,
+                          fs_error *e)
 {
     fs_status st;
     memset(fg, 0, sizeof *fg);
+    fg->ch = s ? fs_an_chapter_for(s->model, s->variant) : NULL;
     snprintf(fg->dat_name, sizeof fg->dat_name, "%s.dat", name);
     snprintf(fg->gp_name, sizeof fg->gp_name, "%s.gp", name);
     if (!(fg->dat = fs_an_open_out(c->figdir, fg->dat_name, e, &st)))
@@ -26,6 +32,8 @@ static fs_status fig_open(ctx *c, const char *name, fig *fg, fs_error *e)
         fclose(fg->dat);
         return st;
     }
+    if (header)
+        fprintf(fg->dat, "%s\n", header);
     fs_plot_begin(fg->gp, name, 900, 650);
     return FS_OK;
 }
@@ -117,7 +125,7 @@ fs_status fs_an_fig_ht(ctx *c, const series *s, const size_t *gi, size_t ng, con
                        int by_init, fs_error *e)
 {
     fig fg;
-    fs_status st = fig_open(c, name, &fg, e);
+    fs_status st = fig_open(c, name, s, NULL, &fg, e);
     if (st)
         return st;
     double y0max = 0, ymax = 0;
@@ -175,12 +183,11 @@ static double chapter_prefactor(const ctx *c, const series *s, double alpha)
 fs_status fs_an_fig_hinf(ctx *c, const series *s, const char *name, fs_error *e)
 {
     fig fg;
-    fs_status st = fig_open(c, name, &fg, e);
+    fs_status st = fig_open(
+        c, name, s, "# ell h_inf/h0 err t_s t_s_err h_steady/h0 err (t_s NaN: unresolved)", &fg, e);
     if (st)
         return st;
-    const chapter *ch = fs_an_chapter_for(s->model, s->variant);
-    double ach = ch ? ch->alpha : NAN;
-    fprintf(fg.dat, "# ell h_inf/h0 err t_s t_s_err h_steady/h0 err (t_s NaN: unresolved)\n");
+    double ach = fg.ch ? fg.ch->alpha : NAN;
     for (size_t i = 0; i < s->ng; i++) {
         const group *g = &c->groups[s->g[i]];
         int ok = fs_an_ts_resolved(g->ts, g->ts_err);
@@ -241,12 +248,11 @@ static void local_panel(FILE *gp, const char *dat, int ycol, const char *sym, co
 fs_status fs_an_fig_local(ctx *c, const series *s, const char *name, fs_error *e)
 {
     fig fg;
-    fs_status st = fig_open(c, name, &fg, e);
+    fs_status st = fig_open(c, name, s, "# 1/ell_mid alpha err tau_mom err ell1 ell2", &fg, e);
     if (st)
         return st;
-    const chapter *ch = fs_an_chapter_for(s->model, s->variant);
+    const chapter *ch = fg.ch;
     double alo = NAN, ahi = NAN, tlo = NAN, thi = NAN;
-    fprintf(fg.dat, "# 1/ell_mid alpha err tau_mom err ell1 ell2\n");
     for (size_t k = 0; k < s->nloc; k++) {
         const local_exp *q = &s->loc[k];
         fprintf(fg.dat, "%.10g %.10g %.10g %.10g %.10g %lld %lld\n", 1.0 / q->ell_mid, q->alpha, q->alpha_err,
@@ -268,7 +274,7 @@ fs_status fs_an_fig_local(ctx *c, const series *s, const char *name, fs_error *e
 fs_status fs_an_fig_fm(ctx *c, const series *s, const char *name, int collapse, fs_error *e)
 {
     fig fg;
-    fs_status st = fig_open(c, name, &fg, e);
+    fs_status st = fig_open(c, name, s, NULL, &fg, e);
     if (st)
         return st;
     double tau = s->col_ok ? s->col.tau : s->tau_inf;
@@ -355,11 +361,10 @@ static void tau_data(const ctx *c, const series *s, FILE *f, double *lo, double 
 fs_status fs_an_fig_tau(ctx *c, const series *s, const char *name, fs_error *e)
 {
     fig fg;
-    fs_status st = fig_open(c, name, &fg, e);
+    fs_status st = fig_open(c, name, s, NULL, &fg, e);
     if (st)
         return st;
-    const chapter *ch = fs_an_chapter_for(s->model, s->variant);
-    double lo = NAN, hi = NAN, cht = ch ? ch->tau : NAN;
+    double lo = NAN, hi = NAN, cht = fg.ch ? fg.ch->tau : NAN;
     tau_data(c, s, fg.dat, &lo, &hi);
     char title[300], src[200];
     gp_text(src, sizeof src, s->h_tau.source);
