@@ -29,29 +29,34 @@ struct relax_data {
 
 /* Parameters x = (hinf, hinit, u) with ts = exp(u): keeps ts positive and
  * makes the problem better conditioned when ts spans decades. */
-static int relax_f(const gsl_vector *x, void *data, gsl_vector *f)
+/* The residuals f (if not NULL) and the Jacobian J (if not NULL) at x: the
+ * model and its derivatives in one place. */
+static void relax_eval(const gsl_vector *x, const struct relax_data *d, gsl_vector *f,
+                       gsl_matrix *J)
 {
-    const struct relax_data *d = data;
     double hinf = gsl_vector_get(x, 0), hi = gsl_vector_get(x, 1);
     double ts = exp(gsl_vector_get(x, 2));
     for (size_t i = 0; i < d->n; i++) {
-        double model = hinf - (hinf - hi) * exp(-d->t[i] / ts);
-        gsl_vector_set(f, i, model - d->h[i]);
+        double ex = exp(-d->t[i] / ts);
+        if (f)
+            gsl_vector_set(f, i, hinf - (hinf - hi) * ex - d->h[i]);
+        if (J) {
+            gsl_matrix_set(J, i, 0, 1.0 - ex);
+            gsl_matrix_set(J, i, 1, ex);
+            gsl_matrix_set(J, i, 2, -(hinf - hi) * ex * d->t[i] / ts);
+        }
     }
+}
+
+static int relax_f(const gsl_vector *x, void *data, gsl_vector *f)
+{
+    relax_eval(x, data, f, NULL);
     return GSL_SUCCESS;
 }
 
 static int relax_df(const gsl_vector *x, void *data, gsl_matrix *J)
 {
-    const struct relax_data *d = data;
-    double hinf = gsl_vector_get(x, 0), hi = gsl_vector_get(x, 1);
-    double ts = exp(gsl_vector_get(x, 2));
-    for (size_t i = 0; i < d->n; i++) {
-        double ex = exp(-d->t[i] / ts);
-        gsl_matrix_set(J, i, 0, 1.0 - ex);
-        gsl_matrix_set(J, i, 1, ex);
-        gsl_matrix_set(J, i, 2, -(hinf - hi) * ex * d->t[i] / ts);
-    }
+    relax_eval(x, data, NULL, J);
     return GSL_SUCCESS;
 }
 
@@ -335,14 +340,11 @@ fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
     if (!isfinite(hi))
         return fs_fail(e, FS_EINVAL, "no chunk peak found (no bin with >= %g fragments)",
                        rule->peak_min_count);
-    double *x = malloc(b->n * sizeof *x), *y = malloc(b->n * sizeof *y),
-           *s = malloc(b->n * sizeof *s);
-    if (!x || !y || !s) {
-        free(x);
-        free(y);
-        free(s);
+    /* x, y and s in one block: one allocation to check and to free */
+    double *x = malloc((3 * b->n + 1) * sizeof *x);
+    if (!x)
         return fs_fail(e, FS_ENOMEM, "out of memory in the tau fit");
-    }
+    double *y = x + b->n, *s = y + b->n;
     size_t k = 0;
     for (size_t i = 0; i < b->n; i++) {
         if (b->center[i] < rule->m_min - 1e-9 || b->center[i] > hi + 1e-9 || !(b->count[i] > 0))
@@ -378,8 +380,6 @@ fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
         }
     }
     free(x);
-    free(y);
-    free(s);
     return st;
 }
 

@@ -175,17 +175,11 @@ fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
     /* Seed statistics: h_inf/h0 and t_s from each seed's own fit; the error is
      * the standard error of the mean over seeds (the scatter between seeds),
      * or the fit's own error when there is a single seed. */
-    double *rel = calloc(g->nrun, sizeof(double)), *ts = calloc(g->nrun, sizeof(double)),
-           *hi = calloc(g->nrun, sizeof(double)), *sr = calloc(g->nrun, sizeof(double)),
-           *mb = calloc(g->nrun, sizeof(double));
-    if (!rel || !ts || !hi || !sr || !mb) {
-        free(rel);
-        free(ts);
-        free(hi);
-        free(sr);
-        free(mb);
+    /* the five per-seed arrays in one block: one allocation to check and to free */
+    double *rel = calloc(5 * g->nrun, sizeof(double));
+    if (!rel)
         return fs_fail(e, FS_ENOMEM, "out of memory");
-    }
+    double *ts = rel + g->nrun, *hi = ts + g->nrun, *sr = hi + g->nrun, *mb = sr + g->nrun;
     size_t nf = 0;
     for (size_t k = 0; k < g->nrun; k++) {
         const fs_an_run *r = &c->runs[g->run[k]];
@@ -229,10 +223,6 @@ fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
         g->mbar_err = c->res[g->run[0]].mbar_sem;
     }
     free(rel);
-    free(ts);
-    free(hi);
-    free(sr);
-    free(mb);
 
     /* Fragments: pooled histogram, log bins, tau over the dust range. */
     fs_status st = pool_fragments(c, g, e);
