@@ -145,7 +145,7 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
                                unsigned keep_mask, fs_error *e)
 {
     char line[FS_PATH_MAX + 128];
-    int lineno = 0;
+    int lineno = 0, first[NKEYS] = {0}; /* line of each key's first appearance */
     const char *s = text;
     while (*s) {
         const char *nl = strchr(s, '\n');
@@ -171,6 +171,12 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
             fs_params_unknown(key, &sub);
             return fs_fail(e, FS_EINVAL, "%s:%d: %s", origin, lineno, sub.msg);
         }
+        /* A repeated key is an error, not "the last one wins": which of two
+         * values a run used would otherwise depend on a rule nobody reads. */
+        if (first[k - keys])
+            return fs_fail(e, FS_EINVAL, "%s:%d: key '%s' given twice (first on line %d); give "
+                           "it once", origin, lineno, k->name, first[k - keys]);
+        first[k - keys] = lineno;
         if (keep_mask & (1u << (k - keys)))
             continue; /* given on the command line: the flag wins */
         fs_error sub;

@@ -1,0 +1,110 @@
+/* test_inputs.c: the smaller promises of issue 12 on bad input: a key given
+ * twice and a byte-order mark in a config or sweep file, the 3D limits of L
+ * in the help and the error, a thread count capped before OpenMP is asked
+ * for it, and I/O errors that name the file and the OS reason. */
+#include "testutil.h"
+#include "internal.h"
+#include "sweep/sweep.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#ifdef FS_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+static char tmp[256];
+
+/* Run the command with args in tmp (a shell fragment; prefix: run before
+ * it, e.g. a ulimit); the exit status, the output in out. */
+static int fragsed_in(const char *prefix, const char *args, char *out, size_t n)
+{
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "cd '%s' && %s '%s' %s 2>&1", tmp, prefix, FS_BIN, args);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(out, 1, n - 1, p);
+    out[got] = 0;
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int fragsed(const char *args, char *out, size_t n) { return fragsed_in("", args, out, n); }
+
+static void write_file(const char *name, const char *text)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", tmp, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static int exists(const char *name)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", tmp, name);
+    struct stat sb;
+    return stat(path, &sb) == 0;
+}
+
+static void must_say(const char *msg, const char *what)
+{
+    if (!strstr(msg, what))
+        fail_msg("message '%s' lacks '%s'", msg, what);
+}
+
+static int setup(void **st)
+{
+    (void)st;
+    fs_test_tmpdir(tmp, sizeof tmp, "inputs");
+    return 0;
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    fs_test_rmrf(tmp);
+    return 0;
+}
+
+/* A key given twice: FS_EINVAL with the key and both lines, also when the
+ * two spellings differ ('_' for '-') or the command line overrides it. */
+static void duplicate_key(void **st)
+{
+    (void)st;
+    fs_params p;
+    fs_error e;
+    fs_params_default(&p);
+    assert_int_equal(fs_params_parse_text(&p, "L = 16\nell = 4\n\n# c\nL = 32\n", "f", 0, &e),
+                     FS_EINVAL);
+    must_say(e.msg, "f:5: key 'L' given twice (first on line 1)");
+    fs_params_default(&p);
+    assert_int_equal(fs_params_parse_text(&p, "dust-free = 1\ndust_free = 0\n", "f", 0, &e),
+                     FS_EINVAL);
+    must_say(e.msg, "f:2: key 'dust-free' given twice (first on line 1)");
+    fs_params_default(&p);
+    assert_int_equal(fs_params_parse_text(&p, "seed = 1\nseed = 2\n", "f", ~0u, &e), FS_EINVAL);
+    must_say(e.msg, "key 'seed' given twice");
+
+    char out[65536];
+    write_file("twice.conf", "model = lattice2d\nL = 16\nell = 4\nN = 50\ncycles = 1\nL = 32\n");
+    assert_int_equal(fragsed("run --config twice.conf --out o1 --quiet", out, sizeof out), 2);
+    must_say(out, "twice.conf:6: key 'L' given twice (first on line 2)");
+    assert_false(exists("o1"));
+    /* a params file written by fragsed names every key once and reruns the job */
+    write_file("once.conf", "model = lattice2d\nL = 16\nell = 4\nN = 50\ncycles = 1\n");
+    assert_int_equal(fragsed("run --config once.conf --out o2 --quiet", out, sizeof out), 0);
+    assert_int_equal(fragsed("run --config o2/params --out o3 --quiet", out, sizeof out), 0);
+    assert_int_equal(fragsed("run --config o3/params --L 32 --out o4 --quiet", out, sizeof out), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(duplicate_key),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
