@@ -33,6 +33,12 @@ int fs_cursor_get(fs_cursor *c, void *out, size_t n);   /* 0 ok, -1 past the end
 FILE *fs_open_regular(const char *path, fs_error *e);
 /* Whole-file read of a regular file (at most max bytes; NUL-terminated copy). */
 fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e);
+/* The bytes of a UTF-8 byte-order mark and what the readers say about one. */
+#define FS_UTF8_BOM "\xEF\xBB\xBF"
+#define FS_BOM_ADVICE "the file starts with a UTF-8 byte-order mark; save it without one"
+/* FS_EINVAL naming path when text[0 .. n) is no `key = value` text file: a NUL
+ * byte, or a byte-order mark at the start. */
+fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *e);
 /* Write a file atomically: temporary file, fsync, rename, fsync of the directory. */
 fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e);
 /* Streamed atomic write: open PATH.tmp, then commit (fsync + rename) or abort. */

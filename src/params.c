@@ -147,6 +147,8 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
     char line[FS_PATH_MAX + 128];
     int lineno = 0, first[NKEYS] = {0}; /* line of each key's first appearance */
     const char *s = text;
+    if (!strncmp(text, FS_UTF8_BOM, 3))
+        return fs_fail(e, FS_EINVAL, "%s: %s", origin, FS_BOM_ADVICE);
     while (*s) {
         const char *nl = strchr(s, '\n');
         size_t len = nl ? (size_t)(nl - s) : strlen(s);
@@ -194,9 +196,9 @@ fs_status fs_params_load(fs_params *p, const char *path, fs_error *e)
     fs_status st = fs_read_file(path, &text, &n, 1 << 20, e);
     if (st)
         return fs_fail(e, FS_EINVAL, "config: %s", e->msg);
-    if (memchr(text, 0, n)) {
+    if ((st = fs_text_check(path, text, n, e))) {
         free(text);
-        return fs_fail(e, FS_EINVAL, "config: %s is not a text file", path);
+        return fs_fail(e, FS_EINVAL, "config: %s", e->msg);
     }
     st = fs_params_parse_text(p, text, path, p->set_mask, e);
     free(text);

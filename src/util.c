@@ -140,6 +140,18 @@ fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_
     return FS_OK;
 }
 
+fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *e)
+{
+    if (memchr(text, 0, n))
+        return fs_fail(e, FS_EINVAL, "%s is not a text file", path);
+    /* Rejected, not skipped: the readers take ASCII `key = value` lines, and
+     * a mark some editors add unseen is better named once than tolerated by
+     * some readers and not by others. */
+    if (n >= 3 && !memcmp(text, FS_UTF8_BOM, 3))
+        return fs_fail(e, FS_EINVAL, "%s: %s", path, FS_BOM_ADVICE);
+    return FS_OK;
+}
+
 static void fsync_dir_of(const char *path)
 {
     char tmp[FS_PATH_MAX + 16];

@@ -434,9 +434,9 @@ fs_status fs_sweep_load(const char *path, fs_sweep *sw, fs_error *e)
     fs_status st = fs_read_file(path, &text, &n, 1 << 20, e);
     if (st)
         return fs_fail(e, FS_EINVAL, "sweep file: %s", e->msg);
-    if (memchr(text, 0, n)) {
+    if ((st = fs_text_check(path, text, n, e))) {
         free(text);
-        return fs_fail(e, FS_EINVAL, "sweep file: %s is not a text file", path);
+        return fs_fail(e, FS_EINVAL, "sweep file: %s", e->msg);
     }
     st = fs_sweep_parse(text, path, sw, e);
     free(text);

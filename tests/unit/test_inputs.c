@@ -101,10 +101,35 @@ static void duplicate_key(void **st)
     assert_int_equal(fragsed("run --config o3/params --L 32 --out o4 --quiet", out, sizeof out), 0);
 }
 
+/* A byte-order mark at the start: the error names it. */
+static void byte_order_mark(void **st)
+{
+    (void)st;
+    char out[65536];
+    write_file("bom.conf", "\xEF\xBB\xBFmodel = lattice2d\nL = 16\nell = 4\nN = 50\n");
+    assert_int_equal(fragsed("run --config bom.conf --out o5 --quiet", out, sizeof out), 2);
+    must_say(out, "bom.conf: the file starts with a UTF-8 byte-order mark; save it without one");
+    assert_false(exists("o5"));
+
+    char path[512];
+    snprintf(path, sizeof path, "%s/bom.sweep", tmp);
+    write_file("bom.sweep", "\xEF\xBB\xBFmodel = lattice2d\nL = 16\nell = 4\nseed = 1, 2\n");
+    fs_sweep sw;
+    fs_error e;
+    assert_int_equal(fs_sweep_load(path, &sw, &e), FS_EINVAL);
+    must_say(e.msg, "sweep file: ");
+    must_say(e.msg, "bom.sweep: the file starts with a UTF-8 byte-order mark");
+    /* the same text without the mark is a good sweep file */
+    write_file("bom.sweep", "model = lattice2d\nL = 16\nell = 4\nseed = 1, 2\n");
+    assert_int_equal(fs_sweep_load(path, &sw, &e), FS_OK);
+    fs_sweep_free(&sw);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(duplicate_key),
+        cmocka_unit_test(byte_order_mark),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
