@@ -17,15 +17,26 @@
 #define RESULT 1u
 
 #define OFF(f) offsetof(fs_params, f)
+#define XSTR(x) STR(x)
+#define STR(x) #x
+
+/* The bounds of a 3D model, which the option table (2D) cannot state alone. */
+#define MAX_L_3D 16384
+#define MAX_ELL_3D 256
 
 static const fs_opt keys[] = {
     {.name = "model", .kind = FS_OPT_TEXT, .offset = OFF(model), .size = FS_NAME_MAX,
      .def = "offlattice3d", .help = "model (the models of MODEL.md that this build has)",
      .allowed_fn = fs_model_names, .flags = RESULT},
+    /* The table holds the 2D bounds; fs_params_validate the 3D ones, each model its own. */
     {.name = "L", .kind = FS_OPT_I64, .offset = OFF(L), .lo = 1, .hi = 65536, .def = "48",
-     .help = "horizontal period, a multiple of ell", .flags = RESULT},
+     .help = "horizontal period, a multiple of ell",
+     .allowed = "[1, 65536] in 2D, [1, " XSTR(MAX_L_3D) "] in 3D; off-lattice: L >= 2 ell",
+     .flags = RESULT},
     {.name = "ell", .kind = FS_OPT_I64, .offset = OFF(ell), .lo = 1, .hi = 512, .def = "8",
-     .help = "fragmentation length (knife spacing); at most 256 in 3D", .flags = RESULT},
+     .help = "fragmentation length (knife spacing)",
+     .allowed = "[1, 512] in 2D, [1, " XSTR(MAX_ELL_3D) "] in 3D, [1, 64] off-lattice",
+     .flags = RESULT},
     {.name = "N", .kind = FS_OPT_I64, .offset = OFF(N), .lo = 1, .hi = 1000000000,
      .def = "60000", .help = "number of particles (with --init PATH: taken from the file)",
      .flags = RESULT},
@@ -221,12 +232,12 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
     if (p->L % p->ell != 0)
         return fs_fail(e, FS_EINVAL, "L must be a multiple of ell: got L = %" PRId64
                        ", ell = %" PRId64, p->L, p->ell);
-    if (m->info.dim == 3 && p->ell > 256)
-        return fs_fail(e, FS_EINVAL, "ell must be in [1, 256] for a 3D model, got %" PRId64,
-                       p->ell);
-    if (m->info.dim == 3 && p->L > 16384)
-        return fs_fail(e, FS_EINVAL, "L must be in [1, 16384] for a 3D model, got %" PRId64,
-                       p->L);
+    if (m->info.dim == 3 && p->ell > MAX_ELL_3D)
+        return fs_fail(e, FS_EINVAL, "ell must be in [1, %d] for a 3D model (%s), got %" PRId64,
+                       MAX_ELL_3D, p->model, p->ell);
+    if (m->info.dim == 3 && p->L > MAX_L_3D)
+        return fs_fail(e, FS_EINVAL, "L must be in [1, %d] for a 3D model (%s), got %" PRId64,
+                       MAX_L_3D, p->model, p->L);
     if (p->steady_from > p->cycles)
         return fs_fail(e, FS_EINVAL, "steady-from must be -1 or in [0, cycles = %" PRId64
                        "], got %" PRId64, p->cycles, p->steady_from);

@@ -125,11 +125,32 @@ static void byte_order_mark(void **st)
     fs_sweep_free(&sw);
 }
 
+/* run --help states the 3D limit of L; a 3D run past it names that limit. */
+static void three_d_limits(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("run --help", out, sizeof out), 0);
+    must_say(out, "allowed [1, 65536] in 2D, [1, 16384] in 3D");
+    must_say(out, "allowed [1, 512] in 2D, [1, 256] in 3D, [1, 64] off-lattice");
+    assert_int_equal(
+        fragsed("run --model lattice3d --L 20000 --ell 8 --N 10 --out o6 --quiet", out, sizeof out),
+        2);
+    must_say(out, "L must be in [1, 16384] for a 3D model (lattice3d), got 20000");
+    assert_false(exists("o6"));
+    assert_int_equal(
+        fragsed("run --model lattice2d --L 20000 --ell 8 --N 10 --cycles 0 --save-initial 0 "
+                "--out o7 --quiet",
+                out, sizeof out),
+        0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(duplicate_key),
         cmocka_unit_test(byte_order_mark),
+        cmocka_unit_test(three_d_limits),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
