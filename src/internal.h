@@ -53,6 +53,9 @@ int fs_path_join(char *out, size_t n, const char *dir, const char *name);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
 fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
 double fs_now(void);                 /* monotonic seconds */
+/* Worker threads for --threads requested (0: one per core), at most
+ * FS_THREADS_PER_CORE per core; 1 without OpenMP. */
+#define FS_THREADS_PER_CORE 4
 int fs_threads_resolve(int64_t requested);
 
 /* ----------------------------------------------------------- parameters */

@@ -80,7 +80,9 @@ static const fs_opt keys[] = {
     {.name = "save-initial", .kind = FS_OPT_BOOL, .offset = OFF(save_initial), .def = "1",
      .help = "1: also write the initial packing as packing-0.xyz (for snapshots)"},
     {.name = "threads", .kind = FS_OPT_I64, .offset = OFF(threads), .lo = 0, .hi = 1024,
-     .def = "0", .help = "worker threads; 0: all cores (results do not depend on it)"},
+     .def = "0",
+     .help = "worker threads; 0: all cores; at most " XSTR(FS_THREADS_PER_CORE) " per core are used\n"
+             "(results do not depend on it)"},
     {.name = "check", .kind = FS_OPT_BOOL, .offset = OFF(check), .def = "0",
      .help = "1: verify mass, no double occupancy and support after every cycle"},
     {.name = "out", .kind = FS_OPT_TEXT, .offset = OFF(out), .size = FS_PATH_MAX,

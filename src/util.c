@@ -243,9 +243,15 @@ double fs_now(void)
 int fs_threads_resolve(int64_t requested)
 {
 #ifdef FS_HAVE_OPENMP
+    /* More workers than a few per core only cost memory (a stack and a malloc
+     * arena each): with --threads 1024 under a memory limit libgomp could not
+     * create them and ended the process itself.  The results do not depend on
+     * the count, so capping it changes nothing but the footprint. */
+    int procs = omp_get_num_procs();
+    int64_t cap = (int64_t)FS_THREADS_PER_CORE * (procs > 0 ? procs : 1);
     if (requested <= 0)
-        return omp_get_num_procs();
-    return (int)requested;
+        return procs > 0 ? procs : 1;
+    return (int)(requested < cap ? requested : cap);
 #else
     (void)requested;
     return 1;

@@ -145,12 +145,48 @@ static void three_d_limits(void **st)
         0);
 }
 
+/* --threads is capped at FS_THREADS_PER_CORE per core before OpenMP is asked
+ * for the workers; below the cap the request is kept (the tests that compare
+ * 1 and 2 threads stay meaningful on one core). */
+static void threads_capped(void **st)
+{
+    (void)st;
+#ifdef FS_HAVE_OPENMP
+    int procs = omp_get_num_procs();
+    assert_int_equal(fs_threads_resolve(0), procs);
+    assert_int_equal(fs_threads_resolve(2), 2);
+    assert_int_equal(fs_threads_resolve(1024),
+                     1024 < FS_THREADS_PER_CORE * procs ? 1024 : FS_THREADS_PER_CORE * procs);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+    /* Under 2 GB of address space 1024 workers cannot be created (libgomp
+     * used to end the run with exit 1); the capped count can.  Run only where
+     * the capped workers' stacks (glibc: the stack limit, 32 MiB when it is
+     * unlimited) take at most a quarter of it, and not under the sanitizers,
+     * whose shadow memory needs more address space than any such limit. */
+    struct rlimit sl;
+    assert_int_equal(getrlimit(RLIMIT_STACK, &sl), 0);
+    double stack = sl.rlim_cur == RLIM_INFINITY ? 32.0 * (1 << 20) : (double)sl.rlim_cur;
+    if ((double)FS_THREADS_PER_CORE * procs * stack <= 0.5e9) {
+        char out[65536];
+        assert_int_equal(fragsed_in("ulimit -v 2000000 &&",
+                                    "run --model lattice3d --L 16 --ell 4 --N 2000 --cycles 2 "
+                                    "--threads 1024 --out o8 --quiet",
+                                    out, sizeof out),
+                         0);
+    }
+#endif
+#else
+    assert_int_equal(fs_threads_resolve(1024), 1);
+#endif
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(duplicate_key),
         cmocka_unit_test(byte_order_mark),
         cmocka_unit_test(three_d_limits),
+        cmocka_unit_test(threads_capped),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
