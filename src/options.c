@@ -60,9 +60,12 @@ static fs_status set_f64(const fs_opt *o, char *field, const char *value, const 
 {
     double v;
     if (o->flo == -DBL_MAX && o->fhi == DBL_MAX) {
-        /* any number: a range of +-1.8e308 would only confuse the message */
+        /* any number: a range of +-1.8e308 would only confuse the message,
+         * but a number too close to 0 (1e-308) needs the limit named */
         if (fs_parse_f64(value, o->flo, o->fhi, what, &v, NULL))
-            return fs_fail(e, FS_EINVAL, "%s must be a number, got '%s'", what, value);
+            return fs_fail(e, FS_EINVAL,
+                           "%s must be a number, 0 or of magnitude in [%.6g, %.6g], got '%s'", what,
+                           DBL_MIN, DBL_MAX, value);
     } else if (!o->open_lo) {
         if (fs_parse_f64(value, o->flo, o->fhi, what, &v, e))
             return FS_EINVAL;

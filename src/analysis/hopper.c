@@ -7,6 +7,7 @@
 #include "analysis.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,17 +38,67 @@ fs_status fs_hop_check(const fs_hop_in *in, fs_error *e)
     return FS_OK;
 }
 
+/* Every derived quantity must lie in [1e-LIM, 1e+LIM]: far from the overflow
+ * to inf and the underflow to 0 (or to a denormal that has lost its digits). */
+#define HOP_LIM 300.0
+
+/* The inputs checked, d_c^2, Bo and the relative height must stay within
+ * 10^(+-HOP_LIM).  Decided on the logarithms, which are finite for any
+ * finite positive input, so the message can give the value that would have
+ * overflowed and the range of the inputs that keeps every result finite. */
+static fs_status derived_check(const fs_hop_in *in, fs_error *e)
+{
+    const double c = 2.0 * HOP_PI * FS_HOP_G;
+    double lk = log10(in->hamaker) - log10(c) - log10(in->density) - 2.0 * log10(in->gap);
+    if (fabs(lk) > HOP_LIM)
+        return fs_fail(e, FS_EINVAL,
+                       "--hamaker %g, --density %g, --gap %g: d_c^2 = A/(2 pi rho g a^2) = "
+                       "1e%+.0f m^2 is out of [1e-%.0f, 1e+%.0f]; choose them so that "
+                       "A/(rho a^2) is in [%.3g, %.3g]",
+                       in->hamaker, in->density, in->gap, lk, HOP_LIM, HOP_LIM,
+                       c * pow(10, -HOP_LIM), c * pow(10, HOP_LIM));
+    double lb = lk - 2.0 * log10(in->diameter), dc = pow(10, lk / 2);
+    if (fabs(lb) > HOP_LIM)
+        return fs_fail(e, FS_EINVAL,
+                       "--diameter %g: Bo = (d_c/d)^2 = 1e%+.0f is out of [1e-%.0f, 1e+%.0f]; "
+                       "with d_c = %.6g m the diameter must be in [%.6g, %.6g] m",
+                       in->diameter, lb, HOP_LIM, HOP_LIM, dc, dc * pow(10, -HOP_LIM / 2),
+                       dc * pow(10, HOP_LIM / 2));
+    if (lb > 0 && in->alpha * lb > HOP_LIM)
+        return fs_fail(e, FS_EINVAL,
+                       "--diameter %g, --alpha %g: the relative height Bo^alpha = 1e%+.0f "
+                       "exceeds 1e+%.0f; with d_c = %.6g m the diameter must be at least %.6g m",
+                       in->diameter, in->alpha, in->alpha * lb, HOP_LIM, dc,
+                       dc * pow(10, -HOP_LIM / (2 * in->alpha)));
+    return FS_OK;
+}
+
 fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e)
 {
     fs_status st = fs_hop_check(in, e);
-    if (st)
+    if (st || (st = derived_check(in, e)))
         return st;
-    double k = in->hamaker / (2.0 * HOP_PI * in->density * FS_HOP_G * in->gap * in->gap); /* m^2 */
-    out->bo = k / (in->diameter * in->diameter);
+    /* d_c^2 = A/(2 pi rho g a^2) from the mantissas and the exponents apart:
+     * rho g a^2 alone can leave the range of a double (a = 1e-160) when the
+     * quotient does not. */
+    int ea, er, eg;
+    double ma = frexp(in->hamaker, &ea), mr = frexp(in->density, &er), mg = frexp(in->gap, &eg);
+    double k = ldexp(ma / (2.0 * HOP_PI * mr * FS_HOP_G * mg * mg), ea - er - 2 * eg); /* m^2 */
+    /* k/d lies between k and Bo (its logarithm is their mean), so neither
+     * division leaves the range derived_check guarantees; d*d could. */
+    out->bo = k / in->diameter / in->diameter;
     out->ell_over_d = out->bo > 1 ? out->bo : 1.0;
     out->ell = in->diameter * out->ell_over_d;
     out->dc = sqrt(k);
     out->rel_height = pow(out->ell_over_d, in->alpha);
+    /* A net under derived_check (whose logarithms are rounded): a value
+     * that is not a normal finite double is never printed. */
+    if (!(isfinite(k) && k >= DBL_MIN && isfinite(out->bo) && out->bo >= DBL_MIN &&
+          isfinite(out->ell) && isfinite(out->rel_height)))
+        return fs_fail(e, FS_EINVAL,
+                       "--hamaker %g, --density %g, --gap %g, --diameter %g: the results are out "
+                       "of the range of a double; choose less extreme values",
+                       in->hamaker, in->density, in->gap, in->diameter);
     return FS_OK;
 }
 
@@ -163,10 +214,13 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
         return fs_fail(e, FS_EINVAL, "--diameter D1:D2 needs 0 < D1 < D2 (in m), got %g:%g", d1, d2);
     if (points < 2 || points > 100000)
         return fs_fail(e, FS_EINVAL, "--points must be in 2..100000, got %d", points);
+    /* Bo falls with d: the ends of the range bound every row's values. */
     fs_hop_in q = *in;
+    fs_hop_out o = {0};
+    q.diameter = d2;
+    fs_status st = fs_hop_eval(&q, &o, e);
     q.diameter = d1;
-    fs_status st = fs_hop_check(&q, e);
-    if (st)
+    if (st || (st = fs_hop_eval(&q, &o, e)))
         return st;
     if ((st = fs_an_mkdirs(dir, e)))
         return st;
@@ -184,7 +238,6 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
     }
     fprintf(f, "d_m,bond_number,ell_m,ell_over_d,dc_m,rel_height\n");
     fprintf(g, "# d[m] Bo ell[m] ell/d d_c[m] h/h(d>=d_c)   (alpha = %.6g)\n", in->alpha);
-    fs_hop_out o = {0};
     for (int i = 0; i < points; i++) {
         q.diameter = d1 * pow(d2 / d1, (double)i / (points - 1));
         fs_hop_eval(&q, &o, e);

@@ -30,7 +30,8 @@ static fs_status set_diameter(void *base, const char *v, const char *what, fs_er
     if (!colon) {
         c->range = 0;
         if (fs_parse_f64(v, -DBL_MAX, DBL_MAX, what, &c->in.diameter, NULL))
-            return fs_fail(e, FS_EINVAL, "%s must be a number or D1:D2, got '%s'", what, v);
+            return fs_fail(e, FS_EINVAL, "%s must be a number in [%.6g, %.6g] or D1:D2, got '%s'",
+                           what, DBL_MIN, DBL_MAX, v);
         return FS_OK;
     }
     char d1s[128];
@@ -176,7 +177,10 @@ int fs_cmd_hopper(int argc, char **argv)
         return 2;
     }
     fs_hop_out o;
-    if (fs_hop_eval(in, &o, &e)) {
+    fs_hop_in last = *in;
+    last.diameter = c.d2;
+    /* A range is checked at both ends before a line of its table is printed. */
+    if ((c.range && fs_hop_eval(&last, &o, &e)) || fs_hop_eval(in, &o, &e)) {
         fprintf(stderr, "fragsed hopper: %s\n", e.msg);
         return 2;
     }

@@ -85,6 +85,61 @@ static void test_ranges(void **state)
     assert_non_null(strstr(cases[0].expect, "--hamaker"));
 }
 
+/* Inputs whose derived quantities leave the range of a double (d_c = inf
+ * from A = 1e308, Bo = 0 from d = 1e308, Bo^alpha = inf): FS_EINVAL naming
+ * the inputs and the range that keeps the results finite, for one diameter
+ * and for a table (which then writes no file); extreme inputs whose results
+ * are in range are computed exactly, not through an underflowing rho g a^2. */
+static void test_overflow(void **state)
+{
+    (void)state;
+    fs_hop_out o;
+    fs_error e;
+    struct {
+        fs_hop_in in;
+        const char *expect[2];
+    } cases[] = {
+        {{1e308, 2200, 4e-10, 1e-6, 0.79},
+         {"--hamaker 1e+308, --density 2200, --gap 4e-10",
+          "A/(rho a^2) is in [6.16e-299, 6.16e+301]"}},
+        {{1e-19, 2200, 1e308, 1e-6, 0.79}, {"--gap 1e+308", "out of [1e-300, 1e+300]"}},
+        {{1e-19, 1e-300, 1e-160, 1e-6, 0.79}, {"--density 1e-300", "d_c^2"}},
+        {{1e-19, 2200, 4e-10, 1e308, 0.79}, {"--diameter 1e+308", "diameter must be in ["}},
+        {{1e-19, 2200, 4e-10, 1e-300, 0.79}, {"--diameter 1e-300", "Bo = (d_c/d)^2"}},
+        {{1e-19, 2200, 4e-10, 1e-100, 3}, {"--alpha 3", "must be at least"}},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        if (fs_hop_eval(&cases[k].in, &o, &e) != FS_EINVAL)
+            fail_msg("case %zu accepted: d_c = %g, Bo = %g, h = %g", k, o.dc, o.bo, o.rel_height);
+        for (int j = 0; j < 2; j++)
+            if (!strstr(e.msg, cases[k].expect[j]))
+                fail_msg("message '%s' lacks '%s'", e.msg, cases[k].expect[j]);
+    }
+    /* a = 1e-160: rho g a^2 underflows, d_c^2 = 7.3e295 m^2 does not */
+    fs_hop_in in = {1e-19, 2200, 1e-160, 1e148, 0.79};
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    double lk = -19 - log10(2 * 3.14159265358979323846 * 9.81 * 2200) + 320;
+    assert_true(close_rel(log10(o.dc * o.dc), lk, 1e-13));
+    assert_true(close_rel(o.bo, o.dc * o.dc / 1e148 / 1e148, 1e-13));
+    /* the smallest and largest inputs that still give finite results */
+    fs_hop_in lo = {1e-298, 1, 1, 1e-150, 0.79};
+    assert_int_equal(fs_hop_eval(&lo, &o, &e), FS_OK);
+    assert_true(isfinite(o.dc) && o.dc > 0 && isfinite(o.bo) && o.bo > 0);
+
+    char dir[] = "/tmp/fs_test_hopper_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char out[300], p[400];
+    PATHF(out, "%s/t", dir);
+    int plotted = 0;
+    fs_hop_in ok = {1e-19, 2200, 4e-10, 1e-6, 0.79};
+    assert_int_equal(fs_hop_table(&ok, 1e-6, 1e308, 5, out, &plotted, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--diameter 1e+308"));
+    PATHF(p, "%s/hopper.csv", out);
+    assert_int_not_equal(access(p, F_OK), 0);
+    PATHF(p, "rm -rf '%s'", dir);
+    assert_int_equal(system(p), 0);
+}
+
 /* alpha from a report's summary.csv: offlattice3d preferred without --model,
  * the requested model with it, an error when none has a finite alpha. */
 static void test_alpha_from_report(void **state)
@@ -188,6 +243,32 @@ static void test_command(void **state)
     text[n] = 0;
     fclose(f);
     assert_non_null(strstr(text, "Bond number Bo                 = 5.06992e+06"));
+    /* d_c = inf and a denormal A: exit 2, the range named, nothing on stdout */
+    const char *bad[][2] = {
+        {"--hamaker 1e308 --diameter 1e-6", "A/(rho a^2) is in [6.16e-299, 6.16e+301]"},
+        {"--hamaker 1e-308 --diameter 1e-6", "--hamaker must be a number, 0 or of magnitude in "
+                                             "[2.22507e-308, 1.79769e+308]"},
+        {"--hamaker 1e-19 --diameter 1e-6:1e308", "--diameter 1e+308"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        PATHF(cmd,
+              "%s hopper --density 2200 --gap 4e-10 %s --out /tmp/fs_hop_dir "
+              ">/tmp/fs_hop_out.txt 2>/tmp/fs_hop_err.txt",
+              bin, bad[k][0]);
+        st = system(cmd);
+        assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+        f = fopen("/tmp/fs_hop_err.txt", "r");
+        assert_non_null(f);
+        line[0] = 0;
+        assert_non_null(fgets(line, sizeof line, f));
+        fclose(f);
+        if (!strstr(line, bad[k][1]))
+            fail_msg("hopper %s: '%s' lacks '%s'", bad[k][0], line, bad[k][1]);
+        struct stat sb;
+        assert_int_equal(stat("/tmp/fs_hop_out.txt", &sb), 0);
+        assert_int_equal(sb.st_size, 0);
+        assert_int_not_equal(access("/tmp/fs_hop_dir", F_OK), 0);
+    }
     unlink("/tmp/fs_hop_err.txt");
     unlink("/tmp/fs_hop_out.txt");
 }
@@ -197,6 +278,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_calculation),
         cmocka_unit_test(test_ranges),
+        cmocka_unit_test(test_overflow),
         cmocka_unit_test(test_alpha_from_report),
         cmocka_unit_test(test_command),
     };
