@@ -47,6 +47,9 @@ typedef struct fs_atomic {
     char path[FS_PATH_MAX + 8], tmp[FS_PATH_MAX + 16];
 } fs_atomic;
 fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e);
+/* 0 when every write to f so far reached the OS (f is flushed), else the
+ * errno of the failure (EIO when it is no longer known), for the message. */
+int fs_stream_error(FILE *f);
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e);
 void fs_atomic_abort(fs_atomic *a);
 int fs_path_join(char *out, size_t n, const char *dir, const char *name);

@@ -120,7 +120,7 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
         char line[256];
         int n = format_row(r, line, sizeof line, w);
         if (fwrite(line, 1, (size_t)n, r->cycles) != (size_t)n || fflush(r->cycles))
-            return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv", r->dir);
+            return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv: %s", r->dir, strerror(errno));
     }
     return FS_OK;
 }
@@ -443,7 +443,7 @@ fs_status fs_run_checkpoint(fs_run *r, fs_error *e)
 {
     /* cycles.csv must be on disk before the checkpoint that vouches for it. */
     if (r->cycles && (fflush(r->cycles) || fsync(fileno(r->cycles))))
-        return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv", r->dir);
+        return fs_fail(e, FS_EIO, "cannot write %s/cycles.csv: %s", r->dir, strerror(errno));
     return fs_checkpoint_write(r, e);
 }
 
@@ -465,8 +465,9 @@ static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
     snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
              r->p.model, r->t, r->p.seed, r->p.ell);
     if (r->model->write_xyz(r->state, a.f, comment)) {
+        int err = fs_stream_error(a.f); /* before the abort's fclose and unlink */
         fs_atomic_abort(&a);
-        return fs_fail(e, FS_EIO, "cannot write %s", path);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
     }
     return fs_atomic_commit(&a, e);
 }

@@ -152,6 +152,19 @@ fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *
     return FS_OK;
 }
 
+int fs_stream_error(FILE *f)
+{
+    /* A flush that fails gives its reason; a write that failed earlier has
+     * lost its data and left only the flag, and its errno if no later call
+     * changed it (the callers write and check nothing else in between). */
+    int seen = errno;
+    if (fflush(f) != 0)
+        return errno ? errno : EIO;
+    if (!ferror(f))
+        return 0;
+    return seen ? seen : EIO;
+}
+
 static void fsync_dir_of(const char *path)
 {
     char tmp[FS_PATH_MAX + 16];
@@ -177,16 +190,29 @@ fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e)
 
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e)
 {
-    int bad = fflush(a->f) != 0 || ferror(a->f) || fsync(fileno(a->f)) != 0;
-    bad |= fclose(a->f) != 0;
+    /* errno is taken at the first failing call: unlink and fclose would
+     * overwrite the reason with their own (or with none). */
+    int seen = errno, err = fflush(a->f) != 0 ? errno : 0;
+    if (!err && ferror(a->f)) {
+        /* A write failed earlier and its data is gone: one byte more at the
+         * end, in the file that is removed anyway, fails again for the same
+         * reason (EFBIG, EIO, mostly ENOSPC) and so tells it for sure. */
+        off_t end = lseek(fileno(a->f), 0, SEEK_END);
+        err = end >= 0 && pwrite(fileno(a->f), "", 1, end) < 0 ? errno : seen ? seen : EIO;
+    }
+    if (!err && fsync(fileno(a->f)) != 0)
+        err = errno;
+    if (fclose(a->f) != 0 && !err)
+        err = errno;
     a->f = NULL;
-    if (bad) {
+    if (err) {
         unlink(a->tmp);
-        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->path, strerror(errno));
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->path, strerror(err));
     }
     if (rename(a->tmp, a->path) != 0) {
+        err = errno;
         unlink(a->tmp);
-        return fs_fail(e, FS_EIO, "cannot rename %s: %s", a->tmp, strerror(errno));
+        return fs_fail(e, FS_EIO, "cannot rename %s to %s: %s", a->tmp, a->path, strerror(err));
     }
     fsync_dir_of(a->path);
     return FS_OK;
@@ -207,8 +233,9 @@ fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error
     if (st)
         return st;
     if (n && fwrite(data, 1, n, a.f) != n) {
+        int err = errno;
         fs_atomic_abort(&a);
-        return fs_fail(e, FS_EIO, "cannot write %s", path);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err));
     }
     return fs_atomic_commit(&a, e);
 }

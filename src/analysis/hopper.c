@@ -5,6 +5,7 @@
  * the relative height is normalised to the non-cohesive limit: the value 1 for
  * d >= d_c, and (d/d_c)^(-2 alpha) = Bo^alpha below it.  SI units throughout. */
 #include "analysis.h"
+#include "internal.h"
 
 #include <errno.h>
 #include <float.h>
@@ -227,15 +228,18 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
     char p[FS_PATH_MAX];
     if ((size_t)snprintf(p, sizeof p, "%s/hopper.csv", dir) >= sizeof p)
         return fs_fail(e, FS_EINVAL, "--out: path too long");
-    FILE *f = fopen(p, "w");
+    /* Atomic (a temporary file renamed when complete): a failed write leaves
+     * the earlier table, or none, never a part of this one. */
     char pd[FS_PATH_MAX];
     snprintf(pd, sizeof pd, "%s/hopper.dat", dir);
-    FILE *g = f ? fopen(pd, "w") : NULL;
-    if (!f || !g) {
-        if (f)
-            fclose(f);
-        return fs_fail(e, FS_EIO, "cannot write %s: %s", f ? pd : p, strerror(errno));
+    fs_atomic ac, ad;
+    if ((st = fs_atomic_open(&ac, p, e)))
+        return st;
+    if ((st = fs_atomic_open(&ad, pd, e))) {
+        fs_atomic_abort(&ac);
+        return st;
     }
+    FILE *f = ac.f, *g = ad.f;
     fprintf(f, "d_m,bond_number,ell_m,ell_over_d,dc_m,rel_height\n");
     fprintf(g, "# d[m] Bo ell[m] ell/d d_c[m] h/h(d>=d_c)   (alpha = %.6g)\n", in->alpha);
     for (int i = 0; i < points; i++) {
@@ -244,14 +248,17 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
         fprintf(f, "%.8g,%.8g,%.8g,%.8g,%.8g,%.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
         fprintf(g, "%.8g %.8g %.8g %.8g %.8g %.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
     }
-    int bad = ferror(f) || ferror(g);
-    bad |= fclose(f) != 0;
-    bad |= fclose(g) != 0;
-    if (bad)
-        return fs_fail(e, FS_EIO, "error writing %s", p);
+    if ((st = fs_atomic_commit(&ac, e))) {
+        fs_atomic_abort(&ad);
+        return st;
+    }
+    if ((st = fs_atomic_commit(&ad, e)))
+        return st;
     snprintf(p, sizeof p, "%s/hopper.gp", dir);
-    if (!(f = fopen(p, "w")))
-        return fs_fail(e, FS_EIO, "cannot write %s: %s", p, strerror(errno));
+    fs_atomic ag;
+    if ((st = fs_atomic_open(&ag, p, e)))
+        return st;
+    f = ag.f;
     fs_plot_begin(f, "hopper", 900, 650);
     fprintf(f, "  dc = %.10g\n  alpha = %.10g\n", o.dc, in->alpha);
     fprintf(f, "  set logscale xy\n  set xlabel \"particle diameter d [m]\"\n"
@@ -261,7 +268,7 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
                "  set key bottom left\n  set format x \"10^{%%L}\"\n  set format y \"10^{%%L}\"\n"
                "  plot \"hopper.dat\" using 1:6 with linespoints pt 7 ps 0.6 lw 2 title \"(d/d_c)^{-2α} for d < d_c, 1 above\"\n");
     fs_plot_end(f);
-    if (fclose(f) != 0)
-        return fs_fail(e, FS_EIO, "error writing %s", p);
+    if ((st = fs_atomic_commit(&ag, e)))
+        return st;
     return fs_plot_run(dir, "hopper.gp", plotted, e);
 }

@@ -9,10 +9,13 @@
 
 #include "analysis/analysis.h"
 
+#include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -138,6 +141,43 @@ static void test_overflow(void **state)
     assert_int_not_equal(access(p, F_OK), 0);
     PATHF(p, "rm -rf '%s'", dir);
     assert_int_equal(system(p), 0);
+}
+
+/* A table the OS refuses to store (here a file-size limit: EFBIG): FS_EIO
+ * naming the file and the reason, and no part of the table left. */
+static void test_write_error(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/fs_test_hopper_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    fs_hop_in in = {1e-19, 2200, 4e-10, 1e-6, 0.79};
+    struct rlimit old, lim;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    void (*prev)(int) = signal(SIGXFSZ, SIG_IGN);
+    lim = old;
+    lim.rlim_cur = 1000;
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+    int plotted = 0;
+    fs_error e;
+    setenv("FRAGSED_GNUPLOT", "none", 1);
+    fs_status st = fs_hop_table(&in, 1e-8, 1e-2, 1000, dir, &plotted, &e);
+    unsetenv("FRAGSED_GNUPLOT");
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+    signal(SIGXFSZ, prev);
+    assert_int_equal(st, FS_EIO);
+    if (!strstr(e.msg, "/hopper.csv: ") || !strstr(e.msg, strerror(EFBIG)))
+        fail_msg("message '%s' lacks the file or the reason", e.msg);
+    /* and nothing half-written: no table, no temporary file */
+    const char *left[] = {"hopper.csv", "hopper.csv.tmp", "hopper.dat", "hopper.dat.tmp"};
+    char p[400];
+    for (size_t i = 0; i < sizeof left / sizeof left[0]; i++) {
+        PATHF(p, "%s/%s", dir, left[i]);
+        if (access(p, F_OK) == 0)
+            fail_msg("%s left behind", left[i]);
+    }
+    char cmd[400];
+    PATHF(cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
 }
 
 /* alpha from a report's summary.csv: offlattice3d preferred without --model,
@@ -280,6 +320,7 @@ int main(void)
         cmocka_unit_test(test_ranges),
         cmocka_unit_test(test_overflow),
         cmocka_unit_test(test_alpha_from_report),
+        cmocka_unit_test(test_write_error),
         cmocka_unit_test(test_command),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

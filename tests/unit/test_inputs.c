@@ -180,6 +180,58 @@ static void threads_capped(void **st)
 #endif
 }
 
+/* A write refused by the OS (here a file-size limit: EFBIG) is FS_EIO with
+ * the file and the reason, and leaves neither the file nor its .tmp. */
+static void io_errors_name_the_reason(void **st)
+{
+    (void)st;
+    char path[512];
+    snprintf(path, sizeof path, "%s/big", tmp);
+    static char data[1 << 16];
+    memset(data, 'x', sizeof data);
+    struct rlimit old, lim;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    void (*prev)(int) = signal(SIGXFSZ, SIG_IGN);
+    lim = old;
+    lim.rlim_cur = 1000;
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+    fs_error e;
+    fs_status s1 = fs_write_atomic(path, data, sizeof data, &e);
+    char m1[sizeof e.msg];
+    snprintf(m1, sizeof m1, "%s", e.msg);
+    /* the same through the buffered path: the failure shows at the commit */
+    fs_atomic a;
+    snprintf(path, sizeof path, "%s/big2", tmp);
+    fs_status s2 = fs_atomic_open(&a, path, &e);
+    if (!s2) {
+        for (int i = 0; i < 100; i++)
+            fputs("0123456789012345678901234567890123456789\n", a.f);
+        s2 = fs_atomic_commit(&a, &e);
+    }
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+    signal(SIGXFSZ, prev);
+    assert_int_equal(s1, FS_EIO);
+    must_say(m1, "cannot write ");
+    must_say(m1, "/big: ");
+    must_say(m1, strerror(EFBIG));
+    assert_int_equal(s2, FS_EIO);
+    must_say(e.msg, "/big2: ");
+    must_say(e.msg, strerror(EFBIG));
+    assert_false(exists("big"));
+    assert_false(exists("big.tmp"));
+    assert_false(exists("big2"));
+    assert_false(exists("big2.tmp"));
+    /* the run's packing through the model's writer (exit 3 is FS_EIO) */
+    char out[65536];
+    assert_int_equal(fragsed_in("trap '' XFSZ; ulimit -f 8;",
+                                "run --model lattice2d --L 32 --ell 8 --N 2000 --cycles 3 "
+                                "--out o9 --quiet",
+                                out, sizeof out),
+                     3);
+    must_say(out, "cannot write o9/packing-0.xyz: ");
+    must_say(out, strerror(EFBIG));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -187,6 +239,7 @@ int main(void)
         cmocka_unit_test(byte_order_mark),
         cmocka_unit_test(three_d_limits),
         cmocka_unit_test(threads_capped),
+        cmocka_unit_test(io_errors_name_the_reason),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
