@@ -290,6 +290,7 @@ static void test_command(void **state)
                                              "[2.22507e-308, 1.79769e+308]"},
         {"--hamaker 1e-19 --diameter 1e-6:1e308", "--diameter 1e+308"},
     };
+    assert_int_equal(system("rm -rf /tmp/fs_hop_dir"), 0); /* a stale one would fool the check */
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         PATHF(cmd,
               "%s hopper --density 2200 --gap 4e-10 %s --out /tmp/fs_hop_dir "
