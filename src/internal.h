@@ -33,6 +33,12 @@ int fs_cursor_get(fs_cursor *c, void *out, size_t n);   /* 0 ok, -1 past the end
 FILE *fs_open_regular(const char *path, fs_error *e);
 /* Whole-file read of a regular file (at most max bytes; NUL-terminated copy). */
 fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_error *e);
+/* The bytes of a UTF-8 byte-order mark and what the readers say about one. */
+#define FS_UTF8_BOM "\xEF\xBB\xBF"
+#define FS_BOM_ADVICE "the file starts with a UTF-8 byte-order mark; save it without one"
+/* FS_EINVAL naming path when text[0 .. n) is no `key = value` text file: a NUL
+ * byte, or a byte-order mark at the start. */
+fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *e);
 /* Write a file atomically: temporary file, fsync, rename, fsync of the directory. */
 fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e);
 /* Streamed atomic write: open PATH.tmp, then commit (fsync + rename) or abort. */
@@ -41,12 +47,18 @@ typedef struct fs_atomic {
     char path[FS_PATH_MAX + 8], tmp[FS_PATH_MAX + 16];
 } fs_atomic;
 fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e);
+/* 0 when every write to f so far reached the OS (f is flushed), else the
+ * errno of the failure (EIO when it is no longer known), for the message. */
+int fs_stream_error(FILE *f);
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e);
 void fs_atomic_abort(fs_atomic *a);
 int fs_path_join(char *out, size_t n, const char *dir, const char *name);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
 fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
 double fs_now(void);                 /* monotonic seconds */
+/* Worker threads for --threads requested (0: one per core), at most
+ * FS_THREADS_PER_CORE per core; 1 without OpenMP. */
+#define FS_THREADS_PER_CORE 4
 int fs_threads_resolve(int64_t requested);
 
 /* ----------------------------------------------------------- parameters */

@@ -140,6 +140,31 @@ fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_
     return FS_OK;
 }
 
+fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *e)
+{
+    if (memchr(text, 0, n))
+        return fs_fail(e, FS_EINVAL, "%s is not a text file", path);
+    /* Rejected, not skipped: the readers take ASCII `key = value` lines, and
+     * a mark some editors add unseen is better named once than tolerated by
+     * some readers and not by others. */
+    if (n >= 3 && !memcmp(text, FS_UTF8_BOM, 3))
+        return fs_fail(e, FS_EINVAL, "%s: %s", path, FS_BOM_ADVICE);
+    return FS_OK;
+}
+
+int fs_stream_error(FILE *f)
+{
+    /* A flush that fails gives its reason; a write that failed earlier has
+     * lost its data and left only the flag, and its errno if no later call
+     * changed it (the callers write and check nothing else in between). */
+    int seen = errno;
+    if (fflush(f) != 0)
+        return errno ? errno : EIO;
+    if (!ferror(f))
+        return 0;
+    return seen ? seen : EIO;
+}
+
 static void fsync_dir_of(const char *path)
 {
     char tmp[FS_PATH_MAX + 16];
@@ -165,16 +190,29 @@ fs_status fs_atomic_open(fs_atomic *a, const char *path, fs_error *e)
 
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e)
 {
-    int bad = fflush(a->f) != 0 || ferror(a->f) || fsync(fileno(a->f)) != 0;
-    bad |= fclose(a->f) != 0;
+    /* errno is taken at the first failing call: unlink and fclose would
+     * overwrite the reason with their own (or with none). */
+    int seen = errno, err = fflush(a->f) != 0 ? errno : 0;
+    if (!err && ferror(a->f)) {
+        /* A write failed earlier and its data is gone: one byte more at the
+         * end, in the file that is removed anyway, fails again for the same
+         * reason (EFBIG, EIO, mostly ENOSPC) and so tells it for sure. */
+        off_t end = lseek(fileno(a->f), 0, SEEK_END);
+        err = end >= 0 && pwrite(fileno(a->f), "", 1, end) < 0 ? errno : seen ? seen : EIO;
+    }
+    if (!err && fsync(fileno(a->f)) != 0)
+        err = errno;
+    if (fclose(a->f) != 0 && !err)
+        err = errno;
     a->f = NULL;
-    if (bad) {
+    if (err) {
         unlink(a->tmp);
-        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->path, strerror(errno));
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", a->path, strerror(err));
     }
     if (rename(a->tmp, a->path) != 0) {
+        err = errno;
         unlink(a->tmp);
-        return fs_fail(e, FS_EIO, "cannot rename %s: %s", a->tmp, strerror(errno));
+        return fs_fail(e, FS_EIO, "cannot rename %s to %s: %s", a->tmp, a->path, strerror(err));
     }
     fsync_dir_of(a->path);
     return FS_OK;
@@ -195,8 +233,9 @@ fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error
     if (st)
         return st;
     if (n && fwrite(data, 1, n, a.f) != n) {
+        int err = errno;
         fs_atomic_abort(&a);
-        return fs_fail(e, FS_EIO, "cannot write %s", path);
+        return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err));
     }
     return fs_atomic_commit(&a, e);
 }
@@ -231,9 +270,15 @@ double fs_now(void)
 int fs_threads_resolve(int64_t requested)
 {
 #ifdef FS_HAVE_OPENMP
+    /* More workers than a few per core only cost memory (a stack and a malloc
+     * arena each): with --threads 1024 under a memory limit libgomp could not
+     * create them and ended the process itself.  The results do not depend on
+     * the count, so capping it changes nothing but the footprint. */
+    int procs = omp_get_num_procs();
+    int64_t cap = (int64_t)FS_THREADS_PER_CORE * (procs > 0 ? procs : 1);
     if (requested <= 0)
-        return omp_get_num_procs();
-    return (int)requested;
+        return procs > 0 ? procs : 1;
+    return (int)(requested < cap ? requested : cap);
 #else
     (void)requested;
     return 1;
