@@ -3,6 +3,7 @@
  * invariants (mass, no double occupancy).
  */
 #include "internal.h"
+#include "fs_assert.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -69,6 +70,7 @@ void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z)
     for (uint32_t c = pk->ncol; c > 0; c--)
         cs[c] = cs[c - 1];
     cs[0] = 0;
+    FS_ASSERT(cs[pk->ncol] == pk->n); /* the columns hold every particle */
 }
 
 fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, const int32_t *z,

@@ -11,6 +11,8 @@
 #ifndef FS_RNG_H
 #define FS_RNG_H
 
+#include "fs_assert.h"
+
 #include <stdint.h>
 
 /* What a stream is used for; part of the key, so streams never overlap. */
@@ -61,6 +63,7 @@ static inline uint64_t fs_rng_next(fs_rng *r)
 __extension__ typedef unsigned __int128 fs_u128;
 static inline uint64_t fs_rng_below(fs_rng *r, uint64_t n)
 {
+    FS_ASSERT(n > 0); /* [0, 0) is empty; (0 - n) % n below would divide by 0 */
     fs_u128 m = (fs_u128)fs_rng_next(r) * n;
     uint64_t low = (uint64_t)m;
     if (low < n) {

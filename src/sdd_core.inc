@@ -23,6 +23,8 @@
  * list serves the next contact searches and the roll (do_fall, roll_single).
  */
 
+#include "fs_assert.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -754,6 +756,8 @@ static void snap(sdd_state *d, int k, const double q[SDD_D])
     if (!(dn > 0.5))
         return;
     double f = (1 - dn) / dn;
+    /* a snap closes a contact found within tolerance: a tiny move, never a jump */
+    FS_ASSERT(fabs(1 - dn) <= d->par->eps_c + 1e-9);
     for (int a = 0; a < SDD_D; a++)
         d->t[a] += f * v[a];
 }
@@ -1400,6 +1404,7 @@ static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int 
             q[a] = fs_sdd_wrap(q[a], s->L);
         if (q[SDD_Z] < 0.5)
             q[SDD_Z] = 0.5;
+        FS_ASSERT(isfinite(q[SDD_Z]) && q[0] >= 0 && q[0] < s->L); /* a pose in the cell */
     }
     /* reserve all memory first, so that the sediment gets all m particles or none */
     rc = reserve(s, out, m, e);

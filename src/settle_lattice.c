@@ -6,6 +6,7 @@
  * also >= -min z_k, the ground.
  */
 #include "internal.h"
+#include "fs_assert.h"
 
 #include <inttypes.h>
 #include <stdlib.h>
@@ -83,9 +84,11 @@ void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int6
         const int32_t tx = (int32_t)fs_rng_below(&rp, (uint64_t)L);
         const int32_t ty = dim == 3 ? (int32_t)fs_rng_below(&rp, (uint64_t)L) : 0;
         const uint32_t a = fr->start[f], b = fr->start[f + 1];
+        FS_ASSERT(b > a && b <= fr->start[nf]); /* fragments are non-empty ranges */
         fs_lat_land(fr->member + a, b - a, R, tx, ty, L, ny, top, dep_col + w, dep_z + w);
         w += b - a;
     }
+    FS_ASSERT(w == fr->start[nf]); /* every particle landed exactly once */
 }
 
 static int cmp_u64(const void *a, const void *b)
