@@ -184,22 +184,59 @@ static int grow(uint32_t **p, uint32_t *cap, uint32_t need)
     return 0;
 }
 
-/* One box column: bucket its particles by box (height slab) into their part of
- * the member array, and the particles of its halo columns into a buffer; then,
- * box by box, count the bonds (each once: towards +x, +y, +z) and find the
- * fragments.  Heights need not be sorted within a column. */
-static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
+/* What the steps of one box column share. */
+struct bcol {
+    int32_t ell, elly, zoff;
+    uint32_t ncols;      /* columns of the box column: the halo's slots start here */
+    uint32_t nact, nhal; /* non-empty columns inside it and in its halo */
+    uint32_t nslab;      /* height slabs (boxes) up to the highest particle */
+    uint64_t M;          /* division by ell as a multiplication (see slab_of) */
+    uint32_t *member;    /* the box column's part of the member array */
+};
+
+/* The slab of height v.  Division by ell as a multiplication (Lemire, Kaser &
+ * Kurz 2019: exact for every 32-bit dividend); a branch per slab change would
+ * mispredict. */
+static inline uint32_t slab_of(const struct bcol *w, int32_t v)
+{
+    return w->ell > 1 ? (uint32_t)(((fs_u128)w->M * (uint32_t)(v + w->zoff)) >> 64)
+                      : (uint32_t)(v + w->zoff);
+}
+
+/* The packed box-local site of a particle at height v in slab slab of column
+ * ij: its layer inside the slab goes in the top bits. */
+static inline uint32_t slab_site(const struct bcol *w, uint32_t ij, int32_t v, uint32_t slab)
+{
+    const uint32_t l = (uint32_t)(v + w->zoff) - slab * (uint32_t)w->ell;
+    return ij | (l << (2 * FS_PACK_BITS));
+}
+
+/* The cell in the scratch grid of a packed site (the grid has a border of one). */
+static inline int32_t grid_cell(uint32_t pv, int32_t sy, int32_t sz)
+{
+    return (int32_t)(pv & FS_PACK_MASK) + 1 +
+           ((int32_t)((pv >> FS_PACK_BITS) & FS_PACK_MASK) + 1) * sy +
+           ((int32_t)(pv >> (2 * FS_PACK_BITS)) + 1) * sz;
+}
+
+/* The column of the box column under packed site pv. */
+static inline uint32_t site_column(uint32_t pv, int32_t ell)
+{
+    return (pv & FS_PACK_MASK) + (uint32_t)ell * ((pv >> FS_PACK_BITS) & FS_PACK_MASK);
+}
+
+/* Columns of the box column (local i, j < ell) and of its halo (i = ell or
+ * j = ell) that hold particles, into s->col_*; returns the largest height
+ * inside the box column (-1: it is empty). */
+static int32_t box_columns(const struct job *jb, struct box_scratch *s, int32_t bc, struct bcol *w)
 {
     const fs_lat *pk = jb->pk;
     const int32_t ell = jb->ell, elly = jb->elly, L = pk->L;
     const int32_t bx = bc % jb->nbx, by = bc / jb->nbx;
-    const int32_t zoff = (ell - jb->shift[2] % ell) % ell;
     const int32_t *z = pk->z;
-    /* Columns of the box column (local i, j < ell) and of its halo (i = ell or
-     * j = ell), with their largest height. */
-    uint32_t nact = 0, nhal = 0, ncols = (uint32_t)(ell * elly);
     int32_t zmax = -1;
     const int xhalo = L > 1, yhalo = pk->dim == 3 && L > 1;
+    w->nact = w->nhal = 0;
     for (int32_t j = 0; j < elly + yhalo; j++)
         for (int32_t i = 0; i < ell + xhalo; i++) {
             int inside = i < ell && j < elly;
@@ -213,7 +250,7 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
             uint32_t c = (uint32_t)x + (uint32_t)L * (uint32_t)y;
             if (pk->colstart[c] == pk->colstart[c + 1])
                 continue;
-            uint32_t at = inside ? nact++ : ncols + nhal++;
+            uint32_t at = inside ? w->nact++ : w->ncols + w->nhal++;
             s->col_p[at] = pk->colstart[c];
             s->col_end[at] = pk->colstart[c + 1];
             s->col_ij[at] = fs_lat_pack((uint32_t)i, (uint32_t)j, 0);
@@ -221,34 +258,34 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
                 for (uint32_t p = pk->colstart[c]; p < pk->colstart[c + 1]; p++)
                     zmax = z[p] > zmax ? z[p] : zmax;
         }
-    jb->bonds[bc] = 0;
-    jb->nf[bc] = 0;
-    if (!nact)
-        return;
-    const uint32_t nslab = (uint32_t)((zmax + zoff) / ell) + 1;
+    return zmax;
+}
+
+/* Bucket the particles of the box column by slab into w->member, and those of
+ * its halo into s->halo (halo particles above the top slab bond with nothing
+ * and are dropped).  Afterwards s->slab[b] and s->hslab[b] are the ends of
+ * slab b.  -1: out of memory. */
+static int bucket_slabs(const int32_t *z, struct box_scratch *s, const struct bcol *wp)
+{
+    /* A copy the stores into the member array cannot alias, so that the
+     * constants stay in registers in the loops. */
+    const struct bcol wc = *wp, *w = &wc;
+    const uint32_t nslab = w->nslab, ncols = w->ncols, nhal = w->nhal;
     uint32_t hcap = s->slabcap;
     if (grow(&s->slab, &s->slabcap, nslab + 1) ||
-        (s->slabcap != hcap || !s->hslab ? grow_to(&s->hslab, s->slabcap) : 0)) {
-        jb->nf[bc] = UINT32_MAX; /* out of memory: reported by the caller */
-        return;
-    }
+        (s->slabcap != hcap || !s->hslab ? grow_to(&s->hslab, s->slabcap) : 0))
+        return -1;
     uint32_t *cnt = s->slab, *hcnt = s->hslab;
     memset(cnt, 0, (nslab + 1) * sizeof *cnt);
     memset(hcnt, 0, (nslab + 1) * sizeof *hcnt);
-    /* Division by ell as a multiplication (Lemire, Kaser & Kurz 2019: exact
-     * for every 32-bit dividend); a branch per slab change would mispredict. */
-    const uint64_t M = ell > 1 ? UINT64_MAX / (uint64_t)ell + 1 : 0;
-#define FS_SLAB(v)                                                                           \
-    (ell > 1 ? (uint32_t)(((fs_u128)M * (uint32_t)((v) + zoff)) >> 64) : (uint32_t)((v) + zoff))
-    /* Pass 1: count the particles of every slab (halo particles above the
-     * top slab bond with nothing and are dropped). */
-    for (uint32_t a = 0; a < nact; a++)
+    /* Pass 1: count the particles of every slab. */
+    for (uint32_t a = 0; a < w->nact; a++)
         for (uint32_t p = s->col_p[a]; p < s->col_end[a]; p++)
-            cnt[FS_SLAB(z[p]) + 1]++;
+            cnt[slab_of(w, z[p]) + 1]++;
     uint32_t nh = 0;
     for (uint32_t a = ncols; a < ncols + nhal; a++)
         for (uint32_t p = s->col_p[a]; p < s->col_end[a]; p++) {
-            uint32_t b = FS_SLAB(z[p]);
+            uint32_t b = slab_of(w, z[p]);
             if (b < nslab) {
                 hcnt[b + 1]++;
                 nh++;
@@ -258,78 +295,110 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
         cnt[b + 1] += cnt[b];
         hcnt[b + 1] += hcnt[b];
     }
-    if (grow(&s->halo, &s->halocap, nh + 1)) {
-        jb->nf[bc] = UINT32_MAX;
-        return;
-    }
+    if (grow(&s->halo, &s->halocap, nh + 1))
+        return -1;
     /* Pass 2: packed box-local sites into the member array (halo: its buffer), by slab. */
-    uint32_t *const member = jb->fr->member + jb->bcoff[bc];
-    for (uint32_t a = 0; a < nact; a++) {
+    for (uint32_t a = 0; a < w->nact; a++) {
         const uint32_t end = s->col_end[a], ij = s->col_ij[a];
         for (uint32_t p = s->col_p[a]; p < end; p++) {
-            const uint32_t slab = FS_SLAB(z[p]);
-            const uint32_t l = (uint32_t)(z[p] + zoff) - slab * (uint32_t)ell;
-            member[cnt[slab]++] = ij | (l << (2 * FS_PACK_BITS));
+            const uint32_t slab = slab_of(w, z[p]);
+            w->member[cnt[slab]++] = slab_site(w, ij, z[p], slab);
         }
     }
     for (uint32_t a = ncols; a < ncols + nhal; a++) {
         const uint32_t end = s->col_end[a], ij = s->col_ij[a];
         for (uint32_t p = s->col_p[a]; p < end; p++) {
-            const uint32_t slab = FS_SLAB(z[p]);
+            const uint32_t slab = slab_of(w, z[p]);
             if (slab >= nslab)
                 continue;
-            const uint32_t l = (uint32_t)(z[p] + zoff) - slab * (uint32_t)ell;
-            s->halo[hcnt[slab]++] = ij | (l << (2 * FS_PACK_BITS));
+            s->halo[hcnt[slab]++] = slab_site(w, ij, z[p], slab);
         }
     }
-#undef FS_SLAB
-    /* cnt[b] and hcnt[b] are now the ends of slab b. */
-    const int32_t sy = ell + 2, sz = (ell + 2) * (elly + 2);
-#define FS_SITE(pv)                                                                          \
-    ((int32_t)((pv)&FS_PACK_MASK) + 1 + ((int32_t)(((pv) >> FS_PACK_BITS) & FS_PACK_MASK) + 1) * sy + \
-     ((int32_t)((pv) >> (2 * FS_PACK_BITS)) + 1) * sz)
-    uint32_t *sizes = jb->fr->sizebuf + jb->bcoff[bc];
-    uint32_t nf = 0, first = 0, hfirst = 0;
+    return 0;
+}
+
+/* The bonds of the k particles of box (slab) b, loaded into the grid with its
+ * hk halo particles: towards +x, +y (into the box or the halo) and +z (inside
+ * the box); and from the slab below, whose top layer is in s->up.  Then
+ * records this box's top layer in s->up for the slab above. */
+static int64_t box_bonds(struct box_scratch *s, const struct bcol *w, uint32_t k, uint32_t b)
+{
+    const int32_t ell = w->ell, sy = ell + 2, sz = (ell + 2) * (w->elly + 2);
     int64_t bonds = 0;
-    memset(s->up, 0, (size_t)ncols * sizeof *s->up);
-    for (uint32_t b = 0; b < nslab; b++) {
+    for (uint32_t q = 0; q < k; q++) {
+        const int32_t c = s->site[q];
+        bonds += (s->grid[c + 1] != -1) + (s->grid[c + sy] != -1) + (s->grid[c + sz] >= 0);
+        const uint32_t pv = s->loc[q], l = pv >> (2 * FS_PACK_BITS);
+        bonds += l == 0 && s->up[site_column(pv, ell)] == b + 1; /* slab b - 1's top layer */
+    }
+    for (uint32_t q = 0; q < k; q++) {
+        const uint32_t pv = s->loc[q];
+        if (pv >> (2 * FS_PACK_BITS) == (uint32_t)ell - 1)
+            s->up[site_column(pv, ell)] = b + 2;
+    }
+    return bonds;
+}
+
+/* Box by box (slab by slab) of a bucketed box column: count the bonds and find
+ * the fragments, whose sizes go to sizes; returns their number. */
+static uint32_t slab_fragments(struct box_scratch *s, const struct bcol *w, uint32_t *sizes,
+                               int64_t *bonds)
+{
+    const int32_t ell = w->ell, elly = w->elly, sy = ell + 2, sz = (ell + 2) * (elly + 2);
+    const uint32_t *cnt = s->slab, *hcnt = s->hslab;
+    uint32_t *const member = w->member;
+    uint32_t nf = 0, first = 0, hfirst = 0;
+    memset(s->up, 0, (size_t)w->ncols * sizeof *s->up);
+    for (uint32_t b = 0; b < w->nslab; b++) {
         const uint32_t k = cnt[b] - first, hk = hcnt[b] - hfirst;
         if (k) {
             for (uint32_t q = 0; q < k; q++) {
                 const uint32_t pv = member[first + q];
-                const int32_t site = FS_SITE(pv);
+                const int32_t site = grid_cell(pv, sy, sz);
                 s->loc[q] = pv;
                 s->site[q] = site;
                 s->grid[site] = (int32_t)q;
             }
             for (uint32_t q = 0; q < hk; q++)
-                s->grid[FS_SITE(s->halo[hfirst + q])] = -2; /* bonds, not members */
-            /* Bonds towards +x, +y (into the box or the halo) and +z (inside
-             * the box); and from the slab below, whose top layer is in s->up. */
-            for (uint32_t q = 0; q < k; q++) {
-                const int32_t c = s->site[q];
-                bonds += (s->grid[c + 1] != -1) + (s->grid[c + sy] != -1) +
-                         (s->grid[c + sz] >= 0);
-                const uint32_t pv = s->loc[q], l = pv >> (2 * FS_PACK_BITS);
-                const uint32_t ij = (pv & FS_PACK_MASK) +
-                                    (uint32_t)ell * ((pv >> FS_PACK_BITS) & FS_PACK_MASK);
-                bonds += l == 0 && s->up[ij] == b + 1; /* slab b - 1's top layer is here */
-            }
-            for (uint32_t q = 0; q < k; q++) {
-                const uint32_t pv = s->loc[q];
-                if (pv >> (2 * FS_PACK_BITS) == (uint32_t)ell - 1)
-                    s->up[(pv & FS_PACK_MASK) +
-                          (uint32_t)ell * ((pv >> FS_PACK_BITS) & FS_PACK_MASK)] = b + 2;
-            }
+                s->grid[grid_cell(s->halo[hfirst + q], sy, sz)] = -2; /* bonds, not members */
+            *bonds += box_bonds(s, w, k, b);
             for (uint32_t q = 0; q < hk; q++)
-                s->grid[FS_SITE(s->halo[hfirst + q])] = -1;
+                s->grid[grid_cell(s->halo[hfirst + q], sy, sz)] = -1;
             nf += box_components(s, k, ell, elly, member + first, sizes + nf);
         }
         first = cnt[b];
         hfirst = hcnt[b];
     }
-#undef FS_SITE
-    jb->nf[bc] = nf;
+    return nf;
+}
+
+/* One box column: bucket its particles by box (height slab) into their part of
+ * the member array, and the particles of its halo columns into a buffer; then,
+ * box by box, count the bonds (each once: towards +x, +y, +z) and find the
+ * fragments.  Heights need not be sorted within a column. */
+static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
+{
+    const int32_t ell = jb->ell;
+    struct bcol w = {
+        .ell = ell,
+        .elly = jb->elly,
+        .zoff = (ell - jb->shift[2] % ell) % ell,
+        .ncols = (uint32_t)(ell * jb->elly),
+        .M = ell > 1 ? UINT64_MAX / (uint64_t)ell + 1 : 0,
+        .member = jb->fr->member + jb->bcoff[bc],
+    };
+    const int32_t zmax = box_columns(jb, s, bc, &w);
+    jb->bonds[bc] = 0;
+    jb->nf[bc] = 0;
+    if (!w.nact)
+        return;
+    w.nslab = (uint32_t)((zmax + w.zoff) / ell) + 1;
+    if (bucket_slabs(jb->pk->z, s, &w)) {
+        jb->nf[bc] = UINT32_MAX; /* out of memory: reported by the caller */
+        return;
+    }
+    int64_t bonds = 0;
+    jb->nf[bc] = slab_fragments(s, &w, jb->fr->sizebuf + jb->bcoff[bc], &bonds);
     jb->bonds[bc] = bonds;
 }
 
