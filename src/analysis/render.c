@@ -404,16 +404,188 @@ static void normalize(double a[3])
     a[2] /= n;
 }
 
-fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_image *img, fs_error *e)
+/* The options this packing can be drawn with. */
+static fs_status check_options(const fs_rn_packing *p, const fs_rn_options *o, fs_error *e)
 {
-    memset(img, 0, sizeof *img);
     if (o->width < 16 || o->width > 32768)
         return fs_fail(e, FS_EINVAL, "--width must be in 16..32768, got %d", o->width);
-    int maxh = o->max_height > 0 ? o->max_height : 8192;
     if (p->D == 2 && o->view != FS_RN_SIDE)
         return fs_fail(e, FS_EINVAL, "--view: a 2D packing can only be drawn with --view side");
     if (o->slab && !(o->slab1 > o->slab0))
         return fs_fail(e, FS_EINVAL, "--slab Z0:Z1 needs Z0 < Z1, got %g:%g", o->slab0, o->slab1);
+    return FS_OK;
+}
+
+/* Side or top view, orthographic: the cell's width across width pixels,
+ * unless its other extent would then be more than maxh pixels. */
+static void camera_flat(struct camera *c, int width, int maxh, double lx, double ly, double zmax)
+{
+    double vext = c->view == FS_RN_SIDE ? zmax : ly;
+    c->s = (double)width / lx;
+    if (vext * c->s > maxh)
+        c->s = maxh / vext;
+    c->u0 = 0;
+    c->v1 = vext;
+    c->w = (int)ceil(lx * c->s - 1e-9);
+    c->h = (int)ceil(vext * c->s - 1e-9);
+}
+
+/* Perspective view of the box [0,Lx]x[0,Ly]x[0,zmax] from in front (-y), to the
+ * left (-x) and above, looking at its centre; the projected corners of the box
+ * fit into width pixels (and maxh pixels high). */
+static void camera_perspective(struct camera *c, int width, int maxh, double lx, double ly,
+                               double zmax)
+{
+    double ctr[3] = {lx / 2, ly / 2, zmax / 2};
+    double rad = sqrt(lx * lx + ly * ly + zmax * zmax) / 2;
+    double az = 30 * 3.14159265358979323846 / 180, el = 25 * 3.14159265358979323846 / 180;
+    double dvec[3] = {-sin(az) * cos(el), -cos(az) * cos(el), sin(el)};
+    double dist = 3.0 * rad;
+    for (int k = 0; k < 3; k++) {
+        c->cam[k] = ctr[k] + dist * dvec[k];
+        c->fw[k] = -dvec[k];
+    }
+    double zup[3] = {0, 0, 1};
+    cross(c->fw, zup, c->rt);
+    normalize(c->rt);
+    cross(c->rt, c->fw, c->up);
+    double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY;
+    c->s = 1;
+    c->u0 = 0;
+    c->v1 = 0;
+    for (int k = 0; k < 8; k++) {
+        double px, py, d, r;
+        project(c, (k & 1) ? lx : 0, (k & 2) ? ly : 0, (k & 4) ? zmax : 0, &px, &py, &d, &r);
+        /* with s = 1, u0 = v1 = 0: px = u, py = -v */
+        umin = fmin(umin, px);
+        umax = fmax(umax, px);
+        vmin = fmin(vmin, -py);
+        vmax = fmax(vmax, -py);
+    }
+    double pad = 0.03 * (umax - umin);
+    umin -= pad;
+    umax += pad;
+    vmin -= pad;
+    vmax += pad;
+    c->s = width / (umax - umin);
+    if ((vmax - vmin) * c->s > maxh)
+        c->s = maxh / (vmax - vmin);
+    c->u0 = umin;
+    c->v1 = vmax;
+    c->w = (int)ceil((umax - umin) * c->s);
+    c->h = (int)ceil((vmax - vmin) * c->s);
+}
+
+/* How particles are shaded: the light L and the half vector H (camera
+ * coordinates: x right, y up, z toward the viewer); squares: 2D lattice sites. */
+struct shading {
+    double L[3], H[3];
+    int squares;
+};
+
+/* The shade of pixel offset (dx, dy) (in particle radii) from the centre of a
+ * particle at depth depth, and its depth there; 0: the pixel is outside it. */
+static int shade_at(const struct shading *sh, double dx, double dy, double depth, double *shade,
+                    double *d)
+{
+    if (sh->squares) {
+        if (fabs(dx) > 1 || fabs(dy) > 1)
+            return 0;
+        /* a faint bevel so that neighbouring sites stay visible */
+        double m = fmax(fabs(dx), fabs(dy));
+        *shade = m > 0.8 ? 0.78 : 1.0;
+        *d = depth;
+        return 1;
+    }
+    double q = dx * dx + dy * dy;
+    if (q > 1)
+        return 0;
+    double nz = sqrt(1 - q);
+    double diff = dx * sh->L[0] + dy * sh->L[1] + nz * sh->L[2];
+    double spec = dx * sh->H[0] + dy * sh->H[1] + nz * sh->H[2];
+    *shade = 0.28 + 0.72 * (diff > 0 ? diff : 0);
+    if (spec > 0)
+        *shade += 0.25 * pow(spec, 24);
+    *d = depth - 0.5 * nz; /* world radius 1/2 */
+    return 1;
+}
+
+/* One particle seen at pixel (px, py), depth depth, pixel radius r, in colour
+ * col: the pixels it covers where it is nearer than the depth buffer zb. */
+static void draw_particle(fs_rn_image *img, float *zb, const struct shading *sh, double px,
+                          double py, double depth, double r, const double col[3])
+{
+    int x0 = (int)floor(px - r), x1 = (int)ceil(px + r), y0 = (int)floor(py - r),
+        y1 = (int)ceil(py + r);
+    if (x0 < 0)
+        x0 = 0;
+    if (y0 < 0)
+        y0 = 0;
+    if (x1 > img->w - 1)
+        x1 = img->w - 1;
+    if (y1 > img->h - 1)
+        y1 = img->h - 1;
+    for (int yy = y0; yy <= y1; yy++)
+        for (int xx = x0; xx <= x1; xx++) {
+            double dx = (xx + 0.5 - px) / r, dy = (py - (yy + 0.5)) / r;
+            double shade, d;
+            if (!shade_at(sh, dx, dy, depth, &shade, &d))
+                continue;
+            size_t pix = (size_t)yy * (size_t)img->w + (size_t)xx;
+            if (!(d < zb[pix]))
+                continue;
+            zb[pix] = (float)d;
+            for (int k = 0; k < 3; k++) {
+                double v = col[k] * shade;
+                if (v > 1)
+                    v = 1;
+                img->rgb[3 * pix + (size_t)k] = (unsigned char)(v * 255 + 0.5);
+            }
+        }
+}
+
+/* All particles (of the slab, if one is asked for) into the image, nearest in
+ * front; ids: fragment ids when colouring by fragment without a property. */
+static void draw_packing(const fs_rn_packing *p, const fs_rn_options *o, const struct camera *c,
+                         double zmax, const int64_t *ids, fs_rn_image *img, float *zb)
+{
+    /* Light from the upper left, in front. */
+    struct shading sh = {.L = {-0.45, 0.6, 0.66}, .squares = p->lattice && p->D == 2};
+    normalize(sh.L);
+    sh.H[0] = sh.L[0];
+    sh.H[1] = sh.L[1];
+    sh.H[2] = sh.L[2] + 1;
+    normalize(sh.H);
+    for (size_t i = 0; i < p->n; i++) {
+        if (o->slab) {
+            double dc = o->view == FS_RN_TOP ? p->z[i] : p->y[i];
+            if (dc < o->slab0 || dc > o->slab1)
+                continue;
+        }
+        double px, py, depth, r;
+        if (!project(c, p->x[i], p->y[i], p->z[i], &px, &py, &depth, &r))
+            continue;
+        /* Below half a pixel a particle could miss every pixel centre: give
+         * it at least the pixel it falls in, so thin structures stay visible. */
+        if (r < 0.5)
+            r = 0.5;
+        double col[3];
+        if (o->color == FS_RN_FRAGMENT)
+            id_color(p->prop ? p->prop[i] : ids[i], col);
+        else
+            ramp(p->z[i] / zmax, col);
+        draw_particle(img, zb, &sh, px, py, depth, r, col);
+    }
+}
+
+fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_image *img,
+                       fs_error *e)
+{
+    memset(img, 0, sizeof *img);
+    fs_status st = check_options(p, o, e);
+    if (st)
+        return st;
+    int maxh = o->max_height > 0 ? o->max_height : 8192;
     double zmax = 0.5;
     for (size_t i = 0; i < p->n; i++)
         if (p->z[i] + 0.5 > zmax)
@@ -422,58 +594,10 @@ fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_ima
     memset(&c, 0, sizeof c);
     c.view = o->view;
     double lx = p->Lx > 0 ? p->Lx : 1, ly = p->Ly > 0 ? p->Ly : 1;
-    if (o->view == FS_RN_SIDE || o->view == FS_RN_TOP) {
-        double vext = o->view == FS_RN_SIDE ? zmax : ly;
-        c.s = (double)o->width / lx;
-        if (vext * c.s > maxh)
-            c.s = maxh / vext;
-        c.u0 = 0;
-        c.v1 = vext;
-        c.w = (int)ceil(lx * c.s - 1e-9);
-        c.h = (int)ceil(vext * c.s - 1e-9);
-    } else {
-        /* Camera in front (-y), to the left (-x) and above, looking at the
-         * centre of the box [0,Lx]x[0,Ly]x[0,zmax]. */
-        double ctr[3] = {lx / 2, ly / 2, zmax / 2};
-        double rad = sqrt(lx * lx + ly * ly + zmax * zmax) / 2;
-        double az = 30 * 3.14159265358979323846 / 180, el = 25 * 3.14159265358979323846 / 180;
-        double dvec[3] = {-sin(az) * cos(el), -cos(az) * cos(el), sin(el)};
-        double dist = 3.0 * rad;
-        for (int k = 0; k < 3; k++) {
-            c.cam[k] = ctr[k] + dist * dvec[k];
-            c.fw[k] = -dvec[k];
-        }
-        double zup[3] = {0, 0, 1};
-        cross(c.fw, zup, c.rt);
-        normalize(c.rt);
-        cross(c.rt, c.fw, c.up);
-        /* Fit the projected corners of the box into the image. */
-        double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY;
-        c.s = 1;
-        c.u0 = 0;
-        c.v1 = 0;
-        for (int k = 0; k < 8; k++) {
-            double px, py, d, r;
-            project(&c, (k & 1) ? lx : 0, (k & 2) ? ly : 0, (k & 4) ? zmax : 0, &px, &py, &d, &r);
-            /* with s = 1, u0 = v1 = 0: px = u, py = -v */
-            umin = fmin(umin, px);
-            umax = fmax(umax, px);
-            vmin = fmin(vmin, -py);
-            vmax = fmax(vmax, -py);
-        }
-        double pad = 0.03 * (umax - umin);
-        umin -= pad;
-        umax += pad;
-        vmin -= pad;
-        vmax += pad;
-        c.s = o->width / (umax - umin);
-        if ((vmax - vmin) * c.s > maxh)
-            c.s = maxh / (vmax - vmin);
-        c.u0 = umin;
-        c.v1 = vmax;
-        c.w = (int)ceil((umax - umin) * c.s);
-        c.h = (int)ceil((vmax - vmin) * c.s);
-    }
+    if (o->view == FS_RN_SIDE || o->view == FS_RN_TOP)
+        camera_flat(&c, o->width, maxh, lx, ly, zmax);
+    else
+        camera_perspective(&c, o->width, maxh, lx, ly, zmax);
     if (c.w < 1)
         c.w = 1;
     if (c.h < 1)
@@ -492,88 +616,16 @@ fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_ima
         fs_rn_image_free(img);
         return fs_fail(e, FS_ENOMEM, "out of memory for a %dx%d image", c.w, c.h);
     }
-    if (ids) {
-        int64_t ell = o->ell > 0 ? o->ell : p->ell;
-        fs_status st = fs_rn_fragments(p, ell, ids, e);
-        if (st) {
-            free(zb);
-            free(ids);
-            fs_rn_image_free(img);
-            return st;
-        }
+    if (ids && (st = fs_rn_fragments(p, o->ell > 0 ? o->ell : p->ell, ids, e))) {
+        free(zb);
+        free(ids);
+        fs_rn_image_free(img);
+        return st;
     }
     memset(img->rgb, 255, npix * 3);
     for (size_t i = 0; i < npix; i++)
         zb[i] = INFINITY;
-    /* Light from the upper left, in front (camera coordinates: x right,
-     * y up, z toward the viewer). */
-    double L[3] = {-0.45, 0.6, 0.66};
-    normalize(L);
-    double H[3] = {L[0], L[1], L[2] + 1};
-    normalize(H);
-    int squares = p->lattice && p->D == 2;
-    for (size_t i = 0; i < p->n; i++) {
-        if (o->slab) {
-            double dc = o->view == FS_RN_TOP ? p->z[i] : p->y[i];
-            if (dc < o->slab0 || dc > o->slab1)
-                continue;
-        }
-        double px, py, depth, r;
-        if (!project(&c, p->x[i], p->y[i], p->z[i], &px, &py, &depth, &r))
-            continue;
-        /* Below half a pixel a particle could miss every pixel centre: give
-         * it at least the pixel it falls in, so thin structures stay visible. */
-        if (r < 0.5)
-            r = 0.5;
-        double col[3];
-        if (o->color == FS_RN_FRAGMENT)
-            id_color(p->prop ? p->prop[i] : ids[i], col);
-        else
-            ramp(p->z[i] / zmax, col);
-        int x0 = (int)floor(px - r), x1 = (int)ceil(px + r), y0 = (int)floor(py - r), y1 = (int)ceil(py + r);
-        if (x0 < 0)
-            x0 = 0;
-        if (y0 < 0)
-            y0 = 0;
-        if (x1 > c.w - 1)
-            x1 = c.w - 1;
-        if (y1 > c.h - 1)
-            y1 = c.h - 1;
-        for (int yy = y0; yy <= y1; yy++)
-            for (int xx = x0; xx <= x1; xx++) {
-                double dx = (xx + 0.5 - px) / r, dy = (py - (yy + 0.5)) / r;
-                double shade, d;
-                if (squares) {
-                    if (fabs(dx) > 1 || fabs(dy) > 1)
-                        continue;
-                    /* a faint bevel so that neighbouring sites stay visible */
-                    double m = fmax(fabs(dx), fabs(dy));
-                    shade = m > 0.8 ? 0.78 : 1.0;
-                    d = depth;
-                } else {
-                    double q = dx * dx + dy * dy;
-                    if (q > 1)
-                        continue;
-                    double nz = sqrt(1 - q);
-                    double diff = dx * L[0] + dy * L[1] + nz * L[2];
-                    double spec = dx * H[0] + dy * H[1] + nz * H[2];
-                    shade = 0.28 + 0.72 * (diff > 0 ? diff : 0);
-                    if (spec > 0)
-                        shade += 0.25 * pow(spec, 24);
-                    d = depth - 0.5 * nz;   /* world radius 1/2 */
-                }
-                size_t pix = (size_t)yy * (size_t)c.w + (size_t)xx;
-                if (!(d < zb[pix]))
-                    continue;
-                zb[pix] = (float)d;
-                for (int k = 0; k < 3; k++) {
-                    double v = col[k] * shade;
-                    if (v > 1)
-                        v = 1;
-                    img->rgb[3 * pix + (size_t)k] = (unsigned char)(v * 255 + 0.5);
-                }
-            }
-    }
+    draw_packing(p, o, &c, zmax, ids, img, zb);
     free(zb);
     free(ids);
     return FS_OK;
