@@ -7,9 +7,9 @@ endif()
 add_executable(fragsed ${FS_CLI_SOURCES})
 add_dependencies(fragsed fs_version)
 target_link_libraries(fragsed PRIVATE fragsed_core)
-target_compile_definitions(fragsed PRIVATE FS_HAVE_DEPOSIT=1 FS_HAVE_SWEEP=1)
 if(FS_HAVE_ANALYSIS)
-  target_compile_definitions(fragsed PRIVATE FS_HAVE_ANALYZE=1 FS_HAVE_RENDER=1 FS_HAVE_HOPPER=1)
+  # analyze, render and hopper: main.c lists them only when they are built
+  target_compile_definitions(fragsed PRIVATE FS_HAVE_ANALYSIS=1)
 endif()
 # Place the command at the top of the build tree, where the docs and scripts
 # expect it (build/fragsed).

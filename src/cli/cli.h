@@ -20,21 +20,10 @@ void fs_progress_start(fs_progress *pr, int64_t first, int64_t total, int quiet)
 void fs_progress_update(fs_progress *pr, int64_t done, double h);
 void fs_progress_end(fs_progress *pr);
 
-int fs_cmd_run(int argc, char **argv);
-#ifdef FS_HAVE_DEPOSIT
-int fs_cmd_deposit(int argc, char **argv);
-#endif
-#ifdef FS_HAVE_ANALYZE
-int fs_cmd_analyze(int argc, char **argv);
-#endif
-#ifdef FS_HAVE_RENDER
-int fs_cmd_render(int argc, char **argv);
-#endif
-#ifdef FS_HAVE_HOPPER
-int fs_cmd_hopper(int argc, char **argv);
-#endif
-#ifdef FS_HAVE_SWEEP
-int fs_cmd_sweep(int argc, char **argv);
-#endif
+/* The subcommands: argv[0] is the subcommand's name; the result is the exit
+ * status.  analyze, render and hopper are built only with the analysis
+ * library (FS_HAVE_ANALYSIS). */
+typedef int fs_cmd_fn(int argc, char **argv);
+fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper;
 
 #endif

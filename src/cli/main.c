@@ -7,27 +7,20 @@
 
 struct command {
     const char *name;
-    int (*fn)(int, char **);
+    fs_cmd_fn *fn;
     const char *what;
 };
 
+/* What usage lists and main dispatches to, in the order of the usage text. */
 static const struct command commands[] = {
     {"run", fs_cmd_run, "run fragmentation-sedimentation cycles (fragsed run --help)"},
-#ifdef FS_HAVE_DEPOSIT
     {"deposit", fs_cmd_deposit, "sequential deposition of rigid clusters"},
-#endif
-#ifdef FS_HAVE_ANALYZE
+#ifdef FS_HAVE_ANALYSIS
     {"analyze", fs_cmd_analyze, "exponents, fits and figures from run directories"},
-#endif
-#ifdef FS_HAVE_RENDER
     {"render", fs_cmd_render, "render a packing as a PNG image"},
-#endif
-#ifdef FS_HAVE_HOPPER
     {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height"},
 #endif
-#ifdef FS_HAVE_SWEEP
     {"sweep", fs_cmd_sweep, "run the product of parameter axes as jobs (fragsed sweep --help)"},
-#endif
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
