@@ -53,6 +53,11 @@ int fs_stream_error(FILE *f);
 fs_status fs_atomic_commit(fs_atomic *a, fs_error *e);
 void fs_atomic_abort(fs_atomic *a);
 int fs_path_join(char *out, size_t n, const char *dir, const char *name);
+/* The first look at an --out directory: *exists = 0 when dir is absent; FS_EINVAL
+ * ("out: ...") when it cannot be looked at or is not a directory. */
+fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e);
+/* s seconds as M:SS, or H:MM:SS from an hour on (rounded to the second). */
+void fs_hms(char *buf, size_t n, double s);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
 fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
 double fs_now(void);                 /* monotonic seconds */

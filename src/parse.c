@@ -1,5 +1,6 @@
 /* parse.c: whole-string decimal numbers with a range, one success convention
- * (fs_status) and one message form for every caller.
+ * (fs_status) and one message form for every caller; and the blank trimming
+ * of the `key = value` readers.
  */
 #include "parse.h"
 
@@ -8,6 +9,7 @@
 #include <inttypes.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* 1 when only blanks follow end (strtoll and strtod skip leading ones). */
 static int only_blanks(const char *end)
@@ -70,4 +72,14 @@ fs_status fs_parse_f64(const char *s, double lo, double hi, const char *what, do
     }
     return fs_fail(e, FS_EINVAL, "%s must be a number in [%g, %g], got '%s'", what, lo, hi,
                    s ? s : "");
+}
+
+char *fs_trim(char *s)
+{
+    while (isspace((unsigned char)*s))
+        s++;
+    char *t = s + strlen(s);
+    while (t > s && isspace((unsigned char)t[-1]))
+        *--t = 0;
+    return s;
 }

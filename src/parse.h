@@ -22,4 +22,8 @@ fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what
 fs_status fs_parse_f64(const char *s, double lo, double hi, const char *what, double *out,
                        fs_error *e);
 
+/* s without its leading and trailing blanks: the trailing ones are cut off in
+ * place (the `key = value` lines of params, config and sweep files). */
+char *fs_trim(char *s);
+
 #endif

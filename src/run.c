@@ -151,25 +151,20 @@ static fs_status rewrite_cycles(fs_run *r, fs_error *e)
 /* 0: usable (absent or empty); otherwise fills e. */
 static fs_status check_out_dir(const char *dir, fs_error *e)
 {
-    struct stat sb;
     if (strlen(dir) + sizeof "/packing-0.xyz.tmp" > FS_PATH_MAX)
         return fs_fail(e, FS_EINVAL, "out must be a path of at most %zu characters",
                        (size_t)FS_PATH_MAX - sizeof "/packing-0.xyz.tmp");
-    if (stat(dir, &sb) != 0)
-        return errno == ENOENT ? FS_OK
-                               : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
-                                         strerror(errno));
-    if (!S_ISDIR(sb.st_mode))
-        return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
+    int exists, empty;
+    fs_status st = fs_out_dir_exists(dir, &exists, e);
+    if (st || !exists)
+        return st;
     char ck[FS_PATH_MAX + 32];
     fs_path_join(ck, sizeof ck, dir, FS_CHECKPOINT_NAME);
     if (access(ck, F_OK) == 0)
         return fs_fail(e, FS_EINVAL,
                        "out: %s already holds a run; continue it with 'fragsed run --resume "
                        "%s' or choose another --out", dir, dir);
-    int empty;
-    fs_status st = fs_dir_empty(dir, &empty, e);
-    if (st)
+    if ((st = fs_dir_empty(dir, &empty, e)))
         return st;
     if (!empty)
         return fs_fail(e, FS_EINVAL,

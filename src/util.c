@@ -254,10 +254,33 @@ fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e)
     return FS_OK;
 }
 
+fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e)
+{
+    struct stat sb;
+    *exists = 0;
+    if (stat(dir, &sb) != 0)
+        return errno == ENOENT ? FS_OK
+                               : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
+                                         strerror(errno));
+    if (!S_ISDIR(sb.st_mode))
+        return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
+    *exists = 1;
+    return FS_OK;
+}
+
 int fs_path_join(char *out, size_t n, const char *dir, const char *name)
 {
     int w = snprintf(out, n, "%s/%s", dir, name);
     return w < 0 || (size_t)w >= n ? -1 : 0;
+}
+
+void fs_hms(char *buf, size_t n, double s)
+{
+    long t = (long)(s + 0.5);
+    if (t >= 3600)
+        snprintf(buf, n, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+    else
+        snprintf(buf, n, "%ld:%02ld", t / 60, t % 60);
 }
 
 double fs_now(void)

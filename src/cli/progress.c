@@ -7,15 +7,6 @@
 #include <stdio.h>
 #include <unistd.h>
 
-static void hms(char *buf, size_t n, double s)
-{
-    long t = (long)(s + 0.5);
-    if (t >= 3600)
-        snprintf(buf, n, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-    else
-        snprintf(buf, n, "%ld:%02ld", t / 60, t % 60);
-}
-
 void fs_progress_start(fs_progress *pr, int64_t first, int64_t total, int quiet)
 {
     pr->tty = isatty(2);
@@ -35,8 +26,8 @@ void fs_progress_update(fs_progress *pr, int64_t done, double h)
     double rate = done > pr->first ? el / (double)(done - pr->first) : 0;
     double eta = rate * (double)(pr->total - done);
     char e1[32], e2[32];
-    hms(e1, sizeof e1, el);
-    hms(e2, sizeof e2, eta);
+    fs_hms(e1, sizeof e1, el);
+    fs_hms(e2, sizeof e2, eta);
     int pct = (int)(100 * done / pr->total);
     if (pr->tty) {
         if (now - pr->last < 0.1 && done < pr->total)

@@ -52,16 +52,6 @@ static char *dupstr(const char *s)
     return d;
 }
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s))
-        s++;
-    char *t = s + strlen(s);
-    while (t > s && isspace((unsigned char)t[-1]))
-        *--t = 0;
-    return s;
-}
-
 static void free_entries(struct entry *en, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
@@ -184,7 +174,7 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
         return fs_fail(e, FS_EINVAL, "%s:%d: expected 'key = value' or 'key = v1,v2,...' or "
                        "'key = FIRST..LAST', got '%s'", origin, lineno, l);
     *eq = 0;
-    char *key = trim(l), *val = trim(eq + 1);
+    char *key = fs_trim(l), *val = fs_trim(eq + 1);
     en->line = lineno;
     if (strlen(key) >= sizeof en->key)
         return fs_fail(e, FS_EINVAL, "%s:%d: unknown parameter '%s'", origin, lineno, key);
@@ -217,7 +207,7 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
         st = fs_fail(e, FS_EINVAL, "%s:%d: %s: empty value in the list '%s'", origin, lineno,
                      en->key, val);
     for (char *it = strtok_r(copy, ",", &save); it && !st; it = strtok_r(NULL, ",", &save)) {
-        char *item = trim(it);
+        char *item = fs_trim(it);
         if (!*item)
             st = fs_fail(e, FS_EINVAL, "%s:%d: %s: empty value in the list '%s'", origin,
                          lineno, en->key, val);
@@ -365,7 +355,7 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
         memcpy(line, s, len);
         line[len] = 0;
         s += len + (nl ? 1 : 0);
-        char *l = trim(line);
+        char *l = fs_trim(line);
         if (!*l || *l == '#')
             continue;
         if (nen >= 256) {
@@ -467,16 +457,11 @@ static int sub_path(char *out, size_t n, const char *dir, const char *a, const c
 
 static fs_status dir_usable(const char *dir, fs_error *e)
 {
-    struct stat sb;
-    if (stat(dir, &sb) != 0)
-        return errno == ENOENT ? FS_OK
-                               : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
-                                         strerror(errno));
-    if (!S_ISDIR(sb.st_mode))
-        return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
-    int empty;
-    fs_status st = fs_dir_empty(dir, &empty, e);
-    if (st)
+    int exists, empty;
+    fs_status st = fs_out_dir_exists(dir, &exists, e);
+    if (st || !exists)
+        return st;
+    if ((st = fs_dir_empty(dir, &empty, e)))
         return st;
     if (!empty)
         return fs_fail(e, FS_EINVAL, "out: %s exists and is not empty; continue the sweep in "
@@ -489,6 +474,22 @@ static fs_status make_dir(const char *path, fs_error *e)
     if (mkdir(path, 0777) != 0 && errno != EEXIST)
         return fs_fail(e, FS_EIO, "cannot create %s: %s", path, strerror(errno));
     return FS_OK;
+}
+
+/* Write the table `name` of the sweep directory from b, which st says was built whole
+ * (else: out of memory); b is freed either way. */
+static fs_status write_table(const char *dir, const char *name, fs_buf *b, fs_status st,
+                             fs_error *e)
+{
+    if (st) {
+        fs_buf_free(b);
+        return fs_fail(e, FS_ENOMEM, "out of memory");
+    }
+    char path[FS_PATH_MAX + 64];
+    sub_path(path, sizeof path, dir, SWEEP_SUB, name, NULL);
+    st = fs_write_atomic(path, b->data, b->len, e);
+    fs_buf_free(b);
+    return st;
 }
 
 static fs_status write_jobs_tsv(const fs_sweep *sw, const char *dir, fs_error *e)
@@ -510,15 +511,7 @@ static fs_status write_jobs_tsv(const fs_sweep *sw, const char *dir, fs_error *e
         st |= fs_buf_put(&b, sw->jobs[i].axes, strlen(sw->jobs[i].axes));
         st |= fs_buf_put(&b, "\n", 1);
     }
-    if (st) {
-        fs_buf_free(&b);
-        return fs_fail(e, FS_ENOMEM, "out of memory");
-    }
-    char path[FS_PATH_MAX + 64];
-    sub_path(path, sizeof path, dir, SWEEP_SUB, "jobs.tsv", NULL);
-    st = fs_write_atomic(path, b.data, b.len, e);
-    fs_buf_free(&b);
-    return st;
+    return write_table(dir, "jobs.tsv", &b, st, e);
 }
 
 fs_status fs_sweep_create_dir(const fs_sweep *sw, const char *dir, fs_error *e)
@@ -878,15 +871,7 @@ fs_status fs_sweep_write_status(const char *dir, const fs_sweep *sw, fs_error *e
                          j->where[0] ? j->where : "-");
         st = fs_buf_put(&b, line, (size_t)w);
     }
-    if (st) {
-        fs_buf_free(&b);
-        return fs_fail(e, FS_ENOMEM, "out of memory");
-    }
-    char path[FS_PATH_MAX + 64];
-    sub_path(path, sizeof path, dir, SWEEP_SUB, "status.tsv", NULL);
-    st = fs_write_atomic(path, b.data, b.len, e);
-    fs_buf_free(&b);
-    return st;
+    return write_table(dir, "status.tsv", &b, st, e);
 }
 
 struct qitem {
@@ -1101,25 +1086,16 @@ double fs_sweep_job_fraction(const char *dir, const fs_sweep_job *j, fs_sweep_ro
     return f > 1 ? 1 : f;
 }
 
-static void hms(char *buf, size_t n, double s)
-{
-    long t = (long)(s + 0.5);
-    if (t >= 3600)
-        snprintf(buf, n, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-    else
-        snprintf(buf, n, "%ld:%02ld", t / 60, t % 60);
-}
-
 void fs_sweep_progress_text(const fs_sweep_tally *t, char *buf, size_t n)
 {
     char el[32], eta[32] = "--:--";
-    hms(el, sizeof el, t->elapsed);
+    fs_hms(el, sizeof el, t->elapsed);
     double gained = t->work_done - t->work_done0;
     if (t->done == t->total)
         snprintf(eta, sizeof eta, "0:00");
     else if (gained > 0 && t->elapsed > 0) {
         double rate = gained / t->elapsed;
-        hms(eta, sizeof eta, (t->work_total - t->work_done) / rate);
+        fs_hms(eta, sizeof eta, (t->work_total - t->work_done) / rate);
     }
     double pct = t->work_total > 0 ? 100.0 * t->work_done / t->work_total : 0;
     int w = snprintf(buf, n, "sweep: %zu/%zu done, %zu running, %zu failed", t->done, t->total,
