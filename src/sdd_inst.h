@@ -1,0 +1,31 @@
+/* sdd_inst.h: the calls of one instance of the steepest-descent deposition
+ * core (sdd_core.inc), declared once for both dimensions, as the core defines
+ * them once.  The fs_sdd_* calls of sdd.h for one dimension, on SDD_INST_D
+ * coordinates per particle ((x, z) in 2D, (x, y, z) in 3D): sdd.h says what
+ * each does.
+ *
+ * The including header (sdd2.h, sdd3.h) defines SDD_INST_T (the sediment
+ * type), SDD_INST_FN(name) (the name of its call `name`) and SDD_INST_D, then
+ * includes this file, which undefines them.  No include guard: it is
+ * included once per instance. */
+#include "sdd.h"
+
+#include <stddef.h>
+
+typedef struct SDD_INST_T SDD_INST_T;
+
+fs_status SDD_INST_FN(create)(double L, size_t capacity, SDD_INST_T **out, fs_error *e);
+void SDD_INST_FN(destroy)(SDD_INST_T *s);
+void SDD_INST_FN(clear)(SDD_INST_T *s);
+size_t SDD_INST_FN(count)(const SDD_INST_T *s);
+double SDD_INST_FN(period)(const SDD_INST_T *s);
+void SDD_INST_FN(position)(const SDD_INST_T *s, size_t i, double p[SDD_INST_D]);
+fs_status SDD_INST_FN(add_fixed)(SDD_INST_T *s, const double p[SDD_INST_D], fs_error *e);
+fs_status SDD_INST_FN(check_rest)(SDD_INST_T *s, const fs_sdd_params *p, const double *pos,
+                                  int m, size_t n_below, int *stable, fs_error *e);
+fs_status SDD_INST_FN(contacts)(SDD_INST_T *s, double eps_c, int *count, fs_error *e);
+fs_status SDD_INST_FN(min_distance)(SDD_INST_T *s, double *dmin, fs_error *e);
+
+#undef SDD_INST_T
+#undef SDD_INST_FN
+#undef SDD_INST_D
