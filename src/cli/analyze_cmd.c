@@ -137,15 +137,9 @@ static int parse_args(int argc, char **argv, fs_an_options *o, struct prog *p,
     fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = o},
                          {.opt = prog_table, .n = 1, .base = p}};
     fs_opt_args a = {.tables = t, .ntables = 2, .pos = dirs, .maxpos = (size_t)argc};
-    fs_error e;
-    if (fs_opt_parse(&a, argc, argv, &e)) {
-        fprintf(stderr, "fragsed analyze: %s (see fragsed analyze --help)\n", e.msg);
-        return 2;
-    }
-    if (a.help) {
-        usage(stdout);
-        return 0;
-    }
+    int rc = fs_cli_parse(&a, argc, argv, "analyze", usage);
+    if (rc >= 0)
+        return rc;
     *nd = a.npos;
     char msg[256];
     const char *bad = check_args(o, *nd, msg, sizeof msg);

@@ -5,9 +5,17 @@
 #include "fragsed.h"
 
 #include <stdint.h>
+#include <stdio.h>
 
 /* Exit status for a library status (bad input: 2). */
 int fs_cli_exit_code(fs_status st);
+
+/* Parse the command line of subcommand name by a (options.h).  -1: go on;
+ * 0: --help was given and usage(stdout) printed; 2: the error was printed on
+ * stderr as "fragsed NAME: MESSAGE (see fragsed NAME --help)". */
+struct fs_opt_args;
+int fs_cli_parse(struct fs_opt_args *a, int argc, char **argv, const char *name,
+                 void (*usage)(FILE *));
 
 /* Progress display on stderr: a bar with ETA on a terminal, plain lines otherwise. */
 typedef struct fs_progress {

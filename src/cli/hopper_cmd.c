@@ -105,14 +105,9 @@ static int parse_args(int argc, char **argv, struct hop_cmd *c, int *have_alpha)
     (void)st; /* the defaults are values of their kind */
     fs_opt_table t = {.opt = hop_table, .n = HOP_NOPTS, .base = c};
     fs_opt_args a = {.tables = &t, .ntables = 1};
-    if (fs_opt_parse(&a, argc, argv, &e)) {
-        fprintf(stderr, "fragsed hopper: %s (see fragsed hopper --help)\n", e.msg);
-        return 2;
-    }
-    if (a.help) {
-        usage(stdout);
-        return 0;
-    }
+    int rc = fs_cli_parse(&a, argc, argv, "hopper", usage);
+    if (rc >= 0)
+        return rc;
     *have_alpha = (t.seen >> (fs_opt_find(hop_table, HOP_NOPTS, "alpha") - hop_table)) & 1;
     const fs_hop_in *in = &c->in;
     const char *missing = isnan(in->hamaker)    ? "--hamaker A (J, > 0)"

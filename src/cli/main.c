@@ -1,6 +1,8 @@
-/* main.c: the fragsed command: dispatch to the subcommands. */
+/* main.c: the fragsed command: dispatch to the subcommands, and the exit
+ * codes and argument parsing they share. */
 #include "cli.h"
 #include "fs_version.h"
+#include "options.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -41,6 +43,21 @@ int fs_cli_exit_code(fs_status st)
         return 130;
     }
     return 1;
+}
+
+int fs_cli_parse(fs_opt_args *a, int argc, char **argv, const char *name,
+                 void (*usage)(FILE *))
+{
+    fs_error e;
+    if (fs_opt_parse(a, argc, argv, &e)) {
+        fprintf(stderr, "fragsed %s: %s (see fragsed %s --help)\n", name, e.msg, name);
+        return 2;
+    }
+    if (a->help) {
+        usage(stdout);
+        return 0;
+    }
+    return -1;
 }
 
 static void usage(FILE *f)

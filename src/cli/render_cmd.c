@@ -98,15 +98,9 @@ static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in,
     fs_opt_table t[2] = {{.opt = cmd_table, .n = 1, .base = &c},
                          {.opt = rn_table, .n = RN_NOPTS, .base = o}};
     fs_opt_args a = {.tables = t, .ntables = 2, .pos = pos, .maxpos = 2};
-    fs_error e;
-    if (fs_opt_parse(&a, argc, argv, &e)) {
-        fprintf(stderr, "fragsed render: %s (see fragsed render --help)\n", e.msg);
-        return 2;
-    }
-    if (a.help) {
-        usage(stdout);
-        return 0;
-    }
+    int rc = fs_cli_parse(&a, argc, argv, "render", usage);
+    if (rc >= 0)
+        return rc;
     if (a.npos > 1) {
         fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", pos[0],
                 pos[1]);
