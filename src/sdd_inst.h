@@ -21,8 +21,8 @@ size_t SDD_INST_FN(count)(const SDD_INST_T *s);
 double SDD_INST_FN(period)(const SDD_INST_T *s);
 void SDD_INST_FN(position)(const SDD_INST_T *s, size_t i, double p[SDD_INST_D]);
 fs_status SDD_INST_FN(add_fixed)(SDD_INST_T *s, const double p[SDD_INST_D], fs_error *e);
-fs_status SDD_INST_FN(check_rest)(SDD_INST_T *s, const fs_sdd_params *p, const double *pos,
-                                  int m, size_t n_below, int *stable, fs_error *e);
+fs_status SDD_INST_FN(check_rest)(SDD_INST_T *s, const fs_sdd_params *p, const double *pos, int m,
+                                  size_t n_below, int *stable, fs_error *e);
 fs_status SDD_INST_FN(contacts)(SDD_INST_T *s, double eps_c, int *count, fs_error *e);
 fs_status SDD_INST_FN(min_distance)(SDD_INST_T *s, double *dmin, fs_error *e);
 

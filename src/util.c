@@ -259,9 +259,9 @@ fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e)
     struct stat sb;
     *exists = 0;
     if (stat(dir, &sb) != 0)
-        return errno == ENOENT ? FS_OK
-                               : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir,
-                                         strerror(errno));
+        return errno == ENOENT
+                   ? FS_OK
+                   : fs_fail(e, FS_EINVAL, "out: cannot use %s: %s", dir, strerror(errno));
     if (!S_ISDIR(sb.st_mode))
         return fs_fail(e, FS_EINVAL, "out: %s exists and is not a directory", dir);
     *exists = 1;

@@ -45,8 +45,7 @@ int fs_cli_exit_code(fs_status st)
     return 1;
 }
 
-int fs_cli_parse(fs_opt_args *a, int argc, char **argv, const char *name,
-                 void (*usage)(FILE *))
+int fs_cli_parse(fs_opt_args *a, int argc, char **argv, const char *name, void (*usage)(FILE *))
 {
     fs_error e;
     if (fs_opt_parse(a, argc, argv, &e)) {
