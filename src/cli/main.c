@@ -1,33 +1,28 @@
-/* main.c: the fragsed command: dispatch to the subcommands. */
+/* main.c: the fragsed command: dispatch to the subcommands, and the exit
+ * codes and argument parsing they share. */
 #include "cli.h"
 #include "fs_version.h"
+#include "options.h"
 
 #include <stdio.h>
 #include <string.h>
 
 struct command {
     const char *name;
-    int (*fn)(int, char **);
+    fs_cmd_fn *fn;
     const char *what;
 };
 
+/* What usage lists and main dispatches to, in the order of the usage text. */
 static const struct command commands[] = {
     {"run", fs_cmd_run, "run fragmentation-sedimentation cycles (fragsed run --help)"},
-#ifdef FS_HAVE_DEPOSIT
     {"deposit", fs_cmd_deposit, "sequential deposition of rigid clusters"},
-#endif
-#ifdef FS_HAVE_ANALYZE
+#ifdef FS_HAVE_ANALYSIS
     {"analyze", fs_cmd_analyze, "exponents, fits and figures from run directories"},
-#endif
-#ifdef FS_HAVE_RENDER
     {"render", fs_cmd_render, "render a packing as a PNG image"},
-#endif
-#ifdef FS_HAVE_HOPPER
     {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height"},
 #endif
-#ifdef FS_HAVE_SWEEP
     {"sweep", fs_cmd_sweep, "run the product of parameter axes as jobs (fragsed sweep --help)"},
-#endif
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
@@ -48,6 +43,20 @@ int fs_cli_exit_code(fs_status st)
         return 130;
     }
     return 1;
+}
+
+int fs_cli_parse(fs_opt_args *a, int argc, char **argv, const char *name, void (*usage)(FILE *))
+{
+    fs_error e;
+    if (fs_opt_parse(a, argc, argv, &e)) {
+        fprintf(stderr, "fragsed %s: %s (see fragsed %s --help)\n", name, e.msg, name);
+        return 2;
+    }
+    if (a->help) {
+        usage(stdout);
+        return 0;
+    }
+    return -1;
 }
 
 static void usage(FILE *f)
