@@ -1,7 +1,7 @@
 /* fragsed.h: the public C API of fragsed.
  *
  * fragsed runs fragmentation-sedimentation cycles of packings of equal
- * particles (MODEL.md).  All state of one simulation lives in a struct fs_run;
+ * particles (docs/model.md).  All state of one simulation lives in a struct fs_run;
  * there are no global variables, so several runs may live side by side.
  * Functions return an fs_status and fill an fs_error with a sentence that
  * names what is wrong; the library never prints and never exits.
@@ -58,7 +58,7 @@ typedef struct fs_params {
     int64_t knife_shift;       /* 1: shift the knife mesh randomly every cycle */
     double eps_c;              /* off-lattice contact tolerance */
     double dphi;               /* off-lattice frustrated-step angle */
-    int64_t dust_free;         /* 1: the dust-free variant (MODEL.md §7) */
+    int64_t dust_free;         /* 1: the dust-free variant (docs/model.md §9) */
     int64_t dust_threshold;    /* m*; 0: automatic */
     int64_t dust_warmup;       /* automatic m*: normal cycles first; -1: T/4 */
     char dust_from[FS_PATH_MAX]; /* automatic m* from this run directory, or "none" */
@@ -83,14 +83,14 @@ int64_t fs_params_dust_warmup(const fs_params *p);
 
 /* ------------------------------------------------------------------ models */
 
-/* What a model is (MODEL.md): the facts that every part of fragsed (the run,
+/* What a model is (docs/model.md): the facts that every part of fragsed (the run,
  * params, analysis, render, hopper) takes from the model table and from
  * nowhere else. */
 typedef struct fs_model_info {
     const char *name;          /* lattice3d, lattice2d, offlattice3d, offlattice2d */
     int dim;                   /* 3, or 2 (the x-z plane) */
     int lattice;               /* 1: particles on the sites of the cubic or square lattice */
-    double particle_volume;    /* v of MODEL.md 8: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
+    double particle_volume;    /* v of docs/model.md §10: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
     const char *rotation;      /* how a fragment is rotated before it settles */
     const char *settle;        /* how it settles */
     const char *contact;       /* what a bond is; "{eps-c}" stands for the run's contact

@@ -24,7 +24,7 @@ typedef struct fs_deposit_params {
     int64_t count;                 /* K >= 1 copies, K * m <= 2^31 - 1 particles */
     double L;                      /* horizontal period, >= 2 r + 1 for a cluster of radius r */
     uint64_t seed;
-    double dphi; /* angle of one frustrated step (sdd.md section 4), radians */
+    double dphi; /* angle of one frustrated step (docs/model.md §7.6), radians */
 } fs_deposit_params;
 
 typedef struct fs_deposit_result {

@@ -1,4 +1,4 @@
-/* dustfree.c: the dust-free variant (MODEL.md §7) on a fragment list, and the
+/* dustfree.c: the dust-free variant (docs/model.md §9) on a fragment list, and the
  * automatic dust threshold.  Works on any model's list (start offsets into a
  * member array of 32-bit entries: packed sites or particle indices), because
  * a duplicated chunk is just its members listed twice.

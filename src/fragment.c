@@ -1,4 +1,4 @@
-/* fragment.c: the fragmentation engine (MODEL.md §3.1).
+/* fragment.c: the fragmentation engine (docs/model.md §4).
  *
  * Knives of period ell cut space into boxes; the fragments are the connected
  * components of the bond graph inside each box.  The work goes box column by

@@ -1,5 +1,5 @@
 /* fragment_offlattice.c: the fragmentation engine for spheres and disks
- * (MODEL.md §2, §3.1).  The same scheme as the lattice engine (fragment.c):
+ * (docs/model.md §3, §4).  The same scheme as the lattice engine (fragment.c):
  * particles are bucketed by box column, then by box (height slab); inside a
  * box a cell grid of side >= 1 + eps_c finds the contacts (centre distance
  * <= 1 + eps_c, in the box's unrolled coordinates, so a fragment never wraps

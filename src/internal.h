@@ -165,7 +165,7 @@ uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
 fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
                           fs_frags *fr, int64_t *bonds, fs_error *e);
 
-/* Sediment the fragments onto an empty floor (MODEL.md §3, §4): random order,
+/* Sediment the fragments onto an empty floor (docs/model.md §5, §6): random order,
  * random lattice rotation, random lattice translation, first vertical contact.
  * Writes the column and height of every particle in deposition order, and
  * order[r] = the fragment dropped r-th.  top: ncol scratch. */
@@ -212,7 +212,7 @@ typedef struct fs_dust_out {
     uint64_t removed;           /* dust particles removed */
     uint64_t duplicated;        /* chunks duplicated */
 } fs_dust_out;
-/* Apply MODEL.md §7 with threshold mstar to a fragment list (dustfree.c). */
+/* Apply docs/model.md §9 with threshold mstar to a fragment list (dustfree.c). */
 fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
                       fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
@@ -251,7 +251,7 @@ typedef struct fs_model {
     fs_status (*fragment)(void *state, int64_t t, fs_cut *cut, fs_error *e);
     /* Sediment the fragments of the last cut: the packing of cycle t + 1. */
     fs_status (*sediment)(void *state, int64_t t, fs_error *e);
-    /* Replace the fragments of the last cut by their dust-free set (MODEL.md
+    /* Replace the fragments of the last cut by their dust-free set (docs/model.md
      * §7, threshold mstar, random numbers from rng); NULL: not available. */
     fs_status (*dustfree)(void *state, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
                           fs_error *e);

@@ -54,7 +54,7 @@ fs_status fs_model_info_get(const char *name, fs_model_info *out, fs_error *e)
 }
 
 /* The shortest %g text of v that reads back to v, with the exponent written
- * without a plus sign or leading zeros (1e-08 -> 1e-8), as MODEL.md writes it. */
+ * without a plus sign or leading zeros (1e-08 -> 1e-8), as docs/model.md writes it. */
 static void shortest(double v, char *out, size_t n)
 {
     char txt[40];

@@ -1,4 +1,4 @@
-/* model_lattice.c: the 2D and 3D lattice models (MODEL.md §1-4, §6) as
+/* model_lattice.c: the 2D and 3D lattice models (docs/model.md §2-6, §8) as
  * entries of the model table.  The 2D model is the 3D code with one row of
  * columns (y = 0) and the rotations of the square in the x-z plane.
  */

@@ -1,6 +1,6 @@
-/* model_offlattice.c: the off-lattice models (MODEL.md §1-3, §5, §6) as
+/* model_offlattice.c: the off-lattice models (docs/model.md §2-5, §7, §8) as
  * entries of the model table: rigid fragments of spheres (3D) or disks (2D,
- * the x-z plane, y = 0) settled by steepest-descent deposition (sdd.md; the
+ * the x-z plane, y = 0) settled by steepest-descent deposition (docs/model.md §7; the
  * engine, sdd.h, serves both dimensions on (x, y, z)).  One implementation
  * serves both models.
  */
@@ -108,7 +108,7 @@ static fs_status off_create(const fs_params *p, int dim, void **out, fs_error *e
     if ((st = off_new(p, dim, n, &s, e)))
         return st;
     if (!strcmp(p->init, "dense")) {
-        /* Sequential deposition of single particles (MODEL.md §6). */
+        /* Sequential deposition of single particles (docs/model.md §8). */
         double zero[3] = {0, 0, 0};
         for (uint32_t i = 0; i < n && !st; i++) {
             fs_rng r = fs_rng_key(p->seed, 0, FS_RNG_INIT, i);
@@ -320,7 +320,7 @@ static fs_status off_check(void *sp, fs_error *e)
     if (dmin < 1 - 1e-9)
         return fs_fail(e, FS_ECHECK, "overlap: two particles at centre distance %.12g < 1 - 1e-9",
                        dmin);
-    /* Every fragment at rest (sdd.md §2) on the spheres dropped before it. */
+    /* Every fragment at rest (docs/model.md §7.4) on the spheres dropped before it. */
     uint32_t at = 0;
     for (uint32_t r = 0; r < s->fr.nfrag; r++) {
         const uint32_t f = s->order[r];
@@ -452,7 +452,7 @@ const fs_model fs_model_offlattice3d = {
         .lattice = 0,
         .particle_volume = 0.52359877559829887, /* pi/6 */
         .rotation = "Haar-random rotation about the centre of mass",
-        .settle = "steepest-descent deposition (sdd.md): falls, rolls on one or two supports, "
+        .settle = "steepest-descent deposition (docs/model.md §7): falls, rolls on one or two supports, "
                   "rests on three or on the ground",
         .contact = "centre distance <= 1 + {eps-c}, periodic in x and y",
     },
@@ -486,7 +486,7 @@ const fs_model fs_model_offlattice2d = {
         .lattice = 0,
         .particle_volume = 0.78539816339744831, /* pi/4 */
         .rotation = "uniform angle in [0, 2 pi) about the centre of mass (x-z plane)",
-        .settle = "steepest-descent deposition of disks (sdd.md in the x-z plane): falls, rolls "
+        .settle = "steepest-descent deposition of disks (docs/model.md §7, in the x-z plane): falls, rolls "
                   "on one disk, rests on two or on the ground",
         .contact = "centre distance <= 1 + {eps-c}, periodic in x",
     },

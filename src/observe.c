@@ -1,4 +1,4 @@
-/* observe.c: observables of a lattice packing (MODEL.md §8): the sum of the
+/* observe.c: observables of a lattice packing (docs/model.md §10): the sum of the
  * heights (for h), and the reference count of bonds (for the coordination):
  * column by column, vertical neighbours inside a column, and side neighbours
  * by a merge of the sorted heights of the column and its +x (and, in 3D, +y)

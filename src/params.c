@@ -26,7 +26,7 @@
 
 static const fs_opt keys[] = {
     {.name = "model", .kind = FS_OPT_TEXT, .offset = OFF(model), .size = FS_NAME_MAX,
-     .def = "offlattice3d", .help = "model (the models of MODEL.md that this build has)",
+     .def = "offlattice3d", .help = "model (the models of docs/model.md that this build has)",
      .allowed_fn = fs_model_names, .flags = RESULT},
     /* The table holds the 2D bounds; fs_params_validate the 3D ones, each model its own. */
     {.name = "L", .kind = FS_OPT_I64, .offset = OFF(L), .lo = 1, .hi = 65536, .def = "48",
@@ -50,13 +50,13 @@ static const fs_opt keys[] = {
     {.name = "knife-shift", .kind = FS_OPT_BOOL, .offset = OFF(knife_shift), .def = "0",
      .help = "1: shift the knife mesh by a random offset every cycle", .flags = RESULT},
     {.name = "eps-c", .kind = FS_OPT_F64, .offset = OFF(eps_c), .flo = 1e-12, .fhi = 1e-3,
-     .def = "1e-08", .help = "off-lattice: contact tolerance on the centre distance (MODEL.md 2)",
+     .def = "1e-08", .help = "off-lattice: contact tolerance on the centre distance (docs/model.md §3)",
      .flags = RESULT},
     {.name = "dphi", .kind = FS_OPT_F64, .offset = OFF(dphi), .flo = 1e-6, .fhi = 1.0,
-     .def = "0.01", .help = "off-lattice: angle of a frustrated step, radians (sdd.md 4)",
+     .def = "0.01", .help = "off-lattice: angle of a frustrated step, radians (docs/model.md §7.6)",
      .flags = RESULT},
     {.name = "dust-free", .kind = FS_OPT_BOOL, .offset = OFF(dust_free), .def = "0",
-     .help = "1: the dust-free variant (MODEL.md 7): dust replaced by duplicated chunks",
+     .help = "1: the dust-free variant (docs/model.md §9): dust replaced by duplicated chunks",
      .flags = RESULT},
     {.name = "dust-threshold", .kind = FS_OPT_I64, .offset = OFF(dust_threshold), .lo = 0,
      .hi = 1000000000, .def = "0",

@@ -1,10 +1,10 @@
-/* sdd.h: the steepest-descent deposition (SDD) engine in 3D (sdd.md) and the
+/* sdd.h: the steepest-descent deposition (SDD) engine in 3D (docs/model.md §7) and the
  * rigid clusters it drops.
  *
  * A sediment (fs_sdd) holds fixed spheres of diameter 1 in a periodic L x L
  * cell above a hard ground (centres at z >= 1/2).  fs_sdd_drop releases one
  * rigid cluster above everything, settles it by the event-driven rules of
- * sdd.md (fall, roll on one or two supports, events E1-E4, steepest admissible
+ * docs/model.md §7 (fall, roll on one or two supports, events E1-E4, steepest admissible
  * motion, remedies) and adds its spheres to the sediment.
  *
  * Guarantees: no two spheres overlap by more than 1e-9; a cluster moves by one
@@ -24,7 +24,7 @@
 
 typedef struct fs_sdd fs_sdd;
 
-/* Tolerances of sdd.md section 5 and the remedies of section 4. */
+/* Tolerances of docs/model.md §7.7 and the remedies of section 4. */
 typedef struct fs_sdd_params {
     double eps_c;       /* contact tolerance on the centre distance (1e-8) */
     double eps_open;    /* opening threshold on the cosine of velocity and normal (1e-6) */
@@ -77,7 +77,7 @@ fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e);
 /* Drop one rigid cluster of m particles: body[3*m] are their centres relative
  * to its centre of mass, already rotated; (x, y) the horizontal position of the
  * centre of mass.  Releases it above everything, settles it by the rules of
- * sdd.md, adds its particles to the sediment (indices count .. count+m-1, in
+ * docs/model.md §7, adds its particles to the sediment (indices count .. count+m-1, in
  * body order) and writes their final centres (x, y wrapped into [0, L)) into
  * out[3*m].  rng serves tie-breaking tilts and re-drops (a re-drop takes a new
  * random position and rotation).  st (may be NULL) accumulates the counters. */
@@ -85,7 +85,7 @@ fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int
                       double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
                       fs_error *e);
 
-/* The stability rule of sdd.md section 2 for a cluster whose particle centres
+/* The stability rule of docs/model.md §7.4 for a cluster whose particle centres
  * are pos[3*m] (any periodic images), against the fixed particles with index
  * < n_below only: *stable = 1 when it touches the ground or no admissible
  * descending motion exists. */

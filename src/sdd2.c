@@ -1,4 +1,4 @@
-/* sdd2.c: the 2D steepest-descent deposition engine of sdd.md (disks in the
+/* sdd2.c: the 2D steepest-descent deposition engine of docs/model.md §7 (disks in the
  * x-z plane), the instance D = 2 of the core sdd_core.inc with the geometry of
  * sdd_geom2.h. */
 #include "sdd2.h"

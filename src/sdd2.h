@@ -1,11 +1,11 @@
 /* sdd2.h: the 2D instance of the steepest-descent deposition core
- * (sdd_core.inc), sdd.md restricted to the x-z plane, on (x, z) pairs.  The
+ * (sdd_core.inc), docs/model.md §7 restricted to the x-z plane, on (x, z) pairs.  The
  * library reaches it through the dimension-free face of sdd.h.
  *
  * A sediment (fs_sdd2) holds fixed disks of diameter 1 in a periodic strip
  * [0, L) above the ground (centres at z >= 1/2).  fs_sdd2_drop releases one
  * rigid cluster of disks above everything and settles it by the 2D rules of
- * sdd.md: fall M0, roll M1 about the centre of the one fixed disk it touches in
+ * docs/model.md §7: fall M0, roll M1 about the centre of the one fixed disk it touches in
  * the sense that lowers the centre of mass (no M2); events E1 (new contact), E2
  * (ground), E3 (lowest point), E4 (level: the supporting disk reaches the height
  * of its pivot); steepest admissible motion; frustrated steps, tilts, stalls,

@@ -1,4 +1,4 @@
-/* sdd3.c: the 3D steepest-descent deposition engine of sdd.md (spheres), the
+/* sdd3.c: the 3D steepest-descent deposition engine of docs/model.md §7 (spheres), the
  * instance D = 3 of the core sdd_core.inc with the geometry of sdd_geom3.h. */
 #include "sdd3.h"
 #include "sdd_geom3.h"

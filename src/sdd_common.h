@@ -1,5 +1,5 @@
 /* sdd_common.h: small pieces of the steepest-descent core (sdd_core.inc) and
- * its geometry headers, sdd.md: the root solver of the rotation events, the
+ * its geometry headers, docs/model.md §7: the root solver of the rotation events, the
  * branch-only periodic wraps, and the search in a column of the neighbour grid
  * (heights sorted ascending).  Header-only (static inline) so that the inner
  * loops stay inlined. */
@@ -14,7 +14,7 @@
 #define FS_SDD_TWO_PI 6.283185307179586476925286766559
 
 /* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
- * decreases (the first decreasing root of sdd.md section 3), or +inf. */
+ * decreases (the first decreasing root of docs/model.md §7.5), or +inf. */
 static inline double fs_sdd_down_cross(double A, double B, double C)
 {
     double R = sqrt(A * A + B * B);

@@ -1,4 +1,4 @@
-/* sdd_core.inc: the steepest-descent deposition engine of sdd.md (the rules
+/* sdd_core.inc: the steepest-descent deposition engine of docs/model.md §7 (the rules
  * as docs/model.md section 7 states them), written once for the dimension
  * SDD_D.  sdd3.c (spheres) and sdd2.c (disks in the x-z plane) include it after
  * their geometry header (sdd_geom3.h, sdd_geom2.h: the pose, the rotation about
@@ -1322,7 +1322,7 @@ static fs_status settle(sdd_state *d)
         } else {
             consec = 0;
         }
-        /* sdd.md section 4: a stall, no progress (no descent by a diameter in
+        /* docs/model.md §7.6: a stall, no progress (no descent by a diameter in
          * max_events events) or a crawl (a chatter of tiny E1 segments between
          * supports that descends by less than crawl_descent over crawl_window
          * events) must not leave the cluster where it is: it may still be able

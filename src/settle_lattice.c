@@ -1,4 +1,4 @@
-/* settle_lattice.c: sedimentation of lattice fragments (MODEL.md §3.2, §4)
+/* settle_lattice.c: sedimentation of lattice fragments (docs/model.md §5, §6)
  * and the independent check that every fragment rests on a vertical support.
  *
  * Landing needs only the top of every column: a fragment site at relative

@@ -2,8 +2,8 @@
  *
  * Owns: reading run directories (the contract of the foundation issue), the
  * fits (relaxation of h(t), weighted straight lines, power laws), logarithmic
- * binning of fragment-size histograms, the three tau estimators (MODEL.md §9),
- * the hopper numbers (MODEL.md §10) and the gnuplot driver.  Like the rest of
+ * binning of fragment-size histograms, the three tau estimators (docs/model.md §11),
+ * the hopper numbers (docs/model.md §12) and the gnuplot driver.  Like the rest of
  * the library, nothing here prints or exits: errors come back as fs_status
  * with a sentence in fs_error, progress and warnings through callbacks.
  */

@@ -1,4 +1,4 @@
-/* hopper.c: the hopper prediction of MODEL.md §10 (chapter, Sections 1 and 5).
+/* hopper.c: the hopper prediction of docs/model.md §12 (chapter, Sections 1 and 5).
  *
  * Bo = A/(2 pi rho g a^2) d^-2, ell = d max(Bo, 1), d_c = sqrt(A/(2 pi rho g a^2)),
  * and h_inf/h0 ~ (ell/d)^alpha.  The proportionality constant is unknown, so

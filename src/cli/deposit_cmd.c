@@ -1,6 +1,6 @@
 /* deposit_cmd.c: `fragsed deposit`, its option table and a short body: the
  * cluster of --shape, the checks, the deposition of the library (deposit.c:
- * K copies dropped by the steepest-descent engine, sdd.md, in 3D or in the x-z
+ * K copies dropped by the steepest-descent engine, docs/model.md §7, in 3D or in the x-z
  * plane), then DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
 #include "deposit.h"
 #include "fragsed.h"
@@ -69,7 +69,7 @@ static void dep_help(FILE *f)
     fprintf(f, "usage: fragsed deposit --out DIR [options]\n"
                "\n"
                "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
-               "of an L x L periodic cell by steepest descent (sdd.md): each copy is rotated\n"
+               "of an L x L periodic cell by steepest descent (docs/model.md §7): each copy is rotated\n"
                "Haar-randomly about its centre of mass, placed at a uniformly random\n"
                "horizontal position, released above everything and settled.  Writes\n"
                "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"

@@ -1,6 +1,6 @@
 /* hopper_cmd.c: `fragsed hopper`, the front end of hopper.c: prints the Bond
  * number, the fragmentation length, the critical diameter and the predicted
- * relative filling height (MODEL.md §10) for one diameter or a range. */
+ * relative filling height (docs/model.md §12) for one diameter or a range. */
 #include "analysis/analysis.h"
 #include "cli.h"
 #include "options.h"
@@ -85,7 +85,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: fragsed hopper --hamaker A --density RHO --gap A0 --diameter D [options]\n"
             "\n"
-            "Hopper prediction of MODEL.md §10 in SI units (g = %.2f m/s^2):\n"
+            "Hopper prediction of docs/model.md §12 in SI units (g = %.2f m/s^2):\n"
             "  Bo = A/(2 pi rho g a^2) d^-2,  ell = d max(Bo,1),  d_c = sqrt(A/(2 pi rho g a^2)),\n"
             "  h_inf(d)/h_inf(d >= d_c) = (ell/d)^alpha = (d/d_c)^(-2 alpha) below d_c, 1 above.\n"
             "\n"
@@ -179,7 +179,7 @@ int fs_cmd_hopper(int argc, char **argv)
         fprintf(stderr, "fragsed hopper: %s\n", e.msg);
         return 2;
     }
-    printf("hopper prediction (MODEL.md §10), SI units, g = %.2f m/s^2\n", FS_HOP_G);
+    printf("hopper prediction (docs/model.md §12), SI units, g = %.2f m/s^2\n", FS_HOP_G);
     printf("  A = %.6g J, rho = %.6g kg/m^3, a = %.6g m\n", in->hamaker, in->density, in->gap);
     if (isfinite(aerr))
         printf("  alpha = %.6g +- %.2g from %s\n", in->alpha, aerr, source);

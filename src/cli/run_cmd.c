@@ -42,7 +42,7 @@ static void help(void)
 {
     printf("usage: fragsed run [--KEY VALUE | --KEY=VALUE]... [--config FILE]\n"
            "       fragsed run --resume DIR [--threads T] [--check]\n\n"
-           "Runs fragmentation-sedimentation cycles (MODEL.md) and writes the run directory:\n"
+           "Runs fragmentation-sedimentation cycles (docs/model.md) and writes the run directory:\n"
            "params, cycles.csv, fragments.csv, packing.xyz, checkpoint.\n\n"
            "options (also accepted as 'key = value' lines in a --config file; flags win):\n");
     fs_opt_table t[2] = {{.n = 0}, {.opt = run_table, .n = sizeof run_table / sizeof *run_table}};
@@ -114,7 +114,7 @@ static void print_summary(fs_run *r)
                (long long)s.chunks_duplicated);
     if (!fs_run_is_lattice(r)) {
         printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
-               "freezes; sdd.md §4)\n", (long long)s.remedies);
+               "freezes; docs/model.md §7.6)\n", (long long)s.remedies);
         printf("  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
                "ideally 0)\n", (long long)s.redrops, (long long)s.freezes);
     }

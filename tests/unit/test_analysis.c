@@ -473,7 +473,7 @@ static void test_run_load(void **state)
     assert_int_equal(run.steady_from, 30);
     assert_string_equal(run.variant, "standard");
     assert_true(fabs(run.h0 - 20000.0 / 256.0) < 1e-12);
-    /* h0 = N v / L^(D-1) with v of MODEL.md §8 (the volumes: test_model.c) */
+    /* h0 = N v / L^(D-1) with v of docs/model.md §10 (the volumes: test_model.c) */
     assert_true(run.last_xyz[0] != '\0');
     assert_true(run.first_xyz[0] == '\0');
     assert_true(run.nm > 50);

@@ -1,4 +1,4 @@
-/* test_dust.c: the dust-free variant (MODEL.md §7): the transformation of a
+/* test_dust.c: the dust-free variant (docs/model.md §9): the transformation of a
  * fragment list (mass conserved exactly, chunks kept and duplicated whole,
  * dust left lighter than the lightest chunk, made of whole dust fragments and
  * the leading part of the partly removed one), the automatic threshold, and

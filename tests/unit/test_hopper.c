@@ -1,4 +1,4 @@
-/* test_hopper.c: the hopper numbers of MODEL.md §10 against a hand
+/* test_hopper.c: the hopper numbers of docs/model.md §12 against a hand
  * calculation, the range checks, alpha from a report, the table, and the
  * command's exit status for bad input. */
 #include <setjmp.h>

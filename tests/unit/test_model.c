@@ -8,7 +8,7 @@
 
 #include <sys/wait.h>
 
-/* M_PI is not in C17; the volumes of MODEL.md 8. */
+/* M_PI is not in C17; the volumes of docs/model.md §10. */
 #define PI 3.14159265358979323846
 
 static const char *fragsed_bin(void)

@@ -274,7 +274,7 @@ static void runs_checked_deterministic_resumable(void **st)
 /* Issue 12, item 1: fragments that crawl (a chatter of tiny segments between
  * four supports, descending by ~1e-7 per event) were frozen where they were, so
  * that --check found a descending admissible motion ("fragment dropped 219-th
- * (mass 32) is not at rest" after cycle 13 of seed 7).  sdd.md section 4: a
+ * (mass 32) is not at rest" after cycle 13 of seed 7).  docs/model.md §7.6: a
  * crawl re-drops the fragment; the checked run must pass. */
 static void crawling_fragment_is_redropped(void **st)
 {

@@ -2,7 +2,7 @@
  * (sdd.h), every case and property written once and run for both dimensions:
  * analytic cases in a vertical plane (a 3D drop in the plane y = const behaves
  * as the 2D one), then properties of random sequential deposits (no overlap,
- * every cluster at rest by the rule of sdd.md section 2, rigid clusters, no
+ * every cluster at rest by the rule of docs/model.md §7.4, rigid clusters, no
  * rise of the centre of mass, symmetric contacts, determinism). */
 #include <setjmp.h>
 #include <stdarg.h>

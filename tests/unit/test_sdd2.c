@@ -1,4 +1,4 @@
-/* test_sdd2.c: the 2D steepest-descent deposition engine (sdd.md in the x-z
+/* test_sdd2.c: the 2D steepest-descent deposition engine (docs/model.md §7 in the x-z
  * plane) through its instance API; the cases both dimensions share are in
  * test_sdd.c.  Analytic cases with positions checked to 1e-9, then properties
  * over many random clusters on random sediments (checked against an
@@ -348,7 +348,7 @@ static void unwrap(const double *pos, int m, double L, double *u)
     assert_int_equal(tail, m);
 }
 
-/* Independent statement of the 2D rest rule (sdd.md section 2), written from
+/* Independent statement of the 2D rest rule (docs/model.md §7.4), written from
  * the text, brute force over all fixed disks below n: returns 1 when some
  * motion is clearly possible (descends with steepness < -1e-6 and every other
  * contact opens with a cosine > 1e-4), 0 otherwise. */

@@ -1,4 +1,4 @@
-/* test_sdd3.c: the 3D steepest-descent deposition engine (sdd.md); the cases
+/* test_sdd3.c: the 3D steepest-descent deposition engine (docs/model.md §7); the cases
  * both dimensions share are in test_sdd.c.  Analytic cases with positions
  * checked to 1e-9, then properties over many random clusters on random
  * sediments, then a dense deposit of single spheres. */
@@ -180,7 +180,7 @@ static void test_periodic(void **state)
 }
 
 /* Exactly balanced: a sphere dropped exactly above a fixed sphere lands on its
- * top, where the roll direction is undefined (sdd.md section 4): a seeded tiny
+ * top, where the roll direction is undefined (docs/model.md §7.6): a seeded tiny
  * tilt picks a direction, it rolls off and ends on the ground at horizontal
  * distance 1 from the fixed centre.  Dropped exactly above the middle of two
  * touching spheres, the M2 sense is undefined: the tilt picks a side, and it
@@ -234,7 +234,7 @@ static void test_needle(void **state)
     fs_sdd_destroy(s);
 }
 
-/* The no-progress remedy (sdd.md section 4): with max_events = 1 a sphere that
+/* The no-progress remedy (docs/model.md §7.6): with max_events = 1 a sphere that
  * has not descended by a diameter after one more event is re-dropped (counted),
  * never left where it could still descend; once its 10 re-drops are used up it
  * is frozen (counted).  Either way nothing overlaps, and a sphere that was not
@@ -350,7 +350,7 @@ static void test_cli_deposit(void **state)
  * descends, seen for rods and dimers wedged between four spheres): with a tight
  * window every slow settling is re-dropped (counted), a dimer is frozen only
  * after 10 re-drops (counted as a crawl freeze), every dimer not frozen is at
- * rest (sdd.md section 2), and nothing overlaps. */
+ * rest (docs/model.md §7.4), and nothing overlaps. */
 static void test_crawl_remedy(void **state)
 {
     (void)state;
@@ -474,7 +474,7 @@ static void random_cluster(fs_rng *r, int m, double *xyz)
             xyz[3 * k + i] -= c[i];
 }
 
-/* An independent, simpler statement of the stability rule of sdd.md section 2,
+/* An independent, simpler statement of the stability rule of docs/model.md §7.4,
  * written from the text without the engine's code: contacts by brute force
  * (distance <= 1 + 1e-8 to the fixed spheres with index < before), candidates
  * M0, M1(q), M2(qa, qb) with their steepness, and admissibility by the plain
@@ -755,7 +755,7 @@ static void test_property_random(void **state)
  * the sphere and pivots on it; after a pivot change whose new support sphere is
  * below its pivot the fall becomes admissible only an infinitesimal step later,
  * so a frustrated step of dphi is taken and counted.  The end state is at rest
- * (sdd.md section 2) without overlap, with the internal distances kept.
+ * (docs/model.md §7.4) without overlap, with the internal distances kept.
  * (Configuration found by a scan over random rotations, then fixed here.) */
 static void test_hook(void **state)
 {

@@ -1,5 +1,5 @@
 /* test_settle.c: landing of lattice fragments on hand-made sediments
- * (MODEL.md §4) and the support check, which must catch every violation. */
+ * (docs/model.md §6) and the support check, which must catch every violation. */
 #include "testutil.h"
 #include "internal.h"
 
