@@ -45,6 +45,7 @@ set(FS_UNIT_TESTS
   test_options
   test_xyz
   test_inputs
+  test_checkpoint
 )
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
