@@ -6,6 +6,7 @@
 #include "xyz.h"
 
 #include <errno.h>
+#include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -279,36 +280,60 @@ static fs_status lat_save(void *sp, fs_buf *b)
     return st;
 }
 
+/* Column counts and heights of a checkpoint's packing, held to the init
+ * reader's rules (lat_sites): 0 <= z < N + 1024, no site occupied twice. */
+static fs_status lat_load_sites(lat_state *s, fs_cursor *c, fs_error *e)
+{
+    uint32_t k = 0;
+    s->pk.colstart[0] = 0;
+    for (uint32_t col = 0; col < s->pk.ncol; col++) {
+        uint32_t m;
+        fs_cursor_get(c, &m, sizeof m); /* lat_load bounded the block by the bytes left */
+        if (m > s->pk.n - k)
+            return fs_fail(e, FS_EINVAL, "column %u holds %u particles, more than N = %u in all",
+                           col, m, s->pk.n);
+        s->pk.colstart[col + 1] = (k += m);
+    }
+    if (k != s->pk.n)
+        return fs_fail(e, FS_EINVAL, "the columns hold %u particles, N = %u", k, s->pk.n);
+    fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z);
+    const int64_t zmax = (int64_t)s->pk.n + 1024;
+    for (uint32_t i = 0; i < k; i++)
+        if (s->pk.z[i] < 0 || s->pk.z[i] >= zmax)
+            return fs_fail(e, FS_EINVAL,
+                           "site %u: height %d outside [0, N + 1024 = %" PRId64
+                           "): a packing of N particles is never that tall",
+                           i + 1, s->pk.z[i], zmax);
+    fs_error sub;
+    if (lat_verify(&s->pk, s->pk.n, s->threads, &sub))
+        return fs_fail(e, FS_EINVAL, "invalid packing: %s", sub.msg);
+    return FS_OK;
+}
+
 static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out, fs_error *e)
 {
     int32_t head[3];
-    if (fs_cursor_get(c, head, sizeof head) || head[0] != dim || head[1] != p->L ||
-        head[2] < 1)
-        return fs_fail(e, FS_EINVAL, "checkpoint: the packing does not match its parameters");
+    if (fs_cursor_get(c, head, sizeof head) || head[0] != dim || head[1] != p->L)
+        return fs_fail(e, FS_EINVAL,
+                       "the packing does not match its parameters (%dD, L = %" PRId64 ")", dim,
+                       p->L);
+    if (head[2] < 1 || head[2] != p->N)
+        return fs_fail(e, FS_EINVAL, "the packing holds %d particles, its parameters N = %" PRId64,
+                       head[2], p->N);
+    /* Sizes from the file: bounded by the bytes that hold them before any allocation. */
+    const uint64_t ncol = dim == 3 ? (uint64_t)p->L * (uint64_t)p->L : (uint64_t)p->L;
+    const uint64_t need = 4 * (ncol + (uint64_t)head[2]);
+    if (c->left < need)
+        return fs_fail(e, FS_EINVAL,
+                       "the packing block holds %zu bytes, %" PRIu64 " for %" PRIu64
+                       " columns and N = %d heights",
+                       c->left, need, ncol, head[2]);
     lat_state *s = lat_new(p, dim);
     if (!s)
         return fs_fail(e, FS_ENOMEM, "out of memory");
     fs_status st = fs_lat_alloc(&s->pk, dim, head[1], (uint32_t)head[2], e);
-    if (!st) {
-        uint32_t k = 0;
-        s->pk.colstart[0] = 0;
-        for (uint32_t col = 0; col < s->pk.ncol && !st; col++) {
-            uint32_t m;
-            if (fs_cursor_get(c, &m, sizeof m) || m > s->pk.n - k)
-                st = fs_fail(e, FS_EINVAL, "checkpoint: corrupt column counts");
-            else
-                s->pk.colstart[col + 1] = (k += m);
-        }
-        if (!st && (k != s->pk.n || fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z)))
-            st = fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
-        for (uint32_t i = 0; !st && i < k; i++)
-            if (s->pk.z[i] < 0 || s->pk.z[i] > FS_LAT_ZMAX)
-                st = fs_fail(e, FS_EINVAL, "checkpoint: a height %d outside [0, %d]",
-                             s->pk.z[i], FS_LAT_ZMAX);
-        fs_error sub;
-        if (!st && lat_verify(&s->pk, s->pk.n, s->threads, &sub))
-            st = fs_fail(e, FS_EINVAL, "checkpoint: invalid packing: %s", sub.msg);
-    }
+    if (!st)
+        st = lat_load_sites(s, c, e);
     if (!st)
         st = lat_buffers(s, e);
     if (st) {

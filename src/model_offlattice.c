@@ -9,6 +9,8 @@
 #include "xyz.h"
 
 #include <errno.h>
+#include <float.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,6 +155,21 @@ static fs_status fill_sediment(off_state *s, fs_error *e)
     return FS_OK;
 }
 
+/* The rule for every packing read from a file (an init file or a
+ * checkpoint): no two centres closer than 1 - 1e-9 (cell lists).  Messages
+ * start with `what`. */
+static fs_status check_overlap(off_state *s, const char *what, fs_error *e)
+{
+    double dmin;
+    fs_error sub;
+    if (fill_sediment(s, &sub) || fs_sdd_min_distance(s->sed, &dmin, &sub))
+        return fs_fail(e, FS_EINVAL, "%s: %s", what, sub.msg);
+    if (dmin < 1 - 1e-9)
+        return fs_fail(e, FS_EINVAL, "%s: two spheres overlap (centre distance %.12g < 1)", what,
+                       dmin);
+    return FS_OK;
+}
+
 /* --init PATH, first pass: the number of particles, which sizes the state. */
 static fs_status init_count(const char *path, uint32_t *n, fs_error *e)
 {
@@ -208,14 +225,9 @@ static fs_status read_positions(off_state *s, const char *path, fs_error *e)
     fs_xyz_free(&xf);
     if (st)
         return st;
-    double dmin;
-    fs_error sub;
-    if ((st = fill_sediment(s, &sub)) || (st = fs_sdd_min_distance(s->sed, &dmin, &sub)))
-        return fs_fail(e, FS_EINVAL, "init: %s: %s", path, sub.msg);
-    if (dmin < 1 - 1e-9)
-        return fs_fail(e, FS_EINVAL, "init: %s: two spheres overlap (centre distance %.12g < 1)",
-                       path, dmin);
-    return FS_OK;
+    char what[FS_PATH_MAX + 16];
+    snprintf(what, sizeof what, "init: %s", path);
+    return check_overlap(s, what, e);
 }
 
 static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
@@ -362,35 +374,74 @@ static fs_status off_save(void *sp, fs_buf *b)
     return st;
 }
 
+/* The settling counters of a checkpoint: whole counts below 2^53 (so that
+ * the sums of a cut's remedies and of the cycles to come cannot overflow),
+ * distances that are numbers.  NULL: all fine; else the field at fault. */
+static const char *stats_fault(const fs_sdd_stats *t)
+{
+    _Static_assert(sizeof(fs_sdd_stats) == 14 * 8, "a new field of fs_sdd_stats: check it here");
+    const struct {
+        const char *name;
+        int64_t v;
+    } k[] = {
+        {"drops", t->drops},     {"events", t->events}, {"falls", t->falls},
+        {"rolls1", t->rolls1},   {"rolls2", t->rolls2}, {"frustrated_steps", t->frustrated_steps},
+        {"tilts", t->tilts},     {"stalls", t->stalls}, {"redrops", t->redrops},
+        {"freezes", t->freezes}, {"crawls", t->crawls}, {"ground", t->ground}};
+    for (size_t i = 0; i < sizeof k / sizeof *k; i++)
+        if (k[i].v < 0 || k[i].v >= (int64_t)1 << 53)
+            return k[i].name;
+    if (!(t->max_rise >= 0 && t->max_rise <= DBL_MAX))
+        return "max_rise";
+    if (!(t->min_dist >= 0)) /* +inf before the first event */
+        return "min_dist";
+    return NULL;
+}
+
+/* Positions and counters of a checkpoint's packing, held to the init
+ * reader's rules (place_positions, read_positions): in the cell, on or above
+ * the floor, not taller than N + 1024, no overlap. */
+static fs_status off_load_positions(off_state *s, fs_cursor *c, fs_error *e)
+{
+    const size_t n = s->pk.n;
+    fs_cursor_get(c, s->pk.x, n * sizeof(double)); /* off_load bounded the bytes */
+    fs_cursor_get(c, s->pk.y, n * sizeof(double));
+    fs_cursor_get(c, s->pk.z, n * sizeof(double));
+    fs_cursor_get(c, &s->stats, sizeof s->stats);
+    const char *bad = stats_fault(&s->stats);
+    if (bad)
+        return fs_fail(e, FS_EINVAL, "settling counter %s out of range", bad);
+    for (size_t i = 0; i < n; i++)
+        if (!(s->pk.x[i] >= 0 && s->pk.x[i] < s->pk.L && s->pk.y[i] >= 0 &&
+              (s->pk.dim == 2 ? s->pk.y[i] == 0 : s->pk.y[i] < s->pk.L) &&
+              s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + 1024))
+            return fs_fail(e, FS_EINVAL, "particle %zu at (%g, %g, %g) is outside the cell", i + 1,
+                           s->pk.x[i], s->pk.y[i], s->pk.z[i]);
+    return check_overlap(s, "the packing", e);
+}
+
 static fs_status off_load(const fs_params *p, int dim, fs_cursor *c, void **out,
                           fs_error *e)
 {
     uint32_t head[2];
-    if (fs_cursor_get(c, head, sizeof head) || head[0] != (uint32_t)dim || head[1] < 1 ||
-        head[1] != (uint32_t)p->N)
-        return fs_fail(e, FS_EINVAL, "checkpoint: the packing does not match its parameters");
+    if (fs_cursor_get(c, head, sizeof head) || head[0] != (uint32_t)dim)
+        return fs_fail(e, FS_EINVAL, "the packing does not match its parameters (%dD)", dim);
+    if (head[1] < 1 || head[1] != (uint64_t)p->N)
+        return fs_fail(e, FS_EINVAL, "the packing holds %u particles, its parameters N = %" PRId64,
+                       head[1], p->N);
+    /* A size from the file: bounded by the bytes that hold the data before
+     * anything of that size is allocated. */
+    const uint64_t need = 24 * (uint64_t)head[1] + sizeof(fs_sdd_stats);
+    if (c->left < need)
+        return fs_fail(e, FS_EINVAL,
+                       "the packing block holds %zu bytes, %" PRIu64 " for N = %u particles",
+                       c->left, need, head[1]);
     off_state *s;
     fs_status st = off_new(p, dim, head[1], &s, e);
+    if (!st && (st = off_load_positions(s, c, e)))
+        off_destroy(s); /* the message is written: it may read the packing */
     if (st)
         return st;
-    size_t n = head[1];
-    if (fs_cursor_get(c, s->pk.x, n * sizeof(double)) ||
-        fs_cursor_get(c, s->pk.y, n * sizeof(double)) ||
-        fs_cursor_get(c, s->pk.z, n * sizeof(double)) ||
-        fs_cursor_get(c, &s->stats, sizeof s->stats)) {
-        off_destroy(s);
-        return fs_fail(e, FS_EINVAL, "checkpoint: truncated packing");
-    }
-    for (size_t i = 0; i < n; i++)
-        if (!(s->pk.x[i] >= 0 && s->pk.x[i] < s->pk.L && s->pk.y[i] >= 0 &&
-              (s->pk.dim == 2 ? s->pk.y[i] == 0 : s->pk.y[i] < s->pk.L) &&
-              s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + 1024)) {
-            /* the message first: it reads the packing that off_destroy frees */
-            fs_fail(e, FS_EINVAL, "checkpoint: particle %zu at (%g, %g, %g) is outside the cell",
-                    i + 1, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
-            off_destroy(s);
-            return FS_EINVAL;
-        }
     *out = s;
     return FS_OK;
 }

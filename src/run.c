@@ -390,8 +390,18 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
         st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);
         goto fail;
     }
-    if ((st = r->model->load(&r->p, &c, &r->state, e)))
+    fs_error sub;
+    if ((st = r->model->load(&r->p, &c, &r->state, &sub))) {
+        fs_fail(e, st, "resume: %s/%s: %s", dir, FS_CHECKPOINT_NAME, sub.msg);
         goto fail;
+    }
+    /* The packing block's length is declared; what the model did not read
+     * was not written by fragsed. */
+    if (c.left) {
+        st = fs_fail(e, FS_EINVAL, "resume: %s/%s: %zu trailing bytes after the packing", dir,
+                     FS_CHECKPOINT_NAME, c.left);
+        goto fail;
+    }
     free(blob);
     blob = NULL;
     /* The fragments of the current packing are needed for the next cycle;

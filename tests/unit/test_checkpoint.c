@@ -242,6 +242,21 @@ static void every_checkpoint_resumes(void **st)
         }
 }
 
+/* A site at z = 1e9: the init reader's bound is N + 1024 (issue: 25 s, 3.9 GB). */
+static void lattice_site_too_high(void **st)
+{
+    (void)st;
+    char dir[256];
+    lattice_run(dir, sizeof dir, "ckz");
+    ck c;
+    ck_load(dir, &c);
+    int32_t z = 1000000000;
+    memcpy(c.d + c.n - 4 - 4, &z, 4); /* the last height of the packing block */
+    ck_save(&c, dir, "lattice-site-z-1e9");
+    expect_refused(dir, "height 1000000000");
+    fs_test_rmrf(dir);
+}
+
 /* t past the end: 101 rows of a run whose parameters say 4 cycles. */
 static void t_past_cycles(void **st)
 {
@@ -301,6 +316,111 @@ static void row_huge_fragments(void **st)
     fs_test_rmrf(dir);
 }
 
+/* The packing holds 199 particles, its parameters (and rows) say 200. */
+static void lattice_n_mismatch(void **st)
+{
+    (void)st;
+    char dir[256];
+    lattice_run(dir, sizeof dir, "ckn");
+    ck c;
+    ck_load(dir, &c);
+    size_t blk = c.model + 8;
+    int32_t head[3];
+    memcpy(head, c.d + blk, sizeof head);
+    assert_int_equal(head[2], 200);
+    head[2] = 199;
+    memcpy(c.d + blk, head, sizeof head);
+    /* the top of the last non-empty column dropped: a valid packing of 199 */
+    size_t col = blk + 12 + 4 * 15; /* 16 columns */
+    uint32_t m;
+    for (;; col -= 4) {
+        memcpy(&m, c.d + col, 4);
+        if (m)
+            break;
+    }
+    m--;
+    memcpy(c.d + col, &m, 4);
+    ck_splice(&c, c.n - 4 - 4, 4, NULL, 0);
+    ck_save(&c, dir, "lattice-n-mismatch");
+    expect_refused(dir, "N = 200");
+    fs_test_rmrf(dir);
+}
+
+/* An off-lattice run of 2D disks stopped at cycle 2. */
+static void offlattice_run(char *dir, size_t n, const char *tag, int64_t steady_from)
+{
+    fs_test_tmpdir(dir, n, tag);
+    fs_params p;
+    params(&p, "offlattice2d", 16, 4, 60, 4, dir);
+    p.steady_from = steady_from;
+    partial_run(&p, 2);
+}
+
+/* Two coincident disks: the init reader refuses any overlap past 1e-9. */
+static void offlattice_overlap(void **st)
+{
+    (void)st;
+    char dir[256];
+    offlattice_run(dir, sizeof dir, "ckov", -1);
+    ck c;
+    ck_load(dir, &c);
+    size_t blk = c.model + 8, n = 60;
+    size_t x = blk + 8, z = x + 16 * n;
+    memcpy(c.d + x + 8, c.d + x, 8); /* disk 2 where disk 1 is */
+    memcpy(c.d + z + 8, c.d + z, 8);
+    ck_save(&c, dir, "offlattice-overlap");
+    expect_refused(dir, "overlap");
+    fs_test_rmrf(dir);
+}
+
+/* Settling counters of the off-lattice engine at INT64_MAX: their sum (the
+ * remedies of a cut) would overflow. */
+static void offlattice_counters_overflow(void **st)
+{
+    (void)st;
+    char dir[256];
+    offlattice_run(dir, sizeof dir, "ckst", -1);
+    ck c;
+    ck_load(dir, &c);
+    size_t stats = c.model + 8 + 8 + 3 * 8 * 60;
+    for (int k = 0; k < 12; k++)
+        put64(&c, stats + 8 * (size_t)k, (uint64_t)INT64_MAX);
+    ck_save(&c, dir, "offlattice-counters-int64-max");
+    expect_refused(dir, "counter");
+    fs_test_rmrf(dir);
+}
+
+/* A particle count of 10^9 in a 3 KB file: refused before anything of that
+ * size is allocated (no cycle is steady yet, so the histogram is empty). */
+static void offlattice_huge_n(void **st)
+{
+    (void)st;
+    char dir[256];
+    offlattice_run(dir, sizeof dir, "ckhn", 4);
+    ck c;
+    ck_load(dir, &c);
+    ck_set_param(&c, "N =", "N = 1000000000");
+    uint32_t n = 1000000000;
+    memcpy(c.d + c.model + 8 + 4, &n, 4);
+    ck_save(&c, dir, "offlattice-n-1e9");
+    expect_refused(dir, "bytes");
+    fs_test_rmrf(dir);
+}
+
+static void trailing_bytes(void **st)
+{
+    (void)st;
+    char dir[256];
+    lattice_run(dir, sizeof dir, "cktr");
+    ck c;
+    ck_load(dir, &c);
+    const uint8_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    ck_splice(&c, c.n - 4, 0, junk, sizeof junk);
+    ck_save(&c, dir, "trailing-bytes");
+    expect_refused(dir, "trailing");
+    fs_test_rmrf(dir);
+}
+
 static void huge_histogram_length(void **st)
 {
     (void)st;
@@ -351,10 +471,16 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(intact_checkpoint_resumes),
         cmocka_unit_test(every_checkpoint_resumes),
+        cmocka_unit_test(lattice_site_too_high),
         cmocka_unit_test(t_past_cycles),
         cmocka_unit_test(row_nan_h),
         cmocka_unit_test(row_t_out_of_sequence),
         cmocka_unit_test(row_huge_fragments),
+        cmocka_unit_test(lattice_n_mismatch),
+        cmocka_unit_test(offlattice_overlap),
+        cmocka_unit_test(offlattice_counters_overflow),
+        cmocka_unit_test(offlattice_huge_n),
+        cmocka_unit_test(trailing_bytes),
         cmocka_unit_test(huge_histogram_length),
         cmocka_unit_test(histogram_mass_wrong),
         cmocka_unit_test(mstar_inconsistent),
