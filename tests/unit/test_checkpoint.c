@@ -66,10 +66,12 @@ static void ck_splice(ck *c, size_t at, size_t len, const void *add, size_t nadd
     uint8_t *d = malloc(c->n - len + nadd + 1);
     assert_non_null(d);
     memcpy(d, c->d, at);
-    memcpy(d + at, add, nadd);
+    if (nadd)
+        memcpy(d + at, add, nadd);
     memcpy(d + at + nadd, c->d + at + len, c->n - at - len);
     size_t text = get64(c, 16), model = get64(c, c->model);
-    int in_text = at >= c->text && at<c->t, in_model = at> c->model + 8;
+    const int in_text = at >= c->text && at < c->t;
+    const int in_model = at > c->model + 8;
     size_t mat = c->model;
     free(c->d);
     c->d = d;
