@@ -136,7 +136,9 @@ double fs_atan2(double y, double x)
 
 double fs_acos(double x)
 {
+    if (isnan(x))
+        return x;
     if (!(fabs(x) <= 1.0))
-        return (x - x) / (x - x); /* NaN, as acos does */
+        return NAN; /* outside the domain, as acos */
     return fs_atan2(sqrt((1.0 - x) * (1.0 + x)), x);
 }

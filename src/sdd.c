@@ -150,7 +150,9 @@ fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int
     fs_status rc = pairs_for(s, m, e);
     if (rc)
         return rc;
-    double *pb = s->pairs, *po = s->pairs + 2 * m;
+    /* (no arithmetic on the pointer before the scratch exists: m < 1 is
+     * refused by the instance) */
+    double *pb = s->pairs, *po = pb ? pb + 2 * m : NULL;
     to_pairs(body, m, pb);
     rc = fs_sdd2_drop(s->s2, p, pb, m, x, rng, po, st, e);
     if (rc)

@@ -222,8 +222,8 @@ static void help_lists_defaults_and_ranges(void **st)
         "default 0.5, allowed (0, 1]",
         "  --s DIR             a string\n  --txt",
         "default abc\n",
-        "a word\n                      second line of help\n"
-        "                      default top, allowed side, top, perspective\n",
+        ("a word\n                      second line of help\n"
+         "                      default top, allowed side, top, perspective\n"),
         "default 0, allowed 0 or 1",
         "  --fl                a flag\n  --no-on",
         "  --slab Z0:Z1        a pair\n                      allowed Z0 < Z1\n",
