@@ -57,7 +57,7 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     size_t at = b.len;
     st |= put_u64(&b, 0);
     if (!st)
-        st = r->model->save(r->state, &b);
+        st = r->model->ops->save(r->state, &b);
     if (!st) {
         uint64_t ml = b.len - at - sizeof(uint64_t);
         memcpy(b.data + at, &ml, sizeof ml);

@@ -241,11 +241,13 @@ typedef struct fs_cut {
 
 /* A model is an entry in this table; a new model is a new entry.  Its facts
  * (info) are what fs_model_info_get hands out: nothing else restates them. */
-typedef struct fs_model {
-    fs_model_info info;
+/* What a family of models does (one per file: model_lattice.c,
+ * model_offlattice.c), shared by its entries of every dimension. */
+typedef struct fs_model_ops {
     fs_status (*validate)(const fs_params *p, fs_error *e);
-    fs_status (*create)(const fs_params *p, void **state, fs_error *e);
-    fs_status (*load)(const fs_params *p, fs_cursor *c, void **state, fs_error *e);
+    /* The state of a model of dimension dim (its info.dim). */
+    fs_status (*create)(const fs_params *p, int dim, void **state, fs_error *e);
+    fs_status (*load)(const fs_params *p, int dim, fs_cursor *c, void **state, fs_error *e);
     fs_status (*save)(void *state, fs_buf *b);
     /* Cut the current packing for cycle t and measure it. */
     fs_status (*fragment)(void *state, int64_t t, fs_cut *cut, fs_error *e);
@@ -261,6 +263,12 @@ typedef struct fs_model {
     void (*set_threads)(void *state, int threads);
     int64_t (*count)(void *state);
     void (*destroy)(void *state);
+} fs_model_ops;
+
+/* An entry of the model table: what the model is, and its family's calls. */
+typedef struct fs_model {
+    fs_model_info info;
+    const fs_model_ops *ops;
 } fs_model;
 
 /* The entry called name, or NULL. */

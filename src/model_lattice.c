@@ -176,15 +176,6 @@ static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e
     return FS_OK;
 }
 
-static fs_status lat_create3(const fs_params *p, void **out, fs_error *e)
-{
-    return lat_create(p, 3, out, e);
-}
-static fs_status lat_create2(const fs_params *p, void **out, fs_error *e)
-{
-    return lat_create(p, 2, out, e);
-}
-
 static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
 {
     lat_state *s = sp;
@@ -319,15 +310,6 @@ static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out,
     return FS_OK;
 }
 
-static fs_status lat_load3(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
-{
-    return lat_load(p, 3, c, out, e);
-}
-static fs_status lat_load2(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
-{
-    return lat_load(p, 2, c, out, e);
-}
-
 static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
 {
     lat_state *s = sp;
@@ -347,6 +329,23 @@ static int64_t lat_count(void *sp)
     return ((lat_state *)sp)->pk.n;
 }
 
+/* One family for both dimensions: run.c hands create and load the
+ * dimension of the entry (info.dim). */
+static const fs_model_ops lat_ops = {
+    .validate = NULL,
+    .create = lat_create,
+    .load = lat_load,
+    .save = lat_save,
+    .fragment = lat_fragment,
+    .sediment = lat_sediment,
+    .dustfree = lat_dustfree,
+    .check = lat_check,
+    .write_xyz = lat_write_xyz,
+    .set_threads = lat_set_threads,
+    .count = lat_count,
+    .destroy = lat_destroy,
+};
+
 const fs_model fs_model_lattice3d = {
     .info = {
         .name = "lattice3d",
@@ -357,18 +356,7 @@ const fs_model fs_model_lattice3d = {
         .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
         .contact = "nearest-neighbour sites (6 in 3D), periodic in x and y",
     },
-    .validate = NULL,
-    .create = lat_create3,
-    .load = lat_load3,
-    .save = lat_save,
-    .fragment = lat_fragment,
-    .sediment = lat_sediment,
-    .dustfree = lat_dustfree,
-    .check = lat_check,
-    .write_xyz = lat_write_xyz,
-    .set_threads = lat_set_threads,
-    .count = lat_count,
-    .destroy = lat_destroy,
+    .ops = &lat_ops,
 };
 
 const fs_model fs_model_lattice2d = {
@@ -381,16 +369,5 @@ const fs_model fs_model_lattice2d = {
         .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
         .contact = "nearest-neighbour sites (4 in 2D), periodic in x",
     },
-    .validate = NULL,
-    .create = lat_create2,
-    .load = lat_load2,
-    .save = lat_save,
-    .fragment = lat_fragment,
-    .sediment = lat_sediment,
-    .dustfree = lat_dustfree,
-    .check = lat_check,
-    .write_xyz = lat_write_xyz,
-    .set_threads = lat_set_threads,
-    .count = lat_count,
-    .destroy = lat_destroy,
+    .ops = &lat_ops,
 };

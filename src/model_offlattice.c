@@ -436,14 +436,22 @@ static fs_status off_validate(const fs_params *p, fs_error *e)
     return FS_OK;
 }
 
-static fs_status off_create3(const fs_params *p, void **out, fs_error *e)
-{
-    return off_create(p, 3, out, e);
-}
-static fs_status off_load3(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
-{
-    return off_load(p, 3, c, out, e);
-}
+/* One family for both dimensions: run.c hands create and load the
+ * dimension of the entry (info.dim). */
+static const fs_model_ops off_ops = {
+    .validate = off_validate,
+    .create = off_create,
+    .load = off_load,
+    .save = off_save,
+    .fragment = off_fragment,
+    .sediment = off_sediment,
+    .dustfree = off_dustfree,
+    .check = off_check,
+    .write_xyz = off_write_xyz,
+    .set_threads = off_set_threads,
+    .count = off_count,
+    .destroy = off_destroy,
+};
 
 const fs_model fs_model_offlattice3d = {
     .info = {
@@ -456,28 +464,9 @@ const fs_model fs_model_offlattice3d = {
                   "rests on three or on the ground",
         .contact = "centre distance <= 1 + {eps-c}, periodic in x and y",
     },
-    .validate = off_validate,
-    .create = off_create3,
-    .load = off_load3,
-    .save = off_save,
-    .fragment = off_fragment,
-    .sediment = off_sediment,
-    .dustfree = off_dustfree,
-    .check = off_check,
-    .write_xyz = off_write_xyz,
-    .set_threads = off_set_threads,
-    .count = off_count,
-    .destroy = off_destroy,
+    .ops = &off_ops,
 };
 
-static fs_status off_create2(const fs_params *p, void **out, fs_error *e)
-{
-    return off_create(p, 2, out, e);
-}
-static fs_status off_load2(const fs_params *p, fs_cursor *c, void **out, fs_error *e)
-{
-    return off_load(p, 2, c, out, e);
-}
 
 const fs_model fs_model_offlattice2d = {
     .info = {
@@ -490,16 +479,5 @@ const fs_model fs_model_offlattice2d = {
                   "on one disk, rests on two or on the ground",
         .contact = "centre distance <= 1 + {eps-c}, periodic in x",
     },
-    .validate = off_validate,
-    .create = off_create2,
-    .load = off_load2,
-    .save = off_save,
-    .fragment = off_fragment,
-    .sediment = off_sediment,
-    .dustfree = off_dustfree,
-    .check = off_check,
-    .write_xyz = off_write_xyz,
-    .set_threads = off_set_threads,
-    .count = off_count,
-    .destroy = off_destroy,
+    .ops = &off_ops,
 };

@@ -243,13 +243,13 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
     if (p->steady_from > p->cycles)
         return fs_fail(e, FS_EINVAL, "steady-from must be -1 or in [0, cycles = %" PRId64
                        "], got %" PRId64, p->cycles, p->steady_from);
-    if (p->dust_free && !m->dustfree)
+    if (p->dust_free && !m->ops->dustfree)
         return fs_fail(e, FS_EINVAL, "dust-free is not available for model %s", p->model);
     if (p->dust_warmup > p->cycles)
         return fs_fail(e, FS_EINVAL, "dust-warmup must be -1 or in [0, cycles = %" PRId64
                        "], got %" PRId64, p->cycles, p->dust_warmup);
-    if (m->validate)
-        return m->validate(p, e);
+    if (m->ops->validate)
+        return m->ops->validate(p, e);
     return FS_OK;
 }
 

@@ -71,7 +71,7 @@ static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
     if (!r->mstar)
         r->mstar = fs_dust_threshold(r->whist, r->nwhist);
     fs_rng rng = fs_rng_key(r->p.seed, (uint64_t)r->t, FS_RNG_DUST, 0);
-    fs_status st = r->model->dustfree(r->state, r->mstar, &rng, &r->dust, e);
+    fs_status st = r->model->ops->dustfree(r->state, r->mstar, &rng, &r->dust, e);
     if (!st && w) {
         w->dust_removed = (int64_t)r->dust.removed;
         w->chunks_duplicated = (int64_t)r->dust.duplicated;
@@ -198,7 +198,7 @@ static fs_status write_params(fs_run *r, fs_error *e)
 
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
-    fs_status st = r->model->fragment(r->state, r->t, cut, e);
+    fs_status st = r->model->ops->fragment(r->state, r->t, cut, e);
     if (!st) {
         r->remedies = cut->remedies;
         r->redrops = cut->redrops;
@@ -295,9 +295,9 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     snprintf(r->dir, sizeof r->dir, "%s", pin->out);
     /* Build the initial packing before touching the disk: a bad init file
      * must leave nothing behind. */
-    if ((st = r->model->create(&r->p, &r->state, e)))
+    if ((st = r->model->ops->create(&r->p, r->model->info.dim, &r->state, e)))
         goto fail;
-    r->p.N = r->model->count(r->state);
+    r->p.N = r->model->ops->count(r->state);
     if (r->p.dust_free && (st = dust_threshold_given(r, e)))
         goto fail;
     if (mkdir(r->dir, 0777) == 0)
@@ -390,7 +390,7 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
         st = fs_fail(e, FS_EINVAL, "resume: %s: the checkpoint's parameters are invalid", dir);
         goto fail;
     }
-    if ((st = r->model->load(&r->p, &c, &r->state, e)))
+    if ((st = r->model->ops->load(&r->p, r->model->info.dim, &c, &r->state, e)))
         goto fail;
     free(blob);
     blob = NULL;
@@ -413,10 +413,10 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
     if (fs_run_done(r))
         return FS_OK;
     double t0 = fs_now();
-    fs_status st = r->model->sediment(r->state, r->t, e);
+    fs_status st = r->model->ops->sediment(r->state, r->t, e);
     if (st)
         return st;
-    if (r->p.check && (st = r->model->check(r->state, e)))
+    if (r->p.check && (st = r->model->ops->check(r->state, e)))
         return fs_fail(e, FS_ECHECK, "check failed after cycle %" PRId64 ": %s", r->t + 1,
                        e->msg);
     r->t++;
@@ -459,7 +459,7 @@ static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
     char comment[256];
     snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
              r->p.model, r->t, r->p.seed, r->p.ell);
-    if (r->model->write_xyz(r->state, a.f, comment)) {
+    if (r->model->ops->write_xyz(r->state, a.f, comment)) {
         int err = fs_stream_error(a.f); /* before the abort's fclose and unlink */
         fs_atomic_abort(&a);
         return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
@@ -493,7 +493,7 @@ void fs_run_destroy(fs_run *r)
     if (!r)
         return;
     if (r->state)
-        r->model->destroy(r->state);
+        r->model->ops->destroy(r->state);
     if (r->cycles)
         fclose(r->cycles);
     free(r->rows);

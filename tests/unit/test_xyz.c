@@ -54,7 +54,7 @@ static void *model_create(const char *model, const char *init, fs_error *e, fs_s
     for (size_t i = 0; i < sizeof kv / sizeof kv[0]; i++)
         assert_int_equal(fs_params_set(&p, kv[i][0], kv[i][1], e), FS_OK);
     void *state = NULL;
-    *st = fs_model_find(model)->create(&p, &state, e);
+    *st = fs_model_find(model)->ops->create(&p, fs_model_find(model)->info.dim, &state, e);
     return state;
 }
 
@@ -62,7 +62,7 @@ static void model_write(const char *model, void *state, const char *path)
 {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    assert_int_equal(fs_model_find(model)->write_xyz(state, f, "cycle=0 model=x"), FS_OK);
+    assert_int_equal(fs_model_find(model)->ops->write_xyz(state, f, "cycle=0 model=x"), FS_OK);
     assert_int_equal(fclose(f), 0);
 }
 
@@ -81,7 +81,7 @@ static void round_trip(const char *model)
     if (st)
         fail_msg("%s: %s", model, e.msg);
     model_write(model, s1, a);
-    m->destroy(s1);
+    m->ops->destroy(s1);
 
     const fs_xyz_rules rules = {1, 1000000000, NULL};
     fs_xyz x;
@@ -108,7 +108,7 @@ static void round_trip(const char *model)
     if (st)
         fail_msg("%s from %s: %s", model, a, e.msg);
     model_write(model, s2, b);
-    m->destroy(s2);
+    m->ops->destroy(s2);
     size_t na = 0, nb = 1;
     char *ta = fs_test_slurp(a, &na), *tb = fs_test_slurp(b, &nb);
     assert_true(ta && tb);
@@ -221,8 +221,8 @@ static void long_lines(void **st)
     void *lat = model_create("lattice3d", path, &e, &s);
     if (s)
         fail_msg("lattice3d: %s", e.msg);
-    assert_int_equal(fs_model_lattice3d.count(lat), 2);
-    fs_model_lattice3d.destroy(lat);
+    assert_int_equal(fs_model_lattice3d.ops->count(lat), 2);
+    fs_model_lattice3d.ops->destroy(lat);
     free(text);
     free(pad);
 }
