@@ -39,6 +39,9 @@ fs_status fs_read_file(const char *path, char **text, size_t *n, size_t max, fs_
 /* FS_EINVAL naming path when text[0 .. n) is no `key = value` text file: a NUL
  * byte, or a byte-order mark at the start. */
 fs_status fs_text_check(const char *path, const char *text, size_t n, fs_error *e);
+/* A `key = value` file (config, sweep: at most 1 MiB, passing fs_text_check)
+ * read whole into *text (NUL-terminated; FS_EINVAL "WHAT: ..." otherwise). */
+fs_status fs_read_text(const char *path, const char *what, char **text, fs_error *e);
 /* Write a file atomically: temporary file, fsync, rename, fsync of the directory. */
 fs_status fs_write_atomic(const char *path, const void *data, size_t n, fs_error *e);
 /* Streamed atomic write: open PATH.tmp, then commit (fsync + rename) or abort. */

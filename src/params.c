@@ -7,8 +7,8 @@
 #include "fragsed.h"
 #include "internal.h"
 #include "options.h"
+#include "parse.h"
 
-#include <ctype.h>
 #include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
@@ -144,16 +144,6 @@ void fs_params_keys(char *buf, size_t n)
     fs_opt_names(keys, NKEYS, "", buf, n);
 }
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s))
-        s++;
-    char *t = s + strlen(s);
-    while (t > s && isspace((unsigned char)t[-1]))
-        *--t = 0;
-    return s;
-}
-
 fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origin,
                                unsigned keep_mask, fs_error *e)
 {
@@ -162,24 +152,15 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
     const char *s = text;
     if (!strncmp(text, FS_UTF8_BOM, 3))
         return fs_fail(e, FS_EINVAL, "%s: %s", origin, FS_BOM_ADVICE);
-    while (*s) {
-        const char *nl = strchr(s, '\n');
-        size_t len = nl ? (size_t)(nl - s) : strlen(s);
-        lineno++;
-        if (len >= sizeof line)
-            return fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
-        memcpy(line, s, len);
-        line[len] = 0;
-        s += len + (nl ? 1 : 0);
-        char *l = trim(line);
-        if (!*l || *l == '#')
-            continue;
+    char *l;
+    int got;
+    while ((got = fs_kv_line(&s, line, sizeof line, &lineno, &l)) > 0) {
         char *eq = strchr(l, '=');
         if (!eq)
             return fs_fail(e, FS_EINVAL, "%s:%d: expected 'key = value', got '%s'", origin,
                            lineno, l);
         *eq = 0;
-        char *key = trim(l), *val = trim(eq + 1);
+        char *key = fs_trim(l), *val = fs_trim(eq + 1);
         const fs_opt *k = find_key(key);
         if (!k) {
             fs_error sub;
@@ -199,20 +180,17 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
             return fs_fail(e, FS_EINVAL, "%s:%d: %s", origin, lineno, sub.msg);
         p->set_mask |= 1u << (k - keys);
     }
+    if (got < 0)
+        return fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
     return FS_OK;
 }
 
 fs_status fs_params_load(fs_params *p, const char *path, fs_error *e)
 {
     char *text;
-    size_t n;
-    fs_status st = fs_read_file(path, &text, &n, 1 << 20, e);
+    fs_status st = fs_read_text(path, "config", &text, e);
     if (st)
-        return fs_fail(e, FS_EINVAL, "config: %s", e->msg);
-    if ((st = fs_text_check(path, text, n, e))) {
-        free(text);
-        return fs_fail(e, FS_EINVAL, "config: %s", e->msg);
-    }
+        return st;
     st = fs_params_parse_text(p, text, path, p->set_mask, e);
     free(text);
     return st;

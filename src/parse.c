@@ -83,3 +83,25 @@ char *fs_trim(char *s)
         *--t = 0;
     return s;
 }
+
+int fs_kv_line(const char **text, char *line, size_t size, int *lineno, char **out)
+{
+    const char *s = *text;
+    while (*s) {
+        const char *nl = strchr(s, '\n');
+        size_t len = nl ? (size_t)(nl - s) : strlen(s);
+        ++*lineno;
+        if (len >= size)
+            return -1;
+        memcpy(line, s, len);
+        line[len] = 0;
+        s += len + (nl ? 1 : 0);
+        *text = s;
+        char *l = fs_trim(line);
+        if (*l && *l != '#') {
+            *out = l;
+            return 1;
+        }
+    }
+    return 0;
+}

@@ -7,6 +7,7 @@
 
 #include "fragsed.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 /* The whole string must be consumed (leading and trailing blanks allowed);
@@ -25,5 +26,10 @@ fs_status fs_parse_f64(const char *s, double lo, double hi, const char *what, do
 /* s without its leading and trailing blanks: the trailing ones are cut off in
  * place (the `key = value` lines of params, config and sweep files). */
 char *fs_trim(char *s);
+/* The next line of a `key = value` text *text that is neither blank nor a #
+ * comment: copied into line[size], trimmed, in *out; *text moves past it and
+ * *lineno counts every line read.  1: a line; 0: the text is over; -1: line
+ * *lineno does not fit into size - 1 bytes. */
+int fs_kv_line(const char **text, char *line, size_t size, int *lineno, char **out);
 
 #endif

@@ -165,6 +165,20 @@ int fs_stream_error(FILE *f)
     return seen ? seen : EIO;
 }
 
+fs_status fs_read_text(const char *path, const char *what, char **text, fs_error *e)
+{
+    size_t n;
+    fs_status st = fs_read_file(path, text, &n, 1 << 20, e);
+    if (st)
+        return fs_fail(e, FS_EINVAL, "%s: %s", what, e->msg);
+    if ((st = fs_text_check(path, *text, n, e))) {
+        free(*text);
+        *text = NULL;
+        return fs_fail(e, FS_EINVAL, "%s: %s", what, e->msg);
+    }
+    return FS_OK;
+}
+
 static void fsync_dir_of(const char *path)
 {
     char tmp[FS_PATH_MAX + 16];

@@ -344,20 +344,9 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
     int lineno = 0;
     const char *s = text;
     char line[FS_PATH_MAX + 256];
-    while (*s && !st) {
-        const char *nl = strchr(s, '\n');
-        size_t len = nl ? (size_t)(nl - s) : strlen(s);
-        lineno++;
-        if (len >= sizeof line) {
-            st = fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
-            break;
-        }
-        memcpy(line, s, len);
-        line[len] = 0;
-        s += len + (nl ? 1 : 0);
-        char *l = fs_trim(line);
-        if (!*l || *l == '#')
-            continue;
+    char *l;
+    int got = 0;
+    while (!st && (got = fs_kv_line(&s, line, sizeof line, &lineno, &l)) > 0) {
         if (nen >= 256) {
             st = fs_fail(e, FS_EINVAL, "%s:%d: too many lines (at most 256 keys)", origin, lineno);
             break;
@@ -378,6 +367,8 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
                              "all its values on one line: %s = v1,v2,...", origin, lineno,
                              en[i].key, en[i].line, en[i].key);
     }
+    if (got < 0)
+        st = fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
     size_t njobs = 1;
     for (size_t i = 0; i < nen && !st; i++) {
         if (!strcmp(en[i].key, "threads")) {
@@ -420,14 +411,9 @@ fs_status fs_sweep_load(const char *path, fs_sweep *sw, fs_error *e)
 {
     memset(sw, 0, sizeof *sw);
     char *text;
-    size_t n;
-    fs_status st = fs_read_file(path, &text, &n, 1 << 20, e);
+    fs_status st = fs_read_text(path, "sweep file", &text, e);
     if (st)
-        return fs_fail(e, FS_EINVAL, "sweep file: %s", e->msg);
-    if ((st = fs_text_check(path, text, n, e))) {
-        free(text);
-        return fs_fail(e, FS_EINVAL, "sweep file: %s", e->msg);
-    }
+        return st;
     st = fs_sweep_parse(text, path, sw, e);
     free(text);
     return st;
