@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* ------------------------------------------------------------- reading */
 
@@ -23,6 +24,30 @@ static long get_line(FILE *f, char **line, size_t *cap)
     return (long)len;
 }
 
+/* The count n against the bytes after the count line, so that a short file
+ * never sizes an allocation: the comment line takes at least its break and
+ * each row at least "S 0 0 0" and a break (the last may lack it), so n rows
+ * need 8n bytes.  A stream without a length (a pipe) bounds nothing and is
+ * refused. */
+static fs_status room(FILE *f, const char *name, uint64_t n, fs_error *e)
+{
+    struct stat sb;
+    int fd = fileno(f);
+    long at = ftell(f);
+    if (fd < 0 || at < 0 || fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode))
+        return fs_fail(e, FS_EINVAL,
+                       "%s: not a regular file (its length bounds the number of "
+                       "particles it may announce)",
+                       name);
+    uint64_t left = sb.st_size > (off_t)at ? (uint64_t)(sb.st_size - (off_t)at) : 0;
+    if (n > left / 8)
+        return fs_fail(e, FS_EINVAL,
+                       "%s:1: the header says %llu particles but the file has room "
+                       "for at most %llu (a particle line takes at least 8 bytes, 'S 0 0 0')",
+                       name, (unsigned long long)n, (unsigned long long)(left / 8));
+    return FS_OK;
+}
+
 static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
                             uint64_t *n, char **line, size_t *cap, fs_error *e)
 {
@@ -32,7 +57,7 @@ static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t n
     fs_error sub;
     if (fs_parse_u64(*line, nmin, nmax, "line 1 (the number of particles)", n, &sub))
         return fs_fail(e, FS_EINVAL, "%s:1: %s", name, sub.msg);
-    return FS_OK;
+    return room(f, name, *n, e);
 }
 
 fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,

@@ -35,11 +35,14 @@ typedef struct fs_xyz {
     int ncols;            /* columns per row (Properties; 4 without it) */
 } fs_xyz;
 
-/* Read an open file (name: for the messages, which read "NAME:LINE: ...").
- * Lines may be of any length.  On error nothing is left to free. */
+/* Read an open regular file (name: for the messages, which read
+ * "NAME:LINE: ...").  Lines may be of any length.  The count is checked
+ * against the bytes that follow it before anything is allocated, so a stream
+ * without a length (a pipe) is refused.  On error nothing is left to free. */
 fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
                       fs_error *e);
-/* Only line 1: the count, checked as fs_xyz_read checks it. */
+/* Only line 1: the count, checked as fs_xyz_read checks it (also against the
+ * file's length). */
 fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
                             uint64_t *n, fs_error *e);
 void fs_xyz_free(fs_xyz *x);

@@ -33,6 +33,20 @@ expect config-fifo "not a regular file" "$bin" run --config fifo --out never1
 expect config-dir "it is a directory" "$bin" run --config zero --out never2
 [ -e never1 ] || [ -e never2 ] && fail "a refused config left an output directory"
 
+# sizes a file declares are bounded by its length before anything is allocated:
+# 12 bytes announcing 866888888 particles asked for 20 GB (exit 5)
+printf '866888888\nc\n' >huge.xyz
+expect init-huge-lattice "the header says 866888888 particles but the file has room for at most 0" \
+    "$bin" run --model lattice3d --L 8 --ell 4 --init huge.xyz --out never3
+expect init-huge-offlattice "room for at most 0" \
+    "$bin" run --model offlattice3d --L 8 --ell 4 --init huge.xyz --out never4
+printf '99999\nc\n' >big-shape.xyz # (a cluster file holds at most 100000 spheres)
+expect shape-huge "the header says 99999 particles but the file has room for at most 0" \
+    "$bin" deposit --shape big-shape.xyz --out never5
+expect shape-huge-2d "room for at most 0" "$bin" deposit --dim 2 --shape big-shape.xyz --out never6
+[ -e never6 ] && fail "a refused 2D shape left an output"
+[ -e never3 ] || [ -e never4 ] || [ -e never5 ] && fail "a refused file left an output"
+
 if [ "$fails" -gt 0 ]; then
     echo "hostile: $fails of $n cases failed"
     exit 1

@@ -63,7 +63,7 @@ static void bad_inputs(void **st)
     write_file("bad.conf", "L = 64\nell 8\n");
     write_file("unknown.conf", "L = 64\ncolour = blue\n");
     write_file("bad.xyz", "3\ncomment\nX 0.5 0.5 0.5\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\n");
-    write_file("short.xyz", "5\ncomment\nX 0.5 0.5 0.5\n");
+    write_file("short.xyz", "2\ncomment\nX 0.5 0.5 0.5\n");
     write_file("offsite.xyz", "1\ncomment\nX 0.3 0.5 0.5\n");
     write_file("overlap.xyz", "2\ncomment\nX 1 1 0.5\nX 1.5 1 0.5\n");
     write_file("sunk.xyz", "1\ncomment\nX 1 1 0.2\n");

@@ -257,15 +257,15 @@ static void accepted(void **st)
     assert_int_equal(fs_xyz_comment_value("xmodel=3", "model", v, sizeof v), 0);
     /* the count alone */
     char path[512];
-    put("c.xyz", "17\n", path, sizeof path);
+    put("c.xyz", "2\nc\nX 0 0 0\nX 1 1 1\n", path, sizeof path);
     FILE *f = fopen(path, "r");
     uint64_t n = 0;
     assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 20, &n, &e), FS_OK);
-    assert_int_equal(n, 17);
+    assert_int_equal(n, 2);
     rewind(f);
-    assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 10, &n, &e), FS_EINVAL);
+    assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 1, &n, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "c.xyz:1: line 1 (the number of particles) must be an integer "
-                                  "in [1, 10], got '17'"));
+                                  "in [1, 1], got '2'"));
     fclose(f);
 }
 
@@ -283,9 +283,11 @@ static void refused(void **st)
         {"-1\nc\n", "t.xyz:1: line 1"},
         {"\n3\nc\n", "t.xyz:1: line 1"},
         {"101\nc\n", "[1, 100], got '101'"},
-        {"2\n", "t.xyz:2: missing comment line"},
-        {"3\nc\nX 0 0 0\nX 1 1 1\n", "t.xyz:5: the file ends after 2 particle lines, the "
-                                     "header says 3"},
+        {"2\n", "t.xyz:1: the header says 2 particles but the file has room for at most 0"},
+        {"1e3\nc\n", "t.xyz:1: line 1 (the number of particles) must be an integer in [1, 100], "
+                     "got '1e3'"},
+        {"3\nc\nX 0.5 0.5 0.5\nX 1 1 1\n", "t.xyz:5: the file ends after 2 particle lines, the "
+                                           "header says 3"},
         {"1\nc\nX 0.5 zz 0.5\n", "t.xyz:3: line 3, particle 1 of 1: y must be a finite number, "
                                  "got 'zz'"},
         {"2\nc\nX 1 1 1\nX 0.5 0.5 nan\n", "t.xyz:4: line 4, particle 2 of 2: z must be"},
@@ -294,7 +296,7 @@ static void refused(void **st)
         {"1\nc\nX 1.5abc 0 0\n", "got '1.5abc'"},
         {"1\nc\nX 1 2\n", "t.xyz:3: line 3, particle 1 of 1: expected 4 columns (species x y z), "
                           "found 3"},
-        {"1\nc\n\n", "expected 4 columns"},
+        {"1\nc\n        \n", "expected 4 columns"},
         {"1\nProperties=species:S:1:pos:R:3:radius:R:1\nX 1 2 3\n", "expected 5 columns"},
         {"1\nProperties=species:S:1:position:R:3\nX 1 2 3\n",
          "t.xyz:2: Properties has no pos:R:3 column"},
@@ -316,13 +318,77 @@ static void refused(void **st)
     }
 }
 
+/* The announced count is bounded by the bytes that follow it (a row takes at
+ * least 8, "S 0 0 0" and its break) before anything is allocated: 12 bytes
+ * announcing 866888888 particles asked for 20 GB. */
+static void count_bounded_by_length(void **st)
+{
+    (void)st;
+    const fs_xyz_rules rules = {1, 1000000000, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(read_text("866888888\nc\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:1: the header says 866888888 particles but the file "
+                                  "has room for at most 0"));
+    /* the tightest file that holds 2 rows, and one byte short of 3 */
+    assert_int_equal(read_text("2\n\nS 0 0 0\nS 0 0 0", &rules, &x, &e), FS_OK);
+    assert_int_equal(x.n, 2);
+    fs_xyz_free(&x);
+    assert_int_equal(read_text("3\n\nS 0 0 0\nS 0 0 0\nS 0 0", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "the header says 3 particles but the file has room for at "
+                                  "most 2"));
+    /* the count alone (the off-lattice models size their state by it) */
+    char path[512];
+    put("big.xyz", "866888888\nc\n", path, sizeof path);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    uint64_t n = 0;
+    assert_int_equal(fs_xyz_read_count(f, "big.xyz", 1, 1000000000, &n, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "big.xyz:1: the header says 866888888 particles"));
+    fclose(f);
+    /* and as a model's --init, at once */
+    fs_status s;
+    void *m = model_create("offlattice3d", path, &e, &s);
+    assert_null(m);
+    assert_int_equal(s, FS_EINVAL);
+    assert_non_null(strstr(e.msg, "room for at most 0"));
+    m = model_create("lattice2d", path, &e, &s);
+    assert_null(m);
+    assert_int_equal(s, FS_EINVAL);
+    assert_non_null(strstr(e.msg, "room for at most 0"));
+}
+
+/* A stream without a length (a pipe) has nothing to bound the count by. */
+static void stream_without_length(void **st)
+{
+    (void)st;
+    int fd[2];
+    assert_int_equal(pipe(fd), 0);
+    const char text[] = "1\nc\nX 0 0 0\n";
+    assert_int_equal(write(fd[1], text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+    close(fd[1]);
+    FILE *f = fdopen(fd[0], "r");
+    assert_non_null(f);
+    const fs_xyz_rules rules = {1, 10, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(fs_xyz_read(f, "pipe", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "pipe: not a regular file"));
+    fclose(f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(lattice_round_trip), cmocka_unit_test(offlattice_round_trip),
-        cmocka_unit_test(numbers_as_printf),  cmocka_unit_test(header_bytes),
-        cmocka_unit_test(long_lines),         cmocka_unit_test(accepted),
+        cmocka_unit_test(lattice_round_trip),
+        cmocka_unit_test(offlattice_round_trip),
+        cmocka_unit_test(numbers_as_printf),
+        cmocka_unit_test(header_bytes),
+        cmocka_unit_test(long_lines),
+        cmocka_unit_test(accepted),
         cmocka_unit_test(refused),
+        cmocka_unit_test(count_bounded_by_length),
+        cmocka_unit_test(stream_without_length),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
