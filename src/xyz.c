@@ -195,6 +195,23 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
     return FS_OK;
 }
 
+/* After the n-th row only blank lines may follow: anything else means a
+ * count that is wrong or a file of several frames, and reading a part of it
+ * without a word would load other particles than the file holds. */
+static fs_status trailing(FILE *f, const char *name, uint64_t n, char **line, size_t *cap,
+                          fs_error *e)
+{
+    for (uint64_t ln = n + 3; get_line(f, line, cap) >= 0; ln++)
+        if ((*line)[strspn(*line, " \t\r")] != '\0')
+            return fs_fail(e, FS_EINVAL,
+                           "%s:%llu: line %llu: more lines than the %llu particles "
+                           "the header announces (only blank lines may follow them; a file of "
+                           "several frames is not read: give one frame)",
+                           name, (unsigned long long)ln, (unsigned long long)ln,
+                           (unsigned long long)n);
+    return FS_OK;
+}
+
 static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
                       char **line, size_t *cap, fs_error *e)
 {
@@ -219,7 +236,7 @@ static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
         if ((st = row(name, *line, i, cpos, cprop, x, e)))
             return st;
     }
-    return FS_OK;
+    return trailing(f, name, x->n, line, cap, e);
 }
 
 fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,

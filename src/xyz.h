@@ -22,7 +22,7 @@ typedef struct fs_xyz_rules {
 /* A file as read: particle i is on line i + 3.  The reader checks the format
  * (count in range, a pos:R:3 column, every row with all the columns that
  * Properties announces, finite numbers); what the positions mean is the
- * caller's to check.  Rows after the n-th are not read. */
+ * caller's to check.  Only blank lines may follow the n-th row. */
 typedef struct fs_xyz {
     uint64_t n;
     double *pos;          /* 3n: x, y, z of particle i at pos[3i .. 3i+2] */

@@ -47,6 +47,16 @@ expect shape-huge-2d "room for at most 0" "$bin" deposit --dim 2 --shape big-sha
 [ -e never6 ] && fail "a refused 2D shape left an output"
 [ -e never3 ] || [ -e never4 ] || [ -e never5 ] && fail "a refused file left an output"
 
+# a line after the announced rows was ignored: a wrong count or a second frame
+# loaded part of the file without a word
+printf '2\nc\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\nX 2.5 0.5 0.5\n' >extra.xyz
+expect init-extra-row "extra.xyz:5: line 5: more lines than the 2 particles the header announces" \
+    "$bin" run --model lattice3d --L 8 --ell 4 --init extra.xyz --out never7
+printf '1\nc\nS 0 0 0\nS 3 0 0\n\n' >extra-shape.xyz
+expect shape-extra-row "extra-shape.xyz:4: line 4: more lines than the 1 particles" \
+    "$bin" deposit --shape extra-shape.xyz --out never8
+[ -e never7 ] || [ -e never8 ] && fail "a refused file left an output"
+
 if [ "$fails" -gt 0 ]; then
     echo "hostile: $fails of $n cases failed"
     exit 1

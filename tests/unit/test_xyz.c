@@ -227,7 +227,8 @@ static void long_lines(void **st)
     free(pad);
 }
 
-/* What the reader accepts: CRLF, blanks, tabs, pos anywhere, extra rows. */
+/* What the reader accepts: CRLF, blanks, tabs, pos anywhere, blank lines at
+ * the end. */
 static void accepted(void **st)
 {
     (void)st;
@@ -235,8 +236,8 @@ static void accepted(void **st)
     const fs_xyz_rules rules = {0, 10, frag};
     fs_xyz x;
     fs_error e;
-    assert_int_equal(read_text(" 2 \r\nc\r\nX 1 2 3\r\n\tX\t4 5  6 \r\nX junk\n", &rules, &x, &e),
-                     FS_OK);
+    assert_int_equal(
+        read_text(" 2 \r\nc\r\nX 1 2 3\r\n\tX\t4 5  6 \r\n\n \t\r\n\n", &rules, &x, &e), FS_OK);
     assert_true(x.n == 2 && x.pos[3] == 4 && x.pos[5] == 6 && x.prop == NULL);
     assert_string_equal(x.comment, "c");
     assert_true(!x.has_cell && !x.has_pbc);
@@ -377,6 +378,26 @@ static void stream_without_length(void **st)
     fclose(f);
 }
 
+/* A line after the n-th row other than a blank one is refused: it was
+ * ignored, so a file with a wrong count (or several frames) was read in part
+ * without a word. */
+static void lines_after_the_last_row(void **st)
+{
+    (void)st;
+    const fs_xyz_rules rules = {1, 100, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(read_text("2\nc\nX 1 2 3\nX 4 5 6\nX 7 8 9\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:5: line 5: more lines than the 2 particles the header "
+                                  "announces"));
+    assert_int_equal(read_text("1\nc\nX 1 2 3\n\n  \njunk", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:6: line 6: more lines than the 1 particles"));
+    /* a second frame */
+    assert_int_equal(read_text("1\nc\nX 1 2 3\n1\nc\nX 1 2 4\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:4: line 4: more lines"));
+    assert_non_null(strstr(e.msg, "several frames"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -389,6 +410,7 @@ int main(void)
         cmocka_unit_test(refused),
         cmocka_unit_test(count_bounded_by_length),
         cmocka_unit_test(stream_without_length),
+        cmocka_unit_test(lines_after_the_last_row),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
