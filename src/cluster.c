@@ -3,6 +3,7 @@
  * their random rotations (Haar in 3D, a uniform angle in 2D).
  * Body-frame coordinates always have their centre of mass at the origin. */
 #include "fmath.h"
+#include "internal.h"
 #include "sdd.h"
 #include "xyz.h"
 
@@ -271,12 +272,12 @@ static fs_status cl_read_file(const char *path, int dim, fs_sdd_cluster *c, fs_e
 {
     c->m = 0;
     c->xyz = NULL;
-    FILE *f = fopen(path, "r");
+    fs_error sub;
+    FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
     if (!f)
         return fs_fail(e, FS_EINVAL,
-                       "--shape %s: not a known shape (sphere, hexapod:n, shell:n) and not a "
-                       "readable file: %s",
-                       path, strerror(errno));
+                       "--shape %s: not a known shape (sphere, hexapod:n, shell:n), and %s", path,
+                       sub.msg);
     const fs_xyz_rules rules = {1, CL_MAX_FILE, NULL};
     fs_xyz xf;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
@@ -377,11 +378,11 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
                        "--shape %s: unknown 2D shape; allowed: disk, chain:n or the path of "
                        "an extended XYZ file",
                        spec);
-    FILE *f = fopen(spec, "r");
+    fs_error sub;
+    FILE *f = fs_open_regular(spec, &sub);
     if (!f)
-        return fs_fail(e, FS_EINVAL,
-                       "--shape %s: not a 2D shape (disk, chain:n) and not a readable file: %s",
-                       spec, strerror(errno));
+        return fs_fail(e, FS_EINVAL, "--shape %s: not a 2D shape (disk, chain:n), and %s", spec,
+                       sub.msg);
     fclose(f);
     fs_status rc = cl_read_file(spec, 2, c, e);
     if (rc)

@@ -156,11 +156,11 @@ static fs_status fill_sediment(off_state *s, fs_error *e)
 /* --init PATH, first pass: the number of particles, which sizes the state. */
 static fs_status init_count(const char *path, uint32_t *n, fs_error *e)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
-    uint64_t cnt;
     fs_error sub;
+    FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
+    if (!f)
+        return fs_fail(e, FS_EINVAL, "init: %s", sub.msg);
+    uint64_t cnt;
     fs_status st = fs_xyz_read_count(f, path, 1, 1000000000, &cnt, &sub);
     fclose(f);
     if (st)
@@ -193,13 +193,13 @@ static fs_status place_positions(off_state *s, const char *path, const fs_xyz *x
 
 static fs_status read_positions(off_state *s, const char *path, fs_error *e)
 {
-    FILE *f = fopen(path, "r");
+    fs_error rd;
+    FILE *f = fs_open_regular(path, &rd);
     if (!f)
-        return fs_fail(e, FS_EINVAL, "init: cannot read %s: %s", path, strerror(errno));
+        return fs_fail(e, FS_EINVAL, "init: %s", rd.msg);
     /* the count of the first pass: the state holds that many particles */
     const fs_xyz_rules rules = {s->pk.n, s->pk.n, NULL};
     fs_xyz xf;
-    fs_error rd;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, &rd);
     fclose(f);
     if (st)

@@ -8,6 +8,7 @@
  * tile the plane like the chapter's lattice pictures); 3D lattice sites are
  * drawn as spheres of diameter 1, which shows the pores better than cubes. */
 #include "render.h"
+#include "internal.h"
 #include "parse.h"
 #include "xyz.h"
 
@@ -142,9 +143,9 @@ static fs_status rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *
 fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
 {
     memset(p, 0, sizeof *p);
-    FILE *f = fopen(path, "r");
+    FILE *f = fs_open_regular(path, e); /* a FIFO or device is refused, never waited on */
     if (!f)
-        return fs_fail(e, FS_EINVAL, "%s: cannot open (%s)", path, strerror(errno));
+        return FS_EINVAL;
     /* an integer column of one of these names colours by fragment */
     static const char *const prop_names[] = {"fragment", "cluster", "frag", NULL};
     const fs_xyz_rules rules = {0, (uint64_t)1 << 40, prop_names};

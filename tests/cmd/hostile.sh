@@ -57,6 +57,20 @@ expect shape-extra-row "extra-shape.xyz:4: line 4: more lines than the 1 particl
     "$bin" deposit --shape extra-shape.xyz --out never8
 [ -e never7 ] || [ -e never8 ] && fail "a refused file left an output"
 
+# every XYZ reader opens a regular file only: fopen on a FIFO waited for a
+# writer forever, and /dev/zero is a file that never ends
+expect init-fifo "not a regular file" "$bin" run --model lattice3d --L 8 --ell 4 --init fifo --out never9
+expect init-fifo-offlattice "not a regular file" \
+    "$bin" run --model offlattice2d --L 8 --ell 4 --init fifo --out never10
+expect init-dev-zero "not a regular file" \
+    "$bin" run --model lattice2d --L 8 --ell 4 --init /dev/zero --out never11
+expect shape-fifo "not a regular file" "$bin" deposit --shape fifo --out never12
+expect shape-fifo-2d "not a regular file" "$bin" deposit --dim 2 --shape fifo --out never13
+expect render-fifo "not a regular file" "$bin" render fifo --out never14.png
+for o in never9 never10 never11 never12 never13 never14.png; do
+    [ -e "$o" ] && fail "a refused file left $o"
+done
+
 if [ "$fails" -gt 0 ]; then
     echo "hostile: $fails of $n cases failed"
     exit 1

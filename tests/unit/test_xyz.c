@@ -3,6 +3,7 @@
  * any length, and the reader's refusals with file, line and reason. */
 #include "testutil.h"
 #include "internal.h"
+#include "sdd.h"
 #include "xyz.h"
 
 #include <math.h>
@@ -398,6 +399,40 @@ static void lines_after_the_last_row(void **st)
     assert_non_null(strstr(e.msg, "several frames"));
 }
 
+/* Every XYZ reader opens its file as a regular file: fopen on a FIFO waited
+ * for a writer forever, and a device was read as a file.  (An alarm turns a
+ * reader that blocks into a failure instead of a hung test.) */
+static void readers_refuse_what_is_not_a_file(void **st)
+{
+    (void)st;
+    char fifo[512];
+    snprintf(fifo, sizeof fifo, "%s/fifo.xyz", tmp);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    const char *const paths[] = {fifo, "/dev/null", tmp};
+    alarm(30);
+    for (size_t i = 0; i < sizeof paths / sizeof paths[0]; i++) {
+        const char *models[] = {"lattice3d", "lattice2d", "offlattice3d", "offlattice2d"};
+        for (size_t k = 0; k < 4; k++) {
+            fs_error e;
+            fs_status s;
+            void *m = model_create(models[k], paths[i], &e, &s);
+            assert_null(m);
+            assert_int_equal(s, FS_EINVAL);
+            if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+                fail_msg("%s --init %s: %s", models[k], paths[i], e.msg);
+        }
+        fs_sdd_cluster c;
+        fs_error e;
+        assert_int_equal(fs_sdd_cluster_parse(paths[i], &c, &e), FS_EINVAL);
+        if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+            fail_msg("3D --shape %s: %s", paths[i], e.msg);
+        assert_int_equal(fs_sdd2_cluster_parse(paths[i], &c, &e), FS_EINVAL);
+        if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+            fail_msg("2D --shape %s: %s", paths[i], e.msg);
+    }
+    alarm(0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -411,6 +446,7 @@ int main(void)
         cmocka_unit_test(count_bounded_by_length),
         cmocka_unit_test(stream_without_length),
         cmocka_unit_test(lines_after_the_last_row),
+        cmocka_unit_test(readers_refuse_what_is_not_a_file),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
