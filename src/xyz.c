@@ -5,6 +5,7 @@
 #include "xyz.h"
 #include "parse.h"
 
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,15 +14,25 @@
 
 /* ------------------------------------------------------------- reading */
 
-/* One line of any length without its line break; -1 at the end of the file. */
-static long get_line(FILE *f, char **line, size_t *cap)
+/* Line ln, of any length, without its line break; *got = 0 at the end of
+ * the file.  A read error is not taken for the end, and a NUL byte is
+ * refused: the parsers would stop there and take "X 1 2 3\0junk" for a clean
+ * row. */
+static fs_status get_line(FILE *f, const char *name, uint64_t ln, char **line, size_t *cap,
+                          int *got, fs_error *e)
 {
+    errno = 0;
     ssize_t len = getline(line, cap, f);
-    if (len < 0)
-        return -1;
+    *got = len >= 0;
+    if (len < 0 && (ferror(f) || errno == ENOMEM))
+        return fs_fail(e, errno == ENOMEM ? FS_ENOMEM : FS_EIO, "cannot read %s at line %llu: %s",
+                       name, (unsigned long long)ln, strerror(errno ? errno : EIO));
+    if (len > 0 && memchr(*line, '\0', (size_t)len))
+        return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu holds a NUL byte (not a text file)", name,
+                       (unsigned long long)ln, (unsigned long long)ln);
     while (len > 0 && ((*line)[len - 1] == '\n' || (*line)[len - 1] == '\r'))
         (*line)[--len] = '\0';
-    return (long)len;
+    return FS_OK;
 }
 
 /* The count n against the bytes after the count line, so that a short file
@@ -51,7 +62,11 @@ static fs_status room(FILE *f, const char *name, uint64_t n, fs_error *e)
 static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
                             uint64_t *n, char **line, size_t *cap, fs_error *e)
 {
-    if (get_line(f, line, cap) < 0)
+    int got;
+    fs_status st = get_line(f, name, 1, line, cap, &got, e);
+    if (st)
+        return st;
+    if (!got)
         return fs_fail(e, FS_EINVAL, "%s:1: empty file: line 1 must be the number of particles",
                        name);
     fs_error sub;
@@ -201,7 +216,11 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
 static fs_status trailing(FILE *f, const char *name, uint64_t n, char **line, size_t *cap,
                           fs_error *e)
 {
-    for (uint64_t ln = n + 3; get_line(f, line, cap) >= 0; ln++)
+    int got;
+    for (uint64_t ln = n + 3;; ln++) {
+        fs_status st = get_line(f, name, ln, line, cap, &got, e);
+        if (st || !got)
+            return st;
         if ((*line)[strspn(*line, " \t\r")] != '\0')
             return fs_fail(e, FS_EINVAL,
                            "%s:%llu: line %llu: more lines than the %llu particles "
@@ -209,7 +228,7 @@ static fs_status trailing(FILE *f, const char *name, uint64_t n, char **line, si
                            "several frames is not read: give one frame)",
                            name, (unsigned long long)ln, (unsigned long long)ln,
                            (unsigned long long)n);
-    return FS_OK;
+    }
 }
 
 static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
@@ -229,7 +248,10 @@ static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
         return fs_fail(e, FS_ENOMEM, "out of memory for %llu particles reading %s",
                        (unsigned long long)x->n, name);
     for (uint64_t i = 0; i < x->n; i++) {
-        if (get_line(f, line, cap) < 0)
+        int got;
+        if ((st = get_line(f, name, i + 3, line, cap, &got, e)))
+            return st;
+        if (!got)
             return fs_fail(e, FS_EINVAL, "%s:%llu: the file ends after %llu particle lines, "
                            "the header says %llu", name, (unsigned long long)i + 3,
                            (unsigned long long)i, (unsigned long long)x->n);
@@ -246,7 +268,8 @@ fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
     char *line = NULL;
     size_t cap = 0;
     fs_status st = count_line(f, name, r->nmin, r->nmax, &x->n, &line, &cap, e);
-    if (!st && get_line(f, &line, &cap) < 0)
+    int got = 0;
+    if (!st && !(st = get_line(f, name, 2, &line, &cap, &got, e)) && !got)
         st = fs_fail(e, FS_EINVAL, "%s:2: missing comment line", name);
     if (!st && !(x->comment = strdup(line)))
         st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", name);

@@ -433,6 +433,48 @@ static void readers_refuse_what_is_not_a_file(void **st)
     alarm(0);
 }
 
+/* A NUL byte ended a line for the parsers, so "X 1 2 3\0junk" was read as a
+ * clean row; and a read error was taken for the end of the file. */
+static void binary_and_unreadable(void **st)
+{
+    (void)st;
+    static const struct {
+        const char *text;
+        size_t len;
+        const char *say;
+    } cases[] = {
+        {"1\0x\nc\nX 1 2 3\n", 14, "t.xyz:1: line 1 holds a NUL byte"},
+        {"1\nc\0x\nX 1 2 3\n", 14, "t.xyz:2: line 2 holds a NUL byte"},
+        {"1\nc\nX 1 2 3\0junk\n", 17, "t.xyz:3: line 3 holds a NUL byte"},
+        {"1\nc\nX 1 2 3\n\0\n", 14, "t.xyz:4: line 4 holds a NUL byte"},
+    };
+    const fs_xyz_rules rules = {1, 100, NULL};
+    char path[512];
+    snprintf(path, sizeof path, "%s/t.xyz", tmp);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        FILE *f = fopen(path, "wb");
+        assert_non_null(f);
+        assert_int_equal(fwrite(cases[i].text, 1, cases[i].len, f), cases[i].len);
+        assert_int_equal(fclose(f), 0);
+        assert_non_null(f = fopen(path, "rb"));
+        fs_xyz x;
+        fs_error e;
+        fs_status s = fs_xyz_read(f, "t.xyz", &rules, &x, &e);
+        fclose(f);
+        if (s != FS_EINVAL || !strstr(e.msg, cases[i].say))
+            fail_msg("case %zu: status %d, '%s' does not say '%s'", i, (int)s, s ? e.msg : "",
+                     cases[i].say);
+    }
+    /* a stream that cannot be read (open for appending) */
+    FILE *f = fopen(path, "a");
+    assert_non_null(f);
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(fs_xyz_read(f, "t.xyz", &rules, &x, &e), FS_EIO);
+    assert_non_null(strstr(e.msg, "cannot read t.xyz at line 1"));
+    fclose(f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -447,6 +489,7 @@ int main(void)
         cmocka_unit_test(stream_without_length),
         cmocka_unit_test(lines_after_the_last_row),
         cmocka_unit_test(readers_refuse_what_is_not_a_file),
+        cmocka_unit_test(binary_and_unreadable),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
