@@ -3,7 +3,7 @@
 # crash input found so far (fuzz/crashes/TARGET) as a ctest test.  With
 # -DFS_FUZZ=ON and clang, each is also built as a libFuzzer binary
 # (fuzz-TARGET) for `make fuzz`.
-set(FS_FUZZ_TARGETS params sweep checkpoint)
+set(FS_FUZZ_TARGETS params sweep checkpoint xyz cluster)
 foreach(t ${FS_FUZZ_TARGETS})
   add_executable(replay_${t} replay.c common.c fuzz_${t}.c)
   target_link_libraries(replay_${t} PRIVATE fragsed_core)
