@@ -19,7 +19,7 @@ for bin in "$build"/fuzz/fuzz-*; do
     code=$?
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
     [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
-    found=$(find "$here/crashes/$t" -type f | wc -l)
+    found=$(find "$here/crashes/$t" -type f ! -name ".*" | wc -l) # (not .keep)
     echo "fuzz $t: ${seconds} s, ${execs:-?} executions, exit $code, $found crash inputs in fuzz/crashes/$t"
     [ "$code" = 0 ] || status=1
 done

@@ -180,6 +180,22 @@ static fs_status header(const char *name, const fs_xyz_rules *r, fs_xyz *x, int 
     return st;
 }
 
+/* A coordinate: a finite number as fs_parse_f64 reads it, and also one below
+ * DBL_MIN in magnitude, which strtod reports as an underflow: the writer's
+ * %.17g of a subnormal double is such a number and must read back. */
+static int coordinate(const char *tok, double *out)
+{
+    if (fs_parse_f64(tok, -DBL_MAX, DBL_MAX, "", out, NULL) == FS_OK)
+        return 0;
+    char *end;
+    errno = 0;
+    double v = strtod(tok, &end);
+    if (errno != ERANGE || end == tok || *end != '\0' || !(fabs(v) < DBL_MIN))
+        return -1;
+    *out = v;
+    return 0;
+}
+
 /* Particle i from its line: the ncols blank-separated columns. */
 static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cprop, fs_xyz *x,
                      fs_error *e)
@@ -190,7 +206,7 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
     int c = 0;
     for (; tok && c < x->ncols; tok = strtok_r(NULL, " \t", &save), c++) {
         if (c >= cpos && c < cpos + 3) {
-            if (fs_parse_f64(tok, -DBL_MAX, DBL_MAX, "", &x->pos[3 * i + (c - cpos)], NULL))
+            if (coordinate(tok, &x->pos[3 * i + (c - cpos)]))
                 return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: %s "
                                "must be a finite number, got '%.40s'", name, ln, ln,
                                (unsigned long long)i + 1, (unsigned long long)x->n,

@@ -6,6 +6,7 @@
 #include "sdd.h"
 #include "xyz.h"
 
+#include <float.h>
 #include <math.h>
 
 static char tmp[256];
@@ -475,6 +476,36 @@ static void binary_and_unreadable(void **st)
     fclose(f);
 }
 
+/* Every double the writer writes is read back: a subnormal coordinate (below
+ * DBL_MIN, which strtod reports as an underflow) was refused, so fragsed could
+ * write a packing.xyz it would not read.  (Found by reasoning about the
+ * fuzz_xyz round trip; the input is in fuzz/crashes/xyz/.) */
+static void subnormal_round_trip(void **st)
+{
+    (void)st;
+    const double pos[6] = {0x1p-1070, -4.9406564584124654e-324, DBL_MIN / 3, 0.5, 1, 2};
+    char path[512];
+    snprintf(path, sizeof path, "%s/sub.xyz", tmp);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    const fs_xyz_header h = {2, 3, {8, 8, 8}, 0, NULL};
+    assert_int_equal(fs_xyz_write(f, &h, pos), FS_OK);
+    assert_int_equal(fclose(f), 0);
+    const fs_xyz_rules rules = {2, 2, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_non_null(f = fopen(path, "r"));
+    if (fs_xyz_read(f, "sub.xyz", &rules, &x, &e))
+        fail_msg("%s", e.msg);
+    fclose(f);
+    assert_memory_equal(x.pos, pos, sizeof pos);
+    fs_xyz_free(&x);
+    /* an overflow is still refused */
+    const fs_xyz_rules one = {1, 1, NULL};
+    assert_int_equal(read_text("1\nc\nX 1e-400 1e400 0\n", &one, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "y must be a finite number, got '1e400'"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -490,6 +521,7 @@ int main(void)
         cmocka_unit_test(lines_after_the_last_row),
         cmocka_unit_test(readers_refuse_what_is_not_a_file),
         cmocka_unit_test(binary_and_unreadable),
+        cmocka_unit_test(subnormal_round_trip),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
