@@ -66,7 +66,9 @@ expect init-dev-zero "not a regular file" \
     "$bin" run --model lattice2d --L 8 --ell 4 --init /dev/zero --out never11
 expect shape-fifo "not a regular file" "$bin" deposit --shape fifo --out never12
 expect shape-fifo-2d "not a regular file" "$bin" deposit --dim 2 --shape fifo --out never13
-expect render-fifo "not a regular file" "$bin" render fifo --out never14.png
+if "$bin" render --help >/dev/null 2>&1; then # (built with GSL and libpng only)
+    expect render-fifo "not a regular file" "$bin" render fifo --out never14.png
+fi
 for o in never9 never10 never11 never12 never13 never14.png; do
     [ -e "$o" ] && fail "a refused file left $o"
 done
