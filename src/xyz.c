@@ -5,34 +5,74 @@
 #include "xyz.h"
 #include "parse.h"
 
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* ------------------------------------------------------------- reading */
 
-/* One line of any length without its line break; -1 at the end of the file. */
-static long get_line(FILE *f, char **line, size_t *cap)
+/* Line ln, of any length, without its line break; *got = 0 at the end of
+ * the file.  A read error is not taken for the end, and a NUL byte is
+ * refused: the parsers would stop there and take "X 1 2 3\0junk" for a clean
+ * row. */
+static fs_status get_line(FILE *f, const char *name, uint64_t ln, char **line, size_t *cap,
+                          int *got, fs_error *e)
 {
+    errno = 0;
     ssize_t len = getline(line, cap, f);
-    if (len < 0)
-        return -1;
+    *got = len >= 0;
+    if (len < 0 && (ferror(f) || errno == ENOMEM))
+        return fs_fail(e, errno == ENOMEM ? FS_ENOMEM : FS_EIO, "cannot read %s at line %llu: %s",
+                       name, (unsigned long long)ln, strerror(errno ? errno : EIO));
+    if (len > 0 && memchr(*line, '\0', (size_t)len))
+        return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu holds a NUL byte (not a text file)", name,
+                       (unsigned long long)ln, (unsigned long long)ln);
     while (len > 0 && ((*line)[len - 1] == '\n' || (*line)[len - 1] == '\r'))
         (*line)[--len] = '\0';
-    return (long)len;
+    return FS_OK;
+}
+
+/* The count n against the bytes after the count line, so that a short file
+ * never sizes an allocation: the comment line takes at least its break and
+ * each row at least "S 0 0 0" and a break (the last may lack it), so n rows
+ * need 8n bytes.  A stream without a length (a pipe) bounds nothing and is
+ * refused. */
+static fs_status room(FILE *f, const char *name, uint64_t n, fs_error *e)
+{
+    struct stat sb;
+    int fd = fileno(f);
+    long at = ftell(f);
+    if (fd < 0 || at < 0 || fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode))
+        return fs_fail(e, FS_EINVAL,
+                       "%s: not a regular file (its length bounds the number of "
+                       "particles it may announce)",
+                       name);
+    uint64_t left = sb.st_size > (off_t)at ? (uint64_t)(sb.st_size - (off_t)at) : 0;
+    if (n > left / 8)
+        return fs_fail(e, FS_EINVAL,
+                       "%s:1: the header says %llu particles but the file has room "
+                       "for at most %llu (a particle line takes at least 8 bytes, 'S 0 0 0')",
+                       name, (unsigned long long)n, (unsigned long long)(left / 8));
+    return FS_OK;
 }
 
 static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
                             uint64_t *n, char **line, size_t *cap, fs_error *e)
 {
-    if (get_line(f, line, cap) < 0)
+    int got;
+    fs_status st = get_line(f, name, 1, line, cap, &got, e);
+    if (st)
+        return st;
+    if (!got)
         return fs_fail(e, FS_EINVAL, "%s:1: empty file: line 1 must be the number of particles",
                        name);
     fs_error sub;
     if (fs_parse_u64(*line, nmin, nmax, "line 1 (the number of particles)", n, &sub))
         return fs_fail(e, FS_EINVAL, "%s:1: %s", name, sub.msg);
-    return FS_OK;
+    return room(f, name, *n, e);
 }
 
 fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
@@ -140,6 +180,22 @@ static fs_status header(const char *name, const fs_xyz_rules *r, fs_xyz *x, int 
     return st;
 }
 
+/* A coordinate: a finite number as fs_parse_f64 reads it, and also one below
+ * DBL_MIN in magnitude, which strtod reports as an underflow: the writer's
+ * %.17g of a subnormal double is such a number and must read back. */
+static int coordinate(const char *tok, double *out)
+{
+    if (fs_parse_f64(tok, -DBL_MAX, DBL_MAX, "", out, NULL) == FS_OK)
+        return 0;
+    char *end;
+    errno = 0;
+    double v = strtod(tok, &end);
+    if (errno != ERANGE || end == tok || *end != '\0' || !(fabs(v) < DBL_MIN))
+        return -1;
+    *out = v;
+    return 0;
+}
+
 /* Particle i from its line: the ncols blank-separated columns. */
 static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cprop, fs_xyz *x,
                      fs_error *e)
@@ -150,7 +206,7 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
     int c = 0;
     for (; tok && c < x->ncols; tok = strtok_r(NULL, " \t", &save), c++) {
         if (c >= cpos && c < cpos + 3) {
-            if (fs_parse_f64(tok, -DBL_MAX, DBL_MAX, "", &x->pos[3 * i + (c - cpos)], NULL))
+            if (coordinate(tok, &x->pos[3 * i + (c - cpos)]))
                 return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: %s "
                                "must be a finite number, got '%.40s'", name, ln, ln,
                                (unsigned long long)i + 1, (unsigned long long)x->n,
@@ -170,6 +226,27 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
     return FS_OK;
 }
 
+/* After the n-th row only blank lines may follow: anything else means a
+ * count that is wrong or a file of several frames, and reading a part of it
+ * without a word would load other particles than the file holds. */
+static fs_status trailing(FILE *f, const char *name, uint64_t n, char **line, size_t *cap,
+                          fs_error *e)
+{
+    int got;
+    for (uint64_t ln = n + 3;; ln++) {
+        fs_status st = get_line(f, name, ln, line, cap, &got, e);
+        if (st || !got)
+            return st;
+        if ((*line)[strspn(*line, " \t\r")] != '\0')
+            return fs_fail(e, FS_EINVAL,
+                           "%s:%llu: line %llu: more lines than the %llu particles "
+                           "the header announces (only blank lines may follow them; a file of "
+                           "several frames is not read: give one frame)",
+                           name, (unsigned long long)ln, (unsigned long long)ln,
+                           (unsigned long long)n);
+    }
+}
+
 static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
                       char **line, size_t *cap, fs_error *e)
 {
@@ -187,14 +264,17 @@ static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
         return fs_fail(e, FS_ENOMEM, "out of memory for %llu particles reading %s",
                        (unsigned long long)x->n, name);
     for (uint64_t i = 0; i < x->n; i++) {
-        if (get_line(f, line, cap) < 0)
+        int got;
+        if ((st = get_line(f, name, i + 3, line, cap, &got, e)))
+            return st;
+        if (!got)
             return fs_fail(e, FS_EINVAL, "%s:%llu: the file ends after %llu particle lines, "
                            "the header says %llu", name, (unsigned long long)i + 3,
                            (unsigned long long)i, (unsigned long long)x->n);
         if ((st = row(name, *line, i, cpos, cprop, x, e)))
             return st;
     }
-    return FS_OK;
+    return trailing(f, name, x->n, line, cap, e);
 }
 
 fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
@@ -204,7 +284,8 @@ fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
     char *line = NULL;
     size_t cap = 0;
     fs_status st = count_line(f, name, r->nmin, r->nmax, &x->n, &line, &cap, e);
-    if (!st && get_line(f, &line, &cap) < 0)
+    int got = 0;
+    if (!st && !(st = get_line(f, name, 2, &line, &cap, &got, e)) && !got)
         st = fs_fail(e, FS_EINVAL, "%s:2: missing comment line", name);
     if (!st && !(x->comment = strdup(line)))
         st = fs_fail(e, FS_ENOMEM, "out of memory reading %s", name);

@@ -3,8 +3,10 @@
  * any length, and the reader's refusals with file, line and reason. */
 #include "testutil.h"
 #include "internal.h"
+#include "sdd.h"
 #include "xyz.h"
 
+#include <float.h>
 #include <math.h>
 
 static char tmp[256];
@@ -227,7 +229,8 @@ static void long_lines(void **st)
     free(pad);
 }
 
-/* What the reader accepts: CRLF, blanks, tabs, pos anywhere, extra rows. */
+/* What the reader accepts: CRLF, blanks, tabs, pos anywhere, blank lines at
+ * the end. */
 static void accepted(void **st)
 {
     (void)st;
@@ -235,8 +238,8 @@ static void accepted(void **st)
     const fs_xyz_rules rules = {0, 10, frag};
     fs_xyz x;
     fs_error e;
-    assert_int_equal(read_text(" 2 \r\nc\r\nX 1 2 3\r\n\tX\t4 5  6 \r\nX junk\n", &rules, &x, &e),
-                     FS_OK);
+    assert_int_equal(
+        read_text(" 2 \r\nc\r\nX 1 2 3\r\n\tX\t4 5  6 \r\n\n \t\r\n\n", &rules, &x, &e), FS_OK);
     assert_true(x.n == 2 && x.pos[3] == 4 && x.pos[5] == 6 && x.prop == NULL);
     assert_string_equal(x.comment, "c");
     assert_true(!x.has_cell && !x.has_pbc);
@@ -257,15 +260,15 @@ static void accepted(void **st)
     assert_int_equal(fs_xyz_comment_value("xmodel=3", "model", v, sizeof v), 0);
     /* the count alone */
     char path[512];
-    put("c.xyz", "17\n", path, sizeof path);
+    put("c.xyz", "2\nc\nX 0 0 0\nX 1 1 1\n", path, sizeof path);
     FILE *f = fopen(path, "r");
     uint64_t n = 0;
     assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 20, &n, &e), FS_OK);
-    assert_int_equal(n, 17);
+    assert_int_equal(n, 2);
     rewind(f);
-    assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 10, &n, &e), FS_EINVAL);
+    assert_int_equal(fs_xyz_read_count(f, "c.xyz", 1, 1, &n, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "c.xyz:1: line 1 (the number of particles) must be an integer "
-                                  "in [1, 10], got '17'"));
+                                  "in [1, 1], got '2'"));
     fclose(f);
 }
 
@@ -283,9 +286,11 @@ static void refused(void **st)
         {"-1\nc\n", "t.xyz:1: line 1"},
         {"\n3\nc\n", "t.xyz:1: line 1"},
         {"101\nc\n", "[1, 100], got '101'"},
-        {"2\n", "t.xyz:2: missing comment line"},
-        {"3\nc\nX 0 0 0\nX 1 1 1\n", "t.xyz:5: the file ends after 2 particle lines, the "
-                                     "header says 3"},
+        {"2\n", "t.xyz:1: the header says 2 particles but the file has room for at most 0"},
+        {"1e3\nc\n", "t.xyz:1: line 1 (the number of particles) must be an integer in [1, 100], "
+                     "got '1e3'"},
+        {"3\nc\nX 0.5 0.5 0.5\nX 1 1 1\n", "t.xyz:5: the file ends after 2 particle lines, the "
+                                           "header says 3"},
         {"1\nc\nX 0.5 zz 0.5\n", "t.xyz:3: line 3, particle 1 of 1: y must be a finite number, "
                                  "got 'zz'"},
         {"2\nc\nX 1 1 1\nX 0.5 0.5 nan\n", "t.xyz:4: line 4, particle 2 of 2: z must be"},
@@ -294,7 +299,7 @@ static void refused(void **st)
         {"1\nc\nX 1.5abc 0 0\n", "got '1.5abc'"},
         {"1\nc\nX 1 2\n", "t.xyz:3: line 3, particle 1 of 1: expected 4 columns (species x y z), "
                           "found 3"},
-        {"1\nc\n\n", "expected 4 columns"},
+        {"1\nc\n        \n", "expected 4 columns"},
         {"1\nProperties=species:S:1:pos:R:3:radius:R:1\nX 1 2 3\n", "expected 5 columns"},
         {"1\nProperties=species:S:1:position:R:3\nX 1 2 3\n",
          "t.xyz:2: Properties has no pos:R:3 column"},
@@ -316,13 +321,207 @@ static void refused(void **st)
     }
 }
 
+/* The announced count is bounded by the bytes that follow it (a row takes at
+ * least 8, "S 0 0 0" and its break) before anything is allocated: 12 bytes
+ * announcing 866888888 particles asked for 20 GB. */
+static void count_bounded_by_length(void **st)
+{
+    (void)st;
+    const fs_xyz_rules rules = {1, 1000000000, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(read_text("866888888\nc\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:1: the header says 866888888 particles but the file "
+                                  "has room for at most 0"));
+    /* the tightest file that holds 2 rows, and one byte short of 3 */
+    assert_int_equal(read_text("2\n\nS 0 0 0\nS 0 0 0", &rules, &x, &e), FS_OK);
+    assert_int_equal(x.n, 2);
+    fs_xyz_free(&x);
+    assert_int_equal(read_text("3\n\nS 0 0 0\nS 0 0 0\nS 0 0", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "the header says 3 particles but the file has room for at "
+                                  "most 2"));
+    /* the count alone (the off-lattice models size their state by it) */
+    char path[512];
+    put("big.xyz", "866888888\nc\n", path, sizeof path);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    uint64_t n = 0;
+    assert_int_equal(fs_xyz_read_count(f, "big.xyz", 1, 1000000000, &n, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "big.xyz:1: the header says 866888888 particles"));
+    fclose(f);
+    /* and as a model's --init, at once */
+    fs_status s;
+    void *m = model_create("offlattice3d", path, &e, &s);
+    assert_null(m);
+    assert_int_equal(s, FS_EINVAL);
+    assert_non_null(strstr(e.msg, "room for at most 0"));
+    m = model_create("lattice2d", path, &e, &s);
+    assert_null(m);
+    assert_int_equal(s, FS_EINVAL);
+    assert_non_null(strstr(e.msg, "room for at most 0"));
+}
+
+/* A stream without a length (a pipe) has nothing to bound the count by. */
+static void stream_without_length(void **st)
+{
+    (void)st;
+    int fd[2];
+    assert_int_equal(pipe(fd), 0);
+    const char text[] = "1\nc\nX 0 0 0\n";
+    assert_int_equal(write(fd[1], text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+    close(fd[1]);
+    FILE *f = fdopen(fd[0], "r");
+    assert_non_null(f);
+    const fs_xyz_rules rules = {1, 10, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(fs_xyz_read(f, "pipe", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "pipe: not a regular file"));
+    fclose(f);
+}
+
+/* A line after the n-th row other than a blank one is refused: it was
+ * ignored, so a file with a wrong count (or several frames) was read in part
+ * without a word. */
+static void lines_after_the_last_row(void **st)
+{
+    (void)st;
+    const fs_xyz_rules rules = {1, 100, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(read_text("2\nc\nX 1 2 3\nX 4 5 6\nX 7 8 9\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:5: line 5: more lines than the 2 particles the header "
+                                  "announces"));
+    assert_int_equal(read_text("1\nc\nX 1 2 3\n\n  \njunk", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:6: line 6: more lines than the 1 particles"));
+    /* a second frame */
+    assert_int_equal(read_text("1\nc\nX 1 2 3\n1\nc\nX 1 2 4\n", &rules, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "t.xyz:4: line 4: more lines"));
+    assert_non_null(strstr(e.msg, "several frames"));
+}
+
+/* Every XYZ reader opens its file as a regular file: fopen on a FIFO waited
+ * for a writer forever, and a device was read as a file.  (An alarm turns a
+ * reader that blocks into a failure instead of a hung test.) */
+static void readers_refuse_what_is_not_a_file(void **st)
+{
+    (void)st;
+    char fifo[512];
+    snprintf(fifo, sizeof fifo, "%s/fifo.xyz", tmp);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    const char *const paths[] = {fifo, "/dev/null", tmp};
+    alarm(30);
+    for (size_t i = 0; i < sizeof paths / sizeof paths[0]; i++) {
+        const char *models[] = {"lattice3d", "lattice2d", "offlattice3d", "offlattice2d"};
+        for (size_t k = 0; k < 4; k++) {
+            fs_error e;
+            fs_status s;
+            void *m = model_create(models[k], paths[i], &e, &s);
+            assert_null(m);
+            assert_int_equal(s, FS_EINVAL);
+            if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+                fail_msg("%s --init %s: %s", models[k], paths[i], e.msg);
+        }
+        fs_sdd_cluster c;
+        fs_error e;
+        assert_int_equal(fs_sdd_cluster_parse(paths[i], &c, &e), FS_EINVAL);
+        if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+            fail_msg("3D --shape %s: %s", paths[i], e.msg);
+        assert_int_equal(fs_sdd2_cluster_parse(paths[i], &c, &e), FS_EINVAL);
+        if (!strstr(e.msg, i < 2 ? "not a regular file" : "it is a directory"))
+            fail_msg("2D --shape %s: %s", paths[i], e.msg);
+    }
+    alarm(0);
+}
+
+/* A NUL byte ended a line for the parsers, so "X 1 2 3\0junk" was read as a
+ * clean row; and a read error was taken for the end of the file. */
+static void binary_and_unreadable(void **st)
+{
+    (void)st;
+    static const struct {
+        const char *text;
+        size_t len;
+        const char *say;
+    } cases[] = {
+        {"1\0x\nc\nX 1 2 3\n", 14, "t.xyz:1: line 1 holds a NUL byte"},
+        {"1\nc\0x\nX 1 2 3\n", 14, "t.xyz:2: line 2 holds a NUL byte"},
+        {"1\nc\nX 1 2 3\0junk\n", 17, "t.xyz:3: line 3 holds a NUL byte"},
+        {"1\nc\nX 1 2 3\n\0\n", 14, "t.xyz:4: line 4 holds a NUL byte"},
+    };
+    const fs_xyz_rules rules = {1, 100, NULL};
+    char path[512];
+    snprintf(path, sizeof path, "%s/t.xyz", tmp);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        FILE *f = fopen(path, "wb");
+        assert_non_null(f);
+        assert_int_equal(fwrite(cases[i].text, 1, cases[i].len, f), cases[i].len);
+        assert_int_equal(fclose(f), 0);
+        assert_non_null(f = fopen(path, "rb"));
+        fs_xyz x;
+        fs_error e;
+        fs_status s = fs_xyz_read(f, "t.xyz", &rules, &x, &e);
+        fclose(f);
+        if (s != FS_EINVAL || !strstr(e.msg, cases[i].say))
+            fail_msg("case %zu: status %d, '%s' does not say '%s'", i, (int)s, s ? e.msg : "",
+                     cases[i].say);
+    }
+    /* a stream that cannot be read (open for appending) */
+    FILE *f = fopen(path, "a");
+    assert_non_null(f);
+    fs_xyz x;
+    fs_error e;
+    assert_int_equal(fs_xyz_read(f, "t.xyz", &rules, &x, &e), FS_EIO);
+    assert_non_null(strstr(e.msg, "cannot read t.xyz at line 1"));
+    fclose(f);
+}
+
+/* Every double the writer writes is read back: a subnormal coordinate (below
+ * DBL_MIN, which strtod reports as an underflow) was refused, so fragsed could
+ * write a packing.xyz it would not read.  (Found by reasoning about the
+ * fuzz_xyz round trip; the input is in fuzz/crashes/xyz/.) */
+static void subnormal_round_trip(void **st)
+{
+    (void)st;
+    const double pos[6] = {0x1p-1070, -4.9406564584124654e-324, DBL_MIN / 3, 0.5, 1, 2};
+    char path[512];
+    snprintf(path, sizeof path, "%s/sub.xyz", tmp);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    const fs_xyz_header h = {2, 3, {8, 8, 8}, 0, NULL};
+    assert_int_equal(fs_xyz_write(f, &h, pos), FS_OK);
+    assert_int_equal(fclose(f), 0);
+    const fs_xyz_rules rules = {2, 2, NULL};
+    fs_xyz x;
+    fs_error e;
+    assert_non_null(f = fopen(path, "r"));
+    if (fs_xyz_read(f, "sub.xyz", &rules, &x, &e))
+        fail_msg("%s", e.msg);
+    fclose(f);
+    assert_memory_equal(x.pos, pos, sizeof pos);
+    fs_xyz_free(&x);
+    /* an overflow is still refused */
+    const fs_xyz_rules one = {1, 1, NULL};
+    assert_int_equal(read_text("1\nc\nX 1e-400 1e400 0\n", &one, &x, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "y must be a finite number, got '1e400'"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(lattice_round_trip), cmocka_unit_test(offlattice_round_trip),
-        cmocka_unit_test(numbers_as_printf),  cmocka_unit_test(header_bytes),
-        cmocka_unit_test(long_lines),         cmocka_unit_test(accepted),
+        cmocka_unit_test(lattice_round_trip),
+        cmocka_unit_test(offlattice_round_trip),
+        cmocka_unit_test(numbers_as_printf),
+        cmocka_unit_test(header_bytes),
+        cmocka_unit_test(long_lines),
+        cmocka_unit_test(accepted),
         cmocka_unit_test(refused),
+        cmocka_unit_test(count_bounded_by_length),
+        cmocka_unit_test(stream_without_length),
+        cmocka_unit_test(lines_after_the_last_row),
+        cmocka_unit_test(readers_refuse_what_is_not_a_file),
+        cmocka_unit_test(binary_and_unreadable),
+        cmocka_unit_test(subnormal_round_trip),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
