@@ -44,8 +44,8 @@ int main(int argc, char **argv)
         }
     }
     double h = 2.0 * (double)fs_lat_sum_heights(&pk) / n + 1;
-    printf("dim %d L %d ell %d N %u threads %d: h %.1f, %u fragments\n", dim, L, ell, n,
-           threads, h, fr.nfrag);
+    printf("dim %d L %d ell %d N %u threads %d: h %.1f, %u fragments\n", dim, L, ell, n, threads, h,
+           fr.nfrag);
     printf("  fragment+bonds %.2f ms (%.1f ns/particle)\n", 1e3 * tf, 1e9 * tf / n);
     printf("  land           %.2f ms (%.1f ns/particle)\n", 1e3 * ts, 1e9 * ts / n);
     printf("  rebuild        %.2f ms (%.1f ns/particle)\n", 1e3 * tb, 1e9 * tb / n);

@@ -20,11 +20,11 @@ extern "C" {
 /* Status codes.  FS_EINVAL (bad input) maps to exit status 2 in the command. */
 typedef enum fs_status {
     FS_OK = 0,
-    FS_EINVAL = 2,     /* bad parameter, file or checkpoint: nothing was run */
-    FS_EIO = 3,        /* the operating system refused a read or write */
-    FS_ECHECK = 4,     /* --check found a violated invariant */
-    FS_ENOMEM = 5,     /* out of memory */
-    FS_EINTERRUPT = 6  /* stopped on request (signal); a checkpoint was written */
+    FS_EINVAL = 2,    /* bad parameter, file or checkpoint: nothing was run */
+    FS_EIO = 3,       /* the operating system refused a read or write */
+    FS_ECHECK = 4,    /* --check found a violated invariant */
+    FS_ENOMEM = 5,    /* out of memory */
+    FS_EINTERRUPT = 6 /* stopped on request (signal); a checkpoint was written */
 } fs_status;
 
 typedef struct fs_error {
@@ -42,27 +42,27 @@ fs_status fs_fail(fs_error *e, fs_status code, const char *fmt, ...)
 
 /* Every parameter of a run.  Keys, defaults and ranges: fs_params_help(). */
 typedef struct fs_params {
-    char model[FS_NAME_MAX];   /* lattice3d, lattice2d, ... */
-    int64_t L;                 /* horizontal period, a multiple of ell */
-    int64_t ell;               /* fragmentation length */
-    int64_t N;                 /* number of particles (taken from the file for --init PATH) */
-    int64_t cycles;            /* number of cycles T */
+    char model[FS_NAME_MAX]; /* lattice3d, lattice2d, ... */
+    int64_t L;               /* horizontal period, a multiple of ell */
+    int64_t ell;             /* fragmentation length */
+    int64_t N;               /* number of particles (taken from the file for --init PATH) */
+    int64_t cycles;          /* number of cycles T */
     uint64_t seed;
-    char init[FS_PATH_MAX];    /* dense, needle or a path */
-    char out[FS_PATH_MAX];     /* run directory */
-    int64_t threads;           /* 0: all cores */
-    int64_t save_initial;      /* 1: write packing-0.xyz */
-    int64_t check;             /* 1: verify invariants after every cycle */
-    int64_t checkpoint_every;  /* cycles between checkpoints */
-    int64_t steady_from;       /* first cycle of the steady state; -1: T/2 */
-    int64_t knife_shift;       /* 1: shift the knife mesh randomly every cycle */
-    double eps_c;              /* off-lattice contact tolerance */
-    double dphi;               /* off-lattice frustrated-step angle */
-    int64_t dust_free;         /* 1: the dust-free variant (docs/model.md §9) */
-    int64_t dust_threshold;    /* m*; 0: automatic */
-    int64_t dust_warmup;       /* automatic m*: normal cycles first; -1: T/4 */
+    char init[FS_PATH_MAX];      /* dense, needle or a path */
+    char out[FS_PATH_MAX];       /* run directory */
+    int64_t threads;             /* 0: all cores */
+    int64_t save_initial;        /* 1: write packing-0.xyz */
+    int64_t check;               /* 1: verify invariants after every cycle */
+    int64_t checkpoint_every;    /* cycles between checkpoints */
+    int64_t steady_from;         /* first cycle of the steady state; -1: T/2 */
+    int64_t knife_shift;         /* 1: shift the knife mesh randomly every cycle */
+    double eps_c;                /* off-lattice contact tolerance */
+    double dphi;                 /* off-lattice frustrated-step angle */
+    int64_t dust_free;           /* 1: the dust-free variant (docs/model.md §9) */
+    int64_t dust_threshold;      /* m*; 0: automatic */
+    int64_t dust_warmup;         /* automatic m*: normal cycles first; -1: T/4 */
     char dust_from[FS_PATH_MAX]; /* automatic m* from this run directory, or "none" */
-    unsigned set_mask;         /* which keys were given explicitly (bit per key) */
+    unsigned set_mask;           /* which keys were given explicitly (bit per key) */
 } fs_params;
 
 void fs_params_default(fs_params *p);
@@ -87,13 +87,13 @@ int64_t fs_params_dust_warmup(const fs_params *p);
  * params, analysis, render, hopper) takes from the model table and from
  * nowhere else. */
 typedef struct fs_model_info {
-    const char *name;          /* lattice3d, lattice2d, offlattice3d, offlattice2d */
-    int dim;                   /* 3, or 2 (the x-z plane) */
-    int lattice;               /* 1: particles on the sites of the cubic or square lattice */
-    double particle_volume;    /* v of docs/model.md §10: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
-    const char *rotation;      /* how a fragment is rotated before it settles */
-    const char *settle;        /* how it settles */
-    const char *contact;       /* what a bond is; "{eps-c}" stands for the run's contact
+    const char *name;       /* lattice3d, lattice2d, offlattice3d, offlattice2d */
+    int dim;                /* 3, or 2 (the x-z plane) */
+    int lattice;            /* 1: particles on the sites of the cubic or square lattice */
+    double particle_volume; /* v of docs/model.md §10: 1 (a site), pi/6 (a sphere), pi/4 (a disk) */
+    const char *rotation;   /* how a fragment is rotated before it settles */
+    const char *settle;     /* how it settles */
+    const char *contact;    /* what a bond is; "{eps-c}" stands for the run's contact
                                 * tolerance, which fs_model_contact_rule fills in */
 } fs_model_info;
 
@@ -120,7 +120,7 @@ typedef struct fs_row {
     double coordination;
     int64_t dust_removed;      /* dust-free: dust particles removed from this cut */
     int64_t chunks_duplicated; /* dust-free: chunks duplicated */
-    double seconds;   /* wall time of the cycle that produced this packing */
+    double seconds;            /* wall time of the cycle that produced this packing */
 } fs_row;
 
 typedef struct fs_run fs_run;
@@ -131,14 +131,13 @@ fs_status fs_run_create(const fs_params *p, fs_run **out, fs_error *e);
 /* What may be changed when a run is continued: only keys that do not
  * determine the results (the rest comes from the checkpoint). */
 typedef struct fs_resume_opts {
-    int64_t threads;   /* 1 .. 1024: worker threads; 0: the checkpoint's setting */
-    int64_t check;     /* 0 or 1: --check off or on from now; -1: the checkpoint's setting */
+    int64_t threads; /* 1 .. 1024: worker threads; 0: the checkpoint's setting */
+    int64_t check;   /* 0 or 1: --check off or on from now; -1: the checkpoint's setting */
 } fs_resume_opts;
-void fs_resume_opts_default(fs_resume_opts *o);   /* threads 0, check -1: change nothing */
+void fs_resume_opts_default(fs_resume_opts *o); /* threads 0, check -1: change nothing */
 /* Continue the run in directory dir from its last checkpoint, with the
  * overrides o (NULL: none); FS_EINVAL for an override out of its range. */
-fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
-                             fs_error *e);
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out, fs_error *e);
 /* fs_run_resume_with with only threads overridden (when threads > 0). */
 fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error *e);
 /* Do one cycle (fragment, sediment, observe; checkpoint when due). */
@@ -152,25 +151,25 @@ fs_status fs_run_checkpoint(fs_run *r, fs_error *e);
 void fs_run_destroy(fs_run *r);
 
 const fs_params *fs_run_params(const fs_run *r);
-int64_t fs_run_cycle(const fs_run *r);          /* cycles done so far */
+int64_t fs_run_cycle(const fs_run *r); /* cycles done so far */
 int fs_run_is_lattice(const fs_run *r);
 const fs_row *fs_run_rows(const fs_run *r, int64_t *nrows);
 
 /* Summary over the steady state (rows t >= steady_from). */
 typedef struct fs_summary {
-    int64_t rows;              /* rows in the steady state */
-    double h_mean, h_sd;       /* mean and standard deviation of h over those rows */
+    int64_t rows;        /* rows in the steady state */
+    double h_mean, h_sd; /* mean and standard deviation of h over those rows */
     double phi_mean, phi_sd;
-    double fragments_mean;     /* fragments per cycle */
+    double fragments_mean; /* fragments per cycle */
     double coordination_mean;
-    double seconds;            /* wall time of all cycles of this run */
-    int64_t remedies;          /* settling remedies (off-lattice models) */
-    int64_t redrops;           /* of which re-drops of a fragment that stalled, crawled
+    double seconds;   /* wall time of all cycles of this run */
+    int64_t remedies; /* settling remedies (off-lattice models) */
+    int64_t redrops;  /* of which re-drops of a fragment that stalled, crawled
                                 * or made no progress (docs/model.md §7.6) */
-    int64_t freezes;           /* of which fragments frozen after their re-drops were
+    int64_t freezes;  /* of which fragments frozen after their re-drops were
                                 * used up: the only way a fragment ends not at rest */
-    uint32_t mstar;            /* dust-free: the threshold used (0: none yet) */
-    int64_t dust_removed, chunks_duplicated;  /* dust-free: totals over the rows */
+    uint32_t mstar;   /* dust-free: the threshold used (0: none yet) */
+    int64_t dust_removed, chunks_duplicated; /* dust-free: totals over the rows */
 } fs_summary;
 void fs_run_summary(const fs_run *r, fs_summary *s);
 

@@ -25,10 +25,7 @@
 
 static const char magic[8] = {'F', 'R', 'A', 'G', 'S', 'E', 'D', 0};
 
-static fs_status put_u64(fs_buf *b, uint64_t v)
-{
-    return fs_buf_put(b, &v, sizeof v);
-}
+static fs_status put_u64(fs_buf *b, uint64_t v) { return fs_buf_put(b, &v, sizeof v); }
 
 fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
 {
@@ -46,8 +43,14 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     st |= put_u64(&b, r->nrows);
     for (size_t i = 0; i < r->nrows && !st; i++) {
         const fs_row *w = &r->rows[i];
-        double v[9] = {(double)w->t, w->h, w->phi, (double)w->fragments, w->mean_mass,
-                       w->coordination, (double)w->dust_removed, (double)w->chunks_duplicated,
+        double v[9] = {(double)w->t,
+                       w->h,
+                       w->phi,
+                       (double)w->fragments,
+                       w->mean_mass,
+                       w->coordination,
+                       (double)w->dust_removed,
+                       (double)w->chunks_duplicated,
                        w->seconds};
         st |= fs_buf_put(&b, v, sizeof v);
     }

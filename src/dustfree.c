@@ -19,8 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
-                      fs_error *e)
+fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
 {
     const uint32_t nfrag = in->nfrag, *start = in->start, *member = in->member;
     const uint32_t n = start[nfrag];
@@ -36,7 +35,8 @@ fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_o
             dust_mass += m;
         }
     }
-    uint32_t *chunk = malloc((nchunk + 1) * sizeof *chunk), *dust = malloc((ndust + 1) * sizeof *dust);
+    uint32_t *chunk = malloc((nchunk + 1) * sizeof *chunk),
+             *dust = malloc((ndust + 1) * sizeof *dust);
     /* every fragment has a member and the mass is kept: at most n fragments */
     fs_error sub;
     if (!chunk || !dust || fs_frags_reserve(&o->fr, n, 0, &sub)) {
@@ -58,11 +58,11 @@ fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_o
         dust[j] = t;
     }
     uint32_t nf = 0, w = 0;
-#define EMIT(f, len)                                                                         \
-    do {                                                                                     \
-        ostart[nf++] = w;                                                                    \
-        memcpy(omember + w, member + start[f], (size_t)(len) * sizeof *member);              \
-        w += (len);                                                                          \
+#define EMIT(f, len)                                                                               \
+    do {                                                                                           \
+        ostart[nf++] = w;                                                                          \
+        memcpy(omember + w, member + start[f], (size_t)(len) * sizeof *member);                    \
+        w += (len);                                                                                \
     } while (0)
     for (uint32_t c = 0; c < nchunk; c++)
         EMIT(chunk[c], start[chunk[c] + 1] - start[chunk[c]]);
@@ -153,7 +153,8 @@ uint32_t fs_dust_threshold(const uint64_t *hist, size_t nhist)
     /* Width of a bin in integer masses. */
     for (int b = 0; b < nb; b++) {
         long first = (long)lo[b] + ((double)(long)lo[b] < lo[b] ? 1 : 0);
-        long last = b + 1 < MAXB ? (long)lo[b + 1] - ((double)(long)lo[b + 1] == lo[b + 1] ? 1 : 0) : first;
+        long last = b + 1 < MAXB ? (long)lo[b + 1] - ((double)(long)lo[b + 1] == lo[b + 1] ? 1 : 0)
+                                 : first;
         long width = last >= first ? last - first + 1 : 0;
         dens[b] = width > 0 ? dens[b] / (double)width : 0;
     }

@@ -67,8 +67,7 @@ int fs_fault_fails(const char *name, int64_t k)
     return action && !strcmp(action, "enospc");
 }
 
-void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data,
-                         size_t n)
+void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data, size_t n)
 {
     const char *action = armed(name, k);
     if (!action)

@@ -37,7 +37,6 @@ int fs_fault_fails(const char *name, int64_t k);
 /* At a point inside an atomic write of data[n] to path: when armed, leave the
  * first half of it in path.tmp (the temporary file, as a crash mid-write
  * would), then act. */
-void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data,
-                         size_t n);
+void fs_fault_torn_write(const char *name, int64_t k, const char *path, const void *data, size_t n);
 
 #endif

@@ -28,8 +28,7 @@ void fs_frags_free(fs_frags *fr)
 
 fs_status fs_frags_reserve(fs_frags *fr, uint32_t n, int nscratch, fs_error *e)
 {
-    if (fr->cap >= n && fr->start && (nscratch < 1 || fr->sizebuf) &&
-        (nscratch < 2 || fr->local))
+    if (fr->cap >= n && fr->start && (nscratch < 1 || fr->sizebuf) && (nscratch < 2 || fr->local))
         return FS_OK;
     fs_frags_free(fr);
     size_t m = n ? n : 1;
@@ -50,20 +49,20 @@ fs_status fs_frags_reserve(fs_frags *fr, uint32_t n, int nscratch, fs_error *e)
 
 /* Per-thread scratch for one box. */
 struct box_scratch {
-    int32_t *grid;     /* (ell+2) x (elly+2) x (ell+2) cells: local particle index or -1;
+    int32_t *grid; /* (ell+2) x (elly+2) x (ell+2) cells: local particle index or -1;
                           the border stays -1, so neighbour lookups need no bounds checks */
-    uint32_t *loc;     /* packed local site of each particle in the box */
-    int32_t *site;     /* its cell in grid */
+    uint32_t *loc; /* packed local site of each particle in the box */
+    int32_t *site; /* its cell in grid */
     int32_t *stack;
-    uint32_t *col_p, *col_end;  /* non-empty columns of the box column */
+    uint32_t *col_p, *col_end; /* non-empty columns of the box column */
     uint32_t *col_ij;
-    uint32_t *slab;             /* particles per height slab of the box column */
-    uint32_t *hslab;            /* the same for its halo */
+    uint32_t *slab;  /* particles per height slab of the box column */
+    uint32_t *hslab; /* the same for its halo */
     uint32_t slabcap;
-    uint32_t *halo;             /* packed sites of the halo: the columns just past the
+    uint32_t *halo; /* packed sites of the halo: the columns just past the
                                    +x and +y faces, for the bonds that cross them */
     uint32_t halocap;
-    uint32_t *up;               /* per column of the box column: 2 + the slab whose top
+    uint32_t *up; /* per column of the box column: 2 + the slab whose top
                                    layer is occupied there (bonds across slab faces) */
 };
 
@@ -72,8 +71,8 @@ struct job {
     int32_t ell, elly, nbx;
     int32_t shift[3];
     const uint32_t *bcoff;
-    uint32_t *nf;          /* fragments per box column */
-    int64_t *bonds;        /* bonds found per box column (each counted once) */
+    uint32_t *nf;   /* fragments per box column */
+    int64_t *bonds; /* bonds found per box column (each counted once) */
     fs_frags *fr;
 };
 
@@ -130,12 +129,12 @@ static uint32_t box_components(struct box_scratch *s, uint32_t k, int32_t ell, i
     const int32_t *restrict site = s->site;
     const uint32_t *restrict loc = s->loc;
     uint32_t nfrag = 0, w = 0;
-#define FS_PROBE(o)                                                                          \
-    do {                                                                                     \
-        int32_t u_ = grid[c + (o)];                                                          \
-        grid[c + (o)] = -1;                                                                  \
-        stack[top] = u_;                                                                     \
-        top += u_ >= 0;                                                                      \
+#define FS_PROBE(o)                                                                                \
+    do {                                                                                           \
+        int32_t u_ = grid[c + (o)];                                                                \
+        grid[c + (o)] = -1;                                                                        \
+        stack[top] = u_;                                                                           \
+        top += u_ >= 0;                                                                            \
     } while (0)
     for (uint32_t q = 0; q < k; q++) {
         if (grid[site[q]] < 0)
@@ -448,8 +447,7 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
     for (int32_t x = 0; x < L; x++)
         bxof[x] = ((x - shift[0] % ell + L) % L) / ell;
     for (int32_t y = 0, c = 0; y < pk->ny; y++) {
-        const int32_t rowbase =
-            pk->dim == 3 ? nbx * (((y - shift[1] % ell + L) % L) / ell) + 1 : 1;
+        const int32_t rowbase = pk->dim == 3 ? nbx * (((y - shift[1] % ell + L) % L) / ell) + 1 : 1;
         for (int32_t x = 0; x < L; x++, c++)
             bcoff[bxof[x] + rowbase] += pk->colstart[c + 1] - pk->colstart[c];
     }
@@ -457,8 +455,8 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
     for (int32_t b = 0; b < nbc; b++)
         bcoff[b + 1] += bcoff[b];
 
-    struct job jb = {pk, ell, elly, nbx, {shift[0] % ell, shift[1] % ell, shift[2] % ell},
-                     bcoff, nf, bonds, fr};
+    struct job jb = {pk,    ell, elly,  nbx, {shift[0] % ell, shift[1] % ell, shift[2] % ell},
+                     bcoff, nf,  bonds, fr};
     int failed = 0;
     (void)threads;
 #ifdef FS_HAVE_OPENMP

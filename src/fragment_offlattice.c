@@ -56,14 +56,14 @@ static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by,
 
 
 struct oscratch {
-    uint32_t *idx;     /* particles of the box column, by slab */
-    uint32_t *slab;    /* counts per slab */
-    uint32_t *cell;    /* cell start offsets (ncell + 1) */
-    uint32_t *incell;  /* box-local particle numbers sorted by cell */
-    uint32_t *cellof;  /* cell of each box-local particle */
+    uint32_t *idx;    /* particles of the box column, by slab */
+    uint32_t *slab;   /* counts per slab */
+    uint32_t *cell;   /* cell start offsets (ncell + 1) */
+    uint32_t *incell; /* box-local particle numbers sorted by cell */
+    uint32_t *cellof; /* cell of each box-local particle */
     uint32_t *parent;
-    uint32_t *label;   /* fragment number of each root */
-    double *u;         /* local positions, 3 per box-local particle */
+    uint32_t *label; /* fragment number of each root */
+    double *u;       /* local positions, 3 per box-local particle */
     size_t cap, slabcap;
 };
 
@@ -71,8 +71,7 @@ static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
 {
     if (n > s->cap) {
         size_t c = 2 * n;
-        free(s->idx), free(s->incell), free(s->cellof), free(s->parent), free(s->label),
-            free(s->u);
+        free(s->idx), free(s->incell), free(s->cellof), free(s->parent), free(s->label), free(s->u);
         s->idx = malloc(c * sizeof *s->idx);
         s->incell = malloc(c * sizeof *s->incell);
         s->cellof = malloc(c * sizeof *s->cellof);
@@ -101,24 +100,24 @@ static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
 
 static void ofree(struct oscratch *s)
 {
-    free(s->idx), free(s->slab), free(s->cell), free(s->incell), free(s->cellof),
-        free(s->parent), free(s->label), free(s->u);
+    free(s->idx), free(s->slab), free(s->cell), free(s->incell), free(s->cellof), free(s->parent),
+        free(s->label), free(s->u);
 }
 
 struct ojob {
     struct place pl;
     double eps_c;
-    int32_t nc, ncy;       /* cells per box side (ncy = 1 in 2D) */
-    const uint32_t *bcoff; /* particle offsets of the box columns */
-    const uint32_t *bysort;/* particle indices sorted by box column */
-    const int32_t *slabof; /* height slab of every particle (located once) */
+    int32_t nc, ncy;        /* cells per box side (ncy = 1 in 2D) */
+    const uint32_t *bcoff;  /* particle offsets of the box columns */
+    const uint32_t *bysort; /* particle indices sorted by box column */
+    const int32_t *slabof;  /* height slab of every particle (located once) */
     uint32_t *nf;
     fs_frags *fr;
 };
 
 /* The components of the k particles s->incell... of one box. */
-static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts,
-                     uint32_t k, uint32_t *member, uint32_t *sizes)
+static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts, uint32_t k,
+                     uint32_t *member, uint32_t *sizes)
 {
     const int32_t nc = jb->nc, ncy = jb->ncy;
     const double side = jb->pl.ell / nc, sidey = jb->pl.pk->dim == 3 ? jb->pl.ell / ncy : 1;

@@ -14,13 +14,12 @@
 #ifdef FS_ASSERTIONS
 #include <stdio.h>
 #include <stdlib.h>
-#define FS_ASSERT(cond)                                                            \
-    do {                                                                           \
-        if (!(cond)) {                                                             \
-            fprintf(stderr, "%s:%d: invariant violated: %s\n", __FILE__, __LINE__, \
-                    #cond);                                                        \
-            abort();                                                               \
-        }                                                                          \
+#define FS_ASSERT(cond)                                                                            \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: invariant violated: %s\n", __FILE__, __LINE__, #cond);         \
+            abort();                                                                               \
+        }                                                                                          \
     } while (0)
 #else
 #define FS_ASSERT(cond) ((void)sizeof(!(cond)))

@@ -18,7 +18,7 @@ typedef struct fs_buf {
     size_t len, cap;
 } fs_buf;
 fs_status fs_buf_put(fs_buf *b, const void *p, size_t n);
-fs_status fs_buf_reserve(fs_buf *b, size_t total);   /* capacity for total bytes */
+fs_status fs_buf_reserve(fs_buf *b, size_t total); /* capacity for total bytes */
 void fs_buf_free(fs_buf *b);
 
 /* A reader over a byte range that fails cleanly at its end. */
@@ -26,7 +26,7 @@ typedef struct fs_cursor {
     const uint8_t *p;
     size_t left;
 } fs_cursor;
-int fs_cursor_get(fs_cursor *c, void *out, size_t n);   /* 0 ok, -1 past the end */
+int fs_cursor_get(fs_cursor *c, void *out, size_t n); /* 0 ok, -1 past the end */
 
 /* Open a regular file for reading; a FIFO, socket, device or directory is
  * refused at once (never waited on or read forever).  NULL: e says why. */
@@ -63,7 +63,7 @@ fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e);
 void fs_hms(char *buf, size_t n, double s);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
 fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
-double fs_now(void);                 /* monotonic seconds */
+double fs_now(void); /* monotonic seconds */
 /* Worker threads for --threads requested (0: one per core), at most
  * FS_THREADS_PER_CORE per core; 1 without OpenMP. */
 #define FS_THREADS_PER_CORE 4
@@ -93,12 +93,12 @@ const int *fs_rot_lattice(int dim, int k);
  * sorted by fs_lat_sort_columns for output and checks).  Particles are
  * indistinguishable, so this is the whole state. */
 typedef struct fs_lat {
-    int dim;             /* 2 or 3 */
-    int32_t L, ny;       /* columns: L x ny (ny = L in 3D, 1 in 2D) */
+    int dim;       /* 2 or 3 */
+    int32_t L, ny; /* columns: L x ny (ny = L in 3D, 1 in 2D) */
     uint32_t ncol;
     uint32_t n;
-    uint32_t *colstart;  /* ncol + 1 offsets into z */
-    int32_t *z;          /* n heights, strictly increasing within a column */
+    uint32_t *colstart; /* ncol + 1 offsets into z */
+    int32_t *z;         /* n heights, strictly increasing within a column */
 } fs_lat;
 
 /* Largest height accepted from a file or checkpoint: no packing the model
@@ -117,8 +117,8 @@ fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, cons
 void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z);
 /* Sort the heights within every column (canonical form). */
 void fs_lat_sort_columns(fs_lat *pk, int threads);
-void fs_lat_dense(fs_lat *pk);       /* fill the bottom layers row by row */
-void fs_lat_needle(fs_lat *pk);      /* all particles in column (0,0) */
+void fs_lat_dense(fs_lat *pk);  /* fill the bottom layers row by row */
+void fs_lat_needle(fs_lat *pk); /* all particles in column (0,0) */
 
 /* Observables of a packing with sorted columns: sum of heights and number of
  * bonds (nearest-neighbour pairs, periodic in x and y), by merging neighbour
@@ -139,8 +139,8 @@ typedef struct fs_frags {
     uint32_t nfrag, cap; /* cap: the particles the arrays have room for */
     uint32_t *start;     /* nfrag + 1 */
     uint32_t *member;
-    uint32_t *sizebuf;   /* engine scratch, one per particle: fragment sizes */
-    uint32_t *local;     /* engine scratch, one per particle (off-lattice: by box column) */
+    uint32_t *sizebuf; /* engine scratch, one per particle: fragment sizes */
+    uint32_t *local;   /* engine scratch, one per particle (off-lattice: by box column) */
 } fs_frags;
 /* Room for n particles: start and member, and the first nscratch (0, 1 or 2)
  * of the scratch arrays sizebuf and local.  Keeps what is big enough. */
@@ -211,13 +211,12 @@ void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t 
 /* -------------------------------------------------------- dust-free variant */
 
 typedef struct fs_dust_out {
-    fs_frags fr;                /* the fragments to sediment (no scratch arrays) */
-    uint64_t removed;           /* dust particles removed */
-    uint64_t duplicated;        /* chunks duplicated */
+    fs_frags fr;         /* the fragments to sediment (no scratch arrays) */
+    uint64_t removed;    /* dust particles removed */
+    uint64_t duplicated; /* chunks duplicated */
 } fs_dust_out;
 /* Apply docs/model.md §9 with threshold mstar to a fragment list (dustfree.c). */
-fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
-                      fs_error *e);
+fs_status fs_dustfree(const fs_frags *in, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
 void fs_dust_out_free(fs_dust_out *o);
 /* fs_dustfree, with the result copied back over the list (it fits: at most
  * one fragment per particle, n members): what the models call. */
@@ -234,12 +233,12 @@ uint32_t fs_dust_threshold(const uint64_t *hist, size_t nhist);
 /* What one fragmentation tells the run. */
 typedef struct fs_cut {
     uint32_t nfrag;
-    const uint32_t *start;   /* nfrag + 1 offsets: masses are differences */
-    double h;                /* filling height of the packing that was cut */
-    double coordination;     /* mean bonds per particle of it */
-    int64_t remedies;        /* settling remedies so far in the run (off-lattice) */
-    int64_t redrops;         /* of which re-drops (docs/model.md §7.6) */
-    int64_t freezes;         /* of which fragments frozen, not at rest (ideally 0) */
+    const uint32_t *start; /* nfrag + 1 offsets: masses are differences */
+    double h;              /* filling height of the packing that was cut */
+    double coordination;   /* mean bonds per particle of it */
+    int64_t remedies;      /* settling remedies so far in the run (off-lattice) */
+    int64_t redrops;       /* of which re-drops (docs/model.md §7.6) */
+    int64_t freezes;       /* of which fragments frozen, not at rest (ideally 0) */
 } fs_cut;
 
 /* A model is an entry in this table; a new model is a new entry.  Its facts
@@ -258,8 +257,7 @@ typedef struct fs_model_ops {
     fs_status (*sediment)(void *state, int64_t t, fs_error *e);
     /* Replace the fragments of the last cut by their dust-free set (docs/model.md
      * §7, threshold mstar, random numbers from rng); NULL: not available. */
-    fs_status (*dustfree)(void *state, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
-                          fs_error *e);
+    fs_status (*dustfree)(void *state, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
     /* Verify the invariants of the packing just sedimented. */
     fs_status (*check)(void *state, fs_error *e);
     fs_status (*write_xyz)(void *state, FILE *f, const char *comment);

@@ -85,7 +85,8 @@ fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, cons
             free(col);
             return fs_fail(e, FS_EINVAL,
                            "site %u at (%d, %d, %d) is outside the cell [0,%d) x [0,%d) x "
-                           "[0,inf)", i + 1, x[i], yy, z[i], pk->L, pk->ny);
+                           "[0,inf)",
+                           i + 1, x[i], yy, z[i], pk->L, pk->ny);
         }
         col[i] = (uint32_t)x[i] + (uint32_t)pk->L * (uint32_t)yy;
     }

@@ -27,19 +27,12 @@ void fs_model_names(char *buf, size_t n)
     size_t used = 0;
     buf[0] = 0;
     for (size_t i = 0; i < NMODELS && used < n; i++)
-        used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "",
-                                 models[i]->info.name);
+        used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", models[i]->info.name);
 }
 
-size_t fs_model_count(void)
-{
-    return NMODELS;
-}
+size_t fs_model_count(void) { return NMODELS; }
 
-const fs_model_info *fs_model_info_at(size_t i)
-{
-    return i < NMODELS ? &models[i]->info : NULL;
-}
+const fs_model_info *fs_model_info_at(size_t i) { return i < NMODELS ? &models[i]->info : NULL; }
 
 fs_status fs_model_info_get(const char *name, fs_model_info *out, fs_error *e)
 {

@@ -74,8 +74,8 @@ static int site_of(double v, int32_t *out)
 
 /* Sites from the rows of an extended XYZ file (site centres; in 2D y is
  * ignored), checked here: integer + 1/2, not taller than N + 1024. */
-static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32_t *y,
-                           int32_t *z, int dim, fs_error *e)
+static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32_t *y, int32_t *z,
+                           int dim, fs_error *e)
 {
     long long n = (long long)xf->n;
     for (long long i = 0; i < n; i++) {
@@ -85,7 +85,8 @@ static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32
         if (site_of(a, &x[i]) || site_of(b, &y[i]) || site_of(c, &z[i]))
             return fs_fail(e, FS_EINVAL,
                            "init: %s:%lld: a lattice site centre has coordinates integer + 0.5, "
-                           "got (%g, %g, %g)", path, i + 3, a, b, c);
+                           "got (%g, %g, %g)",
+                           path, i + 3, a, b, c);
         if (z[i] >= (int32_t)n + 1024)
             return fs_fail(e, FS_EINVAL,
                            "init: %s:%lld: height %d above N + 1024 = %lld: a packing of N "
@@ -136,8 +137,8 @@ static fs_status lat_xyz_write(const fs_lat *pk, FILE *f, const char *comment)
     for (uint32_t c = 0; c < pk->ncol; c++)
         if (pk->colstart[c + 1] > pk->colstart[c] && pk->z[pk->colstart[c + 1] - 1] + 1 > hmax)
             hmax = pk->z[pk->colstart[c + 1] - 1] + 1;
-    const fs_xyz_header h = {pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0,
-                             comment ? comment : ""};
+    const fs_xyz_header h = {
+        pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0, comment ? comment : ""};
     fs_xyz_writer w;
     fs_status st = fs_xyz_write_begin(&w, f, &h);
     for (uint32_t c = 0; c < pk->ncol && !st; c++) {
@@ -189,8 +190,7 @@ static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
             shift[1] = 0;
     }
     int64_t bonds;
-    fs_status st =
-        fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &bonds, e);
+    fs_status st = fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &bonds, e);
     if (st)
         return st;
     int64_t sumz = fs_lat_sum_heights(&s->pk);
@@ -206,8 +206,8 @@ static fs_status lat_sediment(void *sp, int64_t t, fs_error *e)
 {
     lat_state *s = sp;
     (void)e;
-    fs_lat_sediment(&s->fr, s->dim, (int32_t)s->p.L, s->p.seed, t, s->top, s->order,
-                    s->dep_col, s->dep_z);
+    fs_lat_sediment(&s->fr, s->dim, (int32_t)s->p.L, s->p.seed, t, s->top, s->order, s->dep_col,
+                    s->dep_z);
     fs_lat_from_columns(&s->pk, s->dep_col, s->dep_z);
     return FS_OK;
 }
@@ -228,8 +228,7 @@ static fs_status lat_verify(const fs_lat *pk, uint32_t n, int threads, fs_error 
     return st;
 }
 
-static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
-                              fs_error *e)
+static fs_status lat_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
 {
     lat_state *s = sp;
     return fs_dustfree_in_place(&s->fr, mstar, rng, o, e);
@@ -250,8 +249,8 @@ static fs_status lat_check(void *sp, fs_error *e)
         uint32_t f = s->order[r];
         s->dep_size[r] = s->fr.start[f + 1] - s->fr.start[f];
     }
-    return fs_lat_check_support(s->dim, (int32_t)s->p.L, s->pk.n, s->dep_col, s->dep_z,
-                                s->dep_size, s->fr.nfrag, e);
+    return fs_lat_check_support(s->dim, (int32_t)s->p.L, s->pk.n, s->dep_col, s->dep_z, s->dep_size,
+                                s->fr.nfrag, e);
 }
 
 static fs_status lat_save(void *sp, fs_buf *b)
@@ -344,15 +343,9 @@ static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
     return lat_xyz_write(&s->pk, f, comment);
 }
 
-static void lat_set_threads(void *sp, int threads)
-{
-    ((lat_state *)sp)->threads = threads;
-}
+static void lat_set_threads(void *sp, int threads) { ((lat_state *)sp)->threads = threads; }
 
-static int64_t lat_count(void *sp)
-{
-    return ((lat_state *)sp)->pk.n;
-}
+static int64_t lat_count(void *sp) { return ((lat_state *)sp)->pk.n; }
 
 /* One family for both dimensions: run.c hands create and load the
  * dimension of the entry (info.dim). */
@@ -372,27 +365,31 @@ static const fs_model_ops lat_ops = {
 };
 
 const fs_model fs_model_lattice3d = {
-    .info = {
-        .name = "lattice3d",
-        .dim = 3,
-        .lattice = 1,
-        .particle_volume = 1.0,
-        .rotation = "one of the 24 proper rotations of the cube, equally likely",
-        .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
-        .contact = "nearest-neighbour sites (6 in 3D), periodic in x and y",
-    },
+    .info =
+        {
+            .name = "lattice3d",
+            .dim = 3,
+            .lattice = 1,
+            .particle_volume = 1.0,
+            .rotation = "one of the 24 proper rotations of the cube, equally likely",
+            .settle =
+                "falls by whole lattice steps until its first vertical contact (or the ground)",
+            .contact = "nearest-neighbour sites (6 in 3D), periodic in x and y",
+        },
     .ops = &lat_ops,
 };
 
 const fs_model fs_model_lattice2d = {
-    .info = {
-        .name = "lattice2d",
-        .dim = 2,
-        .lattice = 1,
-        .particle_volume = 1.0,
-        .rotation = "one of the 4 rotations of the square in the x-z plane, equally likely",
-        .settle = "falls by whole lattice steps until its first vertical contact (or the ground)",
-        .contact = "nearest-neighbour sites (4 in 2D), periodic in x",
-    },
+    .info =
+        {
+            .name = "lattice2d",
+            .dim = 2,
+            .lattice = 1,
+            .particle_volume = 1.0,
+            .rotation = "one of the 4 rotations of the square in the x-z plane, equally likely",
+            .settle =
+                "falls by whole lattice steps until its first vertical contact (or the ground)",
+            .contact = "nearest-neighbour sites (4 in 2D), periodic in x",
+        },
     .ops = &lat_ops,
 };

@@ -21,13 +21,13 @@ typedef struct off_state {
     int threads;
     fs_off pk;
     fs_frags fr;
-    double shift[3];        /* knife offsets of the last cut */
+    double shift[3]; /* knife offsets of the last cut */
     uint32_t *order;
-    double *body, *out;     /* one fragment */
-    fs_sdd *sed;            /* the sediment being built (empty floor each cycle) */
-    int sed_is_packing;     /* 1: sed holds exactly the current packing */
+    double *body, *out; /* one fragment */
+    fs_sdd *sed;        /* the sediment being built (empty floor each cycle) */
+    int sed_is_packing; /* 1: sed holds exactly the current packing */
     fs_sdd_params sp;
-    fs_sdd_stats stats;     /* accumulated over the run */
+    fs_sdd_stats stats; /* accumulated over the run */
 } off_state;
 
 static void off_destroy(void *sp)
@@ -47,8 +47,7 @@ static void off_destroy(void *sp)
     free(s);
 }
 
-static fs_status off_new(const fs_params *p, int dim, uint32_t n, off_state **out,
-                         fs_error *e)
+static fs_status off_new(const fs_params *p, int dim, uint32_t n, off_state **out, fs_error *e)
 {
     off_state *s = calloc(1, sizeof *s);
     if (!s)
@@ -193,8 +192,10 @@ static fs_status place_positions(off_state *s, const char *path, const fs_xyz *x
     for (uint32_t i = 0; i < s->pk.n; i++) {
         double a = xf->pos[3 * i], b = xf->pos[3 * i + 1], c = xf->pos[3 * i + 2];
         if (c < 0.5 - 1e-9 || c > (double)s->pk.n + 1024)
-            return fs_fail(e, FS_EINVAL, "init: %s:%u: a centre must be finite with 1/2 <= z "
-                           "<= N + 1024, got (%g, %g, %g)", path, i + 3, a, b, c);
+            return fs_fail(e, FS_EINVAL,
+                           "init: %s:%u: a centre must be finite with 1/2 <= z "
+                           "<= N + 1024, got (%g, %g, %g)",
+                           path, i + 3, a, b, c);
         a = fmod(a, s->pk.L);
         b = fmod(b, s->pk.L);
         a = a < 0 ? a + s->pk.L : a;
@@ -239,8 +240,8 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
         for (int a = 0; a < 3; a++)
             s->shift[a] = fs_rng_uniform(&r) * (double)s->p.ell;
     }
-    fs_status st =
-        fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, s->p.eps_c, s->threads, &s->fr, e);
+    fs_status st = fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, s->p.eps_c, s->threads,
+                                   &s->fr, e);
     if (st || (st = fill_sediment(s, e)))
         return st;
     int *cnt = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *cnt);
@@ -312,8 +313,7 @@ static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
     return FS_OK;
 }
 
-static fs_status off_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o,
-                              fs_error *e)
+static fs_status off_dustfree(void *sp, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e)
 {
     off_state *s = sp;
     return fs_dustfree_in_place(&s->fr, mstar, rng, o, e);
@@ -348,7 +348,8 @@ static fs_status off_check(void *sp, fs_error *e)
         if (!stable)
             return fs_fail(e, FS_ECHECK,
                            "fragment dropped %u-th (mass %d) is not at rest: a descending "
-                           "motion is admissible", r + 1, m);
+                           "motion is admissible",
+                           r + 1, m);
         at += (uint32_t)m;
     }
     return FS_OK;
@@ -420,8 +421,7 @@ static fs_status off_load_positions(off_state *s, fs_cursor *c, fs_error *e)
     return check_overlap(s, "the packing", e);
 }
 
-static fs_status off_load(const fs_params *p, int dim, fs_cursor *c, void **out,
-                          fs_error *e)
+static fs_status off_load(const fs_params *p, int dim, fs_cursor *c, void **out, fs_error *e)
 {
     uint32_t head[2];
     if (fs_cursor_get(c, head, sizeof head) || head[0] != (uint32_t)dim)
@@ -453,8 +453,10 @@ static fs_status off_write_xyz(void *sp, FILE *f, const char *comment)
     for (uint32_t i = 0; i < s->pk.n; i++)
         if (s->pk.z[i] + 0.5 > hmax)
             hmax = s->pk.z[i] + 0.5;
-    const fs_xyz_header h = {s->pk.n, s->pk.dim,
-                             {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)}, 1,
+    const fs_xyz_header h = {s->pk.n,
+                             s->pk.dim,
+                             {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)},
+                             1,
                              comment ? comment : ""};
     fs_xyz_writer w;
     fs_status st = fs_xyz_write_begin(&w, f, &h);
@@ -463,15 +465,9 @@ static fs_status off_write_xyz(void *sp, FILE *f, const char *comment)
     return st ? st : fs_xyz_write_end(&w);
 }
 
-static void off_set_threads(void *sp, int threads)
-{
-    ((off_state *)sp)->threads = threads;
-}
+static void off_set_threads(void *sp, int threads) { ((off_state *)sp)->threads = threads; }
 
-static int64_t off_count(void *sp)
-{
-    return ((off_state *)sp)->pk.n;
-}
+static int64_t off_count(void *sp) { return ((off_state *)sp)->pk.n; }
 
 static fs_status off_validate(const fs_params *p, fs_error *e)
 {
@@ -481,8 +477,7 @@ static fs_status off_validate(const fs_params *p, fs_error *e)
                        "as the cell would meet its own periodic image), got L = %lld, ell = %lld",
                        (long long)p->L, (long long)p->ell);
     if (p->ell > 64)
-        return fs_fail(e, FS_EINVAL,
-                       "ell must be in [1, 64] for an off-lattice model, got %lld",
+        return fs_fail(e, FS_EINVAL, "ell must be in [1, 64] for an off-lattice model, got %lld",
                        (long long)p->ell);
     return FS_OK;
 }
@@ -505,30 +500,34 @@ static const fs_model_ops off_ops = {
 };
 
 const fs_model fs_model_offlattice3d = {
-    .info = {
-        .name = "offlattice3d",
-        .dim = 3,
-        .lattice = 0,
-        .particle_volume = 0.52359877559829887, /* pi/6 */
-        .rotation = "Haar-random rotation about the centre of mass",
-        .settle = "steepest-descent deposition (docs/model.md §7): falls, rolls on one or two supports, "
-                  "rests on three or on the ground",
-        .contact = "centre distance <= 1 + {eps-c}, periodic in x and y",
-    },
+    .info =
+        {
+            .name = "offlattice3d",
+            .dim = 3,
+            .lattice = 0,
+            .particle_volume = 0.52359877559829887, /* pi/6 */
+            .rotation = "Haar-random rotation about the centre of mass",
+            .settle = "steepest-descent deposition (docs/model.md §7): falls, rolls on one or two "
+                      "supports, "
+                      "rests on three or on the ground",
+            .contact = "centre distance <= 1 + {eps-c}, periodic in x and y",
+        },
     .ops = &off_ops,
 };
 
 
 const fs_model fs_model_offlattice2d = {
-    .info = {
-        .name = "offlattice2d",
-        .dim = 2,
-        .lattice = 0,
-        .particle_volume = 0.78539816339744831, /* pi/4 */
-        .rotation = "uniform angle in [0, 2 pi) about the centre of mass (x-z plane)",
-        .settle = "steepest-descent deposition of disks (docs/model.md §7, in the x-z plane): falls, rolls "
-                  "on one disk, rests on two or on the ground",
-        .contact = "centre distance <= 1 + {eps-c}, periodic in x",
-    },
+    .info =
+        {
+            .name = "offlattice2d",
+            .dim = 2,
+            .lattice = 0,
+            .particle_volume = 0.78539816339744831, /* pi/4 */
+            .rotation = "uniform angle in [0, 2 pi) about the centre of mass (x-z plane)",
+            .settle = "steepest-descent deposition of disks (docs/model.md §7, in the x-z plane): "
+                      "falls, rolls "
+                      "on one disk, rests on two or on the ground",
+            .contact = "centre distance <= 1 + {eps-c}, periodic in x",
+        },
     .ops = &off_ops,
 };

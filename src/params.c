@@ -25,68 +25,155 @@
 #define MAX_ELL_3D 256
 
 static const fs_opt keys[] = {
-    {.name = "model", .kind = FS_OPT_TEXT, .offset = OFF(model), .size = FS_NAME_MAX,
-     .def = "offlattice3d", .help = "model (the models of docs/model.md that this build has)",
-     .allowed_fn = fs_model_names, .flags = RESULT},
+    {.name = "model",
+     .kind = FS_OPT_TEXT,
+     .offset = OFF(model),
+     .size = FS_NAME_MAX,
+     .def = "offlattice3d",
+     .help = "model (the models of docs/model.md that this build has)",
+     .allowed_fn = fs_model_names,
+     .flags = RESULT},
     /* The table holds the 2D bounds; fs_params_validate the 3D ones, each model its own. */
-    {.name = "L", .kind = FS_OPT_I64, .offset = OFF(L), .lo = 1, .hi = 65536, .def = "48",
+    {.name = "L",
+     .kind = FS_OPT_I64,
+     .offset = OFF(L),
+     .lo = 1,
+     .hi = 65536,
+     .def = "48",
      .help = "horizontal period, a multiple of ell",
      .allowed = "[1, 65536] in 2D, [1, " XSTR(MAX_L_3D) "] in 3D; off-lattice: L >= 2 ell",
      .flags = RESULT},
-    {.name = "ell", .kind = FS_OPT_I64, .offset = OFF(ell), .lo = 1, .hi = 512, .def = "8",
+    {.name = "ell",
+     .kind = FS_OPT_I64,
+     .offset = OFF(ell),
+     .lo = 1,
+     .hi = 512,
+     .def = "8",
      .help = "fragmentation length (knife spacing)",
      .allowed = "[1, 512] in 2D, [1, " XSTR(MAX_ELL_3D) "] in 3D, [1, 64] off-lattice",
      .flags = RESULT},
-    {.name = "N", .kind = FS_OPT_I64, .offset = OFF(N), .lo = 1, .hi = 1000000000,
-     .def = "60000", .help = "number of particles (with --init PATH: taken from the file)",
+    {.name = "N",
+     .kind = FS_OPT_I64,
+     .offset = OFF(N),
+     .lo = 1,
+     .hi = 1000000000,
+     .def = "60000",
+     .help = "number of particles (with --init PATH: taken from the file)",
      .flags = RESULT},
-    {.name = "cycles", .kind = FS_OPT_I64, .offset = OFF(cycles), .lo = 0, .hi = 100000000,
-     .def = "60", .help = "number of fragmentation-sedimentation cycles T", .flags = RESULT},
-    {.name = "seed", .kind = FS_OPT_U64, .offset = OFF(seed), .def = "1",
-     .help = "random seed, 0 .. 2^64-1", .flags = RESULT},
-    {.name = "init", .kind = FS_OPT_TEXT, .offset = OFF(init), .size = FS_PATH_MAX,
-     .def = "dense", .help = "initial packing: dense, needle, or the path of an extended XYZ file",
-     .allowed = "text", .flags = RESULT},
-    {.name = "knife-shift", .kind = FS_OPT_BOOL, .offset = OFF(knife_shift), .def = "0",
-     .help = "1: shift the knife mesh by a random offset every cycle", .flags = RESULT},
-    {.name = "eps-c", .kind = FS_OPT_F64, .offset = OFF(eps_c), .flo = 1e-12, .fhi = 1e-3,
-     .def = "1e-08", .help = "off-lattice: contact tolerance on the centre distance (docs/model.md §3)",
+    {.name = "cycles",
+     .kind = FS_OPT_I64,
+     .offset = OFF(cycles),
+     .lo = 0,
+     .hi = 100000000,
+     .def = "60",
+     .help = "number of fragmentation-sedimentation cycles T",
      .flags = RESULT},
-    {.name = "dphi", .kind = FS_OPT_F64, .offset = OFF(dphi), .flo = 1e-6, .fhi = 1.0,
-     .def = "0.01", .help = "off-lattice: angle of a frustrated step, radians (docs/model.md §7.6)",
+    {.name = "seed",
+     .kind = FS_OPT_U64,
+     .offset = OFF(seed),
+     .def = "1",
+     .help = "random seed, 0 .. 2^64-1",
      .flags = RESULT},
-    {.name = "dust-free", .kind = FS_OPT_BOOL, .offset = OFF(dust_free), .def = "0",
+    {.name = "init",
+     .kind = FS_OPT_TEXT,
+     .offset = OFF(init),
+     .size = FS_PATH_MAX,
+     .def = "dense",
+     .help = "initial packing: dense, needle, or the path of an extended XYZ file",
+     .allowed = "text",
+     .flags = RESULT},
+    {.name = "knife-shift",
+     .kind = FS_OPT_BOOL,
+     .offset = OFF(knife_shift),
+     .def = "0",
+     .help = "1: shift the knife mesh by a random offset every cycle",
+     .flags = RESULT},
+    {.name = "eps-c",
+     .kind = FS_OPT_F64,
+     .offset = OFF(eps_c),
+     .flo = 1e-12,
+     .fhi = 1e-3,
+     .def = "1e-08",
+     .help = "off-lattice: contact tolerance on the centre distance (docs/model.md §3)",
+     .flags = RESULT},
+    {.name = "dphi",
+     .kind = FS_OPT_F64,
+     .offset = OFF(dphi),
+     .flo = 1e-6,
+     .fhi = 1.0,
+     .def = "0.01",
+     .help = "off-lattice: angle of a frustrated step, radians (docs/model.md §7.6)",
+     .flags = RESULT},
+    {.name = "dust-free",
+     .kind = FS_OPT_BOOL,
+     .offset = OFF(dust_free),
+     .def = "0",
      .help = "1: the dust-free variant (docs/model.md §9): dust replaced by duplicated chunks",
      .flags = RESULT},
-    {.name = "dust-threshold", .kind = FS_OPT_I64, .offset = OFF(dust_threshold), .lo = 0,
-     .hi = 1000000000, .def = "0",
+    {.name = "dust-threshold",
+     .kind = FS_OPT_I64,
+     .offset = OFF(dust_threshold),
+     .lo = 0,
+     .hi = 1000000000,
+     .def = "0",
      .help = "dust-free: fragments lighter than this are dust; 0: automatic (docs/design.md)",
      .flags = RESULT},
-    {.name = "dust-warmup", .kind = FS_OPT_I64, .offset = OFF(dust_warmup), .lo = -1,
-     .hi = 100000000, .def = "-1",
+    {.name = "dust-warmup",
+     .kind = FS_OPT_I64,
+     .offset = OFF(dust_warmup),
+     .lo = -1,
+     .hi = 100000000,
+     .def = "-1",
      .help = "dust-free, automatic threshold: normal cycles before the variant starts; -1: T/4",
      .flags = RESULT},
-    {.name = "dust-from", .kind = FS_OPT_TEXT, .offset = OFF(dust_from), .size = FS_PATH_MAX,
+    {.name = "dust-from",
+     .kind = FS_OPT_TEXT,
+     .offset = OFF(dust_from),
+     .size = FS_PATH_MAX,
      .def = "none",
      .help = "dust-free, automatic threshold: take it from this normal run's fragments.csv",
-     .allowed = "text", .flags = RESULT},
-    {.name = "steady-from", .kind = FS_OPT_I64, .offset = OFF(steady_from), .lo = -1,
-     .hi = 100000000, .def = "-1",
+     .allowed = "text",
+     .flags = RESULT},
+    {.name = "steady-from",
+     .kind = FS_OPT_I64,
+     .offset = OFF(steady_from),
+     .lo = -1,
+     .hi = 100000000,
+     .def = "-1",
      .help = "first cycle of the steady state for fragments.csv and the summary; -1: T/2",
      .flags = RESULT},
-    {.name = "checkpoint-every", .kind = FS_OPT_I64, .offset = OFF(checkpoint_every), .lo = 1,
-     .hi = 100000000, .def = "10",
+    {.name = "checkpoint-every",
+     .kind = FS_OPT_I64,
+     .offset = OFF(checkpoint_every),
+     .lo = 1,
+     .hi = 100000000,
+     .def = "10",
      .help = "cycles between checkpoints (one is also written at the end)"},
-    {.name = "save-initial", .kind = FS_OPT_BOOL, .offset = OFF(save_initial), .def = "1",
+    {.name = "save-initial",
+     .kind = FS_OPT_BOOL,
+     .offset = OFF(save_initial),
+     .def = "1",
      .help = "1: also write the initial packing as packing-0.xyz (for snapshots)"},
-    {.name = "threads", .kind = FS_OPT_I64, .offset = OFF(threads), .lo = 0, .hi = 1024,
+    {.name = "threads",
+     .kind = FS_OPT_I64,
+     .offset = OFF(threads),
+     .lo = 0,
+     .hi = 1024,
      .def = "0",
-     .help = "worker threads; 0: all cores; at most " XSTR(FS_THREADS_PER_CORE) " per core are used\n"
-             "(results do not depend on it)"},
-    {.name = "check", .kind = FS_OPT_BOOL, .offset = OFF(check), .def = "0",
+     .help = "worker threads; 0: all cores; at most " XSTR(
+         FS_THREADS_PER_CORE) " per core are used\n"
+                              "(results do not depend on it)"},
+    {.name = "check",
+     .kind = FS_OPT_BOOL,
+     .offset = OFF(check),
+     .def = "0",
      .help = "1: verify mass, no double occupancy and support after every cycle"},
-    {.name = "out", .kind = FS_OPT_TEXT, .offset = OFF(out), .size = FS_PATH_MAX,
-     .def = "fragsed-run", .help = "run directory to create (must not exist, or be empty)",
+    {.name = "out",
+     .kind = FS_OPT_TEXT,
+     .offset = OFF(out),
+     .size = FS_PATH_MAX,
+     .def = "fragsed-run",
+     .help = "run directory to create (must not exist, or be empty)",
      .allowed = "text"},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
@@ -97,10 +184,7 @@ const fs_opt *fs_params_options(size_t *n)
     return keys;
 }
 
-static const fs_opt *find_key(const char *name)
-{
-    return fs_opt_find(keys, NKEYS, name);
-}
+static const fs_opt *find_key(const char *name) { return fs_opt_find(keys, NKEYS, name); }
 
 static fs_status set_key(fs_params *p, const fs_opt *k, const char *value, fs_error *e)
 {
@@ -139,10 +223,7 @@ int fs_params_was_set(const fs_params *p, const char *key)
     return k && (p->set_mask & (1u << (k - keys)));
 }
 
-void fs_params_keys(char *buf, size_t n)
-{
-    fs_opt_names(keys, NKEYS, "", buf, n);
-}
+void fs_params_keys(char *buf, size_t n) { fs_opt_names(keys, NKEYS, "", buf, n); }
 
 fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origin,
                                unsigned keep_mask, fs_error *e)
@@ -157,8 +238,8 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
     while ((got = fs_kv_line(&s, line, sizeof line, &lineno, &l)) > 0) {
         char *eq = strchr(l, '=');
         if (!eq)
-            return fs_fail(e, FS_EINVAL, "%s:%d: expected 'key = value', got '%s'", origin,
-                           lineno, l);
+            return fs_fail(e, FS_EINVAL, "%s:%d: expected 'key = value', got '%s'", origin, lineno,
+                           l);
         *eq = 0;
         char *key = fs_trim(l), *val = fs_trim(eq + 1);
         const fs_opt *k = find_key(key);
@@ -170,8 +251,10 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
         /* A repeated key is an error, not "the last one wins": which of two
          * values a run used would otherwise depend on a rule nobody reads. */
         if (first[k - keys])
-            return fs_fail(e, FS_EINVAL, "%s:%d: key '%s' given twice (first on line %d); give "
-                           "it once", origin, lineno, k->name, first[k - keys]);
+            return fs_fail(e, FS_EINVAL,
+                           "%s:%d: key '%s' given twice (first on line %d); give "
+                           "it once",
+                           origin, lineno, k->name, first[k - keys]);
         first[k - keys] = lineno;
         if (keep_mask & (1u << (k - keys)))
             continue; /* given on the command line: the flag wins */
@@ -210,8 +293,9 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
         return fs_fail(e, FS_EINVAL, "model must be one of: %s; got '%s'", names, p->model);
     }
     if (p->L % p->ell != 0)
-        return fs_fail(e, FS_EINVAL, "L must be a multiple of ell: got L = %" PRId64
-                       ", ell = %" PRId64, p->L, p->ell);
+        return fs_fail(e, FS_EINVAL,
+                       "L must be a multiple of ell: got L = %" PRId64 ", ell = %" PRId64, p->L,
+                       p->ell);
     if (m->info.dim == 3 && p->ell > MAX_ELL_3D)
         return fs_fail(e, FS_EINVAL, "ell must be in [1, %d] for a 3D model (%s), got %" PRId64,
                        MAX_ELL_3D, p->model, p->ell);
@@ -219,13 +303,15 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
         return fs_fail(e, FS_EINVAL, "L must be in [1, %d] for a 3D model (%s), got %" PRId64,
                        MAX_L_3D, p->model, p->L);
     if (p->steady_from > p->cycles)
-        return fs_fail(e, FS_EINVAL, "steady-from must be -1 or in [0, cycles = %" PRId64
-                       "], got %" PRId64, p->cycles, p->steady_from);
+        return fs_fail(e, FS_EINVAL,
+                       "steady-from must be -1 or in [0, cycles = %" PRId64 "], got %" PRId64,
+                       p->cycles, p->steady_from);
     if (p->dust_free && !m->ops->dustfree)
         return fs_fail(e, FS_EINVAL, "dust-free is not available for model %s", p->model);
     if (p->dust_warmup > p->cycles)
-        return fs_fail(e, FS_EINVAL, "dust-warmup must be -1 or in [0, cycles = %" PRId64
-                       "], got %" PRId64, p->cycles, p->dust_warmup);
+        return fs_fail(e, FS_EINVAL,
+                       "dust-warmup must be -1 or in [0, cycles = %" PRId64 "], got %" PRId64,
+                       p->cycles, p->dust_warmup);
     if (m->ops->validate)
         return m->ops->validate(p, e);
     return FS_OK;
@@ -269,8 +355,7 @@ static size_t format_keys(const fs_params *p, char *buf, size_t n, int all)
             snprintf(val, sizeof val, "%.17g", v);
             break;
         }
-        default:
-            snprintf(val, sizeof val, "%s", base);
+        default: snprintf(val, sizeof val, "%s", base);
         }
         int w = snprintf(buf + used, used < n ? n - used : 0, "%s = %s\n", k->name, val);
         used += (size_t)w;

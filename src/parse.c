@@ -35,8 +35,8 @@ fs_status fs_parse_i64(const char *s, int64_t lo, int64_t hi, const char *what, 
                    what, lo, hi, s ? s : "");
 }
 
-fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what,
-                       uint64_t *out, fs_error *e)
+fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what, uint64_t *out,
+                       fs_error *e)
 {
     if (s) {
         const char *p = s;

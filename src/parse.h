@@ -18,8 +18,8 @@
  * 'S'" (or "a number"). */
 fs_status fs_parse_i64(const char *s, int64_t lo, int64_t hi, const char *what, int64_t *out,
                        fs_error *e);
-fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what,
-                       uint64_t *out, fs_error *e);
+fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what, uint64_t *out,
+                       fs_error *e);
 fs_status fs_parse_f64(const char *s, double lo, double hi, const char *what, double *out,
                        fs_error *e);
 

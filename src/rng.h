@@ -17,13 +17,13 @@
 
 /* What a stream is used for; part of the key, so streams never overlap. */
 enum fs_rng_purpose {
-    FS_RNG_ORDER = 1,   /* order in which the fragments of a cycle are dropped */
-    FS_RNG_PLACE = 2,   /* rotation and horizontal position of one fragment */
-    FS_RNG_KNIFE = 3,   /* random offset of the knife mesh in one cycle */
-    FS_RNG_INIT = 4,    /* initial packing */
-    FS_RNG_SETTLE = 5,  /* tie-breaks and re-drops inside a settling engine */
-    FS_RNG_DUST = 6,    /* dust-free variant: dust order and chunks to duplicate */
-    FS_RNG_TEST = 99    /* tests */
+    FS_RNG_ORDER = 1,  /* order in which the fragments of a cycle are dropped */
+    FS_RNG_PLACE = 2,  /* rotation and horizontal position of one fragment */
+    FS_RNG_KNIFE = 3,  /* random offset of the knife mesh in one cycle */
+    FS_RNG_INIT = 4,   /* initial packing */
+    FS_RNG_SETTLE = 5, /* tie-breaks and re-drops inside a settling engine */
+    FS_RNG_DUST = 6,   /* dust-free variant: dust order and chunks to duplicate */
+    FS_RNG_TEST = 99   /* tests */
 };
 
 typedef struct fs_rng {
@@ -39,8 +39,7 @@ static inline uint64_t fs_mix64(uint64_t x)
 }
 
 /* The stream for key (seed, cycle, purpose, index). */
-static inline fs_rng fs_rng_key(uint64_t seed, uint64_t cycle, uint64_t purpose,
-                                uint64_t index)
+static inline fs_rng fs_rng_key(uint64_t seed, uint64_t cycle, uint64_t purpose, uint64_t index)
 {
     const uint64_t g = UINT64_C(0x9E3779B97F4A7C15);
     uint64_t h = fs_mix64(seed + g);

@@ -46,10 +46,7 @@ static void build(void)
     }
 }
 
-int fs_rot_lattice_count(int dim)
-{
-    return dim == 3 ? 24 : 4;
-}
+int fs_rot_lattice_count(int dim) { return dim == 3 ? 24 : 4; }
 
 const int *fs_rot_lattice(int dim, int k)
 {

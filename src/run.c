@@ -36,8 +36,8 @@ static int format_row(const fs_run *r, char *buf, size_t n, const fs_row *w)
                         ",%.4f\n",
                         w->t, w->h, w->phi, w->fragments, w->mean_mass, w->coordination,
                         w->dust_removed, w->chunks_duplicated, w->seconds);
-    return snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%.4f\n", w->t,
-                    w->h, w->phi, w->fragments, w->mean_mass, w->coordination, w->seconds);
+    return snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%.4f\n", w->t, w->h,
+                    w->phi, w->fragments, w->mean_mass, w->coordination, w->seconds);
 }
 
 /* Add the fragment masses of a cut to a histogram (counts by mass). */
@@ -163,13 +163,15 @@ static fs_status check_out_dir(const char *dir, fs_error *e)
     if (access(ck, F_OK) == 0)
         return fs_fail(e, FS_EINVAL,
                        "out: %s already holds a run; continue it with 'fragsed run --resume "
-                       "%s' or choose another --out", dir, dir);
+                       "%s' or choose another --out",
+                       dir, dir);
     if ((st = fs_dir_empty(dir, &empty, e)))
         return st;
     if (!empty)
         return fs_fail(e, FS_EINVAL,
                        "out: %s exists and is not empty (and is not a resumable run); "
-                       "choose a new directory", dir);
+                       "choose a new directory",
+                       dir);
     return FS_OK;
 }
 
@@ -229,7 +231,7 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
     char *line = strchr(text, '\n');
     if (strncmp(text, "m,count", 7) || !line)
         st = fs_fail(e, FS_EINVAL, "dust-from: %s does not start with 'm,count'", path);
-    for (line = line ? line + 1 : NULL; !st && line && *line; ) {
+    for (line = line ? line + 1 : NULL; !st && line && *line;) {
         unsigned long long m, c;
         const char *nl = strchr(line, '\n');
         if (memchr(line, '-', nl ? (size_t)(nl - line) : strlen(line)) ||
@@ -264,9 +266,9 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
  * and dir itself when it made it. */
 static void remove_partial(const char *dir, int made)
 {
-    static const char *const names[] = {"params",        "cycles.csv",     "packing-0.xyz",
-                                        "params.tmp",    "cycles.csv.tmp", "packing-0.xyz.tmp",
-                                        "checkpoint",    "checkpoint.tmp", "lock"};
+    static const char *const names[] = {"params",     "cycles.csv",     "packing-0.xyz",
+                                        "params.tmp", "cycles.csv.tmp", "packing-0.xyz.tmp",
+                                        "checkpoint", "checkpoint.tmp", "lock"};
     char path[FS_PATH_MAX + 32];
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         fs_path_join(path, sizeof path, dir, names[i]);
@@ -354,8 +356,7 @@ static fs_status lock_for_resume(const char *dir, int *fd, fs_error *e)
     return fs_lock_dir(dir, fd, e);
 }
 
-fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out,
-                             fs_error *e)
+fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **out, fs_error *e)
 {
     *out = NULL;
     fs_resume_opts none;
@@ -427,8 +428,7 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
     if (st)
         return st;
     if (r->p.check && (st = r->model->ops->check(r->state, e)))
-        return fs_fail(e, FS_ECHECK, "check failed after cycle %" PRId64 ": %s", r->t + 1,
-                       e->msg);
+        return fs_fail(e, FS_ECHECK, "check failed after cycle %" PRId64 ": %s", r->t + 1, e->msg);
     r->t++;
     fs_cut cut;
     if ((st = cut_current(r, &cut, e)))
@@ -437,8 +437,7 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
     r->seconds += dt;
     if ((st = add_row(r, &cut, dt, e)))
         return st;
-    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles &&
-        (st = fs_run_checkpoint(r, e)))
+    if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles && (st = fs_run_checkpoint(r, e)))
         return st;
     fs_fault_point("run.after-cycle", r->t);
     return FS_OK;
@@ -452,10 +451,7 @@ fs_status fs_run_checkpoint(fs_run *r, fs_error *e)
     return fs_checkpoint_write(r, e);
 }
 
-int fs_run_done(const fs_run *r)
-{
-    return r->t >= r->p.cycles;
-}
+int fs_run_done(const fs_run *r) { return r->t >= r->p.cycles; }
 
 /* The current packing as extended XYZ, atomically, into dir/name. */
 static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
@@ -514,20 +510,11 @@ void fs_run_destroy(fs_run *r)
     free(r);
 }
 
-const fs_params *fs_run_params(const fs_run *r)
-{
-    return &r->p;
-}
+const fs_params *fs_run_params(const fs_run *r) { return &r->p; }
 
-int fs_run_is_lattice(const fs_run *r)
-{
-    return r->model->info.lattice;
-}
+int fs_run_is_lattice(const fs_run *r) { return r->model->info.lattice; }
 
-int64_t fs_run_cycle(const fs_run *r)
-{
-    return r->t;
-}
+int64_t fs_run_cycle(const fs_run *r) { return r->t; }
 
 const fs_row *fs_run_rows(const fs_run *r, int64_t *nrows)
 {

@@ -5,15 +5,15 @@
 #include "internal.h"
 
 struct fs_run {
-    fs_params p;              /* every parameter; p.N is the actual particle count */
+    fs_params p; /* every parameter; p.N is the actual particle count */
     const fs_model *model;
-    void *state;              /* the model's packing and buffers */
+    void *state; /* the model's packing and buffers */
     char dir[FS_PATH_MAX];
-    int64_t t;                /* cycles done: the current packing is that of row t */
-    int done;                 /* final outputs written */
-    fs_row *rows;             /* rows 0 .. t */
+    int64_t t;    /* cycles done: the current packing is that of row t */
+    int done;     /* final outputs written */
+    fs_row *rows; /* rows 0 .. t */
     size_t nrows, caprows;
-    uint64_t *hist;           /* steady-state fragment counts by mass */
+    uint64_t *hist; /* steady-state fragment counts by mass */
     size_t nhist;
     FILE *cycles;             /* cycles.csv, open for appending */
     double seconds;           /* wall time of the cycles run in this process */
@@ -22,8 +22,8 @@ struct fs_run {
     uint32_t mstar;           /* dust threshold in use (0: not yet known) */
     uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;
-    fs_dust_out dust;         /* scratch of the dust-free variant */
-    int lock_fd;              /* DIR/lock, held for the life of the run (-1: none) */
+    fs_dust_out dust; /* scratch of the dust-free variant */
+    int lock_fd;      /* DIR/lock, held for the life of the run (-1: none) */
 };
 
 fs_status fs_checkpoint_write(fs_run *r, fs_error *e);

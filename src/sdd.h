@@ -26,29 +26,29 @@ typedef struct fs_sdd fs_sdd;
 
 /* Tolerances of docs/model.md §7.7 and the remedies of section 4. */
 typedef struct fs_sdd_params {
-    double eps_c;       /* contact tolerance on the centre distance (1e-8) */
-    double eps_open;    /* opening threshold on the cosine of velocity and normal (1e-6) */
-    double eps_g;       /* descent threshold on the steepness (1e-12) */
-    double dphi;        /* angle of one frustrated step, radians (0.01) */
-    int64_t max_events; /* events without descending by a diameter before a re-drop (1e6) */
-    int64_t crawl_window;  /* crawl check: every this many events (1e4; 0: off) the COM */
-    double crawl_descent;  /* must have descended by this much, else re-drop (0.01) */
+    double eps_c;         /* contact tolerance on the centre distance (1e-8) */
+    double eps_open;      /* opening threshold on the cosine of velocity and normal (1e-6) */
+    double eps_g;         /* descent threshold on the steepness (1e-12) */
+    double dphi;          /* angle of one frustrated step, radians (0.01) */
+    int64_t max_events;   /* events without descending by a diameter before a re-drop (1e6) */
+    int64_t crawl_window; /* crawl check: every this many events (1e4; 0: off) the COM */
+    double crawl_descent; /* must have descended by this much, else re-drop (0.01) */
 } fs_sdd_params;
 
 /* Counters, accumulated over the drops given the same stats object. */
 typedef struct fs_sdd_stats {
-    int64_t drops;            /* clusters settled */
-    int64_t events;           /* motion segments (events) */
+    int64_t drops;                 /* clusters settled */
+    int64_t events;                /* motion segments (events) */
     int64_t falls, rolls1, rolls2; /* segments by motion M0, M1, M2 */
-    int64_t frustrated_steps; /* finite rotations by dphi (section 4) */
-    int64_t tilts;            /* tiny seeded tilts off an unstable balance */
-    int64_t stalls;           /* events in which the centre of mass moved < 1e-10 */
-    int64_t redrops;          /* re-drops (repeated stalls, no progress, crawling) */
-    int64_t freezes;          /* clusters frozen (re-drops used up, or jammed) */
-    int64_t crawls;           /* of which frozen while crawling (chattering between supports) */
-    int64_t ground;           /* clusters that came to rest on the ground */
-    double max_rise;          /* largest rise of the centre of mass over one event */
-    double min_dist;          /* smallest contact distance seen at any event (1 ideally) */
+    int64_t frustrated_steps;      /* finite rotations by dphi (section 4) */
+    int64_t tilts;                 /* tiny seeded tilts off an unstable balance */
+    int64_t stalls;                /* events in which the centre of mass moved < 1e-10 */
+    int64_t redrops;               /* re-drops (repeated stalls, no progress, crawling) */
+    int64_t freezes;               /* clusters frozen (re-drops used up, or jammed) */
+    int64_t crawls;  /* of which frozen while crawling (chattering between supports) */
+    int64_t ground;  /* clusters that came to rest on the ground */
+    double max_rise; /* largest rise of the centre of mass over one event */
+    double min_dist; /* smallest contact distance seen at any event (1 ideally) */
 } fs_sdd_stats;
 
 void fs_sdd_params_default(fs_sdd_params *p);
@@ -81,9 +81,8 @@ fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e);
  * body order) and writes their final centres (x, y wrapped into [0, L)) into
  * out[3*m].  rng serves tie-breaking tilts and re-drops (a re-drop takes a new
  * random position and rotation).  st (may be NULL) accumulates the counters. */
-fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m,
-                      double x, double y, fs_rng *rng, double *out, fs_sdd_stats *st,
-                      fs_error *e);
+fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int m, double x,
+                      double y, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
 
 /* The stability rule of docs/model.md §7.4 for a cluster whose particle centres
  * are pos[3*m] (any periodic images), against the fixed particles with index
@@ -107,7 +106,7 @@ void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m);
 /* A rigid cluster in its body frame: m sphere centres, centre of mass at 0. */
 typedef struct fs_sdd_cluster {
     int m;
-    double *xyz;   /* 3*m */
+    double *xyz; /* 3*m */
 } fs_sdd_cluster;
 
 /* "sphere", "hexapod:n" (1 <= n <= 1000), "shell:n" (1 <= n <= 100), or the

@@ -31,7 +31,7 @@
 /* Drop one rigid cluster of m disks: body[2*m] are its disk centres (x, z)
  * relative to its centre of mass, already rotated; x the horizontal position of
  * the centre of mass (fs_sdd_drop on (x, z) pairs). */
-fs_status fs_sdd2_drop(fs_sdd2 *s, const fs_sdd_params *p, const double *body, int m,
-                       double x, fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
+fs_status fs_sdd2_drop(fs_sdd2 *s, const fs_sdd_params *p, const double *body, int m, double x,
+                       fs_rng *rng, double *out, fs_sdd_stats *st, fs_error *e);
 
 #endif

@@ -117,16 +117,16 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
     if (total != n) {
         free(s);
         return fs_fail(e, FS_ECHECK,
-                       "mass not conserved: %" PRIu64 " particles deposited, expected %u",
-                       total, n);
+                       "mass not conserved: %" PRIu64 " particles deposited, expected %u", total,
+                       n);
     }
     uint32_t w = 0;
     for (uint32_t r = 0; r < nfrag; r++)
         for (uint32_t q = 0; q < dep_size[r]; q++, w++) {
             if (dep_z[w] < 0) {
                 free(s);
-                return fs_fail(e, FS_ECHECK, "fragment %u (dropped %u-th) went below the ground",
-                               r, r + 1);
+                return fs_fail(e, FS_ECHECK, "fragment %u (dropped %u-th) went below the ground", r,
+                               r + 1);
             }
             s[w].site = (uint64_t)dep_col[w] << 32 | (uint32_t)dep_z[w];
             s[w].rank = r;
@@ -148,7 +148,8 @@ fs_status fs_lat_check_support(int dim, int32_t L, uint32_t n, const uint32_t *d
             free(s);
             return fs_fail(e, FS_ECHECK,
                            "fragment dropped %u-th lies below fragment dropped %u-th in column "
-                           "%u: it passed through it", lower + 1, upper + 1, col);
+                           "%u: it passed through it",
+                           lower + 1, upper + 1, col);
         }
     /* Each fragment needs one member on the ground or directly above a site of
      * an earlier fragment.  Walk the deposition order again. */

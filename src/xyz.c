@@ -59,8 +59,8 @@ static fs_status room(FILE *f, const char *name, uint64_t n, fs_error *e)
     return FS_OK;
 }
 
-static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
-                            uint64_t *n, char **line, size_t *cap, fs_error *e)
+static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t nmax, uint64_t *n,
+                            char **line, size_t *cap, fs_error *e)
 {
     int got;
     fs_status st = get_line(f, name, 1, line, cap, &got, e);
@@ -75,8 +75,8 @@ static fs_status count_line(FILE *f, const char *name, uint64_t nmin, uint64_t n
     return room(f, name, *n, e);
 }
 
-fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
-                            uint64_t *n, fs_error *e)
+fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax, uint64_t *n,
+                            fs_error *e)
 {
     char *line = NULL;
     size_t cap = 0;
@@ -120,8 +120,8 @@ int fs_xyz_comment_value(const char *comment, const char *key, char *out, size_t
 
 /* The column layout from Properties=name:type:count:...: the first column of
  * pos:?:3, the column of the rules' integer property, the number of columns. */
-static fs_status layout(const char *name, char *val, const fs_xyz_rules *r, int *cpos,
-                        int *cprop, int *ncols, fs_error *e)
+static fs_status layout(const char *name, char *val, const fs_xyz_rules *r, int *cpos, int *cprop,
+                        int *ncols, fs_error *e)
 {
     int col = 0;
     *cpos = *cprop = -1;
@@ -130,8 +130,10 @@ static fs_status layout(const char *name, char *val, const fs_xyz_rules *r, int 
         char *type = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
         int64_t k;
         if (!type || !cnt || fs_parse_i64(cnt, 1, 1000, "count", &k, NULL) || col + k > 10000)
-            return fs_fail(e, FS_EINVAL, "%s:2: Properties must be name:type:count triples "
-                           "with counts in [1, 1000], at %s", name, tok);
+            return fs_fail(e, FS_EINVAL,
+                           "%s:2: Properties must be name:type:count triples "
+                           "with counts in [1, 1000], at %s",
+                           name, tok);
         if (!strcmp(tok, "pos") && k == 3 && *cpos < 0)
             *cpos = col;
         for (const char *const *nm = r->int_names; nm && *nm && *cprop < 0; nm++)
@@ -146,14 +148,14 @@ static fs_status layout(const char *name, char *val, const fs_xyz_rules *r, int 
 }
 
 /* Lattice=, pbc= and Properties= of the comment line. */
-static fs_status header(const char *name, const fs_xyz_rules *r, fs_xyz *x, int *cpos,
-                        int *cprop, fs_error *e)
+static fs_status header(const char *name, const fs_xyz_rules *r, fs_xyz *x, int *cpos, int *cprop,
+                        fs_error *e)
 {
     char val[1024];
     if (fs_xyz_comment_value(x->comment, "Lattice", val, sizeof val)) {
         double *m = x->cell;
-        x->has_cell = sscanf(val, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &m[0], &m[1], &m[2],
-                             &m[3], &m[4], &m[5], &m[6], &m[7], &m[8]) == 9;
+        x->has_cell = sscanf(val, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &m[0], &m[1], &m[2], &m[3],
+                             &m[4], &m[5], &m[6], &m[7], &m[8]) == 9;
     }
     if (fs_xyz_comment_value(x->comment, "pbc", val, sizeof val)) {
         char fl[3];
@@ -207,21 +209,25 @@ static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cpr
     for (; tok && c < x->ncols; tok = strtok_r(NULL, " \t", &save), c++) {
         if (c >= cpos && c < cpos + 3) {
             if (coordinate(tok, &x->pos[3 * i + (c - cpos)]))
-                return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: %s "
-                               "must be a finite number, got '%.40s'", name, ln, ln,
-                               (unsigned long long)i + 1, (unsigned long long)x->n,
+                return fs_fail(e, FS_EINVAL,
+                               "%s:%llu: line %llu, particle %llu of %llu: %s "
+                               "must be a finite number, got '%.40s'",
+                               name, ln, ln, (unsigned long long)i + 1, (unsigned long long)x->n,
                                axis[c - cpos], tok);
         } else if (c == cprop) {
             if (fs_parse_i64(tok, INT64_MIN, INT64_MAX, "", &x->prop[i], NULL))
-                return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: "
-                               "column %d must be an integer, got '%.40s'", name, ln, ln,
-                               (unsigned long long)i + 1, (unsigned long long)x->n, c + 1, tok);
+                return fs_fail(e, FS_EINVAL,
+                               "%s:%llu: line %llu, particle %llu of %llu: "
+                               "column %d must be an integer, got '%.40s'",
+                               name, ln, ln, (unsigned long long)i + 1, (unsigned long long)x->n,
+                               c + 1, tok);
         }
     }
     if (c < x->ncols)
-        return fs_fail(e, FS_EINVAL, "%s:%llu: line %llu, particle %llu of %llu: expected %d "
-                       "columns (species x y z%s), found %d", name, ln, ln,
-                       (unsigned long long)i + 1, (unsigned long long)x->n, x->ncols,
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%llu: line %llu, particle %llu of %llu: expected %d "
+                       "columns (species x y z%s), found %d",
+                       name, ln, ln, (unsigned long long)i + 1, (unsigned long long)x->n, x->ncols,
                        x->ncols > 4 ? " ..." : "", c);
     return FS_OK;
 }
@@ -247,8 +253,8 @@ static fs_status trailing(FILE *f, const char *name, uint64_t n, char **line, si
     }
 }
 
-static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
-                      char **line, size_t *cap, fs_error *e)
+static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x, char **line,
+                      size_t *cap, fs_error *e)
 {
     int cpos, cprop;
     fs_status st = header(name, r, x, &cpos, &cprop, e);
@@ -268,17 +274,18 @@ static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
         if ((st = get_line(f, name, i + 3, line, cap, &got, e)))
             return st;
         if (!got)
-            return fs_fail(e, FS_EINVAL, "%s:%llu: the file ends after %llu particle lines, "
-                           "the header says %llu", name, (unsigned long long)i + 3,
-                           (unsigned long long)i, (unsigned long long)x->n);
+            return fs_fail(e, FS_EINVAL,
+                           "%s:%llu: the file ends after %llu particle lines, "
+                           "the header says %llu",
+                           name, (unsigned long long)i + 3, (unsigned long long)i,
+                           (unsigned long long)x->n);
         if ((st = row(name, *line, i, cpos, cprop, x, e)))
             return st;
     }
     return trailing(f, name, x->n, line, cap, e);
 }
 
-fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
-                      fs_error *e)
+fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x, fs_error *e)
 {
     memset(x, 0, sizeof *x);
     char *line = NULL;
@@ -351,10 +358,11 @@ fs_status fs_xyz_write_begin(fs_xyz_writer *w, FILE *f, const fs_xyz_header *h)
     w->radius = h->radius;
     w->used = 0;
     fprintf(f, "%llu\n", (unsigned long long)h->n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3%s "
-            "pbc=\"%s\"%s%s\n", h->cell[0], h->cell[1], h->cell[2],
-            h->radius ? ":radius:R:1" : "", h->dim == 3 ? "T T F" : "T F F",
-            h->comment ? " " : "", h->comment ? h->comment : "");
+    fprintf(f,
+            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3%s "
+            "pbc=\"%s\"%s%s\n",
+            h->cell[0], h->cell[1], h->cell[2], h->radius ? ":radius:R:1" : "",
+            h->dim == 3 ? "T T F" : "T F F", h->comment ? " " : "", h->comment ? h->comment : "");
     return ferror(f) ? FS_EIO : FS_OK;
 }
 

@@ -14,8 +14,8 @@
 
 /* What a caller accepts beyond the format itself. */
 typedef struct fs_xyz_rules {
-    uint64_t nmin, nmax;            /* the particle count on line 1 */
-    const char *const *int_names;   /* NULL-terminated names of an integer column
+    uint64_t nmin, nmax;          /* the particle count on line 1 */
+    const char *const *int_names; /* NULL-terminated names of an integer column
                                      * (count 1, type I) to read into prop; NULL: none */
 } fs_xyz_rules;
 
@@ -25,26 +25,25 @@ typedef struct fs_xyz_rules {
  * caller's to check.  Only blank lines may follow the n-th row. */
 typedef struct fs_xyz {
     uint64_t n;
-    double *pos;          /* 3n: x, y, z of particle i at pos[3i .. 3i+2] */
-    int64_t *prop;        /* n values of the rules' integer column, else NULL */
-    char *comment;        /* line 2 without its line break */
-    int has_cell;         /* Lattice= with 9 numbers */
-    double cell[9];       /* its matrix, row-major (the cell vectors) */
-    int has_pbc;          /* pbc= with 3 flags T or F */
+    double *pos;    /* 3n: x, y, z of particle i at pos[3i .. 3i+2] */
+    int64_t *prop;  /* n values of the rules' integer column, else NULL */
+    char *comment;  /* line 2 without its line break */
+    int has_cell;   /* Lattice= with 9 numbers */
+    double cell[9]; /* its matrix, row-major (the cell vectors) */
+    int has_pbc;    /* pbc= with 3 flags T or F */
     int pbc[3];
-    int ncols;            /* columns per row (Properties; 4 without it) */
+    int ncols; /* columns per row (Properties; 4 without it) */
 } fs_xyz;
 
 /* Read an open regular file (name: for the messages, which read
  * "NAME:LINE: ...").  Lines may be of any length.  The count is checked
  * against the bytes that follow it before anything is allocated, so a stream
  * without a length (a pipe) is refused.  On error nothing is left to free. */
-fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x,
-                      fs_error *e);
+fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x, fs_error *e);
 /* Only line 1: the count, checked as fs_xyz_read checks it (also against the
  * file's length). */
-fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax,
-                            uint64_t *n, fs_error *e);
+fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax, uint64_t *n,
+                            fs_error *e);
 void fs_xyz_free(fs_xyz *x);
 
 /* The value of key=... in a comment line (quoted or bare) copied into out;
@@ -55,10 +54,10 @@ int fs_xyz_comment_value(const char *comment, const char *key, char *out, size_t
 
 typedef struct fs_xyz_header {
     uint64_t n;
-    int dim;              /* 3: pbc="T T F"; 2 (the x-z plane, y = 0): pbc="T F F" */
-    double cell[3];       /* the diagonal of Lattice= */
-    int radius;           /* 1: a radius column, 0.5 for every particle */
-    const char *comment;  /* appended after a blank; NULL: nothing appended */
+    int dim;             /* 3: pbc="T T F"; 2 (the x-z plane, y = 0): pbc="T F F" */
+    double cell[3];      /* the diagonal of Lattice= */
+    int radius;          /* 1: a radius column, 0.5 for every particle */
+    const char *comment; /* appended after a blank; NULL: nothing appended */
 } fs_xyz_header;
 
 /* A buffered writer: numbers as printf's %.17g (shortest exact text of a

@@ -13,21 +13,21 @@
 typedef struct run_result {
     int fit_ok;
     fs_an_relax fit;
-    double steady_mean;   /* mean h over t >= steady_from */
+    double steady_mean; /* mean h over t >= steady_from */
     double steady_sem;
-    double mbar;          /* mean fragment mass from the histogram */
-    double mbar_sem;      /* from the cycles.csv time series */
+    double mbar;     /* mean fragment mass from the histogram */
+    double mbar_sem; /* from the cycles.csv time series */
 } run_result;
 
 typedef struct group {
     char model[FS_NAME_MAX], variant[FS_NAME_MAX], init[FS_PATH_MAX];
     char name[256];
-    int64_t L, ell;         /* the group key is (model, variant, init, L, ell) */
+    int64_t L, ell; /* the group key is (model, variant, init, L, ell) */
     int D;
     size_t *run, nrun;
-    int64_t N_min, N_max;   /* runs of a group may differ in N (and so in h0) */
-    double h0;              /* mean of the runs' h0 */
-    int64_t fit_from;       /* first cycle of the h(t) fits */
+    int64_t N_min, N_max; /* runs of a group may differ in N (and so in h0) */
+    double h0;            /* mean of the runs' h0 */
+    int64_t fit_from;     /* first cycle of the h(t) fits */
     /* h(t), averaged over the seeds (t up to the shortest run) */
     size_t nt;
     double *t, *hmean, *hsd;
@@ -71,7 +71,7 @@ typedef struct local_exp {
 typedef struct headline {
     double v, err;
     int n_ell;
-    int two;                /* an extrapolation through two points */
+    int two; /* an extrapolation through two points */
     char source[160];
     fs_an_verdict verdict;
 } headline;
@@ -79,10 +79,10 @@ typedef struct headline {
 typedef struct series {
     char model[FS_NAME_MAX], variant[FS_NAME_MAX], init[FS_PATH_MAX];
     char name[256];
-    char label[300];        /* for figure titles: "model variant init L = ..." */
-    int64_t L;              /* the series key is (model, variant, init, L) */
+    char label[300]; /* for figure titles: "model variant init L = ..." */
+    int64_t L;       /* the series key is (model, variant, init, L) */
     int D;
-    size_t *g, ng;          /* groups, sorted by ell */
+    size_t *g, ng; /* groups, sorted by ell */
     size_t nruns;
     int alpha_ok, alphas_ok, ts_ok, beta_ok, tauinf_ok, col_ok;
     fs_an_line afit, asfit, tsfit, bfit, tfit;
@@ -92,12 +92,12 @@ typedef struct series {
     double beta, beta_err, tau_mom, tau_mom_err;
     fs_an_collapse col;
     double rel_fit, rel_fit_err, rel_col, rel_col_err;
-    int fig_ht, fig_hinf, fig_fm, fig_col, fig_tau;   /* which figures were written */
-    int64_t fit_lo, fit_hi;   /* smallest and largest ell used by the fits over ell */
-    local_exp *loc;           /* ng - 1 slots; nloc used */
+    int fig_ht, fig_hinf, fig_fm, fig_col, fig_tau; /* which figures were written */
+    int64_t fit_lo, fit_hi; /* smallest and largest ell used by the fits over ell */
+    local_exp *loc;         /* ng - 1 slots; nloc used */
     size_t nloc;
     fs_an_extrap x_alpha, x_beta, x_taumom, x_taufit;
-    int cr_ok;                /* alpha fitted over the chapter's ell range */
+    int cr_ok; /* alpha fitted over the chapter's ell range */
     fs_an_line crfit;
     int cr_nell;
     headline h_alpha, h_df, h_tau, h_rel;

@@ -456,8 +456,8 @@ static fs_status load_fragments(const char *dir, fs_an_run *r, fs_error *e)
  * the run directory, else the --init PATH file itself. */
 static void find_first(const char *dir, fs_an_run *r)
 {
-    static const char *names[] = {"packing-0.xyz", "packing_0.xyz", "packing0.xyz",
-                                  "initial.xyz", "packing-initial.xyz"};
+    static const char *names[] = {"packing-0.xyz", "packing_0.xyz", "packing0.xyz", "initial.xyz",
+                                  "packing-initial.xyz"};
     char p[FS_PATH_MAX];
     r->first_xyz[0] = '\0';
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {

@@ -24,17 +24,17 @@ typedef struct fs_an_run {
     char dir[FS_PATH_MAX];
     char model[FS_NAME_MAX];
     char init[FS_PATH_MAX];
-    char variant[FS_NAME_MAX];     /* "standard" or "dust-free" */
+    char variant[FS_NAME_MAX]; /* "standard" or "dust-free" */
     int D;
     int64_t L, ell, N, cycles, seed, steady_from;
-    double h0;                     /* N v / L^(D-1) */
+    double h0; /* N v / L^(D-1) */
     int64_t nrows;
-    double *t, *h, *fragments;     /* cycles.csv columns, one entry per row */
+    double *t, *h, *fragments; /* cycles.csv columns, one entry per row */
     int64_t nm;
-    int64_t *m;                    /* fragments.csv */
+    int64_t *m; /* fragments.csv */
     double *count;
-    char first_xyz[FS_PATH_MAX];   /* initial packing if one is found, else "" */
-    char last_xyz[FS_PATH_MAX];    /* packing.xyz if present, else "" */
+    char first_xyz[FS_PATH_MAX]; /* initial packing if one is found, else "" */
+    char last_xyz[FS_PATH_MAX];  /* packing.xyz if present, else "" */
 } fs_an_run;
 
 /* Read dir/params, dir/cycles.csv and dir/fragments.csv.  FS_EINVAL with a
@@ -65,8 +65,8 @@ typedef struct fs_an_relax {
     double chi2;
     size_t n;
 } fs_an_relax;
-fs_status fs_an_fit_relax(const double *t, const double *h, size_t n,
-                          fs_an_relax *out, fs_error *e);
+fs_status fs_an_fit_relax(const double *t, const double *h, size_t n, fs_an_relax *out,
+                          fs_error *e);
 double fs_an_relax_eval(const fs_an_relax *f, double t);
 
 /* Straight line y = c0 + c1 x.  sigma NULL: ordinary least squares, errors
@@ -78,8 +78,8 @@ typedef struct fs_an_line {
     double chi2;
     size_t n;
 } fs_an_line;
-fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma,
-                         size_t n, fs_an_line *out, fs_error *e);
+fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma, size_t n,
+                         fs_an_line *out, fs_error *e);
 
 /* ------------------------------------------------------- log binning */
 
@@ -94,8 +94,8 @@ typedef struct fs_an_bins {
     double *lo, *hi, *center, *count, *density, *density_err;
     double total;
 } fs_an_bins;
-fs_status fs_an_logbin(const int64_t *m, const double *count, size_t n,
-                       int per_decade, fs_an_bins *out, fs_error *e);
+fs_status fs_an_logbin(const int64_t *m, const double *count, size_t n, int per_decade,
+                       fs_an_bins *out, fs_error *e);
 void fs_an_bins_free(fs_an_bins *b);
 
 /* --------------------------------------------------------------- tau */
@@ -104,24 +104,24 @@ void fs_an_bins_free(fs_an_bins *b);
  * frac * m_peak, m_peak the position of the maximum of m^2 f(m) over the bins
  * holding at least peak_min_count fragments (the chunk peak / cutoff). */
 typedef struct fs_an_dust_rule {
-    double m_min;           /* default 2 */
-    double frac;            /* default 0.1 */
-    double m_max;           /* default 0: use frac * m_peak */
-    double peak_min_count;  /* default 10 */
+    double m_min;          /* default 2 */
+    double frac;           /* default 0.1 */
+    double m_max;          /* default 0: use frac * m_peak */
+    double peak_min_count; /* default 10 */
 } fs_an_dust_rule;
 void fs_an_dust_rule_default(fs_an_dust_rule *r);
 double fs_an_peak_mass(const fs_an_bins *b, double min_count);
 
 typedef struct fs_an_tau {
     double tau, tau_err;
-    double m_lo, m_hi, m_peak;  /* range actually fitted, and the peak */
-    double ln_amp;              /* fitted f(m) = exp(ln_amp) m^-tau over the range */
+    double m_lo, m_hi, m_peak; /* range actually fitted, and the peak */
+    double ln_amp;             /* fitted f(m) = exp(ln_amp) m^-tau over the range */
     size_t nbins;
 } fs_an_tau;
 /* Weighted fit of ln density vs ln m over the dust range (weights: counts).
  * FS_EINVAL when fewer than 3 bins with counts lie in the range. */
-fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
-                        fs_an_tau *out, fs_error *e);
+fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule, fs_an_tau *out,
+                        fs_error *e);
 
 /* tau_col: the tau minimising the mismatch S(tau) between the curves
  * ln(m^tau f) versus ln(m / ell^df) of n distributions (each curve
@@ -135,9 +135,8 @@ typedef struct fs_an_collapse {
     double cost;
     size_t pairs;
 } fs_an_collapse;
-fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell,
-                             size_t n, double df, double m_min, double min_count,
-                             fs_an_collapse *out, fs_error *e);
+fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell, size_t n, double df,
+                             double m_min, double min_count, fs_an_collapse *out, fs_error *e);
 
 /* ----------------------------------------------------- local exponents */
 
@@ -162,10 +161,10 @@ void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, doubl
 enum { FS_AN_X_NONE, FS_AN_X_ONE, FS_AN_X_TWO, FS_AN_X_FIT };
 typedef struct fs_an_extrap {
     int kind;
-    size_t n;                  /* points */
-    double value, value_err;   /* at 1/ell = 0 */
+    size_t n;                /* points */
+    double value, value_err; /* at 1/ell = 0 */
     double slope, slope_err;
-    double chi2_dof;           /* NaN unless FS_AN_X_FIT */
+    double chi2_dof; /* NaN unless FS_AN_X_FIT */
 } fs_an_extrap;
 /* Points with a non-finite value are left out; errors must be > 0 (else
  * FS_EINVAL).  ell is where each point belongs (for a local exponent the
@@ -194,18 +193,18 @@ void fs_an_fmt_ts(char *buf, size_t n, double ts, double err);
 /* ------------------------------------------------------------ analyze */
 
 typedef struct fs_an_options {
-    const char *out;            /* report directory (created; may exist) */
-    int skip_bad;               /* 1: skip bad run directories with a warning */
-    int per_decade;             /* log bins per decade, default 10 */
+    const char *out; /* report directory (created; may exist) */
+    int skip_bad;    /* 1: skip bad run directories with a warning */
+    int per_decade;  /* log bins per decade, default 10 */
     fs_an_dust_rule dust;
-    int snapshots;              /* 1: render first/last packings */
-    int snapshot_width;         /* pixels, default 800 */
-    int gnuplot;                /* 1: run gnuplot when found */
-    int64_t ell_min, ell_max;   /* fits over ell use ell_min <= ell <= ell_max
+    int snapshots;            /* 1: render first/last packings */
+    int snapshot_width;       /* pixels, default 800 */
+    int gnuplot;              /* 1: run gnuplot when found */
+    int64_t ell_min, ell_max; /* fits over ell use ell_min <= ell <= ell_max
                                  * (ell_max 0: no upper limit); default all */
-    const char *command;        /* the command line, for the report's provenance
+    const char *command;      /* the command line, for the report's provenance
                                  * (NULL: not stated) */
-    int fit_from;               /* first cycle of the h(t) fits; -1: 1 for needle
+    int fit_from;             /* first cycle of the h(t) fits; -1: 1 for needle
                                  * starts (their first cycle is a transient of
                                  * another kind), 0 otherwise */
     void (*progress)(void *ctx, const char *stage, size_t done, size_t total);
@@ -215,40 +214,39 @@ typedef struct fs_an_options {
 void fs_an_options_default(fs_an_options *o);
 
 /* Analyse the run directories found under paths and write the report. */
-fs_status fs_an_analyze(const char *const *paths, size_t npaths,
-                        const fs_an_options *o, fs_error *e);
+fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_options *o,
+                        fs_error *e);
 
 /* -------------------------------------------------------------- hopper */
 
-#define FS_HOP_G 9.81          /* m/s^2 */
+#define FS_HOP_G 9.81 /* m/s^2 */
 #define FS_HOP_ALPHA_DEFAULT 0.79
 
 typedef struct fs_hop_in {
-    double hamaker;   /* A, J */
-    double density;   /* rho, kg/m^3 */
-    double gap;       /* a, m */
-    double diameter;  /* d, m */
-    double alpha;     /* h_inf/h0 ~ ell^alpha */
+    double hamaker;  /* A, J */
+    double density;  /* rho, kg/m^3 */
+    double gap;      /* a, m */
+    double diameter; /* d, m */
+    double alpha;    /* h_inf/h0 ~ ell^alpha */
 } fs_hop_in;
 typedef struct fs_hop_out {
-    double bo;          /* Bond number */
-    double ell;         /* fragmentation length d max(Bo,1), m */
+    double bo;  /* Bond number */
+    double ell; /* fragmentation length d max(Bo,1), m */
     double ell_over_d;
-    double dc;          /* critical diameter, m */
-    double rel_height;  /* h_inf / h_inf(d >= dc) = max(Bo,1)^alpha */
+    double dc;         /* critical diameter, m */
+    double rel_height; /* h_inf / h_inf(d >= dc) = max(Bo,1)^alpha */
 } fs_hop_out;
 /* Check ranges (all positive and finite, 0 <= alpha <= 3) and compute. */
 fs_status fs_hop_check(const fs_hop_in *in, fs_error *e);
 fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e);
 /* alpha of the first row of REPORT/summary.csv with a finite alpha whose model
  * is `model` (any model when NULL; offlattice3d preferred, then lattice3d). */
-fs_status fs_hop_alpha_from_report(const char *report, const char *model,
-                                   double *alpha, double *alpha_err,
-                                   char *source, size_t nsource, fs_error *e);
+fs_status fs_hop_alpha_from_report(const char *report, const char *model, double *alpha,
+                                   double *alpha_err, char *source, size_t nsource, fs_error *e);
 /* Tabulate over points log-spaced diameters d1..d2 into dir/hopper.csv and
  * write dir/hopper.gp (+ .dat); run gnuplot when found (*plotted = 1). */
-fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points,
-                       const char *dir, int *plotted, fs_error *e);
+fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, const char *dir,
+                       int *plotted, fs_error *e);
 
 /* ---------------------------------------------------------------- plot */
 

@@ -141,7 +141,7 @@ static fs_status read_runs(ctx *c, const char *const *paths, size_t npaths, fs_e
         fs_an_paths_free(&dirs);
         return st;
     }
-    struct stat *seen = calloc(dirs.n + 1, sizeof *seen);   /* identities of the dirs read */
+    struct stat *seen = calloc(dirs.n + 1, sizeof *seen); /* identities of the dirs read */
     size_t nseen = 0;
     c->runs = calloc(dirs.n + 1, sizeof *c->runs);
     c->skipped = calloc(dirs.n + 1, sizeof *c->skipped);
@@ -275,7 +275,8 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
     }
     if (st == FS_OK)
         st = fs_an_mkdirs(o->out, e);
-    if (st == FS_OK && (size_t)snprintf(c.figdir, sizeof c.figdir, "%s/figures", o->out) >= sizeof c.figdir)
+    if (st == FS_OK &&
+        (size_t)snprintf(c.figdir, sizeof c.figdir, "%s/figures", o->out) >= sizeof c.figdir)
         st = fs_fail(e, FS_EINVAL, "path too long: %s", o->out);
     if (st == FS_OK)
         st = fs_an_mkdirs(c.figdir, e);

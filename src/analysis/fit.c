@@ -15,10 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void quiet_gsl(void)
-{
-    gsl_set_error_handler_off();
-}
+static void quiet_gsl(void) { gsl_set_error_handler_off(); }
 
 /* ------------------------------------------------------------ relaxation */
 
@@ -61,13 +58,13 @@ static int relax_df(const gsl_vector *x, void *data, gsl_matrix *J)
 }
 
 /* One Levenberg-Marquardt (trust region) fit from a starting ts. */
-static int relax_try(const struct relax_data *d, double hinf0, double hi0,
-                     double ts0, fs_an_relax *out)
+static int relax_try(const struct relax_data *d, double hinf0, double hi0, double ts0,
+                     fs_an_relax *out)
 {
     const size_t p = 3;
     gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
-    gsl_multifit_nlinear_workspace *w =
-        gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, d->n, p);
+    gsl_multifit_nlinear_workspace *w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par,
+                                                                   d->n, p);
     if (!w)
         return 0;
     gsl_multifit_nlinear_fdf fdf;
@@ -109,8 +106,7 @@ static int relax_try(const struct relax_data *d, double hinf0, double hi0,
     return ok;
 }
 
-fs_status fs_an_fit_relax(const double *t, const double *h, size_t n,
-                          fs_an_relax *out, fs_error *e)
+fs_status fs_an_fit_relax(const double *t, const double *h, size_t n, fs_an_relax *out, fs_error *e)
 {
     quiet_gsl();
     memset(out, 0, sizeof *out);
@@ -158,8 +154,8 @@ double fs_an_relax_eval(const fs_an_relax *f, double t)
 
 /* ----------------------------------------------------------------- lines */
 
-fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma,
-                         size_t n, fs_an_line *out, fs_error *e)
+fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma, size_t n,
+                         fs_an_line *out, fs_error *e)
 {
     quiet_gsl();
     memset(out, 0, sizeof *out);
@@ -174,8 +170,8 @@ fs_status fs_an_fit_line(const double *x, const double *y, const double *sigma,
         for (size_t i = 0; i < n; i++) {
             if (!(sigma[i] > 0) || !isfinite(sigma[i])) {
                 free(w);
-                return fs_fail(e, FS_EINVAL, "line fit: error of point %zu is %g (must be > 0)",
-                               i, sigma[i]);
+                return fs_fail(e, FS_EINVAL, "line fit: error of point %zu is %g (must be > 0)", i,
+                               sigma[i]);
             }
             w[i] = 1.0 / (sigma[i] * sigma[i]);
         }
@@ -219,8 +215,8 @@ void fs_an_bins_free(fs_an_bins *b)
     memset(b, 0, sizeof *b);
 }
 
-fs_status fs_an_logbin(const int64_t *m, const double *count, size_t n,
-                       int per_decade, fs_an_bins *out, fs_error *e)
+fs_status fs_an_logbin(const int64_t *m, const double *count, size_t n, int per_decade,
+                       fs_an_bins *out, fs_error *e)
 {
     memset(out, 0, sizeof *out);
     if (per_decade < 1 || per_decade > 1000)
@@ -328,8 +324,8 @@ double fs_an_peak_mass(const fs_an_bins *b, double min_count)
     return at;
 }
 
-fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
-                        fs_an_tau *out, fs_error *e)
+fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule, fs_an_tau *out,
+                        fs_error *e)
 {
     memset(out, 0, sizeof *out);
     out->tau = out->tau_err = NAN;
@@ -358,10 +354,11 @@ fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
     if (hi < rule->m_min) {
         /* the rule's upper end lies below its lower end: say so rather than
          * print the range backwards */
-        st = fs_fail(e, FS_EINVAL,
-                     "no dust range (its upper end %.3g lies below its lower end %g; "
-                     "the chunk peak is at m = %.3g); widen it with --dust-min/--dust-frac/--dust-max",
-                     hi, rule->m_min, out->m_peak);
+        st = fs_fail(
+            e, FS_EINVAL,
+            "no dust range (its upper end %.3g lies below its lower end %g; "
+            "the chunk peak is at m = %.3g); widen it with --dust-min/--dust-frac/--dust-max",
+            hi, rule->m_min, out->m_peak);
     } else if (k < 3) {
         st = fs_fail(e, FS_EINVAL,
                      "dust range m = %g..%.3g holds %zu bins with fragments (need >= 3); "
@@ -387,7 +384,7 @@ fs_status fs_an_fit_tau(const fs_an_bins *b, const fs_an_dust_rule *rule,
 
 struct curve {
     size_t n;
-    double *lx, *lm, *lf, *v;   /* ln(m/ell^df), ln m, ln f, variance of ln f */
+    double *lx, *lm, *lf, *v; /* ln(m/ell^df), ln m, ln f, variance of ln f */
 };
 
 /* Mismatch of all curve pairs at a given tau; *pairs counts comparisons. */
@@ -422,9 +419,8 @@ static double collapse_cost(const struct curve *c, size_t nc, double tau, size_t
     return s;
 }
 
-fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell,
-                             size_t n, double df, double m_min, double min_count,
-                             fs_an_collapse *out, fs_error *e)
+fs_status fs_an_collapse_tau(const fs_an_bins *const *b, const double *ell, size_t n, double df,
+                             double m_min, double min_count, fs_an_collapse *out, fs_error *e)
 {
     memset(out, 0, sizeof *out);
     out->tau = out->tau_err = NAN;

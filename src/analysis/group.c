@@ -58,7 +58,8 @@ fs_status fs_an_analyse_run(const fs_an_options *o, const fs_an_run *r, run_resu
     fs_error e;
     memset(out, 0, sizeof *out);
     int64_t t0 = fit_start(o, r->init, r->nrows);
-    out->fit_ok = fs_an_fit_relax(r->t + t0, r->h + t0, (size_t)(r->nrows - t0), &out->fit, &e) == FS_OK;
+    out->fit_ok = fs_an_fit_relax(r->t + t0, r->h + t0, (size_t)(r->nrows - t0), &out->fit, &e) ==
+                  FS_OK;
     double s = 0, s2 = 0, mm = 0, mm2 = 0;
     size_t n = 0, nf = 0;
     for (int64_t i = r->steady_from; i < r->nrows; i++) {
@@ -74,7 +75,8 @@ fs_status fs_an_analyse_run(const fs_an_options *o, const fs_an_run *r, run_resu
     }
     out->steady_mean = n ? s / (double)n : NAN;
     out->steady_sem = n > 1 ? sqrt(fmax(0, s2 / (double)n - out->steady_mean * out->steady_mean) /
-                                   (double)(n - 1)) : NAN;
+                                   (double)(n - 1))
+                            : NAN;
     double cm = 0, cc = 0;
     for (int64_t i = 0; i < r->nm; i++) {
         cm += (double)r->m[i] * r->count[i];
@@ -82,7 +84,8 @@ fs_status fs_an_analyse_run(const fs_an_options *o, const fs_an_run *r, run_resu
     }
     out->mbar = cm / cc;
     double mmean = nf ? mm / (double)nf : NAN;
-    out->mbar_sem = nf > 1 ? sqrt(fmax(0, mm2 / (double)nf - mmean * mmean) / (double)(nf - 1)) : NAN;
+    out->mbar_sem = nf > 1 ? sqrt(fmax(0, mm2 / (double)nf - mmean * mmean) / (double)(nf - 1))
+                           : NAN;
     return FS_OK;
 }
 
@@ -156,7 +159,9 @@ static fs_status mean_curve(ctx *c, group *g, fs_error *e)
         }
         g->t[i] = (double)i;
         g->hmean[i] = s / (double)g->nrun;
-        g->hsd[i] = g->nrun > 1 ? sqrt(fmax(0, (s2 - s * s / (double)g->nrun) / (double)(g->nrun - 1))) : 0;
+        g->hsd[i] = g->nrun > 1
+                        ? sqrt(fmax(0, (s2 - s * s / (double)g->nrun) / (double)(g->nrun - 1)))
+                        : 0;
     }
     return FS_OK;
 }
@@ -169,8 +174,8 @@ fs_status fs_an_analyse_group(ctx *c, group *g, fs_error *e)
         return st0;
     fs_error fe;
     g->fit_from = fit_start(c->o, g->init, (int64_t)g->nt);
-    g->pooled_ok = fs_an_fit_relax(g->t + g->fit_from, g->hmean + g->fit_from, g->nt - (size_t)g->fit_from,
-                                   &g->pooled, &fe) == FS_OK;
+    g->pooled_ok = fs_an_fit_relax(g->t + g->fit_from, g->hmean + g->fit_from,
+                                   g->nt - (size_t)g->fit_from, &g->pooled, &fe) == FS_OK;
 
     /* Seed statistics: h_inf/h0 and t_s from each seed's own fit; the error is
      * the standard error of the mean over seeds (the scatter between seeds),
@@ -327,9 +332,11 @@ fs_status fs_an_build_groups(ctx *c, fs_error *e)
     }
     for (size_t j = 0; j < c->ngroups; j++)
         if (c->groups[j].N_min != c->groups[j].N_max)
-            fs_an_warn(c, "group %s: runs differ in N (%lld to %lld); pooled anyway, every height is "
-                    "divided by its own run's h0", c->groups[j].name, (long long)c->groups[j].N_min,
-                 (long long)c->groups[j].N_max);
+            fs_an_warn(c,
+                       "group %s: runs differ in N (%lld to %lld); pooled anyway, every height is "
+                       "divided by its own run's h0",
+                       c->groups[j].name, (long long)c->groups[j].N_min,
+                       (long long)c->groups[j].N_max);
     sort_groups(c);
     c->ser = calloc(c->ngroups, sizeof *c->ser);
     if (!c->ser)
@@ -337,8 +344,8 @@ fs_status fs_an_build_groups(ctx *c, fs_error *e)
     for (size_t i = 0; i < c->ngroups; i++) {
         const group *g = &c->groups[i];
         series *s = c->nser ? &c->ser[c->nser - 1] : NULL;
-        if (!s || strcmp(s->model, g->model) || strcmp(s->variant, g->variant) || strcmp(s->init, g->init) ||
-            s->L != g->L) {
+        if (!s || strcmp(s->model, g->model) || strcmp(s->variant, g->variant) ||
+            strcmp(s->init, g->init) || s->L != g->L) {
             s = &c->ser[c->nser++];
             strcpy(s->model, g->model);
             strcpy(s->variant, g->variant);
@@ -353,12 +360,14 @@ fs_status fs_an_build_groups(ctx *c, fs_error *e)
             snprintf(suf, sizeof suf, "_L%lld", (long long)g->L);
             key_name(s->name, sizeof s->name, pre, suf);
             fs_an_sanitize(s->name);
-            if ((size_t)snprintf(s->label, sizeof s->label, "%s %s %s L = %lld", g->model, g->variant,
-                                 fs_an_init_label(g->init), (long long)g->L) >= sizeof s->label)
+            if ((size_t)snprintf(s->label, sizeof s->label, "%s %s %s L = %lld", g->model,
+                                 g->variant, fs_an_init_label(g->init),
+                                 (long long)g->L) >= sizeof s->label)
                 s->label[sizeof s->label - 1] = '\0';
             /* gnuplot's enhanced text: no quotes, escapes, sub- or superscripts */
             for (char *q = s->label; *q; q++)
-                if (*q == '"' || *q == '\\' || *q == '_' || *q == '^' || *q == '{' || *q == '}' || *q == '@' || *q == '&' || *q == '~')
+                if (*q == '"' || *q == '\\' || *q == '_' || *q == '^' || *q == '{' || *q == '}' ||
+                    *q == '@' || *q == '&' || *q == '~')
                     *q = ' ';
         }
         s->g[s->ng++] = i;

@@ -15,11 +15,12 @@
 
 #define HOP_PI 3.14159265358979323846
 
-static fs_status positive(double v, const char *opt, const char *what, const char *example, fs_error *e)
+static fs_status positive(double v, const char *opt, const char *what, const char *example,
+                          fs_error *e)
 {
     if (!(v > 0) || !isfinite(v))
-        return fs_fail(e, FS_EINVAL, "%s: %s must be a finite number > 0 (e.g. %s), got %g", opt, what,
-                       example, v);
+        return fs_fail(e, FS_EINVAL, "%s: %s must be a finite number > 0 (e.g. %s), got %g", opt,
+                       what, example, v);
     return FS_OK;
 }
 
@@ -35,7 +36,8 @@ fs_status fs_hop_check(const fs_hop_in *in, fs_error *e)
     if ((st = positive(in->diameter, "--diameter", "the particle diameter d in m", "1e-6", e)))
         return st;
     if (!(in->alpha >= 0 && in->alpha <= 3))
-        return fs_fail(e, FS_EINVAL, "--alpha: the exponent alpha must be in [0, 3], got %g", in->alpha);
+        return fs_fail(e, FS_EINVAL, "--alpha: the exponent alpha must be in [0, 3], got %g",
+                       in->alpha);
     return FS_OK;
 }
 
@@ -124,8 +126,10 @@ fs_status fs_hop_alpha_from_report(const char *report, const char *model, double
         return fs_fail(e, FS_EINVAL, "--report: path too long");
     FILE *f = fopen(path, "r");
     if (!f)
-        return fs_fail(e, FS_EINVAL, "--report: cannot read %s (%s); give the directory written by "
-                       "`fragsed analyze --out`", path, strerror(errno));
+        return fs_fail(e, FS_EINVAL,
+                       "--report: cannot read %s (%s); give the directory written by "
+                       "`fragsed analyze --out`",
+                       path, strerror(errno));
     fs_model_info want;
     fs_error sub;
     if (model && fs_model_info_get(model, &want, &sub)) {
@@ -212,7 +216,8 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
 {
     *plotted = 0;
     if (!(d1 > 0) || !(d2 > d1) || !isfinite(d2))
-        return fs_fail(e, FS_EINVAL, "--diameter D1:D2 needs 0 < D1 < D2 (in m), got %g:%g", d1, d2);
+        return fs_fail(e, FS_EINVAL, "--diameter D1:D2 needs 0 < D1 < D2 (in m), got %g:%g", d1,
+                       d2);
     if (points < 2 || points > 100000)
         return fs_fail(e, FS_EINVAL, "--points must be in 2..100000, got %d", points);
     /* Bo falls with d: the ends of the range bound every row's values. */
@@ -245,8 +250,10 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
     for (int i = 0; i < points; i++) {
         q.diameter = d1 * pow(d2 / d1, (double)i / (points - 1));
         fs_hop_eval(&q, &o, e);
-        fprintf(f, "%.8g,%.8g,%.8g,%.8g,%.8g,%.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
-        fprintf(g, "%.8g %.8g %.8g %.8g %.8g %.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc, o.rel_height);
+        fprintf(f, "%.8g,%.8g,%.8g,%.8g,%.8g,%.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc,
+                o.rel_height);
+        fprintf(g, "%.8g %.8g %.8g %.8g %.8g %.8g\n", q.diameter, o.bo, o.ell, o.ell_over_d, o.dc,
+                o.rel_height);
     }
     if ((st = fs_atomic_commit(&ac, e))) {
         fs_atomic_abort(&ad);
@@ -266,7 +273,8 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
                "  set title sprintf(\"hopper prediction: d_c = %%.3g m, α = %%.3g\", dc, alpha)\n"
                "  set arrow from dc, graph 0 to dc, graph 1 nohead dashtype 2\n"
                "  set key bottom left\n  set format x \"10^{%%L}\"\n  set format y \"10^{%%L}\"\n"
-               "  plot \"hopper.dat\" using 1:6 with linespoints pt 7 ps 0.6 lw 2 title \"(d/d_c)^{-2α} for d < d_c, 1 above\"\n");
+               "  plot \"hopper.dat\" using 1:6 with linespoints pt 7 ps 0.6 lw 2 title "
+               "\"(d/d_c)^{-2α} for d < d_c, 1 above\"\n");
     fs_plot_end(f);
     if ((st = fs_atomic_commit(&ag, e)))
         return st;

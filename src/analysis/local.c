@@ -21,8 +21,7 @@ void fs_an_local_slope(double ell1, double q1, double e1, double ell2, double q2
         *err = sqrt(pow(e1 / q1, 2) + pow(e2 / q2, 2)) / dl;
 }
 
-void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, double *tau,
-                   double *err)
+void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, double *tau, double *err)
 {
     *tau = *err = NAN;
     if (!isfinite(beta) || !(df > 0))
@@ -50,7 +49,8 @@ fs_status fs_an_extrapolate(const double *ell, const double *y, const double *er
         if (!isfinite(y[i]) || !(ell[i] > 0))
             continue;
         if (!(err[i] > 0) || !isfinite(err[i]))
-            st = fs_fail(e, FS_EINVAL, "extrapolation: the point at ℓ = %g has no usable error", ell[i]);
+            st = fs_fail(e, FS_EINVAL, "extrapolation: the point at ℓ = %g has no usable error",
+                         ell[i]);
         x[k] = 1.0 / ell[i];
         v[k] = y[i];
         s[k] = err[i];
@@ -84,7 +84,8 @@ void fs_an_verdict_make(double v, double err, double ch, double ch_err, int n_el
     memset(out, 0, sizeof *out);
     out->z = NAN;
     out->few = n_ell < 3;
-    const char *few = out->few ? (n_ell == 1 ? "; only one ℓ" : "; rests on fewer than three ℓ") : "";
+    const char *few = out->few ? (n_ell == 1 ? "; only one ℓ" : "; rests on fewer than three ℓ")
+                               : "";
     if (!isfinite(v)) {
         snprintf(out->text, sizeof out->text, "not determined%s", few);
         return;
@@ -146,8 +147,8 @@ void fs_an_series_local(ctx *c, series *s)
             q->ell_mid = sqrt((double)prev->ell * (double)g->ell);
             fs_an_local_slope((double)prev->ell, prev->rel, prev->rel_err, (double)g->ell, g->rel,
                               g->rel_err, &q->alpha, &q->alpha_err);
-            fs_an_local_slope((double)prev->ell, prev->mbar, prev->mbar_err, (double)g->ell, g->mbar,
-                              g->mbar_err, &q->beta, &q->beta_err);
+            fs_an_local_slope((double)prev->ell, prev->mbar, prev->mbar_err, (double)g->ell,
+                              g->mbar, g->mbar_err, &q->beta, &q->beta_err);
             q->df = s->D - q->alpha;
             fs_an_tau_mom(q->beta, q->beta_err, q->df, q->alpha_err, &q->tau_mom, &q->tau_mom_err);
         }
@@ -218,14 +219,10 @@ static void chapter_range_fit(ctx *c, series *s, const chapter *ch)
 static const char *extrap_words(const fs_an_extrap *x)
 {
     switch (x->kind) {
-    case FS_AN_X_TWO:
-        return "a line through two points (error propagated only)";
-    case FS_AN_X_FIT:
-        return "weighted fit, linear in 1/ℓ";
-    case FS_AN_X_ONE:
-        return "only two ℓ: one local value and no extrapolation";
-    default:
-        return "only one ℓ";
+    case FS_AN_X_TWO: return "a line through two points (error propagated only)";
+    case FS_AN_X_FIT: return "weighted fit, linear in 1/ℓ";
+    case FS_AN_X_ONE: return "only two ℓ: one local value and no extrapolation";
+    default: return "only one ℓ";
     }
 }
 
@@ -273,8 +270,8 @@ static void choose_tau(series *s)
         h->v = s->x_taufit.value;
         h->err = s->x_taufit.value_err;
         h->n_ell = (int)s->x_taufit.n;
-        snprintf(h->source, sizeof h->source, "τ_fit(ℓ) extrapolated to ℓ → ∞ (%zu ℓ with a dust range)",
-                 s->x_taufit.n);
+        snprintf(h->source, sizeof h->source,
+                 "τ_fit(ℓ) extrapolated to ℓ → ∞ (%zu ℓ with a dust range)", s->x_taufit.n);
     } else if (s->nloc == 1 && isfinite(s->loc[0].tau_mom)) {
         h->v = s->loc[0].tau_mom;
         h->err = s->loc[0].tau_mom_err;
@@ -314,16 +311,20 @@ void fs_an_series_headline(ctx *c, series *s)
         snprintf(d->source, sizeof d->source, "%s", a->source);
     if (!isfinite(r->v))
         snprintf(r->source, sizeof r->source, "%s", isfinite(a->v) ? t->source : a->source);
-    fs_an_verdict_make(a->v, a->err, ch ? ch->alpha : NAN, ch ? ch->alpha_err : NAN, a->n_ell, &a->verdict);
-    fs_an_verdict_make(d->v, d->err, ch ? ch->df : NAN, ch ? ch->df_err : NAN, d->n_ell, &d->verdict);
-    fs_an_verdict_make(t->v, t->err, ch ? ch->tau : NAN, ch ? ch->tau_err : NAN, t->n_ell, &t->verdict);
+    fs_an_verdict_make(a->v, a->err, ch ? ch->alpha : NAN, ch ? ch->alpha_err : NAN, a->n_ell,
+                       &a->verdict);
+    fs_an_verdict_make(d->v, d->err, ch ? ch->df : NAN, ch ? ch->df_err : NAN, d->n_ell,
+                       &d->verdict);
+    fs_an_verdict_make(t->v, t->err, ch ? ch->tau : NAN, ch ? ch->tau_err : NAN, t->n_ell,
+                       &t->verdict);
     /* the chapter gives the relation without an error */
     fs_an_verdict_make(r->v, r->err, ch ? ch->rel : NAN, 0, r->n_ell, &r->verdict);
     /* a line through two points has nothing to check its error against */
     headline *all[4] = {a, d, t, r};
     for (int k = 0; k < 4; k++)
         if (all[k]->two)
-            fs_an_note(all[k]->verdict.text, sizeof all[k]->verdict.text, "; a line through two points");
+            fs_an_note(all[k]->verdict.text, sizeof all[k]->verdict.text,
+                       "; a line through two points");
     if (ch && !isfinite(ch->rel))
         snprintf(r->verdict.text, sizeof r->verdict.text, "the chapter: the relation fails%s",
                  r->verdict.few ? "; rests on fewer than three ℓ" : "");

@@ -107,7 +107,4 @@ void fs_plot_begin(FILE *f, const char *name, int width, int height)
             name, name, name, name, name, width, height, width, height, name);
 }
 
-void fs_plot_end(FILE *f)
-{
-    fprintf(f, "  unset multiplot\n  set output\n}\n");
-}
+void fs_plot_end(FILE *f) { fprintf(f, "  unset multiplot\n  set output\n}\n"); }

@@ -93,15 +93,15 @@ static fs_status classify(const char *path, fs_rn_packing *p, double yspread, fs
     /* No model key: call it a lattice when every coordinate is a site centre. */
     int lat = p->n > 0;
     for (size_t i = 0; i < p->n && i < 1000 && lat; i++)
-        lat = fabs(p->x[i] - floor(p->x[i]) - 0.5) < 1e-9 && fabs(p->z[i] - floor(p->z[i]) - 0.5) < 1e-9;
+        lat = fabs(p->x[i] - floor(p->x[i]) - 0.5) < 1e-9 &&
+              fabs(p->z[i] - floor(p->z[i]) - 0.5) < 1e-9;
     p->lattice = lat;
     return FS_OK;
 }
 
 /* What the comment line and the positions tell: the model, ell, the
  * dimension, lattice or not, the cell (the particles' extent without Lattice=). */
-static fs_status rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *p,
-                             fs_error *e)
+static fs_status rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *p, fs_error *e)
 {
     char val[1024];
     p->Lx = p->Ly = p->Lz = NAN;
@@ -205,7 +205,8 @@ struct cell_entry {
 
 static uint64_t cell_key(int64_t cx, int64_t cy, int64_t cz)
 {
-    return ((uint64_t)(cx + (1 << 20)) & 0x1fffff) | (((uint64_t)(cy + (1 << 20)) & 0x1fffff) << 21) |
+    return ((uint64_t)(cx + (1 << 20)) & 0x1fffff) |
+           (((uint64_t)(cy + (1 << 20)) & 0x1fffff) << 21) |
            (((uint64_t)(cz + 1) & 0x3fffff) << 42);
 }
 
@@ -266,7 +267,8 @@ fs_status fs_rn_fragments(const fs_rn_packing *p, int64_t ell, int64_t *id, fs_e
     for (size_t i = 0; i < n; i++) {
         int64_t cx = (int64_t)floor(p->x[i] / cs), cy = (int64_t)floor(p->y[i] / cs),
                 cz = (int64_t)floor(p->z[i] / cs);
-        int64_t bx = (int64_t)floor(p->x[i] / (double)ell), by = (int64_t)floor(p->y[i] / (double)ell),
+        int64_t bx = (int64_t)floor(p->x[i] / (double)ell),
+                by = (int64_t)floor(p->y[i] / (double)ell),
                 bz = (int64_t)floor(p->z[i] / (double)ell);
         for (int dz = -1; dz <= 1; dz++)
             for (int dy = -1; dy <= 1; dy++)
@@ -283,7 +285,8 @@ fs_status fs_rn_fragments(const fs_rn_packing *p, int64_t ell, int64_t *id, fs_e
                         size_t j = k[q].i;
                         if (j <= i)
                             continue;
-                        double ddx = p->x[j] - p->x[i], ddy = p->y[j] - p->y[i], ddz = p->z[j] - p->z[i];
+                        double ddx = p->x[j] - p->x[i], ddy = p->y[j] - p->y[i],
+                               ddz = p->z[j] - p->z[i];
                         if (ddx * ddx + ddy * ddy + ddz * ddz > reach2)
                             continue;
                         /* Bonds between boxes are cut by the knives. */
@@ -312,7 +315,8 @@ fs_status fs_rn_fragments(const fs_rn_packing *p, int64_t ell, int64_t *id, fs_e
 /* A viridis-like ramp: dark blue-violet at the ground, yellow at the top. */
 static void ramp(double t, double rgb[3])
 {
-    static const double stop[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+    static const double stop[5][3] = {
+        {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
     if (!(t > 0))
         t = 0;
     if (t > 1)
@@ -330,18 +334,44 @@ static void ramp(double t, double rgb[3])
 static void id_color(int64_t id, double rgb[3])
 {
     uint64_t h = mix64((uint64_t)id);
-    double hue = fmod((double)(h >> 11) * (1.0 / 9007199254740992.0) * 7.0 * 0.618033988749895, 1.0) * 6.0;
+    double hue = fmod((double)(h >> 11) * (1.0 / 9007199254740992.0) * 7.0 * 0.618033988749895,
+                      1.0) *
+                 6.0;
     double s = 0.55 + 0.35 * (double)((h >> 3) & 0xff) / 255.0, v = 0.95;
     int i = (int)hue;
     double f = hue - i, pp = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
     double r, g, b;
     switch (i % 6) {
-    case 0: r = v; g = t; b = pp; break;
-    case 1: r = q; g = v; b = pp; break;
-    case 2: r = pp; g = v; b = t; break;
-    case 3: r = pp; g = q; b = v; break;
-    case 4: r = t; g = pp; b = v; break;
-    default: r = v; g = pp; b = q; break;
+    case 0:
+        r = v;
+        g = t;
+        b = pp;
+        break;
+    case 1:
+        r = q;
+        g = v;
+        b = pp;
+        break;
+    case 2:
+        r = pp;
+        g = v;
+        b = t;
+        break;
+    case 3:
+        r = pp;
+        g = q;
+        b = v;
+        break;
+    case 4:
+        r = t;
+        g = pp;
+        b = v;
+        break;
+    default:
+        r = v;
+        g = pp;
+        b = q;
+        break;
     }
     rgb[0] = r;
     rgb[1] = g;
@@ -350,8 +380,8 @@ static void id_color(int64_t id, double rgb[3])
 
 struct camera {
     fs_rn_view view;
-    double s;                 /* pixels per unit (orthographic) or focal length */
-    double u0, v1;            /* world coordinates of the left and top image edges */
+    double s;      /* pixels per unit (orthographic) or focal length */
+    double u0, v1; /* world coordinates of the left and top image edges */
     double cam[3], fw[3], rt[3], up[3];
     int w, h;
 };

@@ -6,10 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static void csv_num(FILE *f, double v)
-{
-    fprintf(f, ",%.10g", v);
-}
+static void csv_num(FILE *f, double v) { fprintf(f, ",%.10g", v); }
 
 /* A text field: commas would split it, so they become semicolons. */
 static void csv_text(FILE *f, const char *s)
@@ -33,25 +30,30 @@ fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e)
     fprintf(f, "t,h_mean,h_sd,runs,h_fit\n");
     for (size_t i = 0; i < g->nt; i++)
         fprintf(f, "%.0f,%.10g,%.10g,%zu,%.10g\n", g->t[i], g->hmean[i], g->hsd[i], g->nrun,
-                g->pooled_ok && g->t[i] >= (double)g->fit_from ? fs_an_relax_eval(&g->pooled, g->t[i]) : NAN);
+                g->pooled_ok && g->t[i] >= (double)g->fit_from
+                    ? fs_an_relax_eval(&g->pooled, g->t[i])
+                    : NAN);
     if ((st = fs_an_close_out(f, dir, "h.csv", e)))
         return st;
 
     if (!(f = fs_an_open_out(dir, "fit.csv", e, &st)))
         return st;
     fprintf(f, "quantity,value,error,note\n");
-    fprintf(f, "h_inf,%.10g,%.10g,fit of the seed-averaged h(t)\n", g->pooled_ok ? g->pooled.hinf : NAN,
-            g->pooled_ok ? g->pooled.hinf_err : NAN);
-    fprintf(f, "h_init,%.10g,%.10g,fit of the seed-averaged h(t)\n", g->pooled_ok ? g->pooled.hinit : NAN,
-            g->pooled_ok ? g->pooled.hinit_err : NAN);
+    fprintf(f, "h_inf,%.10g,%.10g,fit of the seed-averaged h(t)\n",
+            g->pooled_ok ? g->pooled.hinf : NAN, g->pooled_ok ? g->pooled.hinf_err : NAN);
+    fprintf(f, "h_init,%.10g,%.10g,fit of the seed-averaged h(t)\n",
+            g->pooled_ok ? g->pooled.hinit : NAN, g->pooled_ok ? g->pooled.hinit_err : NAN);
     fprintf(f, "t_s,%.10g,%.10g,fit of the seed-averaged h(t)\n", g->pooled_ok ? g->pooled.ts : NAN,
             g->pooled_ok ? g->pooled.ts_err : NAN);
     fprintf(f, "fit_from,%lld,0,first cycle of the h(t) fits\n", (long long)g->fit_from);
     fprintf(f, "h0,%.10g,0,N v / L^(D-1)\n", g->h0);
-    fprintf(f, "h_inf/h0,%.10g,%.10g,mean of the seeds' fits; error: scatter between seeds\n", g->rel, g->rel_err);
-    fprintf(f, "t_s_seeds,%.10g,%.10g,mean of the seeds' fits; error: scatter between seeds\n", g->ts, g->ts_err);
+    fprintf(f, "h_inf/h0,%.10g,%.10g,mean of the seeds' fits; error: scatter between seeds\n",
+            g->rel, g->rel_err);
+    fprintf(f, "t_s_seeds,%.10g,%.10g,mean of the seeds' fits; error: scatter between seeds\n",
+            g->ts, g->ts_err);
     fprintf(f, "h_steady/h0,%.10g,%.10g,mean h over t >= steady-from\n", g->srel, g->srel_err);
-    fprintf(f, "mean_mass,%.10g,%.10g,mean fragment mass over the steady state\n", g->mbar, g->mbar_err);
+    fprintf(f, "mean_mass,%.10g,%.10g,mean fragment mass over the steady state\n", g->mbar,
+            g->mbar_err);
     if (g->tau_ok) {
         fprintf(f, "tau,%.10g,%.10g,power-law fit over m = %g..%g (peak of m^2 f at %g)\n",
                 g->tau.tau, g->tau.tau_err, g->tau.m_lo, g->tau.m_hi, g->tau.m_peak);
@@ -117,7 +119,8 @@ static void csv_flags(FILE *f, const series *s)
 /* The headline columns, then every other estimator, labelled. */
 static void summary_row(FILE *f, const series *s, const chapter *ch)
 {
-    fprintf(f, "%s,%s,%s,%lld,%d", s->model, s->variant, fs_an_init_label(s->init), (long long)s->L, s->D);
+    fprintf(f, "%s,%s,%s,%lld,%d", s->model, s->variant, fs_an_init_label(s->init), (long long)s->L,
+            s->D);
     const headline *h[4] = {&s->h_alpha, &s->h_df, &s->h_tau, &s->h_rel};
     for (int k = 0; k < 4; k++) {
         csv_num(f, h[k]->v);
@@ -131,17 +134,47 @@ static void summary_row(FILE *f, const series *s, const chapter *ch)
     csv_text(f, s->h_tau.source);
     fprintf(f, ",%zu,%zu", s->ng, s->nruns);
     const double v[] = {
-        s->alpha, s->alpha_err, s->df, s->df_err, s->alpha_s, s->alpha_s_err,
-        s->ts_ok ? s->tsfit.c1 : NAN, s->ts_ok ? s->tsfit.c1_err : NAN,
-        s->ts_ok ? s->tsfit.c0 : NAN, s->ts_ok ? s->tsfit.c0_err : NAN,
-        s->tau_inf, s->tau_inf_err, s->beta, s->beta_err, s->tau_mom, s->tau_mom_err,
-        s->col.tau, s->col.tau_err, s->rel_fit, s->rel_fit_err, s->rel_col, s->rel_col_err,
-        s->beta, s->beta_err,   /* d_f (2 - tau_mom) = beta by construction */
-        s->cr_ok ? s->crfit.c1 : NAN, s->cr_ok ? s->crfit.c1_err : NAN,
-        s->x_alpha.value, s->x_alpha.value_err, s->x_beta.value, s->x_beta.value_err,
-        s->x_taumom.value, s->x_taumom.value_err, s->x_taufit.value, s->x_taufit.value_err,
-        ch ? ch->alpha : NAN, ch ? ch->alpha_err : NAN, ch ? ch->df : NAN, ch ? ch->df_err : NAN,
-        ch ? ch->tau : NAN, ch ? ch->tau_err : NAN, ch ? ch->rel : NAN,
+        s->alpha,
+        s->alpha_err,
+        s->df,
+        s->df_err,
+        s->alpha_s,
+        s->alpha_s_err,
+        s->ts_ok ? s->tsfit.c1 : NAN,
+        s->ts_ok ? s->tsfit.c1_err : NAN,
+        s->ts_ok ? s->tsfit.c0 : NAN,
+        s->ts_ok ? s->tsfit.c0_err : NAN,
+        s->tau_inf,
+        s->tau_inf_err,
+        s->beta,
+        s->beta_err,
+        s->tau_mom,
+        s->tau_mom_err,
+        s->col.tau,
+        s->col.tau_err,
+        s->rel_fit,
+        s->rel_fit_err,
+        s->rel_col,
+        s->rel_col_err,
+        s->beta,
+        s->beta_err, /* d_f (2 - tau_mom) = beta by construction */
+        s->cr_ok ? s->crfit.c1 : NAN,
+        s->cr_ok ? s->crfit.c1_err : NAN,
+        s->x_alpha.value,
+        s->x_alpha.value_err,
+        s->x_beta.value,
+        s->x_beta.value_err,
+        s->x_taumom.value,
+        s->x_taumom.value_err,
+        s->x_taufit.value,
+        s->x_taufit.value_err,
+        ch ? ch->alpha : NAN,
+        ch ? ch->alpha_err : NAN,
+        ch ? ch->df : NAN,
+        ch ? ch->df_err : NAN,
+        ch ? ch->tau : NAN,
+        ch ? ch->tau_err : NAN,
+        ch ? ch->rel : NAN,
     };
     for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
         csv_num(f, v[k]);
@@ -154,18 +187,19 @@ fs_status fs_an_write_summary(ctx *c, fs_error *e)
     FILE *f = fs_an_open_out(c->o->out, "summary.csv", e, &st);
     if (!f)
         return st;
-    fprintf(f, "model,variant,init,L,D,alpha,alpha_err,d_f,d_f_err,tau,tau_err,relation,relation_err,"
-               "alpha_sigma,d_f_sigma,tau_sigma,relation_sigma,alpha_n_ell,tau_n_ell,flags,"
-               "alpha_source,tau_source,n_ell,n_runs,"
-               "alpha_fit,alpha_fit_err,df_fit,df_fit_err,alpha_steady,"
-               "alpha_steady_err,ts_slope,ts_slope_err,ts_intercept,ts_intercept_err,tau_inf,"
-               "tau_inf_err,beta,beta_err,tau_mom,tau_mom_err,tau_col,tau_col_err,relation_fit,"
-               "relation_fit_err,relation_col,relation_col_err,relation_mom,relation_mom_err,"
-               "alpha_chapter_range,alpha_chapter_range_err,alpha_local_inf,alpha_local_inf_err,"
-               "beta_local_inf,beta_local_inf_err,tau_mom_local_inf,tau_mom_local_inf_err,"
-               "tau_fit_local_inf,tau_fit_local_inf_err,"
-               "chapter_alpha,chapter_alpha_err,chapter_df,chapter_df_err,chapter_tau,"
-               "chapter_tau_err,chapter_relation,n_local,fit_ell_min,fit_ell_max\n");
+    fprintf(f,
+            "model,variant,init,L,D,alpha,alpha_err,d_f,d_f_err,tau,tau_err,relation,relation_err,"
+            "alpha_sigma,d_f_sigma,tau_sigma,relation_sigma,alpha_n_ell,tau_n_ell,flags,"
+            "alpha_source,tau_source,n_ell,n_runs,"
+            "alpha_fit,alpha_fit_err,df_fit,df_fit_err,alpha_steady,"
+            "alpha_steady_err,ts_slope,ts_slope_err,ts_intercept,ts_intercept_err,tau_inf,"
+            "tau_inf_err,beta,beta_err,tau_mom,tau_mom_err,tau_col,tau_col_err,relation_fit,"
+            "relation_fit_err,relation_col,relation_col_err,relation_mom,relation_mom_err,"
+            "alpha_chapter_range,alpha_chapter_range_err,alpha_local_inf,alpha_local_inf_err,"
+            "beta_local_inf,beta_local_inf_err,tau_mom_local_inf,tau_mom_local_inf_err,"
+            "tau_fit_local_inf,tau_fit_local_inf_err,"
+            "chapter_alpha,chapter_alpha_err,chapter_df,chapter_df_err,chapter_tau,"
+            "chapter_tau_err,chapter_relation,n_local,fit_ell_min,fit_ell_max\n");
     for (size_t i = 0; i < c->nser; i++)
         summary_row(f, &c->ser[i], fs_an_chapter_for(c->ser[i].model, c->ser[i].variant));
     if ((st = fs_an_close_out(f, c->o->out, "summary.csv", e)))
@@ -173,9 +207,10 @@ fs_status fs_an_write_summary(ctx *c, fs_error *e)
 
     if (!(f = fs_an_open_out(c->o->out, "groups.csv", e, &st)))
         return st;
-    fprintf(f, "model,variant,init,ell,runs,L,N,h0,h_inf_over_h0,h_inf_over_h0_err,h_steady_over_h0,"
-               "h_steady_over_h0_err,t_s,t_s_err,h_init_over_h0,tau,tau_err,dust_m_lo,dust_m_hi,"
-               "m_peak,mean_mass,mean_mass_err,dir\n");
+    fprintf(f,
+            "model,variant,init,ell,runs,L,N,h0,h_inf_over_h0,h_inf_over_h0_err,h_steady_over_h0,"
+            "h_steady_over_h0_err,t_s,t_s_err,h_init_over_h0,tau,tau_err,dust_m_lo,dust_m_hi,"
+            "m_peak,mean_mass,mean_mass_err,dir\n");
     for (size_t i = 0; i < c->ngroups; i++) {
         const group *g = &c->groups[i];
         const fs_an_run *r = &c->runs[g->run[0]];

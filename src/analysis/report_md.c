@@ -21,17 +21,21 @@ static void fmt_pm(char *buf, size_t n, double v, double err)
 
 static void md_fig(FILE *f, const ctx *c, const char *name, const char *caption)
 {
-    fprintf(f, "![%s](figures/%s.png)\n\n*%s.* Script `figures/%s.gp`, data `figures/%s.dat`, "
-               "vector image `figures/%s.svg`%s.\n\n",
-            caption, name, caption, name, name, name, c->gnuplot_found ? "" : " (made when gnuplot runs)");
+    fprintf(f,
+            "![%s](figures/%s.png)\n\n*%s.* Script `figures/%s.gp`, data `figures/%s.dat`, "
+            "vector image `figures/%s.svg`%s.\n\n",
+            caption, name, caption, name, name, name,
+            c->gnuplot_found ? "" : " (made when gnuplot runs)");
 }
 
 static void md_head(FILE *f, const ctx *c)
 {
     fprintf(f, "# fragsed analysis report\n\n");
-    fprintf(f, "%zu run directories in %zu groups (model, variant, init, L, ℓ) and %zu series "
-               "(model, variant, init, L). Runs of different L are never pooled: h∞/h0 at fixed ℓ "
-               "depends on L through finite-size effects.\n\n", c->nruns, c->ngroups, c->nser);
+    fprintf(f,
+            "%zu run directories in %zu groups (model, variant, init, L, ℓ) and %zu series "
+            "(model, variant, init, L). Runs of different L are never pooled: h∞/h0 at fixed ℓ "
+            "depends on L through finite-size effects.\n\n",
+            c->nruns, c->ngroups, c->nser);
     if (c->nskipped) {
         fprintf(f, "Skipped (bad or incomplete, `--skip-bad`):\n\n");
         for (size_t i = 0; i < c->nskipped; i++)
@@ -39,9 +43,12 @@ static void md_head(FILE *f, const ctx *c)
         fprintf(f, "\n");
     }
     if (!c->gnuplot_found)
-        fprintf(f, "> **gnuplot was %s**, so the figures below are not drawn yet. Their data and "
-                   "scripts are in `figures/`; install gnuplot (Debian: `apt-get install gnuplot-nox`) and "
-                   "run `cd figures && for s in *.gp; do gnuplot \"$s\"; done` to make the PNG and SVG files.\n\n",
+        fprintf(f,
+                "> **gnuplot was %s**, so the figures below are not drawn yet. Their data and "
+                "scripts are in `figures/`; install gnuplot (Debian: `apt-get install "
+                "gnuplot-nox`) and "
+                "run `cd figures && for s in *.gp; do gnuplot \"$s\"; done` to make the PNG and "
+                "SVG files.\n\n",
                 c->o->gnuplot ? "not found" : "not run (--no-gnuplot)");
     else if (c->gnuplot_failed)
         fprintf(f, "> gnuplot failed on at least one figure: %s\n\n", c->gnuplot_msg);
@@ -49,8 +56,8 @@ static void md_head(FILE *f, const ctx *c)
 
 /* One row of the headline table: the number, the chapter's, the verdict and
  * where the number comes from. */
-static void md_headline_row(FILE *f, const series *s, const char *what, const headline *h, double ch,
-                            double ch_err)
+static void md_headline_row(FILE *f, const series *s, const char *what, const headline *h,
+                            double ch, double ch_err)
 {
     char v[200], cv[64];
     fmt_pm(v, sizeof v, h->v, h->err);
@@ -77,13 +84,16 @@ static void md_headlines(FILE *f, const ctx *c)
         md_headline_row(f, s, "τ", &s->h_tau, ch ? ch->tau : NAN, ch ? ch->tau_err : NAN);
         md_headline_row(f, s, "d_f (2 − τ)", &s->h_rel, ch ? ch->rel : NAN, 0);
     }
-    fprintf(f, "\nThe rule (docs/analysis.md, \"The headline numbers\"): α is the fit over the chapter's "
-               "own ℓ range where the chapter states one and the series covers it (3D off-lattice ℓ = 4–32, "
-               "3D lattice ℓ = 8–16), else the local α between successive ℓ extrapolated linearly in 1/ℓ "
-               "to ℓ → ∞; τ is the local τ_mom = 2 − β/d_f extrapolated the same way (the chapter's τ are "
-               "ℓ → ∞ limits), else τ_fit(ℓ) extrapolated when the dust range exists at three ℓ or more. "
-               "The verdict is the distance from the chapter in combined standard deviations; the "
-               "chapter states the relation without an error. Errors are one standard error.\n\n");
+    fprintf(
+        f,
+        "\nThe rule (docs/analysis.md, \"The headline numbers\"): α is the fit over the chapter's "
+        "own ℓ range where the chapter states one and the series covers it (3D off-lattice ℓ = "
+        "4–32, "
+        "3D lattice ℓ = 8–16), else the local α between successive ℓ extrapolated linearly in 1/ℓ "
+        "to ℓ → ∞; τ is the local τ_mom = 2 − β/d_f extrapolated the same way (the chapter's τ are "
+        "ℓ → ∞ limits), else τ_fit(ℓ) extrapolated when the dust range exists at three ℓ or more. "
+        "The verdict is the distance from the chapter in combined standard deviations; the "
+        "chapter states the relation without an error. Errors are one standard error.\n\n");
 }
 
 /* The ell values of a series, those left out of the fits in parentheses. */
@@ -91,16 +101,20 @@ static void md_ells(FILE *f, const ctx *c, const series *s)
 {
     for (size_t k = 0; k < s->ng; k++) {
         int64_t l = c->groups[s->g[k]].ell;
-        fprintf(f, fs_an_in_fit_range(c->o, l) ? "%s%lld" : "%s(%lld)", k ? ", " : "", (long long)l);
+        fprintf(f, fs_an_in_fit_range(c->o, l) ? "%s%lld" : "%s(%lld)", k ? ", " : "",
+                (long long)l);
     }
 }
 
 static void md_estimators(FILE *f, const ctx *c)
 {
     fprintf(f, "## Every estimator, labelled\n\n");
-    fprintf(f, "| series | L | runs | ℓ values | α (fit, all ℓ) | α (chapter's range) | α (local, ℓ→∞) | "
-               "τ_fit (ℓ→∞) | τ_mom (fit) | τ_mom (local, ℓ→∞) | τ_col | d_f(2 − τ_fit) | d_f(2 − τ_col) | "
-               "β = d_f(2 − τ_mom) | β (local, ℓ→∞) |\n");
+    fprintf(
+        f,
+        "| series | L | runs | ℓ values | α (fit, all ℓ) | α (chapter's range) | α (local, ℓ→∞) | "
+        "τ_fit (ℓ→∞) | τ_mom (fit) | τ_mom (local, ℓ→∞) | τ_col | d_f(2 − τ_fit) | d_f(2 − τ_col) "
+        "| "
+        "β = d_f(2 − τ_mom) | β (local, ℓ→∞) |\n");
     fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     char v[11][64];
     for (size_t i = 0; i < c->nser; i++) {
@@ -122,28 +136,36 @@ static void md_estimators(FILE *f, const ctx *c)
             fprintf(f, " | %s", v[k]);
         fprintf(f, " |\n");
     }
-    fprintf(f, "\nα (fit, all ℓ) and β come from weighted log–log fits over every ℓ of the fit range, the "
-               "weights from the scatter between seeds. τ_fit is the power-law fit of the dust range of "
-               "f(m) at each ℓ; τ_mom (fit) = 2 − β/d_f with the fitted β and d_f; τ_col is the τ that best "
-               "collapses m^τ f(m) versus m/ℓ^(d_f). A straight line through a curved function gives "
-               "the slope of its middle, not the ℓ → ∞ answer: the local exponents below show the "
-               "curvature. The extrapolations (ℓ→∞) are linear in 1/ℓ: with three points or more a "
-               "weighted fit whose covariance is scaled by χ²/dof when that exceeds 1; with two a line "
-               "through them, its error propagated only. See `docs/analysis.md` for the rules.\n\n");
+    fprintf(
+        f,
+        "\nα (fit, all ℓ) and β come from weighted log–log fits over every ℓ of the fit range, the "
+        "weights from the scatter between seeds. τ_fit is the power-law fit of the dust range of "
+        "f(m) at each ℓ; τ_mom (fit) = 2 − β/d_f with the fitted β and d_f; τ_col is the τ that "
+        "best "
+        "collapses m^τ f(m) versus m/ℓ^(d_f). A straight line through a curved function gives "
+        "the slope of its middle, not the ℓ → ∞ answer: the local exponents below show the "
+        "curvature. The extrapolations (ℓ→∞) are linear in 1/ℓ: with three points or more a "
+        "weighted fit whose covariance is scaled by χ²/dof when that exceeds 1; with two a line "
+        "through them, its error propagated only. See `docs/analysis.md` for the rules.\n\n");
     if (c->o->ell_min > 0 || c->o->ell_max > 0) {
         char rng[128];
         if (c->o->ell_min > 0 && c->o->ell_max > 0)
-            snprintf(rng, sizeof rng, "%lld ≤ ℓ ≤ %lld", (long long)c->o->ell_min, (long long)c->o->ell_max);
+            snprintf(rng, sizeof rng, "%lld ≤ ℓ ≤ %lld", (long long)c->o->ell_min,
+                     (long long)c->o->ell_max);
         else if (c->o->ell_min > 0)
             snprintf(rng, sizeof rng, "ℓ ≥ %lld", (long long)c->o->ell_min);
         else
             snprintf(rng, sizeof rng, "ℓ ≤ %lld", (long long)c->o->ell_max);
-        fprintf(f, "Fits over ℓ (α, t_s, β, local exponents, τ extrapolation, collapse) use only %s "
-                   "(--ell-min/--ell-max); values of ℓ left out are in parentheses. The fit over the "
-                   "chapter's range uses that range.\n\n", rng);
+        fprintf(f,
+                "Fits over ℓ (α, t_s, β, local exponents, τ extrapolation, collapse) use only %s "
+                "(--ell-min/--ell-max); values of ℓ left out are in parentheses. The fit over the "
+                "chapter's range uses that range.\n\n",
+                rng);
     }
     fprintf(f, "Dust range rule: bins with centre m from %g up to %s", c->o->dust.m_min,
-            c->o->dust.m_max > 0 ? "the given --dust-max" : "--dust-frac × the position of the maximum of m² f(m) (the chunk peak / cutoff)");
+            c->o->dust.m_max > 0
+                ? "the given --dust-max"
+                : "--dust-frac × the position of the maximum of m² f(m) (the chunk peak / cutoff)");
     if (c->o->dust.m_max > 0)
         fprintf(f, " (--dust-max = %g).\n\n", c->o->dust.m_max);
     else
@@ -155,12 +177,16 @@ static void md_extrap_row(FILE *f, const char *what, const fs_an_extrap *x)
     char v[64];
     fmt_pm(v, sizeof v, x->value, x->value_err);
     if (x->kind == FS_AN_X_FIT)
-        fprintf(f, "| %s | %s | weighted fit of %zu local values, χ²/dof = %.2f |\n", what, v, x->n, x->chi2_dof);
+        fprintf(f, "| %s | %s | weighted fit of %zu local values, χ²/dof = %.2f |\n", what, v, x->n,
+                x->chi2_dof);
     else if (x->kind == FS_AN_X_TWO)
-        fprintf(f, "| %s | %s | a line through two points: error propagated only, nothing to check it against |\n",
+        fprintf(f,
+                "| %s | %s | a line through two points: error propagated only, nothing to check it "
+                "against |\n",
                 what, v);
     else
-        fprintf(f, "| %s | — | %s |\n", what, x->kind == FS_AN_X_ONE ? "only two ℓ: no extrapolation" : "only one ℓ");
+        fprintf(f, "| %s | — | %s |\n", what,
+                x->kind == FS_AN_X_ONE ? "only two ℓ: no extrapolation" : "only one ℓ");
 }
 
 static void md_local(FILE *f, const series *s)
@@ -169,17 +195,21 @@ static void md_local(FILE *f, const series *s)
         fprintf(f, "Local exponents: only one ℓ.\n\n");
         return;
     }
-    fprintf(f, "Local exponents between successive ℓ (errors propagated from the per-ℓ errors, which are "
-               "the scatter between seeds; β and α treated as independent):\n\n");
-    fprintf(f, "| ℓ | ℓ_mid | α_local | β_local | d_f,local | τ_mom,local |\n|---|---|---|---|---|---|\n");
+    fprintf(
+        f,
+        "Local exponents between successive ℓ (errors propagated from the per-ℓ errors, which are "
+        "the scatter between seeds; β and α treated as independent):\n\n");
+    fprintf(
+        f,
+        "| ℓ | ℓ_mid | α_local | β_local | d_f,local | τ_mom,local |\n|---|---|---|---|---|---|\n");
     char a[64], b[64], t[64];
     for (size_t k = 0; k < s->nloc; k++) {
         const local_exp *q = &s->loc[k];
         fmt_pm(a, sizeof a, q->alpha, q->alpha_err);
         fmt_pm(b, sizeof b, q->beta, q->beta_err);
         fmt_pm(t, sizeof t, q->tau_mom, q->tau_mom_err);
-        fprintf(f, "| %lld→%lld | %.3g | %s | %s | %.4f | %s |\n", (long long)q->ell1, (long long)q->ell2,
-                q->ell_mid, a, b, q->df, t);
+        fprintf(f, "| %lld→%lld | %.3g | %s | %s | %.4f | %s |\n", (long long)q->ell1,
+                (long long)q->ell2, q->ell_mid, a, b, q->df, t);
     }
     fprintf(f, "\n| ℓ → ∞ (linear in 1/ℓ_mid) | value | how |\n|---|---|---|\n");
     md_extrap_row(f, "α", &s->x_alpha);
@@ -191,7 +221,8 @@ static void md_local(FILE *f, const series *s)
 
 static void md_groups(FILE *f, const ctx *c, const series *s)
 {
-    fprintf(f, "| L | ℓ | N | runs | h∞/h0 (fit) | h/h0 (steady mean) | t_s (cycles) | τ(ℓ) | dust range | m̄ |\n");
+    fprintf(f, "| L | ℓ | N | runs | h∞/h0 (fit) | h/h0 (steady mean) | t_s (cycles) | τ(ℓ) | dust "
+               "range | m̄ |\n");
     fprintf(f, "|---|---|---|---|---|---|---|---|---|---|\n");
     char a[64], b[64], t1[96], t2[64], t3[64], n[64];
     for (size_t k = 0; k < s->ng; k++) {
@@ -205,8 +236,8 @@ static void md_groups(FILE *f, const ctx *c, const series *s)
             snprintf(n, sizeof n, "%lld", (long long)g->N_min);
         else
             snprintf(n, sizeof n, "%lld–%lld", (long long)g->N_min, (long long)g->N_max);
-        fprintf(f, "| %lld | %lld | %s | %zu | %s | %s | %s | %s | ", (long long)g->L, (long long)g->ell, n,
-                g->nrun, a, b, t1, t2);
+        fprintf(f, "| %lld | %lld | %s | %zu | %s | %s | %s | %s | ", (long long)g->L,
+                (long long)g->ell, n, g->nrun, a, b, t1, t2);
         if (g->tau_ok)
             fprintf(f, "%g..%.3g (%zu bins) | %s |\n", g->tau.m_lo, g->tau.m_hi, g->tau.nbins, t3);
         else
@@ -214,8 +245,8 @@ static void md_groups(FILE *f, const ctx *c, const series *s)
     }
     fprintf(f, "\n");
     if (s->ts_ok)
-        fprintf(f, "t_s = (%.4g ± %.3g) + (%.4g ± %.3g) ℓ cycles (resolved t_s only).\n\n", s->tsfit.c0,
-                s->tsfit.c0_err, s->tsfit.c1, s->tsfit.c1_err);
+        fprintf(f, "t_s = (%.4g ± %.3g) + (%.4g ± %.3g) ℓ cycles (resolved t_s only).\n\n",
+                s->tsfit.c0, s->tsfit.c0_err, s->tsfit.c1, s->tsfit.c1_err);
     else
         fprintf(f, "t_s(ℓ): no line (fewer than two ℓ with a resolved t_s).\n\n");
     if (s->alphas_ok)
@@ -228,11 +259,14 @@ static void md_series_figs(FILE *f, const ctx *c, const series *s)
     static const char *pre[] = {"ht", "hinf", "local", "fm", "collapse", "tau"};
     static const char *cap[] = {
         "h(t) for each ℓ (points: mean over seeds) with the fitted relaxation",
-        "h∞/h0 versus ℓ (log–log) with the fit and the chapter's slope; inset: t_s versus ℓ with a linear fit",
-        "local α and τ_mom between successive ℓ versus 1/ℓ_mid, their extrapolation and the chapter's values",
+        "h∞/h0 versus ℓ (log–log) with the fit and the chapter's slope; inset: t_s versus ℓ with a "
+        "linear fit",
+        "local α and τ_mom between successive ℓ versus 1/ℓ_mid, their extrapolation and the "
+        "chapter's values",
         "fragment-size distribution f(m), logarithmic bins, with the dust-range fits",
         "data collapse m^τ f(m) versus m/ℓ^(d_f), τ = τ_col (τ_fit∞ when there is no τ_col)",
-        "τ versus 1/ℓ: τ_fit(ℓ), local τ_mom, their extrapolations, the other estimators and the chapter's value"};
+        "τ versus 1/ℓ: τ_fit(ℓ), local τ_mom, their extrapolations, the other estimators and the "
+        "chapter's value"};
     const int made[] = {s->fig_ht, s->fig_hinf, s->fig_local, s->fig_fm, s->fig_col, s->fig_tau};
     char name[300];
     for (int k = 0; k < 6; k++) {
@@ -264,8 +298,8 @@ static void md_dense_needle(FILE *f, const ctx *c)
             continue;
         for (size_t j = 0; j < c->ngroups; j++) {
             const group *h = &c->groups[j];
-            if (strcmp(h->init, "needle") || strcmp(h->model, g->model) || strcmp(h->variant, g->variant) ||
-                h->L != g->L || h->ell != g->ell)
+            if (strcmp(h->init, "needle") || strcmp(h->model, g->model) ||
+                strcmp(h->variant, g->variant) || h->L != g->L || h->ell != g->ell)
                 continue;
             if (!any)
                 fprintf(f, "## dense versus needle\n\n");
@@ -276,8 +310,8 @@ static void md_dense_needle(FILE *f, const ctx *c)
             fs_an_sanitize(name);
             fmt_pm(a, sizeof a, g->rel, g->rel_err);
             fmt_pm(b, sizeof b, h->rel, h->rel_err);
-            fprintf(f, "%s %s, L = %lld, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n", g->model,
-                    g->variant, (long long)g->L, (long long)g->ell, a, b);
+            fprintf(f, "%s %s, L = %lld, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n",
+                    g->model, g->variant, (long long)g->L, (long long)g->ell, a, b);
             md_fig(f, c, name, "h(t) from a dense and from a needle start");
         }
     }
@@ -289,18 +323,23 @@ static void md_provenance(FILE *f, const ctx *c)
 {
     fprintf(f, "## Provenance\n\n");
     fprintf(f, "- fragsed version %s, commit %s\n", FS_VERSION, FS_GIT_COMMIT);
-    fprintf(f, "- command: `%s`\n", c->o->command ? c->o->command : "(not stated: called as a library)");
-    fprintf(f, "- h(t) fits from cycle %s; steady state: t ≥ steady-from of each run (params; default T/2)\n\n",
+    fprintf(f, "- command: `%s`\n",
+            c->o->command ? c->o->command : "(not stated: called as a library)");
+    fprintf(f,
+            "- h(t) fits from cycle %s; steady state: t ≥ steady-from of each run (params; default "
+            "T/2)\n\n",
             c->o->fit_from >= 0 ? "--fit-from" : "1 for needle starts, 0 otherwise");
-    fprintf(f, "| run directory | model | L | ℓ | N | seed | T (cycles) | steady window (cycles) |\n");
+    fprintf(f,
+            "| run directory | model | L | ℓ | N | seed | T (cycles) | steady window (cycles) |\n");
     fprintf(f, "|---|---|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < c->ngroups; i++) {
         const group *g = &c->groups[i];
         for (size_t k = 0; k < g->nrun; k++) {
             const fs_an_run *r = &c->runs[g->run[k]];
-            fprintf(f, "| %s | %s | %lld | %lld | %lld | %lld | %lld | %lld–%lld |\n", r->dir, r->model,
-                    (long long)r->L, (long long)r->ell, (long long)r->N, (long long)r->seed,
-                    (long long)r->cycles, (long long)r->steady_from, (long long)r->cycles);
+            fprintf(f, "| %s | %s | %lld | %lld | %lld | %lld | %lld | %lld–%lld |\n", r->dir,
+                    r->model, (long long)r->L, (long long)r->ell, (long long)r->N,
+                    (long long)r->seed, (long long)r->cycles, (long long)r->steady_from,
+                    (long long)r->cycles);
         }
     }
     fprintf(f, "\n");
@@ -326,12 +365,16 @@ fs_status fs_an_write_report(ctx *c, fs_error *e)
     }
     md_dense_needle(f, c);
     md_provenance(f, c);
-    fprintf(f, "## Files\n\n"
-               "- `summary.csv`: one row per series (model, variant, init, L): the headline numbers with "
-               "errors, verdicts and sources first, then every other estimator and the chapter's values.\n"
-               "- `groups.csv`: one row per group (model, variant, init, L, ℓ): h∞/h0, t_s, τ(ℓ), m̄.\n"
-               "- `groups/NAME/`: `h.csv` (seed-averaged h(t) and the fit), `fit.csv` (fit parameters), "
-               "`runs.csv` (each seed), `fragments.csv` (pooled histogram), `fm.csv` (logarithmic bins), snapshots.\n"
-               "- `figures/`: for each figure a `.gp` script, its `.dat` data and (with gnuplot) `.png` and `.svg`.\n");
+    fprintf(
+        f,
+        "## Files\n\n"
+        "- `summary.csv`: one row per series (model, variant, init, L): the headline numbers with "
+        "errors, verdicts and sources first, then every other estimator and the chapter's values.\n"
+        "- `groups.csv`: one row per group (model, variant, init, L, ℓ): h∞/h0, t_s, τ(ℓ), m̄.\n"
+        "- `groups/NAME/`: `h.csv` (seed-averaged h(t) and the fit), `fit.csv` (fit parameters), "
+        "`runs.csv` (each seed), `fragments.csv` (pooled histogram), `fm.csv` (logarithmic bins), "
+        "snapshots.\n"
+        "- `figures/`: for each figure a `.gp` script, its `.dat` data and (with gnuplot) `.png` "
+        "and `.svg`.\n");
     return fs_an_close_out(f, c->o->out, "report.md", e);
 }

@@ -28,8 +28,7 @@ const chapter *fs_an_chapter_for(const char *model, const char *variant)
     return NULL;
 }
 
-static int fit_line_auto(const double *x, const double *y, const double *s, size_t n,
-                         fs_an_line *l)
+static int fit_line_auto(const double *x, const double *y, const double *s, size_t n, fs_an_line *l)
 {
     fs_error e;
     int w = 1;
@@ -68,19 +67,14 @@ static size_t series_points(const ctx *c, const series *s, enum series_quantity 
         double v, err;
         int ok;
         switch (q) {
-        case Q_HINF:
-            ok = g->nfit > 0 && g->rel > 0, v = g->rel, err = g->rel_err;
-            break;
-        case Q_HSTEADY:
-            ok = g->srel > 0, v = g->srel, err = g->srel_err;
-            break;
+        case Q_HINF: ok = g->nfit > 0 && g->rel > 0, v = g->rel, err = g->rel_err; break;
+        case Q_HSTEADY: ok = g->srel > 0, v = g->srel, err = g->srel_err; break;
         case Q_TS:
             /* an unresolved t_s (below a cycle, or an error above the
              * value) would only pull the line about */
             ok = g->nfit > 0 && fs_an_ts_resolved(g->ts, g->ts_err), v = g->ts, err = g->ts_err;
             break;
-        default:
-            ok = g->mbar > 0, v = g->mbar, err = g->mbar_err;
+        default: ok = g->mbar > 0, v = g->mbar, err = g->mbar_err;
         }
         if (!ok)
             continue;
@@ -122,7 +116,7 @@ static void series_collapse(ctx *c, series *s)
             s->col_ok = 1;
         else
             fs_an_note(s->notes, sizeof s->notes, "no collapse: %s; ",
-                 nb < 2 ? "needs >= 2 values of ell" : e.msg);
+                       nb < 2 ? "needs >= 2 values of ell" : e.msg);
         free(b);
         free(ell);
     }
@@ -163,7 +157,8 @@ void fs_an_analyse_series(ctx *c, series *s)
         s->df = s->D - s->alpha;
         s->df_err = s->alpha_err;
     } else {
-        fs_an_note(s->notes, sizeof s->notes, "alpha needs >= 2 values of ell with a fitted h_inf; ");
+        fs_an_note(s->notes, sizeof s->notes,
+                   "alpha needs >= 2 values of ell with a fitted h_inf; ");
     }
     /* alpha from the steady-state means (a check on the fit) */
     k = series_points(c, s, Q_HSTEADY, x, y, w);
@@ -205,19 +200,21 @@ void fs_an_analyse_series(ctx *c, series *s)
         s->tau_inf = s->tfit.c0;
         s->tau_inf_err = s->tfit.c0_err;
     } else {
-        fs_an_note(s->notes, sizeof s->notes, "tau extrapolation needs >= 2 values of ell with a tau fit; ");
+        fs_an_note(s->notes, sizeof s->notes,
+                   "tau extrapolation needs >= 2 values of ell with a tau fit; ");
     }
     series_collapse(c, s);
     if (s->alpha_ok && s->tauinf_ok) {
         s->rel_fit = s->df * (2 - s->tau_inf);
-        s->rel_fit_err = sqrt(pow((2 - s->tau_inf) * s->df_err, 2) + pow(s->df * s->tau_inf_err, 2));
+        s->rel_fit_err = sqrt(pow((2 - s->tau_inf) * s->df_err, 2) +
+                              pow(s->df * s->tau_inf_err, 2));
     }
     if (s->alpha_ok && s->col_ok) {
         s->rel_col = s->df * (2 - s->col.tau);
-        s->rel_col_err = sqrt(pow((2 - s->col.tau) * s->df_err, 2) + pow(s->df * s->col.tau_err, 2));
+        s->rel_col_err = sqrt(pow((2 - s->col.tau) * s->df_err, 2) +
+                              pow(s->df * s->col.tau_err, 2));
     }
     free(x);
     free(y);
     free(w);
 }
-

@@ -50,58 +50,113 @@ static void on_warn(void *ctx, const char *msg)
 
 #define AO(f) offsetof(fs_an_options, f)
 static const fs_opt an_table[] = {
-    {.name = "out", .kind = FS_OPT_STR, .offset = AO(out), .metavar = "REPORT",
+    {.name = "out",
+     .kind = FS_OPT_STR,
+     .offset = AO(out),
+     .metavar = "REPORT",
      .help = "report directory (required; created, files overwritten)"},
-    {.name = "skip-bad", .kind = FS_OPT_FLAG, .offset = AO(skip_bad),
+    {.name = "skip-bad",
+     .kind = FS_OPT_FLAG,
+     .offset = AO(skip_bad),
      .help = "skip bad or incomplete run directories with a warning\n"
              "(default: stop with an error naming the directory)"},
-    {.name = "dust-min", .kind = FS_OPT_F64, .offset = AO(dust.m_min), .flo = 0, .fhi = 1e18,
-     .open_lo = 1, .metavar = "M", .help = "smallest bin centre of the dust range"},
-    {.name = "dust-frac", .kind = FS_OPT_F64, .offset = AO(dust.frac), .flo = 0, .fhi = 1,
-     .open_lo = 1, .metavar = "Q", .help = "dust range ends at Q x the peak of m^2 f(m)"},
-    {.name = "dust-max", .kind = FS_OPT_F64, .offset = AO(dust.m_max), .flo = 0, .fhi = 1e18,
-     .open_lo = 1, .def = "off", .metavar = "M",
+    {.name = "dust-min",
+     .kind = FS_OPT_F64,
+     .offset = AO(dust.m_min),
+     .flo = 0,
+     .fhi = 1e18,
+     .open_lo = 1,
+     .metavar = "M",
+     .help = "smallest bin centre of the dust range"},
+    {.name = "dust-frac",
+     .kind = FS_OPT_F64,
+     .offset = AO(dust.frac),
+     .flo = 0,
+     .fhi = 1,
+     .open_lo = 1,
+     .metavar = "Q",
+     .help = "dust range ends at Q x the peak of m^2 f(m)"},
+    {.name = "dust-max",
+     .kind = FS_OPT_F64,
+     .offset = AO(dust.m_max),
+     .flo = 0,
+     .fhi = 1e18,
+     .open_lo = 1,
+     .def = "off",
+     .metavar = "M",
      .help = "dust range ends at mass M instead (it must exceed dust-min)"},
-    {.name = "bins-per-decade", .kind = FS_OPT_INT, .offset = AO(per_decade), .lo = 1,
-     .hi = 1000, .metavar = "K", .help = "logarithmic bins per decade of m"},
-    {.name = "ell-min", .kind = FS_OPT_I64, .offset = AO(ell_min), .lo = 1,
-     .hi = 1000000000000000, .def = "all", .allowed = "integer >= 1", .metavar = "L",
+    {.name = "bins-per-decade",
+     .kind = FS_OPT_INT,
+     .offset = AO(per_decade),
+     .lo = 1,
+     .hi = 1000,
+     .metavar = "K",
+     .help = "logarithmic bins per decade of m"},
+    {.name = "ell-min",
+     .kind = FS_OPT_I64,
+     .offset = AO(ell_min),
+     .lo = 1,
+     .hi = 1000000000000000,
+     .def = "all",
+     .allowed = "integer >= 1",
+     .metavar = "L",
      .help = "fits over ell (alpha, t_s, beta, tau extrapolation,\n"
              "collapse) use only ell >= L"},
-    {.name = "ell-max", .kind = FS_OPT_I64, .offset = AO(ell_max), .lo = 1,
-     .hi = 1000000000000000, .def = "all", .allowed = "integer >= ell-min", .metavar = "L",
+    {.name = "ell-max",
+     .kind = FS_OPT_I64,
+     .offset = AO(ell_max),
+     .lo = 1,
+     .hi = 1000000000000000,
+     .def = "all",
+     .allowed = "integer >= ell-min",
+     .metavar = "L",
      .help = "... and only ell <= L"},
-    {.name = "fit-from", .kind = FS_OPT_INT, .offset = AO(fit_from), .lo = 0, .hi = 1000000000,
-     .def = "auto (1 for needle starts, else 0)", .allowed = "integer >= 0", .metavar = "T",
+    {.name = "fit-from",
+     .kind = FS_OPT_INT,
+     .offset = AO(fit_from),
+     .lo = 0,
+     .hi = 1000000000,
+     .def = "auto (1 for needle starts, else 0)",
+     .allowed = "integer >= 0",
+     .metavar = "T",
      .help = "first cycle of the h(t) fits"},
-    {.name = "no-snapshots", .kind = FS_OPT_FLAG_OFF, .offset = AO(snapshots),
+    {.name = "no-snapshots",
+     .kind = FS_OPT_FLAG_OFF,
+     .offset = AO(snapshots),
      .help = "do not render the first/last packing of each group"},
-    {.name = "snapshot-width", .kind = FS_OPT_INT, .offset = AO(snapshot_width), .lo = 16,
-     .hi = 32768, .metavar = "W", .help = "snapshot width in pixels"},
-    {.name = "no-gnuplot", .kind = FS_OPT_FLAG_OFF, .offset = AO(gnuplot),
+    {.name = "snapshot-width",
+     .kind = FS_OPT_INT,
+     .offset = AO(snapshot_width),
+     .lo = 16,
+     .hi = 32768,
+     .metavar = "W",
+     .help = "snapshot width in pixels"},
+    {.name = "no-gnuplot",
+     .kind = FS_OPT_FLAG_OFF,
+     .offset = AO(gnuplot),
      .help = "write the figure scripts and data but do not run gnuplot"},
 };
 #define AN_NOPTS (sizeof an_table / sizeof an_table[0])
 static const fs_opt prog_table[] = {
-    {.name = "quiet", .kind = FS_OPT_FLAG, .offset = offsetof(struct prog, quiet),
+    {.name = "quiet",
+     .kind = FS_OPT_FLAG,
+     .offset = offsetof(struct prog, quiet),
      .help = "no progress output"},
 };
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: fragsed analyze DIR... --out REPORT [options]\n"
-            "\n"
-            "Analyse run directories (or directories holding many, searched recursively for\n"
-            "directories with a params file): group them by model, ell, init and variant, pool\n"
-            "the seeds, fit h(t), alpha, d_f, t_s, the three tau estimators, and write REPORT/\n"
-            "(summary.csv, groups.csv, report.md, groups/, figures/).  See docs/analysis.md.\n"
-            "\n"
-            "options:\n");
+    fprintf(f, "usage: fragsed analyze DIR... --out REPORT [options]\n"
+               "\n"
+               "Analyse run directories (or directories holding many, searched recursively for\n"
+               "directories with a params file): group them by model, ell, init and variant, pool\n"
+               "the seeds, fit h(t), alpha, d_f, t_s, the three tau estimators, and write REPORT/\n"
+               "(summary.csv, groups.csv, report.md, groups/, figures/).  See docs/analysis.md.\n"
+               "\n"
+               "options:\n");
     fs_an_options d;
     fs_an_options_default(&d);
-    fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = &d},
-                         {.opt = prog_table, .n = 1}};
+    fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = &d}, {.opt = prog_table, .n = 1}};
     fs_opt_help_all(f, t, 2);
     fprintf(f,
             "\n"
@@ -117,8 +172,8 @@ static const char *check_args(const fs_an_options *o, size_t nd, char *msg, size
     if (nd == 0)
         return "no run directory given (usage: fragsed analyze DIR... --out REPORT)";
     if (o->ell_max > 0 && o->ell_max < o->ell_min) {
-        snprintf(msg, n, "--ell-max (%lld) must be >= --ell-min (%lld)",
-                 (long long)o->ell_max, (long long)o->ell_min);
+        snprintf(msg, n, "--ell-max (%lld) must be >= --ell-min (%lld)", (long long)o->ell_max,
+                 (long long)o->ell_min);
         return msg;
     }
     if (o->dust.m_max > 0 && !(o->dust.m_max > o->dust.m_min)) {
@@ -131,8 +186,8 @@ static const char *check_args(const fs_an_options *o, size_t nd, char *msg, size
 
 /* Read the command line into o, p and dirs (room for argc).  -1: go on;
  * else the exit status (help printed, or the message). */
-static int parse_args(int argc, char **argv, fs_an_options *o, struct prog *p,
-                      const char **dirs, size_t *nd)
+static int parse_args(int argc, char **argv, fs_an_options *o, struct prog *p, const char **dirs,
+                      size_t *nd)
 {
     fs_opt_table t[2] = {{.opt = an_table, .n = AN_NOPTS, .base = o},
                          {.opt = prog_table, .n = 1, .base = p}};
@@ -202,10 +257,12 @@ int fs_cmd_analyze(int argc, char **argv)
         fprintf(stderr, "%sfragsed analyze: %s\n", p.tty && !p.quiet ? "\n" : "", e.msg);
         return fs_cli_exit_code(st);
     }
-    printf("fragsed analyze: report written to %s (report.md, summary.csv, groups.csv, groups/, figures/)\n",
+    printf("fragsed analyze: report written to %s (report.md, summary.csv, groups.csv, groups/, "
+           "figures/)\n",
            o.out);
     if (!o.gnuplot || !fs_plot_have_gnuplot())
-        printf("fragsed analyze: figures not drawn (gnuplot %s); run `cd %s/figures && for s in *.gp; do gnuplot \"$s\"; done`\n",
+        printf("fragsed analyze: figures not drawn (gnuplot %s); run `cd %s/figures && for s in "
+               "*.gp; do gnuplot \"$s\"; done`\n",
                o.gnuplot ? "not found" : "disabled", o.out);
     return 0;
 }

@@ -66,19 +66,21 @@ static const fs_opt dep_table[] = {
 
 static void dep_help(FILE *f)
 {
-    fprintf(f, "usage: fragsed deposit --out DIR [options]\n"
-               "\n"
-               "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
-               "of an L x L periodic cell by steepest descent (docs/model.md §7): each copy is rotated\n"
-               "Haar-randomly about its centre of mass, placed at a uniformly random\n"
-               "horizontal position, released above everything and settled.  Writes\n"
-               "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
-               "\n"
-               "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
-               "into a periodic strip of width L (uniform random angle and position);\n"
-               "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
-               "\n"
-               "options:\n");
+    fprintf(
+        f,
+        "usage: fragsed deposit --out DIR [options]\n"
+        "\n"
+        "Sequential deposition of K copies of one rigid cluster onto the empty floor\n"
+        "of an L x L periodic cell by steepest descent (docs/model.md §7): each copy is rotated\n"
+        "Haar-randomly about its centre of mass, placed at a uniformly random\n"
+        "horizontal position, released above everything and settled.  Writes\n"
+        "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
+        "\n"
+        "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
+        "into a periodic strip of width L (uniform random angle and position);\n"
+        "packing.xyz then has y = 0 and pbc=\"T F F\".\n"
+        "\n"
+        "options:\n");
     fs_opt_table t = {.opt = dep_table, .n = DEP_NOPTS};
     fs_opt_help_all(f, &t, 1);
 }

@@ -16,7 +16,7 @@ int fs_cmd_hopper(int argc, char **argv);
 
 struct hop_cmd {
     fs_hop_in in;
-    double d1, d2;           /* a range of diameters (range = 1) */
+    double d1, d2; /* a range of diameters (range = 1) */
     int range;
     int64_t points;
     const char *report, *model, *out;
@@ -53,29 +53,68 @@ static fs_status set_diameter(void *base, const char *v, const char *what, fs_er
 #define HO(f) offsetof(struct hop_cmd, f)
 /* The physical inputs are checked by fs_hop_check (all > 0): any number here. */
 static const fs_opt hop_table[] = {
-    {.name = "hamaker", .kind = FS_OPT_F64, .offset = HO(in.hamaker), .flo = -DBL_MAX,
-     .fhi = DBL_MAX, .allowed = "> 0", .metavar = "A",
+    {.name = "hamaker",
+     .kind = FS_OPT_F64,
+     .offset = HO(in.hamaker),
+     .flo = -DBL_MAX,
+     .fhi = DBL_MAX,
+     .allowed = "> 0",
+     .metavar = "A",
      .help = "Hamaker constant in J (required, e.g. 1e-19)"},
-    {.name = "density", .kind = FS_OPT_F64, .offset = HO(in.density), .flo = -DBL_MAX,
-     .fhi = DBL_MAX, .allowed = "> 0", .metavar = "RHO",
+    {.name = "density",
+     .kind = FS_OPT_F64,
+     .offset = HO(in.density),
+     .flo = -DBL_MAX,
+     .fhi = DBL_MAX,
+     .allowed = "> 0",
+     .metavar = "RHO",
      .help = "particle density in kg/m^3 (required, e.g. 2200)"},
-    {.name = "gap", .kind = FS_OPT_F64, .offset = HO(in.gap), .flo = -DBL_MAX, .fhi = DBL_MAX,
-     .allowed = "> 0", .metavar = "A0",
+    {.name = "gap",
+     .kind = FS_OPT_F64,
+     .offset = HO(in.gap),
+     .flo = -DBL_MAX,
+     .fhi = DBL_MAX,
+     .allowed = "> 0",
+     .metavar = "A0",
      .help = "closest surface distance in m (required, e.g. 4e-10)"},
-    {.name = "diameter", .kind = FS_OPT_FUNC, .set = set_diameter, .allowed = "> 0; 0 < D1 < D2",
+    {.name = "diameter",
+     .kind = FS_OPT_FUNC,
+     .set = set_diameter,
+     .allowed = "> 0; 0 < D1 < D2",
      .metavar = "D",
      .help = "particle diameter in m (required), or D1:D2 for a\n"
              "table over log-spaced diameters and a plot"},
-    {.name = "points", .kind = FS_OPT_I64, .offset = HO(points), .lo = 2, .hi = 100000,
-     .def = "25", .metavar = "N", .help = "number of diameters of a range"},
-    {.name = "alpha", .kind = FS_OPT_F64, .offset = HO(in.alpha), .flo = 0, .fhi = 3,
-     .def = XSTR(FS_HOP_ALPHA_DEFAULT), .metavar = "ALPHA",
+    {.name = "points",
+     .kind = FS_OPT_I64,
+     .offset = HO(points),
+     .lo = 2,
+     .hi = 100000,
+     .def = "25",
+     .metavar = "N",
+     .help = "number of diameters of a range"},
+    {.name = "alpha",
+     .kind = FS_OPT_F64,
+     .offset = HO(in.alpha),
+     .flo = 0,
+     .fhi = 3,
+     .def = XSTR(FS_HOP_ALPHA_DEFAULT),
+     .metavar = "ALPHA",
      .help = "filling-height exponent (default: the chapter's 3D\noff-lattice value)"},
-    {.name = "report", .kind = FS_OPT_STR, .offset = HO(report), .metavar = "REPORT",
+    {.name = "report",
+     .kind = FS_OPT_STR,
+     .offset = HO(report),
+     .metavar = "REPORT",
      .help = "take alpha from REPORT/summary.csv (fragsed analyze)"},
-    {.name = "model", .kind = FS_OPT_STR, .offset = HO(model), .metavar = "M",
+    {.name = "model",
+     .kind = FS_OPT_STR,
+     .offset = HO(model),
+     .metavar = "M",
      .help = "with --report: the model whose alpha to take"},
-    {.name = "out", .kind = FS_OPT_STR, .offset = HO(out), .def = "hopper", .metavar = "DIR",
+    {.name = "out",
+     .kind = FS_OPT_STR,
+     .offset = HO(out),
+     .def = "hopper",
+     .metavar = "DIR",
      .help = "with a range: where hopper.csv/.dat/.gp/.png/.svg go"},
 };
 #define HOP_NOPTS (sizeof hop_table / sizeof hop_table[0])
@@ -166,8 +205,8 @@ int fs_cmd_hopper(int argc, char **argv)
     double aerr = NAN;
     if (have_alpha)
         snprintf(source, sizeof source, "--alpha");
-    if (c.report && fs_hop_alpha_from_report(c.report, c.model, &in->alpha, &aerr, source,
-                                             sizeof source, &e)) {
+    if (c.report &&
+        fs_hop_alpha_from_report(c.report, c.model, &in->alpha, &aerr, source, sizeof source, &e)) {
         fprintf(stderr, "fragsed hopper: %s\n", e.msg);
         return 2;
     }

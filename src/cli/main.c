@@ -29,18 +29,12 @@ static const struct command commands[] = {
 int fs_cli_exit_code(fs_status st)
 {
     switch (st) {
-    case FS_OK:
-        return 0;
-    case FS_EINVAL:
-        return 2;
-    case FS_EIO:
-        return 3;
-    case FS_ECHECK:
-        return 4;
-    case FS_ENOMEM:
-        return 5;
-    case FS_EINTERRUPT:
-        return 130;
+    case FS_OK: return 0;
+    case FS_EINVAL: return 2;
+    case FS_EIO: return 3;
+    case FS_ECHECK: return 4;
+    case FS_ENOMEM: return 5;
+    case FS_EINTERRUPT: return 130;
     }
     return 1;
 }
@@ -61,8 +55,9 @@ int fs_cli_parse(fs_opt_args *a, int argc, char **argv, const char *name, void (
 
 static void usage(FILE *f)
 {
-    fprintf(f, "fragsed %s (commit %s): fractal packings from repeated fragmentation and "
-               "sedimentation\n\nusage: fragsed COMMAND [options]\n\ncommands:\n",
+    fprintf(f,
+            "fragsed %s (commit %s): fractal packings from repeated fragmentation and "
+            "sedimentation\n\nusage: fragsed COMMAND [options]\n\ncommands:\n",
             FS_VERSION, FS_GIT_COMMIT);
     for (size_t i = 0; i < NCOMMANDS; i++)
         fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].what);

@@ -38,8 +38,8 @@ void fs_progress_update(fs_progress *pr, int64_t done, double h)
         for (int i = 0; i < 40; i++)
             bar[i] = i < fill ? '#' : '.';
         bar[40] = 0;
-        fprintf(stderr, "\r[%s] %3d%% cycle %lld/%lld  h=%-9.4g elapsed %s  ETA %s  ", bar,
-                pct, (long long)done, (long long)pr->total, h, e1, e2);
+        fprintf(stderr, "\r[%s] %3d%% cycle %lld/%lld  h=%-9.4g elapsed %s  ETA %s  ", bar, pct,
+                (long long)done, (long long)pr->total, h, e1, e2);
     } else {
         if (pct / 10 == pr->last_pct / 10 && now - pr->last < 30 && done < pr->total)
             return;

@@ -16,7 +16,7 @@ int fs_cmd_render(int argc, char **argv);
 /* The enum options store an int: the index of the word. */
 _Static_assert(sizeof(fs_rn_color) == sizeof(int) && sizeof(fs_rn_view) == sizeof(int),
                "fs_rn_color and fs_rn_view are stored as int");
-static const char *const colors[] = {"height", "fragment", NULL};     /* fs_rn_color order */
+static const char *const colors[] = {"height", "fragment", NULL};        /* fs_rn_color order */
 static const char *const views[] = {"side", "top", "perspective", NULL}; /* fs_rn_view order */
 
 static fs_status set_slab(void *base, const char *v, const char *what, fs_error *e)
@@ -40,26 +40,53 @@ static fs_status set_slab(void *base, const char *v, const char *what, fs_error 
 
 #define RO(f) offsetof(fs_rn_options, f)
 static const fs_opt rn_table[] = {
-    {.name = "color", .kind = FS_OPT_ENUM, .offset = RO(color), .words = colors,
+    {.name = "color",
+     .kind = FS_OPT_ENUM,
+     .offset = RO(color),
+     .words = colors,
      .metavar = "C",
      .help = "colour by height or by fragment: the per-particle\n"
              "column fragment/cluster/frag when the file has one,\n"
              "else the fragments the knife mesh of period ell (--ell,\n"
              "or ell= in the file) would cut"},
-    {.name = "view", .kind = FS_OPT_ENUM, .offset = RO(view), .words = views, .metavar = "V",
+    {.name = "view",
+     .kind = FS_OPT_ENUM,
+     .offset = RO(view),
+     .words = views,
+     .metavar = "V",
      .help = "side: looking along +y; top: looking down;\n"
              "perspective: from the front, left and above\n"
              "(top and perspective need a 3D packing)"},
-    {.name = "slab", .kind = FS_OPT_FUNC, .set = set_slab, .metavar = "Z0:Z1", .def = "all",
+    {.name = "slab",
+     .kind = FS_OPT_FUNC,
+     .set = set_slab,
+     .metavar = "Z0:Z1",
+     .def = "all",
      .allowed = "Z0 < Z1",
      .help = "keep particles whose depth coordinate lies in [Z0, Z1]:\n"
              "y for side and perspective, z for top"},
-    {.name = "width", .kind = FS_OPT_INT, .offset = RO(width), .lo = 16, .hi = 32768,
-     .metavar = "W", .help = "image width in pixels"},
-    {.name = "max-height", .kind = FS_OPT_INT, .offset = RO(max_height), .lo = 16,
-     .hi = 65536, .metavar = "H", .help = "cap on the height; the scale shrinks to fit"},
-    {.name = "ell", .kind = FS_OPT_I64, .offset = RO(ell), .lo = 1, .hi = 1000000000000000,
-     .def = "ell= in the file", .allowed = "integer >= 1", .metavar = "L",
+    {.name = "width",
+     .kind = FS_OPT_INT,
+     .offset = RO(width),
+     .lo = 16,
+     .hi = 32768,
+     .metavar = "W",
+     .help = "image width in pixels"},
+    {.name = "max-height",
+     .kind = FS_OPT_INT,
+     .offset = RO(max_height),
+     .lo = 16,
+     .hi = 65536,
+     .metavar = "H",
+     .help = "cap on the height; the scale shrinks to fit"},
+    {.name = "ell",
+     .kind = FS_OPT_I64,
+     .offset = RO(ell),
+     .lo = 1,
+     .hi = 1000000000000000,
+     .def = "ell= in the file",
+     .allowed = "integer >= 1",
+     .metavar = "L",
      .help = "knife period for --color fragment"},
 };
 #define RN_NOPTS (sizeof rn_table / sizeof rn_table[0])
@@ -69,19 +96,21 @@ struct rn_cmd {
     const char *out;
 };
 static const fs_opt cmd_table[] = {
-    {.name = "out", .kind = FS_OPT_STR, .offset = offsetof(struct rn_cmd, out),
-     .metavar = "FILE.png", .help = "output image (required)"},
+    {.name = "out",
+     .kind = FS_OPT_STR,
+     .offset = offsetof(struct rn_cmd, out),
+     .metavar = "FILE.png",
+     .help = "output image (required)"},
 };
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: fragsed render PACKING.xyz --out FILE.png [options]\n"
-            "\n"
-            "Draw a packing (extended XYZ as written by fragsed run) as a shaded image:\n"
-            "spheres (3D), disks (2D off-lattice), squares (2D lattice sites).\n"
-            "\n"
-            "options:\n");
+    fprintf(f, "usage: fragsed render PACKING.xyz --out FILE.png [options]\n"
+               "\n"
+               "Draw a packing (extended XYZ as written by fragsed run) as a shaded image:\n"
+               "spheres (3D), disks (2D off-lattice), squares (2D lattice sites).\n"
+               "\n"
+               "options:\n");
     fs_rn_options d;
     fs_rn_options_default(&d);
     fs_opt_table t[2] = {{.opt = cmd_table, .n = 1}, {.opt = rn_table, .n = RN_NOPTS, .base = &d}};
@@ -90,8 +119,7 @@ static void usage(FILE *f)
 
 /* Read the command line into o, *in and *out.  -1: go on; else the exit
  * status (help printed, or the message). */
-static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in,
-                      const char **out)
+static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in, const char **out)
 {
     struct rn_cmd c = {NULL};
     const char *pos[2] = {NULL, NULL};
@@ -102,8 +130,7 @@ static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in,
     if (rc >= 0)
         return rc;
     if (a.npos > 1) {
-        fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", pos[0],
-                pos[1]);
+        fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", pos[0], pos[1]);
         return 2;
     }
     if (!pos[0] || !c.out) {
@@ -145,8 +172,10 @@ int fs_cmd_render(int argc, char **argv)
         fs_rn_image_free(&img);
         if (st == FS_OK) {
             clock_gettime(CLOCK_MONOTONIC, &t0);
-            double tall = (double)(t0.tv_sec - t1.tv_sec) + 1e-9 * (double)(t0.tv_nsec - t1.tv_nsec);
-            printf("fragsed render: wrote %s (%dx%d pixels, %zu particles; read %.2f s, render+write %.2f s)\n",
+            double tall = (double)(t0.tv_sec - t1.tv_sec) +
+                          1e-9 * (double)(t0.tv_nsec - t1.tv_nsec);
+            printf("fragsed render: wrote %s (%dx%d pixels, %zu particles; read %.2f s, "
+                   "render+write %.2f s)\n",
                    out, w, h, n, tread, tall);
             return 0;
         }

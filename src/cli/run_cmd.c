@@ -24,15 +24,21 @@ static void on_signal(int sig)
 struct run_opts {
     const char *config, *resume;
     int quiet;
-    fs_resume_opts overrides;   /* --threads and --check given (for --resume) */
-    int others;                 /* parameters given besides threads and check */
+    fs_resume_opts overrides; /* --threads and --check given (for --resume) */
+    int others;               /* parameters given besides threads and check */
 };
 
 #define RO(f) offsetof(struct run_opts, f)
 static const fs_opt run_table[] = {
-    {.name = "config", .kind = FS_OPT_STR, .offset = RO(config), .metavar = "FILE",
+    {.name = "config",
+     .kind = FS_OPT_STR,
+     .offset = RO(config),
+     .metavar = "FILE",
      .help = "read parameters from FILE ('key = value' lines, # comments)"},
-    {.name = "resume", .kind = FS_OPT_STR, .offset = RO(resume), .metavar = "DIR",
+    {.name = "resume",
+     .kind = FS_OPT_STR,
+     .offset = RO(resume),
+     .metavar = "DIR",
      .help = "continue the run in DIR from its last checkpoint; gives the\n"
              "same bytes as an uninterrupted run"},
     {.name = "quiet", .kind = FS_OPT_FLAG, .offset = RO(quiet), .help = "no progress display"},
@@ -58,8 +64,8 @@ static void help(void)
  * else the exit status. */
 static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o)
 {
-    fs_opt_table t[2] = {{.base = p}, {.opt = run_table,
-                                        .n = sizeof run_table / sizeof *run_table, .base = o}};
+    fs_opt_table t[2] = {{.base = p},
+                         {.opt = run_table, .n = sizeof run_table / sizeof *run_table, .base = o}};
     t[0].opt = fs_params_options(&t[0].n);
     fs_opt_args a = {.tables = t, .ntables = 2, .unknown = fs_params_unknown};
     fs_error e;
@@ -97,11 +103,11 @@ static void print_summary(fs_run *r)
     printf("fragsed run: %s, L = %" PRId64 ", ell = %" PRId64 ", N = %" PRId64
            ", init = %s, seed = %" PRIu64 "\n",
            p->model, p->L, p->ell, p->N, p->init, p->seed);
-    printf("  cycles:               %" PRId64 " in %.2f s (%.3g particle-cycles/s)\n",
-           p->cycles, s.seconds, s.seconds > 0 ? pc / s.seconds : 0.0);
+    printf("  cycles:               %" PRId64 " in %.2f s (%.3g particle-cycles/s)\n", p->cycles,
+           s.seconds, s.seconds > 0 ? pc / s.seconds : 0.0);
     if (s.rows) {
-        printf("  steady state:         cycles %" PRId64 "..%" PRId64 " (%" PRId64 " rows)\n",
-               from, p->cycles, s.rows);
+        printf("  steady state:         cycles %" PRId64 "..%" PRId64 " (%" PRId64 " rows)\n", from,
+               p->cycles, s.rows);
         printf("  filling height h:     %.6g (sd %.3g over the rows)\n", s.h_mean, s.h_sd);
         printf("  solid fraction phi:   %.6g (sd %.3g)\n", s.phi_mean, s.phi_sd);
         printf("  fragments per cycle:  %.6g (mean mass %.4g)\n", s.fragments_mean,
@@ -110,13 +116,15 @@ static void print_summary(fs_run *r)
     }
     if (p->dust_free)
         printf("  dust-free:            threshold m* = %u; %lld dust particles replaced by %lld "
-               "duplicated chunks\n", s.mstar, (long long)s.dust_removed,
-               (long long)s.chunks_duplicated);
+               "duplicated chunks\n",
+               s.mstar, (long long)s.dust_removed, (long long)s.chunks_duplicated);
     if (!fs_run_is_lattice(r)) {
         printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
-               "freezes; docs/model.md §7.6)\n", (long long)s.remedies);
+               "freezes; docs/model.md §7.6)\n",
+               (long long)s.remedies);
         printf("  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
-               "ideally 0)\n", (long long)s.redrops, (long long)s.freezes);
+               "ideally 0)\n",
+               (long long)s.redrops, (long long)s.freezes);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
@@ -124,7 +132,8 @@ static void print_summary(fs_run *r)
     printf("  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
            mib * 1048576.0 / (double)p->N);
     printf("  outputs:              %s/{params,cycles.csv,fragments.csv,%spacking.xyz,"
-           "checkpoint}\n", p->out, p->save_initial ? "packing-0.xyz," : "");
+           "checkpoint}\n",
+           p->out, p->save_initial ? "packing-0.xyz," : "");
 }
 
 /* Create the run, or resume it; 0 or the exit status (the message printed). */
@@ -177,9 +186,11 @@ static int run_cycles(fs_run *r, int quiet)
             fs_progress_end(&pr);
             st = fs_run_checkpoint(r, &e);
             if (!st) {
-                fprintf(stderr, "fragsed run: interrupted after cycle %" PRId64
-                                "; checkpoint written; continue with: fragsed run --resume "
-                                "%s\n", fs_run_cycle(r), rp->out);
+                fprintf(stderr,
+                        "fragsed run: interrupted after cycle %" PRId64
+                        "; checkpoint written; continue with: fragsed run --resume "
+                        "%s\n",
+                        fs_run_cycle(r), rp->out);
                 return fs_cli_exit_code(FS_EINTERRUPT);
             }
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);

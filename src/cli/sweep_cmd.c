@@ -21,16 +21,13 @@
 #include <unistd.h>
 
 struct slot {
-    pid_t pid;          /* 0: free */
+    pid_t pid; /* 0: free */
     size_t job;
     double t0;
     fs_sweep_rows rows;
 };
 
-static void noop(int sig)
-{
-    (void)sig;
-}
+static void noop(int sig) { (void)sig; }
 
 /* Work done so far: finished jobs whole, running or stopped ones by rows. */
 static double work_done(const char *dir, fs_sweep *sw, struct slot *slots, size_t nslots)
@@ -112,8 +109,9 @@ static int setup(struct local *L, int argc, char **argv)
         L->jobs = 1;
     for (size_t i = 0; i < sw->njobs; i++)
         if (sw->jobs[i].state != FS_SWEEP_DONE && sw->jobs[i].recorded == FS_SWEEP_RUNNING)
-            fprintf(stderr, "fragsed sweep: job %s was running%s%s when the sweep stopped "
-                            "(killed, or its process died); it is resumed\n",
+            fprintf(stderr,
+                    "fragsed sweep: job %s was running%s%s when the sweep stopped "
+                    "(killed, or its process died); it is resumed\n",
                     sw->jobs[i].name, sw->jobs[i].where[0] ? " on " : "", sw->jobs[i].where);
     L->queue = malloc((sw->njobs ? sw->njobs : 1) * sizeof *L->queue);
     L->slots = calloc((size_t)L->jobs, sizeof *L->slots);
@@ -159,8 +157,8 @@ static void fill_slots(struct local *L)
         int resumed;
         pid_t pid;
         if (fs_sweep_spawn(L->bin, L->dir, j, L->threads, &pid, &resumed, &e)) {
-            fprintf(stderr, "%sfragsed sweep: job %s not started: %s\n",
-                    L->tty ? "\r\033[K" : "", j->name, e.msg);
+            fprintf(stderr, "%sfragsed sweep: job %s not started: %s\n", L->tty ? "\r\033[K" : "",
+                    j->name, e.msg);
             j->state = FS_SWEEP_FAILED;
             j->exit_code = -1;
             L->dirty = 1;
@@ -172,8 +170,7 @@ static void fill_slots(struct local *L)
         L->nrunning++;
         L->dirty = 1;
         if (!L->quiet && !L->tty)
-            fprintf(stderr, "fragsed sweep: %s %s\n", resumed ? "resuming" : "starting",
-                    j->name);
+            fprintf(stderr, "fragsed sweep: %s %s\n", resumed ? "resuming" : "starting", j->name);
     }
 }
 
@@ -200,8 +197,10 @@ static void wait_signal(struct local *L)
         return;
     /* Forward: each job finishes its cycle, writes a checkpoint, exits 130. */
     if (!L->stop && !L->quiet)
-        fprintf(stderr, "%sfragsed sweep: stopping: the running jobs write their "
-                        "checkpoints\n", L->tty ? "\r\033[K" : "");
+        fprintf(stderr,
+                "%sfragsed sweep: stopping: the running jobs write their "
+                "checkpoints\n",
+                L->tty ? "\r\033[K" : "");
     L->stop = sig;
     for (size_t s = 0; s < (size_t)L->jobs; s++)
         if (L->slots[s].pid)
@@ -217,22 +216,23 @@ static void job_ended(struct local *L, fs_sweep_job *j, int wst)
         L->done_here++;
         if (!L->quiet && !L->tty)
             fprintf(stderr, "fragsed sweep: done %s (%.1f s)\n", j->name, j->seconds);
-    } else if (j->exit_code == 130 ||
-               (L->stop && WIFSIGNALED(wst) && (WTERMSIG(wst) == SIGINT ||
-                                                WTERMSIG(wst) == SIGTERM))) {
+    } else if (j->exit_code == 130 || (L->stop && WIFSIGNALED(wst) &&
+                                       (WTERMSIG(wst) == SIGINT || WTERMSIG(wst) == SIGTERM))) {
         j->state = FS_SWEEP_INTERRUPTED;
     } else {
         j->state = FS_SWEEP_FAILED;
         char tail[512];
         fs_sweep_log_tail(L->dir, j, tail, sizeof tail);
         if (j->exit_code < 0)
-            fprintf(stderr, "%sfragsed sweep: job %s failed: killed by signal %d; log "
-                            "%s/sweep/log/%s.log%s%s\n", clear, j->name, -j->exit_code,
-                    L->dir, j->name, tail[0] ? ": " : "", tail);
+            fprintf(stderr,
+                    "%sfragsed sweep: job %s failed: killed by signal %d; log "
+                    "%s/sweep/log/%s.log%s%s\n",
+                    clear, j->name, -j->exit_code, L->dir, j->name, tail[0] ? ": " : "", tail);
         else
-            fprintf(stderr, "%sfragsed sweep: job %s failed (exit %d); log "
-                            "%s/sweep/log/%s.log%s%s\n", clear, j->name, j->exit_code,
-                    L->dir, j->name, tail[0] ? ": " : "", tail);
+            fprintf(stderr,
+                    "%sfragsed sweep: job %s failed (exit %d); log "
+                    "%s/sweep/log/%s.log%s%s\n",
+                    clear, j->name, j->exit_code, L->dir, j->name, tail[0] ? ": " : "", tail);
     }
 }
 
@@ -266,22 +266,26 @@ static int finish(struct local *L)
     if (L->tty)
         fputc('\n', stderr);
     if (L->stop || t->interrupted) {
-        fprintf(stderr, "fragsed sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
-                        "(checkpoints written), %zu failed, %zu not started; continue with: "
-                        "fragsed sweep --resume %s\n", t->done, t->total, t->interrupted,
-                t->failed, t->total - t->done - t->interrupted - t->failed, L->dir);
+        fprintf(stderr,
+                "fragsed sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
+                "(checkpoints written), %zu failed, %zu not started; continue with: "
+                "fragsed sweep --resume %s\n",
+                t->done, t->total, t->interrupted, t->failed,
+                t->total - t->done - t->interrupted - t->failed, L->dir);
         return 130;
     }
     if (t->failed) {
-        fprintf(stderr, "fragsed sweep: %zu of %zu jobs failed (DIR/sweep/status.tsv); after a "
-                        "fix, 'fragsed sweep --resume %s' reruns them\n", t->failed, t->total,
-                L->dir);
+        fprintf(stderr,
+                "fragsed sweep: %zu of %zu jobs failed (DIR/sweep/status.tsv); after a "
+                "fix, 'fragsed sweep --resume %s' reruns them\n",
+                t->failed, t->total, L->dir);
         return 1;
     }
     if (!L->quiet)
-        fprintf(stderr, "fragsed sweep: all %zu jobs done in %.1f s (%lld at a time, %lld "
-                        "thread(s) each); run directories %s/NAME\n", t->total, t->elapsed,
-                (long long)L->jobs, (long long)L->threads, L->dir);
+        fprintf(stderr,
+                "fragsed sweep: all %zu jobs done in %.1f s (%lld at a time, %lld "
+                "thread(s) each); run directories %s/NAME\n",
+                t->total, t->elapsed, (long long)L->jobs, (long long)L->threads, L->dir);
     return L->io_error ? 3 : 0;
 }
 
@@ -302,8 +306,7 @@ int fs_cmd_sweep(int argc, char **argv)
     for (size_t i = 0; i < L.sw.njobs; i++)
         if (L.sw.jobs[i].state != FS_SWEEP_DONE) {
             fs_sweep_rows rc = {0};
-            L.t.work_done0 += L.sw.jobs[i].work * fs_sweep_job_fraction(L.dir, &L.sw.jobs[i],
-                                                                        &rc);
+            L.t.work_done0 += L.sw.jobs[i].work * fs_sweep_job_fraction(L.dir, &L.sw.jobs[i], &rc);
         }
     fs_error e;
     L.dirty = 1;

@@ -27,12 +27,12 @@
 #include <unistd.h>
 
 enum {
-    TAG_REQ = 1,    /* worker -> 0: a slot is free */
-    TAG_JOB,        /* 0 -> worker: {job} or {-1}: no more jobs */
-    TAG_DONE,       /* worker -> 0: {job, exit code, seconds, started} */
-    TAG_ABORT,      /* 0 -> worker: stop: forward the signal to the jobs */
-    TAG_BYE,        /* worker -> 0: nothing running, nothing more to ask */
-    TAG_FIN         /* 0 -> worker: {exit code of the sweep} */
+    TAG_REQ = 1, /* worker -> 0: a slot is free */
+    TAG_JOB,     /* 0 -> worker: {job} or {-1}: no more jobs */
+    TAG_DONE,    /* worker -> 0: {job, exit code, seconds, started} */
+    TAG_ABORT,   /* 0 -> worker: stop: forward the signal to the jobs */
+    TAG_BYE,     /* worker -> 0: nothing running, nothing more to ask */
+    TAG_FIN      /* 0 -> worker: {exit code of the sweep} */
 };
 
 #define HOST_LEN 64
@@ -40,10 +40,7 @@ enum {
 
 static volatile sig_atomic_t stop_sig;
 
-static void on_signal(int sig)
-{
-    stop_sig = sig;
-}
+static void on_signal(int sig) { stop_sig = sig; }
 
 struct slot {
     pid_t pid;
@@ -182,7 +179,7 @@ static int worker(struct worker *w, long nslots)
 struct master {
     const char *dir;
     fs_sweep *sw;
-    fs_sweep_rows *rows;     /* per job, for the progress */
+    fs_sweep_rows *rows; /* per job, for the progress */
     int quiet, tty, dirty;
     char (*hosts)[HOST_LEN];
 };
@@ -208,10 +205,11 @@ static void record(struct master *m, long job, int code, double seconds)
         j->state = FS_SWEEP_FAILED;
         char tail[512];
         fs_sweep_log_tail(m->dir, j, tail, sizeof tail);
-        fprintf(stderr, "%sfragsed-mpi sweep: job %s on %s failed (%s %d); log %s/sweep/log/%s.log"
-                        "%s%s\n", m->tty ? "\r\033[K" : "", j->name, j->where,
-                code < 0 ? "signal" : "exit", code < 0 ? -code : code, m->dir, j->name,
-                tail[0] ? ": " : "", tail);
+        fprintf(stderr,
+                "%sfragsed-mpi sweep: job %s on %s failed (%s %d); log %s/sweep/log/%s.log"
+                "%s%s\n",
+                m->tty ? "\r\033[K" : "", j->name, j->where, code < 0 ? "signal" : "exit",
+                code < 0 ? -code : code, m->dir, j->name, tail[0] ? ": " : "", tail);
     }
 }
 
@@ -252,7 +250,7 @@ struct queue {
     int size;
     size_t *queue, nq, qi;
     struct slot *slots;
-    char *bye, *aborted;     /* per rank: said goodbye, was told to stop */
+    char *bye, *aborted; /* per rank: said goodbye, was told to stop */
     int workers_left, stop, io_error;
 };
 
@@ -261,8 +259,10 @@ static void master_stop(struct master *m, struct queue *q)
 {
     q->stop = stop_sig;
     if (!m->quiet)
-        fprintf(stderr, "%sfragsed-mpi sweep: stopping: the running jobs write their "
-                        "checkpoints\n", m->tty ? "\r\033[K" : "");
+        fprintf(stderr,
+                "%sfragsed-mpi sweep: stopping: the running jobs write their "
+                "checkpoints\n",
+                m->tty ? "\r\033[K" : "");
     forward(q->slots, q->nslots, q->stop);
     for (int r = 1; r < q->size; r++)
         if (!q->bye[r] && !q->aborted[r]) {
@@ -316,8 +316,7 @@ static int master_messages(struct master *m, struct queue *q)
                 size_t k = q->queue[q->qi++];
                 job = (double)k;
                 sw->jobs[k].state = FS_SWEEP_RUNNING;
-                snprintf(sw->jobs[k].where, sizeof sw->jobs[k].where, "%s:rank%d",
-                         m->hosts[r], r);
+                snprintf(sw->jobs[k].where, sizeof sw->jobs[k].where, "%s:rank%d", m->hosts[r], r);
                 m->dirty = 1;
             }
             double out[4] = {job, 0, 0, 0};
@@ -349,20 +348,24 @@ static int master_finish(struct master *m, const struct queue *q, double t0)
     }
     int code;
     if (q->stop || inter) {
-        fprintf(stderr, "fragsed-mpi sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
-                        "(checkpoints written), %zu failed; continue with: fragsed-mpi sweep "
-                        "--resume %s\n", done, sw->njobs, inter, failed, m->dir);
+        fprintf(stderr,
+                "fragsed-mpi sweep: interrupted: %zu of %zu jobs done, %zu interrupted "
+                "(checkpoints written), %zu failed; continue with: fragsed-mpi sweep "
+                "--resume %s\n",
+                done, sw->njobs, inter, failed, m->dir);
         code = 130;
     } else if (failed) {
-        fprintf(stderr, "fragsed-mpi sweep: %zu of %zu jobs failed (%s/sweep/status.tsv); "
-                        "'--resume %s' reruns them\n", failed, sw->njobs, m->dir, m->dir);
+        fprintf(stderr,
+                "fragsed-mpi sweep: %zu of %zu jobs failed (%s/sweep/status.tsv); "
+                "'--resume %s' reruns them\n",
+                failed, sw->njobs, m->dir, m->dir);
         code = 1;
     } else {
         if (!m->quiet)
-            fprintf(stderr, "fragsed-mpi sweep: all %zu jobs done in %.1f s on %d ranks (%ld "
-                            "at a time each, %lld threads per job); run directories %s/NAME\n",
-                    sw->njobs, fs_now() - t0, q->size, q->nslots, (long long)q->threads,
-                    m->dir);
+            fprintf(stderr,
+                    "fragsed-mpi sweep: all %zu jobs done in %.1f s on %d ranks (%ld "
+                    "at a time each, %lld threads per job); run directories %s/NAME\n",
+                    sw->njobs, fs_now() - t0, q->size, q->nslots, (long long)q->threads, m->dir);
         code = q->io_error ? 3 : 0;
     }
     for (int r = 1; r < q->size; r++) {
@@ -375,8 +378,8 @@ static int master_finish(struct master *m, const struct queue *q, double t0)
 static int master(struct master *m, const char *bin, int64_t threads, long nslots, int size)
 {
     fs_sweep *sw = m->sw;
-    struct queue q = {.bin = bin, .threads = threads, .nslots = nslots, .size = size,
-                      .workers_left = size - 1};
+    struct queue q = {
+        .bin = bin, .threads = threads, .nslots = nslots, .size = size, .workers_left = size - 1};
     q.queue = malloc((sw->njobs ? sw->njobs : 1) * sizeof *q.queue);
     q.slots = calloc((size_t)nslots, sizeof *q.slots);
     q.bye = calloc((size_t)size, 1);
@@ -477,10 +480,11 @@ static void setup(int argc, char **argv, struct setup *su, fs_sweep *sw, int *lo
     su->quiet = o.quiet;
     for (size_t i = 0; i < sw->njobs; i++)
         if (sw->jobs[i].state != FS_SWEEP_DONE && sw->jobs[i].recorded == FS_SWEEP_RUNNING)
-            fprintf(stderr, "fragsed-mpi sweep: job %s was running%s%s when the "
-                            "sweep stopped (its rank or process died, or the sweep "
-                            "was killed); it is resumed\n", sw->jobs[i].name,
-                    sw->jobs[i].where[0] ? " on " : "", sw->jobs[i].where);
+            fprintf(stderr,
+                    "fragsed-mpi sweep: job %s was running%s%s when the "
+                    "sweep stopped (its rank or process died, or the sweep "
+                    "was killed); it is resumed\n",
+                    sw->jobs[i].name, sw->jobs[i].where[0] ? " on " : "", sw->jobs[i].where);
 }
 
 int main(int argc, char **argv)
@@ -525,8 +529,12 @@ int main(int argc, char **argv)
         fs_sweep_rows *rows = calloc(sw.njobs, sizeof *rows);
         if (!rows)
             MPI_Abort(MPI_COMM_WORLD, 5);
-        struct master m = {.dir = su.dir, .sw = &sw, .rows = rows, .quiet = (int)su.quiet,
-                           .tty = isatty(2) && !su.quiet, .hosts = hosts};
+        struct master m = {.dir = su.dir,
+                           .sw = &sw,
+                           .rows = rows,
+                           .quiet = (int)su.quiet,
+                           .tty = isatty(2) && !su.quiet,
+                           .hosts = hosts};
         code = master(&m, bin, (int64_t)su.threads, (long)su.jobs, size);
         free(rows);
         close(lock_fd);

@@ -29,17 +29,17 @@
 #endif
 
 #define SWEEP_SUB "sweep"
-#define VALUE_NAME_MAX 64   /* characters of one value in a job name */
+#define VALUE_NAME_MAX 64 /* characters of one value in a job name */
 
 /* ------------------------------------------------------------- parsing */
 
 /* One `key = value` line of a sweep file: a fixed value or an axis. */
 struct entry {
-    char key[64];            /* canonical: '-' for '_', seeds -> seed */
+    char key[64]; /* canonical: '-' for '_', seeds -> seed */
     int line;
     size_t nval;
-    char **val;              /* values as given to fs_params_set (init made absolute) */
-    char **shown;            /* values as written, for job names */
+    char **val;   /* values as given to fs_params_set (init made absolute) */
+    char **shown; /* values as written, for job names */
     int axis;
 };
 
@@ -116,10 +116,7 @@ static fs_status check_value(const char *origin, int line, const char *key, cons
     return FS_OK;
 }
 
-static int is_builtin_init(const char *v)
-{
-    return !strcmp(v, "dense") || !strcmp(v, "needle");
-}
+static int is_builtin_init(const char *v) { return !strcmp(v, "dense") || !strcmp(v, "needle"); }
 
 /* Add one item of a value list (a single value or a range) to en. */
 static fs_status add_item(struct entry *en, const char *origin, const char *item, fs_error *e)
@@ -129,10 +126,11 @@ static fs_status add_item(struct entry *en, const char *origin, const char *item
         if (a > b)
             return fs_fail(e, FS_EINVAL,
                            "%s:%d: %s: the range %s is empty (write FIRST..LAST with FIRST <= "
-                           "LAST)", origin, en->line, en->key, item);
+                           "LAST)",
+                           origin, en->line, en->key, item);
         if ((unsigned long long)(b - a) >= FS_SWEEP_MAX_JOBS)
-            return fs_fail(e, FS_EINVAL, "%s:%d: %s: the range %s has more than %d values",
-                           origin, en->line, en->key, item, FS_SWEEP_MAX_JOBS);
+            return fs_fail(e, FS_EINVAL, "%s:%d: %s: the range %s has more than %d values", origin,
+                           en->line, en->key, item, FS_SWEEP_MAX_JOBS);
         for (long long v = a;; v++) {
             char txt[32];
             snprintf(txt, sizeof txt, "%lld", v);
@@ -147,8 +145,10 @@ static fs_status add_item(struct entry *en, const char *origin, const char *item
         return FS_OK;
     }
     if (strstr(item, "..") && strcmp(en->key, "init") != 0)
-        return fs_fail(e, FS_EINVAL, "%s:%d: %s: '%s' is not a range (write FIRST..LAST with "
-                       "integers, e.g. 1..5)", origin, en->line, en->key, item);
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%d: %s: '%s' is not a range (write FIRST..LAST with "
+                       "integers, e.g. 1..5)",
+                       origin, en->line, en->key, item);
     fs_status st = check_value(origin, en->line, en->key, item, e);
     if (st)
         return st;
@@ -157,22 +157,24 @@ static fs_status add_item(struct entry *en, const char *origin, const char *item
          * a relative path is made absolute now. */
         char abs[PATH_MAX];
         if (!realpath(item, abs) || access(abs, R_OK) != 0)
-            return fs_fail(e, FS_EINVAL, "%s:%d: init: cannot read '%s': %s (allowed: dense, "
-                           "needle or a readable extended XYZ file)", origin, en->line, item,
-                           strerror(errno));
+            return fs_fail(e, FS_EINVAL,
+                           "%s:%d: init: cannot read '%s': %s (allowed: dense, "
+                           "needle or a readable extended XYZ file)",
+                           origin, en->line, item, strerror(errno));
         return add_value(en, abs, item, e);
     }
     return add_value(en, item, item, e);
 }
 
-static fs_status parse_line(char *l, const char *origin, int lineno, struct entry *en,
-                            fs_error *e)
+static fs_status parse_line(char *l, const char *origin, int lineno, struct entry *en, fs_error *e)
 {
     memset(en, 0, sizeof *en);
     char *eq = strchr(l, '=');
     if (!eq)
-        return fs_fail(e, FS_EINVAL, "%s:%d: expected 'key = value' or 'key = v1,v2,...' or "
-                       "'key = FIRST..LAST', got '%s'", origin, lineno, l);
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%d: expected 'key = value' or 'key = v1,v2,...' or "
+                       "'key = FIRST..LAST', got '%s'",
+                       origin, lineno, l);
     *eq = 0;
     char *key = fs_trim(l), *val = fs_trim(eq + 1);
     en->line = lineno;
@@ -183,8 +185,10 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
     if (!strcmp(en->key, "seeds"))
         snprintf(en->key, sizeof en->key, "seed");
     if (!strcmp(en->key, "out"))
-        return fs_fail(e, FS_EINVAL, "%s:%d: out: a sweep sets each job's run directory "
-                       "itself (DIR/NAME, DIR from --out); remove this line", origin, lineno);
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%d: out: a sweep sets each job's run directory "
+                       "itself (DIR/NAME, DIR from --out); remove this line",
+                       origin, lineno);
     /* Unknown keys first, so that the message names the key, not a value. */
     fs_params scratch;
     fs_params_default(&scratch);
@@ -196,8 +200,10 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
     long long a, b;
     en->axis = strchr(val, ',') != NULL || parse_range(val, &a, &b);
     if (en->axis && !strcmp(en->key, "threads"))
-        return fs_fail(e, FS_EINVAL, "%s:%d: threads cannot be an axis (results do not depend "
-                       "on it); give one value, or --threads-per-job", origin, lineno);
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%d: threads cannot be an axis (results do not depend "
+                       "on it); give one value, or --threads-per-job",
+                       origin, lineno);
     char *copy = dupstr(val);
     if (!copy)
         return fs_fail(e, FS_ENOMEM, "out of memory");
@@ -209,8 +215,8 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
     for (char *it = strtok_r(copy, ",", &save); it && !st; it = strtok_r(NULL, ",", &save)) {
         char *item = fs_trim(it);
         if (!*item)
-            st = fs_fail(e, FS_EINVAL, "%s:%d: %s: empty value in the list '%s'", origin,
-                         lineno, en->key, val);
+            st = fs_fail(e, FS_EINVAL, "%s:%d: %s: empty value in the list '%s'", origin, lineno,
+                         en->key, val);
         else
             st = add_item(en, origin, item, e);
     }
@@ -253,7 +259,8 @@ static fs_status check_unique_names(fs_sweep *sw, fs_error *e)
     fs_status st = FS_OK;
     for (size_t i = 1; i < sw->njobs && !st; i++)
         if (!strcmp(v[i]->name, v[i - 1]->name))
-            st = fs_fail(e, FS_EINVAL, "two jobs would get the same directory name '%s' (values "
+            st = fs_fail(e, FS_EINVAL,
+                         "two jobs would get the same directory name '%s' (values "
                          "that differ only in characters other than letters, digits, '.', "
                          "'+', '-', or beyond %d characters); rename the files or values",
                          v[i]->name, VALUE_NAME_MAX);
@@ -313,9 +320,10 @@ static fs_status make_job(fs_sweep *sw, const struct entry *en, size_t nen, size
         used += (size_t)snprintf(j->name + used, used < sizeof j->name ? sizeof j->name - used : 0,
                                  "_%s=%s", en[i].key, val);
         if (used >= sizeof j->name)
-            st = fs_fail(e, FS_EINVAL, "%s: job %zu: its directory name would be longer than %d "
-                         "characters; use fewer axes or shorter values", origin, k,
-                         FS_SWEEP_NAME_MAX);
+            st = fs_fail(e, FS_EINVAL,
+                         "%s: job %zu: its directory name would be longer than %d "
+                         "characters; use fewer axes or shorter values",
+                         origin, k, FS_SWEEP_NAME_MAX);
     }
     if (!st)
         st = fs_buf_put(&conf, "", 1);
@@ -363,9 +371,10 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
             break;
         for (size_t i = 0; i + 1 < nen && !st; i++)
             if (!strcmp(en[i].key, en[nen - 1].key))
-                st = fs_fail(e, FS_EINVAL, "%s:%d: %s is given twice (first on line %d); give "
-                             "all its values on one line: %s = v1,v2,...", origin, lineno,
-                             en[i].key, en[i].line, en[i].key);
+                st = fs_fail(e, FS_EINVAL,
+                             "%s:%d: %s is given twice (first on line %d); give "
+                             "all its values on one line: %s = v1,v2,...",
+                             origin, lineno, en[i].key, en[i].line, en[i].key);
     }
     if (got < 0)
         st = fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
@@ -387,8 +396,10 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
             st = fs_fail(e, FS_ENOMEM, "out of memory");
         njobs *= en[i].nval;
         if (njobs > FS_SWEEP_MAX_JOBS)
-            st = fs_fail(e, FS_EINVAL, "%s: the sweep has more than %d jobs (the product of "
-                         "the axes up to line %d)", origin, FS_SWEEP_MAX_JOBS, en[i].line);
+            st = fs_fail(e, FS_EINVAL,
+                         "%s: the sweep has more than %d jobs (the product of "
+                         "the axes up to line %d)",
+                         origin, FS_SWEEP_MAX_JOBS, en[i].line);
     }
     if (!st && !(sw->jobs = calloc(njobs, sizeof *sw->jobs)))
         st = fs_fail(e, FS_ENOMEM, "out of memory");
@@ -450,8 +461,10 @@ static fs_status dir_usable(const char *dir, fs_error *e)
     if ((st = fs_dir_empty(dir, &empty, e)))
         return st;
     if (!empty)
-        return fs_fail(e, FS_EINVAL, "out: %s exists and is not empty; continue the sweep in "
-                       "it with 'fragsed sweep --resume %s', or choose another --out", dir, dir);
+        return fs_fail(e, FS_EINVAL,
+                       "out: %s exists and is not empty; continue the sweep in "
+                       "it with 'fragsed sweep --resume %s', or choose another --out",
+                       dir, dir);
     return FS_OK;
 }
 
@@ -483,8 +496,10 @@ static fs_status write_jobs_tsv(const fs_sweep *sw, const char *dir, fs_error *e
     fs_buf b = {0};
     char line[512];
     (void)dir; /* not named in the file: a sweep directory may be moved */
-    int w = snprintf(line, sizeof line, "# fragsed sweep: %zu jobs; run directories NAME beside "
-                     "sweep/, parameters sweep/conf/NAME.conf\njob\tname", sw->njobs);
+    int w = snprintf(line, sizeof line,
+                     "# fragsed sweep: %zu jobs; run directories NAME beside "
+                     "sweep/, parameters sweep/conf/NAME.conf\njob\tname",
+                     sw->njobs);
     fs_status st = fs_buf_put(&b, line, (size_t)w);
     for (size_t a = 0; a < sw->naxes && !st; a++) {
         w = snprintf(line, sizeof line, "\t%s", sw->axis_keys[a]);
@@ -660,7 +675,8 @@ fs_status fs_sweep_lock(const char *dir, double wait_s, int *fd, fs_error *e)
         }
         if (fs_now() - t0 >= wait_s) {
             close(f);
-            return fs_fail(e, FS_EINVAL, "%s is in use by another sweep (or the jobs of a "
+            return fs_fail(e, FS_EINVAL,
+                           "%s is in use by another sweep (or the jobs of a "
                            "stopped one are still writing their checkpoints); try again later",
                            dir);
         }
@@ -697,9 +713,8 @@ static int checkpoint_done(const char *jobdir, int64_t cycles)
     int r = -1;
     if (fread(magic, 1, 8, f) == 8 && !memcmp(magic, "FRAGSED", 8) &&
         fread(ver, sizeof ver, 1, f) == 1 && ver[0] == FS_CHECKPOINT_VERSION &&
-        fread(&tl, sizeof tl, 1, f) == 1 && tl < (1u << 20) &&
-        fseek(f, (long)tl, SEEK_CUR) == 0 && fread(&t, sizeof t, 1, f) == 1 &&
-        fread(flags, sizeof flags, 1, f) == 1)
+        fread(&tl, sizeof tl, 1, f) == 1 && tl < (1u << 20) && fseek(f, (long)tl, SEEK_CUR) == 0 &&
+        fread(&t, sizeof t, 1, f) == 1 && fread(flags, sizeof flags, 1, f) == 1)
         r = flags[0] == 1 && t == cycles;
     fclose(f);
     return r;
@@ -769,8 +784,10 @@ fs_status fs_sweep_job_clean(const char *dir, const fs_sweep_job *j, fs_error *e
         /* Only what fragsed run writes (regular files): anything else means
          * the directory is not a half-made run, and is left alone. */
         if (lstat(path, &sb) != 0 || !S_ISREG(sb.st_mode))
-            st = fs_fail(e, FS_EIO, "%s: not removed (it holds %s, which fragsed run does not "
-                         "write); move it away and resume again", jobdir, de->d_name);
+            st = fs_fail(e, FS_EIO,
+                         "%s: not removed (it holds %s, which fragsed run does not "
+                         "write); move it away and resume again",
+                         jobdir, de->d_name);
         else if (unlink(path) != 0)
             st = fs_fail(e, FS_EIO, "cannot remove %s: %s", path, strerror(errno));
     }
@@ -780,8 +797,7 @@ fs_status fs_sweep_job_clean(const char *dir, const fs_sweep_job *j, fs_error *e
     return st;
 }
 
-static const char *const state_names[] = {"pending", "running", "done", "failed",
-                                          "interrupted"};
+static const char *const state_names[] = {"pending", "running", "done", "failed", "interrupted"};
 
 const char *fs_sweep_state_name(fs_sweep_state s)
 {
@@ -797,8 +813,7 @@ static void read_status(const char *dir, fs_sweep *sw)
     fs_error e;
     if (fs_read_file(path, &text, &n, 64u << 20, &e))
         return;
-    for (char *save = NULL, *l = strtok_r(text, "\n", &save); l;
-         l = strtok_r(NULL, "\n", &save)) {
+    for (char *save = NULL, *l = strtok_r(text, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
         if (!isdigit((unsigned char)*l))
             continue;
         char *f[6] = {0};
@@ -836,7 +851,7 @@ fs_status fs_sweep_scan(const char *dir, fs_sweep *sw, fs_error *e)
     for (size_t i = 0; i < sw->njobs; i++) {
         fs_sweep_job *j = &sw->jobs[i];
         j->state = fs_sweep_job_disk(dir, j) == FS_SWEEP_DISK_FINISHED ? FS_SWEEP_DONE
-                                                                        : FS_SWEEP_PENDING;
+                                                                       : FS_SWEEP_PENDING;
         if (j->state == FS_SWEEP_PENDING && j->recorded == FS_SWEEP_INTERRUPTED)
             j->state = FS_SWEEP_INTERRUPTED;
     }
@@ -895,8 +910,8 @@ size_t fs_sweep_queue(const fs_sweep *sw, size_t *queue)
 
 /* ---------------------------------------------------------- processes */
 
-fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j,
-                         int64_t threads, pid_t *pid, int *resumed, fs_error *e)
+fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j, int64_t threads,
+                         pid_t *pid, int *resumed, fs_error *e)
 {
     char jobdir[FS_PATH_MAX + 64], conf[FS_PATH_MAX + 400], logp[FS_PATH_MAX + 400];
     snprintf(jobdir, sizeof jobdir, "%s/%s", dir, j->name);
@@ -916,8 +931,10 @@ fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j
             break; /* no locks on this file system: go on without */
         if (fs_now() - t0 > 60) {
             close(fd);
-            return fs_fail(e, FS_EIO, "job %s: a process of an earlier sweep still runs it "
-                           "(it holds %s); not started", j->name, logp);
+            return fs_fail(e, FS_EIO,
+                           "job %s: a process of an earlier sweep still runs it "
+                           "(it holds %s); not started",
+                           j->name, logp);
         }
         struct timespec ts = {0, 50 * 1000 * 1000};
         nanosleep(&ts, NULL);
@@ -931,11 +948,11 @@ fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j
     }
     char tbuf[32];
     snprintf(tbuf, sizeof tbuf, "%" PRId64, threads > 0 ? threads : 1);
-    char *argv_run[] = {(char *)"fragsed", (char *)"run", (char *)"--config", conf,
-                        (char *)"--out", jobdir, (char *)"--threads", tbuf, (char *)"--quiet",
-                        NULL};
-    char *argv_res[] = {(char *)"fragsed", (char *)"run", (char *)"--resume", jobdir,
-                        (char *)"--threads", tbuf, (char *)"--quiet", NULL};
+    char *argv_run[] = {(char *)"fragsed", (char *)"run", (char *)"--config",  conf,
+                        (char *)"--out",   jobdir,        (char *)"--threads", tbuf,
+                        (char *)"--quiet", NULL};
+    char *argv_res[] = {(char *)"fragsed",   (char *)"run", (char *)"--resume", jobdir,
+                        (char *)"--threads", tbuf,          (char *)"--quiet",  NULL};
     char **argv = *resumed ? argv_res : argv_run;
     char head[FS_PATH_MAX + 128];
     time_t now = time(NULL);
@@ -1004,8 +1021,10 @@ fs_status fs_sweep_self_bin(const char *sibling, char *out, size_t n, fs_error *
         snprintf(slash ? slash + 1 : self, sizeof self - dl - 1, "%s", sibling);
     }
     if (access(self, X_OK) != 0)
-        return fs_fail(e, FS_EINVAL, "cannot execute %s (%s); the fragsed binary must be next "
-                       "to this one", self, strerror(errno));
+        return fs_fail(e, FS_EINVAL,
+                       "cannot execute %s (%s); the fragsed binary must be next "
+                       "to this one",
+                       self, strerror(errno));
     if (strlen(self) >= n)
         return fs_fail(e, FS_EINVAL, "path too long: %s", self);
     snprintf(out, n, "%s", self);
@@ -1089,24 +1108,42 @@ void fs_sweep_progress_text(const fs_sweep_tally *t, char *buf, size_t n)
     if (t->interrupted && w > 0 && (size_t)w < n)
         w += snprintf(buf + w, n - (size_t)w, ", %zu interrupted", t->interrupted);
     if (w > 0 && (size_t)w < n)
-        snprintf(buf + w, n - (size_t)w, "  %5.1f%% of the work  elapsed %s  ETA %s", pct, el,
-                 eta);
+        snprintf(buf + w, n - (size_t)w, "  %5.1f%% of the work  elapsed %s  ETA %s", pct, el, eta);
 }
 
 /* ------------------------------------------------------------- options */
 
 #define SO(f) offsetof(fs_sweep_opts, f)
 static const fs_opt sweep_table[] = {
-    {.name = "out", .kind = FS_OPT_STR, .offset = SO(out), .metavar = "DIR",
+    {.name = "out",
+     .kind = FS_OPT_STR,
+     .offset = SO(out),
+     .metavar = "DIR",
      .help = "the sweep directory (must not exist, or be empty)"},
-    {.name = "jobs", .kind = FS_OPT_I64, .offset = SO(jobs), .lo = 1, .hi = 4096,
-     .metavar = "J", .def = "the cores / threads per job", .help = "jobs run at the same time"},
-    {.name = "threads-per-job", .kind = FS_OPT_I64, .offset = SO(threads), .lo = 1, .hi = 1024,
-     .metavar = "T", .def = "the file's `threads` or 1", .help = "--threads of each job"},
-    {.name = "resume", .kind = FS_OPT_FLAG, .offset = SO(resume),
+    {.name = "jobs",
+     .kind = FS_OPT_I64,
+     .offset = SO(jobs),
+     .lo = 1,
+     .hi = 4096,
+     .metavar = "J",
+     .def = "the cores / threads per job",
+     .help = "jobs run at the same time"},
+    {.name = "threads-per-job",
+     .kind = FS_OPT_I64,
+     .offset = SO(threads),
+     .lo = 1,
+     .hi = 1024,
+     .metavar = "T",
+     .def = "the file's `threads` or 1",
+     .help = "--threads of each job"},
+    {.name = "resume",
+     .kind = FS_OPT_FLAG,
+     .offset = SO(resume),
      .help = "continue: rerun nothing finished, resume the rest from\n"
              "their checkpoints (same files as an uninterrupted sweep)"},
-    {.name = "quiet", .kind = FS_OPT_FLAG, .offset = SO(quiet),
+    {.name = "quiet",
+     .kind = FS_OPT_FLAG,
+     .offset = SO(quiet),
      .help = "no progress display (failures are still reported)"},
 };
 #define SWEEP_NOPTS (sizeof sweep_table / sizeof sweep_table[0])
@@ -1134,11 +1171,10 @@ void fs_sweep_help(FILE *f, const char *prog)
     }
     fs_opt_table t = {.opt = opt, .n = SWEEP_NOPTS};
     fs_opt_help_all(f, &t, 1);
-    fprintf(f,
-            "\n"
-            "Exit status: 0 all jobs done, 1 some jobs failed (see DIR/sweep/status.tsv and\n"
-            "DIR/sweep/log/), 2 bad input (nothing written), 3 I/O error, 130 interrupted\n"
-            "(the jobs wrote checkpoints; continue with --resume DIR).\n");
+    fprintf(f, "\n"
+               "Exit status: 0 all jobs done, 1 some jobs failed (see DIR/sweep/status.tsv and\n"
+               "DIR/sweep/log/), 2 bad input (nothing written), 3 I/O error, 130 interrupted\n"
+               "(the jobs wrote checkpoints; continue with --resume DIR).\n");
 }
 
 fs_status fs_sweep_opts_parse(int argc, char **argv, fs_sweep_opts *o, fs_error *e)
@@ -1155,7 +1191,8 @@ fs_status fs_sweep_opts_parse(int argc, char **argv, fs_sweep_opts *o, fs_error 
     }
     if (o->resume && !o->out) {
         if (a.npos != 1)
-            return fs_fail(e, FS_EINVAL, "--resume needs the sweep directory: fragsed sweep "
+            return fs_fail(e, FS_EINVAL,
+                           "--resume needs the sweep directory: fragsed sweep "
                            "--resume DIR");
         o->out = pos[0];
         return FS_OK;
@@ -1202,9 +1239,10 @@ fs_status fs_sweep_prepare(const fs_sweep_opts *o, fs_sweep *sw, int *lock_fd, f
             fs_sweep_free(&other);
             if (st) {
                 fs_sweep_free(sw);
-                return fs_fail(e, FS_EINVAL, "resume: %s does not match the sweep in %s (%s); "
-                               "resume with 'fragsed sweep --resume %s' alone", o->file, o->out,
-                               sub.msg, o->out);
+                return fs_fail(e, FS_EINVAL,
+                               "resume: %s does not match the sweep in %s (%s); "
+                               "resume with 'fragsed sweep --resume %s' alone",
+                               o->file, o->out, sub.msg, o->out);
             }
         }
     }

@@ -25,31 +25,31 @@
 #include <stdio.h>
 #include <sys/types.h>
 
-#define FS_SWEEP_NAME_MAX 240     /* a job name is one path component */
+#define FS_SWEEP_NAME_MAX 240 /* a job name is one path component */
 #define FS_SWEEP_MAX_JOBS 100000
 #define FS_SWEEP_MAX_AXES 32
 
 /* Where a job stands in the sweep. */
 typedef enum fs_sweep_state {
-    FS_SWEEP_PENDING = 0,     /* not started (or started, nothing to resume from) */
+    FS_SWEEP_PENDING = 0, /* not started (or started, nothing to resume from) */
     FS_SWEEP_RUNNING,
     FS_SWEEP_DONE,
-    FS_SWEEP_FAILED,          /* its process exited with an error or a signal */
-    FS_SWEEP_INTERRUPTED      /* stopped with a checkpoint (exit 130): resumable */
+    FS_SWEEP_FAILED,     /* its process exited with an error or a signal */
+    FS_SWEEP_INTERRUPTED /* stopped with a checkpoint (exit 130): resumable */
 } fs_sweep_state;
 
 typedef struct fs_sweep_job {
     char name[FS_SWEEP_NAME_MAX + 1];
-    char *conf;              /* `key = value` text: the job's --config file */
-    char *axes;              /* tab-separated axis values, for jobs.tsv */
-    fs_params p;             /* the job's parameters, validated */
-    double work;             /* N x cycles: the cost estimate (order, ETA) */
+    char *conf;  /* `key = value` text: the job's --config file */
+    char *axes;  /* tab-separated axis values, for jobs.tsv */
+    fs_params p; /* the job's parameters, validated */
+    double work; /* N x cycles: the cost estimate (order, ETA) */
     /* Filled by the drivers. */
     fs_sweep_state state;
-    int exit_code;           /* last exit status (-signal when killed by one) */
-    double seconds;          /* wall time of its process in this session */
-    char where[96];          /* host and rank that ran it last */
-    int recorded;            /* state status.tsv gave at the start (-1: none) */
+    int exit_code;  /* last exit status (-signal when killed by one) */
+    double seconds; /* wall time of its process in this session */
+    char where[96]; /* host and rank that ran it last */
+    int recorded;   /* state status.tsv gave at the start (-1: none) */
 } fs_sweep_job;
 
 typedef struct fs_sweep {
@@ -57,8 +57,8 @@ typedef struct fs_sweep {
     fs_sweep_job *jobs;
     size_t naxes;
     char *axis_keys[FS_SWEEP_MAX_AXES];
-    char *source;            /* the sweep file's text */
-    int64_t threads;         /* the file's `threads` key (0: not given) */
+    char *source;    /* the sweep file's text */
+    int64_t threads; /* the file's `threads` key (0: not given) */
 } fs_sweep;
 
 /* Parse sweep text (origin names it in messages), expand the product of its
@@ -80,9 +80,9 @@ fs_status fs_sweep_lock(const char *dir, double wait_s, int *fd, fs_error *e);
 
 /* What a job's run directory says. */
 typedef enum fs_sweep_disk {
-    FS_SWEEP_DISK_NONE = 0,   /* nothing to resume from: start it fresh */
-    FS_SWEEP_DISK_RESUMABLE,  /* a checkpoint, not finished */
-    FS_SWEEP_DISK_FINISHED    /* packing.xyz and a checkpoint that says done */
+    FS_SWEEP_DISK_NONE = 0,  /* nothing to resume from: start it fresh */
+    FS_SWEEP_DISK_RESUMABLE, /* a checkpoint, not finished */
+    FS_SWEEP_DISK_FINISHED   /* packing.xyz and a checkpoint that says done */
 } fs_sweep_disk;
 fs_sweep_disk fs_sweep_job_disk(const char *dir, const fs_sweep_job *j);
 /* Remove a half-made run directory (regular files only, then the directory). */
@@ -106,8 +106,8 @@ size_t fs_sweep_queue(const fs_sweep *sw, size_t *queue);
  * output is appended to its log.  *resumed tells which.  The child gets
  * SIGTERM if the caller dies (Linux), so that a killed sweep leaves no job
  * running unsupervised. */
-fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j,
-                         int64_t threads, pid_t *pid, int *resumed, fs_error *e);
+fs_status fs_sweep_spawn(const char *bin, const char *dir, const fs_sweep_job *j, int64_t threads,
+                         pid_t *pid, int *resumed, fs_error *e);
 /* The fragsed binary: this executable (local), or `fragsed` next to it (MPI). */
 fs_status fs_sweep_self_bin(const char *sibling, char *out, size_t n, fs_error *e);
 /* The last non-empty line of a job's log (for failure messages). */
@@ -126,17 +126,17 @@ double fs_sweep_job_fraction(const char *dir, const fs_sweep_job *j, fs_sweep_ro
 /* One line of progress: counts, percent of the work, elapsed, ETA. */
 typedef struct fs_sweep_tally {
     size_t total, done, running, failed, interrupted;
-    double work_total, work_done, work_done0;   /* work_done0: at the session start */
+    double work_total, work_done, work_done0; /* work_done0: at the session start */
     double elapsed;
 } fs_sweep_tally;
 void fs_sweep_progress_text(const fs_sweep_tally *t, char *buf, size_t n);
 
 /* Command-line options shared by both drivers. */
 typedef struct fs_sweep_opts {
-    const char *file;        /* SWEEPFILE (NULL with --resume DIR alone) */
-    const char *out;         /* DIR */
-    int64_t jobs;            /* concurrent jobs (per rank under MPI); 0: default */
-    int64_t threads;         /* threads per job; 0: the file's `threads`, else 1 */
+    const char *file; /* SWEEPFILE (NULL with --resume DIR alone) */
+    const char *out;  /* DIR */
+    int64_t jobs;     /* concurrent jobs (per rank under MPI); 0: default */
+    int64_t threads;  /* threads per job; 0: the file's `threads`, else 1 */
     int resume, quiet, help;
 } fs_sweep_opts;
 fs_status fs_sweep_opts_parse(int argc, char **argv, fs_sweep_opts *o, fs_error *e);

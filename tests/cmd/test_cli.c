@@ -88,17 +88,21 @@ static void bad_inputs(void **st)
         {"run --config missing.conf --out o", {"config", "missing.conf"}},
         {"run --config bad.conf --out o", {"bad.conf:2", "key = value"}},
         {"run --config unknown.conf --out o", {"unknown.conf:2", "colour"}},
-        {"run --model lattice3d --init bad.xyz --L 8 --ell 4 --out o", {"init", "double occupancy"}},
+        {"run --model lattice3d --init bad.xyz --L 8 --ell 4 --out o",
+         {"init", "double occupancy"}},
         {"run --model lattice3d --init short.xyz --L 8 --ell 4 --out o", {"init", "short.xyz:4"}},
-        {"run --model lattice3d --init offsite.xyz --L 8 --ell 4 --out o", {"init", "integer + 0.5"}},
+        {"run --model lattice3d --init offsite.xyz --L 8 --ell 4 --out o",
+         {"init", "integer + 0.5"}},
         {"run --model lattice3d --init nothere.xyz --L 8 --ell 4 --out o", {"init", "nothere.xyz"}},
         {"run --model offlattice3d --init overlap.xyz --L 8 --ell 4 --out o",
          {"init", "overlap", "0.5"}},
         {"run --model offlattice3d --init sunk.xyz --L 8 --ell 4 --out o", {"init", "1/2 <= z"}},
         {"run --model offlattice3d --L 4 --ell 4 --out o", {"L must be at least 2 ell"}},
-        {"run --model offlattice3d --dphi 5 --out o", {"dphi must be a number in [1e-06, 1]", "'5'"}},
+        {"run --model offlattice3d --dphi 5 --out o",
+         {"dphi must be a number in [1e-06, 1]", "'5'"}},
         {"run --model offlattice3d --eps-c abc --out o", {"eps-c must be a number", "'abc'"}},
-        {"run --model lattice3d --dust-free --dust-from negdust --out o", {"dust-from", "malformed"}},
+        {"run --model lattice3d --dust-free --dust-from negdust --out o",
+         {"dust-from", "malformed"}},
         {"run --model offlattice3d --ell 128 --L 256 --out o", {"ell must be in [1, 64]"}},
         {"run --model lattice3d --dust-warmup 50 --cycles 10 --out o", {"dust-warmup", "cycles"}},
         {"run --model lattice3d --dust-free --dust-from nowhere --out o", {"dust-from", "nowhere"}},
@@ -114,8 +118,7 @@ static void bad_inputs(void **st)
             fail_msg("'%s': exit %d, expected 2; output: %s", cases[i].args, code, out);
         for (int k = 0; k < 3 && cases[i].must_say[k]; k++)
             if (!strstr(out, cases[i].must_say[k]))
-                fail_msg("'%s': message lacks '%s': %s", cases[i].args, cases[i].must_say[k],
-                         out);
+                fail_msg("'%s': message lacks '%s': %s", cases[i].args, cases[i].must_say[k], out);
         if (exists("o"))
             fail_msg("'%s' wrote the output directory", cases[i].args);
     }
@@ -184,7 +187,8 @@ static void check_from_an_init_file(void **st)
         assert_int_equal(fragsed(args, out, sizeof out), 0);
         snprintf(args, sizeof args,
                  "run --model %s %s --init src%d/packing.xyz --cycles 3 --check --quiet "
-                 "--out fromfile%d", models[k][0], models[k][1], k, k);
+                 "--out fromfile%d",
+                 models[k][0], models[k][1], k, k);
         if (fragsed(args, out, sizeof out) != 0)
             fail_msg("%s: %s", args, out);
     }
@@ -224,9 +228,10 @@ static void help_lists_every_option(void **st)
     (void)st;
     char out[65536];
     assert_int_equal(fragsed("run --help", out, sizeof out), 0);
-    const char *keys[] = {"--model", "--L ", "--ell", "--N ", "--cycles", "--seed", "--init",
-                          "--knife-shift", "--steady-from", "--checkpoint-every", "--threads",
-                          "--check", "--out", "--config", "--resume"};
+    const char *keys[] = {
+        "--model",   "--L ",    "--ell",         "--N ",          "--cycles",
+        "--seed",    "--init",  "--knife-shift", "--steady-from", "--checkpoint-every",
+        "--threads", "--check", "--out",         "--config",      "--resume"};
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         if (!strstr(out, keys[i]))
             fail_msg("run --help lacks %s", keys[i]);

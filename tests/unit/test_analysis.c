@@ -21,10 +21,10 @@
 #include <unistd.h>
 
 /* snprintf into a fixed buffer, failing the test instead of truncating. */
-#define PATHF(buf, ...)                                                   \
-    do {                                                                  \
-        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf) \
-            fail_msg("path too long");                                    \
+#define PATHF(buf, ...)                                                                            \
+    do {                                                                                           \
+        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf)                          \
+            fail_msg("path too long");                                                             \
     } while (0)
 
 /* ------------------------------------------------------------- helpers */
@@ -36,8 +36,8 @@ static double relax_model(double hinf, double hi, double ts, double t)
 
 /* Poisson-sampled histogram of n_frag fragments with
  * f(m) ~ m^-tau exp(-(m/mc)^k), m = 1..mmax. */
-static size_t sample_hist(gsl_rng *r, double tau, double mc, double k, double n_frag,
-                          int64_t mmax, int64_t *m, double *count)
+static size_t sample_hist(gsl_rng *r, double tau, double mc, double k, double n_frag, int64_t mmax,
+                          int64_t *m, double *count)
 {
     double z = 0.0;
     for (int64_t i = 1; i <= mmax; i++)
@@ -168,7 +168,8 @@ static void test_logbin_conserves(void **state)
         }
         assert_true(sc == total);
         assert_true(fabs(sd - 1.0) < 1e-12);
-        assert_true(b.lo[0] == 1 && b.lo[b.n - 1] <= (double)m[n - 1] && b.hi[b.n - 1] > (double)m[n - 1]);
+        assert_true(b.lo[0] == 1 && b.lo[b.n - 1] <= (double)m[n - 1] &&
+                    b.hi[b.n - 1] > (double)m[n - 1]);
         if (pd == 20) {
             /* first bins are single masses: density = count(m)/total */
             assert_true(b.hi[0] == 2 && b.hi[1] == 3);
@@ -323,9 +324,9 @@ struct synth {
     const char *model;
     int64_t L, N, ell, cycles, seed;
     const char *init;
-    double rel;      /* h_inf / h0 */
+    double rel; /* h_inf / h0 */
     double ts;
-    double tau, mc;  /* fragment distribution */
+    double tau, mc; /* fragment distribution */
     int write_xyz;
 };
 
@@ -348,8 +349,9 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
     PATHF(p, "%s/params", dir);
     FILE *f = fopen(p, "w");
     assert_non_null(f);
-    fprintf(f, "# version = 0.1.0\n# commit = test\n# host = test\nmodel = %s\nL = %lld\nell = %lld\n"
-               "N = %lld\ncycles = %lld\nseed = %lld\ninit = %s\nknife-shift = 0\nsteady-from = -1\n",
+    fprintf(f,
+            "# version = 0.1.0\n# commit = test\n# host = test\nmodel = %s\nL = %lld\nell = %lld\n"
+            "N = %lld\ncycles = %lld\nseed = %lld\ninit = %s\nknife-shift = 0\nsteady-from = -1\n",
             s->model, (long long)s->L, (long long)s->ell, (long long)s->N, (long long)s->cycles,
             (long long)s->seed, s->init);
     fclose(f);
@@ -377,9 +379,9 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
     for (int64_t t = 0; t <= s->cycles; t++) {
         /* A needle: h(0) = N, then (like the real runs) an exponential
          * relaxation from about twice the steady height, starting at t = 1. */
-        double h = needle ? (t == 0 ? (double)s->N
-                                    : h0 * s->rel * (1 + exp(-(double)(t - 1) / s->ts)))
-                          : h0 * s->rel - (h0 * s->rel - hinit) * exp(-(double)t / s->ts);
+        double h = needle
+                       ? (t == 0 ? (double)s->N : h0 * s->rel * (1 + exp(-(double)(t - 1) / s->ts)))
+                       : h0 * s->rel - (h0 * s->rel - hinit) * exp(-(double)t / s->ts);
         h *= 1 + gsl_ran_gaussian(r, 0.003);
         double fr = floor((double)s->N / mbar * (1 + gsl_ran_gaussian(r, 0.01)));
         fprintf(f, "%lld,%.10g,%.10g,%.0f,%.10g,%.4f,%.3f,7\n", (long long)t, h, h0 / h, fr,
@@ -402,7 +404,9 @@ static void write_run(const char *dir, const struct synth *s, gsl_rng *r)
             for (int64_t x = 0; x < s->L; x++)
                 if ((x * 7 + z * 3) % 5 != 0)
                     np++;
-        fprintf(f, "%lld\nLattice=\"%lld 0 0 0 1 0 0 0 20\" Properties=species:S:1:pos:R:3 pbc=\"T T F\" model=%s ell=%lld\n",
+        fprintf(f,
+                "%lld\nLattice=\"%lld 0 0 0 1 0 0 0 20\" Properties=species:S:1:pos:R:3 pbc=\"T T "
+                "F\" model=%s ell=%lld\n",
                 (long long)np, (long long)s->L, s->model, (long long)s->ell);
         for (int64_t z = 0; z < 20; z++)
             for (int64_t x = 0; x < s->L; x++)
@@ -567,7 +571,8 @@ static void test_run_malformed(void **state)
         memset(&e, 0, sizeof e);
         assert_int_equal(fs_an_run_load(dir, &run, &e), FS_EINVAL);
         if (!strstr(e.msg, cases[k].expect) || !strstr(e.msg, dir))
-            fail_msg("case %s: message '%s' lacks '%s' or the directory", cases[k].what, e.msg, cases[k].expect);
+            fail_msg("case %s: message '%s' lacks '%s' or the directory", cases[k].what, e.msg,
+                     cases[k].expect);
     }
     /* the analysis stops at the first bad one and names it */
     fs_an_options o;
@@ -790,11 +795,11 @@ static void check_report_files(const char *rep, int pictures)
     for (size_t i = 0; i < 3; i++)
         if (!exists(rep, top[i]))
             fail_msg("missing %s/%s", rep, top[i]);
-    static const char *figs[] = {"ht_lattice2d_standard_dense_L256", "hinf_lattice2d_standard_dense_L256",
-                                 "fm_lattice2d_standard_dense_L256", "collapse_lattice2d_standard_dense_L256",
-                                 "tau_lattice2d_standard_dense_L256",
-                                 "ht_dense_needle_lattice2d_standard_L256_ell8",
-                                 "ht_lattice2d_standard_needle_L256"};
+    static const char *figs[] = {
+        "ht_lattice2d_standard_dense_L256",  "hinf_lattice2d_standard_dense_L256",
+        "fm_lattice2d_standard_dense_L256",  "collapse_lattice2d_standard_dense_L256",
+        "tau_lattice2d_standard_dense_L256", "ht_dense_needle_lattice2d_standard_L256_ell8",
+        "ht_lattice2d_standard_needle_L256"};
     static const char *ext[] = {"gp", "dat", "png", "svg"};
     char name[600];
     for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++)
@@ -807,11 +812,13 @@ static void check_report_files(const char *rep, int pictures)
         PATHF(name, "figures/%s.png", figs[0]);
         assert_false(exists(rep, name));
     }
-    static const char *gfiles[] = {"h.csv", "fit.csv", "runs.csv", "fragments.csv", "fm.csv", "snapshot_last.png"};
+    static const char *gfiles[] = {"h.csv",         "fit.csv", "runs.csv",
+                                   "fragments.csv", "fm.csv",  "snapshot_last.png"};
     const int64_t ells[4] = {4, 8, 16, 32};
     for (int i = 0; i < 4; i++)
         for (size_t k = 0; k < sizeof gfiles / sizeof gfiles[0]; k++) {
-            PATHF(name, "groups/lattice2d_standard_dense_L256_ell%lld/%s", (long long)ells[i], gfiles[k]);
+            PATHF(name, "groups/lattice2d_standard_dense_L256_ell%lld/%s", (long long)ells[i],
+                  gfiles[k]);
             if (!exists(rep, name))
                 fail_msg("missing %s/%s", rep, name);
         }
@@ -905,7 +912,8 @@ static void test_analyze_synthetic(void **state)
     assert_non_null(strstr(text, "broken"));
     /* the headline table, with the chapter's value and a verdict beside each
      * number, comes before the other estimators */
-    const char *head = strstr(text, "## Headline numbers"), *rest = strstr(text, "## Every estimator");
+    const char *head = strstr(text, "## Headline numbers"),
+               *rest = strstr(text, "## Every estimator");
     assert_non_null(head);
     assert_non_null(rest);
     assert_true(head < rest);
@@ -978,7 +986,8 @@ static void test_analyze_two_L(void **state)
                 s.ell = ells[i];
                 s.seed = seed;
                 s.cycles = 80;
-                s.rel = amp[j] * pow((double)s.ell, alpha_true[j]) * (1 + gsl_ran_gaussian(r, 0.01));
+                s.rel = amp[j] * pow((double)s.ell, alpha_true[j]) *
+                        (1 + gsl_ran_gaussian(r, 0.01));
                 s.ts = 0.5 * (double)s.ell + 1;
                 s.tau = 1.45 - 1.0 / (double)s.ell;
                 s.mc = 20 * pow((double)s.ell, 1.6);
@@ -1002,7 +1011,7 @@ static void test_analyze_two_L(void **state)
     fs_error e;
     if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
         fail_msg("analyze failed: %s", e.msg);
-    assert_int_equal(nwarn, 4);   /* the 4 groups at L = 512 */
+    assert_int_equal(nwarn, 4); /* the 4 groups at L = 512 */
     char p[4300];
     PATHF(p, "%s/summary.csv", rep);
     assert_int_equal(csv_rows(p), 2);
@@ -1017,10 +1026,12 @@ static void test_analyze_two_L(void **state)
         assert_true(ae[j] > 0 && ae[j] < 0.02);
         if (!(fabs(a[j] - alpha_true[j]) < 3 * ae[j]))
             fail_msg("L = %s: alpha = %g +- %g, expected %g", lv, a[j], ae[j], alpha_true[j]);
-        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "d_f") - (2 - alpha_true[j])) < 3 * ae[j]);
+        assert_true(fabs(csv_get_where(p, "lattice2d", "L", lv, "d_f") - (2 - alpha_true[j])) <
+                    3 * ae[j]);
     }
-    print_message("two L: alpha = %.4f +- %.4f at L = 256 (true 0.4), %.4f +- %.4f at L = 512 (true 0.3)\n",
-                  a[0], ae[0], a[1], ae[1]);
+    print_message(
+        "two L: alpha = %.4f +- %.4f at L = 256 (true 0.4), %.4f +- %.4f at L = 512 (true 0.3)\n",
+        a[0], ae[0], a[1], ae[1]);
     assert_true(fabs(a[0] - a[1]) > 5 * sqrt(ae[0] * ae[0] + ae[1] * ae[1]));
     /* sorted by L: the first row is L = 256 */
     assert_true(csv_get(p, "lattice2d", "L") == 256);
@@ -1030,7 +1041,7 @@ static void test_analyze_two_L(void **state)
     assert_true(csv_get_where(p, "lattice2d", "L", "512", "runs") == 3);
     double rel512 = csv_get_where(p, "lattice2d", "L", "512", "h_inf_over_h0");
     double err512 = csv_get_where(p, "lattice2d", "L", "512", "h_inf_over_h0_err");
-    assert_true(fabs(rel512 - 1.8 * pow(4.0, 0.3)) < 4.3 * err512);   /* Student t, 2 dof */
+    assert_true(fabs(rel512 - 1.8 * pow(4.0, 0.3)) < 4.3 * err512); /* Student t, 2 dof */
     for (int j = 0; j < 2; j++)
         for (int i = 0; i < 4; i++) {
             char name[600];
@@ -1195,9 +1206,10 @@ static void test_analyze_real_runs(void **state)
     const int ells[3] = {4, 8, 16};
     for (int i = 0; i < 3; i++)
         for (int seed = 1; seed <= 2; seed++) {
-            PATHF(cmd, "%s run --model lattice2d --L 128 --ell %d --N 8000 --cycles 30 --seed %d "
-                                      "--out %s/runs/l%d_s%d > /dev/null 2>&1",
-                     bin, ells[i], seed, root, ells[i], seed);
+            PATHF(cmd,
+                  "%s run --model lattice2d --L 128 --ell %d --N 8000 --cycles 30 --seed %d "
+                  "--out %s/runs/l%d_s%d > /dev/null 2>&1",
+                  bin, ells[i], seed, root, ells[i], seed);
             if (i == 0 && seed == 1) {
                 char mk[4300];
                 PATHF(mk, "%s/runs", root);
@@ -1206,8 +1218,10 @@ static void test_analyze_real_runs(void **state)
             if (system(cmd) != 0)
                 fail_msg("command failed: %s", cmd);
         }
-    PATHF(cmd, "%s run --model lattice2d --L 128 --ell 8 --N 8000 --cycles 30 --seed 1 --init needle "
-                              "--out %s/runs/needle_l8 > /dev/null 2>&1", bin, root);
+    PATHF(cmd,
+          "%s run --model lattice2d --L 128 --ell 8 --N 8000 --cycles 30 --seed 1 --init needle "
+          "--out %s/runs/needle_l8 > /dev/null 2>&1",
+          bin, root);
     if (system(cmd) != 0)
         fail_msg("command failed: %s", cmd);
     char rep[4200], runs[4200];
@@ -1220,7 +1234,9 @@ static void test_analyze_real_runs(void **state)
     fs_error e;
     if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
         fail_msg("analyze failed: %s", e.msg);
-    static const char *must[] = {"summary.csv", "groups.csv", "report.md",
+    static const char *must[] = {"summary.csv",
+                                 "groups.csv",
+                                 "report.md",
                                  "figures/hinf_lattice2d_standard_dense_L128.gp",
                                  "figures/ht_dense_needle_lattice2d_standard_L128_ell8.dat",
                                  "groups/lattice2d_standard_dense_L128_ell8/fm.csv",
@@ -1265,7 +1281,8 @@ static void test_command_errors(void **state)
     write_run(bad, &s, r);
     write_file(bad, "params", "model = lattice2d\nL = 256\nN = 100\ncycles = 60\n");
     PATHF(errf, "%s/err.txt", root);
-    PATHF(cmd, "%s analyze %s %s --out %s/rep --quiet --no-snapshots 2> %s", bin, good, bad, root, errf);
+    PATHF(cmd, "%s analyze %s %s --out %s/rep --quiet --no-snapshots 2> %s", bin, good, bad, root,
+          errf);
     int st = system(cmd);
     assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
     FILE *f = fopen(errf, "r");
@@ -1275,8 +1292,10 @@ static void test_command_errors(void **state)
     fclose(f);
     assert_non_null(strstr(line, bad));
     assert_non_null(strstr(line, "missing key 'ell'"));
-    PATHF(cmd, "%s analyze %s %s/./good --out %s/rep --quiet --no-snapshots --no-gnuplot > /dev/null 2>&1", bin,
-          good, root, root);
+    PATHF(
+        cmd,
+        "%s analyze %s %s/./good --out %s/rep --quiet --no-snapshots --no-gnuplot > /dev/null 2>&1",
+        bin, good, root, root);
     st = system(cmd);
     assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
     char p[4300];

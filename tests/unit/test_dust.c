@@ -105,7 +105,7 @@ static void transform_random_lists(void **st)
         for (uint32_t f = 0; f < nfrag; f++) {
             /* power law-ish dust and some big chunks */
             uint32_t m = fs_rng_uniform(&r) < 0.2 ? 20 + (uint32_t)fs_rng_below(&r, 40)
-                                                   : 1 + (uint32_t)fs_rng_below(&r, 6);
+                                                  : 1 + (uint32_t)fs_rng_below(&r, 6);
             start[f + 1] = start[f] + m;
         }
         for (uint32_t i = 0; i < start[nfrag]; i++)
@@ -170,7 +170,8 @@ static void runs(void **st)
             long tt, fr, rem, dup;
             double h, phi, mm, co;
             assert_int_equal(sscanf(line, "%ld,%lf,%lf,%ld,%lf,%lf,%ld,%ld", &tt, &h, &phi, &fr,
-                                    &mm, &co, &rem, &dup), 8);
+                                    &mm, &co, &rem, &dup),
+                             8);
             if (tt < 4)
                 assert_true(rem == 0 && dup == 0);
             else

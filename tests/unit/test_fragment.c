@@ -160,7 +160,7 @@ static void two_dimensions(void **st)
 
 struct ref {
     int32_t L, ny, H;
-    int8_t *occ;    /* L x ny x H */
+    int8_t *occ; /* L x ny x H */
 };
 
 static int ref_find(int *parent, int a)
@@ -202,7 +202,7 @@ static char **canon(uint32_t nfrag, const uint32_t *start, const uint32_t *membe
 }
 
 static void random_against_reference(int dim, int32_t L, int32_t ell, int32_t H, double p,
-                                      uint64_t seed, int shifted)
+                                     uint64_t seed, int shifted)
 {
     const int32_t ny = dim == 3 ? L : 1;
     fs_rng r = fs_rng_key(seed, 0, FS_RNG_TEST, 0);

@@ -21,16 +21,13 @@
 #include <unistd.h>
 
 /* snprintf into a fixed buffer, failing the test instead of truncating. */
-#define PATHF(buf, ...)                                                   \
-    do {                                                                  \
-        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf) \
-            fail_msg("path too long");                                    \
+#define PATHF(buf, ...)                                                                            \
+    do {                                                                                           \
+        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf)                          \
+            fail_msg("path too long");                                                             \
     } while (0)
 
-static int close_rel(double a, double b, double tol)
-{
-    return fabs(a - b) <= tol * fabs(b);
-}
+static int close_rel(double a, double b, double tol) { return fabs(a - b) <= tol * fabs(b); }
 
 /* A = 1e-19 J, rho = 2000 kg/m^3, a = 4e-10 m, d = 1 um, alpha = 0.79.
  * By hand: rho g a^2 = 2000 * 9.81 * 1.6e-19 = 3.1392e-15 kg/s^2;
@@ -203,15 +200,19 @@ static void test_alpha_from_report(void **state)
     assert_int_equal(fs_hop_alpha_from_report(dir, NULL, &a, &ae, src, sizeof src, &e), FS_OK);
     assert_true(a == 0.78 && ae == 0.02);
     assert_non_null(strstr(src, "offlattice3d"));
-    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice2d", &a, &ae, src, sizeof src, &e), FS_OK);
+    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice2d", &a, &ae, src, sizeof src, &e),
+                     FS_OK);
     assert_true(a == 0.41);
-    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice3d", &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_int_equal(fs_hop_alpha_from_report(dir, "lattice3d", &a, &ae, src, sizeof src, &e),
+                     FS_EINVAL);
     assert_non_null(strstr(e.msg, "no row with a measured alpha"));
-    assert_int_equal(fs_hop_alpha_from_report(dir, "marbles", &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_int_equal(fs_hop_alpha_from_report(dir, "marbles", &a, &ae, src, sizeof src, &e),
+                     FS_EINVAL);
     assert_non_null(strstr(e.msg, "unknown model 'marbles'"));
     char missing[300];
     PATHF(missing, "%s/nothing", dir);
-    assert_int_equal(fs_hop_alpha_from_report(missing, NULL, &a, &ae, src, sizeof src, &e), FS_EINVAL);
+    assert_int_equal(fs_hop_alpha_from_report(missing, NULL, &a, &ae, src, sizeof src, &e),
+                     FS_EINVAL);
     assert_non_null(strstr(e.msg, "--report"));
 
     /* the table: points log-spaced from d1 to d2, the plot script beside it */
@@ -263,7 +264,10 @@ static void test_command(void **state)
     if (access(bin, X_OK) != 0)
         skip();
     char cmd[1200];
-    PATHF(cmd, "%s hopper --hamaker 1e-19 --density -5 --gap 4e-10 --diameter 1e-6 2>/tmp/fs_hop_err.txt", bin);
+    PATHF(
+        cmd,
+        "%s hopper --hamaker 1e-19 --density -5 --gap 4e-10 --diameter 1e-6 2>/tmp/fs_hop_err.txt",
+        bin);
     int st = system(cmd);
     assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
     FILE *f = fopen("/tmp/fs_hop_err.txt", "r");
@@ -273,7 +277,10 @@ static void test_command(void **state)
     fclose(f);
     assert_non_null(strstr(line, "--density"));
     assert_non_null(strstr(line, "> 0"));
-    PATHF(cmd, "%s hopper --hamaker 1e-19 --density 2000 --gap 4e-10 --diameter 1e-6 > /tmp/fs_hop_out.txt", bin);
+    PATHF(cmd,
+          "%s hopper --hamaker 1e-19 --density 2000 --gap 4e-10 --diameter 1e-6 > "
+          "/tmp/fs_hop_out.txt",
+          bin);
     st = system(cmd);
     assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
     f = fopen("/tmp/fs_hop_out.txt", "r");
@@ -317,12 +324,9 @@ static void test_command(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_hand_calculation),
-        cmocka_unit_test(test_ranges),
-        cmocka_unit_test(test_overflow),
-        cmocka_unit_test(test_alpha_from_report),
-        cmocka_unit_test(test_write_error),
-        cmocka_unit_test(test_command),
+        cmocka_unit_test(test_hand_calculation), cmocka_unit_test(test_ranges),
+        cmocka_unit_test(test_overflow),         cmocka_unit_test(test_alpha_from_report),
+        cmocka_unit_test(test_write_error),      cmocka_unit_test(test_command),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -37,7 +37,8 @@ static void make_series(gsl_rng *r, double sd, struct curved *s)
     for (int i = 0; i < NELL; i++) {
         double l = 4.0 * pow(2.0, i);
         s->ell[i] = l;
-        double truth[2] = {1.5 * pow(l, A_TRUE) * (1 + CH / l), 1.4 * pow(l, B_TRUE) * (1 + CM / l)};
+        double truth[2] = {1.5 * pow(l, A_TRUE) * (1 + CH / l),
+                           1.4 * pow(l, B_TRUE) * (1 + CM / l)};
         for (int k = 0; k < 2; k++) {
             double v[NSEED], m = 0, ss = 0;
             for (int j = 0; j < NSEED; j++) {
@@ -59,10 +60,10 @@ static void local_limits(const struct curved *s, fs_an_extrap *xa, fs_an_extrap 
     for (int i = 0; i + 1 < NELL; i++) {
         double b, be;
         mid[i] = sqrt(s->ell[i] * s->ell[i + 1]);
-        fs_an_local_slope(s->ell[i], s->q[0][i], s->qe[0][i], s->ell[i + 1], s->q[0][i + 1], s->qe[0][i + 1],
-                          &a[i], &ae[i]);
-        fs_an_local_slope(s->ell[i], s->q[1][i], s->qe[1][i], s->ell[i + 1], s->q[1][i + 1], s->qe[1][i + 1],
-                          &b, &be);
+        fs_an_local_slope(s->ell[i], s->q[0][i], s->qe[0][i], s->ell[i + 1], s->q[0][i + 1],
+                          s->qe[0][i + 1], &a[i], &ae[i]);
+        fs_an_local_slope(s->ell[i], s->q[1][i], s->qe[1][i], s->ell[i + 1], s->q[1][i + 1],
+                          s->qe[1][i + 1], &b, &be);
         fs_an_tau_mom(b, be, 2 - a[i], ae[i], &t[i], &te[i]);
     }
     fs_error e;
@@ -86,8 +87,8 @@ static void test_curvature_recovered(void **state)
     local_limits(&s, &xa, &xt);
     assert_int_equal(xa.kind, FS_AN_X_FIT);
     assert_int_equal(xa.n, NELL - 1);
-    print_message("alpha_inf = %.4f +- %.4f (true %.2f), tau_mom_inf = %.4f +- %.4f (true %.4f)\n", xa.value,
-                  xa.value_err, A_TRUE, xt.value, xt.value_err, tau_true);
+    print_message("alpha_inf = %.4f +- %.4f (true %.2f), tau_mom_inf = %.4f +- %.4f (true %.4f)\n",
+                  xa.value, xa.value_err, A_TRUE, xt.value, xt.value_err, tau_true);
     assert_true(fabs(xa.value - A_TRUE) < 3 * xa.value_err);
     assert_true(xa.value_err > 0 && xa.value_err < 0.02);
     assert_true(fabs(xt.value - tau_true) < 3 * xt.value_err);
@@ -198,7 +199,8 @@ static void test_local_slope(void **state)
     double s, e;
     fs_an_local_slope(4, 2 * pow(4, 0.4), 0.01, 8, 2 * pow(8, 0.4), 0.02, &s, &e);
     assert_true(fabs(s - 0.4) < 1e-12);
-    double want = sqrt(pow(0.01 / (2 * pow(4, 0.4)), 2) + pow(0.02 / (2 * pow(8, 0.4)), 2)) / log(2);
+    double want = sqrt(pow(0.01 / (2 * pow(4, 0.4)), 2) + pow(0.02 / (2 * pow(8, 0.4)), 2)) /
+                  log(2);
     assert_true(fabs(e - want) < 1e-12);
     fs_an_local_slope(4, 0, 0.01, 8, 1, 0.01, &s, &e);
     assert_true(isnan(s));

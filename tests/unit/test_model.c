@@ -81,7 +81,10 @@ static void contact_rule(void **st)
     const struct {
         double eps;
         const char *text;
-    } cases[] = {{1e-6, "1e-6"}, {2.5e-7, "2.5e-7"}, {1e-12, "1e-12"}, {1e-3, "0.001"},
+    } cases[] = {{1e-6, "1e-6"},
+                 {2.5e-7, "2.5e-7"},
+                 {1e-12, "1e-12"},
+                 {1e-3, "0.001"},
                  {1.25e-5, "1.25e-5"}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         p.eps_c = cases[i].eps;
@@ -94,7 +97,8 @@ static void contact_rule(void **st)
     }
     /* truncated like snprintf: the length of the whole text comes back */
     p.eps_c = 1e-6;
-    assert_int_equal(fs_model_contact_rule(&m, &p, buf, 10), strlen("centre distance <= 1 + 1e-6, periodic in x and y"));
+    assert_int_equal(fs_model_contact_rule(&m, &p, buf, 10),
+                     strlen("centre distance <= 1 + 1e-6, periodic in x and y"));
     assert_int_equal(strlen(buf), 9);
     assert_int_equal(fs_model_info_get("offlattice2d", &m, &e), FS_OK);
     fs_model_contact_rule(&m, &p, buf, sizeof buf);
@@ -129,14 +133,18 @@ static void params_records_eps_c(void **st)
         skip();
     char root[256], cmd[9000], line[512];
     fs_test_tmpdir(root, sizeof root, "model");
-    snprintf(cmd, sizeof cmd, "%s run --quiet --threads 1 --model offlattice2d --L 16 --ell 4 "
-             "--N 40 --cycles 1 --eps-c 1e-6 --out %s/eps > /dev/null", bin, root);
+    snprintf(cmd, sizeof cmd,
+             "%s run --quiet --threads 1 --model offlattice2d --L 16 --ell 4 "
+             "--N 40 --cycles 1 --eps-c 1e-6 --out %s/eps > /dev/null",
+             bin, root);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd, "%s/eps", root);
     params_line(cmd, "# model-contact = ", line, sizeof line);
     assert_string_equal(line, "# model-contact = centre distance <= 1 + 1e-6, periodic in x");
-    snprintf(cmd, sizeof cmd, "%s run --quiet --threads 1 --model offlattice3d --L 8 --ell 4 "
-             "--N 40 --cycles 1 --out %s/default > /dev/null", bin, root);
+    snprintf(cmd, sizeof cmd,
+             "%s run --quiet --threads 1 --model offlattice3d --L 8 --ell 4 "
+             "--N 40 --cycles 1 --out %s/default > /dev/null",
+             bin, root);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd, "%s/default", root);
     params_line(cmd, "# model-contact = ", line, sizeof line);
@@ -159,8 +167,10 @@ static void analyze_unknown_model(void **st)
     char root[256], run[300], path[400];
     fs_test_tmpdir(root, sizeof root, "model");
     snprintf(run, sizeof run, "%s/runs/r1", root);
-    snprintf(cmd, sizeof cmd, "mkdir -p %s/runs && %s run --quiet --threads 1 --model lattice2d "
-             "--L 16 --ell 4 --N 200 --cycles 6 --out %s > /dev/null", root, bin, run);
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p %s/runs && %s run --quiet --threads 1 --model lattice2d "
+             "--L 16 --ell 4 --N 200 --cycles 6 --out %s > /dev/null",
+             root, bin, run);
     assert_int_equal(system(cmd), 0);
     snprintf(path, sizeof path, "%s/params", run);
     char *text = fs_test_slurp(path, NULL);
@@ -169,11 +179,14 @@ static void analyze_unknown_model(void **st)
     assert_non_null(at);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    fprintf(f, "%.*smodel = marbles\n%s", (int)(at - text), text, at + strlen("model = lattice2d\n"));
+    fprintf(f, "%.*smodel = marbles\n%s", (int)(at - text), text,
+            at + strlen("model = lattice2d\n"));
     fclose(f);
     free(text);
-    snprintf(cmd, sizeof cmd, "%s analyze %s/runs --out %s/report --no-gnuplot --no-snapshots "
-             "--quiet > %s/out.txt 2> %s/err.txt", bin, root, root, root, root);
+    snprintf(cmd, sizeof cmd,
+             "%s analyze %s/runs --out %s/report --no-gnuplot --no-snapshots "
+             "--quiet > %s/out.txt 2> %s/err.txt",
+             bin, root, root, root, root);
     int rc = system(cmd);
     assert_true(WIFEXITED(rc));
     assert_int_equal(WEXITSTATUS(rc), 2);
@@ -195,10 +208,8 @@ static void analyze_unknown_model(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(every_model),
-        cmocka_unit_test(unknown_model),
-        cmocka_unit_test(contact_rule),
-        cmocka_unit_test(params_records_eps_c),
+        cmocka_unit_test(every_model),           cmocka_unit_test(unknown_model),
+        cmocka_unit_test(contact_rule),          cmocka_unit_test(params_records_eps_c),
         cmocka_unit_test(analyze_unknown_model),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

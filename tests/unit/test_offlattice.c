@@ -21,8 +21,7 @@ static uint32_t ufind(uint32_t *p, uint32_t a)
 }
 
 /* Brute force: pairs within 1 + eps whose centres lie in the same box. */
-static void reference(const fs_off *pk, double ell, const double sh[3], double eps,
-                      uint32_t *root)
+static void reference(const fs_off *pk, double ell, const double sh[3], double eps, uint32_t *root)
 {
     for (uint32_t i = 0; i < pk->n; i++)
         root[i] = i;
@@ -157,7 +156,8 @@ static void agrees_with_lattice_engine(void **st)
 {
     (void)st;
     const int32_t L = 12, H = 10;
-    int32_t *x = malloc(L * L * H * sizeof *x), *y = malloc(L * L * H * 4), *z = malloc(L * L * H * 4);
+    int32_t *x = malloc(L * L * H * sizeof *x), *y = malloc(L * L * H * 4),
+            *z = malloc(L * L * H * 4);
     fs_off pk = {3, L, 0, malloc(L * L * H * 8), malloc(L * L * H * 8), malloc(L * L * H * 8)};
     fs_rng r = fs_rng_key(9, 0, FS_RNG_TEST, 0);
     uint32_t n = 0;

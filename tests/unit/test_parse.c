@@ -19,8 +19,7 @@ static void i64_accepts(void **st)
     assert_int_equal(fs_parse_i64("-9223372036854775808", INT64_MIN, INT64_MAX, "k", &v, &e),
                      FS_OK);
     assert_true(v == INT64_MIN);
-    assert_int_equal(fs_parse_i64("9223372036854775807", INT64_MIN, INT64_MAX, "k", &v, &e),
-                     FS_OK);
+    assert_int_equal(fs_parse_i64("9223372036854775807", INT64_MIN, INT64_MAX, "k", &v, &e), FS_OK);
     assert_true(v == INT64_MAX);
     /* the bounds themselves are inside */
     assert_int_equal(fs_parse_i64("1", 1, 5, "k", &v, &e), FS_OK);
@@ -30,9 +29,21 @@ static void i64_accepts(void **st)
 static void i64_rejects(void **st)
 {
     (void)st;
-    const char *bad[] = {"", "   ", "abc", "12abc", "1 2", "1.5", "1e3", "0x10", "--1",
-                         "9223372036854775808", "-9223372036854775809",
-                         "99999999999999999999", "0", "6", "-1"};
+    const char *bad[] = {"",
+                         "   ",
+                         "abc",
+                         "12abc",
+                         "1 2",
+                         "1.5",
+                         "1e3",
+                         "0x10",
+                         "--1",
+                         "9223372036854775808",
+                         "-9223372036854775809",
+                         "99999999999999999999",
+                         "0",
+                         "6",
+                         "-1"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         fs_error e;
         int64_t v = 1234;
@@ -93,8 +104,8 @@ static void f64_accepts(void **st)
 static void f64_rejects(void **st)
 {
     (void)st;
-    const char *bad[] = {"", " ", "abc", "1.5x", "1 2", "nan", "NAN", "-nan", "inf",
-                         "-inf", "Infinity", "1e999", "-1e999", "1e-999", "2", "-0.1"};
+    const char *bad[] = {"",    " ",    "abc",      "1.5x",  "1 2",    "nan",    "NAN", "-nan",
+                         "inf", "-inf", "Infinity", "1e999", "-1e999", "1e-999", "2",   "-0.1"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         fs_error e;
         double v = 7;
@@ -117,9 +128,8 @@ static void f64_rejects(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(i64_accepts), cmocka_unit_test(i64_rejects),
-        cmocka_unit_test(u64_range),   cmocka_unit_test(f64_accepts),
-        cmocka_unit_test(f64_rejects),
+        cmocka_unit_test(i64_accepts), cmocka_unit_test(i64_rejects), cmocka_unit_test(u64_range),
+        cmocka_unit_test(f64_accepts), cmocka_unit_test(f64_rejects),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -17,10 +17,10 @@
 #include <unistd.h>
 
 /* snprintf into a fixed buffer, failing the test instead of truncating. */
-#define PATHF(buf, ...)                                                   \
-    do {                                                                  \
-        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf) \
-            fail_msg("path too long");                                    \
+#define PATHF(buf, ...)                                                                            \
+    do {                                                                                           \
+        if ((size_t)snprintf(buf, sizeof buf, __VA_ARGS__) >= sizeof buf)                          \
+            fail_msg("path too long");                                                             \
     } while (0)
 
 static char tmpdir[64];
@@ -90,7 +90,9 @@ static void test_lattice2d_pixels(void **state)
     char p[128], png[128];
     PATHF(p, "%s/l2.xyz", tmpdir);
     PATHF(png, "%s/l2.png", tmpdir);
-    write_xyz(p, "3\nLattice=\"8 0 0 0 1 0 0 0 6\" Properties=species:S:1:pos:R:3 pbc=\"T F F\" model=lattice2d\n",
+    write_xyz(p,
+              "3\nLattice=\"8 0 0 0 1 0 0 0 6\" Properties=species:S:1:pos:R:3 pbc=\"T F F\" "
+              "model=lattice2d\n",
               "X 0.5 0 0.5\nX 3.5 0 2.5\nX 7.5 0 5.5\n");
     fs_rn_options o;
     fs_rn_options_default(&o);
@@ -109,7 +111,7 @@ static void test_lattice2d_pixels(void **state)
     /* site (3,2): columns 30..39, rows 30..39, colour at t = 2.5/6 */
     const unsigned char *q = px(img, w, 35, 35);
     assert_false(near(q, 255, 255, 255, 0));
-    assert_true(q[1] > q[0]);   /* teal: green above red */
+    assert_true(q[1] > q[0]); /* teal: green above red */
     /* empty sites: (2,0) and (4,2) */
     assert_true(near(px(img, w, 25, 55), 255, 255, 255, 0));
     assert_true(near(px(img, w, 45, 35), 255, 255, 255, 0));
@@ -128,8 +130,10 @@ static void test_sphere_depth(void **state)
     (void)state;
     char p[128];
     PATHF(p, "%s/s3.xyz", tmpdir);
-    const char *hdr2 = "2\nLattice=\"8 0 0 0 8 0 0 0 4\" Properties=species:S:1:pos:R:3 pbc=\"T T F\" model=offlattice3d\n";
-    const char *hdr1 = "1\nLattice=\"8 0 0 0 8 0 0 0 4\" Properties=species:S:1:pos:R:3 pbc=\"T T F\" model=offlattice3d\n";
+    const char *hdr2 = "2\nLattice=\"8 0 0 0 8 0 0 0 4\" Properties=species:S:1:pos:R:3 pbc=\"T T "
+                       "F\" model=offlattice3d\n";
+    const char *hdr1 = "1\nLattice=\"8 0 0 0 8 0 0 0 4\" Properties=species:S:1:pos:R:3 pbc=\"T T "
+                       "F\" model=offlattice3d\n";
     fs_rn_options o;
     fs_rn_options_default(&o);
     o.width = 80;
@@ -202,9 +206,11 @@ static void test_fragments(void **state)
     (void)state;
     char p[128];
     PATHF(p, "%s/f.xyz", tmpdir);
-    write_xyz(p, "10\nLattice=\"8 0 0 0 1 0 0 0 3\" Properties=species:S:1:pos:R:3 model=lattice2d ell=4\n",
-              "X 0.5 0 0.5\nX 1.5 0 0.5\nX 2.5 0 0.5\nX 3.5 0 0.5\nX 4.5 0 0.5\nX 5.5 0 0.5\n"
-              "X 6.5 0 0.5\nX 7.5 0 0.5\nX 1.5 0 1.5\nX 2.5 0 2.5\n");
+    write_xyz(
+        p,
+        "10\nLattice=\"8 0 0 0 1 0 0 0 3\" Properties=species:S:1:pos:R:3 model=lattice2d ell=4\n",
+        "X 0.5 0 0.5\nX 1.5 0 0.5\nX 2.5 0 0.5\nX 3.5 0 0.5\nX 4.5 0 0.5\nX 5.5 0 0.5\n"
+        "X 6.5 0 0.5\nX 7.5 0 0.5\nX 1.5 0 1.5\nX 2.5 0 2.5\n");
     fs_rn_packing pk;
     fs_error e;
     assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_OK);
@@ -234,7 +240,9 @@ static void test_fragments(void **state)
     fs_rn_image_free(&im);
     fs_rn_packing_free(&pk);
     /* a per-particle fragment column is used as is */
-    write_xyz(p, "2\nLattice=\"4 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3:fragment:I:1 model=lattice2d\n",
+    write_xyz(p,
+              "2\nLattice=\"4 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3:fragment:I:1 "
+              "model=lattice2d\n",
               "X 0.5 0 0.5 17\nX 1.5 0 0.5 17\n");
     assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_OK);
     assert_non_null(pk.prop);
@@ -290,7 +298,8 @@ static void test_perspective(void **state)
     PATHF(p, "%s/blk.xyz", tmpdir);
     FILE *f = fopen(p, "w");
     assert_non_null(f);
-    fprintf(f, "512\nLattice=\"8 0 0 0 8 0 0 0 8\" Properties=species:S:1:pos:R:3 model=lattice3d\n");
+    fprintf(f,
+            "512\nLattice=\"8 0 0 0 8 0 0 0 8\" Properties=species:S:1:pos:R:3 model=lattice3d\n");
     for (int z = 0; z < 8; z++)
         for (int y = 0; y < 8; y++)
             for (int x = 0; x < 8; x++)
@@ -315,10 +324,8 @@ static void test_perspective(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lattice2d_pixels),
-        cmocka_unit_test(test_sphere_depth),
-        cmocka_unit_test(test_fragments),
-        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_lattice2d_pixels), cmocka_unit_test(test_sphere_depth),
+        cmocka_unit_test(test_fragments),        cmocka_unit_test(test_errors),
         cmocka_unit_test(test_perspective),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

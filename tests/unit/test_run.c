@@ -73,8 +73,8 @@ static void initial_heights(void **st)
     snprintf(p.init, sizeof p.init, "needle");
     assert_int_equal(fs_run_create(&p, &r, &e), FS_OK);
     rows = fs_run_rows(r, &n);
-    assert_true(fabs(rows[0].h - 100.0) < 1e-12);     /* 2 <z + 1/2> = N */
-    assert_int_equal(rows[0].fragments, 25);          /* cut every 4 */
+    assert_true(fabs(rows[0].h - 100.0) < 1e-12); /* 2 <z + 1/2> = N */
+    assert_int_equal(rows[0].fragments, 25);      /* cut every 4 */
     fs_run_destroy(r);
     fs_test_rmrf(dir);
 }
@@ -248,9 +248,9 @@ static void run_directory_contract(void **st)
     free(t);
     snprintf(path, sizeof path, "%s/params", dir);
     t = fs_test_slurp(path, NULL);
-    const char *need[] = {"model = lattice2d\n", "L = 64\n", "ell = 8\n", "N = 4000\n",
-                          "seed = 2\n", "# version = ", "# commit = ", "# host = ",
-                          "# start = "};
+    const char *need[] = {
+        "model = lattice2d\n", "L = 64\n",    "ell = 8\n", "N = 4000\n", "seed = 2\n",
+        "# version = ",        "# commit = ", "# host = ", "# start = "};
     for (size_t i = 0; i < sizeof need / sizeof need[0]; i++)
         if (!strstr(t, need[i]))
             fail_msg("params lacks '%s'", need[i]);

@@ -38,8 +38,7 @@ static void fix(fs_sdd2 *s, double x, double z)
     assert_int_equal(fs_sdd2_add_fixed(s, p, &e), FS_OK);
 }
 
-static void drop(fs_sdd2 *s, const double *body, int m, double x, double *out,
-                 fs_sdd_stats *st)
+static void drop(fs_sdd2 *s, const double *body, int m, double x, double *out, fs_sdd_stats *st)
 {
     fs_sdd_params p;
     fs_sdd_params_default(&p);
@@ -510,8 +509,8 @@ static size_t run_sequence(uint64_t seed, double L, double dphi, int ndrops, dou
                 double d1 = hypot(uo[2 * a] - uo[2 * b2], uo[2 * a + 1] - uo[2 * b2 + 1]);
                 double d0 = hypot(rot[2 * a] - rot[2 * b2], rot[2 * a + 1] - rot[2 * b2 + 1]);
                 if (!(fabs(d1 - d0) <= 1e-12))
-                    fail_msg("drop %d (m = %d): distance %d-%d %.17g != %.17g", i, m, a, b2,
-                             d1, d0);
+                    fail_msg("drop %d (m = %d): distance %d-%d %.17g != %.17g", i, m, a, b2, d1,
+                             d0);
             }
         /* no overlap with the sediment */
         for (int k = 0; k < m; k++)
@@ -618,8 +617,8 @@ static void test_rest_rule(void **state)
         int stable = -1;
         assert_int_equal(fs_sdd2_check_rest(s, &p, cases[i].pos, cases[i].m, 3, &stable, &e),
                          FS_OK);
-        if (stable != cases[i].stable || bf_movable(&bf, 3, cases[i].pos, cases[i].m) ==
-                                             cases[i].stable)
+        if (stable != cases[i].stable ||
+            bf_movable(&bf, 3, cases[i].pos, cases[i].m) == cases[i].stable)
             fail_msg("case %zu: engine says %d, independent rule %d, expected %d", i, stable,
                      !bf_movable(&bf, 3, cases[i].pos, cases[i].m), cases[i].stable);
     }
@@ -773,12 +772,17 @@ static void test_cli_deposit2(void **state)
     char dir[] = "/tmp/test_sdd2_cli_XXXXXX";
     assert_non_null(mkdtemp(dir));
     char cmd[8192], path[4200];
-    const char *bad[] = {"--dim 4",         "--dim 2 --shape sphere", "--dim 2 --shape chain:0",
-                         "--dim 2 --shape chain:30 --L 20", "--dim 2 --L 1",
-                         "--dim 2 --count 0", "--dim 2 --shape /nonexistent.xyz",
-                         "--dim 2 --dphi 2", "--shape disk"};
-    const char *names[] = {"--dim", "--shape", "--shape", "--L", "--L", "--count", "--shape",
-                           "--dphi", "--shape"};
+    const char *bad[] = {"--dim 4",
+                         "--dim 2 --shape sphere",
+                         "--dim 2 --shape chain:0",
+                         "--dim 2 --shape chain:30 --L 20",
+                         "--dim 2 --L 1",
+                         "--dim 2 --count 0",
+                         "--dim 2 --shape /nonexistent.xyz",
+                         "--dim 2 --dphi 2",
+                         "--shape disk"};
+    const char *names[] = {"--dim",   "--shape", "--shape", "--L",    "--L",
+                           "--count", "--shape", "--dphi",  "--shape"};
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         snprintf(cmd, sizeof cmd, "%s deposit %s --out %s/bad >/dev/null 2>%s/err.txt", FS_BIN,
                  bad[i], dir, dir);

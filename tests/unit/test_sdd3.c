@@ -162,7 +162,7 @@ static void test_periodic(void **state)
 
     s = mk(10);
     fix(s, 0.2, 5, 3.5);
-    drop(s, b, 1, 9.9, 5, out, NULL);  /* offset -0.3 through the boundary */
+    drop(s, b, 1, 9.9, 5, out, NULL); /* offset -0.3 through the boundary */
     assert_pos(out, 9.2, 5, 0.5);
     fs_sdd_destroy(s);
 
@@ -287,8 +287,8 @@ static void test_cli_deposit(void **state)
     char dir[] = "/tmp/test_sdd3_cli_XXXXXX";
     assert_non_null(mkdtemp(dir));
     char cmd[8192], path[4200];
-    const char *bad[] = {"--count 0", "--L 1", "--shape hexapod:0", "--shape shell:3 --L 4",
-                         "--dphi 0", "--threads -1", "--seed x", "--bogus 3"};
+    const char *bad[] = {"--count 0", "--L 1",        "--shape hexapod:0", "--shape shell:3 --L 4",
+                         "--dphi 0",  "--threads -1", "--seed x",          "--bogus 3"};
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         snprintf(cmd, sizeof cmd, "%s deposit %s --out %s/bad >/dev/null 2>&1", FS_BIN, bad[i],
                  dir);
@@ -713,10 +713,11 @@ static void check_property(int kind, int nclu, int nsed, uint64_t seed)
     run_property(seed, kind, nclu, 8, nsed, &a);
     print_message("kind %d: %lld drops, %.1f events/cluster, frustrated %lld, tilts %lld, "
                   "stalls %lld, redrops %lld, freezes %lld, max rise %.3g, min dist %.15g, "
-                  "internal %.3g\n", kind, (long long)a.st.drops,
-                  (double)a.st.events / (double)a.st.drops, (long long)a.st.frustrated_steps,
-                  (long long)a.st.tilts, (long long)a.st.stalls, (long long)a.st.redrops,
-                  (long long)a.st.freezes, a.st.max_rise, a.st.min_dist, a.worst_internal);
+                  "internal %.3g\n",
+                  kind, (long long)a.st.drops, (double)a.st.events / (double)a.st.drops,
+                  (long long)a.st.frustrated_steps, (long long)a.st.tilts, (long long)a.st.stalls,
+                  (long long)a.st.redrops, (long long)a.st.freezes, a.st.max_rise, a.st.min_dist,
+                  a.worst_internal);
     assert_int_equal(a.overlap, 0);
     assert_true(a.st.min_dist >= 1 - 1e-9);
     assert_int_equal(a.unstable, 0);
@@ -850,7 +851,8 @@ static void test_dense(void **state)
     assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
     print_message("dense: bulk [%g, %g): %d spheres, phi %.4f, coordination %.3f, "
                   "%.2f events/sphere, min distance %.15g, frustrated %lld, tilts %lld, "
-                  "stalls %lld\n", zlo, zhi, nb, phi, coord, (double)st.events / N, dmin,
+                  "stalls %lld\n",
+                  zlo, zhi, nb, phi, coord, (double)st.events / N, dmin,
                   (long long)st.frustrated_steps, (long long)st.tilts, (long long)st.stalls);
     assert_true(dmin >= 1 - 1e-9);
     /* independent of the engine's own rule: every sphere off the ground rests on
@@ -867,7 +869,8 @@ static void test_dense(void **state)
         double sx[16], sy[16];
         int ns = 0;
         for (int j = 0; j < i && ns < 16; j++) {
-            double dx = min_image(P[3 * j] - P[3 * i], L), dy = min_image(P[3 * j + 1] - P[3 * i + 1], L);
+            double dx = min_image(P[3 * j] - P[3 * i], L),
+                   dy = min_image(P[3 * j + 1] - P[3 * i + 1], L);
             double dz = P[3 * j + 2] - P[3 * i + 2];
             if (fabs(sqrt(dx * dx + dy * dy + dz * dz) - 1) <= 1e-8) {
                 sx[ns] = dx;

@@ -149,7 +149,7 @@ static void packing_check_catches_violations(void **st)
     assert_int_equal(fs_lat_from_sites(&pk, x, y, z, &e), FS_OK);
     assert_int_equal(fs_lat_check_packing(&pk, 3, &e), FS_OK);
     assert_int_equal(fs_lat_check_packing(&pk, 4, &e), FS_ECHECK); /* mass */
-    pk.z[1] = 0;                                                    /* double occupancy */
+    pk.z[1] = 0;                                                   /* double occupancy */
     assert_int_equal(fs_lat_check_packing(&pk, 3, &e), FS_ECHECK);
     assert_non_null(strstr(e.msg, "double occupancy"));
     fs_lat_free(&pk);

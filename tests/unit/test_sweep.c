@@ -153,8 +153,8 @@ static void expansion_ranges_and_singles(void **st)
     fs_sweep sw;
     fs_error e;
     /* A list whose items are ranges and values. */
-    assert_int_equal(fs_sweep_parse("model = lattice2d\nL = 64\nell = 4\nseed = 1..3,7\n", "t",
-                                    &sw, &e), FS_OK);
+    assert_int_equal(
+        fs_sweep_parse("model = lattice2d\nL = 64\nell = 4\nseed = 1..3,7\n", "t", &sw, &e), FS_OK);
     assert_int_equal(sw.njobs, 4);
     uint64_t seeds[4] = {1, 2, 3, 7};
     for (size_t k = 0; k < 4; k++)
@@ -162,14 +162,15 @@ static void expansion_ranges_and_singles(void **st)
     assert_string_equal(sw.jobs[3].name, "model=lattice2d_seed=7");
     fs_sweep_free(&sw);
     /* A one-value range is an axis (it appears in the name). */
-    assert_int_equal(fs_sweep_parse("model = lattice3d\nseed = 4..4\nL = 64\nell = 8\n", "t",
-                                    &sw, &e), FS_OK);
+    assert_int_equal(
+        fs_sweep_parse("model = lattice3d\nseed = 4..4\nL = 64\nell = 8\n", "t", &sw, &e), FS_OK);
     assert_int_equal(sw.njobs, 1);
     assert_string_equal(sw.jobs[0].name, "model=lattice3d_seed=4");
     fs_sweep_free(&sw);
     /* Only single values: one job, named by its model; threads is not a job key. */
-    assert_int_equal(fs_sweep_parse("model = lattice3d\nL = 64\nell = 8\nseed = 9\nthreads = 2\n",
-                                    "t", &sw, &e), FS_OK);
+    assert_int_equal(
+        fs_sweep_parse("model = lattice3d\nL = 64\nell = 8\nseed = 9\nthreads = 2\n", "t", &sw, &e),
+        FS_OK);
     assert_int_equal(sw.njobs, 1);
     assert_int_equal(sw.naxes, 0);
     assert_int_equal(sw.threads, 2);
@@ -179,7 +180,9 @@ static void expansion_ranges_and_singles(void **st)
     fs_sweep_free(&sw);
     /* A model axis comes first in the name; knife_shift is spelled knife-shift. */
     assert_int_equal(fs_sweep_parse("L = 64\nell = 4,8\nmodel = lattice2d,lattice3d\n"
-                                    "knife_shift = 0,1\n", "t", &sw, &e), FS_OK);
+                                    "knife_shift = 0,1\n",
+                                    "t", &sw, &e),
+                     FS_OK);
     assert_int_equal(sw.njobs, 8);
     assert_string_equal(sw.jobs[0].name, "model=lattice2d_ell=4_knife-shift=0");
     assert_string_equal(sw.jobs[3].name, "model=lattice3d_ell=4_knife-shift=1");
@@ -352,8 +355,10 @@ static void local_sweep_matches_runs(void **st)
         /* The same job alone, from flags written independently of the sweep. */
         char args[1024], alone[64];
         snprintf(alone, sizeof alone, "alone%d", k);
-        snprintf(args, sizeof args, "run --model lattice2d --L 64 --ell %d --N 2000 --cycles 10 "
-                 "--seed %d --out %s --quiet", k < 2 ? 4 : 8, 1 + k % 2, alone);
+        snprintf(args, sizeof args,
+                 "run --model lattice2d --L 64 --ell %d --N 2000 --cycles 10 "
+                 "--seed %d --out %s --quiet",
+                 k < 2 ? 4 : 8, 1 + k % 2, alone);
         assert_int_equal(fragsed(args, out, sizeof out), 0);
         snprintf(path, sizeof path, "sw/%s", names[k]);
         same_results(path, alone);
@@ -364,8 +369,10 @@ static void local_sweep_matches_runs(void **st)
     /* Nothing else at the top of the sweep directory, and no file named params
      * outside the run directories (fragsed analyze looks for them). */
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "cd '%s/sw' && test $(ls | wc -l) = 5 && test $(find . -name params "
-             "| wc -l) = 4 && test -z \"$(find sweep -name params)\"", tmp);
+    snprintf(cmd, sizeof cmd,
+             "cd '%s/sw' && test $(ls | wc -l) = 5 && test $(find . -name params "
+             "| wc -l) = 4 && test -z \"$(find sweep -name params)\"",
+             tmp);
     assert_int_equal(system(cmd), 0);
 
     /* A resume of a finished sweep reruns nothing. */
@@ -399,8 +406,7 @@ static void local_sweep_matches_runs(void **st)
     /* fragsed analyze reads the sweep directory (when this build has it). */
     fragsed("--help", out, sizeof out);
     if (strstr(out, "analyze")) {
-        code = fragsed("analyze sw --out rep --no-snapshots --no-gnuplot --quiet", out,
-                       sizeof out);
+        code = fragsed("analyze sw --out rep --no-snapshots --no-gnuplot --quiet", out, sizeof out);
         if (code)
             fail_msg("analyze of the sweep directory: exit %d: %s", code, out);
         char *sum = slurp("rep/summary.csv");
@@ -426,7 +432,8 @@ static void half_made_job_restarts(void **st)
              "cd hs/model=lattice2d_ell=8_seed=2 && rm checkpoint packing.xyz fragments.csv && "
              "head -c 100 cycles.csv > c && mv c cycles.csv && touch checkpoint.tmp && cd ../.. && "
              "rm -r hs/model=lattice2d_ell=4_seed=1 && sed -i 's/\\tdone\\t/\\trunning\\t/' "
-             "hs/sweep/status.tsv", tmp);
+             "hs/sweep/status.tsv",
+             tmp);
     assert_int_equal(system(cmd), 0);
     ino_t ino;
     struct timespec mt;
@@ -455,7 +462,8 @@ static void failing_job_does_not_stop_the_sweep(void **st)
     /* Readable but malformed: the up-front check passes, the job fails. */
     write_file("broken.xyz", "3\ncomment\nX 0.5 0.5 0.5\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\n");
     char text[1024];
-    snprintf(text, sizeof text, "model = lattice3d\nL = 16\nell = 4\nN = 500\ncycles = 4\n"
+    snprintf(text, sizeof text,
+             "model = lattice3d\nL = 16\nell = 4\nN = 500\ncycles = 4\n"
              "init = dense,broken.xyz\nseed = 1,2\n");
     write_file("fail.sweep", text);
     int code = fragsed("sweep fail.sweep --out fs --jobs 2", out, sizeof out);

@@ -51,8 +51,8 @@ static void *model_create(const char *model, const char *init, fs_error *e, fs_s
 {
     fs_params p;
     fs_params_default(&p);
-    const char *kv[][2] = {{"model", model}, {"L", "8"}, {"ell", "4"}, {"N", "60"},
-                           {"seed", "3"}, {"init", init}};
+    const char *kv[][2] = {{"model", model}, {"L", "8"},    {"ell", "4"},
+                           {"N", "60"},      {"seed", "3"}, {"init", init}};
     for (size_t i = 0; i < sizeof kv / sizeof kv[0]; i++)
         assert_int_equal(fs_params_set(&p, kv[i][0], kv[i][1], e), FS_OK);
     void *state = NULL;
@@ -137,9 +137,24 @@ static void offlattice_round_trip(void **st)
 static void numbers_as_printf(void **st)
 {
     (void)st;
-    const double v[] = {0,        -0.0,  0.5,    -0.5,   3,      -3.5,        1e15 - 0.5,
-                        1e15,     1e15 + 2, 1e-300, 0.1,  123456789.5, 4503599627370495.5,
-                        9007199254740993.0, -1e300, 2.5e-8, 7.25, 1.0 / 3};
+    const double v[] = {0,
+                        -0.0,
+                        0.5,
+                        -0.5,
+                        3,
+                        -3.5,
+                        1e15 - 0.5,
+                        1e15,
+                        1e15 + 2,
+                        1e-300,
+                        0.1,
+                        123456789.5,
+                        4503599627370495.5,
+                        9007199254740993.0,
+                        -1e300,
+                        2.5e-8,
+                        7.25,
+                        1.0 / 3};
     size_t n = sizeof v / sizeof v[0];
     double pos[3 * 18];
     assert_int_equal(n, 18);
@@ -160,8 +175,8 @@ static void numbers_as_printf(void **st)
                                 "18\nLattice=\"8 0 0 0 8 0 0 0 2.5\" "
                                 "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T F\"\n");
     for (size_t i = 0; i < n; i++)
-        w += (size_t)snprintf(want + w, sizeof want - w, "X %.17g %.17g %.17g 0.5\n",
-                              pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+        w += (size_t)snprintf(want + w, sizeof want - w, "X %.17g %.17g %.17g 0.5\n", pos[3 * i],
+                              pos[3 * i + 1], pos[3 * i + 2]);
     size_t got_n;
     char *got = fs_test_slurp(path, &got_n);
     assert_string_equal(got, want);
@@ -200,7 +215,8 @@ static void long_lines(void **st)
     assert_non_null(pad);
     memset(pad, 'a', 10000);
     pad[10000] = '\0';
-    snprintf(text, cap, "2\nnote=%s Lattice=\"8 0 0 0 8 0 0 0 4\" "
+    snprintf(text, cap,
+             "2\nnote=%s Lattice=\"8 0 0 0 8 0 0 0 4\" "
              "Properties=species:S:1:pos:R:3:radius:R:1\nX 0.5 0.5 0.5 0.5 %s\nX 1.5 0.5 0.5 0.5\n",
              pad, pad);
     assert_true(strlen(text) > 20000);
@@ -246,7 +262,8 @@ static void accepted(void **st)
     fs_xyz_free(&x);
     assert_int_equal(read_text("2\npbc=\"F T F\" Properties=id:I:1:species:S:1:pos:R:3:"
                                "cluster:I:1\n7 X 1 2 3 -4\n8 Y 4 5 6 9\n",
-                               &rules, &x, &e), FS_OK);
+                               &rules, &x, &e),
+                     FS_OK);
     assert_true(x.ncols == 6 && x.pos[0] == 1 && x.pos[5] == 6);
     assert_true(x.prop && x.prop[0] == -4 && x.prop[1] == 9);
     assert_true(x.has_pbc && !x.pbc[0] && x.pbc[1] && !x.pbc[2]);
