@@ -73,3 +73,8 @@ endif()
 fs_add_script(symbols $<TARGET_FILE:fragsed_core>)
 # Hostile files: refused at once with exit 2, never read forever (issue 12).
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
+# No function over 100 lines in src/ (issue 9: long functions hid the twins).
+find_program(FS_PYTHON3 python3)
+if(FS_PYTHON3)
+  fs_add_script(funclen ${PROJECT_SOURCE_DIR})
+endif()
