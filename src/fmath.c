@@ -45,9 +45,23 @@ static double kcos(double r)
     return (1.0 - h) + ((1.0 - (1.0 - h)) - h + z * z * p);
 }
 
+/* x rounded to the nearest integer, ties to even, for |x| < 2^51: adding and
+ * subtracting 1.5 * 2^52 leaves the rounding to the FPU's default mode, the
+ * same result as nearbyint without its library call (the compiler may not fold
+ * the pair: without -ffast-math it keeps IEEE semantics). */
+static double round_even(double x)
+{
+    const double magic = 6755399441055744.0; /* 1.5 * 2^52 */
+    return (x + magic) - magic;
+}
+
 /* x = k pi/2 + r, |r| <= ~pi/4; returns k mod 4. */
 static int reduce(double x, double *r)
 {
+    if (fabs(x) <= 0.78539816339744828) { /* k = 0: r = x exactly, as below */
+        *r = x;
+        return 0;
+    }
     if (!(fabs(x) <= 1048576.0)) { /* huge, inf or NaN */
         if (!isfinite(x)) {
             *r = x - x; /* NaN */
@@ -55,7 +69,7 @@ static int reduce(double x, double *r)
         }
         x = fmod(x, 2.0 * PI_HI);
     }
-    double k = nearbyint(x * TWO_OVER_PI);
+    double k = round_even(x * TWO_OVER_PI);
     *r = ((x - k * C1) - k * C2) - k * C3;
     long q = (long)k;
     return (int)(q & 3);
@@ -115,7 +129,7 @@ static const double ATAN_K8[9] = {0.0,
  * u = (t - c) / (1 + t c), |u| <= 1/16, Taylor series to u^15. */
 static double katan(double t)
 {
-    double k = nearbyint(t * 8.0);
+    double k = round_even(t * 8.0);
     double c = k * 0.125;
     double u = (t - c) / (1.0 + t * c);
     double z = u * u;
