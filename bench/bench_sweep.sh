@@ -38,7 +38,8 @@ report() {   # report LABEL DIR WALL WORKERS [LAUNCH]
     local proc cyc
     proc=$(awk -F'\t' '$3 == "done" { s += $5 } END { printf "%.3f", s }' "$dir/sweep/status.tsv")
     cyc=$(for c in "$dir"/model=*/cycles.csv; do
-              awk -F, 'NR > 1 { s += $7 } END { printf "%.6f\n", s }' "$c"
+              awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "seconds") k = i; next }
+                       { s += $k } END { printf "%.6f\n", s }' "$c"
           done | awk '{ s += $1 } END { printf "%.3f", s }')
     awk -v l="$label" -v w="$wall" -v p="$proc" -v c="$cyc" -v k="$workers" -v j="$njobs" \
         -v la="$launch" '

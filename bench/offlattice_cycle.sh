@@ -14,6 +14,8 @@ trap 'rm -rf "$tmp"' EXIT
 /usr/bin/time -f "%e s wall, %U s user" "$build/fragsed" run --model offlattice3d --L 128 --ell 8 \
     --N 1000000 --cycles "$cycles" --seed 1 --threads 1 --checkpoint-every 1000 --quiet \
     --out "$tmp/run" | tee "$tmp/summary"
-awk -F, -v T="$cycles" 'NR > 1 && $1 > 2 * T / 3 { s += $7; f += $4; n++ }
+# (the seconds column by its name: off-lattice rows also carry redrops and freezes)
+awk -F, -v T="$cycles" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "seconds") c = i; next }
+    $1 > 2 * T / 3 { s += $c; f += $4; n++ }
     END { printf "mean cycle over t > %d: %.2f s wall, %.0f fragments per cycle\n", 2 * T / 3, s / n, f / n }' \
     "$tmp/run/cycles.csv"

@@ -120,6 +120,8 @@ typedef struct fs_row {
     double coordination;
     int64_t dust_removed;      /* dust-free: dust particles removed from this cut */
     int64_t chunks_duplicated; /* dust-free: chunks duplicated */
+    int64_t redrops;           /* off-lattice: re-drops in the deposition that made this packing */
+    int64_t freezes;           /* off-lattice: fragments frozen in it (ideally 0) */
     double seconds;            /* wall time of the cycle that produced this packing */
 } fs_row;
 

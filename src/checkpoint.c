@@ -2,8 +2,8 @@
  *   "FRAGSED\0"  u32 format version  u32 0
  *   u64 length + parameter text (fs_params_format_all)
  *   i64 t (cycles done)  i32 done  i32 0
- *   u64 rows + rows (9 x 8 bytes each: t, h, phi, fragments, mean_mass, coordination,
- *       dust_removed, chunks_duplicated, seconds)
+ *   u64 rows + rows (11 x 8 bytes each: t, h, phi, fragments, mean_mass, coordination,
+ *       dust_removed, chunks_duplicated, seconds, redrops, freezes; format 3)
  *   u64 bins + u64 histogram counts by mass
  *   u32 dust threshold in use (0: none yet)  u32 0  u64 bins + u64 warm-up histogram
  *   u64 length + the model's packing (its save function)
@@ -43,15 +43,17 @@ fs_status fs_checkpoint_write(fs_run *r, fs_error *e)
     st |= put_u64(&b, r->nrows);
     for (size_t i = 0; i < r->nrows && !st; i++) {
         const fs_row *w = &r->rows[i];
-        double v[9] = {(double)w->t,
-                       w->h,
-                       w->phi,
-                       (double)w->fragments,
-                       w->mean_mass,
-                       w->coordination,
-                       (double)w->dust_removed,
-                       (double)w->chunks_duplicated,
-                       w->seconds};
+        double v[FS_CHECKPOINT_ROW] = {(double)w->t,
+                                       w->h,
+                                       w->phi,
+                                       (double)w->fragments,
+                                       w->mean_mass,
+                                       w->coordination,
+                                       (double)w->dust_removed,
+                                       (double)w->chunks_duplicated,
+                                       w->seconds,
+                                       (double)w->redrops,
+                                       (double)w->freezes};
         st |= fs_buf_put(&b, v, sizeof v);
     }
     st |= put_u64(&b, r->nhist);
@@ -164,7 +166,7 @@ static fs_status read_head(fs_cursor *c, fs_run *r, uint64_t *nrows, const char 
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt flags (%d, %d) at t = %" PRId64, path,
                        flags[0], flags[1], r->t);
     r->done = flags[0];
-    if (*nrows > c->left / 72 || *nrows != (uint64_t)r->t + 1)
+    if (*nrows > c->left / (8 * FS_CHECKPOINT_ROW) || *nrows != (uint64_t)r->t + 1)
         return fs_fail(e, FS_EINVAL,
                        "resume: %s: corrupt cycle table (%" PRIu64 " rows, t + 1 = %" PRId64
                        " expected)",
@@ -184,14 +186,14 @@ static fs_status read_rows(fs_cursor *c, fs_run *r, uint64_t nrows, const char *
     r->caprows = nrows + 1;
     const double N = (double)r->p.N, dust = r->p.dust_free ? N : 0;
     for (uint64_t i = 0; i < nrows; i++) {
-        double v[9];
+        double v[FS_CHECKPOINT_ROW];
         fs_cursor_get(c, v, sizeof v); /* read_head bounded nrows by the bytes left */
         /* phi = h0 / h is 1 for a dense lattice packing, up to rounding */
         const struct {
             const char *name, *rule;
             double lo, hi;
             int whole;
-        } k[9] = {
+        } k[FS_CHECKPOINT_ROW] = {
             {"t", "must equal the row's index", (double)i, (double)i, 1},
             {"h", "must be finite and > 0", DBL_MIN, DBL_MAX, 0},
             {"phi", "must be in (0, 1]", DBL_MIN, 1 + 1e-9, 0},
@@ -201,8 +203,10 @@ static fs_status read_rows(fs_cursor *c, fs_run *r, uint64_t nrows, const char *
             {"dust_removed", "must be an integer in [0, N] (0 unless dust-free)", 0, dust, 1},
             {"chunks_duplicated", "must be an integer in [0, N] (0 unless dust-free)", 0, dust, 1},
             {"seconds", "must be finite and >= 0", 0, DBL_MAX, 0},
+            {"redrops", "must be an integer in [0, 2^53)", 0, 9007199254740991.0, 1},
+            {"freezes", "must be an integer in [0, N]", 0, N, 1},
         };
-        for (int j = 0; j < 9; j++)
+        for (int j = 0; j < FS_CHECKPOINT_ROW; j++)
             if (!(v[j] >= k[j].lo && v[j] <= k[j].hi) || (k[j].whole && v[j] != floor(v[j])))
                 return fs_fail(e, FS_EINVAL,
                                "resume: %s: row %" PRIu64 " of the cycle table: %s = %g %s", path,
@@ -217,6 +221,8 @@ static fs_status read_rows(fs_cursor *c, fs_run *r, uint64_t nrows, const char *
         w->dust_removed = (int64_t)v[6];
         w->chunks_duplicated = (int64_t)v[7];
         w->seconds = v[8];
+        w->redrops = (int64_t)v[9];
+        w->freezes = (int64_t)v[10];
     }
     r->nrows = nrows;
     return FS_OK;

@@ -281,7 +281,10 @@ extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattic
 
 /* ------------------------------------------------------------ checkpoint */
 
-#define FS_CHECKPOINT_VERSION 2u
+#define FS_CHECKPOINT_VERSION 3u
+/* Doubles per row of the cycle table: t, h, phi, fragments, mean_mass,
+ * coordination, dust_removed, chunks_duplicated, seconds, redrops, freezes. */
+#define FS_CHECKPOINT_ROW 11
 #define FS_CHECKPOINT_NAME "checkpoint"
 
 #endif

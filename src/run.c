@@ -21,23 +21,32 @@
 
 static fs_status write_packing(fs_run *r, const char *name, fs_error *e);
 
+/* The columns: the six of every run, then the dust-free variant's counts,
+ * then (off-lattice) the re-drops and freezes of the deposition that made the
+ * packing (docs/model.md §7.6), then the wall time. */
 static const char *cycles_header(const fs_run *r)
 {
-    return r->p.dust_free
-               ? "t,h,phi,fragments,mean_mass,coordination,dust_removed,chunks_duplicated,seconds\n"
-               : "t,h,phi,fragments,mean_mass,coordination,seconds\n";
+    static const char *const h[2][2] = {
+        {"t,h,phi,fragments,mean_mass,coordination,seconds\n",
+         "t,h,phi,fragments,mean_mass,coordination,redrops,freezes,seconds\n"},
+        {"t,h,phi,fragments,mean_mass,coordination,dust_removed,chunks_duplicated,seconds\n",
+         "t,h,phi,fragments,mean_mass,coordination,dust_removed,chunks_duplicated,redrops,freezes,"
+         "seconds\n"}};
+    return h[r->p.dust_free != 0][!r->model->info.lattice];
 }
 
 static int format_row(const fs_run *r, char *buf, size_t n, const fs_row *w)
 {
-    if (r->p.dust_free)
-        return snprintf(buf, n,
-                        "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%" PRId64 ",%" PRId64
-                        ",%.4f\n",
-                        w->t, w->h, w->phi, w->fragments, w->mean_mass, w->coordination,
-                        w->dust_removed, w->chunks_duplicated, w->seconds);
-    return snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g,%.4f\n", w->t, w->h,
-                    w->phi, w->fragments, w->mean_mass, w->coordination, w->seconds);
+    int k = snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g", w->t, w->h,
+                     w->phi, w->fragments, w->mean_mass, w->coordination);
+    if (r->p.dust_free && k >= 0 && (size_t)k < n)
+        k += snprintf(buf + k, n - (size_t)k, ",%" PRId64 ",%" PRId64, w->dust_removed,
+                      w->chunks_duplicated);
+    if (!r->model->info.lattice && k >= 0 && (size_t)k < n)
+        k += snprintf(buf + k, n - (size_t)k, ",%" PRId64 ",%" PRId64, w->redrops, w->freezes);
+    if (k >= 0 && (size_t)k < n)
+        k += snprintf(buf + k, n - (size_t)k, ",%.4f\n", w->seconds);
+    return k;
 }
 
 /* Add the fragment masses of a cut to a histogram (counts by mass). */
@@ -107,6 +116,11 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
     w->mean_mass = (double)r->p.N / (double)cut->nfrag;
     w->coordination = cut->coordination;
     w->seconds = seconds;
+    /* the cut carries the run's totals; a row holds what this deposition added */
+    w->redrops = cut->redrops - r->rows_redrops;
+    w->freezes = cut->freezes - r->rows_freezes;
+    r->rows_redrops = cut->redrops;
+    r->rows_freezes = cut->freezes;
     fs_status st;
     if (r->t >= fs_params_steady_from(&r->p) && (st = hist_add(&r->hist, &r->nhist, cut, e)))
         return st;
@@ -395,6 +409,10 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
     if ((st = r->model->ops->load(&r->p, r->model->info.dim, &c, &r->state, &sub))) {
         fs_fail(e, st, "resume: %s/%s: %s", dir, FS_CHECKPOINT_NAME, sub.msg);
         goto fail;
+    }
+    for (size_t i = 0; i < r->nrows; i++) {
+        r->rows_redrops += r->rows[i].redrops;
+        r->rows_freezes += r->rows[i].freezes;
     }
     /* The packing block's length is declared; what the model did not read
      * was not written by fragsed. */

@@ -19,6 +19,7 @@ struct fs_run {
     double seconds;           /* wall time of the cycles run in this process */
     int64_t remedies;         /* settling remedies so far (from the last cut) */
     int64_t redrops, freezes; /* of which re-drops and freezes */
+    int64_t rows_redrops, rows_freezes; /* their sums over the rows so far */
     uint32_t mstar;           /* dust threshold in use (0: not yet known) */
     uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;

@@ -36,7 +36,7 @@ static void ck_parse(ck *c)
     c->t = c->text + get64(c, 16);
     c->nrows = get64(c, c->t + 16);
     c->rows = c->t + 24;
-    c->hist = c->rows + 72 * c->nrows;
+    c->hist = c->rows + 8 * FS_CHECKPOINT_ROW * c->nrows;
     c->nhist = get64(c, c->hist);
     c->ms = c->hist + 8 + 8 * c->nhist;
     c->nwhist = get64(c, c->ms + 8);
@@ -285,7 +285,7 @@ static void row_nan_h(void **st)
     lattice_run(dir, sizeof dir, "cknan");
     ck c;
     ck_load(dir, &c);
-    put_double(&c, c.rows + 72 * 1 + 8, NAN);
+    put_double(&c, c.rows + 8 * FS_CHECKPOINT_ROW * 1 + 8, NAN);
     ck_save(&c, dir, "row-nan-h");
     expect_refused(dir, "row 1");
     fs_test_rmrf(dir);
@@ -298,7 +298,7 @@ static void row_t_out_of_sequence(void **st)
     lattice_run(dir, sizeof dir, "ckseq");
     ck c;
     ck_load(dir, &c);
-    put_double(&c, c.rows + 72 * 2, 5.0);
+    put_double(&c, c.rows + 8 * FS_CHECKPOINT_ROW * 2, 5.0);
     ck_save(&c, dir, "row-t-out-of-sequence");
     expect_refused(dir, "row 2");
     fs_test_rmrf(dir);
@@ -312,7 +312,7 @@ static void row_huge_fragments(void **st)
     lattice_run(dir, sizeof dir, "ckfr");
     ck c;
     ck_load(dir, &c);
-    put_double(&c, c.rows + 72 * 1 + 24, 1e300);
+    put_double(&c, c.rows + 8 * FS_CHECKPOINT_ROW * 1 + 24, 1e300);
     ck_save(&c, dir, "row-fragments-1e300");
     expect_refused(dir, "row 1");
     fs_test_rmrf(dir);

@@ -274,15 +274,18 @@ static void runs_checked_deterministic_resumable(void **st)
 /* Issue 12, item 1: fragments that crawl (a chatter of tiny segments between
  * four supports, descending by ~1e-7 per event) were frozen where they were, so
  * that --check found a descending admissible motion ("fragment dropped 219-th
- * (mass 32) is not at rest" after cycle 13 of seed 7).  docs/model.md §7.6: a
- * crawl re-drops the fragment; the checked run must pass. */
+ * (mass 32) is not at rest" after cycle 13 of seed 7, when the engine still
+ * used glibc's trigonometry).  docs/model.md §7.6: a crawl re-drops the
+ * fragment; the checked run must pass.  The seeds are runs of this size whose
+ * drops need a re-drop with the engine as it is (found by scanning seeds 1-60:
+ * plain 10, 13, 37; knife-shifted 3, 43). */
 static void crawling_fragment_is_redropped(void **st)
 {
     (void)st;
     static const struct {
         uint64_t seed;
         int knife;
-    } cases[] = {{7, 0}, {23, 1}};
+    } cases[] = {{10, 0}, {3, 1}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char a[256];
         fs_test_tmpdir(a, sizeof a, "offCrawl");
@@ -299,6 +302,38 @@ static void crawling_fragment_is_redropped(void **st)
         p.check = 1;
         snprintf(p.out, sizeof p.out, "%s", a);
         fs_test_run_all(&p);
+        /* cycles.csv reports the re-drops and freezes per cycle, and they add up
+         * to the run's totals (read back through a resume of the finished run) */
+        char path[300];
+        snprintf(path, sizeof path, "%s/cycles.csv", a);
+        char *t = fs_test_slurp(path, NULL);
+        assert_non_null(t);
+        const char *head = "t,h,phi,fragments,mean_mass,coordination,redrops,freezes,seconds\n";
+        assert_true(strncmp(t, head, strlen(head)) == 0);
+        long redrops = 0, freezes = 0, rows = 0;
+        for (char *line = strchr(t, '\n') + 1; *line; line = strchr(line, '\n') + 1) {
+            long tt, rd, fz;
+            double h, phi, mm, co, sec;
+            long fr;
+            assert_int_equal(sscanf(line, "%ld,%lf,%lf,%ld,%lf,%lf,%ld,%ld,%lf", &tt, &h, &phi,
+                                    &fr, &mm, &co, &rd, &fz, &sec),
+                             9);
+            assert_true(rd >= 0 && fz == 0);
+            redrops += rd;
+            freezes += fz;
+            rows++;
+        }
+        free(t);
+        assert_int_equal(rows, 16);
+        fs_run *r = NULL;
+        fs_error e;
+        assert_int_equal(fs_run_resume(a, 1, &r, &e), FS_OK);
+        fs_summary s;
+        fs_run_summary(r, &s);
+        assert_int_equal(s.redrops, redrops);
+        assert_int_equal(s.freezes, freezes);
+        assert_true(redrops >= 1); /* the seeds were chosen for this */
+        fs_run_destroy(r);
         fs_test_rmrf(a);
     }
 }
