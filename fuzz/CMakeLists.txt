@@ -4,6 +4,9 @@
 # -DFS_FUZZ=ON and clang, each is also built as a libFuzzer binary
 # (fuzz-TARGET) for `make fuzz`.
 set(FS_FUZZ_TARGETS params sweep checkpoint xyz cluster)
+if(FS_HAVE_ANALYSIS)
+  list(APPEND FS_FUZZ_TARGETS rundir)
+endif()
 foreach(t ${FS_FUZZ_TARGETS})
   add_executable(replay_${t} replay.c common.c fuzz_${t}.c)
   target_link_libraries(replay_${t} PRIVATE fragsed_core)

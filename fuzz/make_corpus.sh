@@ -11,7 +11,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$here/corpus/params" "$here/corpus/sweep" "$here/corpus/checkpoint" \
-    "$here/corpus/xyz" "$here/corpus/cluster"
+    "$here/corpus/xyz" "$here/corpus/cluster" "$here/corpus/rundir"
 run() { # name, options
     local name=$1
     shift
@@ -31,6 +31,12 @@ dep() {
     cp "$tmp/dep-$name/packing.xyz" "$here/corpus/xyz/dep-$name.xyz"
     case " $* " in *" --count 1 "*) cp "$tmp/dep-$name/packing.xyz" "$here/corpus/cluster/$name.xyz" ;; esac
 }
+# rundir: cycles.csv, a line "--", fragments.csv of the run fuzz_rundir.c's
+# fixed params describe
+(cd "$tmp" && "$bin" run --quiet --threads 1 --out rd --model lattice2d --L 16 --ell 4 --N 64 \
+    --cycles 4 --seed 1 --steady-from 2 >/dev/null)
+{ cat "$tmp/rd/cycles.csv"; echo "--"; cat "$tmp/rd/fragments.csv"; } >"$here/corpus/rundir/lat2"
+cp "$tmp/rd/cycles.csv" "$here/corpus/rundir/lat2-cycles-only"
 run lat3 --model lattice3d --L 8 --ell 4 --N 200 --cycles 3
 run lat2 --model lattice2d --L 16 --ell 4 --N 200 --cycles 3
 run off3 --model offlattice3d --L 8 --ell 4 --N 60 --cycles 2
