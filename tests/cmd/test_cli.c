@@ -1,56 +1,12 @@
 /* test_cli.c: the command's contract: every bad input gives a message that
  * names the parameter and what is allowed, exit status 2, and writes nothing;
  * --help lists every option with its default and range. */
-#include "testutil.h"
+#include "testcmd.h"
 
 #include <sys/wait.h>
 
-static char tmp[256];
+FS_CMD_GROUP("cli")
 
-/* Run fragsed with args (a shell fragment); return the exit status, output in out. */
-static int fragsed(const char *args, char *out, size_t n)
-{
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s 2>&1", tmp, FS_BIN, args);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t got = fread(out, 1, n - 1, p);
-    out[got] = 0;
-    int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-static int exists(const char *name)
-{
-    char path[8192];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    struct stat sb;
-    return stat(path, &sb) == 0;
-}
-
-static void write_file(const char *name, const char *text)
-{
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
-static int setup(void **st)
-{
-    (void)st;
-    fs_test_tmpdir(tmp, sizeof tmp, "cli");
-    return 0;
-}
-
-static int teardown(void **st)
-{
-    (void)st;
-    fs_test_rmrf(tmp);
-    return 0;
-}
 
 struct bad {
     const char *args;
@@ -265,5 +221,5 @@ int main(void)
         cmocka_unit_test(check_mode_runs_clean),
         cmocka_unit_test(check_from_an_init_file),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }

@@ -2,7 +2,7 @@
  * twice and a byte-order mark in a config or sweep file, the 3D limits of L
  * in the help and the error, a thread count capped before OpenMP is asked
  * for it, and I/O errors that name the file and the OS reason. */
-#include "testutil.h"
+#include "testcmd.h"
 #include "internal.h"
 #include "sweep/sweep.h"
 
@@ -14,60 +14,12 @@
 #include <omp.h>
 #endif
 
-static char tmp[256];
-
-/* Run the command with args in tmp (a shell fragment; prefix: run before
- * it, e.g. a ulimit); the exit status, the output in out. */
-static int fragsed_in(const char *prefix, const char *args, char *out, size_t n)
-{
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd, "cd '%s' && %s '%s' %s 2>&1", tmp, prefix, FS_BIN, args);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t got = fread(out, 1, n - 1, p);
-    out[got] = 0;
-    int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-static int fragsed(const char *args, char *out, size_t n) { return fragsed_in("", args, out, n); }
-
-static void write_file(const char *name, const char *text)
-{
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
-static int exists(const char *name)
-{
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    struct stat sb;
-    return stat(path, &sb) == 0;
-}
+FS_CMD_GROUP("inputs")
 
 static void must_say(const char *msg, const char *what)
 {
     if (!strstr(msg, what))
         fail_msg("message '%s' lacks '%s'", msg, what);
-}
-
-static int setup(void **st)
-{
-    (void)st;
-    fs_test_tmpdir(tmp, sizeof tmp, "inputs");
-    return 0;
-}
-
-static int teardown(void **st)
-{
-    (void)st;
-    fs_test_rmrf(tmp);
-    return 0;
 }
 
 /* A key given twice: FS_EINVAL with the key and both lines, also when the
@@ -241,5 +193,5 @@ int main(void)
         cmocka_unit_test(threads_capped),
         cmocka_unit_test(io_errors_name_the_reason),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }

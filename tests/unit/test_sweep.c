@@ -6,59 +6,15 @@
  * alone with `fragsed run`; a resume of a finished sweep reruns nothing; a job
  * that fails does not stop the others and is rerun by a resume; a half-made
  * job directory is removed and the job started again. */
-#include "testutil.h"
+#include "testcmd.h"
 
 #include "internal.h"
 #include "sweep/sweep.h"
 
 #include <sys/wait.h>
 
-static char tmp[256];
+FS_CMD_GROUP("sweep")
 
-static int setup(void **st)
-{
-    (void)st;
-    fs_test_tmpdir(tmp, sizeof tmp, "sweep");
-    return 0;
-}
-
-static int teardown(void **st)
-{
-    (void)st;
-    fs_test_rmrf(tmp);
-    return 0;
-}
-
-/* Run fragsed with args (a shell fragment) in tmp; exit status, output in out. */
-static int fragsed(const char *args, char *out, size_t n)
-{
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s 2>&1", tmp, FS_BIN, args);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t got = fread(out, 1, n - 1, p);
-    out[got] = 0;
-    int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-static void write_file(const char *name, const char *text)
-{
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
-static int exists(const char *name)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", tmp, name);
-    struct stat sb;
-    return stat(path, &sb) == 0;
-}
 
 static char *slurp(const char *name)
 {
@@ -502,5 +458,5 @@ int main(void)
         cmocka_unit_test(half_made_job_restarts),
         cmocka_unit_test(failing_job_does_not_stop_the_sweep),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }
