@@ -37,8 +37,8 @@ static const char *cycles_header(const fs_run *r)
 
 static int format_row(const fs_run *r, char *buf, size_t n, const fs_row *w)
 {
-    int k = snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g", w->t, w->h,
-                     w->phi, w->fragments, w->mean_mass, w->coordination);
+    int k = snprintf(buf, n, "%" PRId64 ",%.12g,%.12g,%" PRId64 ",%.12g,%.12g", w->t, w->h, w->phi,
+                     w->fragments, w->mean_mass, w->coordination);
     if (r->p.dust_free && k >= 0 && (size_t)k < n)
         k += snprintf(buf + k, n - (size_t)k, ",%" PRId64 ",%" PRId64, w->dust_removed,
                       w->chunks_duplicated);

@@ -315,8 +315,8 @@ static void crawling_fragment_is_redropped(void **st)
             long tt, rd, fz;
             double h, phi, mm, co, sec;
             long fr;
-            assert_int_equal(sscanf(line, "%ld,%lf,%lf,%ld,%lf,%lf,%ld,%ld,%lf", &tt, &h, &phi,
-                                    &fr, &mm, &co, &rd, &fz, &sec),
+            assert_int_equal(sscanf(line, "%ld,%lf,%lf,%ld,%lf,%lf,%ld,%ld,%lf", &tt, &h, &phi, &fr,
+                                    &mm, &co, &rd, &fz, &sec),
                              9);
             assert_true(rd >= 0 && fz == 0);
             redrops += rd;
