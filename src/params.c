@@ -264,7 +264,9 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
         p->set_mask |= 1u << (k - keys);
     }
     if (got < 0)
-        return fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
+        return fs_fail(e, FS_EINVAL,
+                       "%s:%d: line too long (over %zu characters; no key or value is that long)",
+                       origin, lineno, sizeof line - 1);
     return FS_OK;
 }
 

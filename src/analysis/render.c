@@ -64,16 +64,18 @@ static int64_t ell_from_params(const char *xyz)
     } else {
         strcpy(p, "params");
     }
-    FILE *f = fopen(p, "r");
-    if (!f)
+    /* the params of the run beside the packing, through the one params reader;
+     * a missing, odd or unreadable file only means no ell for the caption */
+    char *text;
+    size_t n;
+    fs_error sub;
+    if (fs_read_file(p, &text, &n, 1 << 20, &sub))
         return 0;
-    char line[512];
-    long long ell = 0;
-    while (fgets(line, sizeof line, f))
-        if (sscanf(line, " ell = %lld", &ell) == 1)
-            break;
-    fclose(f);
-    return ell > 0 ? (int64_t)ell : 0;
+    fs_params par;
+    fs_params_default(&par);
+    int ok = fs_params_parse_text(&par, text, p, 0, &sub) == FS_OK;
+    free(text);
+    return ok ? par.ell : 0;
 }
 
 /* Dimension and lattice of a packing read: the model table's for a named

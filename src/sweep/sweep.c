@@ -377,7 +377,9 @@ fs_status fs_sweep_parse(const char *text, const char *origin, fs_sweep *sw, fs_
                              origin, lineno, en[i].key, en[i].line, en[i].key);
     }
     if (got < 0)
-        st = fs_fail(e, FS_EINVAL, "%s:%d: line too long", origin, lineno);
+        st = fs_fail(e, FS_EINVAL,
+                     "%s:%d: line too long (over %zu characters; no key or value is that long)",
+                     origin, lineno, sizeof line - 1);
     size_t njobs = 1;
     for (size_t i = 0; i < nen && !st; i++) {
         if (!strcmp(en[i].key, "threads")) {

@@ -68,6 +68,13 @@ expect shape-fifo "not a regular file" "$bin" deposit --shape fifo --out never12
 expect shape-fifo-2d "not a regular file" "$bin" deposit --dim 2 --shape fifo --out never13
 if "$bin" render --help >/dev/null 2>&1; then # (built with GSL and libpng only)
     expect render-fifo "not a regular file" "$bin" render fifo --out never14.png
+    # a FIFO named params beside the packing (render reads ell from it) must
+    # not block: the caption just goes without ell
+    n=$((n + 1))
+    "$bin" run --quiet --model lattice2d --L 16 --ell 4 --N 64 --cycles 1 --out rp >/dev/null
+    rm rp/params && mkfifo rp/params
+    timeout 60 "$bin" render rp/packing.xyz --out rp.png >rp.out 2>&1 ||
+        fail "render beside a FIFO params: exit $? ($(head -c 300 rp.out))"
 fi
 for o in never9 never10 never11 never12 never13 never14.png; do
     [ -e "$o" ] && fail "a refused file left $o"
