@@ -24,6 +24,7 @@
 #include <zlib.h>
 
 static const char magic[8] = {'F', 'R', 'A', 'G', 'S', 'E', 'D', 0};
+#define PARAMS_TEXT_MAX 65536 /* the longest parameter text a checkpoint holds */
 
 static fs_status put_u64(fs_buf *b, uint64_t v) { return fs_buf_put(b, &v, sizeof v); }
 
@@ -137,9 +138,9 @@ static fs_status read_params(fs_cursor *c, fs_run *r, const char *path, fs_error
     if (ver[1] != 0)
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt header (reserved word %u, not 0)", path,
                        ver[1]);
-    if (fs_cursor_get(c, &len, sizeof len) || len > c->left || len > 65536)
+    if (fs_cursor_get(c, &len, sizeof len) || len > c->left || len > PARAMS_TEXT_MAX)
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt parameter block", path);
-    char text[65537];
+    char text[PARAMS_TEXT_MAX + 1];
     memcpy(text, c->p, len);
     text[len] = 0;
     c->p += len;
@@ -346,4 +347,30 @@ fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8
         return fs_fail(e, FS_EINVAL, "resume: %s: corrupt packing block", path);
     *model = c;
     return FS_OK;
+}
+
+int fs_checkpoint_peek(const char *dir, int64_t *t, int *done)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_error e;
+    if (fs_path_join(path, sizeof path, dir, FS_CHECKPOINT_NAME))
+        return -1;
+    FILE *f = fs_open_regular(path, &e);
+    if (!f)
+        return -1;
+    char m[sizeof magic];
+    uint32_t ver[2];
+    uint64_t tl;
+    int32_t flags[2];
+    int r = -1;
+    if (fread(m, 1, sizeof m, f) == sizeof m && !memcmp(m, magic, sizeof m) &&
+        fread(ver, sizeof ver, 1, f) == 1 && ver[0] == FS_CHECKPOINT_VERSION &&
+        fread(&tl, sizeof tl, 1, f) == 1 && tl <= PARAMS_TEXT_MAX &&
+        fseek(f, (long)tl, SEEK_CUR) == 0 && fread(t, sizeof *t, 1, f) == 1 &&
+        fread(flags, sizeof flags, 1, f) == 1) {
+        *done = flags[0];
+        r = 0;
+    }
+    fclose(f);
+    return r;
 }

@@ -286,5 +286,9 @@ extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattic
  * coordination, dust_removed, chunks_duplicated, seconds, redrops, freezes. */
 #define FS_CHECKPOINT_ROW 11
 #define FS_CHECKPOINT_NAME "checkpoint"
+/* The cycle and done flag of dir's checkpoint from its header alone (no CRC,
+ * no packing: cheap, for the sweep's view of its jobs); -1 when the file is
+ * missing, not a regular file, or not of this format version. */
+int fs_checkpoint_peek(const char *dir, int64_t *t, int *done);
 
 #endif

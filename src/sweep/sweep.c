@@ -698,28 +698,14 @@ static int file_exists(const char *path)
 }
 
 /* 1 when the checkpoint's header says done at t == cycles, 0 when it says
- * otherwise, -1 when it cannot be read (checkpoint.c: magic, version, the
- * parameter text, then t and the done flag). */
+ * otherwise, -1 when it cannot be read. */
 static int checkpoint_done(const char *jobdir, int64_t cycles)
 {
-    char path[FS_PATH_MAX + 400];
-    snprintf(path, sizeof path, "%s/%s", jobdir, FS_CHECKPOINT_NAME);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    char magic[8];
-    uint32_t ver[2];
-    uint64_t tl;
     int64_t t;
-    int32_t flags[2];
-    int r = -1;
-    if (fread(magic, 1, 8, f) == 8 && !memcmp(magic, "FRAGSED", 8) &&
-        fread(ver, sizeof ver, 1, f) == 1 && ver[0] == FS_CHECKPOINT_VERSION &&
-        fread(&tl, sizeof tl, 1, f) == 1 && tl < (1u << 20) && fseek(f, (long)tl, SEEK_CUR) == 0 &&
-        fread(&t, sizeof t, 1, f) == 1 && fread(flags, sizeof flags, 1, f) == 1)
-        r = flags[0] == 1 && t == cycles;
-    fclose(f);
-    return r;
+    int done;
+    if (fs_checkpoint_peek(jobdir, &t, &done))
+        return -1;
+    return done == 1 && t == cycles;
 }
 
 /* The t of the last complete row of cycles.csv (-1 if none). */
