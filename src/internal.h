@@ -101,10 +101,12 @@ typedef struct fs_lat {
     int32_t *z;         /* n heights, strictly increasing within a column */
 } fs_lat;
 
-/* Largest height accepted from a file or checkpoint: no packing the model
- * builds from N particles is taller than N; the bound keeps the slab tables
- * of the fragmentation (height / ell entries) in proportion to N. */
-#define FS_LAT_ZMAX 2000000000
+/* How much taller than N a packing of N particles may be (heights in
+ * [0, N + FS_HEIGHT_SLACK) on the lattice, centres up to N + FS_HEIGHT_SLACK
+ * off it): no cycle builds one taller than N, and the bound keeps the tables
+ * of the fragmentation in proportion to N.  Init files and checkpoints are
+ * held to it. */
+#define FS_HEIGHT_SLACK 1024
 fs_status fs_lat_alloc(fs_lat *pk, int dim, int32_t L, uint32_t n, fs_error *e);
 void fs_lat_free(fs_lat *pk);
 /* Build from sites (any order): counting sort by column, then by height.

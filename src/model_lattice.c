@@ -87,11 +87,11 @@ static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32
                            "init: %s:%lld: a lattice site centre has coordinates integer + 0.5, "
                            "got (%g, %g, %g)",
                            path, i + 3, a, b, c);
-        if (z[i] >= (int32_t)n + 1024)
+        if (z[i] >= (int32_t)n + FS_HEIGHT_SLACK)
             return fs_fail(e, FS_EINVAL,
                            "init: %s:%lld: height %d above N + 1024 = %lld: a packing of N "
                            "particles is never that tall (the model's packings stay below N)",
-                           path, i + 3, z[i], n + 1024);
+                           path, i + 3, z[i], n + FS_HEIGHT_SLACK);
     }
     return FS_OK;
 }
@@ -287,7 +287,7 @@ static fs_status lat_load_sites(lat_state *s, fs_cursor *c, fs_error *e)
     if (k != s->pk.n)
         return fs_fail(e, FS_EINVAL, "the columns hold %u particles, N = %u", k, s->pk.n);
     fs_cursor_get(c, s->pk.z, (size_t)k * sizeof *s->pk.z);
-    const int64_t zmax = (int64_t)s->pk.n + 1024;
+    const int64_t zmax = (int64_t)s->pk.n + FS_HEIGHT_SLACK;
     for (uint32_t i = 0; i < k; i++)
         if (s->pk.z[i] < 0 || s->pk.z[i] >= zmax)
             return fs_fail(e, FS_EINVAL,

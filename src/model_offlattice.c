@@ -191,7 +191,7 @@ static fs_status place_positions(off_state *s, const char *path, const fs_xyz *x
 {
     for (uint32_t i = 0; i < s->pk.n; i++) {
         double a = xf->pos[3 * i], b = xf->pos[3 * i + 1], c = xf->pos[3 * i + 2];
-        if (c < 0.5 - 1e-9 || c > (double)s->pk.n + 1024)
+        if (c < 0.5 - 1e-9 || c > (double)s->pk.n + FS_HEIGHT_SLACK)
             return fs_fail(e, FS_EINVAL,
                            "init: %s:%u: a centre must be finite with 1/2 <= z "
                            "<= N + 1024, got (%g, %g, %g)",
@@ -415,7 +415,7 @@ static fs_status off_load_positions(off_state *s, fs_cursor *c, fs_error *e)
     for (size_t i = 0; i < n; i++)
         if (!(s->pk.x[i] >= 0 && s->pk.x[i] < s->pk.L && s->pk.y[i] >= 0 &&
               (s->pk.dim == 2 ? s->pk.y[i] == 0 : s->pk.y[i] < s->pk.L) &&
-              s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + 1024))
+              s->pk.z[i] >= 0.5 - 1e-9 && s->pk.z[i] <= (double)n + FS_HEIGHT_SLACK))
             return fs_fail(e, FS_EINVAL, "particle %zu at (%g, %g, %g) is outside the cell", i + 1,
                            s->pk.x[i], s->pk.y[i], s->pk.z[i]);
     return check_overlap(s, "the packing", e);
