@@ -117,10 +117,10 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
     w->coordination = cut->coordination;
     w->seconds = seconds;
     /* the cut carries the run's totals; a row holds what this deposition added */
-    w->redrops = cut->redrops - r->rows_redrops;
-    w->freezes = cut->freezes - r->rows_freezes;
-    r->rows_redrops = cut->redrops;
-    r->rows_freezes = cut->freezes;
+    w->redrops = cut->redrops - r->redrops;
+    w->freezes = cut->freezes - r->freezes;
+    r->redrops = cut->redrops;
+    r->freezes = cut->freezes;
     fs_status st;
     if (r->t >= fs_params_steady_from(&r->p) && (st = hist_add(&r->hist, &r->nhist, cut, e)))
         return st;
@@ -215,11 +215,8 @@ static fs_status write_params(fs_run *r, fs_error *e)
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
     fs_status st = r->model->ops->fragment(r->state, r->t, cut, e);
-    if (!st) {
+    if (!st)
         r->remedies = cut->remedies;
-        r->redrops = cut->redrops;
-        r->freezes = cut->freezes;
-    }
     return st;
 }
 
@@ -364,9 +361,11 @@ fs_status fs_run_resume(const char *dir, int64_t threads, fs_run **out, fs_error
 static fs_status lock_for_resume(const char *dir, int *fd, fs_error *e)
 {
     struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+    if (stat(dir, &sb) != 0)
         return fs_fail(e, FS_EINVAL, "resume: %s is not a resumable run (%s)", dir,
-                       stat(dir, &sb) != 0 ? strerror(errno) : "not a directory");
+                       strerror(errno));
+    if (!S_ISDIR(sb.st_mode))
+        return fs_fail(e, FS_EINVAL, "resume: %s is not a resumable run (not a directory)", dir);
     return fs_lock_dir(dir, fd, e);
 }
 
@@ -411,8 +410,8 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
         goto fail;
     }
     for (size_t i = 0; i < r->nrows; i++) {
-        r->rows_redrops += r->rows[i].redrops;
-        r->rows_freezes += r->rows[i].freezes;
+        r->redrops += r->rows[i].redrops;
+        r->freezes += r->rows[i].freezes;
     }
     /* The packing block's length is declared; what the model did not read
      * was not written by fragsed. */

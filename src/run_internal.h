@@ -15,13 +15,12 @@ struct fs_run {
     size_t nrows, caprows;
     uint64_t *hist; /* steady-state fragment counts by mass */
     size_t nhist;
-    FILE *cycles;                       /* cycles.csv, open for appending */
-    double seconds;                     /* wall time of the cycles run in this process */
-    int64_t remedies;                   /* settling remedies so far (from the last cut) */
-    int64_t redrops, freezes;           /* of which re-drops and freezes */
-    int64_t rows_redrops, rows_freezes; /* their sums over the rows so far */
-    uint32_t mstar;                     /* dust threshold in use (0: not yet known) */
-    uint64_t *whist;                    /* dust-free, automatic: histogram of the warm-up cuts */
+    FILE *cycles;             /* cycles.csv, open for appending */
+    double seconds;           /* wall time of the cycles run in this process */
+    int64_t remedies;         /* settling remedies so far (from the last cut) */
+    int64_t redrops, freezes; /* of which re-drops and freezes: the sums over the rows */
+    uint32_t mstar;           /* dust threshold in use (0: not yet known) */
+    uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;
     fs_dust_out dust; /* scratch of the dust-free variant */
     int lock_fd;      /* DIR/lock, held for the life of the run (-1: none) */
