@@ -190,11 +190,13 @@ static fs_status parse_line(char *l, const char *origin, int lineno, struct entr
                        "itself (DIR/NAME, DIR from --out); remove this line",
                        origin, lineno);
     /* Unknown keys first, so that the message names the key, not a value. */
-    fs_params scratch;
-    fs_params_default(&scratch);
+    size_t nkeys;
+    const fs_opt *keys = fs_params_options(&nkeys);
     fs_error sub;
-    if (fs_params_set(&scratch, en->key, "1", &sub) && strstr(sub.msg, "unknown parameter"))
+    if (!fs_opt_find(keys, nkeys, en->key)) {
+        fs_params_unknown(en->key, &sub);
         return fs_fail(e, FS_EINVAL, "%s:%d: %s", origin, lineno, sub.msg);
+    }
     if (!*val)
         return fs_fail(e, FS_EINVAL, "%s:%d: %s: missing value", origin, lineno, en->key);
     long long a, b;
