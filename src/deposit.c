@@ -94,8 +94,7 @@ static fs_status dp_statistics(const fs_deposit_params *p, double eps_c, fs_sdd 
             cs += cnt[i];
         }
         r->h = 2 * zs / (double)N;
-        double area = p->dim == 3 ? p->L * p->L : p->L;
-        r->h0 = (double)N * mi.particle_volume / area;
+        r->h0 = fs_model_h0(&mi, (double)N, p->L);
         r->phi = r->h0 / r->h;
         r->coordination = cs / (double)N;
         r->min_distance = 0;

@@ -276,6 +276,8 @@ typedef struct fs_model {
 
 /* The entry called name, or NULL. */
 const fs_model *fs_model_find(const char *name);
+/* The dense reference height h0 = N v / L^(D-1) (docs/model.md §10). */
+double fs_model_h0(const fs_model_info *m, double N, double L);
 /* The names of the models, comma-separated, for messages and help. */
 void fs_model_names(char *buf, size_t n);
 extern const fs_model fs_model_lattice3d, fs_model_lattice2d, fs_model_offlattice3d,

@@ -80,3 +80,9 @@ size_t fs_model_contact_rule(const fs_model_info *m, const fs_params *p, char *b
     return (size_t)snprintf(buf, n, "%.*s%s%s", (int)(at - m->contact), m->contact, eps,
                             at + sizeof mark - 1);
 }
+
+double fs_model_h0(const fs_model_info *m, double N, double L)
+{
+    double area = m->dim == 3 ? L * L : L;
+    return N * m->particle_volume / area;
+}

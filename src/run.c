@@ -90,9 +90,7 @@ static fs_status apply_dust(fs_run *r, fs_row *w, fs_error *e)
 
 static double h0_of(const fs_run *r)
 {
-    const fs_model_info *m = &r->model->info;
-    double area = m->dim == 3 ? (double)r->p.L * (double)r->p.L : (double)r->p.L;
-    return (double)r->p.N * m->particle_volume / area;
+    return fs_model_h0(&r->model->info, (double)r->p.N, (double)r->p.L);
 }
 
 /* Record the cut of the current packing as row t (then, for the dust-free
