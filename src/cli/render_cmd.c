@@ -2,6 +2,7 @@
  * render.c: options, timing, error messages and exit status (2: bad input). */
 #include "cli.h"
 #include "analysis/render.h"
+#include "internal.h"
 #include "options.h"
 #include "parse.h"
 
@@ -9,7 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 int fs_cmd_render(int argc, char **argv);
 
@@ -151,8 +151,7 @@ int fs_cmd_render(int argc, char **argv)
     int code = parse_args(argc, argv, &o, &in, &out);
     if (code >= 0)
         return code;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = fs_now();
     fs_error e;
     fs_rn_packing p;
     fs_status st = fs_rn_read_xyz(in, &p, &e);
@@ -160,8 +159,7 @@ int fs_cmd_render(int argc, char **argv)
         fprintf(stderr, "fragsed render: %s\n", e.msg);
         return fs_cli_exit_code(st);
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double tread = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    double t1 = fs_now(), tread = t1 - t0;
     fs_rn_image img;
     st = fs_rn_render(&p, &o, &img, &e);
     size_t n = p.n;
@@ -171,9 +169,7 @@ int fs_cmd_render(int argc, char **argv)
         int w = img.w, h = img.h;
         fs_rn_image_free(&img);
         if (st == FS_OK) {
-            clock_gettime(CLOCK_MONOTONIC, &t0);
-            double tall = (double)(t0.tv_sec - t1.tv_sec) +
-                          1e-9 * (double)(t0.tv_nsec - t1.tv_nsec);
+            double tall = fs_now() - t1;
             printf("fragsed render: wrote %s (%dx%d pixels, %zu particles; read %.2f s, "
                    "render+write %.2f s)\n",
                    out, w, h, n, tread, tall);
