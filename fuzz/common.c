@@ -41,3 +41,13 @@ const char *fs_fuzz_file(const char *name, const uint8_t *data, size_t size)
     }
     return path;
 }
+
+char *fs_fuzz_text(const uint8_t *data, size_t size)
+{
+    char *text = malloc(size + 1);
+    if (text) {
+        memcpy(text, data, size);
+        text[size] = 0;
+    }
+    return text;
+}

@@ -13,6 +13,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 /* A private scratch directory for targets that read files (created once per
  * process, removed at exit). */
 const char *fs_fuzz_dir(void);
+/* data[size] as a NUL-terminated string (malloc'd; NULL when out of memory). */
+char *fs_fuzz_text(const uint8_t *data, size_t size);
 /* Write data[size] to fs_fuzz_dir()/name; returns the path (static storage). */
 const char *fs_fuzz_file(const char *name, const uint8_t *data, size_t size);
 
