@@ -1116,7 +1116,6 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             if (gather(s, pm, R, NULL, d->nlimit))
                 return FS_ENOMEM;
             remember(d, pm, R, unbounded);
-            d->lastok = SDD_D == 3;
             roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
     }
