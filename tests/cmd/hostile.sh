@@ -5,13 +5,13 @@
 # a refusal takes, so a reader that blocks or reads forever fails the test
 # instead of hanging it.
 set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 tmp=$(mktemp -d /tmp/fragsed-hostile-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
-fails=0
+. "$here/lib.sh"
 n=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # expect NAME WORDS COMMAND...: exit 2 within 60 s, stderr contains WORDS.
 expect() {

@@ -13,23 +13,17 @@
 #      reason, and the directory is gone (or, when it existed empty, empty
 #      again), so that the same command runs once the disk has room.
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$1
 tmp=$(mktemp -d /tmp/fragsed-kill-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 args=(--model lattice3d --L 32 --ell 4 --N 20000 --cycles 20 --seed 4 --checkpoint-every 3
       --knife-shift 1 --quiet)
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$here/lib.sh"
 
 "$bin" run "${args[@]}" --out "$tmp/ref" >/dev/null
 
-compare() { # DIR WHAT
-    for f in fragments.csv packing.xyz; do
-        cmp -s "$tmp/ref/$f" "$tmp/$1/$f" || fail "$f differs after $2"
-    done
-    cmp -s <(cut -d, -f1-6 "$tmp/ref/cycles.csv") <(cut -d, -f1-6 "$tmp/$1/cycles.csv") ||
-        fail "cycles.csv differs after $2"
-}
+compare() { same_run "$tmp/ref" "$tmp/$1" "after $2"; } # DIR WHAT
 
 # run_fault NAME FAULT EXPECTED_STATUS: run with the fault armed, check how it ended.
 run_fault() {

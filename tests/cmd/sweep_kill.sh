@@ -14,6 +14,7 @@
 # (src/fault.h), never after a sleep or a poll: the test does not depend on
 # the machine's speed or load.
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 tmp=$(mktemp -d /tmp/fragsed-sweepkill-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
@@ -30,19 +31,14 @@ knife-shift = 1
 EOF
 jobs=(model=lattice3d_ell=4_seed=1 model=lattice3d_ell=4_seed=2
       model=lattice3d_ell=8_seed=1 model=lattice3d_ell=8_seed=2)
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$here/lib.sh"
 
 "$bin" sweep k.sweep --out ref --jobs 2 --quiet
 for j in "${jobs[@]}"; do [ -f "ref/$j/packing.xyz" ] || fail "reference job $j missing"; done
 
 compare() {   # compare DIR WHAT
     for j in "${jobs[@]}"; do
-        for f in fragments.csv packing.xyz; do
-            cmp -s "ref/$j/$f" "$1/$j/$f" || fail "$j/$f differs after $2"
-        done
-        cmp -s <(cut -d, -f1-6 "ref/$j/cycles.csv") <(cut -d, -f1-6 "$1/$j/cycles.csv") ||
-            fail "$j/cycles.csv differs after $2"
+        same_run "ref/$j" "$1/$j" "$j after $2"
     done
     grep -q $'\tdone\t0\t' "$1/sweep/status.tsv" || fail "status.tsv has no done job after $2"
     ! grep -qE $'\t(running|pending|interrupted|failed)\t' "$1/sweep/status.tsv" ||

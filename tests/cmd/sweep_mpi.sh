@@ -8,6 +8,7 @@
 set -euo pipefail
 mpirun=$1
 mpibin=$2
+here=$(cd "$(dirname "$0")" && pwd)
 bin=$3
 tmp=$(mktemp -d /tmp/fragsed-sweepmpi-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
@@ -20,8 +21,7 @@ export OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1 OMPI_MCA_btl_vader_single_copy_m
 # count as leaks: leak checking is off for the MPI processes only (and so for
 # their jobs; the jobs' code is leak-checked by the other tests).
 mpi() { ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" "$mpirun" "${mpiopts[@]}" "$@"; }
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$here/lib.sh"
 
 cat > m.sweep <<'EOF'
 model = lattice2d
@@ -39,11 +39,7 @@ compare() {   # compare DIR WHAT
     cmp -s local/sweep/jobs.tsv "$1/sweep/jobs.tsv" || fail "$2: jobs.tsv differs"
     for d in local/model=*; do
         j=${d#local/}
-        for f in fragments.csv packing.xyz; do
-            cmp -s "local/$j/$f" "$1/$j/$f" || fail "$2: $j/$f differs"
-        done
-        cmp -s <(cut -d, -f1-6 "local/$j/cycles.csv") <(cut -d, -f1-6 "$1/$j/cycles.csv") ||
-            fail "$2: $j/cycles.csv differs"
+        same_run "local/$j" "$1/$j" "$2: $j"
     done
     [ "$(grep -c $'\tdone\t0\t' "$1/sweep/status.tsv")" = 6 ] || fail "$2: not 6 jobs done"
 }
