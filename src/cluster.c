@@ -275,8 +275,9 @@ static fs_status cl_read_file(const char *path, int dim, fs_sdd_cluster *c, fs_e
     fs_error sub;
     FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
     if (!f)
-        return fs_fail(e, FS_EINVAL,
-                       "--shape %s: not a known shape (sphere, hexapod:n, shell:n), and %s", path,
+        return fs_fail(e, FS_EINVAL, "--shape %s: not a %s, and %s", path,
+                       dim == 3 ? "known shape (sphere, hexapod:n, shell:n)"
+                                : "2D shape (disk, chain:n)",
                        sub.msg);
     const fs_xyz_rules rules = {1, CL_MAX_FILE, NULL};
     fs_xyz xf;
@@ -378,12 +379,6 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
                        "--shape %s: unknown 2D shape; allowed: disk, chain:n or the path of "
                        "an extended XYZ file",
                        spec);
-    fs_error sub;
-    FILE *f = fs_open_regular(spec, &sub);
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "--shape %s: not a 2D shape (disk, chain:n), and %s", spec,
-                       sub.msg);
-    fclose(f);
     fs_status rc = cl_read_file(spec, 2, c, e);
     if (rc)
         return rc;
