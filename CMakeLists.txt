@@ -76,6 +76,9 @@ add_subdirectory(src)
 add_subdirectory(src/analysis)
 add_subdirectory(src/sweep)
 add_subdirectory(src/cli)
+# The installable libraries (libfragsed.so, libfragsed.a), fragsed.pc, the
+# CMake package and the install rules.
+include(cmake/install.cmake)
 
 if(FS_TESTS)
   add_subdirectory(tests)

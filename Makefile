@@ -6,7 +6,7 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan test-ubsan-clang format format-check bench fuzz validate clean
+.PHONY: all deps build install demo test test-release test-asan test-ubsan-clang format format-check bench fuzz validate clean
 
 all: build
 
@@ -16,6 +16,12 @@ deps:
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
+
+# Install the commands, libfragsed.so and libfragsed.a, fragsed.h, fragsed.pc
+# and the CMake package under PREFIX (cmake --install; docs/api.md).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # The built-in default job: the 3D off-lattice model on its defaults (fragsed run
 # with no parameters: L = 48, ell = 8, N = 60000, 60 cycles).

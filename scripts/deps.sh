@@ -7,8 +7,11 @@ set -eu
 required=(cmake gcc make libcmocka-dev zlib1g-dev)
 # Optional parts: analysis fits (GSL), renderer (libpng), figures (gnuplot),
 # the MPI sweep driver fragsed-mpi (OpenMPI), the clang UBSan test lane (clang),
-# the format check (clang-format) and the source checks of the tests (python3).
-optional=(libgsl-dev libpng-dev gnuplot-nox libopenmpi-dev openmpi-bin clang clang-format python3)
+# the format check (clang-format), the source checks of the tests (python3),
+# the install test (pkgconf: pkg-config) and the Python module's tests
+# (python3-numpy, python3-pytest, python3-venv with pip).
+optional=(libgsl-dev libpng-dev gnuplot-nox libopenmpi-dev openmpi-bin clang clang-format python3
+          pkgconf python3-numpy python3-pytest python3-venv python3-pip)
 
 command -v dpkg-query >/dev/null 2>&1 || exit 0   # not Debian: CMake will tell
 

@@ -1,5 +1,8 @@
 # The simulation core: one library, fragsed_core, that every command and test
-# links.  src/analysis/ and src/sweep/ add their sources to it.
+# links.  src/analysis/ and src/sweep/ add their sources to it.  Its objects
+# are position-independent and hidden by default, so that the same objects
+# make the installed libfragsed.a and libfragsed.so (cmake/install.cmake),
+# whose exports are exactly the FS_API functions of include/fragsed.h.
 add_library(fragsed_core STATIC
   error.c
   fault.c
@@ -27,7 +30,10 @@ add_library(fragsed_core STATIC
   dustfree.c
   util.c
   run.c
+  api.c
 )
+set_target_properties(fragsed_core PROPERTIES POSITION_INDEPENDENT_CODE ON
+                      C_VISIBILITY_PRESET hidden)
 target_include_directories(fragsed_core PUBLIC
   ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)

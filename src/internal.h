@@ -243,6 +243,15 @@ typedef struct fs_cut {
     int64_t freezes;       /* of which fragments frozen, not at rest (ideally 0) */
 } fs_cut;
 
+/* What the API layer (api.c) reads of a model's state: the current packing
+ * and the fragments of its last cut, never changed through the view. */
+typedef struct fs_model_view {
+    const fs_lat *lat;    /* lattice models, else NULL */
+    const fs_off *off;    /* off-lattice models, else NULL */
+    const fs_frags *fr;   /* the fragments of the last cut of this packing */
+    int32_t lat_shift[3]; /* lattice: the knife offsets of that cut (0 <= s < ell) */
+} fs_model_view;
+
 /* A model is an entry in this table; a new model is a new entry.  Its facts
  * (info) are what fs_model_info_get hands out: nothing else restates them. */
 /* What a family of models does (one per file: model_lattice.c,
@@ -265,6 +274,7 @@ typedef struct fs_model_ops {
     fs_status (*write_xyz)(void *state, FILE *f, const char *comment);
     void (*set_threads)(void *state, int threads);
     int64_t (*count)(void *state);
+    void (*view)(void *state, fs_model_view *v);
     void (*destroy)(void *state);
 } fs_model_ops;
 

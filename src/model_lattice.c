@@ -15,6 +15,7 @@ typedef struct lat_state {
     int dim, threads;
     fs_lat pk;
     fs_frags fr;
+    int32_t shift[3]; /* knife offsets of the last cut */
     int32_t *top;
     uint32_t *order, *dep_col, *dep_size;
     int32_t *dep_z;
@@ -189,6 +190,7 @@ static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
         if (s->dim == 2)
             shift[1] = 0;
     }
+    memcpy(s->shift, shift, sizeof shift);
     int64_t bonds;
     fs_status st = fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &bonds, e);
     if (st)
@@ -347,6 +349,16 @@ static void lat_set_threads(void *sp, int threads) { ((lat_state *)sp)->threads 
 
 static int64_t lat_count(void *sp) { return ((lat_state *)sp)->pk.n; }
 
+static void lat_view(void *sp, fs_model_view *v)
+{
+    const lat_state *s = sp;
+    memset(v, 0, sizeof *v);
+    v->lat = &s->pk;
+    v->fr = &s->fr;
+    for (int a = 0; a < 3; a++)
+        v->lat_shift[a] = s->shift[a] % (int32_t)s->p.ell;
+}
+
 /* One family for both dimensions: run.c hands create and load the
  * dimension of the entry (info.dim). */
 static const fs_model_ops lat_ops = {
@@ -361,6 +373,7 @@ static const fs_model_ops lat_ops = {
     .write_xyz = lat_write_xyz,
     .set_threads = lat_set_threads,
     .count = lat_count,
+    .view = lat_view,
     .destroy = lat_destroy,
 };
 

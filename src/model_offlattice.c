@@ -469,6 +469,14 @@ static void off_set_threads(void *sp, int threads) { ((off_state *)sp)->threads 
 
 static int64_t off_count(void *sp) { return ((off_state *)sp)->pk.n; }
 
+static void off_view(void *sp, fs_model_view *v)
+{
+    const off_state *s = sp;
+    memset(v, 0, sizeof *v);
+    v->off = &s->pk;
+    v->fr = &s->fr;
+}
+
 static fs_status off_validate(const fs_params *p, fs_error *e)
 {
     if (p->L < 2 * p->ell)
@@ -496,6 +504,7 @@ static const fs_model_ops off_ops = {
     .write_xyz = off_write_xyz,
     .set_threads = off_set_threads,
     .count = off_count,
+    .view = off_view,
     .destroy = off_destroy,
 };
 

@@ -46,6 +46,7 @@ set(FS_UNIT_TESTS
   test_xyz
   test_inputs
   test_checkpoint
+  test_api
 )
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
@@ -71,6 +72,23 @@ endif()
 # Habits, mechanised: the fs_ prefix on every exported symbol, and no function
 # over 100 lines in src/.
 fs_add_script(symbols $<TARGET_FILE:fragsed_core>)
+# libfragsed.so exports exactly the FS_API functions of the public header.
+add_test(NAME symbols_shared COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/symbols.sh
+         $<TARGET_FILE:fragsed_shared> ${PROJECT_SOURCE_DIR}/include/fragsed.h)
+# The install tree: install into a temporary prefix, build examples/c against
+# it with pkg-config and with find_package, run it, compare with the command
+# (tests/cmd/install.sh).  Not in the sanitizer builds: a program built
+# without the sanitizers cannot load an instrumented libfragsed.so.
+find_program(FS_PKG_CONFIG pkg-config)
+if(NOT FS_SANITIZE AND NOT FS_FUZZ)
+  if(FS_PKG_CONFIG)
+    add_test(NAME install_example
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/install.sh ${PROJECT_BINARY_DIR}
+                     ${PROJECT_SOURCE_DIR})
+  else()
+    message(STATUS "pkg-config not found (Debian: pkgconf): the install test is skipped")
+  endif()
+endif()
 # Hostile files: refused at once with exit 2, never read forever (issue 12).
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
