@@ -89,6 +89,56 @@ if(NOT FS_SANITIZE AND NOT FS_FUZZ)
     message(STATUS "pkg-config not found (Debian: pkgconf): the install test is skipped")
   endif()
 endif()
+# The Python module (python/): its pytest suite on the build's libfragsed.so
+# and the command, and `pip install ./python` offline into a venv.  The
+# interpreter is the first of PATH's python3 and /usr/bin/python3 (Debian's,
+# which sees python3-numpy) that has numpy and pytest.  Not in the sanitizer
+# builds either: python3 is not instrumented, so it cannot load them.
+if(NOT FS_SANITIZE AND NOT FS_FUZZ)
+  set(FS_TEST_PYTHON "" CACHE FILEPATH
+      "python3 with numpy and pytest for the Python module's tests (empty: search)")
+  set(fs_py "${FS_TEST_PYTHON}")
+  if(NOT fs_py)
+    find_program(fs_path_python3 python3)
+    foreach(cand ${fs_path_python3} /usr/bin/python3)
+      if(NOT fs_py AND EXISTS ${cand})
+        execute_process(COMMAND ${cand} -c "import numpy, pytest" RESULT_VARIABLE rc
+                        OUTPUT_QUIET ERROR_QUIET)
+        if(rc EQUAL 0)
+          set(fs_py ${cand})
+        endif()
+      endif()
+    endforeach()
+  endif()
+  if(fs_py)
+    add_test(NAME python_module
+             COMMAND ${fs_py} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python_module PROPERTIES ENVIRONMENT
+      "FRAGSED_LIBRARY=$<TARGET_FILE:fragsed_shared>;FRAGSED_BIN=$<TARGET_FILE:fragsed>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+    # examples/python in its quick form: h_inf/h0 grows with ell, sublinearly
+    add_test(NAME python_example
+             COMMAND ${fs_py} ${PROJECT_SOURCE_DIR}/examples/python/h_inf_ell.py --quick
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/h_inf_ell.png)
+    set_tests_properties(python_example PROPERTIES
+      PASS_REGULAR_EXPRESSION "fit on ell >= 4: h_inf/h0 = [0-9.]+ ell\\^0\\.[0-9]+"
+      ENVIRONMENT "FRAGSED_LIBRARY=$<TARGET_FILE:fragsed_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+    execute_process(COMMAND ${fs_py} -c "import venv, ensurepip" RESULT_VARIABLE rc
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      add_test(NAME python_install
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmd/python_install.sh ${fs_py}
+                       ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+      set_tests_properties(python_install PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+    else()
+      message(STATUS "${fs_py} has no venv/ensurepip (Debian: python3-venv): python_install is skipped")
+    endif()
+  else()
+    set(fs_why "no python3 with numpy and pytest (Debian: python3-numpy python3-pytest)")
+    message(STATUS "${fs_why}: the Python module's tests are skipped")
+    add_test(NAME python_module COMMAND ${CMAKE_COMMAND} -E echo "python_module: skipped: ${fs_why}")
+    set_tests_properties(python_module PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
+  endif()
+endif()
 # Hostile files: refused at once with exit 2, never read forever (issue 12).
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
