@@ -73,6 +73,7 @@ typedef struct fs_params {
     unsigned set_mask;           /* which keys were given explicitly (bit per key) */
 } fs_params;
 
+/* Every key at its default (`fragsed run --help`). */
 FS_API void fs_params_default(fs_params *p);
 /* Set one key ("L", "checkpoint-every", ...) from its text value, checking its range. */
 FS_API fs_status fs_params_set(fs_params *p, const char *key, const char *value, fs_error *e);
@@ -160,11 +161,16 @@ FS_API int fs_run_done(const fs_run *r);
 FS_API fs_status fs_run_finish(fs_run *r, fs_error *e);
 /* Write a checkpoint now (used when the run is interrupted). */
 FS_API fs_status fs_run_checkpoint(fs_run *r, fs_error *e);
+/* Free the run and release its directory's lock (NULL: nothing).  Does not
+ * write anything: call fs_run_finish or fs_run_checkpoint first to keep it. */
 FS_API void fs_run_destroy(fs_run *r);
 
+/* The run's parameters, with N the actual particle count; owned by r. */
 FS_API const fs_params *fs_run_params(const fs_run *r);
-FS_API int64_t fs_run_cycle(const fs_run *r); /* cycles done so far */
-FS_API int fs_run_is_lattice(const fs_run *r);
+FS_API int64_t fs_run_cycle(const fs_run *r);  /* cycles done so far */
+FS_API int fs_run_is_lattice(const fs_run *r); /* 1: a lattice model */
+/* The rows t = 0 .. fs_run_cycle(r) (*nrows of them), at full precision;
+ * owned by r, valid until the next fs_run_step or fs_run_destroy. */
 FS_API const fs_row *fs_run_rows(const fs_run *r, int64_t *nrows);
 
 /* Summary over the steady state (rows t >= steady_from). */
