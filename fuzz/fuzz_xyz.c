@@ -16,7 +16,7 @@ static void round_trip(const fs_xyz *x)
     FILE *f = fopen(path, "w");
     if (!f)
         abort();
-    const fs_xyz_header h = {x->n, 3, {1, 1, 1}, 0, NULL};
+    const fs_xyz_header h = {x->n, 3, {1, 1, 1}, 0, NULL, 0, NULL};
     if (fs_xyz_write(f, &h, x->pos) != FS_OK || fclose(f) != 0)
         abort();
     const fs_xyz_rules rules = {x->n, x->n, NULL};

@@ -52,6 +52,7 @@ typedef struct fs_params {
     char out[FS_PATH_MAX];       /* run directory */
     int64_t threads;             /* 0: all cores */
     int64_t save_initial;        /* 1: write packing-0.xyz */
+    int64_t vtk;                 /* 1: also write packing.vtp (and packing-0.vtp) */
     int64_t check;               /* 1: verify invariants after every cycle */
     int64_t checkpoint_every;    /* cycles between checkpoints */
     int64_t steady_from;         /* first cycle of the steady state; -1: T/2 */

@@ -21,6 +21,7 @@ add_library(fragsed_core STATIC
   parse.c
   options.c
   xyz.c
+  vtk.c
   model.c
   model_lattice.c
   model_offlattice.c

@@ -499,3 +499,91 @@ fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3],
     free(bonds);
     return FS_OK;
 }
+
+/* ------------------------------------------- fragment ids of a packing */
+
+/* Union-find whose root is always the smallest index of its set, so that
+ * p[i] <= i everywhere (path halving keeps it). */
+static uint32_t uf_find(int32_t *p, uint32_t i)
+{
+    while ((uint32_t)p[i] != i) {
+        p[i] = p[p[i]];
+        i = (uint32_t)p[i];
+    }
+    return i;
+}
+
+static void uf_join(int32_t *p, uint32_t a, uint32_t b)
+{
+    a = uf_find(p, a);
+    b = uf_find(p, b);
+    if (a < b)
+        p[b] = (int32_t)a;
+    else if (b < a)
+        p[a] = (int32_t)b;
+}
+
+/* Parents (p[i] <= i, roots p[i] = i) into labels 0, 1, ... in the order of
+ * first appearance: going up, a root takes the next label and any other
+ * index the label its parent, a smaller index, already holds. */
+static void uf_label(int32_t *p, uint32_t n)
+{
+    int32_t next = 0;
+    for (uint32_t i = 0; i < n; i++)
+        p[i] = (uint32_t)p[i] == i ? next++ : p[p[i]];
+}
+
+/* Join the equal heights of two sorted columns. */
+static void join_columns(int32_t *p, const fs_lat *pk, uint32_t c, uint32_t d)
+{
+    uint32_t i = pk->colstart[c], j = pk->colstart[d];
+    const uint32_t ie = pk->colstart[c + 1], je = pk->colstart[d + 1];
+    while (i < ie && j < je) {
+        if (pk->z[i] == pk->z[j])
+            uf_join(p, i, j);
+        const int32_t a = pk->z[i], b = pk->z[j];
+        i += a <= b;
+        j += b <= a;
+    }
+}
+
+void fs_lat_fragment_ids(const fs_lat *pk, int32_t ell, const int32_t shift[3], int32_t *id)
+{
+    const uint32_t L = (uint32_t)pk->L, ny = (uint32_t)pk->ny, E = (uint32_t)ell;
+    const uint32_t s0 = (uint32_t)(shift[0] % ell), s1 = (uint32_t)(shift[1] % ell);
+    const uint32_t zoff = (E - (uint32_t)(shift[2] % ell)) % E;
+    for (uint32_t i = 0; i < pk->n; i++)
+        id[i] = (int32_t)i;
+    for (uint32_t c = 0; c < pk->ncol; c++) {
+        const uint32_t x = c % L, y = c / L;
+        for (uint32_t i = pk->colstart[c]; i + 1 < pk->colstart[c + 1]; i++)
+            if (pk->z[i + 1] == pk->z[i] + 1 && ((uint32_t)pk->z[i] + 1 + zoff) % E != 0)
+                uf_join(id, i, i + 1);
+        /* a knife plane lies between x and x + 1 when x + 1 - s0 is a multiple of ell */
+        if (L > 1 && (x + 1 + E - s0) % E != 0)
+            join_columns(id, pk, c, (x + 1 == L ? 0 : x + 1) + L * y);
+        if (ny > 1 && (y + 1 + E - s1) % E != 0)
+            join_columns(id, pk, c, x + L * (y + 1 == ny ? 0 : y + 1));
+    }
+    uf_label(id, pk->n);
+}
+
+fs_status fs_frags_ids(const fs_frags *fr, uint32_t n, int32_t *id, fs_error *e)
+{
+    int32_t *lab = malloc((size_t)(fr->nfrag ? fr->nfrag : 1) * sizeof *lab);
+    if (!lab)
+        return fs_fail(e, FS_ENOMEM, "out of memory for the fragment ids");
+    for (uint32_t i = 0; i < n; i++)
+        id[i] = -1;
+    for (uint32_t f = 0; f < fr->nfrag; f++) {
+        lab[f] = -1;
+        for (uint32_t k = fr->start[f]; k < fr->start[f + 1]; k++)
+            id[fr->member[k]] = (int32_t)f;
+    }
+    int32_t next = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (id[i] >= 0)
+            id[i] = lab[id[i]] >= 0 ? lab[id[i]] : (lab[id[i]] = next++);
+    free(lab);
+    return FS_OK;
+}

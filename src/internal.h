@@ -170,6 +170,17 @@ uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
 fs_status fs_lat_fragment(const fs_lat *pk, int32_t ell, const int32_t shift[3], int threads,
                           fs_frags *fr, int64_t *bonds, fs_error *e);
 
+/* The fragment of every particle of a packing with sorted columns (particle
+ * i: the i-th site in column order, x fastest, then by height) under the knives
+ * of fs_lat_fragment: the connected components inside the boxes, found
+ * afresh by union-find (not by the fragmentation engine, so that each checks
+ * the other), numbered 0, 1, ... in the order of their first particle. */
+void fs_lat_fragment_ids(const fs_lat *pk, int32_t ell, const int32_t shift[3], int32_t *id);
+/* The same ids from a fragment list whose members are particle indices (an
+ * off-lattice cut): id[i] for i < n, numbered by first particle; -1 for a
+ * particle in no fragment. */
+fs_status fs_frags_ids(const fs_frags *fr, uint32_t n, int32_t *id, fs_error *e);
+
 /* Sediment the fragments onto an empty floor (docs/model.md §5, §6): random order,
  * random lattice rotation, random lattice translation, first vertical contact.
  * Writes the column and height of every particle in deposition order, and
@@ -262,11 +273,25 @@ typedef struct fs_model_ops {
     fs_status (*dustfree)(void *state, uint32_t mstar, fs_rng *rng, fs_dust_out *o, fs_error *e);
     /* Verify the invariants of the packing just sedimented. */
     fs_status (*check)(void *state, fs_error *e);
-    fs_status (*write_xyz)(void *state, FILE *f, const char *comment);
+    /* The packing of cycle t (cut for the fragment ids as the fragmentation of
+     * cycle t cuts it) as extended XYZ into xyz and, when vtk is not NULL, as
+     * VTK PolyData into vtk; comment goes on the XYZ comment line. */
+    fs_status (*write_packing)(void *state, int64_t t, FILE *xyz, FILE *vtk, const char *comment);
     void (*set_threads)(void *state, int threads);
     int64_t (*count)(void *state);
     void (*destroy)(void *state);
 } fs_model_ops;
+
+/* The per-particle columns of a run's packing files (docs/design.md): the
+ * fragment of the cut of packing t, and the cycle whose sedimentation placed
+ * the particle (t, or -1 for the initial packing, which no sedimentation made). */
+#define FS_PACKING_INTS 2
+extern const char *const fs_packing_int_names[FS_PACKING_INTS];
+/* Fill o's integer columns from ids (n values) and the cycle t; then write
+ * xyz and, when vtk is not NULL, vtk. */
+struct fs_packing_out;
+fs_status fs_packing_write_run(struct fs_packing_out *o, const int32_t *ids, int64_t t, FILE *xyz,
+                               FILE *vtk);
 
 /* An entry of the model table: what the model is, and its family's calls. */
 typedef struct fs_model {

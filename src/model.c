@@ -2,6 +2,7 @@
  * adding a model adds an entry and touches nothing else (the run, the
  * checkpoint, params, analysis and the commands work through the entry). */
 #include "internal.h"
+#include "xyz.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -85,4 +86,20 @@ double fs_model_h0(const fs_model_info *m, double N, double L)
 {
     double area = m->dim == 3 ? L * L : L;
     return N * m->particle_volume / area;
+}
+
+const char *const fs_packing_int_names[FS_PACKING_INTS] = {"fragment", "cycle"};
+
+fs_status fs_packing_write_run(fs_packing_out *o, const int32_t *ids, int64_t t, FILE *xyz,
+                               FILE *vtk)
+{
+    o->h.nint = FS_PACKING_INTS;
+    o->h.int_names = fs_packing_int_names;
+    o->ints[0] = ids;
+    o->ints[1] = NULL;
+    o->fill[1] = t > 0 ? t : -1;
+    fs_status st = fs_xyz_write_packing(xyz, o);
+    if (!st && vtk)
+        st = fs_vtk_write_packing(vtk, o);
+    return st;
 }

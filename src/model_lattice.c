@@ -129,25 +129,45 @@ static fs_status lat_xyz_read(const char *path, int dim, int32_t L, fs_lat *pk, 
     return st;
 }
 
-/* Site centres (x + 1/2, y + 1/2, z + 1/2), y = 0 in 2D; the cell is as tall
+/* Site centres (x + 1/2, y + 1/2, z + 1/2), y = 0 in 2D, column by column. */
+static void lat_each(const void *ctx, fs_xyz_emit *emit, void *arg)
+{
+    const fs_lat *pk = ctx;
+    for (uint32_t c = 0; c < pk->ncol; c++) {
+        double x = (double)(c % (uint32_t)pk->L) + 0.5;
+        double y = pk->dim == 3 ? (double)(c / (uint32_t)pk->L) + 0.5 : 0;
+        for (uint32_t i = pk->colstart[c]; i < pk->colstart[c + 1]; i++)
+            emit(arg, x, y, (double)pk->z[i] + 0.5);
+    }
+}
+
+/* The packing files of a packing with sorted columns; the cell is as tall
  * as the highest column. */
-static fs_status lat_xyz_write(const fs_lat *pk, FILE *f, const char *comment)
+static fs_status lat_files(const fs_lat *pk, const int32_t *ids, int64_t t, FILE *f, FILE *vtk,
+                           const char *comment)
 {
     int32_t hmax = 0;
     for (uint32_t c = 0; c < pk->ncol; c++)
         if (pk->colstart[c + 1] > pk->colstart[c] && pk->z[pk->colstart[c + 1] - 1] + 1 > hmax)
             hmax = pk->z[pk->colstart[c + 1] - 1] + 1;
-    const fs_xyz_header h = {
-        pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0, comment ? comment : ""};
-    fs_xyz_writer w;
-    fs_status st = fs_xyz_write_begin(&w, f, &h);
-    for (uint32_t c = 0; c < pk->ncol && !st; c++) {
-        double x = (double)(c % (uint32_t)pk->L) + 0.5;
-        double y = pk->dim == 3 ? (double)(c / (uint32_t)pk->L) + 0.5 : 0;
-        for (uint32_t i = pk->colstart[c]; i < pk->colstart[c + 1] && !st; i++)
-            st = fs_xyz_write_row(&w, x, y, (double)pk->z[i] + 0.5);
+    fs_packing_out o = {
+        .h = {pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0, comment ? comment : ""},
+        .each = lat_each,
+        .ctx = pk};
+    return fs_packing_write_run(&o, ids, t, f, vtk);
+}
+
+/* The knife offsets of the cut of cycle t. */
+static void lat_knife(const lat_state *s, int64_t t, int32_t shift[3])
+{
+    shift[0] = shift[1] = shift[2] = 0;
+    if (s->p.knife_shift) {
+        fs_rng r = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_KNIFE, 0);
+        for (int a = 0; a < 3; a++)
+            shift[a] = (int32_t)fs_rng_below(&r, (uint64_t)s->p.ell);
+        if (s->dim == 2)
+            shift[1] = 0;
     }
-    return st ? st : fs_xyz_write_end(&w);
 }
 
 static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e)
@@ -181,14 +201,8 @@ static fs_status lat_create(const fs_params *p, int dim, void **out, fs_error *e
 static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
 {
     lat_state *s = sp;
-    int32_t shift[3] = {0, 0, 0};
-    if (s->p.knife_shift) {
-        fs_rng r = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_KNIFE, 0);
-        for (int a = 0; a < 3; a++)
-            shift[a] = (int32_t)fs_rng_below(&r, (uint64_t)s->p.ell);
-        if (s->dim == 2)
-            shift[1] = 0;
-    }
+    int32_t shift[3];
+    lat_knife(s, t, shift);
     int64_t bonds;
     fs_status st = fs_lat_fragment(&s->pk, (int32_t)s->p.ell, shift, s->threads, &s->fr, &bonds, e);
     if (st)
@@ -334,13 +348,23 @@ static fs_status lat_load(const fs_params *p, int dim, fs_cursor *c, void **out,
     return FS_OK;
 }
 
-static fs_status lat_write_xyz(void *sp, FILE *f, const char *comment)
+static fs_status lat_write_packing(void *sp, int64_t t, FILE *f, FILE *vtk, const char *comment)
 {
     lat_state *s = sp;
     /* Output in canonical (sorted) form; the cycles are over, and sorting
      * twice changes nothing, so a resumed run writes the same bytes. */
     fs_lat_sort_columns(&s->pk, s->threads);
-    return lat_xyz_write(&s->pk, f, comment);
+    int32_t *ids = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *ids);
+    if (!ids) {
+        errno = ENOMEM;
+        return FS_ENOMEM;
+    }
+    int32_t shift[3];
+    lat_knife(s, t, shift);
+    fs_lat_fragment_ids(&s->pk, (int32_t)s->p.ell, shift, ids);
+    fs_status st = lat_files(&s->pk, ids, t, f, vtk, comment);
+    free(ids);
+    return st;
 }
 
 static void lat_set_threads(void *sp, int threads) { ((lat_state *)sp)->threads = threads; }
@@ -358,7 +382,7 @@ static const fs_model_ops lat_ops = {
     .sediment = lat_sediment,
     .dustfree = lat_dustfree,
     .check = lat_check,
-    .write_xyz = lat_write_xyz,
+    .write_packing = lat_write_packing,
     .set_threads = lat_set_threads,
     .count = lat_count,
     .destroy = lat_destroy,

@@ -231,15 +231,21 @@ static fs_status read_positions(off_state *s, const char *path, fs_error *e)
     return check_overlap(s, what, e);
 }
 
-static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
+/* The knife offsets of the cut of cycle t. */
+static void off_knife(const off_state *s, int64_t t, double shift[3])
 {
-    off_state *s = sp;
-    s->shift[0] = s->shift[1] = s->shift[2] = 0;
+    shift[0] = shift[1] = shift[2] = 0;
     if (s->p.knife_shift) {
         fs_rng r = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_KNIFE, 0);
         for (int a = 0; a < 3; a++)
-            s->shift[a] = fs_rng_uniform(&r) * (double)s->p.ell;
+            shift[a] = fs_rng_uniform(&r) * (double)s->p.ell;
     }
+}
+
+static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
+{
+    off_state *s = sp;
+    off_knife(s, t, s->shift);
     fs_status st = fs_off_fragment(&s->pk, (double)s->p.ell, s->shift, s->p.eps_c, s->threads,
                                    &s->fr, e);
     if (st || (st = fill_sediment(s, e)))
@@ -446,23 +452,51 @@ static fs_status off_load(const fs_params *p, int dim, fs_cursor *c, void **out,
     return FS_OK;
 }
 
-static fs_status off_write_xyz(void *sp, FILE *f, const char *comment)
+static void off_each(const void *ctx, fs_xyz_emit *emit, void *arg)
+{
+    const fs_off *pk = ctx;
+    for (uint32_t i = 0; i < pk->n; i++)
+        emit(arg, pk->x[i], pk->y[i], pk->z[i]);
+}
+
+/* The fragment ids of the cut of cycle t, cut afresh (the last cut's list may
+ * have been replaced by its dust-free set). */
+static fs_status off_ids(off_state *s, int64_t t, int32_t *ids)
+{
+    double shift[3];
+    off_knife(s, t, shift);
+    fs_frags fr = {0};
+    fs_error e;
+    fs_status st = fs_off_fragment(&s->pk, (double)s->p.ell, shift, s->p.eps_c, s->threads, &fr,
+                                   &e);
+    if (!st)
+        st = fs_frags_ids(&fr, s->pk.n, ids, &e);
+    fs_frags_free(&fr);
+    return st;
+}
+
+static fs_status off_write_packing(void *sp, int64_t t, FILE *f, FILE *vtk, const char *comment)
 {
     off_state *s = sp;
     double hmax = 1;
     for (uint32_t i = 0; i < s->pk.n; i++)
         if (s->pk.z[i] + 0.5 > hmax)
             hmax = s->pk.z[i] + 0.5;
-    const fs_xyz_header h = {s->pk.n,
-                             s->pk.dim,
-                             {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)},
-                             1,
-                             comment ? comment : ""};
-    fs_xyz_writer w;
-    fs_status st = fs_xyz_write_begin(&w, f, &h);
-    for (uint32_t i = 0; i < s->pk.n && !st; i++)
-        st = fs_xyz_write_row(&w, s->pk.x[i], s->pk.y[i], s->pk.z[i]);
-    return st ? st : fs_xyz_write_end(&w);
+    fs_packing_out o = {.h = {s->pk.n,
+                              s->pk.dim,
+                              {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)},
+                              1,
+                              comment ? comment : ""},
+                        .each = off_each,
+                        .ctx = &s->pk};
+    int32_t *ids = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *ids);
+    fs_status st = ids ? off_ids(s, t, ids) : FS_ENOMEM;
+    if (!st)
+        st = fs_packing_write_run(&o, ids, t, f, vtk);
+    if (st == FS_ENOMEM)
+        errno = ENOMEM;
+    free(ids);
+    return st;
 }
 
 static void off_set_threads(void *sp, int threads) { ((off_state *)sp)->threads = threads; }
@@ -493,7 +527,7 @@ static const fs_model_ops off_ops = {
     .sediment = off_sediment,
     .dustfree = off_dustfree,
     .check = off_check,
-    .write_xyz = off_write_xyz,
+    .write_packing = off_write_packing,
     .set_threads = off_set_threads,
     .count = off_count,
     .destroy = off_destroy,

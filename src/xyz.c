@@ -356,20 +356,30 @@ fs_status fs_xyz_write_begin(fs_xyz_writer *w, FILE *f, const fs_xyz_header *h)
 {
     w->f = f;
     w->radius = h->radius;
+    w->nint = h->nint > 0 && h->nint <= FS_XYZ_MAX_INT ? h->nint : 0;
     w->used = 0;
+    /* The integer columns' declarations, NAME:I:1 each (ASE and OVITO read them). */
+    char ints[FS_XYZ_MAX_INT * 72] = "";
+    for (int k = 0, u = 0; k < w->nint; k++)
+        u += snprintf(ints + u, sizeof ints - (size_t)u, ":%.64s:I:1", h->int_names[k]);
     fprintf(f, "%llu\n", (unsigned long long)h->n);
     fprintf(f,
-            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3%s "
+            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3%s%s "
             "pbc=\"%s\"%s%s\n",
-            h->cell[0], h->cell[1], h->cell[2], h->radius ? ":radius:R:1" : "",
+            h->cell[0], h->cell[1], h->cell[2], h->radius ? ":radius:R:1" : "", ints,
             h->dim == 3 ? "T T F" : "T F F", h->comment ? " " : "", h->comment ? h->comment : "");
     return ferror(f) ? FS_EIO : FS_OK;
 }
 
 fs_status fs_xyz_write_row(fs_xyz_writer *w, double x, double y, double z)
 {
-    /* a row is at most 2 + 3 * 25 + 4 + 1 bytes */
-    if (w->used > sizeof w->buf - 128) {
+    return fs_xyz_write_rowi(w, x, y, z, NULL);
+}
+
+fs_status fs_xyz_write_rowi(fs_xyz_writer *w, double x, double y, double z, const int64_t *iv)
+{
+    /* a row is at most 2 + 3 * 25 + 4 + FS_XYZ_MAX_INT * 21 + 1 bytes */
+    if (w->used > sizeof w->buf - 256) {
         if (fwrite(w->buf, 1, w->used, w->f) != w->used)
             return FS_EIO;
         w->used = 0;
@@ -385,6 +395,17 @@ fs_status fs_xyz_write_row(fs_xyz_writer *w, double x, double y, double z)
     if (w->radius) {
         memcpy(p, " 0.5", 4);
         p += 4;
+    }
+    for (int k = 0; k < w->nint; k++) {
+        *p++ = ' ';
+        if (!iv) { /* a row without its values: not known */
+            *p++ = '-';
+            *p++ = '1';
+            continue;
+        }
+        if (iv[k] < 0)
+            *p++ = '-';
+        p = put_u64(p, iv[k] < 0 ? 0 - (uint64_t)iv[k] : (uint64_t)iv[k]);
     }
     *p++ = '\n';
     w->used = (size_t)(p - w->buf);
@@ -406,4 +427,55 @@ fs_status fs_xyz_write(FILE *f, const fs_xyz_header *h, const double *pos)
     for (uint64_t i = 0; i < h->n && !st; i++)
         st = fs_xyz_write_row(&w, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
     return st ? st : fs_xyz_write_end(&w);
+}
+
+/* The packing's rows through its emitter: what the emit callback needs. */
+struct pk_emit {
+    fs_xyz_writer w;
+    const fs_packing_out *o;
+    uint64_t i;
+    fs_status st;
+};
+
+/* The integer columns of particle i. */
+void fs_packing_ints(const fs_packing_out *o, uint64_t i, int64_t *iv)
+{
+    for (int k = 0; k < o->h.nint; k++)
+        iv[k] = o->ints[k] ? (int64_t)o->ints[k][i] : o->fill[k];
+}
+
+static void xyz_emit(void *arg, double x, double y, double z)
+{
+    struct pk_emit *a = arg;
+    int64_t iv[FS_XYZ_MAX_INT];
+    fs_packing_ints(a->o, a->i++, iv);
+    if (!a->st)
+        a->st = fs_xyz_write_rowi(&a->w, x, y, z, iv);
+}
+
+fs_status fs_xyz_write_packing(FILE *f, const fs_packing_out *o)
+{
+    struct pk_emit a = {.o = o};
+    fs_status st = fs_xyz_write_begin(&a.w, f, &o->h);
+    if (st)
+        return st;
+    o->each(o->ctx, xyz_emit, &a);
+    if (!a.st && a.i != o->h.n)
+        a.st = FS_EINVAL;
+    return a.st ? a.st : fs_xyz_write_end(&a.w);
+}
+
+static void pos_each(const void *ctx, fs_xyz_emit *emit, void *arg)
+{
+    const fs_packing_out *o = ctx;
+    const double *pos = o->pos;
+    for (uint64_t i = 0; i < o->h.n; i++)
+        emit(arg, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+}
+
+void fs_packing_from_pos(fs_packing_out *o, const double *pos)
+{
+    o->pos = pos;
+    o->each = pos_each;
+    o->ctx = o;
 }

@@ -54,27 +54,59 @@ int fs_xyz_comment_value(const char *comment, const char *key, char *out, size_t
 
 typedef struct fs_xyz_header {
     uint64_t n;
-    int dim;             /* 3: pbc="T T F"; 2 (the x-z plane, y = 0): pbc="T F F" */
-    double cell[3];      /* the diagonal of Lattice= */
-    int radius;          /* 1: a radius column, 0.5 for every particle */
-    const char *comment; /* appended after a blank; NULL: nothing appended */
+    int dim;                      /* 3: pbc="T T F"; 2 (the x-z plane, y = 0): pbc="T F F" */
+    double cell[3];               /* the diagonal of Lattice= */
+    int radius;                   /* 1: a radius column, 0.5 for every particle */
+    const char *comment;          /* appended after a blank; NULL: nothing appended */
+    int nint;                     /* integer columns after the positions (and radius), at most
+                          * FS_XYZ_MAX_INT, each declared NAME:I:1 in Properties */
+    const char *const *int_names; /* their names (nint of them) */
 } fs_xyz_header;
+
+#define FS_XYZ_MAX_INT 4
 
 /* A buffered writer: numbers as printf's %.17g (shortest exact text of a
  * double up to 17 digits), with a fast path for integers and halves, since
  * printf dominates the cost of a 10^7-particle file. */
 typedef struct fs_xyz_writer {
     FILE *f;
-    int radius;
+    int radius, nint;
     size_t used;
     char buf[1 << 16];
 } fs_xyz_writer;
 
 fs_status fs_xyz_write_begin(fs_xyz_writer *w, FILE *f, const fs_xyz_header *h);
 fs_status fs_xyz_write_row(fs_xyz_writer *w, double x, double y, double z);
+/* A row with the header's nint integer columns, values iv[0 .. nint). */
+fs_status fs_xyz_write_rowi(fs_xyz_writer *w, double x, double y, double z, const int64_t *iv);
 /* Flush; FS_EIO when any write failed. */
 fs_status fs_xyz_write_end(fs_xyz_writer *w);
 /* All of it from positions pos[3n]. */
 fs_status fs_xyz_write(FILE *f, const fs_xyz_header *h, const double *pos);
+
+/* ------------------------------------------------------ packing files */
+
+/* A packing as its writers (packing.xyz, packing.vtp) see it: the header, an
+ * emitter that hands the centres over in the file's order (so that a lattice
+ * packing needs no array of centres), and nint integer columns, each either
+ * one value per particle or one value for all. */
+typedef void fs_xyz_emit(void *arg, double x, double y, double z);
+typedef struct fs_packing_out {
+    fs_xyz_header h;
+    /* calls emit(arg, ...) once per particle, in order */
+    void (*each)(const void *ctx, fs_xyz_emit *emit, void *arg);
+    const void *ctx;
+    const double *pos;                   /* fs_packing_from_pos: 3n centres */
+    const int32_t *ints[FS_XYZ_MAX_INT]; /* column k per particle; NULL: fill[k] for all */
+    int64_t fill[FS_XYZ_MAX_INT];
+} fs_packing_out;
+/* Centres from an array of 3n doubles (o->each and o->ctx set to read it). */
+void fs_packing_from_pos(fs_packing_out *o, const double *pos);
+/* The integer columns of particle i into iv[0 .. h.nint). */
+void fs_packing_ints(const fs_packing_out *o, uint64_t i, int64_t *iv);
+fs_status fs_xyz_write_packing(FILE *f, const fs_packing_out *o);
+/* The same packing as VTK XML PolyData (vtk.c, ASCII): the centres as points
+ * and vertices, a radius array (0.5) and the integer columns as point data. */
+fs_status fs_vtk_write_packing(FILE *f, const fs_packing_out *o);
 
 #endif

@@ -4,6 +4,7 @@
  * plane), then DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
 #include "deposit.h"
 #include "fragsed.h"
+#include "internal.h"
 #include "options.h"
 #include "sdd.h"
 #include "xyz.h"
@@ -13,6 +14,7 @@
 #include <inttypes.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -27,6 +29,7 @@ typedef struct dep_opts {
     int64_t threads;
     double dphi;
     int64_t dim;
+    int64_t vtk;
 } dep_opts;
 
 /* The options; their defaults are applied from the table (dep_parse). */
@@ -60,6 +63,8 @@ static const fs_opt dep_table[] = {
                                         "so T changes neither the results nor the speed"},
     {.name = "dphi", .kind = FS_OPT_F64, .offset = DO(dphi), .flo = 1e-6, .fhi = 1,
      .def = "0.01", .metavar = "X", .help = "angle of one frustrated step, radians"},
+    {.name = "vtk", .kind = FS_OPT_BOOL, .offset = DO(vtk), .def = "0",
+     .help = "1: also write DIR/packing.vtp (VTK PolyData, ParaView)"},
 };
 /* clang-format on */
 #define DEP_NOPTS (sizeof dep_table / sizeof dep_table[0])
@@ -74,7 +79,8 @@ static void dep_help(FILE *f)
         "of an L x L periodic cell by steepest descent (docs/model.md §7): each copy is rotated\n"
         "Haar-randomly about its centre of mass, placed at a uniformly random\n"
         "horizontal position, released above everything and settled.  Writes\n"
-        "DIR/packing.xyz (extended XYZ) and DIR/summary.txt (also on stdout).\n"
+        "DIR/packing.xyz (extended XYZ; the column `cluster` numbers the copies\n"
+        "0 .. K-1 in the order they were dropped) and DIR/summary.txt (also on stdout).\n"
         "\n"
         "With --dim 2 the clusters are rigid sets of disks in the x-z plane, dropped\n"
         "into a periodic strip of width L (uniform random angle and position);\n"
@@ -140,20 +146,43 @@ static int dep_dir_unusable(const char *path, int *exists)
     return nonempty;
 }
 
-/* packing.xyz: the cell is as tall as the highest particle top (not rounded,
- * unlike a run's packing.xyz), one unit deep in 2D, and there is no comment. */
-static int dep_write_xyz(const char *path, const fs_deposit_result *r, int dim, double L)
+/* packing.xyz (and packing.vtp with --vtk 1), atomically: the cell is as tall
+ * as the highest particle top (not rounded, unlike a run's packing.xyz), one
+ * unit deep in 2D, there is no comment, and the column `cluster` is the index
+ * of the copy (drop) each particle belongs to.  0: errno says why. */
+static int dep_write_files(const dep_opts *o, int m, const fs_deposit_result *r)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
+    int dim = (int)o->dim;
     double H = 1;
     for (size_t i = 0; i < r->n; i++)
         if (r->pos[3 * i + 2] + 0.5 > H)
             H = r->pos[3 * i + 2] + 0.5;
-    const fs_xyz_header h = {r->n, dim, {L, dim == 3 ? L : 1, H}, 1, NULL};
-    int ok = fs_xyz_write(f, &h, r->pos) == FS_OK;
-    ok = (fclose(f) == 0) && ok;
+    static const char *const names[] = {"cluster"};
+    fs_packing_out po = {.h = {r->n, dim, {o->L, dim == 3 ? o->L : 1, H}, 1, NULL, 1, names}};
+    fs_packing_from_pos(&po, r->pos);
+    int32_t *cl = malloc((r->n ? r->n : 1) * sizeof *cl);
+    if (!cl)
+        return 0;
+    for (size_t i = 0; i < r->n; i++)
+        cl[i] = (int32_t)(i / (size_t)m);
+    po.ints[0] = cl;
+    int ok = 1;
+    for (int k = 0; k < 1 + (o->vtk != 0) && ok; k++) {
+        char path[FS_PATH_MAX + 32];
+        snprintf(path, sizeof path, "%s/packing.%s", o->out, k ? "vtp" : "xyz");
+        fs_atomic a;
+        fs_error e;
+        ok = fs_atomic_open(&a, path, &e) == FS_OK;
+        if (ok && (k ? fs_vtk_write_packing(a.f, &po) : fs_xyz_write_packing(a.f, &po))) {
+            int err = fs_stream_error(a.f);
+            fs_atomic_abort(&a);
+            errno = err ? err : EIO;
+            ok = 0;
+        } else if (ok) {
+            ok = fs_atomic_commit(&a, &e) == FS_OK;
+        }
+    }
+    free(cl);
     return ok;
 }
 
@@ -224,9 +253,9 @@ static int dep_write(const dep_opts *o, int m, const fs_deposit_result *r)
 {
     char sum[FS_PATH_MAX + 4096], path[FS_PATH_MAX + 32]; /* room for a --shape path */
     dep_summary(sum, sizeof sum, o, m, r);
-    snprintf(path, sizeof path, "%s/packing.xyz", o->out);
-    if (!dep_write_xyz(path, r, (int)o->dim, o->L)) {
-        fprintf(stderr, "fragsed deposit: cannot write %s: %s\n", path, strerror(errno));
+    if (!dep_write_files(o, m, r)) {
+        fprintf(stderr, "fragsed deposit: cannot write %s/packing.%s: %s\n", o->out,
+                o->vtk ? "{xyz,vtp}" : "xyz", strerror(errno));
         return 3;
     }
     snprintf(path, sizeof path, "%s/summary.txt", o->out);

@@ -131,9 +131,10 @@ static void print_summary(fs_run *r)
     double mib = (double)ru.ru_maxrss / 1024.0;
     printf("  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
            mib * 1048576.0 / (double)p->N);
-    printf("  outputs:              %s/{params,cycles.csv,fragments.csv,%spacking.xyz,"
+    printf("  outputs:              %s/{params,cycles.csv,fragments.csv,%s%spacking.xyz,%s"
            "checkpoint}\n",
-           p->out, p->save_initial ? "packing-0.xyz," : "");
+           p->out, p->save_initial ? "packing-0.xyz," : "",
+           p->save_initial && p->vtk ? "packing-0.vtp," : "", p->vtk ? "packing.vtp," : "");
 }
 
 /* Create the run, or resume it; 0 or the exit status (the message printed). */

@@ -195,9 +195,210 @@ static void help_lists_every_option(void **st)
     int n = 0;
     for (const char *p = out; (p = strstr(p, ", allowed ")); p++)
         n++;
-    assert_int_equal(n, 20);
+    assert_int_equal(n, 21);
     assert_int_equal(fragsed("--help", out, sizeof out), 0);
     assert_non_null(strstr(out, "run"));
+}
+
+/* A packing file as this test reads it (not with the library's reader): the
+ * Properties declaration, the rows' x y z and their integer columns. */
+struct pfile {
+    char props[256];
+    long n;
+    double *xyz;
+    long *col[3]; /* the integer columns in order (at most three) */
+    int nint;
+};
+
+static void pfile_read(const char *name, struct pfile *p)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", tmp, name);
+    char *t = fs_test_slurp(path, NULL);
+    assert_non_null(t);
+    memset(p, 0, sizeof *p);
+    char *line = strchr(t, '\n') + 1, *pr = strstr(line, "Properties=");
+    assert_non_null(pr);
+    sscanf(pr + 11, "%255s", p->props);
+    p->n = atol(t);
+    int ncols = 0, radius = strstr(p->props, "radius:R:1") != NULL;
+    for (const char *q = p->props; (q = strstr(q, ":I:1")); q++)
+        p->nint++;
+    ncols = 4 + radius + p->nint;
+    p->xyz = malloc(3 * (size_t)p->n * sizeof *p->xyz);
+    for (int k = 0; k < p->nint; k++)
+        p->col[k] = malloc((size_t)p->n * sizeof **p->col);
+    char *r = strchr(line, '\n') + 1;
+    for (long i = 0; i < p->n; i++) {
+        char *save = NULL, *nl = strchr(r, '\n');
+        *nl = 0;
+        char *tok = strtok_r(r, " ", &save);
+        for (int c = 0; c < ncols; c++, tok = strtok_r(NULL, " ", &save)) {
+            assert_non_null(tok);
+            if (c >= 1 && c <= 3)
+                p->xyz[3 * i + c - 1] = strtod(tok, NULL);
+            if (c >= 4 + radius)
+                p->col[c - 4 - radius][i] = atol(tok);
+        }
+        assert_null(tok);
+        r = nl + 1;
+    }
+    free(t);
+}
+
+static void pfile_free(struct pfile *p)
+{
+    free(p->xyz);
+    for (int k = 0; k < p->nint; k++)
+        free(p->col[k]);
+}
+
+/* Field f (1-based) of row t (0-based, after the header) of a run's cycles.csv. */
+static double cycles_field(const char *dir, int t, int f)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s/cycles.csv", tmp, dir);
+    char *text = fs_test_slurp(path, NULL), *p = text;
+    for (int k = 0; k <= t; k++)
+        p = strchr(p, '\n') + 1;
+    for (int k = 1; k < f; k++)
+        p = strchr(p, ',') + 1;
+    double v = strtod(p, NULL);
+    free(text);
+    return v;
+}
+
+/* The fragment column: ids 0 .. F-1 by first appearance, F = the row's
+ * fragment count and N / F its mean mass; the cycle column: cycle (all rows). */
+static void check_columns(const struct pfile *p, const char *dir, int t, long cycle)
+{
+    long next = 0;
+    for (long i = 0; i < p->n; i++) {
+        if (p->col[0][i] == next)
+            next++;
+        else if (p->col[0][i] < 0 || p->col[0][i] > next)
+            fail_msg("%s row %d: particle %ld has fragment %ld, the next new id is %ld", dir, t, i,
+                     p->col[0][i], next);
+        if (p->col[1][i] != cycle)
+            fail_msg("%s: particle %ld has cycle %ld, expected %ld", dir, i, p->col[1][i], cycle);
+    }
+    assert_int_equal(next, (long)cycles_field(dir, t, 4));
+    assert_float_equal((double)p->n / (double)next, cycles_field(dir, t, 5), 1e-9);
+}
+
+static void packing_columns(void **st)
+{
+    (void)st;
+    char out[65536];
+    const char *runs[][3] = {{"lattice3d --L 16 --ell 4 --N 3000 --knife-shift 1",
+                              "species:S:1:pos:R:3:fragment:I:1:cycle:I:1", "cl"},
+                             {"offlattice2d --L 24 --ell 4 --N 500 --dust-free 1",
+                              "species:S:1:pos:R:3:radius:R:1:fragment:I:1:cycle:I:1", "co"}};
+    for (int k = 0; k < 2; k++) {
+        char args[512];
+        snprintf(args, sizeof args, "run --model %s --cycles 5 --seed 3 --quiet --out %s",
+                 runs[k][0], runs[k][2]);
+        assert_int_equal(fragsed(args, out, sizeof out), 0);
+        struct pfile p0, p;
+        snprintf(args, sizeof args, "%s/packing-0.xyz", runs[k][2]);
+        pfile_read(args, &p0);
+        snprintf(args, sizeof args, "%s/packing.xyz", runs[k][2]);
+        pfile_read(args, &p);
+        assert_string_equal(p.props, runs[k][1]);
+        assert_string_equal(p0.props, runs[k][1]);
+        check_columns(&p0, runs[k][2], 0, -1); /* the initial packing: no cycle placed it */
+        check_columns(&p, runs[k][2], 5, 5);
+        pfile_free(&p0);
+        pfile_free(&p);
+        /* A packing with the columns is read back as --init and by render. */
+        snprintf(args, sizeof args,
+                 "run --model %s --cycles 1 --init %s/packing.xyz --quiet --out %s-again",
+                 runs[k][0], runs[k][2], runs[k][2]);
+        if (fragsed(args, out, sizeof out) != 0)
+            fail_msg("%s: %s", args, out);
+        snprintf(args, sizeof args, "render %s/packing.xyz --out %s.png", runs[k][2], runs[k][2]);
+        if (fragsed(args, out, sizeof out) != 0)
+            fail_msg("%s: %s", args, out);
+    }
+    /* deposit: the cluster column numbers the copies, 13 spheres each (hexapod:3). */
+    assert_int_equal(
+        fragsed("deposit --shape hexapod:3 --count 40 --L 20 --seed 2 --out dc", out, sizeof out),
+        0);
+    struct pfile d;
+    pfile_read("dc/packing.xyz", &d);
+    assert_string_equal(d.props, "species:S:1:pos:R:3:radius:R:1:cluster:I:1");
+    assert_int_equal(d.n, 40 * 13);
+    for (long i = 0; i < d.n; i++)
+        assert_int_equal(d.col[0][i], i / 13);
+    pfile_free(&d);
+    /* A cluster file with an integer column is still a cluster file. */
+    write_file("pair.xyz", "2\nProperties=species:S:1:pos:R:3:cluster:I:1\nX 0 0 0 7\nX 1 0 0 7\n");
+    assert_int_equal(fragsed("deposit --shape pair.xyz --count 5 --L 10 --out dp", out, sizeof out),
+                     0);
+    assert_non_null(strstr(out, "spheres_per_cluster = 2"));
+}
+
+/* --vtk 1: packing.vtp beside packing.xyz, the same points and columns. */
+static void vtk_output(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("run --model offlattice3d --L 8 --ell 4 --N 300 --cycles 3 --vtk 1 "
+                             "--quiet --out vt",
+                             out, sizeof out),
+                     0);
+    assert_int_equal(
+        fragsed("deposit --shape sphere --count 50 --L 10 --vtk 1 --out vd", out, sizeof out), 0);
+    const char *dirs[] = {"vt", "vd"};
+    for (int k = 0; k < 2; k++) {
+        char path[512];
+        struct pfile p;
+        snprintf(path, sizeof path, "%s/packing.xyz", dirs[k]);
+        pfile_read(path, &p);
+        snprintf(path, sizeof path, "%s/%s/packing.vtp", tmp, dirs[k]);
+        char *v = fs_test_slurp(path, NULL);
+        assert_non_null(v);
+        assert_non_null(strstr(v, "<VTKFile type=\"PolyData\""));
+        long np = -1, nv = -1;
+        assert_int_equal(sscanf(strstr(v, "NumberOfPoints="),
+                                "NumberOfPoints=\"%ld\" NumberOfVerts=\"%ld\"", &np, &nv),
+                         2);
+        assert_int_equal(np, p.n);
+        assert_int_equal(nv, p.n);
+        /* the first point: the first row of packing.xyz, exactly */
+        const char *pts = strchr(strstr(v, "NumberOfComponents=\"3\""), '\n') + 1;
+        double x, y, z;
+        assert_int_equal(sscanf(pts, "%lf %lf %lf", &x, &y, &z), 3);
+        assert_true(x == p.xyz[0] && y == p.xyz[1] && z == p.xyz[2]);
+        /* radius: n values 0.5; the integer columns: the values of packing.xyz */
+        const char *names[] = {"radius", k ? "cluster" : "fragment", k ? NULL : "cycle"};
+        for (int a = 0; a < 3 && names[a]; a++) {
+            char tag[64];
+            snprintf(tag, sizeof tag, "Name=\"%s\"", names[a]);
+            const char *q = strstr(v, tag);
+            if (!q)
+                fail_msg("%s/packing.vtp has no %s array", dirs[k], names[a]);
+            q = strchr(q, '\n') + 1;
+            for (long i = 0; i < p.n; i++) {
+                char *end;
+                double val = strtod(q, &end);
+                assert_true(end != q);
+                if (a == 0)
+                    assert_true(val == 0.5);
+                else
+                    assert_true(val == (double)p.col[a - 1][i]);
+                q = end;
+            }
+            while (*q == ' ' || *q == '\n')
+                q++;
+            assert_true(!strncmp(q, "</DataArray>", 12));
+        }
+        free(v);
+        pfile_free(&p);
+    }
+    assert_false(exists("vt/packing.vtp.tmp"));
+    /* without --vtk: none */
+    assert_false(exists("co/packing.vtp"));
 }
 
 static void check_mode_runs_clean(void **st)
@@ -220,6 +421,8 @@ int main(void)
         cmocka_unit_test(help_lists_every_option),
         cmocka_unit_test(check_mode_runs_clean),
         cmocka_unit_test(check_from_an_init_file),
+        cmocka_unit_test(packing_columns),
+        cmocka_unit_test(vtk_output),
     };
     return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }

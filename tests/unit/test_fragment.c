@@ -201,6 +201,34 @@ static char **canon(uint32_t nfrag, const uint32_t *start, const uint32_t *membe
     return out;
 }
 
+/* fs_lat_fragment_ids on the sorted packing pk: particles share an id exactly
+ * when they share a reference fragment (site index id[], union-find parent[],
+ * root numbers rootidx[]), nf ids in all, numbered by first appearance. */
+static void ids_against_reference(const fs_lat *pk, int32_t ell, const int32_t shift[3],
+                                  const int *site, int *parent, const int *rootidx, uint32_t nf)
+{
+    int32_t *ids = malloc((pk->n + 1) * sizeof *ids);
+    int32_t *of_ref = malloc((nf + 1) * sizeof *of_ref);
+    fs_lat_fragment_ids(pk, ell, shift, ids);
+    for (uint32_t f = 0; f < nf; f++)
+        of_ref[f] = -1;
+    int32_t next = 0;
+    for (uint32_t c = 0; c < pk->ncol; c++)
+        for (uint32_t q = pk->colstart[c]; q < pk->colstart[c + 1]; q++) {
+            int32_t i = (int32_t)(c % (uint32_t)pk->L), j = (int32_t)(c / (uint32_t)pk->L);
+            int a = site[i + pk->L * (j + pk->ny * pk->z[q])];
+            int f = rootidx[ref_find(parent, a)];
+            if (of_ref[f] < 0) {
+                assert_int_equal(ids[q], next); /* a new fragment takes the next id */
+                of_ref[f] = next++;
+            }
+            assert_int_equal(ids[q], of_ref[f]);
+        }
+    assert_int_equal(next, (int32_t)nf);
+    free(ids);
+    free(of_ref);
+}
+
 static void random_against_reference(int dim, int32_t L, int32_t ell, int32_t H, double p,
                                      uint64_t seed, int shifted)
 {
@@ -288,6 +316,7 @@ static void random_against_reference(int dim, int32_t L, int32_t ell, int32_t H,
     fs_error e;
     int64_t side1, side2, refsum, refbonds;
     fs_lat_observe(&pk, 1, &refsum, &refbonds); /* needs sorted columns */
+    ids_against_reference(&pk, ell, shift, id, parent, rootidx, nf);
     /* During a run the heights of a column are in deposition order, not
      * sorted: shuffle them before cutting. */
     for (uint32_t c = 0; c < pk.ncol; c++)

@@ -241,7 +241,7 @@ static void params_table(void **st)
     (void)st;
     size_t n;
     const fs_opt *k = fs_params_options(&n);
-    assert_int_equal(n, 20);
+    assert_int_equal(n, 21);
     fs_params p;
     memset(&p, 0, sizeof p);
     fs_error e;

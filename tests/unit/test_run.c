@@ -153,6 +153,24 @@ static void crash_and_resume(void **st)
     }
 }
 
+/* Cut every row of an XYZ text after its fourth column (species x y z), in place. */
+static void strip_to_sites(char *t)
+{
+    char *w = t;
+    for (int col = 0, line = 0; *t; t++) {
+        if (*t == '\n') {
+            col = 0;
+            line++;
+        } else if (*t == ' ' && line >= 2 && ++col >= 4) {
+            continue;
+        } else if (line >= 2 && col >= 4) {
+            continue;
+        }
+        *w++ = *t;
+    }
+    *w = 0;
+}
+
 /* Resume with overrides through the API: threads and check change, the
  * results do not; an override out of range is FS_EINVAL and runs nothing. */
 static void resume_with_overrides(void **st)
@@ -266,7 +284,10 @@ static void run_directory_contract(void **st)
     snprintf(a, sizeof a, "%s/packing.xyz", dir);
     snprintf(b, sizeof b, "%s/packing.xyz", dir2);
     char *x = fs_test_slurp(a, NULL), *y = fs_test_slurp(b, NULL);
-    /* same sites; only the comment line (cycle) differs */
+    /* same sites; only the comment line (cycle) and the rows' cycle and
+     * fragment columns (of another cut) differ */
+    strip_to_sites(x);
+    strip_to_sites(y);
     assert_string_equal(strchr(strchr(x, '\n') + 1, '\n'), strchr(strchr(y, '\n') + 1, '\n'));
     free(x);
     free(y);

@@ -64,7 +64,8 @@ static void model_write(const char *model, void *state, const char *path)
 {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    assert_int_equal(fs_model_find(model)->ops->write_xyz(state, f, "cycle=0 model=x"), FS_OK);
+    assert_int_equal(fs_model_find(model)->ops->write_packing(state, 0, f, NULL, "cycle=0 model=x"),
+                     FS_OK);
     assert_int_equal(fclose(f), 0);
 }
 
@@ -85,14 +86,19 @@ static void round_trip(const char *model)
     model_write(model, s1, a);
     m->ops->destroy(s1);
 
-    const fs_xyz_rules rules = {1, 1000000000, NULL};
+    static const char *const cyc[] = {"cycle", NULL};
+    const fs_xyz_rules rules = {1, 1000000000, cyc};
     fs_xyz x;
     FILE *f = fopen(a, "r");
     assert_non_null(f);
     assert_int_equal(fs_xyz_read(f, a, &rules, &x, &e), FS_OK);
     fclose(f);
     assert_int_equal(x.n, 60);
-    assert_int_equal(x.ncols, m->info.lattice ? 4 : 5);
+    /* species, pos, (radius), fragment, cycle: cycle -1 in a packing no cycle made */
+    assert_int_equal(x.ncols, m->info.lattice ? 6 : 7);
+    assert_non_null(x.prop);
+    for (uint64_t i = 0; i < x.n; i++)
+        assert_int_equal(x.prop[i], -1);
     assert_true(x.has_cell && x.cell[0] == 8 && x.cell[4] == (m->info.dim == 3 ? 8 : 1));
     assert_true(x.has_pbc && x.pbc[0] == 1 && x.pbc[1] == (m->info.dim == 3) && x.pbc[2] == 0);
     assert_non_null(strstr(x.comment, "cycle=0 model=x"));
@@ -167,7 +173,7 @@ static void numbers_as_printf(void **st)
     snprintf(path, sizeof path, "%s/num.xyz", tmp);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    const fs_xyz_header h = {n, 3, {8, 8, 2.5}, 1, NULL};
+    const fs_xyz_header h = {n, 3, {8, 8, 2.5}, 1, NULL, 0, NULL};
     assert_int_equal(fs_xyz_write(f, &h, pos), FS_OK);
     assert_int_equal(fclose(f), 0);
     char want[8192];
@@ -191,7 +197,7 @@ static void header_bytes(void **st)
     snprintf(path, sizeof path, "%s/h.xyz", tmp);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    const fs_xyz_header h = {1, 2, {16, 1, 3}, 0, "cycle=4"};
+    const fs_xyz_header h = {1, 2, {16, 1, 3}, 0, "cycle=4", 0, NULL};
     fs_xyz_writer wr;
     assert_int_equal(fs_xyz_write_begin(&wr, f, &h), FS_OK);
     assert_int_equal(fs_xyz_write_row(&wr, 2.5, 0, 1.5), FS_OK);
@@ -202,6 +208,52 @@ static void header_bytes(void **st)
     assert_string_equal(got, "1\nLattice=\"16 0 0 0 1 0 0 0 3\" Properties=species:S:1:pos:R:3 "
                              "pbc=\"T F F\" cycle=4\nX 2.5 0 1.5\n");
     free(got);
+}
+
+/* Integer columns: declared NAME:I:1 after the radius, written in full
+ * (negative, 64-bit), and read back by name; a row without values says -1. */
+static void integer_columns(void **st)
+{
+    (void)st;
+    char path[512];
+    snprintf(path, sizeof path, "%s/i.xyz", tmp);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    static const char *const names[] = {"fragment", "cycle"};
+    const fs_xyz_header h = {3, 3, {4, 4, 2}, 1, NULL, 2, names};
+    fs_xyz_writer wr;
+    const int64_t v[3][2] = {{0, 12}, {-7, INT64_MIN}, {INT64_MAX, 0}};
+    assert_int_equal(fs_xyz_write_begin(&wr, f, &h), FS_OK);
+    assert_int_equal(fs_xyz_write_rowi(&wr, 0.5, 1, 1.5, v[0]), FS_OK);
+    assert_int_equal(fs_xyz_write_rowi(&wr, 1.5, 2, 0.5, v[1]), FS_OK);
+    assert_int_equal(fs_xyz_write_rowi(&wr, 2.5, 3, 0.5, v[2]), FS_OK);
+    assert_int_equal(fs_xyz_write_end(&wr), FS_OK);
+    assert_int_equal(fclose(f), 0);
+    char *got = fs_test_slurp(path, NULL);
+    assert_string_equal(got, "3\nLattice=\"4 0 0 0 4 0 0 0 2\" "
+                             "Properties=species:S:1:pos:R:3:radius:R:1:fragment:I:1:cycle:I:1 "
+                             "pbc=\"T T F\"\n"
+                             "X 0.5 1 1.5 0.5 0 12\n"
+                             "X 1.5 2 0.5 0.5 -7 -9223372036854775808\n"
+                             "X 2.5 3 0.5 0.5 9223372036854775807 0\n");
+    free(got);
+    for (int k = 0; k < 3; k++) {
+        const char *const want[] = {names[k % 2], NULL};
+        const fs_xyz_rules r = {1, 10, k < 2 ? want : NULL};
+        fs_xyz x;
+        fs_error e;
+        f = fopen(path, "r");
+        assert_int_equal(fs_xyz_read(f, path, &r, &x, &e), FS_OK);
+        fclose(f);
+        assert_int_equal(x.ncols, 7);
+        assert_true(x.pos[3] == 1.5 && x.pos[4] == 2 && x.pos[5] == 0.5);
+        if (k < 2)
+            for (int i = 0; i < 3; i++)
+                assert_true(x.prop[i] == v[i][k]);
+        else
+            assert_null(x.prop);
+        fs_xyz_free(&x);
+    }
 }
 
 /* A 10000-character comment line and a long row: fgets into 4096 bytes took
@@ -505,7 +557,7 @@ static void subnormal_round_trip(void **st)
     snprintf(path, sizeof path, "%s/sub.xyz", tmp);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    const fs_xyz_header h = {2, 3, {8, 8, 8}, 0, NULL};
+    const fs_xyz_header h = {2, 3, {8, 8, 8}, 0, NULL, 0, NULL};
     assert_int_equal(fs_xyz_write(f, &h, pos), FS_OK);
     assert_int_equal(fclose(f), 0);
     const fs_xyz_rules rules = {2, 2, NULL};
@@ -529,6 +581,7 @@ int main(void)
         cmocka_unit_test(lattice_round_trip),
         cmocka_unit_test(offlattice_round_trip),
         cmocka_unit_test(numbers_as_printf),
+        cmocka_unit_test(integer_columns),
         cmocka_unit_test(header_bytes),
         cmocka_unit_test(long_lines),
         cmocka_unit_test(accepted),
