@@ -59,6 +59,13 @@ int fs_path_join(char *out, size_t n, const char *dir, const char *name);
 /* The first look at an --out directory: *exists = 0 when dir is absent; FS_EINVAL
  * ("out: ...") when it cannot be looked at or is not a directory. */
 fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e);
+/* Make directory dir and its missing parents; top[n]: the highest directory
+ * this call made ("" when dir existed).  On failure what it made is removed
+ * and e names the part that could not be made ("out: cannot create ..."). */
+fs_status fs_mkdirs(const char *dir, char *top, size_t n, fs_error *e);
+/* Remove dir and its parents up to top (the `top` of fs_mkdirs), each only
+ * when empty; nothing when top is "". */
+void fs_rmdirs(const char *dir, const char *top);
 /* s seconds as M:SS, or H:MM:SS from an hour on (rounded to the second). */
 void fs_hms(char *buf, size_t n, double s);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
@@ -289,6 +296,9 @@ typedef struct fs_model_ops {
 extern const char *const fs_packing_int_names[FS_PACKING_INTS];
 /* Fill o's integer columns from ids (n values) and the cycle t; then write
  * xyz and, when vtk is not NULL, vtk. */
+/* Open --init PATH (a packing file); NULL with a message naming
+ * dense|needle|FILE (and a suggestion for a slip such as 'dens'). */
+FILE *fs_init_open(const char *path, fs_error *e);
 struct fs_packing_out;
 fs_status fs_packing_write_run(struct fs_packing_out *o, const int32_t *ids, int64_t t, FILE *xyz,
                                FILE *vtk);

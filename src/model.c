@@ -2,6 +2,7 @@
  * adding a model adds an entry and touches nothing else (the run, the
  * checkpoint, params, analysis and the commands work through the entry). */
 #include "internal.h"
+#include "options.h"
 #include "xyz.h"
 
 #include <stdlib.h>
@@ -102,4 +103,18 @@ fs_status fs_packing_write_run(fs_packing_out *o, const int32_t *ids, int64_t t,
     if (!st && vtk)
         st = fs_vtk_write_packing(vtk, o);
     return st;
+}
+
+FILE *fs_init_open(const char *path, fs_error *e)
+{
+    fs_error sub;
+    FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
+    if (f)
+        return f;
+    static const char *const words[] = {"dense", "needle"};
+    const char *sg = fs_opt_suggest(path, words, 2);
+    fs_fail(e, FS_EINVAL,
+            "init must be dense|needle|FILE (an extended XYZ file); got '%s'%s%s%s: %s", path,
+            sg ? " (did you mean '" : "", sg ? sg : "", sg ? "'?)" : "", sub.msg);
+    return NULL;
 }

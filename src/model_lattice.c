@@ -101,9 +101,9 @@ static fs_status lat_sites(const char *path, const fs_xyz *xf, int32_t *x, int32
 static fs_status lat_xyz_read(const char *path, int dim, int32_t L, fs_lat *pk, fs_error *e)
 {
     fs_error sub;
-    FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
+    FILE *f = fs_init_open(path, e);
     if (!f)
-        return fs_fail(e, FS_EINVAL, "init: %s", sub.msg);
+        return FS_EINVAL;
     const fs_xyz_rules rules = {1, 1000000000, NULL};
     fs_xyz xf;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, &sub);

@@ -173,9 +173,9 @@ static fs_status check_overlap(off_state *s, const char *what, fs_error *e)
 static fs_status init_count(const char *path, uint32_t *n, fs_error *e)
 {
     fs_error sub;
-    FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
+    FILE *f = fs_init_open(path, e);
     if (!f)
-        return fs_fail(e, FS_EINVAL, "init: %s", sub.msg);
+        return FS_EINVAL;
     uint64_t cnt;
     fs_status st = fs_xyz_read_count(f, path, 1, 1000000000, &cnt, &sub);
     fclose(f);

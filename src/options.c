@@ -5,6 +5,7 @@
 #include "options.h"
 #include "parse.h"
 
+#include <ctype.h>
 #include <float.h>
 #include <inttypes.h>
 #include <string.h>
@@ -24,6 +25,70 @@ const fs_opt *fs_opt_find(const fs_opt *opt, size_t n, const char *name)
             return &opt[i];
     }
     return NULL;
+}
+
+/* Edit distance (insertions, deletions, substitutions and swaps of two
+ * neighbours, each 1; '_' and '-' the same, and case ignored) between a and b,
+ * stopping at 9. */
+static int distance(const char *a, const char *b)
+{
+    size_t na = strlen(a), nb = strlen(b);
+    if (na > 40 || nb > 40)
+        return 9;
+    int d[41][41];
+    for (size_t i = 0; i <= na; i++)
+        for (size_t j = 0; j <= nb; j++) {
+            if (!i || !j) {
+                d[i][j] = (int)(i + j);
+                continue;
+            }
+            char x = a[i - 1] == '_' ? '-' : (char)tolower((unsigned char)a[i - 1]);
+            char y = b[j - 1] == '_' ? '-' : (char)tolower((unsigned char)b[j - 1]);
+            int v = d[i - 1][j - 1] + (x != y);
+            v = d[i - 1][j] + 1 < v ? d[i - 1][j] + 1 : v;
+            v = d[i][j - 1] + 1 < v ? d[i][j - 1] + 1 : v;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < v)
+                v = d[i - 2][j - 2] + 1;
+            d[i][j] = v;
+        }
+    return d[na][nb] < 9 ? d[na][nb] : 9;
+}
+
+const char *fs_opt_suggest(const char *word, const char *const *cand, size_t n)
+{
+    /* close enough to be a typing slip: 1 edit in a short word, 2 from 5 letters, 3 from 9 */
+    size_t len = strlen(word);
+    int best = len >= 9 ? 3 : len >= 5 ? 2 : 1;
+    const char *pick = NULL;
+    for (size_t i = 0; i < n; i++) {
+        int d = distance(word, cand[i]);
+        if (d >= (int)len)
+            continue; /* "x" is not a slip for "L" */
+        /* a prefix of a long name (--check for --checkpoint-every) is also a slip */
+        if (d < best + 1 && (d < best || !pick)) {
+            best = d;
+            pick = cand[i];
+        }
+        if (!pick && len >= 3 && !strncmp(cand[i], word, len))
+            pick = cand[i];
+    }
+    return pick;
+}
+
+/* The suggestion for an unknown option KEY among the tables' names, as
+ * " (did you mean --NAME?)", or "". */
+static void suggest_option(const fs_opt_table *t, size_t nt, const char *key, char *buf, size_t n)
+{
+    const char *names[256];
+    size_t k = 0;
+    for (size_t a = 0; a < nt; a++)
+        for (size_t i = 0; i < t[a].n && k < 256; i++)
+            names[k++] = t[a].opt[i].name;
+    const char *s = fs_opt_suggest(key, names, k);
+    buf[0] = 0;
+    if (s)
+        snprintf(buf, n, " (did you mean --%s?)", s);
 }
 
 static fs_status set_text(const fs_opt *o, char *field, const char *value, const char *what,
@@ -52,7 +117,12 @@ static fs_status set_enum(const fs_opt *o, char *field, const char *value, const
     for (int k = 0; o->words[k] && used < sizeof list; k++)
         used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "",
                                  o->words[k]);
-    return fs_fail(e, FS_EINVAL, "%s must be one of: %s; got '%s'", what, list, value);
+    size_t nw = 0;
+    while (o->words[nw])
+        nw++;
+    const char *sg = fs_opt_suggest(value, o->words, nw);
+    return fs_fail(e, FS_EINVAL, "%s must be one of: %s; got '%s'%s%s%s", what, list, value,
+                   sg ? " (did you mean '" : "", sg ? sg : "", sg ? "'?)" : "");
 }
 
 static fs_status set_f64(const fs_opt *o, char *field, const char *value, const char *what,
@@ -138,8 +208,22 @@ void fs_opt_names(const fs_opt *opt, size_t n, const char *prefix, char *buf, si
 
 static fs_status unknown_option(const fs_opt_args *a, const char *key, fs_error *e)
 {
-    if (a->unknown)
-        return a->unknown(key, e);
+    char sg[128];
+    suggest_option(a->tables, a->ntables, key, sg, sizeof sg);
+    if (a->unknown) {
+        fs_status st = a->unknown(key, e);
+        /* the suggestion right after the quoted key */
+        char q[80];
+        snprintf(q, sizeof q, "'%s'", key);
+        char *at = e && sg[0] ? strstr(e->msg, q) : NULL;
+        if (at) {
+            char rest[sizeof e->msg];
+            at += strlen(q);
+            snprintf(rest, sizeof rest, "%s", at);
+            snprintf(at, sizeof e->msg - (size_t)(at - e->msg), "%s%s", sg, rest);
+        }
+        return st;
+    }
     char list[768] = "";
     size_t used = 0;
     for (size_t k = 0; k < a->ntables && used < sizeof list; k++) {
@@ -149,6 +233,8 @@ static fs_status unknown_option(const fs_opt_args *a, const char *key, fs_error 
             fs_opt_names(a->tables[k].opt, a->tables[k].n, "--", list + used, sizeof list - used);
         used += strlen(list + used);
     }
+    if (sg[0])
+        return fs_fail(e, FS_EINVAL, "unknown option '--%s'%s (options: %s)", key, sg, list);
     return fs_fail(e, FS_EINVAL, "unknown option '--%s' (options: %s)", key, list);
 }
 

@@ -95,6 +95,13 @@ void fs_opt_help(FILE *f, const fs_opt_table *t);
 /* fs_opt_help of every table, then the --help line. */
 void fs_opt_help_all(FILE *f, const fs_opt_table *t, size_t nt);
 
+/* The candidate (of n) that word is most likely a typing slip of: at most 1
+ * edit away for a word of up to 4 letters, 2 up to 8, 3 beyond (an edit: a
+ * letter inserted, deleted, changed, or two neighbours swapped; case and '_'
+ * for '-' are free; never as many edits as word has letters), else one that
+ * starts with word (3 letters or more); NULL: none. */
+const char *fs_opt_suggest(const char *word, const char *const *cand, size_t n);
+
 /* The run parameters' table (params.c), which `fragsed run` parses with its own. */
 const fs_opt *fs_params_options(size_t *n);
 /* "unknown parameter 'KEY' (known: ...)", the run's message for an unknown option. */

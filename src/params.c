@@ -178,7 +178,9 @@ static const fs_opt keys[] = {
      .offset = OFF(out),
      .size = FS_PATH_MAX,
      .def = "fragsed-run",
-     .help = "run directory to create (must not exist, or be empty)",
+     .help = "run directory to create (must not exist, or be empty); when not given:\n"
+             "fragsed-run, or the first free of fragsed-run-2, -3, ... (the out key\n"
+             "of a --config file is not used, so --config DIR/params reruns a job)",
      .allowed = "text"},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
@@ -251,7 +253,12 @@ fs_status fs_params_parse_text(fs_params *p, const char *text, const char *origi
         if (!k) {
             fs_error sub;
             fs_params_unknown(key, &sub);
-            return fs_fail(e, FS_EINVAL, "%s:%d: %s", origin, lineno, sub.msg);
+            const char *names[64];
+            for (size_t i = 0; i < NKEYS; i++)
+                names[i] = keys[i].name;
+            const char *sg = fs_opt_suggest(key, names, NKEYS);
+            return fs_fail(e, FS_EINVAL, "%s:%d: %s%s%s%s", origin, lineno, sub.msg,
+                           sg ? " (did you mean '" : "", sg ? sg : "", sg ? "'?)" : "");
         }
         /* A repeated key is an error, not "the last one wins": which of two
          * values a run used would otherwise depend on a rule nobody reads. */
@@ -295,9 +302,17 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
 {
     const fs_model *m = fs_model_find(p->model);
     if (!m) {
-        char names[256];
+        char names[256], words[256];
         fs_model_names(names, sizeof names);
-        return fs_fail(e, FS_EINVAL, "model must be one of: %s; got '%s'", names, p->model);
+        memcpy(words, names, sizeof words);
+        const char *w[16];
+        size_t nw = 0;
+        char *save = NULL;
+        for (char *t = strtok_r(words, ", ", &save); t && nw < 16; t = strtok_r(NULL, ", ", &save))
+            w[nw++] = t;
+        const char *sg = fs_opt_suggest(p->model, w, nw);
+        return fs_fail(e, FS_EINVAL, "model must be one of: %s; got '%s'%s%s%s", names, p->model,
+                       sg ? " (did you mean '" : "", sg ? sg : "", sg ? "'?)" : "");
     }
     if (p->L % p->ell != 0)
         return fs_fail(e, FS_EINVAL,

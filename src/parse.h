@@ -12,7 +12,8 @@
 
 /* The whole string must be consumed (leading and trailing blanks allowed);
  * s == NULL or empty is an error.  Integers are decimal (an optional sign for
- * fs_parse_i64, none for fs_parse_u64); doubles are what strtod reads except
+ * fs_parse_i64, none for fs_parse_u64), or in scientific notation when its
+ * value is an exact integer (1e6, 2.5e3; not 1.5e0 or 1e-3); doubles are what strtod reads except
  * NaN, infinities and values out of the range of a double.  On error *out is
  * left alone and the message reads "WHAT must be an integer in [LO, HI], got
  * 'S'" (or "a number"). */

@@ -272,8 +272,8 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
 }
 
 /* Remove what a failed fs_run_create wrote into dir (which it found empty),
- * and dir itself when it made it. */
-static void remove_partial(const char *dir, int made)
+ * and dir itself and the parents it made (up to top; "" for none). */
+static void remove_partial(const char *dir, const char *top)
 {
     static const char *const names[] = {"params",
                                         "cycles.csv",
@@ -291,8 +291,7 @@ static void remove_partial(const char *dir, int made)
         fs_path_join(path, sizeof path, dir, names[i]);
         unlink(path);
     }
-    if (made)
-        rmdir(dir);
+    fs_rmdirs(dir, top);
 }
 
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
@@ -307,7 +306,7 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
     r->lock_fd = -1;
-    int made = 0; /* 1: this call created the directory */
+    char made[FS_PATH_MAX] = ""; /* the highest directory this call created */
     double t0 = fs_now();
     r->p = *pin;
     r->model = fs_model_find(pin->model);
@@ -319,12 +318,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     r->p.N = r->model->ops->count(r->state);
     if (r->p.dust_free && (st = dust_threshold_given(r, e)))
         goto fail;
-    if (mkdir(r->dir, 0777) == 0)
-        made = 1;
-    else if (errno != EEXIST) {
-        st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
+    if ((st = fs_mkdirs(r->dir, made, sizeof made, e)))
         goto fail;
-    }
     if ((st = fs_lock_dir(r->dir, &r->lock_fd, e)))
         goto fail;
     if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
@@ -344,6 +339,8 @@ fail:
      * a run, and a rerun must find it as it was (empty, or not there). */
     if (r->lock_fd >= 0)
         remove_partial(r->dir, made);
+    else
+        fs_rmdirs(r->dir, made);
     fs_run_destroy(r);
     return st;
 }

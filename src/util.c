@@ -282,6 +282,57 @@ fs_status fs_out_dir_exists(const char *dir, int *exists, fs_error *e)
     return FS_OK;
 }
 
+fs_status fs_mkdirs(const char *dir, char *top, size_t n, fs_error *e)
+{
+    char buf[FS_PATH_MAX];
+    top[0] = '\0';
+    if (strlen(dir) >= sizeof buf)
+        return fs_fail(e, FS_EINVAL, "out must be a path of at most %zu characters",
+                       sizeof buf - 1);
+    strcpy(buf, dir);
+    size_t len = strlen(buf);
+    for (size_t i = 1; i <= len; i++) {
+        if (buf[i] != '/' && buf[i] != '\0')
+            continue;
+        if (buf[i - 1] == '/')
+            continue; /* "a//b" */
+        char c = buf[i];
+        buf[i] = '\0';
+        if (mkdir(buf, 0777) == 0) {
+            if (!top[0])
+                snprintf(top, n, "%s", buf);
+        } else if (errno != EEXIST) {
+            int err = errno;
+            if (top[0])
+                fs_rmdirs(buf, top);
+            return fs_fail(e, err == ENOENT || err == ENOTDIR || err == EACCES ? FS_EINVAL : FS_EIO,
+                           "out: cannot create %s: %s", buf, strerror(err));
+        }
+        buf[i] = c;
+    }
+    return FS_OK;
+}
+
+void fs_rmdirs(const char *dir, const char *top)
+{
+    if (!top[0])
+        return;
+    char buf[FS_PATH_MAX];
+    snprintf(buf, sizeof buf, "%s", dir);
+    size_t tl = strlen(top);
+    for (;;) {
+        size_t len = strlen(buf);
+        while (len > 1 && buf[len - 1] == '/')
+            buf[--len] = '\0';
+        if (len < tl || rmdir(buf) != 0 || len == tl)
+            return;
+        char *slash = strrchr(buf, '/');
+        if (!slash)
+            return;
+        *slash = '\0';
+    }
+}
+
 int fs_path_join(char *out, size_t n, const char *dir, const char *name)
 {
     int w = snprintf(out, n, "%s/%s", dir, name);

@@ -233,18 +233,21 @@ static int dep_cluster(const dep_opts *o, fs_sdd_cluster *cl)
     return 5;
 }
 
-/* --out: an empty directory, made when absent; -1: go on, else the exit status. */
+/* --out: an empty directory, made (with its missing parents) when absent; -1:
+ * go on, else the exit status. */
 static int dep_outdir(const char *out)
 {
     int exists = 0;
     if (dep_dir_unusable(out, &exists))
         return dep_bad("--out %s: exists and is not an empty directory", out);
-    if (exists || mkdir(out, 0777) == 0)
+    char top[FS_PATH_MAX];
+    fs_error e;
+    fs_status st = exists ? FS_OK : fs_mkdirs(out, top, sizeof top, &e);
+    if (!st)
         return -1;
-    int err = errno;
-    if (err == ENOENT || err == ENOTDIR)
-        return dep_bad("--out %s: cannot create the directory: %s", out, strerror(err));
-    fprintf(stderr, "fragsed deposit: cannot create directory %s: %s\n", out, strerror(err));
+    if (st == FS_EINVAL)
+        return dep_bad("--%s", e.msg);
+    fprintf(stderr, "fragsed deposit: %s\n", e.msg);
     return 3;
 }
 

@@ -3,6 +3,7 @@
  * over the cycles with a progress display, stop cleanly on SIGINT or SIGTERM
  * (checkpoint, exit 130), and print the summary. */
 #include "cli.h"
+#include "internal.h"
 #include "options.h"
 
 #include <inttypes.h>
@@ -93,48 +94,103 @@ static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o)
     return -1;
 }
 
-static void print_summary(fs_run *r)
+/* The summary: what the command prints and saves as DIR/summary.txt. */
+static void print_summary(FILE *out, fs_run *r)
 {
     const fs_params *p = fs_run_params(r);
     fs_summary s;
     fs_run_summary(r, &s);
     int64_t from = fs_params_steady_from(p);
     double pc = (double)p->N * (double)p->cycles;
-    printf("fragsed run: %s, L = %" PRId64 ", ell = %" PRId64 ", N = %" PRId64
-           ", init = %s, seed = %" PRIu64 "\n",
-           p->model, p->L, p->ell, p->N, p->init, p->seed);
-    printf("  cycles:               %" PRId64 " in %.2f s (%.3g particle-cycles/s)\n", p->cycles,
-           s.seconds, s.seconds > 0 ? pc / s.seconds : 0.0);
+    fprintf(out,
+            "fragsed run: %s, L = %" PRId64 ", ell = %" PRId64 ", N = %" PRId64
+            ", init = %s, seed = %" PRIu64 "\n",
+            p->model, p->L, p->ell, p->N, p->init, p->seed);
+    fprintf(out, "  cycles:               %" PRId64 " in %.2f s (%.3g particle-cycles/s)\n",
+            p->cycles, s.seconds, s.seconds > 0 ? pc / s.seconds : 0.0);
     if (s.rows) {
-        printf("  steady state:         cycles %" PRId64 "..%" PRId64 " (%" PRId64 " rows)\n", from,
-               p->cycles, s.rows);
-        printf("  filling height h:     %.6g (sd %.3g over the rows)\n", s.h_mean, s.h_sd);
-        printf("  solid fraction phi:   %.6g (sd %.3g)\n", s.phi_mean, s.phi_sd);
-        printf("  fragments per cycle:  %.6g (mean mass %.4g)\n", s.fragments_mean,
-               s.fragments_mean > 0 ? (double)p->N / s.fragments_mean : 0.0);
-        printf("  coordination:         %.4f bonds per particle\n", s.coordination_mean);
+        fprintf(out, "  steady state:         cycles %" PRId64 "..%" PRId64 " (%" PRId64 " rows)\n",
+                from, p->cycles, s.rows);
+        fprintf(out, "  filling height h:     %.6g (sd %.3g over the rows)\n", s.h_mean, s.h_sd);
+        fprintf(out, "  solid fraction phi:   %.6g (sd %.3g)\n", s.phi_mean, s.phi_sd);
+        fprintf(out, "  fragments per cycle:  %.6g (mean mass %.4g)\n", s.fragments_mean,
+                s.fragments_mean > 0 ? (double)p->N / s.fragments_mean : 0.0);
+        fprintf(out, "  coordination:         %.4f bonds per particle\n", s.coordination_mean);
     }
     if (p->dust_free)
-        printf("  dust-free:            threshold m* = %u; %lld dust particles replaced by %lld "
-               "duplicated chunks\n",
-               s.mstar, (long long)s.dust_removed, (long long)s.chunks_duplicated);
+        fprintf(out,
+                "  dust-free:            threshold m* = %u; %lld dust particles replaced by %lld "
+                "duplicated chunks\n",
+                s.mstar, (long long)s.dust_removed, (long long)s.chunks_duplicated);
     if (!fs_run_is_lattice(r)) {
-        printf("  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
-               "freezes; docs/model.md §7.6)\n",
-               (long long)s.remedies);
-        printf("  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
-               "ideally 0)\n",
-               (long long)s.redrops, (long long)s.freezes);
+        fprintf(out,
+                "  settling remedies:    %lld (frustrated steps, tilts, stalls, re-drops, "
+                "freezes; docs/model.md §7.6)\n",
+                (long long)s.remedies);
+        fprintf(out,
+                "  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
+                "ideally 0)\n",
+                (long long)s.redrops, (long long)s.freezes);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     double mib = (double)ru.ru_maxrss / 1024.0;
-    printf("  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
-           mib * 1048576.0 / (double)p->N);
-    printf("  outputs:              %s/{params,cycles.csv,fragments.csv,%s%spacking.xyz,%s"
-           "checkpoint}\n",
-           p->out, p->save_initial ? "packing-0.xyz," : "",
-           p->save_initial && p->vtk ? "packing-0.vtp," : "", p->vtk ? "packing.vtp," : "");
+    fprintf(out, "  peak memory:          %.1f MiB (%.1f bytes per particle)\n", mib,
+            mib * 1048576.0 / (double)p->N);
+    fprintf(out,
+            "  outputs:              %s/{params,cycles.csv,fragments.csv,%s%spacking.xyz,%s"
+            "summary.txt,checkpoint}\n",
+            p->out, p->save_initial ? "packing-0.xyz," : "",
+            p->save_initial && p->vtk ? "packing-0.vtp," : "", p->vtk ? "packing.vtp," : "");
+}
+
+/* Print the summary and write it, atomically, to DIR/summary.txt; 0 or the
+ * exit status. */
+static int save_summary(fs_run *r)
+{
+    char *text = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&text, &n);
+    if (!m) {
+        fprintf(stderr, "fragsed run: error: out of memory for the summary\n");
+        return 5;
+    }
+    print_summary(m, r);
+    fclose(m);
+    fputs(text, stdout);
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, fs_run_params(r)->out, "summary.txt");
+    fs_error e;
+    fs_status st = fs_write_atomic(path, text, n, &e);
+    free(text);
+    if (st) {
+        fprintf(stderr, "fragsed run: error: %s\n", e.msg);
+        return fs_cli_exit_code(st);
+    }
+    return 0;
+}
+
+/* Without --out a run goes to the default directory, fragsed-run, or, when
+ * that is taken (exists and is not empty), to the first of fragsed-run-2,
+ * fragsed-run-3, ... that is free.  The `out` key of a --config file is not
+ * used: `--config DIR/params` reruns a job into a fresh directory. */
+static void default_out(fs_params *p)
+{
+    char base[FS_PATH_MAX];
+    fs_params q;
+    fs_params_default(&q);
+    snprintf(base, sizeof base, "%s", q.out);
+    for (int k = 1; k < 10000; k++) {
+        if (k == 1)
+            snprintf(p->out, sizeof p->out, "%s", base);
+        else
+            snprintf(p->out, sizeof p->out, "%.4000s-%d", base, k);
+        int exists = 0, empty = 0;
+        fs_error e;
+        if (fs_out_dir_exists(p->out, &exists, &e) || !exists ||
+            (!fs_dir_empty(p->out, &empty, &e) && empty))
+            return; /* free, or a problem that fs_run_create will name */
+    }
 }
 
 /* Create the run, or resume it; 0 or the exit status (the message printed). */
@@ -150,10 +206,13 @@ static int open_run(fs_params *p, const struct run_opts *o, fs_run **r)
         }
         st = fs_run_resume_with(o->resume, &o->overrides, r, &e);
     } else {
+        int out_given = fs_params_was_set(p, "out");
         if (o->config && fs_params_load(p, o->config, &e)) {
             fprintf(stderr, "fragsed run: error: %s\n", e.msg);
             return 2;
         }
+        if (!out_given)
+            default_out(p);
         st = fs_run_create(p, r, &e);
     }
     if (st) {
@@ -221,7 +280,7 @@ int fs_cmd_run(int argc, char **argv)
         return code;
     code = run_cycles(r, o.quiet);
     if (code == 0)
-        print_summary(r);
+        code = save_summary(r);
     fs_run_destroy(r);
     return code;
 }

@@ -527,7 +527,8 @@ fs_status fs_sweep_create_dir(const fs_sweep *sw, const char *dir, fs_error *e)
     char path[FS_PATH_MAX + 512];
     if (strlen(dir) + FS_SWEEP_NAME_MAX + 32 >= FS_PATH_MAX)
         return fs_fail(e, FS_EINVAL, "out: %s: path too long", dir);
-    if ((st = make_dir(dir, e)))
+    char top[FS_PATH_MAX];
+    if ((st = fs_mkdirs(dir, top, sizeof top, e)))
         return st;
     const char *subs[] = {NULL, "conf", "log"};
     for (size_t i = 0; i < 3; i++) {

@@ -401,6 +401,178 @@ static void vtk_output(void **st)
     assert_false(exists("co/packing.vtp"));
 }
 
+/* out must say every text of want (NULL-terminated) after running args with status code. */
+static void says(const char *args, int code, const char *const *want)
+{
+    char out[65536];
+    int got = fragsed(args, out, sizeof out);
+    if (got != code)
+        fail_msg("'%s': exit %d, expected %d: %s", args, got, code, out);
+    for (; *want; want++)
+        if (!strstr(out, *want))
+            fail_msg("'%s': output lacks '%s': %s", args, *want, out);
+}
+
+/* --out makes missing parents (run, deposit, sweep: the README's commands). */
+static void out_makes_parents(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 300 --cycles 2 --quiet "
+                             "--out runs/deep/l8",
+                             out, sizeof out),
+                     0);
+    assert_true(exists("runs/deep/l8/packing.xyz"));
+    assert_int_equal(fragsed("deposit --count 20 --L 10 --out deps/d1", out, sizeof out), 0);
+    assert_true(exists("deps/d1/packing.xyz"));
+    write_file("s.sweep", "model = lattice2d\nL = 32\nell = 4,8\nN = 200\ncycles = 2\n");
+    if (fragsed("sweep s.sweep --out sweeps/s1 --jobs 1", out, sizeof out) != 0)
+        fail_msg("sweep: %s", out);
+    assert_true(exists("sweeps/s1"));
+    /* a parent that is a file: refused, nothing made */
+    write_file("plain", "x\n");
+    const char *nd[] = {"Not a directory", NULL};
+    says("run --model lattice2d --L 32 --ell 8 --out plain/sub", 2, nd);
+    says("deposit --count 2 --L 10 --out plain/sub", 2, nd);
+    /* a failed run removes the parents it made */
+    const char *init[] = {"init", NULL};
+    says("run --model lattice3d --init missing.xyz --out made/for/nothing", 2, init);
+    assert_false(exists("made"));
+}
+
+/* Integers in exact scientific notation; the rule is in the message. */
+static void integers_in_scientific_notation(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(
+        fragsed("run --model lattice2d --L 32 --ell 8 --N 2.5e3 --cycles 1e0 --seed 1E1 --quiet "
+                "--out sci",
+                out, sizeof out),
+        0);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sci/params", tmp);
+    char *t = fs_test_slurp(path, NULL);
+    assert_non_null(strstr(t, "N = 2500\n"));
+    assert_non_null(strstr(t, "cycles = 1\n"));
+    assert_non_null(strstr(t, "seed = 10\n"));
+    free(t);
+    const char *bad[] = {"1.5e0", "1e-3", "2.5e0", "1e10"};
+    for (int k = 0; k < 4; k++) {
+        char args[256];
+        snprintf(args, sizeof args, "run --model lattice2d --L 32 --ell 8 --N %s --out o", bad[k]);
+        const char *want[] = {"--N must be an integer in [1, 1000000000]", bad[k],
+                              "exact integer, as 1e6 or 2.5e3", NULL};
+        says(args, 2, want);
+    }
+    assert_false(exists("o"));
+}
+
+/* Unknown flags, keys and values: a suggestion from the tables. */
+static void did_you_mean(void **st)
+{
+    (void)st;
+    write_file("typo.conf", "model = lattice2d\nseeed = 3\n");
+    const struct {
+        const char *args, *want[3];
+    } cases[] = {
+        {"run --modle lattice3d --out o", {"'modle'", "did you mean --model?"}},
+        {"run --cycle 3 --out o", {"did you mean --cycles?"}},
+        {"run --model latice2d --out o", {"did you mean 'lattice2d'?"}},
+        {"run --config typo.conf --out o", {"typo.conf:2", "did you mean 'seed'?"}},
+        {"run --init dens --out o", {"dense|needle|FILE", "'dens'", "did you mean 'dense'?"}},
+        {"run --model lattice3d --init nofile.xyz --out o", {"dense|needle|FILE", "nofile.xyz"}},
+        {"deposit --cuont 3 --out o", {"did you mean --count?"}},
+        {"analyze x --no-gnplot", {"did you mean --no-gnuplot?"}},
+        {"render x.xyz --out x.png --color hieght", {"did you mean 'height'?"}},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *w[4] = {cases[i].want[0], cases[i].want[1], cases[i].want[2], NULL};
+        says(cases[i].args, 2, w);
+    }
+    /* far from every name: no suggestion */
+    char out[65536];
+    assert_int_equal(fragsed("run --zzzzzz 1 --out o", out, sizeof out), 2);
+    assert_null(strstr(out, "did you mean"));
+    assert_false(exists("o"));
+}
+
+/* Lines of a summary without its measurements (time, memory) and its directory. */
+static char *summary_results(const char *text)
+{
+    char *r = malloc(strlen(text) + 1), *w = r;
+    for (const char *l = text; *l;) {
+        const char *nl = strchr(l, '\n');
+        size_t n = nl ? (size_t)(nl - l + 1) : strlen(l);
+        if (!strstr(l, "  cycles: ") && !strstr(l, "peak memory") && !strstr(l, "outputs:"))
+            w = (char *)memcpy(w, l, n) + n;
+        l += n;
+    }
+    *w = 0;
+    return r;
+}
+
+/* DIR/summary.txt: the printed summary, also after an interruption and resume. */
+static void summary_file(void **st)
+{
+    (void)st;
+    char out[65536];
+    const char *job = "run --model lattice2d --L 32 --ell 8 --N 400 --cycles 6 --quiet";
+    char args[512];
+    snprintf(args, sizeof args, "%s --out sa", job);
+    assert_int_equal(fragsed(args, out, sizeof out), 0);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sa/summary.txt", tmp);
+    char *a = fs_test_slurp(path, NULL);
+    assert_non_null(a);
+    assert_string_equal(a, out);
+    assert_non_null(strstr(a, "filling height h"));
+    /* interrupted after cycle 3: no summary yet; the resume writes the whole run's */
+    snprintf(args, sizeof args, "%s --out sb", job);
+    assert_int_equal(fragsed_in("FRAGSED_FAULT=run.after-cycle:3:int", args, out, sizeof out), 130);
+    assert_false(exists("sb/summary.txt"));
+    assert_int_equal(fragsed("run --resume sb --quiet", out, sizeof out), 0);
+    snprintf(path, sizeof path, "%s/sb/summary.txt", tmp);
+    char *b = fs_test_slurp(path, NULL);
+    assert_non_null(b);
+    assert_string_equal(b, out);
+    char *ra = summary_results(a), *rb = summary_results(b);
+    assert_string_equal(ra, rb);
+    free(ra);
+    free(rb);
+    free(a);
+    free(b);
+    assert_false(exists("sb/summary.txt.tmp"));
+}
+
+/* --config DIR/params reruns the job into a fresh default directory. */
+static void config_rerun(void **st)
+{
+    (void)st;
+    char out[65536], path[512];
+    snprintf(path, sizeof path, "%s/rerun", tmp);
+    mkdir(path, 0777);
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 300 --cycles 3 --quiet "
+                             "--out rerun/first",
+                             out, sizeof out),
+                     0);
+    /* in rerun/: no --out, the params' out = rerun/first is not used */
+    assert_int_equal(
+        fragsed_in("cd rerun &&", "run --config first/params --quiet", out, sizeof out), 0);
+    assert_non_null(strstr(out, "fragsed-run/"));
+    assert_int_equal(
+        fragsed_in("cd rerun &&", "run --config first/params --quiet", out, sizeof out), 0);
+    assert_non_null(strstr(out, "fragsed-run-2/"));
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%s/rerun/first/packing.xyz", tmp);
+    snprintf(b, sizeof b, "%s/rerun/fragsed-run-2/packing.xyz", tmp);
+    assert_true(fs_test_same_file(a, b));
+    snprintf(a, sizeof a, "%s/rerun/fragsed-run-2/params", tmp);
+    char *t = fs_test_slurp(a, NULL);
+    assert_non_null(strstr(t, "out = fragsed-run-2\n"));
+    free(t);
+}
+
 static void check_mode_runs_clean(void **st)
 {
     (void)st;
@@ -423,6 +595,11 @@ int main(void)
         cmocka_unit_test(check_from_an_init_file),
         cmocka_unit_test(packing_columns),
         cmocka_unit_test(vtk_output),
+        cmocka_unit_test(out_makes_parents),
+        cmocka_unit_test(integers_in_scientific_notation),
+        cmocka_unit_test(did_you_mean),
+        cmocka_unit_test(summary_file),
+        cmocka_unit_test(config_rerun),
     };
     return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }

@@ -234,6 +234,32 @@ static void help_lists_defaults_and_ranges(void **st)
     free(h);
 }
 
+/* Suggestions: a slip of one or two edits (a swap counts one), or a prefix. */
+static void suggestions(void **st)
+{
+    (void)st;
+    static const char *const w[] = {"model",     "cycles", "checkpoint-every", "check", "seed",
+                                    "dust-free", "L"};
+    const size_t n = sizeof w / sizeof *w;
+    const char *cases[][2] = {{"modle", "model"},
+                              {"mdel", "model"},
+                              {"cycle", "cycles"},
+                              {"chek", "check"},
+                              {"checkpoint", "checkpoint-every"},
+                              {"dust_fre", "dust-free"},
+                              {"sed", "seed"},
+                              {"l", "L"},
+                              {"zzzz", NULL},
+                              {"colour", NULL},
+                              {"x", NULL}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *got = fs_opt_suggest(cases[i][0], w, n);
+        if (!got != !cases[i][1] || (got && strcmp(got, cases[i][1])))
+            fail_msg("'%s': suggested %s, expected %s", cases[i][0], got ? got : "nothing",
+                     cases[i][1] ? cases[i][1] : "nothing");
+    }
+}
+
 /* The run parameters are an instance: their defaults are in range and their
  * help keeps its two lines per key. */
 static void params_table(void **st)
@@ -268,6 +294,7 @@ int main(void)
         cmocka_unit_test(errors_name_the_option),
         cmocka_unit_test(help_lists_defaults_and_ranges),
         cmocka_unit_test(params_table),
+        cmocka_unit_test(suggestions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

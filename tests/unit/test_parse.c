@@ -63,6 +63,58 @@ static void i64_rejects(void **st)
     assert_int_equal(fs_parse_i64("z", 1, 5, "x", &v, NULL), FS_EINVAL);
 }
 
+/* Scientific notation is an integer when its value is one, exactly. */
+static void sci_integers(void **st)
+{
+    (void)st;
+    const struct {
+        const char *s;
+        int64_t v;
+    } ok[] = {{"1e6", 1000000},
+              {"1E6", 1000000},
+              {"2.5e3", 2500},
+              {"+4e0", 4},
+              {"-3e2", -300},
+              {"0.001e3", 1},
+              {"100e-2", 1},
+              {" 1.20e1 ", 12},
+              {"1.e3", 1000},
+              {".5e1", 5},
+              {"0e99999", 0},
+              {"-0e0", 0},
+              {"9.223372036854775807e18", INT64_MAX},
+              {"-9.223372036854775808e18", INT64_MIN}};
+    for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++) {
+        int64_t v = 77;
+        fs_error e;
+        if (fs_parse_i64(ok[i].s, INT64_MIN, INT64_MAX, "n", &v, &e))
+            fail_msg("'%s' refused: %s", ok[i].s, e.msg);
+        if (v != ok[i].v)
+            fail_msg("'%s' read as %lld", ok[i].s, (long long)v);
+    }
+    const char *bad[] = {"1.5e0",   "1e-3",  "2.5e0", "e3",     "1e",    "1e+",
+                         "1.2.3e4", "1e3.0", "1e3x",  "9.3e18", "1e400", "--1e3"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        int64_t v = 77;
+        fs_error e;
+        if (fs_parse_i64(bad[i], INT64_MIN, INT64_MAX, "n", &v, &e) != FS_EINVAL)
+            fail_msg("'%s' accepted as %lld", bad[i], (long long)v);
+        assert_int_equal(v, 77);
+        assert_non_null(strstr(e.msg, "exact integer"));
+    }
+    uint64_t u;
+    assert_int_equal(fs_parse_u64("1.8446744073709551615e19", 0, UINT64_MAX, "u", &u, NULL), FS_OK);
+    assert_true(u == UINT64_MAX);
+    assert_int_equal(fs_parse_u64("1.8446744073709551616e19", 0, UINT64_MAX, "u", &u, NULL),
+                     FS_EINVAL);
+    assert_int_equal(fs_parse_u64("-1e3", 0, UINT64_MAX, "u", &u, NULL), FS_EINVAL);
+    /* out of range in scientific notation: the range, as for digits */
+    fs_error e;
+    int64_t v;
+    assert_int_equal(fs_parse_i64("1e3", 1, 5, "--ell", &v, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--ell must be an integer in [1, 5], got '1e3'"));
+}
+
 static void u64_range(void **st)
 {
     (void)st;
@@ -128,8 +180,9 @@ static void f64_rejects(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(i64_accepts), cmocka_unit_test(i64_rejects), cmocka_unit_test(u64_range),
-        cmocka_unit_test(f64_accepts), cmocka_unit_test(f64_rejects),
+        cmocka_unit_test(i64_accepts),  cmocka_unit_test(i64_rejects),
+        cmocka_unit_test(sci_integers), cmocka_unit_test(u64_range),
+        cmocka_unit_test(f64_accepts),  cmocka_unit_test(f64_rejects),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
