@@ -55,6 +55,10 @@ foreach(t ${FS_UNIT_TESTS})
 endforeach()
 
 fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/cmd/test_cli.c)
+if(FS_HAVE_ANALYSIS)
+  # analyze, render and hopper exist: test_cli tests them too
+  target_compile_definitions(test_cli PRIVATE FS_HAVE_ANALYSIS=1)
+endif()
 fs_add_script(kill_resume $<TARGET_FILE:fragsed>)
 fs_add_script(sweep_kill $<TARGET_FILE:fragsed>)
 if(FS_HAVE_MPI AND FS_MPIRUN)

@@ -243,6 +243,23 @@ fs_status fs_hop_eval(const fs_hop_in *in, fs_hop_out *out, fs_error *e);
  * is `model` (any model when NULL; offlattice3d preferred, then lattice3d). */
 fs_status fs_hop_alpha_from_report(const char *report, const char *model, double *alpha,
                                    double *alpha_err, char *source, size_t nsource, fs_error *e);
+/* The largest ell/d of the simulations that measured alpha (the chapter's
+ * lattice runs; its off-lattice runs reached 32): beyond it ell^alpha is an
+ * extrapolation. */
+#define FS_HOP_ELL_SIMULATED 128
+/* The default largest plausible fragmentation length, m: the size of a
+ * laboratory hopper's opening; a fragment cannot be larger than the flow. */
+#define FS_HOP_ELL_MAX_DEFAULT 0.01
+/* The cautions about the prediction o of in, each a line ending in '\n', into
+ * buf[n]; returns their number: ell above ell_max (m); ell/d above
+ * FS_HOP_ELL_SIMULATED; alpha taken from a model (alpha_model, NULL: not
+ * known) of another dimension than the hopper's three. */
+int fs_hop_cautions(const fs_hop_in *in, const fs_hop_out *o, double ell_max,
+                    const char *alpha_model, char *buf, size_t n);
+/* The model named in the source text of fs_hop_alpha_from_report ("(model M,")
+ * into out[n]; 0 when there is none. */
+int fs_hop_source_model(const char *source, char *out, size_t n);
+
 /* Tabulate over points log-spaced diameters d1..d2 into dir/hopper.csv and
  * write dir/hopper.gp (+ .dat); run gnuplot when found (*plotted = 1). */
 fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, const char *dir,

@@ -211,6 +211,48 @@ fs_status fs_hop_alpha_from_report(const char *report, const char *model, double
     return FS_OK;
 }
 
+int fs_hop_source_model(const char *source, char *out, size_t n)
+{
+    const char *p = strstr(source, "(model ");
+    if (!p || n == 0)
+        return 0;
+    p += 7;
+    size_t len = strcspn(p, ", )");
+    if (len == 0 || len >= n)
+        return 0;
+    memcpy(out, p, len);
+    out[len] = '\0';
+    return 1;
+}
+
+int fs_hop_cautions(const fs_hop_in *in, const fs_hop_out *o, double ell_max,
+                    const char *alpha_model, char *buf, size_t n)
+{
+    int k = 0;
+    size_t u = 0;
+    buf[0] = '\0';
+#define ADD(...) (k++, u += (size_t)snprintf(buf + (u < n ? u : n), u < n ? n - u : 0, __VA_ARGS__))
+    if (o->ell > ell_max)
+        ADD("ell = %.3g m is beyond the plausible range ell <= %.3g m (--ell-max: no fragment "
+            "is larger than the hopper's flow): at d = %.3g m adhesion (Bo = %.3g) would hold "
+            "fragments %.3g diameters across together, which the flow breaks first; the "
+            "prediction is a bound, not a value\n",
+            o->ell, ell_max, in->diameter, o->bo, o->ell_over_d);
+    if (o->ell_over_d > FS_HOP_ELL_SIMULATED)
+        ADD("ell/d = %.3g is beyond the ell/d <= %d of the simulations that measured alpha: "
+            "(ell/d)^alpha = %.3g extrapolates the power law over %.1f decades\n",
+            o->ell_over_d, FS_HOP_ELL_SIMULATED, o->rel_height,
+            log10(o->ell_over_d / FS_HOP_ELL_SIMULATED));
+    fs_model_info mi;
+    fs_error e;
+    if (alpha_model && fs_model_info_get(alpha_model, &mi, &e) == FS_OK && mi.dim != 3)
+        ADD("alpha = %.3g is from %s, a %dD model; a hopper is three-dimensional: take alpha "
+            "from a 3D model (--model offlattice3d or lattice3d with --report, or --alpha)\n",
+            in->alpha, alpha_model, mi.dim);
+#undef ADD
+    return k;
+}
+
 fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, const char *dir,
                        int *plotted, fs_error *e)
 {

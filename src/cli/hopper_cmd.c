@@ -19,6 +19,7 @@ struct hop_cmd {
     double d1, d2; /* a range of diameters (range = 1) */
     int range;
     int64_t points;
+    double ell_max;
     const char *report, *model, *out;
 };
 
@@ -100,6 +101,16 @@ static const fs_opt hop_table[] = {
      .def = XSTR(FS_HOP_ALPHA_DEFAULT),
      .metavar = "ALPHA",
      .help = "filling-height exponent (default: the chapter's 3D\noff-lattice value)"},
+    {.name = "ell-max",
+     .kind = FS_OPT_F64,
+     .offset = HO(ell_max),
+     .flo = 0,
+     .fhi = DBL_MAX,
+     .open_lo = 1,
+     .def = XSTR(FS_HOP_ELL_MAX_DEFAULT),
+     .metavar = "M",
+     .help = "largest plausible fragmentation length in m (the size of\n"
+             "the hopper's opening); a larger ell is warned about"},
     {.name = "report",
      .kind = FS_OPT_STR,
      .offset = HO(report),
@@ -192,6 +203,16 @@ static int print_range(const struct hop_cmd *c)
     return 0;
 }
 
+/* What the prediction takes for granted (docs/model.md §12). */
+static void print_assumptions(const struct hop_cmd *c)
+{
+    printf("  assumptions: spheres of one diameter d; van der Waals adhesion (A at the gap a)\n"
+           "    against their weight sets the fragment size ell = d max(Bo,1); the hopper is 3D,\n"
+           "    so alpha must come from a 3D model; (ell/d)^alpha was measured for\n"
+           "    ell/d <= %d only; a fragment is at most --ell-max = %.3g m (the flow's size)\n",
+           FS_HOP_ELL_SIMULATED, c->ell_max);
+}
+
 int fs_cmd_hopper(int argc, char **argv)
 {
     struct hop_cmd c;
@@ -201,7 +222,8 @@ int fs_cmd_hopper(int argc, char **argv)
         return code;
     fs_hop_in *in = &c.in;
     fs_error e;
-    char source[FS_PATH_MAX + 256] = "the chapter's 3D off-lattice value (default)";
+    char source[FS_PATH_MAX + 256] =
+        "the chapter's 3D off-lattice value (default; model offlattice3d)";
     double aerr = NAN;
     if (have_alpha)
         snprintf(source, sizeof source, "--alpha");
@@ -226,6 +248,15 @@ int fs_cmd_hopper(int argc, char **argv)
         printf("  alpha = %.6g from %s\n", in->alpha, source);
     printf("  critical diameter d_c = sqrt(A/(2 pi rho g a^2)) = %.6g m\n", o.dc);
     printf("  relative filling height: h_inf(d) / h_inf(d >= d_c) = max(Bo,1)^alpha\n");
+    print_assumptions(&c);
+    char model[FS_NAME_MAX], cautions[4096];
+    int have_model = fs_hop_source_model(source, model, sizeof model);
+    /* the smallest diameter of a range has the largest ell */
+    if (fs_hop_cautions(in, &o, c.ell_max, have_model ? model : NULL, cautions, sizeof cautions))
+        for (char *l = cautions, *nl; *l; l = nl + 1) {
+            nl = strchr(l, '\n');
+            fprintf(stderr, "fragsed hopper: warning: %.*s\n", (int)(nl - l), l);
+        }
     if (c.range)
         return print_range(&c);
     printf("  diameter d                     = %.6g m\n", in->diameter);

@@ -316,9 +316,11 @@ static void packing_columns(void **st)
                  runs[k][0], runs[k][2], runs[k][2]);
         if (fragsed(args, out, sizeof out) != 0)
             fail_msg("%s: %s", args, out);
+#ifdef FS_HAVE_ANALYSIS
         snprintf(args, sizeof args, "render %s/packing.xyz --out %s.png", runs[k][2], runs[k][2]);
         if (fragsed(args, out, sizeof out) != 0)
             fail_msg("%s: %s", args, out);
+#endif
     }
     /* deposit: the cluster column numbers the copies, 13 spheres each (hexapod:3). */
     assert_int_equal(
@@ -483,8 +485,10 @@ static void did_you_mean(void **st)
         {"run --init dens --out o", {"dense|needle|FILE", "'dens'", "did you mean 'dense'?"}},
         {"run --model lattice3d --init nofile.xyz --out o", {"dense|needle|FILE", "nofile.xyz"}},
         {"deposit --cuont 3 --out o", {"did you mean --count?"}},
+#ifdef FS_HAVE_ANALYSIS
         {"analyze x --no-gnplot", {"did you mean --no-gnuplot?"}},
         {"render x.xyz --out x.png --color hieght", {"did you mean 'height'?"}},
+#endif
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const char *w[4] = {cases[i].want[0], cases[i].want[1], cases[i].want[2], NULL};
@@ -573,6 +577,32 @@ static void config_rerun(void **st)
     free(t);
 }
 
+#ifdef FS_HAVE_ANALYSIS
+/* hopper states its assumptions and warns about an implausible ell and a 2D alpha. */
+static void hopper_cautions(void **st)
+{
+    (void)st;
+    const char *hop = "hopper --hamaker 1e-19 --density 2200 --gap 4e-10";
+    char args[512];
+    snprintf(args, sizeof args, "%s --diameter 1e-8", hop);
+    const char *nano[] = {"assumptions:", "the hopper is 3D", "warning: ell = 461 m is beyond",
+                          "warning: ell/d = 4.61e+10", NULL};
+    says(args, 0, nano);
+    char out[65536];
+    snprintf(args, sizeof args, "%s --diameter 1e-3", hop);
+    assert_int_equal(fragsed(args, out, sizeof out), 0);
+    assert_null(strstr(out, "warning"));
+    char path[512];
+    snprintf(path, sizeof path, "%s/rep2d", tmp);
+    mkdir(path, 0777);
+    write_file("rep2d/summary.csv", "model,alpha,alpha_err\nofflattice2d,0.33,0.03\n");
+    snprintf(args, sizeof args, "%s --diameter 1e-3 --report rep2d", hop);
+    const char *two[] = {"alpha = 0.33", "warning: alpha = 0.33 is from offlattice2d, a 2D model",
+                         NULL};
+    says(args, 0, two);
+}
+#endif
+
 static void check_mode_runs_clean(void **st)
 {
     (void)st;
@@ -600,6 +630,9 @@ int main(void)
         cmocka_unit_test(did_you_mean),
         cmocka_unit_test(summary_file),
         cmocka_unit_test(config_rerun),
+#ifdef FS_HAVE_ANALYSIS
+        cmocka_unit_test(hopper_cautions),
+#endif
     };
     return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
 }

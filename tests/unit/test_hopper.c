@@ -253,6 +253,42 @@ static void test_alpha_from_report(void **state)
 
 /* The command: exit status 2 and a message naming the option for bad input;
  * 0 and the Bond number on stdout for good input.  Needs the binary. */
+/* The cautions: a 10 nm powder (ell = 461 m, ell/d = 4.6e10) gets both of
+ * ell; 1 mm (ell = 4.6 mm, ell/d = 4.6) none; alpha of a 2D model one more. */
+static void test_cautions(void **state)
+{
+    (void)state;
+    fs_hop_in in = {1e-19, 2200, 4e-10, 1e-8, 0.79};
+    fs_hop_out o;
+    fs_error e;
+    char buf[4096];
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    assert_true(close_rel(o.ell, 460.902, 1e-5));
+    assert_int_equal(
+        fs_hop_cautions(&in, &o, FS_HOP_ELL_MAX_DEFAULT, "offlattice3d", buf, sizeof buf), 2);
+    assert_non_null(strstr(buf, "ell = 461 m is beyond the plausible range ell <= 0.01 m"));
+    assert_non_null(strstr(buf, "ell/d = 4.61e+10 is beyond the ell/d <= 128"));
+    /* a larger --ell-max lifts the first */
+    assert_int_equal(fs_hop_cautions(&in, &o, 1000, NULL, buf, sizeof buf), 1);
+    in.diameter = 1e-3;
+    assert_int_equal(fs_hop_eval(&in, &o, &e), FS_OK);
+    assert_true(o.ell < FS_HOP_ELL_MAX_DEFAULT && o.ell_over_d < FS_HOP_ELL_SIMULATED);
+    assert_int_equal(fs_hop_cautions(&in, &o, FS_HOP_ELL_MAX_DEFAULT, "lattice3d", buf, sizeof buf),
+                     0);
+    assert_string_equal(buf, "");
+    in.alpha = 0.33;
+    assert_int_equal(
+        fs_hop_cautions(&in, &o, FS_HOP_ELL_MAX_DEFAULT, "offlattice2d", buf, sizeof buf), 1);
+    assert_non_null(strstr(buf, "from offlattice2d, a 2D model; a hopper is three-dimensional"));
+    char m[64];
+    assert_int_equal(fs_hop_source_model("r/summary.csv (model lattice2d, variant standard, init "
+                                         "dense)",
+                                         m, sizeof m),
+                     1);
+    assert_string_equal(m, "lattice2d");
+    assert_int_equal(fs_hop_source_model("--alpha", m, sizeof m), 0);
+}
+
 static void test_command(void **state)
 {
     (void)state;
@@ -327,6 +363,7 @@ int main(void)
         cmocka_unit_test(test_hand_calculation), cmocka_unit_test(test_ranges),
         cmocka_unit_test(test_overflow),         cmocka_unit_test(test_alpha_from_report),
         cmocka_unit_test(test_write_error),      cmocka_unit_test(test_command),
+        cmocka_unit_test(test_cautions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
