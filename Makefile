@@ -18,10 +18,21 @@ build: deps
 	@cmake --build $(BUILD) -j $(JOBS)
 
 # The built-in default job: the 3D off-lattice model on its defaults (fragsed run
-# with no parameters: L = 48, ell = 8, N = 60000, 60 cycles).
-demo: build
+# with no parameters: L = 48, ell = 8, N = 60000, 60 cycles).  Builds only the
+# command, quietly: the configure and build output goes to $(BUILD)/demo-build.log
+# and is shown only when the build fails.  DEMO_ARGS: more options for the run.
+demo: deps
+	@mkdir -p $(BUILD)
+	@printf 'make demo: building %s/fragsed ... ' '$(BUILD)'
+	@{ cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release && \
+	   cmake --build $(BUILD) -j $(JOBS) --target fragsed -- --no-print-directory; \
+	 } >$(BUILD)/demo-build.log 2>&1 || \
+	 { echo failed; cat $(BUILD)/demo-build.log; \
+	   echo "make demo: the build failed; its output is above (and in $(BUILD)/demo-build.log)"; \
+	   exit 1; }
+	@echo done
 	@rm -rf demo
-	$(BUILD)/fragsed run --out demo
+	@$(BUILD)/fragsed run --out demo $(DEMO_ARGS)
 
 # All tests: in the release build, under AddressSanitizer + UBSan (gcc), and
 # under clang's UBSan with float-cast-overflow (which gcc does not check).

@@ -387,6 +387,13 @@ static void default_text(const fs_opt *o, const void *base, char *buf, size_t n)
     }
 }
 
+void fs_opt_describe(const fs_opt *o, const void *base, char *def, size_t nd, char *allowed,
+                     size_t na)
+{
+    default_text(o, base, def, nd);
+    allowed_text(o, allowed, na);
+}
+
 static void help_one(FILE *f, const fs_opt *o, const void *base)
 {
     char head[128];

@@ -88,6 +88,10 @@ fs_status fs_opt_defaults(const fs_opt *opt, size_t n, void *base, fs_error *e);
 /* "--a, --b, ..." (prefix "--") or "a, b, ..." (prefix ""), cut to n bytes. */
 void fs_opt_names(const fs_opt *opt, size_t n, const char *prefix, char *buf, size_t size);
 
+/* The default (as help shows it; base may be NULL) and the allowed values of o. */
+void fs_opt_describe(const fs_opt *o, const void *base, char *def, size_t nd, char *allowed,
+                     size_t na);
+
 /* Print the options of a table, two lines each: the flag with its metavar and
  * help, then its default (def, else the field's value in base when base is
  * not NULL) and its allowed values. */

@@ -1,6 +1,6 @@
 # The commands: `fragsed` (every subcommand) and, when CMake finds MPI, the
 # cluster sweep driver `fragsed-mpi`.
-set(FS_CLI_SOURCES main.c run_cmd.c progress.c deposit_cmd.c sweep_cmd.c)
+set(FS_CLI_SOURCES main.c run_cmd.c progress.c deposit_cmd.c sweep_cmd.c manual.c)
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_CLI_SOURCES analyze_cmd.c render_cmd.c hopper_cmd.c)
 endif()
@@ -32,3 +32,19 @@ else()
   set(FS_HAVE_MPI OFF PARENT_SCOPE)
   message(STATUS "MPI not found (Debian: libopenmpi-dev openmpi-bin): fragsed-mpi is not built")
 endif()
+
+# The manual page and the bash completion, written by the command from its
+# option tables (fragsed help --man, fragsed completion bash), so they name
+# every option --help names; installed with the command.
+set(FS_MAN ${PROJECT_BINARY_DIR}/fragsed.1)
+set(FS_COMPLETION ${PROJECT_BINARY_DIR}/fragsed.bash-completion)
+add_custom_command(OUTPUT ${FS_MAN} ${FS_COMPLETION}
+  COMMAND sh -c "'$<TARGET_FILE:fragsed>' help --man > '${FS_MAN}'"
+  COMMAND sh -c "'$<TARGET_FILE:fragsed>' completion bash > '${FS_COMPLETION}'"
+  DEPENDS fragsed VERBATIM
+  COMMENT "fragsed.1 and the bash completion from the option tables")
+add_custom_target(fragsed_manual ALL DEPENDS ${FS_MAN} ${FS_COMPLETION})
+include(GNUInstallDirs)
+install(FILES ${FS_MAN} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${FS_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+  RENAME fragsed)

@@ -144,6 +144,13 @@ static const fs_opt prog_table[] = {
      .help = "no progress output"},
 };
 
+size_t fs_analyze_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.opt = an_table, .n = AN_NOPTS};
+    t[1] = (fs_opt_table){.opt = prog_table, .n = 1};
+    return 2;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: fragsed analyze DIR... --out REPORT [options]\n"

@@ -34,4 +34,27 @@ void fs_progress_end(fs_progress *pr);
 typedef int fs_cmd_fn(int argc, char **argv);
 fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper;
 
+/* The option tables of a subcommand, in the order its --help lists them (at
+ * most FS_CLI_MAX_TABLES, no base), for the completion and the man page. */
+#define FS_CLI_MAX_TABLES 3
+struct fs_opt_table;
+typedef size_t fs_cmd_tables_fn(struct fs_opt_table *t);
+fs_cmd_tables_fn fs_run_tables, fs_deposit_tables, fs_sweep_tables, fs_analyze_tables,
+    fs_render_tables, fs_hopper_tables;
+
+/* A subcommand: its name, function, one line on what it does, its tables. */
+typedef struct fs_cli_command {
+    const char *name;
+    fs_cmd_fn *fn;
+    const char *what;
+    fs_cmd_tables_fn *tables;
+} fs_cli_command;
+const fs_cli_command *fs_cli_commands(size_t *n);
+
+/* The top-level usage text (main.c). */
+void fs_cli_usage(FILE *f);
+/* `fragsed completion bash` and `fragsed help [--man]` (manual.c): both
+ * generated from the commands' option tables. */
+fs_cmd_fn fs_cmd_completion, fs_cmd_help;
+
 #endif

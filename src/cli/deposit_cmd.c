@@ -2,6 +2,7 @@
  * cluster of --shape, the checks, the deposition of the library (deposit.c:
  * K copies dropped by the steepest-descent engine, docs/model.md §7, in 3D or in the x-z
  * plane), then DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
+#include "cli.h"
 #include "deposit.h"
 #include "fragsed.h"
 #include "internal.h"
@@ -68,6 +69,12 @@ static const fs_opt dep_table[] = {
 };
 /* clang-format on */
 #define DEP_NOPTS (sizeof dep_table / sizeof dep_table[0])
+
+size_t fs_deposit_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.opt = dep_table, .n = DEP_NOPTS};
+    return 1;
+}
 
 static void dep_help(FILE *f)
 {

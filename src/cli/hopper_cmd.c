@@ -130,6 +130,12 @@ static const fs_opt hop_table[] = {
 };
 #define HOP_NOPTS (sizeof hop_table / sizeof hop_table[0])
 
+size_t fs_hopper_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.opt = hop_table, .n = HOP_NOPTS};
+    return 1;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,

@@ -103,6 +103,13 @@ static const fs_opt cmd_table[] = {
      .help = "output image (required)"},
 };
 
+size_t fs_render_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.opt = cmd_table, .n = 1};
+    t[1] = (fs_opt_table){.opt = rn_table, .n = RN_NOPTS};
+    return 2;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: fragsed render PACKING.xyz --out FILE.png [options]\n"

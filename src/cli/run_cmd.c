@@ -45,6 +45,14 @@ static const fs_opt run_table[] = {
     {.name = "quiet", .kind = FS_OPT_FLAG, .offset = RO(quiet), .help = "no progress display"},
 };
 
+size_t fs_run_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.n = 0};
+    t[0].opt = fs_params_options(&t[0].n);
+    t[1] = (fs_opt_table){.opt = run_table, .n = sizeof run_table / sizeof *run_table};
+    return 2;
+}
+
 static void help(void)
 {
     printf("usage: fragsed run [--KEY VALUE | --KEY=VALUE]... [--config FILE]\n"

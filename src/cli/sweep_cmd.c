@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "fault.h"
 #include "internal.h"
+#include "options.h"
 #include "sweep/sweep.h"
 
 #include <errno.h>
@@ -287,6 +288,13 @@ static int finish(struct local *L)
                 "thread(s) each); run directories %s/NAME\n",
                 t->total, t->elapsed, (long long)L->jobs, (long long)L->threads, L->dir);
     return L->io_error ? 3 : 0;
+}
+
+size_t fs_sweep_tables(fs_opt_table *t)
+{
+    t[0] = (fs_opt_table){.n = 0};
+    t[0].opt = fs_sweep_options(&t[0].n);
+    return 1;
 }
 
 int fs_cmd_sweep(int argc, char **argv)

@@ -1139,6 +1139,12 @@ static const fs_opt sweep_table[] = {
 };
 #define SWEEP_NOPTS (sizeof sweep_table / sizeof sweep_table[0])
 
+const fs_opt *fs_sweep_options(size_t *n)
+{
+    *n = SWEEP_NOPTS;
+    return sweep_table;
+}
+
 void fs_sweep_help(FILE *f, const char *prog)
 {
     fprintf(f,

@@ -141,6 +141,9 @@ typedef struct fs_sweep_opts {
 } fs_sweep_opts;
 fs_status fs_sweep_opts_parse(int argc, char **argv, fs_sweep_opts *o, fs_error *e);
 void fs_sweep_help(FILE *f, const char *prog);
+/* The options of `fragsed sweep` (for the completion and the man page). */
+struct fs_opt;
+const struct fs_opt *fs_sweep_options(size_t *n);
 /* The preparation both drivers share: load the sweep file or reopen DIR,
  * check, create the directory, take the lock (*lock_fd), scan the jobs.  A
  * new sweep that fails writes nothing.  With --resume and a SWEEPFILE, a DIR

@@ -603,6 +603,92 @@ static void hopper_cautions(void **st)
 }
 #endif
 
+/* The options a command's --help lists ("  --NAME" at the start of a line). */
+static size_t help_options(const char *cmd, char names[][64], size_t max)
+{
+    static char out[65536];
+    char args[128];
+    snprintf(args, sizeof args, "%s --help", cmd);
+    assert_int_equal(fragsed(args, out, sizeof out), 0);
+    size_t n = 0;
+    for (const char *l = out; l && *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : NULL)
+        if (!strncmp(l, "  --", 4) && n < max) {
+            size_t k = strcspn(l + 4, " \n");
+            snprintf(names[n++], 64, "%.*s", (int)k, l + 4);
+        }
+    return n;
+}
+
+/* The bash completion and the man page name every option of every command's
+ * --help; the completion completes as bash runs it. */
+static void completion_and_man_page(void **st)
+{
+    (void)st;
+    static char comp[65536], man[131072];
+    assert_int_equal(fragsed("completion bash", comp, sizeof comp), 0);
+    assert_int_equal(fragsed("help --man", man, sizeof man), 0);
+    assert_non_null(strstr(man, ".TH FRAGSED 1"));
+    const char *cmds[] = {"run",     "deposit",
+                          "sweep",
+#ifdef FS_HAVE_ANALYSIS
+                          "analyze", "render",
+                          "hopper"
+#endif
+    };
+    for (size_t c = 0; c < sizeof cmds / sizeof *cmds; c++) {
+        static char names[128][64];
+        size_t n = help_options(cmds[c], names, 128);
+        assert_true(n >= 2);
+        char tag[64];
+        snprintf(tag, sizeof tag, "    %s)\n        opts=\"", cmds[c]);
+        const char *block = strstr(comp, tag);
+        if (!block)
+            fail_msg("the completion has no case for %s", cmds[c]);
+        const char *opts = block + strlen(tag), *end = strchr(opts, '"');
+        snprintf(tag, sizeof tag, ".SH OPTIONS OF fragsed %s\n", cmds[c]);
+        const char *sec = strstr(man, tag);
+        if (!sec)
+            fail_msg("the man page has no section for %s", cmds[c]);
+        const char *send = strstr(sec + 1, ".SH ");
+        for (size_t i = 0; i < n; i++) {
+            char want[80];
+            snprintf(want, sizeof want, " --%.60s ", names[i]);
+            char line[4096]; /* the list between its quotes, blank-padded */
+            snprintf(line, sizeof line, " %.*s ", (int)(end - opts), opts);
+            if (!strstr(line, want))
+                fail_msg("completion of %s lacks --%s", cmds[c], names[i]);
+            if (!strcmp(names[i], "help"))
+                continue;
+            char roff[160] = ".B \\-\\-";
+            size_t u = strlen(roff);
+            for (const char *q = names[i]; *q && u < sizeof roff - 3; q++) {
+                if (*q == '-')
+                    roff[u++] = '\\';
+                roff[u++] = *q;
+            }
+            roff[u] = 0;
+            const char *hit = strstr(sec, roff);
+            if (!hit || hit > send)
+                fail_msg("man page section of %s lacks --%s (%s)", cmds[c], names[i], roff);
+        }
+    }
+    /* bash: source it and complete */
+    write_file("comp.bash", comp);
+    write_file("try.sh", "source ./comp.bash\n"
+                         "t() { COMP_WORDS=(\"$@\"); COMP_CWORD=$((${#COMP_WORDS[@]} - 1)); "
+                         "COMPREPLY=(); _fragsed; echo \"${COMPREPLY[*]}\"; }\n"
+                         "t fragsed ru; t fragsed run --mod; t fragsed run --model lattice3;\n"
+                         "t fragsed run --check --ou; t fragsed deposit --cou\n");
+    char out[4096], cmd[1024];
+    snprintf(cmd, sizeof cmd, "cd '%s' && bash try.sh", tmp);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(out, 1, sizeof out - 1, p);
+    out[got] = 0;
+    assert_int_equal(pclose(p), 0);
+    assert_string_equal(out, "run\n--model\nlattice3d\n--out\n--count\n");
+}
+
 static void check_mode_runs_clean(void **st)
 {
     (void)st;
@@ -630,6 +716,7 @@ int main(void)
         cmocka_unit_test(did_you_mean),
         cmocka_unit_test(summary_file),
         cmocka_unit_test(config_rerun),
+        cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS
         cmocka_unit_test(hopper_cautions),
 #endif
