@@ -399,6 +399,26 @@ static void vtk_output(void **st)
         pfile_free(&p);
     }
     assert_false(exists("vt/packing.vtp.tmp"));
+    /* well-formed XML of the PolyData layout (when python3 is there to say so) */
+    if (system("command -v python3 >/dev/null 2>&1") == 0) {
+        write_file("vtp.py",
+                   "import sys, xml.etree.ElementTree as E\n"
+                   "p = E.parse(sys.argv[1]).getroot().find('PolyData/Piece')\n"
+                   "n = int(p.get('NumberOfPoints'))\n"
+                   "a = p.find('Points/DataArray').text.split()\n"
+                   "names = [d.get('Name') for d in p.find('PointData')]\n"
+                   "c = p.find('Verts/DataArray[@Name=\"offsets\"]').text.split()\n"
+                   "assert len(a) == 3 * n and len(c) == n and int(c[-1]) == n, 'counts'\n"
+                   "print(' '.join(names))\n");
+        char cmd[1024], names[256] = "";
+        snprintf(cmd, sizeof cmd, "cd '%s' && python3 vtp.py vt/packing.vtp", tmp);
+        FILE *p = popen(cmd, "r");
+        assert_non_null(p);
+        if (!fgets(names, sizeof names, p))
+            names[0] = 0;
+        assert_int_equal(pclose(p), 0);
+        assert_string_equal(names, "radius fragment cycle\n");
+    }
     /* without --vtk: none */
     assert_false(exists("co/packing.vtp"));
 }
