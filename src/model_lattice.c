@@ -150,10 +150,15 @@ static fs_status lat_files(const fs_lat *pk, const int32_t *ids, int64_t t, FILE
     for (uint32_t c = 0; c < pk->ncol; c++)
         if (pk->colstart[c + 1] > pk->colstart[c] && pk->z[pk->colstart[c + 1] - 1] + 1 > hmax)
             hmax = pk->z[pk->colstart[c + 1] - 1] + 1;
-    fs_packing_out o = {
-        .h = {pk->n, pk->dim, {pk->L, pk->ny, hmax > 0 ? hmax : 1}, 0, comment ? comment : ""},
-        .each = lat_each,
-        .ctx = pk};
+    fs_packing_out o = {.h = {pk->n,
+                              pk->dim,
+                              {pk->L, pk->ny, hmax > 0 ? hmax : 1},
+                              0,
+                              comment ? comment : "",
+                              0,
+                              NULL},
+                        .each = lat_each,
+                        .ctx = pk};
     return fs_packing_write_run(&o, ids, t, f, vtk);
 }
 

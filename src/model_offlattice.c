@@ -486,7 +486,9 @@ static fs_status off_write_packing(void *sp, int64_t t, FILE *f, FILE *vtk, cons
                               s->pk.dim,
                               {s->pk.L, s->pk.dim == 3 ? s->pk.L : 1.0, ceil(hmax)},
                               1,
-                              comment ? comment : ""},
+                              comment ? comment : "",
+                              0,
+                              NULL},
                         .each = off_each,
                         .ctx = &s->pk};
     int32_t *ids = malloc((size_t)(s->pk.n ? s->pk.n : 1) * sizeof *ids);
