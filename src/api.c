@@ -157,25 +157,9 @@ fs_status fs_run_write_packing(const fs_run *r, const char *path, fs_error *e)
     char comment[256];
     snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
              r->p.model, r->t, r->p.seed, r->p.ell);
-    fs_model_view v = view_of(r);
-    if (v.off) {
-        st = r->model->ops->write_xyz(r->state, a.f, comment); /* reads the state only */
-    } else {
-        /* The lattice model writes its columns sorted in place, which would
-         * change the next cut; write a sorted copy the same way instead. */
-        double *q = NULL;
-        if ((st = centres3(r, &q, e))) {
-            fs_atomic_abort(&a);
-            return st;
-        }
-        double hmax = 1;
-        for (uint32_t i = 0; i < v.lat->n; i++)
-            hmax = q[3 * i + 2] + 0.5 > hmax ? q[3 * i + 2] + 0.5 : hmax;
-        const fs_xyz_header h = {
-            v.lat->n, v.lat->dim, {(double)v.lat->L, (double)v.lat->ny, hmax}, 0, comment};
-        st = fs_xyz_write(a.f, &h, q);
-        free(q);
-    }
+    /* the same writer as the run's packing.xyz and snapshots (the lattice
+     * model sorts its columns, which the later cycles do not depend on) */
+    st = r->model->ops->write_packing(r->state, r->t, a.f, NULL, comment);
     if (st) {
         int err = fs_stream_error(a.f);
         fs_atomic_abort(&a);

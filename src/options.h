@@ -88,12 +88,23 @@ fs_status fs_opt_defaults(const fs_opt *opt, size_t n, void *base, fs_error *e);
 /* "--a, --b, ..." (prefix "--") or "a, b, ..." (prefix ""), cut to n bytes. */
 void fs_opt_names(const fs_opt *opt, size_t n, const char *prefix, char *buf, size_t size);
 
+/* The default (as help shows it; base may be NULL) and the allowed values of o. */
+void fs_opt_describe(const fs_opt *o, const void *base, char *def, size_t nd, char *allowed,
+                     size_t na);
+
 /* Print the options of a table, two lines each: the flag with its metavar and
  * help, then its default (def, else the field's value in base when base is
  * not NULL) and its allowed values. */
 void fs_opt_help(FILE *f, const fs_opt_table *t);
 /* fs_opt_help of every table, then the --help line. */
 void fs_opt_help_all(FILE *f, const fs_opt_table *t, size_t nt);
+
+/* The candidate (of n) that word is most likely a typing slip of: at most 1
+ * edit away for a word of up to 4 letters, 2 up to 8, 3 beyond (an edit: a
+ * letter inserted, deleted, changed, or two neighbours swapped; case and '_'
+ * for '-' are free; never as many edits as word has letters), else one that
+ * starts with word (3 letters or more); NULL: none. */
+const char *fs_opt_suggest(const char *word, const char *const *cand, size_t n);
 
 /* The run parameters' table (params.c), which `fragsed run` parses with its own. */
 const fs_opt *fs_params_options(size_t *n);

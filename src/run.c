@@ -272,19 +272,26 @@ static fs_status dust_threshold_given(fs_run *r, fs_error *e)
 }
 
 /* Remove what a failed fs_run_create wrote into dir (which it found empty),
- * and dir itself when it made it. */
-static void remove_partial(const char *dir, int made)
+ * and dir itself and the parents it made (up to top; "" for none). */
+static void remove_partial(const char *dir, const char *top)
 {
-    static const char *const names[] = {"params",     "cycles.csv",     "packing-0.xyz",
-                                        "params.tmp", "cycles.csv.tmp", "packing-0.xyz.tmp",
-                                        "checkpoint", "checkpoint.tmp", "lock"};
+    static const char *const names[] = {"params",
+                                        "cycles.csv",
+                                        "packing-0.xyz",
+                                        "packing-0.vtp",
+                                        "params.tmp",
+                                        "cycles.csv.tmp",
+                                        "packing-0.xyz.tmp",
+                                        "packing-0.vtp.tmp",
+                                        "checkpoint",
+                                        "checkpoint.tmp",
+                                        "lock"};
     char path[FS_PATH_MAX + 32];
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         fs_path_join(path, sizeof path, dir, names[i]);
         unlink(path);
     }
-    if (made)
-        rmdir(dir);
+    fs_rmdirs(dir, top);
 }
 
 fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
@@ -299,7 +306,7 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     if (!r)
         return fs_fail(e, FS_ENOMEM, "out of memory");
     r->lock_fd = -1;
-    int made = 0; /* 1: this call created the directory */
+    char made[FS_PATH_MAX] = ""; /* the highest directory this call created */
     double t0 = fs_now();
     r->p = *pin;
     r->model = fs_model_find(pin->model);
@@ -311,12 +318,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     r->p.N = r->model->ops->count(r->state);
     if (r->p.dust_free && (st = dust_threshold_given(r, e)))
         goto fail;
-    if (mkdir(r->dir, 0777) == 0)
-        made = 1;
-    else if (errno != EEXIST) {
-        st = fs_fail(e, FS_EIO, "out: cannot create %s: %s", r->dir, strerror(errno));
+    if ((st = fs_mkdirs(r->dir, made, sizeof made, e)))
         goto fail;
-    }
     if ((st = fs_lock_dir(r->dir, &r->lock_fd, e)))
         goto fail;
     if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
@@ -336,6 +339,8 @@ fail:
      * a run, and a rerun must find it as it was (empty, or not there). */
     if (r->lock_fd >= 0)
         remove_partial(r->dir, made);
+    else
+        fs_rmdirs(r->dir, made);
     fs_run_destroy(r);
     return st;
 }
@@ -468,22 +473,39 @@ fs_status fs_run_checkpoint(fs_run *r, fs_error *e)
 
 int fs_run_done(const fs_run *r) { return r->t >= r->p.cycles; }
 
-/* The current packing as extended XYZ, atomically, into dir/name. */
+/* The current packing as extended XYZ, atomically, into dir/NAME.xyz, and
+ * with --vtk 1 as VTK PolyData into dir/NAME.vtp. */
 static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
 {
-    char path[FS_PATH_MAX + 32];
-    fs_atomic a;
+    char path[FS_PATH_MAX + 32], vpath[FS_PATH_MAX + 32];
+    fs_atomic a, v;
     fs_status st;
     fs_path_join(path, sizeof path, r->dir, name);
     if ((st = fs_atomic_open(&a, path, e)))
         return st;
+    size_t k = strlen(path);
+    memcpy(vpath, path, k - 3);
+    memcpy(vpath + k - 3, "vtp", 4);
+    if (r->p.vtk && (st = fs_atomic_open(&v, vpath, e))) {
+        fs_atomic_abort(&a);
+        return st;
+    }
     char comment[256];
     snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
              r->p.model, r->t, r->p.seed, r->p.ell);
-    if (r->model->ops->write_xyz(r->state, a.f, comment)) {
-        int err = fs_stream_error(a.f); /* before the abort's fclose and unlink */
+    if (r->model->ops->write_packing(r->state, r->t, a.f, r->p.vtk ? v.f : NULL, comment)) {
+        /* before the abort's fclose and unlink */
+        int err = errno == ENOMEM ? ENOMEM : fs_stream_error(a.f);
+        if (!err && r->p.vtk)
+            err = fs_stream_error(v.f);
         fs_atomic_abort(&a);
+        if (r->p.vtk)
+            fs_atomic_abort(&v);
         return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
+    }
+    if (r->p.vtk && (st = fs_atomic_commit(&v, e))) {
+        fs_atomic_abort(&a);
+        return st;
     }
     return fs_atomic_commit(&a, e);
 }
