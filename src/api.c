@@ -131,7 +131,7 @@ fs_status fs_run_positions(const fs_run *r, double *pos, size_t n, fs_error *e)
             e, FS_EINVAL,
             "positions: the buffer must hold N x D = %zu x %zu doubles, got room for %zu", np, d,
             pos ? n : 0);
-    double *q;
+    double *q = NULL;
     fs_status st = centres3(r, &q, e);
     if (st)
         return st;
@@ -304,7 +304,7 @@ fs_status fs_run_fragments(const fs_run *r, int64_t *start, size_t nstart, int64
 /* -------------------------------------------------- sequential deposition */
 
 struct fs_deposition {
-    int dim;
+    int dim, m; /* m: particles per cluster */
     double L;
     fs_deposit_result res;
 };
@@ -349,12 +349,14 @@ fs_status fs_deposition_run(const char *shape, int dim, int64_t count, double L,
         st = fs_fail(e, FS_ENOMEM, "out of memory");
     if (!st && !(st = fs_deposit_check(&p, e)))
         st = fs_deposit_run(&p, &d->res, e);
+    int m = cl.m;
     fs_sdd_cluster_free(&cl);
     if (st) {
         free(d);
         return st;
     }
     d->dim = dim;
+    d->m = m;
     d->L = L;
     *out = d;
     return FS_OK;
@@ -401,17 +403,12 @@ fs_status fs_deposition_write(const fs_deposition *d, const char *path, fs_error
     if (!path || !*path || strlen(path) >= FS_PATH_MAX)
         return fs_fail(e, FS_EINVAL, "path must be a file name of 1 to %d characters",
                        FS_PATH_MAX - 1);
-    double H = 1;
-    for (size_t i = 0; i < d->res.n; i++)
-        H = d->res.pos[3 * i + 2] + 0.5 > H ? d->res.pos[3 * i + 2] + 0.5 : H;
-    /* as `fragsed deposit` writes it: the cell as tall as the highest top */
-    const fs_xyz_header h = {d->res.n, d->dim, {d->L, d->dim == 3 ? d->L : 1, H}, 1, NULL};
     fs_atomic a;
     fs_status st = fs_atomic_open(&a, path, e);
     if (st)
         return st;
-    if (fs_xyz_write(a.f, &h, d->res.pos)) {
-        int err = fs_stream_error(a.f);
+    if ((st = fs_deposit_write(a.f, 0, d->dim, d->L, d->m, &d->res))) {
+        int err = st == FS_ENOMEM ? ENOMEM : fs_stream_error(a.f);
         fs_atomic_abort(&a);
         return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
     }

@@ -2,6 +2,7 @@
  * on the engine face of sdd.h, the same code for spheres and disks: the keyed
  * streams of every drop, the drop loop, contacts and the packing's statistics. */
 #include "deposit.h"
+#include "xyz.h"
 
 #include "internal.h"
 #include "rng.h"
@@ -145,4 +146,24 @@ void fs_deposit_result_free(fs_deposit_result *r)
         free(r->pos);
         memset(r, 0, sizeof *r);
     }
+}
+
+fs_status fs_deposit_write(FILE *f, int vtk, int dim, double L, int m, const fs_deposit_result *r)
+{
+    double H = 1;
+    for (size_t i = 0; i < r->n; i++)
+        if (r->pos[3 * i + 2] + 0.5 > H)
+            H = r->pos[3 * i + 2] + 0.5;
+    static const char *const names[] = {"cluster"};
+    fs_packing_out po = {.h = {r->n, dim, {L, dim == 3 ? L : 1, H}, 1, NULL, 1, names}};
+    fs_packing_from_pos(&po, r->pos);
+    int32_t *cl = malloc((r->n ? r->n : 1) * sizeof *cl);
+    if (!cl)
+        return FS_ENOMEM;
+    for (size_t i = 0; i < r->n; i++)
+        cl[i] = (int32_t)(i / (size_t)(m > 0 ? m : 1));
+    po.ints[0] = cl;
+    fs_status st = vtk ? fs_vtk_write_packing(f, &po) : fs_xyz_write_packing(f, &po);
+    free(cl);
+    return st;
 }

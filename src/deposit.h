@@ -15,6 +15,7 @@
 #include "sdd.h"
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 typedef struct fs_deposit_params {
@@ -49,5 +50,12 @@ fs_status fs_deposit_check(const fs_deposit_params *p, fs_error *e);
  * message naming the copy; then r holds nothing to free. */
 fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_error *e);
 void fs_deposit_result_free(fs_deposit_result *r);
+
+/* The deposit as `fragsed deposit` writes it, to f: extended XYZ (vtk 0) or
+ * VTK PolyData (vtk 1); the cell as tall as the highest particle top (one unit
+ * deep in 2D), no comment, and the integer column `cluster`, the index of the
+ * copy (drop) of m particles each particle belongs to.  FS_ENOMEM or FS_EIO
+ * (the stream's error says why). */
+fs_status fs_deposit_write(FILE *f, int vtk, int dim, double L, int m, const fs_deposit_result *r);
 
 #endif

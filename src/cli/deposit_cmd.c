@@ -160,20 +160,6 @@ static int dep_dir_unusable(const char *path, int *exists)
  * of the copy (drop) each particle belongs to.  0: errno says why. */
 static int dep_write_files(const dep_opts *o, int m, const fs_deposit_result *r)
 {
-    int dim = (int)o->dim;
-    double H = 1;
-    for (size_t i = 0; i < r->n; i++)
-        if (r->pos[3 * i + 2] + 0.5 > H)
-            H = r->pos[3 * i + 2] + 0.5;
-    static const char *const names[] = {"cluster"};
-    fs_packing_out po = {.h = {r->n, dim, {o->L, dim == 3 ? o->L : 1, H}, 1, NULL, 1, names}};
-    fs_packing_from_pos(&po, r->pos);
-    int32_t *cl = malloc((r->n ? r->n : 1) * sizeof *cl);
-    if (!cl)
-        return 0;
-    for (size_t i = 0; i < r->n; i++)
-        cl[i] = (int32_t)(i / (size_t)m);
-    po.ints[0] = cl;
     int ok = 1;
     for (int k = 0; k < 1 + (o->vtk != 0) && ok; k++) {
         char path[FS_PATH_MAX + 32];
@@ -181,8 +167,9 @@ static int dep_write_files(const dep_opts *o, int m, const fs_deposit_result *r)
         fs_atomic a;
         fs_error e;
         ok = fs_atomic_open(&a, path, &e) == FS_OK;
-        if (ok && (k ? fs_vtk_write_packing(a.f, &po) : fs_xyz_write_packing(a.f, &po))) {
-            int err = fs_stream_error(a.f);
+        fs_status st = ok ? fs_deposit_write(a.f, k, (int)o->dim, o->L, m, r) : FS_OK;
+        if (ok && st) {
+            int err = st == FS_ENOMEM ? ENOMEM : fs_stream_error(a.f);
             fs_atomic_abort(&a);
             errno = err ? err : EIO;
             ok = 0;
@@ -190,7 +177,6 @@ static int dep_write_files(const dep_opts *o, int m, const fs_deposit_result *r)
             ok = fs_atomic_commit(&a, &e) == FS_OK;
         }
     }
-    free(cl);
     return ok;
 }
 
