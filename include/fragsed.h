@@ -47,6 +47,7 @@ FS_API fs_status fs_fail(fs_error *e, fs_status code, const char *fmt, ...)
 
 #define FS_NAME_MAX 64
 #define FS_PATH_MAX 4096
+#define FS_SAVE_AT_MAX 1024 /* bytes of the save-at list, with its NUL */
 
 /* Every parameter of a run.  Keys, defaults and ranges: fs_params_help(). */
 typedef struct fs_params {
@@ -70,7 +71,10 @@ typedef struct fs_params {
     int64_t dust_threshold;      /* m*; 0: automatic */
     int64_t dust_warmup;         /* automatic m*: normal cycles first; -1: T/4 */
     char dust_from[FS_PATH_MAX]; /* automatic m* from this run directory, or "none" */
+    int64_t save_every;          /* snapshot packing-T.xyz every K cycles; 0: never */
     unsigned set_mask;           /* which keys were given explicitly (bit per key) */
+    /* snapshot cycles, sorted without repeats ("0,1,2,50"), or "none" */
+    char save_at[FS_SAVE_AT_MAX];
 } fs_params;
 
 /* Every key at its default (`fragsed run --help`). */
@@ -89,6 +93,8 @@ FS_API void fs_params_help(FILE *f);
 FS_API int64_t fs_params_steady_from(const fs_params *p);
 /* First cycle whose fragments go through the dust-free variant (INT64_MAX: never). */
 FS_API int64_t fs_params_dust_warmup(const fs_params *p);
+/* 1 when packing t is kept as the snapshot packing-t.xyz (save-every, save-at). */
+FS_API int fs_params_snapshot_due(const fs_params *p, int64_t t);
 
 /* ------------------------------------------------------------------ models */
 

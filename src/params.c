@@ -24,6 +24,12 @@
 #define MAX_L_3D 16384
 #define MAX_ELL_3D 256
 
+/* The largest cycle number (the cycles key's upper bound). */
+#define MAX_CYCLES 100000000
+
+static fs_status set_save_at(void *base, const char *value, const char *what, fs_error *e);
+static fs_status check_snapshots(const fs_params *p, fs_error *e);
+
 static const fs_opt keys[] = {
     {.name = "model",
      .kind = FS_OPT_TEXT,
@@ -154,6 +160,24 @@ static const fs_opt keys[] = {
      .offset = OFF(save_initial),
      .def = "1",
      .help = "1: also write the initial packing as packing-0.xyz (for snapshots)"},
+    {.name = "save-every",
+     .kind = FS_OPT_I64,
+     .offset = OFF(save_every),
+     .lo = 0,
+     .hi = MAX_CYCLES,
+     .def = "0",
+     .metavar = "K",
+     .allowed = "0, or [1, cycles]",
+     .help = "also write packing t as packing-t.xyz for t = 0, K, 2K, ... <= T; 0: never"},
+    {.name = "save-at",
+     .kind = FS_OPT_FUNC,
+     .offset = OFF(save_at),
+     .set = set_save_at,
+     .def = "none",
+     .metavar = "T1,T2,...",
+     .allowed = "none, or comma-separated cycles in [0, cycles]",
+     .help = "also write packing t as packing-t.xyz for each listed t\n"
+             "(e.g. 0,1,2,3,50,100: the chapter's Fig. 3)"},
     {.name = "threads",
      .kind = FS_OPT_I64,
      .offset = OFF(threads),
@@ -314,9 +338,111 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
         return fs_fail(e, FS_EINVAL,
                        "dust-warmup must be -1 or in [0, cycles = %" PRId64 "], got %" PRId64,
                        p->cycles, p->dust_warmup);
+    fs_status st = check_snapshots(p, e);
+    if (st)
+        return st;
     if (m->ops->validate)
         return m->ops->validate(p, e);
     return FS_OK;
+}
+
+/* The cycles of a save-at list: "none" (n = 0), or decimal integers in
+ * [0, MAX_CYCLES] separated by commas; at most max of them. */
+static fs_status save_at_parse(const char *text, int64_t *out, size_t max, size_t *n,
+                               const char *what, fs_error *e)
+{
+    *n = 0;
+    if (!strcmp(text, "none"))
+        return FS_OK;
+    const char *s = text;
+    for (;;) {
+        char num[32];
+        size_t len = strcspn(s, ",");
+        if (len == 0 || len >= sizeof num || *n == max)
+            return fs_fail(e, FS_EINVAL,
+                           "%s must be none or at most %zu comma-separated cycles in [0, %d] "
+                           "(e.g. 0,1,2,3,50,100), got '%s'",
+                           what, max, MAX_CYCLES, text);
+        memcpy(num, s, len);
+        num[len] = '\0';
+        if (fs_parse_i64(fs_trim(num), 0, MAX_CYCLES, what, &out[*n], NULL))
+            return fs_fail(e, FS_EINVAL,
+                           "%s must be none or comma-separated cycles in [0, %d] (e.g. "
+                           "0,1,2,3,50,100); '%s' is not one",
+                           what, MAX_CYCLES, num);
+        (*n)++;
+        if (!s[len])
+            return FS_OK;
+        s += len + 1;
+    }
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* save-at: checked, then kept sorted and without repeats ("none" when empty). */
+static fs_status set_save_at(void *base, const char *value, const char *what, fs_error *e)
+{
+    int64_t t[FS_SAVE_AT_MAX / 2];
+    size_t n;
+    if (strlen(value) >= FS_SAVE_AT_MAX)
+        return fs_fail(e, FS_EINVAL, "%s: a list of at most %d characters, got %zu", what,
+                       FS_SAVE_AT_MAX - 1, strlen(value));
+    fs_status st = save_at_parse(value, t, sizeof t / sizeof *t, &n, what, e);
+    if (st)
+        return st;
+    qsort(t, n, sizeof *t, cmp_i64);
+    char *out = (char *)base + OFF(save_at);
+    size_t used = 0;
+    strcpy(out, "none");
+    for (size_t i = 0; i < n; i++)
+        if (i == 0 || t[i] != t[i - 1])
+            used += (size_t)snprintf(out + used, FS_SAVE_AT_MAX - used, "%s%" PRId64,
+                                     used ? "," : "", t[i]);
+    return FS_OK;
+}
+
+/* save-every and save-at against the number of cycles (the list is read
+ * again: a caller of the library may have filled it in by hand). */
+static fs_status check_snapshots(const fs_params *p, fs_error *e)
+{
+    if (p->save_every < 0 || p->save_every > p->cycles)
+        return fs_fail(e, FS_EINVAL,
+                       "save-every must be 0 or in [1, cycles = %" PRId64 "], got %" PRId64,
+                       p->cycles, p->save_every);
+    int64_t t[FS_SAVE_AT_MAX / 2];
+    size_t n;
+    if (!memchr(p->save_at, '\0', sizeof p->save_at))
+        return fs_fail(e, FS_EINVAL, "save-at: a list of at most %d characters",
+                       FS_SAVE_AT_MAX - 1);
+    fs_status st = save_at_parse(p->save_at, t, sizeof t / sizeof *t, &n, "save-at", e);
+    for (size_t i = 0; !st && i < n; i++)
+        if (t[i] > p->cycles)
+            st = fs_fail(e, FS_EINVAL,
+                         "save-at: every cycle must be in [0, cycles = %" PRId64 "], got %" PRId64,
+                         p->cycles, t[i]);
+    return st;
+}
+
+int fs_params_snapshot_due(const fs_params *p, int64_t t)
+{
+    if (p->save_every > 0 && t % p->save_every == 0)
+        return 1;
+    if (!strcmp(p->save_at, "none"))
+        return 0;
+    for (const char *s = p->save_at; *s;) {
+        char *end;
+        long long v = strtoll(s, &end, 10);
+        if (v == t)
+            return 1;
+        if (end == s || *end != ',')
+            return 0;
+        s = end + 1;
+    }
+    return 0;
 }
 
 int64_t fs_params_dust_warmup(const fs_params *p)

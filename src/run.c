@@ -163,9 +163,10 @@ static fs_status rewrite_cycles(fs_run *r, fs_error *e)
 /* 0: usable (absent or empty); otherwise fills e. */
 static fs_status check_out_dir(const char *dir, fs_error *e)
 {
-    if (strlen(dir) + sizeof "/packing-0.xyz.tmp" > FS_PATH_MAX)
+    /* the longest name a run writes: a snapshot of the last possible cycle */
+    if (strlen(dir) + sizeof "/packing-100000000.xyz.tmp" > FS_PATH_MAX)
         return fs_fail(e, FS_EINVAL, "out must be a path of at most %zu characters",
-                       (size_t)FS_PATH_MAX - sizeof "/packing-0.xyz.tmp");
+                       (size_t)FS_PATH_MAX - sizeof "/packing-100000000.xyz.tmp");
     int exists, empty;
     fs_status st = fs_out_dir_exists(dir, &exists, e);
     if (st || !exists)
@@ -320,7 +321,8 @@ fs_status fs_run_create(const fs_params *pin, fs_run **out, fs_error *e)
     if ((st = fs_lock_dir(r->dir, &r->lock_fd, e)))
         goto fail;
     if ((st = write_params(r, e)) || (st = rewrite_cycles(r, e)) ||
-        (r->p.save_initial && (st = write_packing(r, "packing-0.xyz", e))))
+        ((r->p.save_initial || fs_params_snapshot_due(&r->p, 0)) &&
+         (st = write_packing(r, "packing-0.xyz", e))))
         goto fail;
     fs_cut cut;
     if ((st = cut_current(r, &cut, e)))
@@ -434,6 +436,17 @@ fail:
     return st;
 }
 
+/* packing-T.xyz when packing T is due (save-every, save-at); before the
+ * checkpoint of cycle T, so that a resume from that checkpoint never lacks it. */
+static fs_status write_snapshot(fs_run *r, fs_error *e)
+{
+    if (!fs_params_snapshot_due(&r->p, r->t))
+        return FS_OK;
+    char name[64];
+    snprintf(name, sizeof name, "packing-%" PRId64 ".xyz", r->t);
+    return write_packing(r, name, e);
+}
+
 fs_status fs_run_step(fs_run *r, fs_error *e)
 {
     if (fs_run_done(r))
@@ -450,7 +463,7 @@ fs_status fs_run_step(fs_run *r, fs_error *e)
         return st;
     double dt = fs_now() - t0;
     r->seconds += dt;
-    if ((st = add_row(r, &cut, dt, e)))
+    if ((st = add_row(r, &cut, dt, e)) || (st = write_snapshot(r, e)))
         return st;
     if (r->t % r->p.checkpoint_every == 0 && r->t < r->p.cycles && (st = fs_run_checkpoint(r, e)))
         return st;

@@ -57,6 +57,7 @@ endforeach()
 
 fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/cmd/test_cli.c)
 fs_add_script(kill_resume $<TARGET_FILE:fragsed>)
+fs_add_script(snapshots $<TARGET_FILE:fragsed>)
 fs_add_script(sweep_kill $<TARGET_FILE:fragsed>)
 if(FS_HAVE_MPI AND FS_MPIRUN)
   fs_add_script(sweep_mpi ${FS_MPIRUN} $<TARGET_FILE:fragsed-mpi> $<TARGET_FILE:fragsed>)

@@ -49,7 +49,8 @@ static void help(void)
     printf("usage: fragsed run [--KEY VALUE | --KEY=VALUE]... [--config FILE]\n"
            "       fragsed run --resume DIR [--threads T] [--check]\n\n"
            "Runs fragmentation-sedimentation cycles (docs/model.md) and writes the run directory:\n"
-           "params, cycles.csv, fragments.csv, packing.xyz, checkpoint.\n\n"
+           "params, cycles.csv, fragments.csv, packing.xyz, checkpoint, and the snapshots\n"
+           "packing-T.xyz of the cycles T that --save-every and --save-at ask for.\n\n"
            "options (also accepted as 'key = value' lines in a --config file; flags win):\n");
     fs_opt_table t[2] = {{.n = 0}, {.opt = run_table, .n = sizeof run_table / sizeof *run_table}};
     t[0].opt = fs_params_options(&t[0].n);

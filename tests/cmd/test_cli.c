@@ -185,9 +185,10 @@ static void help_lists_every_option(void **st)
     char out[65536];
     assert_int_equal(fragsed("run --help", out, sizeof out), 0);
     const char *keys[] = {
-        "--model",   "--L ",    "--ell",         "--N ",          "--cycles",
-        "--seed",    "--init",  "--knife-shift", "--steady-from", "--checkpoint-every",
-        "--threads", "--check", "--out",         "--config",      "--resume"};
+        "--model",      "--L ",     "--ell",         "--N ",          "--cycles",
+        "--seed",       "--init",   "--knife-shift", "--steady-from", "--checkpoint-every",
+        "--threads",    "--check",  "--out",         "--config",      "--resume",
+        "--save-every", "--save-at"};
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         if (!strstr(out, keys[i]))
             fail_msg("run --help lacks %s", keys[i]);
@@ -195,7 +196,7 @@ static void help_lists_every_option(void **st)
     int n = 0;
     for (const char *p = out; (p = strstr(p, ", allowed ")); p++)
         n++;
-    assert_int_equal(n, 20);
+    assert_int_equal(n, 22);
     assert_int_equal(fragsed("--help", out, sizeof out), 0);
     assert_non_null(strstr(out, "run"));
 }

@@ -241,7 +241,7 @@ static void params_table(void **st)
     (void)st;
     size_t n;
     const fs_opt *k = fs_params_options(&n);
-    assert_int_equal(n, 20);
+    assert_int_equal(n, 22);
     fs_params p;
     memset(&p, 0, sizeof p);
     fs_error e;
@@ -258,6 +258,23 @@ static void params_table(void **st)
     assert_true(fs_params_was_set(&p, "knife-shift"));
     assert_int_equal(fs_params_set(&p, "colour", "1", &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "unknown parameter 'colour' (known: model, L, ell"));
+    /* save-at is kept sorted without repeats; due cycles are its own and
+     * save-every's multiples */
+    assert_string_equal(p.save_at, "none");
+    assert_int_equal(fs_params_set(&p, "save-at", " 9,3 ,3,0", &e), FS_OK);
+    assert_string_equal(p.save_at, "0,3,9");
+    assert_int_equal(fs_params_set(&p, "save-every", "4", &e), FS_OK);
+    const int due[13] = {1, 0, 0, 1, 1, 0, 0, 0, 1, 1, 0, 0, 1};
+    for (int c = 0; c < 13; c++)
+        assert_int_equal(fs_params_snapshot_due(&p, c), due[c]);
+    p.cycles = 8;
+    assert_int_equal(fs_params_validate(&p, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at: every cycle must be in [0, cycles = 8], got 9"));
+    p.cycles = 9;
+    assert_int_equal(fs_params_validate(&p, &e), FS_OK);
+    assert_int_equal(fs_params_set(&p, "save-at", "3;4", &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at must be none or comma-separated cycles"));
+    assert_string_equal(p.save_at, "0,3,9"); /* a refused value changes nothing */
 }
 
 int main(void)
