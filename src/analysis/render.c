@@ -49,9 +49,11 @@ void fs_rn_image_free(fs_rn_image *img)
 
 /* ------------------------------------------------------------ reading */
 
-/* ell from the `params` file beside the packing (a run directory), else 0:
- * fragsed run does not repeat ell in the XYZ comment line. */
-static int64_t ell_from_params(const char *xyz)
+/* The `params` file beside the packing (a run directory), through the one
+ * params reader: 1 when there is a readable one.  fragsed run does not
+ * repeat ell in the XYZ comment line; a missing, odd or unreadable file only
+ * means no ell or model for the caption. */
+static int params_beside(const char *xyz, fs_params *par)
 {
     char p[FS_PATH_MAX];
     const char *slash = strrchr(xyz, '/');
@@ -64,18 +66,15 @@ static int64_t ell_from_params(const char *xyz)
     } else {
         strcpy(p, "params");
     }
-    /* the params of the run beside the packing, through the one params reader;
-     * a missing, odd or unreadable file only means no ell for the caption */
     char *text;
     size_t n;
     fs_error sub;
     if (fs_read_file(p, &text, &n, 1 << 20, &sub))
         return 0;
-    fs_params par;
-    fs_params_default(&par);
-    int ok = fs_params_parse_text(&par, text, p, 0, &sub) == FS_OK;
+    fs_params_default(par);
+    int ok = fs_params_parse_text(par, text, p, 0, &sub) == FS_OK;
     free(text);
-    return ok ? par.ell : 0;
+    return ok;
 }
 
 /* Dimension and lattice of a packing read: the model table's for a named
@@ -119,8 +118,18 @@ static fs_status rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *
     }
     if (fs_xyz_comment_value(xf->comment, "ell", val, sizeof val))
         (void)fs_parse_i64(val, INT64_MIN, INT64_MAX, "ell", &p->ell, NULL);
-    if (p->ell == 0)
-        p->ell = ell_from_params(path);
+    p->cycle = -1;
+    if (fs_xyz_comment_value(xf->comment, "cycle", val, sizeof val))
+        (void)fs_parse_i64(val, 0, INT64_MAX, "cycle", &p->cycle, NULL);
+    if (!fs_xyz_comment_value(xf->comment, "Properties", p->properties, sizeof p->properties))
+        p->properties[0] = '\0';
+    fs_params par;
+    if ((p->ell == 0 || !p->model[0]) && params_beside(path, &par)) {
+        if (p->ell == 0)
+            p->ell = par.ell;
+        if (!p->model[0])
+            snprintf(p->model, sizeof p->model, "%s", par.model);
+    }
     double ymin = INFINITY, ymax = -INFINITY;
     for (size_t i = 0; i < p->n; i++) {
         ymin = fmin(ymin, p->y[i]);
@@ -144,13 +153,32 @@ static fs_status rn_describe(const fs_xyz *xf, const char *path, fs_rn_packing *
 
 fs_status fs_rn_read_xyz(const char *path, fs_rn_packing *p, fs_error *e)
 {
+    return fs_rn_read_xyz_column(path, "fragment", p, e);
+}
+
+fs_status fs_rn_read_xyz_column(const char *path, const char *column, fs_rn_packing *p, fs_error *e)
+{
     memset(p, 0, sizeof *p);
+    static const char *const fragment_names[] = {"fragment", "frag", NULL};
+    static const char *const cluster_names[] = {"cluster", NULL};
+    const char *const *names = NULL;
+    if (column && !strcmp(column, "fragment"))
+        names = fragment_names;
+    else if (column && !strcmp(column, "cluster"))
+        names = cluster_names;
+    else if (column)
+        return fs_fail(e, FS_EINVAL,
+                       "--color: no per-particle column '%s' is known (fragment, "
+                       "cluster)",
+                       column);
     FILE *f = fs_open_regular(path, e); /* a FIFO or device is refused, never waited on */
     if (!f)
         return FS_EINVAL;
-    /* an integer column of one of these names colours by fragment */
-    static const char *const prop_names[] = {"fragment", "cluster", "frag", NULL};
-    const fs_xyz_rules rules = {0, (uint64_t)1 << 40, prop_names};
+    const fs_xyz_rules rules = {0, (uint64_t)1 << 40, names};
+    const char *base = strrchr(path, '/');
+    snprintf(p->name, sizeof p->name, "%s", base ? base + 1 : path);
+    if (column)
+        snprintf(p->prop_name, sizeof p->prop_name, "%s", column);
     fs_xyz xf;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
     fclose(f);
@@ -446,6 +474,30 @@ static fs_status check_options(const fs_rn_packing *p, const fs_rn_options *o, f
         return fs_fail(e, FS_EINVAL, "--view: a 2D packing can only be drawn with --view side");
     if (o->slab && !(o->slab1 > o->slab0))
         return fs_fail(e, FS_EINVAL, "--slab Z0:Z1 needs Z0 < Z1, got %g:%g", o->slab0, o->slab1);
+    if (o->zrange && !(o->zhi > o->zlo))
+        return fs_fail(e, FS_EINVAL, "--zrange LO:HI needs LO < HI, got %g:%g", o->zlo, o->zhi);
+    if (!(o->scale_bar >= 0 && o->scale_bar <= 1e9))
+        return fs_fail(e, FS_EINVAL, "--scale-bar must be 0 (none) or a length in (0, 1e9] d");
+    if (o->scale_bar > 0 && o->view == FS_RN_PERSPECTIVE)
+        return fs_fail(e, FS_EINVAL,
+                       "--scale-bar: a perspective view has no single scale; use --view side "
+                       "or top");
+    /* a column that the colouring needs and the file lacks is this file's
+     * fault, whatever the other options are */
+    if (o->color == FS_RN_CLUSTER && (!p->prop || strcmp(p->prop_name, "cluster")))
+        return fs_fail(e, FS_EINVAL,
+                       "--color cluster: %s has no per-particle integer column 'cluster' "
+                       "(its Properties are %s; expected one like "
+                       "species:S:1:pos:R:3:cluster:I:1)",
+                       p->name[0] ? p->name : "the packing",
+                       p->properties[0] ? p->properties : "not given");
+    if (o->color == FS_RN_FRAGMENT && !p->prop && (o->ell > 0 ? o->ell : p->ell) < 1)
+        return fs_fail(e, FS_EINVAL,
+                       "--color fragment: %s has no per-particle integer column 'fragment' "
+                       "(its Properties are %s) and tells no ell (no ell= in its comment "
+                       "line, no params beside it) to cut its fragments again; give --ell",
+                       p->name[0] ? p->name : "the packing",
+                       p->properties[0] ? p->properties : "not given");
     return FS_OK;
 }
 
@@ -578,10 +630,12 @@ static void draw_particle(fs_rn_image *img, float *zb, const struct shading *sh,
 }
 
 /* All particles (of the slab, if one is asked for) into the image, nearest in
- * front; ids: fragment ids when colouring by fragment without a property. */
-static void draw_packing(const fs_rn_packing *p, const fs_rn_options *o, const struct camera *c,
-                         double zmax, const int64_t *ids, fs_rn_image *img, float *zb)
+ * front; ids: fragment ids when colouring by fragment without a property;
+ * heights coloured over [zlo, zhi].  Returns the number of particles drawn. */
+static size_t draw_packing(const fs_rn_packing *p, const fs_rn_options *o, const struct camera *c,
+                           double zlo, double zhi, const int64_t *ids, fs_rn_image *img, float *zb)
 {
+    size_t drawn = 0;
     /* Light from the upper left, in front. */
     struct shading sh = {.L = {-0.45, 0.6, 0.66}, .squares = p->lattice && p->D == 2};
     normalize(sh.L);
@@ -603,12 +657,115 @@ static void draw_packing(const fs_rn_packing *p, const fs_rn_options *o, const s
         if (r < 0.5)
             r = 0.5;
         double col[3];
-        if (o->color == FS_RN_FRAGMENT)
+        if (o->color != FS_RN_HEIGHT)
             id_color(p->prop ? p->prop[i] : ids[i], col);
         else
-            ramp(p->z[i] / zmax, col);
+            ramp((p->z[i] - zlo) / (zhi - zlo), col);
         draw_particle(img, zb, &sh, px, py, depth, r, col);
+        drawn++;
     }
+    return drawn;
+}
+
+/* The top of a packing: the highest particle's top (at least 1/2). */
+static double packing_top(const fs_rn_packing *p)
+{
+    double top = 0.5;
+    for (size_t i = 0; i < p->n; i++)
+        if (p->z[i] + 0.5 > top)
+            top = p->z[i] + 0.5;
+    return top;
+}
+
+void fs_rn_caption(const fs_rn_packing *p, const char *tmpl, char *out, size_t n)
+{
+    size_t used = 0;
+    out[0] = '\0';
+    for (const char *s = tmpl; *s && used + 1 < n;) {
+        char val[320];
+        const char *key = NULL;
+        static const char *const keys[] = {"{model}", "{ell}", "{t}", "{file}"};
+        for (size_t k = 0; k < 4 && !key; k++)
+            if (!strncmp(s, keys[k], strlen(keys[k])))
+                key = keys[k];
+        if (!key) {
+            out[used++] = *s++;
+            out[used] = '\0';
+            continue;
+        }
+        s += strlen(key);
+        if (key[1] == 'm')
+            snprintf(val, sizeof val, "%s", p->model[0] ? p->model : "?");
+        else if (key[1] == 'e' && p->ell > 0)
+            snprintf(val, sizeof val, "%lld", (long long)p->ell);
+        else if (key[1] == 't' && p->cycle >= 0)
+            snprintf(val, sizeof val, "%lld", (long long)p->cycle);
+        else if (key[1] == 'f')
+            snprintf(val, sizeof val, "%s", p->name);
+        else
+            snprintf(val, sizeof val, "?");
+        int w = snprintf(out + used, n - used, "%s", val);
+        used = w < 0 ? used : (size_t)w >= n - used ? n - 1 : used + (size_t)w;
+    }
+}
+
+/* The caption and scale bar in a white strip below the picture: text at
+ * magnification k = 1 + width / 300, the bar 2k pixels thick in black with
+ * its length ("32 d") to its right. */
+static fs_status decorate(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_image *img,
+                          fs_error *e)
+{
+    img->picture_h = img->h;
+    if (!o->caption && !(o->scale_bar > 0))
+        return FS_OK;
+    const int k = 1 + img->w / 300, pad = 3 * k, th = fs_rn_text_height(k);
+    const int bar = o->scale_bar > 0 ? (int)lround(o->scale_bar * img->scale) : 0;
+    char label[64];
+    snprintf(label, sizeof label, "%g d", o->scale_bar);
+    if (o->scale_bar > 0 && (bar < 1 || bar + pad > img->w))
+        return fs_fail(e, FS_EINVAL,
+                       "--scale-bar %g: %d pixels at this scale (%.3g pixels per d); it must "
+                       "fit in the picture's %d pixels",
+                       o->scale_bar, bar, img->scale, img->w);
+    int h = img->h + pad + (o->caption ? th + pad : 0) + (bar ? th + pad : 0);
+    unsigned char *rgb = realloc(img->rgb, (size_t)img->w * (size_t)h * 3);
+    if (!rgb)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a %dx%d image", img->w, h);
+    img->rgb = rgb;
+    memset(rgb + (size_t)img->w * (size_t)img->h * 3, 255,
+           (size_t)img->w * (size_t)(h - img->h) * 3);
+    int y = img->h + pad;
+    img->h = h;
+    static const unsigned char black[3] = {0, 0, 0};
+    if (o->caption) {
+        char text[1024];
+        fs_rn_caption(p, o->caption, text, sizeof text);
+        fs_rn_text(img, pad, y, k, text, black);
+        y += th + pad;
+    }
+    if (bar) {
+        for (int yy = y + th / 2 - k; yy < y + th / 2 + k; yy++)
+            memset(img->rgb + 3 * ((size_t)yy * (size_t)img->w + (size_t)pad), 0, 3 * (size_t)bar);
+        fs_rn_text(img, pad + bar + 2 * k, y, k, label, black);
+    }
+    return FS_OK;
+}
+
+/* The camera of a packing whose frame reaches up to top. */
+static void camera_for(const fs_rn_packing *p, const fs_rn_options *o, double top, struct camera *c)
+{
+    int maxh = o->max_height > 0 ? o->max_height : 8192;
+    memset(c, 0, sizeof *c);
+    c->view = o->view;
+    double lx = p->Lx > 0 ? p->Lx : 1, ly = p->Ly > 0 ? p->Ly : 1;
+    if (o->view == FS_RN_SIDE || o->view == FS_RN_TOP)
+        camera_flat(c, o->width, maxh, lx, ly, top);
+    else
+        camera_perspective(c, o->width, maxh, lx, ly, top);
+    if (c->w < 1)
+        c->w = 1;
+    if (c->h < 1)
+        c->h = 1;
 }
 
 fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_image *img,
@@ -618,25 +775,12 @@ fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_ima
     fs_status st = check_options(p, o, e);
     if (st)
         return st;
-    int maxh = o->max_height > 0 ? o->max_height : 8192;
-    double zmax = 0.5;
-    for (size_t i = 0; i < p->n; i++)
-        if (p->z[i] + 0.5 > zmax)
-            zmax = p->z[i] + 0.5;
+    const double top = packing_top(p);
     struct camera c;
-    memset(&c, 0, sizeof c);
-    c.view = o->view;
-    double lx = p->Lx > 0 ? p->Lx : 1, ly = p->Ly > 0 ? p->Ly : 1;
-    if (o->view == FS_RN_SIDE || o->view == FS_RN_TOP)
-        camera_flat(&c, o->width, maxh, lx, ly, zmax);
-    else
-        camera_perspective(&c, o->width, maxh, lx, ly, zmax);
-    if (c.w < 1)
-        c.w = 1;
-    if (c.h < 1)
-        c.h = 1;
+    camera_for(p, o, o->frame_top > top ? o->frame_top : top, &c);
     img->w = c.w;
     img->h = c.h;
+    img->scale = o->view == FS_RN_PERSPECTIVE ? 0 : c.s;
     size_t npix = (size_t)c.w * (size_t)c.h;
     img->rgb = malloc(npix * 3);
     float *zb = malloc(npix * sizeof *zb);
@@ -658,10 +802,69 @@ fs_status fs_rn_render(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_ima
     memset(img->rgb, 255, npix * 3);
     for (size_t i = 0; i < npix; i++)
         zb[i] = INFINITY;
-    draw_packing(p, o, &c, zmax, ids, img, zb);
+    img->drawn = draw_packing(p, o, &c, o->zrange ? o->zlo : 0, o->zrange ? o->zhi : top, ids, img,
+                              zb);
     free(zb);
     free(ids);
-    return FS_OK;
+    if ((st = decorate(p, o, img, e)))
+        fs_rn_image_free(img);
+    return st;
+}
+
+fs_status fs_rn_render_panels(const fs_rn_packing *p, size_t n, const fs_rn_options *o, int cols,
+                              fs_rn_image *img, fs_error *e)
+{
+    memset(img, 0, sizeof *img);
+    if (n == 0)
+        return fs_fail(e, FS_EINVAL, "panels: no packing to draw");
+    if (cols < 0)
+        return fs_fail(e, FS_EINVAL, "--columns must be >= 1, got %d", cols);
+    size_t nc = cols == 0 || (size_t)cols > n ? n : (size_t)cols, nr = (n + nc - 1) / nc;
+    fs_rn_options po = *o;
+    for (size_t i = 0; i < n; i++)
+        po.frame_top = fmax(po.frame_top, packing_top(&p[i]));
+    if (!o->zrange) {
+        po.zrange = 1;
+        po.zlo = 0;
+        po.zhi = po.frame_top;
+    }
+    fs_rn_image *part = calloc(n, sizeof *part);
+    if (!part)
+        return fs_fail(e, FS_ENOMEM, "out of memory for %zu panels", n);
+    fs_status st = FS_OK;
+    int cw = 0, ch = 0;
+    for (size_t i = 0; i < n && !st; i++) {
+        if ((st = fs_rn_render(&p[i], &po, &part[i], e)))
+            break;
+        cw = part[i].w > cw ? part[i].w : cw;
+        ch = part[i].h > ch ? part[i].h : ch;
+    }
+    const int gap = 8;
+    if (!st) {
+        img->w = (int)nc * cw + ((int)nc - 1) * gap;
+        img->h = (int)nr * ch + ((int)nr - 1) * gap;
+        img->scale = part[0].scale;
+        img->picture_h = part[0].picture_h;
+        img->rgb = malloc((size_t)img->w * (size_t)img->h * 3);
+        if (!img->rgb)
+            st = fs_fail(e, FS_ENOMEM, "out of memory for a %dx%d image", img->w, img->h);
+    }
+    if (!st) {
+        memset(img->rgb, 255, (size_t)img->w * (size_t)img->h * 3);
+        for (size_t i = 0; i < n; i++) {
+            int x0 = (int)(i % nc) * (cw + gap), y0 = (int)(i / nc) * (ch + gap);
+            for (int y = 0; y < part[i].h; y++)
+                memcpy(img->rgb + 3 * ((size_t)(y0 + y) * (size_t)img->w + (size_t)x0),
+                       part[i].rgb + 3 * (size_t)y * (size_t)part[i].w, 3 * (size_t)part[i].w);
+            img->drawn += part[i].drawn;
+        }
+    }
+    for (size_t i = 0; i < n; i++)
+        fs_rn_image_free(&part[i]);
+    free(part);
+    if (st)
+        fs_rn_image_free(img);
+    return st;
 }
 
 fs_status fs_rn_write_png(const fs_rn_image *img, const char *path, fs_error *e)

@@ -13,28 +13,57 @@
 
 int fs_cmd_render(int argc, char **argv);
 
+#define FS_RN_CAPTION_AUTO "{model}, ell = {ell}, t = {t}"
+#define MAX_PANELS 64
+
 /* The enum options store an int: the index of the word. */
 _Static_assert(sizeof(fs_rn_color) == sizeof(int) && sizeof(fs_rn_view) == sizeof(int),
                "fs_rn_color and fs_rn_view are stored as int");
-static const char *const colors[] = {"height", "fragment", NULL};        /* fs_rn_color order */
-static const char *const views[] = {"side", "top", "perspective", NULL}; /* fs_rn_view order */
+static const char *const colors[] = {"height", "fragment", "cluster", NULL}; /* fs_rn_color order */
+static const char *const views[] = {"side", "top", "perspective", NULL};     /* fs_rn_view order */
+
+/* A range A:B with A < B (the names say which, as in Z0:Z1). */
+static fs_status read_range(const char *v, const char *what, const char *names, double *a,
+                            double *b, fs_error *e)
+{
+    const char *colon = strchr(v, ':');
+    char z0s[128];
+    if (!colon || (size_t)(colon - v) >= sizeof z0s)
+        return fs_fail(e, FS_EINVAL, "%s: expected %s with %s, got '%s'", what, names,
+                       names[0] == 'Z' ? "Z0 < Z1" : "LO < HI", v);
+    memcpy(z0s, v, (size_t)(colon - v));
+    z0s[colon - v] = 0;
+    if (fs_parse_f64(z0s, -DBL_MAX, DBL_MAX, what, a, NULL) ||
+        fs_parse_f64(colon + 1, -DBL_MAX, DBL_MAX, what, b, NULL) || !(*b > *a))
+        return fs_fail(e, FS_EINVAL, "%s: expected %s with %s, got '%s'", what, names,
+                       names[0] == 'Z' ? "Z0 < Z1" : "LO < HI", v);
+    return FS_OK;
+}
 
 static fs_status set_slab(void *base, const char *v, const char *what, fs_error *e)
 {
     fs_rn_options *o = base;
-    const char *colon = strchr(v, ':');
-    char z0s[128];
-    double z0, z1;
-    if (!colon || (size_t)(colon - v) >= sizeof z0s)
-        return fs_fail(e, FS_EINVAL, "%s: expected Z0:Z1 with Z0 < Z1, got '%s'", what, v);
-    memcpy(z0s, v, (size_t)(colon - v));
-    z0s[colon - v] = 0;
-    if (fs_parse_f64(z0s, -DBL_MAX, DBL_MAX, what, &z0, NULL) ||
-        fs_parse_f64(colon + 1, -DBL_MAX, DBL_MAX, what, &z1, NULL) || !(z1 > z0))
-        return fs_fail(e, FS_EINVAL, "%s: expected Z0:Z1 with Z0 < Z1, got '%s'", what, v);
-    o->slab = 1;
-    o->slab0 = z0;
-    o->slab1 = z1;
+    fs_status st = read_range(v, what, "Z0:Z1", &o->slab0, &o->slab1, e);
+    o->slab = st == FS_OK;
+    return st;
+}
+
+static fs_status set_zrange(void *base, const char *v, const char *what, fs_error *e)
+{
+    fs_rn_options *o = base;
+    fs_status st = read_range(v, what, "LO:HI", &o->zlo, &o->zhi, e);
+    o->zrange = st == FS_OK;
+    return st;
+}
+
+/* --caption: auto (the packing's model, ell and t), none, or a text. */
+static fs_status set_caption(void *base, const char *v, const char *what, fs_error *e)
+{
+    fs_rn_options *o = base;
+    if (!*v || strchr(v, '\n'))
+        return fs_fail(e, FS_EINVAL, "%s: expected auto, none or a one-line text, got '%s'", what,
+                       v);
+    o->caption = !strcmp(v, "none") ? NULL : !strcmp(v, "auto") ? FS_RN_CAPTION_AUTO : v;
     return FS_OK;
 }
 
@@ -45,10 +74,11 @@ static const fs_opt rn_table[] = {
      .offset = RO(color),
      .words = colors,
      .metavar = "C",
-     .help = "colour by height or by fragment: the per-particle\n"
-             "column fragment/cluster/frag when the file has one,\n"
+     .help = "colour by height, by fragment: the per-particle\n"
+             "integer column fragment (or frag) when the file has one,\n"
              "else the fragments the knife mesh of period ell (--ell,\n"
-             "or ell= in the file) would cut"},
+             "or ell= in the file) would cut; or by cluster: the\n"
+             "column cluster, which the file must have"},
     {.name = "view",
      .kind = FS_OPT_ENUM,
      .offset = RO(view),
@@ -88,12 +118,39 @@ static const fs_opt rn_table[] = {
      .allowed = "integer >= 1",
      .metavar = "L",
      .help = "knife period for --color fragment"},
+    {.name = "zrange",
+     .kind = FS_OPT_FUNC,
+     .set = set_zrange,
+     .metavar = "LO:HI",
+     .def = "0:top (panels: 0:the highest top)",
+     .allowed = "LO < HI",
+     .help = "heights (d) that the colour ramp spans, the same\n"
+             "in every panel"},
+    {.name = "scale-bar",
+     .kind = FS_OPT_F64,
+     .offset = RO(scale_bar),
+     .flo = 0,
+     .fhi = 1e9,
+     .def = "0",
+     .metavar = "D",
+     .help = "draw a bar D particle diameters long below each\n"
+             "picture; 0: none (side and top views)"},
+    {.name = "caption",
+     .kind = FS_OPT_FUNC,
+     .set = set_caption,
+     .metavar = "TEXT",
+     .def = "none",
+     .allowed = "auto, none, or a text",
+     .help = "text below each picture; {model}, {ell}, {t}, {file}\n"
+             "stand for the packing's (comment line, else the params\n"
+             "beside it); auto: '" FS_RN_CAPTION_AUTO "'"},
 };
 #define RN_NOPTS (sizeof rn_table / sizeof rn_table[0])
 
-/* The option of the command itself. */
+/* The options of the command itself. */
 struct rn_cmd {
     const char *out;
+    int columns;
 };
 static const fs_opt cmd_table[] = {
     {.name = "out",
@@ -101,81 +158,116 @@ static const fs_opt cmd_table[] = {
      .offset = offsetof(struct rn_cmd, out),
      .metavar = "FILE.png",
      .help = "output image (required)"},
+    {.name = "columns",
+     .kind = FS_OPT_INT,
+     .offset = offsetof(struct rn_cmd, columns),
+     .lo = 0,
+     .hi = MAX_PANELS,
+     .def = "0",
+     .metavar = "C",
+     .help = "with several packings: panels per row; 0: all in one row"},
 };
+#define CMD_NOPTS (sizeof cmd_table / sizeof cmd_table[0])
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: fragsed render PACKING.xyz --out FILE.png [options]\n"
+    fprintf(f, "usage: fragsed render PACKING.xyz... --out FILE.png [options]\n"
                "\n"
                "Draw a packing (extended XYZ as written by fragsed run) as a shaded image:\n"
-               "spheres (3D), disks (2D off-lattice), squares (2D lattice sites).\n"
+               "spheres (3D), disks (2D off-lattice), squares (2D lattice sites).  Several\n"
+               "packings (e.g. the snapshots packing-T.xyz of one run) become panels side by\n"
+               "side in one image, on one frame and one height scale.\n"
                "\n"
                "options:\n");
     fs_rn_options d;
     fs_rn_options_default(&d);
-    fs_opt_table t[2] = {{.opt = cmd_table, .n = 1}, {.opt = rn_table, .n = RN_NOPTS, .base = &d}};
+    struct rn_cmd c = {NULL, 0};
+    fs_opt_table t[2] = {{.opt = cmd_table, .n = CMD_NOPTS, .base = &c},
+                         {.opt = rn_table, .n = RN_NOPTS, .base = &d}};
     fs_opt_help_all(f, t, 2);
 }
 
-/* Read the command line into o, *in and *out.  -1: go on; else the exit
- * status (help printed, or the message). */
-static int parse_args(int argc, char **argv, fs_rn_options *o, const char **in, const char **out)
+/* Read the command line into o, c and the inputs in[0 .. *nin).  -1: go on;
+ * else the exit status (help printed, or the message). */
+static int parse_args(int argc, char **argv, fs_rn_options *o, struct rn_cmd *c, const char **in,
+                      size_t *nin)
 {
-    struct rn_cmd c = {NULL};
-    const char *pos[2] = {NULL, NULL};
-    fs_opt_table t[2] = {{.opt = cmd_table, .n = 1, .base = &c},
+    fs_opt_table t[2] = {{.opt = cmd_table, .n = CMD_NOPTS, .base = c},
                          {.opt = rn_table, .n = RN_NOPTS, .base = o}};
-    fs_opt_args a = {.tables = t, .ntables = 2, .pos = pos, .maxpos = 2};
+    fs_opt_args a = {.tables = t, .ntables = 2, .pos = in, .maxpos = MAX_PANELS};
     int rc = fs_cli_parse(&a, argc, argv, "render", usage);
     if (rc >= 0)
         return rc;
-    if (a.npos > 1) {
-        fprintf(stderr, "fragsed render: one PACKING only (got '%s' and '%s')\n", pos[0], pos[1]);
-        return 2;
-    }
-    if (!pos[0] || !c.out) {
-        fprintf(stderr, "fragsed render: usage: fragsed render PACKING.xyz --out FILE.png "
+    if (!a.npos || !c->out) {
+        fprintf(stderr, "fragsed render: usage: fragsed render PACKING.xyz... --out FILE.png "
                         "[options]\n");
         return 2;
     }
-    *in = pos[0];
-    *out = c.out;
+    *nin = a.npos;
     return -1;
+}
+
+/* The column that the colouring reads from the files. */
+static const char *column_of(fs_rn_color c)
+{
+    return c == FS_RN_FRAGMENT ? "fragment" : c == FS_RN_CLUSTER ? "cluster" : NULL;
+}
+
+/* Render the packings p[0 .. n) and write the PNG; prints the result line. */
+static fs_status render_write(const fs_rn_packing *p, size_t n, const fs_rn_options *o,
+                              const struct rn_cmd *c, double tread, fs_error *e)
+{
+    double t1 = fs_now();
+    fs_rn_image img;
+    fs_status st = n == 1 ? fs_rn_render(p, o, &img, e)
+                          : fs_rn_render_panels(p, n, o, c->columns, &img, e);
+    if (st)
+        return st;
+    st = fs_rn_write_png(&img, c->out, e);
+    if (!st) {
+        size_t total = 0;
+        for (size_t i = 0; i < n; i++)
+            total += p[i].n;
+        char panels[32] = "";
+        if (n > 1)
+            snprintf(panels, sizeof panels, "%zu panels, ", n);
+        char of[64] = "";
+        if (img.drawn != total)
+            snprintf(of, sizeof of, " of %zu", total);
+        printf("fragsed render: wrote %s (%dx%d pixels, %s%zu particles drawn%s; read %.2f s, "
+               "render+write %.2f s)\n",
+               c->out, img.w, img.h, panels, img.drawn, of, tread, fs_now() - t1);
+    }
+    fs_rn_image_free(&img);
+    return st;
 }
 
 int fs_cmd_render(int argc, char **argv)
 {
     fs_rn_options o;
     fs_rn_options_default(&o);
-    const char *in = NULL, *out = NULL;
-    int code = parse_args(argc, argv, &o, &in, &out);
+    struct rn_cmd c = {NULL, 0};
+    const char *in[MAX_PANELS];
+    size_t n = 0;
+    int code = parse_args(argc, argv, &o, &c, in, &n);
     if (code >= 0)
         return code;
     double t0 = fs_now();
     fs_error e;
-    fs_rn_packing p;
-    fs_status st = fs_rn_read_xyz(in, &p, &e);
+    fs_rn_packing *p = calloc(n, sizeof *p);
+    fs_status st = p ? FS_OK : fs_fail(&e, FS_ENOMEM, "out of memory");
+    size_t nread = 0;
+    for (; !st && nread < n; nread++)
+        if ((st = fs_rn_read_xyz_column(in[nread], column_of(o.color), &p[nread], &e)))
+            break;
+    if (!st)
+        st = render_write(p, n, &o, &c, fs_now() - t0, &e);
+    for (size_t i = 0; p && i < nread; i++)
+        fs_rn_packing_free(&p[i]);
+    free(p);
     if (st) {
         fprintf(stderr, "fragsed render: %s\n", e.msg);
         return fs_cli_exit_code(st);
     }
-    double t1 = fs_now(), tread = t1 - t0;
-    fs_rn_image img;
-    st = fs_rn_render(&p, &o, &img, &e);
-    size_t n = p.n;
-    fs_rn_packing_free(&p);
-    if (st == FS_OK) {
-        st = fs_rn_write_png(&img, out, &e);
-        int w = img.w, h = img.h;
-        fs_rn_image_free(&img);
-        if (st == FS_OK) {
-            double tall = fs_now() - t1;
-            printf("fragsed render: wrote %s (%dx%d pixels, %zu particles; read %.2f s, "
-                   "render+write %.2f s)\n",
-                   out, w, h, n, tread, tall);
-            return 0;
-        }
-    }
-    fprintf(stderr, "fragsed render: %s\n", e.msg);
-    return fs_cli_exit_code(st);
+    return 0;
 }

@@ -9,6 +9,9 @@
 #      byte for byte, as the uninterrupted run: the resume takes the options
 #      from the checkpoint.
 #   3. Bad values exit with status 2, name the option, and write nothing.
+#   4. (when render is built) the snapshots as panels of one PNG: its size
+#      from the PNG header; --slab reports the particles drawn in the slab of
+#      a hand-made file; --color cluster without the column: exit 2 naming it.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 bin=$1
@@ -100,6 +103,38 @@ bad 'save-every must be 0 or in \[1, cycles = 12\], got 13' --save-every 13
 bad 'save-every must be an integer in \[0, 100000000\]' --save-every -1
 printf 'model = lattice2d\nsave-at = 3,x\n' >"$tmp/bad.conf"
 bad "bad.conf:2: save-at must be none or comma-separated" --config "$tmp/bad.conf"
+
+# 4. render the snapshots side by side
+pngsize() { od -An -tu1 -j16 -N8 "$1" | awk '{print $1*16777216+$2*65536+$3*256+$4 "x" \
+    $5*16777216+$6*65536+$7*256+$8}'; }
+if "$bin" render --help >/dev/null 2>&1; then
+    # lattice2d L = 64 at 64 pixels per panel: 1 pixel per d; three panels in
+    # two columns: 64 + 8 + 64 wide, two rows of the highest frame
+    out=$("$bin" render "$tmp"/lat/packing-{0,5,10}.xyz --out "$tmp/p.png" --width 64 \
+        --columns 2 --zrange 0:40)
+    top=$(awk 'NR > 2 { if ($4 + 0.5 > t) t = $4 + 0.5 } END { print int(t + 0.999999) }' \
+        "$tmp"/lat/packing-{0,5,10}.xyz)
+    [ "$(pngsize "$tmp/p.png")" = "136x$((2 * top + 8))" ] ||
+        fail "panels: PNG $(pngsize "$tmp/p.png"), expected 136x$((2 * top + 8))"
+    echo "$out" | grep -q "3 panels, 6000 particles drawn;" || fail "panels: '$out'"
+    ok
+    printf '3\nLattice="8 0 0 0 8 0 0 0 4" Properties=species:S:1:pos:R:3 model=offlattice3d\n%s\n' \
+        "X 1.5 0.5 0.5
+X 3.5 2.5 0.5
+X 5.5 4.5 0.5" >"$tmp/slab.xyz"
+    out=$("$bin" render "$tmp/slab.xyz" --slab 2:5 --out "$tmp/slab.png")
+    echo "$out" | grep -q "2 particles drawn of 3;" || fail "slab: '$out'"
+    ok
+    set +e
+    "$bin" render "$tmp/slab.xyz" --color cluster --out "$tmp/cl.png" 2>"$tmp/cl.err"
+    code=$?
+    set -e
+    [ "$code" = 2 ] || fail "color cluster without the column: exit $code, expected 2"
+    grep -q "no per-particle integer column 'cluster'" "$tmp/cl.err" ||
+        fail "color cluster: '$(cat "$tmp/cl.err")'"
+    [ -e "$tmp/cl.png" ] && fail "color cluster: a PNG was written"
+    ok
+fi
 
 if [ "$fails" -gt 0 ]; then
     echo "snapshots: $passed passed, $fails failed"

@@ -321,12 +321,251 @@ static void test_perspective(void **state)
     fs_rn_packing_free(&pk);
 }
 
+/* Two 2D lattice packings of different tops (6 and 3): alone, the site at
+ * z = 0.5 gets a different colour in each (its height over each top);
+ * side by side (shared scale by default) or with the same explicit zrange
+ * it gets the same one, and the frame is the higher top's in both panels. */
+static void test_zrange_panels(void **state)
+{
+    (void)state;
+    char pa[128], pb[128];
+    PATHF(pa, "%s/za.xyz", tmpdir);
+    PATHF(pb, "%s/zb.xyz", tmpdir);
+    const char *hdr = "2\nLattice=\"8 0 0 0 1 0 0 0 6\" Properties=species:S:1:pos:R:3 "
+                      "model=lattice2d\n";
+    write_xyz(pa, hdr, "X 0.5 0 0.5\nX 7.5 0 5.5\n");
+    write_xyz(pb, hdr, "X 0.5 0 0.5\nX 7.5 0 2.5\n");
+    fs_rn_packing pk[2];
+    fs_error e;
+    assert_int_equal(fs_rn_read_xyz(pa, &pk[0], &e), FS_OK);
+    assert_int_equal(fs_rn_read_xyz(pb, &pk[1], &e), FS_OK);
+    fs_rn_options o;
+    fs_rn_options_default(&o);
+    o.width = 80;
+    fs_rn_image a, b;
+    assert_int_equal(fs_rn_render(&pk[0], &o, &a, &e), FS_OK);
+    assert_int_equal(fs_rn_render(&pk[1], &o, &b, &e), FS_OK);
+    assert_int_equal(a.h, 60);
+    assert_int_equal(b.h, 30); /* its own top */
+    assert_memory_not_equal(px(a.rgb, a.w, 5, 55), px(b.rgb, b.w, 5, 25), 3);
+    fs_rn_image_free(&b);
+    /* one row: 80 + 8 + 80 wide, the frame of the higher top (60) */
+    fs_rn_image pan;
+    assert_int_equal(fs_rn_render_panels(pk, 2, &o, 0, &pan, &e), FS_OK);
+    assert_int_equal(pan.w, 168);
+    assert_int_equal(pan.h, 60);
+    assert_int_equal(pan.drawn, 4);
+    assert_memory_equal(px(pan.rgb, pan.w, 5, 55), px(pan.rgb, pan.w, 88 + 5, 55), 3);
+    /* panel A is A alone (its top is the shared one) */
+    assert_memory_equal(px(pan.rgb, pan.w, 5, 55), px(a.rgb, a.w, 5, 55), 3);
+    assert_memory_equal(px(pan.rgb, pan.w, 75, 5), px(a.rgb, a.w, 75, 5), 3);
+    /* the gap is white; B's second site (z = 2.5) sits at rows 30..39 */
+    assert_true(near(px(pan.rgb, pan.w, 84, 55), 255, 255, 255, 0));
+    assert_false(near(px(pan.rgb, pan.w, 88 + 75, 35), 255, 255, 255, 0));
+    fs_rn_image_free(&pan);
+    fs_rn_image_free(&a);
+    /* one column: 80 wide, 60 + 8 + 60 high; the same pixels, through a PNG */
+    char png[128];
+    PATHF(png, "%s/pan.png", tmpdir);
+    assert_int_equal(fs_rn_render_panels(pk, 2, &o, 1, &pan, &e), FS_OK);
+    assert_int_equal(fs_rn_write_png(&pan, png, &e), FS_OK);
+    fs_rn_image_free(&pan);
+    int w, h;
+    unsigned char *img = read_png(png, &w, &h);
+    assert_non_null(img);
+    assert_int_equal(w, 80);
+    assert_int_equal(h, 128);
+    assert_memory_equal(px(img, w, 5, 55), px(img, w, 5, 68 + 55), 3);
+    free(img);
+    /* an explicit range: the same colour for the same height in separate
+     * renders, and a different one from the default scale */
+    o.zrange = 1;
+    o.zlo = 0;
+    o.zhi = 12;
+    assert_int_equal(fs_rn_render(&pk[0], &o, &a, &e), FS_OK);
+    assert_int_equal(fs_rn_render(&pk[1], &o, &b, &e), FS_OK);
+    assert_memory_equal(px(a.rgb, a.w, 5, 55), px(b.rgb, b.w, 5, 25), 3);
+    assert_int_equal(fs_rn_render_panels(pk, 2, &o, 0, &pan, &e), FS_OK);
+    assert_memory_equal(px(pan.rgb, pan.w, 88 + 5, 55), px(b.rgb, b.w, 5, 25), 3);
+    assert_memory_not_equal(px(pan.rgb, pan.w, 75, 5), px(a.rgb, a.w, 5, 55), 3);
+    fs_rn_image_free(&pan);
+    fs_rn_image_free(&a);
+    fs_rn_image_free(&b);
+    o.zlo = 3;
+    o.zhi = 3;
+    assert_int_equal(fs_rn_render(&pk[0], &o, &a, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--zrange LO:HI needs LO < HI"));
+    fs_rn_packing_free(&pk[0]);
+    fs_rn_packing_free(&pk[1]);
+}
+
+/* The strip below the picture: a scale bar of 4 d at 10 pixels per d is a
+ * black run of 40 pixels; the caption template takes the comment line's
+ * model, ell and cycle, and is drawn as that text. */
+static void test_scale_bar_caption(void **state)
+{
+    (void)state;
+    char p[128];
+    PATHF(p, "%s/cap.xyz", tmpdir);
+    write_xyz(p,
+              "1\nLattice=\"8 0 0 0 1 0 0 0 6\" Properties=species:S:1:pos:R:3 "
+              "model=lattice2d cycle=7 ell=4\n",
+              "X 0.5 0 5.5\n");
+    fs_rn_packing pk;
+    fs_error e;
+    assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_OK);
+    assert_int_equal(pk.cycle, 7);
+    char cap[128];
+    fs_rn_caption(&pk, "{model}, ell = {ell}, t = {t} ({file}) {x}", cap, sizeof cap);
+    assert_string_equal(cap, "lattice2d, ell = 4, t = 7 (cap.xyz) {x}");
+    fs_rn_options o;
+    fs_rn_options_default(&o);
+    o.width = 80;
+    o.scale_bar = 4;
+    fs_rn_image im;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    /* magnification 1: pad 3, text 7 rows: 60 + 3 + 7 + 3 */
+    assert_int_equal(im.picture_h, 60);
+    assert_int_equal(im.h, 73);
+    assert_true(fabs(im.scale - 10) < 1e-12);
+    int row = 60 + 3 + 3 - 1, run = 0;
+    assert_true(near(px(im.rgb, im.w, 2, row), 255, 255, 255, 0));
+    while (near(px(im.rgb, im.w, 3 + run, row), 0, 0, 0, 0))
+        run++;
+    assert_int_equal(run, 40);
+    /* the picture above is unchanged: the site at (0, 5) */
+    assert_false(near(px(im.rgb, im.w, 5, 5), 255, 255, 255, 0));
+    fs_rn_image_free(&im);
+    /* too long for the picture */
+    o.scale_bar = 9;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--scale-bar 9"));
+    /* the caption: the strip equals the expected text drawn on white */
+    o.scale_bar = 0;
+    o.caption = "{model} t={t}";
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_int_equal(im.h, 73);
+    fs_rn_image want = {.w = im.w, .h = im.h};
+    want.rgb = malloc((size_t)im.w * (size_t)im.h * 3);
+    assert_non_null(want.rgb);
+    memset(want.rgb, 255, (size_t)im.w * (size_t)im.h * 3);
+    const unsigned char black[3] = {0, 0, 0};
+    fs_rn_text(&want, 3, 63, 1, "lattice2d t=7", black);
+    size_t strip = (size_t)60 * (size_t)im.w * 3, dark = 0;
+    assert_memory_equal(im.rgb + strip, want.rgb + strip, (size_t)im.w * 13 * 3);
+    for (size_t i = strip; i < (size_t)im.w * (size_t)im.h * 3; i++)
+        dark += im.rgb[i] == 0;
+    assert_true(dark > 30); /* there is text */
+    assert_int_equal(fs_rn_text_width("lattice2d t=7", 1), 13 * 6 - 1);
+    free(want.rgb);
+    fs_rn_image_free(&im);
+    fs_rn_packing_free(&pk);
+    /* no cycle= and no params beside: '?' */
+    write_xyz(p, "1\nLattice=\"8 0 0 0 1 0 0 0 6\" model=lattice2d\n", "X 0.5 0 5.5\n");
+    assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_OK);
+    fs_rn_caption(&pk, "t = {t}, ell = {ell}", cap, sizeof cap);
+    assert_string_equal(cap, "t = ?, ell = ?");
+    fs_rn_packing_free(&pk);
+}
+
+/* The slab keeps 2 of 3 spheres (y = 2.5 and 4.5 in [2, 5]): drawn counts them. */
+static void test_slab_count(void **state)
+{
+    (void)state;
+    char p[128];
+    PATHF(p, "%s/slab.xyz", tmpdir);
+    write_xyz(p,
+              "3\nLattice=\"8 0 0 0 8 0 0 0 4\" Properties=species:S:1:pos:R:3 "
+              "model=offlattice3d\n",
+              "X 1.5 0.5 0.5\nX 3.5 2.5 0.5\nX 5.5 4.5 0.5\n");
+    fs_rn_packing pk;
+    fs_error e;
+    assert_int_equal(fs_rn_read_xyz(p, &pk, &e), FS_OK);
+    fs_rn_options o;
+    fs_rn_options_default(&o);
+    o.width = 80;
+    fs_rn_image im;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_int_equal(im.drawn, 3);
+    fs_rn_image_free(&im);
+    o.slab = 1;
+    o.slab0 = 2;
+    o.slab1 = 5;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_int_equal(im.drawn, 2);
+    assert_true(near(px(im.rgb, im.w, 15, 5), 255, 255, 255, 0)); /* x = 1.5 left out */
+    assert_false(near(px(im.rgb, im.w, 35, 5), 255, 255, 255, 0));
+    fs_rn_image_free(&im);
+    fs_rn_packing_free(&pk);
+}
+
+/* --color cluster reads the column cluster (not fragment), and refuses a
+ * file without it, naming the column and the file's Properties. */
+static void test_cluster_column(void **state)
+{
+    (void)state;
+    char p[128];
+    PATHF(p, "%s/cl.xyz", tmpdir);
+    write_xyz(p,
+              "3\nLattice=\"4 0 0 0 1 0 0 0 1\" "
+              "Properties=species:S:1:pos:R:3:fragment:I:1:cluster:I:1 model=lattice2d\n",
+              "X 0.5 0 0.5 5 9\nX 1.5 0 0.5 6 9\nX 2.5 0 0.5 6 2\n");
+    fs_rn_packing pk;
+    fs_error e;
+    assert_int_equal(fs_rn_read_xyz_column(p, "cluster", &pk, &e), FS_OK);
+    assert_string_equal(pk.prop_name, "cluster");
+    assert_int_equal(pk.prop[0], 9);
+    assert_int_equal(pk.prop[2], 2);
+    fs_rn_options o;
+    fs_rn_options_default(&o);
+    o.width = 40;
+    o.color = FS_RN_CLUSTER;
+    fs_rn_image im;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_memory_equal(px(im.rgb, im.w, 5, 5), px(im.rgb, im.w, 15, 5), 3);
+    assert_memory_not_equal(px(im.rgb, im.w, 15, 5), px(im.rgb, im.w, 25, 5), 3);
+    fs_rn_image_free(&im);
+    fs_rn_packing_free(&pk);
+    assert_int_equal(fs_rn_read_xyz_column(p, "fragment", &pk, &e), FS_OK);
+    assert_int_equal(pk.prop[0], 5);
+    /* fragment colours by the fragment column: 0 and 1 now differ */
+    o.color = FS_RN_FRAGMENT;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_memory_not_equal(px(im.rgb, im.w, 5, 5), px(im.rgb, im.w, 15, 5), 3);
+    fs_rn_image_free(&im);
+    fs_rn_packing_free(&pk);
+    /* no cluster column: the file is named, not --ell or any other option */
+    write_xyz(p,
+              "1\nLattice=\"4 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3:fragment:I:1 "
+              "model=lattice2d ell=2\n",
+              "X 0.5 0 0.5 5\n");
+    assert_int_equal(fs_rn_read_xyz_column(p, "cluster", &pk, &e), FS_OK);
+    assert_null(pk.prop);
+    o.color = FS_RN_CLUSTER;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--color cluster: cl.xyz has no per-particle integer column "
+                                  "'cluster' (its Properties are "
+                                  "species:S:1:pos:R:3:fragment:I:1;"));
+    assert_null(strstr(e.msg, "--ell"));
+    fs_rn_packing_free(&pk);
+    /* no fragment column and no ell: says both, and how to give ell */
+    write_xyz(p, "1\nLattice=\"4 0 0 0 1 0 0 0 1\" model=lattice2d\n", "X 0.5 0 0.5\n");
+    assert_int_equal(fs_rn_read_xyz_column(p, "fragment", &pk, &e), FS_OK);
+    o.color = FS_RN_FRAGMENT;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "--color fragment: cl.xyz has no per-particle integer column "
+                                  "'fragment' (its Properties are not given)"));
+    fs_rn_packing_free(&pk);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lattice2d_pixels), cmocka_unit_test(test_sphere_depth),
-        cmocka_unit_test(test_fragments),        cmocka_unit_test(test_errors),
-        cmocka_unit_test(test_perspective),
+        cmocka_unit_test(test_lattice2d_pixels),  cmocka_unit_test(test_sphere_depth),
+        cmocka_unit_test(test_fragments),         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_perspective),       cmocka_unit_test(test_zrange_panels),
+        cmocka_unit_test(test_scale_bar_caption), cmocka_unit_test(test_slab_count),
+        cmocka_unit_test(test_cluster_column),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
