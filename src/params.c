@@ -175,9 +175,10 @@ static const fs_opt keys[] = {
      .set = set_save_at,
      .def = "none",
      .metavar = "T1,T2,...",
-     .allowed = "none, or comma-separated cycles in [0, cycles]",
+     .allowed = "none, or cycles in [0, cycles] separated by commas or blanks",
      .help = "also write packing t as packing-t.xyz for each listed t\n"
-             "(e.g. 0,1,2,3,50,100: the chapter's Fig. 3)"},
+             "(e.g. 0,1,2,3,50,100: the chapter's Fig. 3; in a sweep\n"
+             "file, where commas make an axis: 0 1 2 3 50 100)"},
     {.name = "threads",
      .kind = FS_OPT_I64,
      .offset = OFF(threads),
@@ -347,34 +348,45 @@ fs_status fs_params_validate(const fs_params *p, fs_error *e)
 }
 
 /* The cycles of a save-at list: "none" (n = 0), or decimal integers in
- * [0, MAX_CYCLES] separated by commas; at most max of them. */
+ * [0, MAX_CYCLES] separated by commas or blanks (a sweep file reads commas as
+ * an axis: `save-at = 0 1 2 50` there); at most max of them. */
 static fs_status save_at_parse(const char *text, int64_t *out, size_t max, size_t *n,
                                const char *what, fs_error *e)
 {
     *n = 0;
     if (!strcmp(text, "none"))
         return FS_OK;
-    const char *s = text;
-    for (;;) {
+    const char *s = text + strspn(text, " \t");
+    while (*s) {
         char num[32];
-        size_t len = strcspn(s, ",");
+        size_t len = strcspn(s, ", \t");
         if (len == 0 || len >= sizeof num || *n == max)
             return fs_fail(e, FS_EINVAL,
-                           "%s must be none or at most %zu comma-separated cycles in [0, %d] "
-                           "(e.g. 0,1,2,3,50,100), got '%s'",
+                           "%s must be none or at most %zu cycles in [0, %d] separated by "
+                           "commas or blanks (e.g. 0,1,2,3,50,100), got '%s'",
                            what, max, MAX_CYCLES, text);
         memcpy(num, s, len);
         num[len] = '\0';
-        if (fs_parse_i64(fs_trim(num), 0, MAX_CYCLES, what, &out[*n], NULL))
+        if (fs_parse_i64(num, 0, MAX_CYCLES, what, &out[*n], NULL))
             return fs_fail(e, FS_EINVAL,
                            "%s must be none or comma-separated cycles in [0, %d] (e.g. "
                            "0,1,2,3,50,100); '%s' is not one",
                            what, MAX_CYCLES, num);
         (*n)++;
-        if (!s[len])
-            return FS_OK;
-        s += len + 1;
+        s += len + strspn(s + len, " \t");
+        if (*s == ',') { /* a comma must be followed by another cycle */
+            s++;
+            s += strspn(s, " \t");
+            if (!*s || *s == ',')
+                return fs_fail(e, FS_EINVAL,
+                               "%s must be none or at most %zu cycles in [0, %d] separated by "
+                               "commas or blanks (e.g. 0,1,2,3,50,100), got '%s'",
+                               what, max, MAX_CYCLES, text);
+        }
     }
+    if (*n == 0)
+        return fs_fail(e, FS_EINVAL, "%s must be none or a list of cycles, got '%s'", what, text);
+    return FS_OK;
 }
 
 static int cmp_i64(const void *a, const void *b)

@@ -275,6 +275,12 @@ static void params_table(void **st)
     assert_int_equal(fs_params_set(&p, "save-at", "3;4", &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "save-at must be none or comma-separated cycles"));
     assert_string_equal(p.save_at, "0,3,9"); /* a refused value changes nothing */
+    /* blanks separate too (a sweep file's commas make an axis) */
+    assert_int_equal(fs_params_set(&p, "save-at", "9 3  0", &e), FS_OK);
+    assert_string_equal(p.save_at, "0,3,9");
+    assert_int_equal(fs_params_set(&p, "save-at", "1, ,2", &e), FS_EINVAL);
+    assert_int_equal(fs_params_set(&p, "save-at", "none", &e), FS_OK);
+    assert_string_equal(p.save_at, "none");
 }
 
 int main(void)
