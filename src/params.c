@@ -410,7 +410,8 @@ static fs_status set_save_at(void *base, const char *value, const char *what, fs
     char *out = (char *)base + OFF(save_at);
     size_t used = 0;
     strcpy(out, "none");
-    for (size_t i = 0; i < n; i++)
+    /* never longer than the value (no blanks, no leading zeros, no repeats) */
+    for (size_t i = 0; i < n && used < FS_SAVE_AT_MAX; i++)
         if (i == 0 || t[i] != t[i - 1])
             used += (size_t)snprintf(out + used, FS_SAVE_AT_MAX - used, "%s%" PRId64,
                                      used ? "," : "", t[i]);
@@ -445,15 +446,15 @@ int fs_params_snapshot_due(const fs_params *p, int64_t t)
         return 1;
     if (!strcmp(p->save_at, "none"))
         return 0;
-    for (const char *s = p->save_at; *s;) {
-        char *end;
-        long long v = strtoll(s, &end, 10);
-        if (v == t)
+    /* the list as fs_params_validate read it (also one filled in by hand) */
+    int64_t c[FS_SAVE_AT_MAX / 2];
+    size_t n;
+    if (!memchr(p->save_at, '\0', sizeof p->save_at) ||
+        save_at_parse(p->save_at, c, sizeof c / sizeof *c, &n, "save-at", NULL))
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        if (c[i] == t)
             return 1;
-        if (end == s || *end != ',')
-            return 0;
-        s = end + 1;
-    }
     return 0;
 }
 

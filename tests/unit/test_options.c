@@ -281,6 +281,15 @@ static void params_table(void **st)
     assert_int_equal(fs_params_set(&p, "save-at", "1, ,2", &e), FS_EINVAL);
     assert_int_equal(fs_params_set(&p, "save-at", "none", &e), FS_OK);
     assert_string_equal(p.save_at, "none");
+    /* a list filled in by a library caller is read as the parser reads it */
+    p.save_every = 0;
+    strcpy(p.save_at, "4 7");
+    assert_int_equal(fs_params_validate(&p, &e), FS_OK);
+    assert_true(fs_params_snapshot_due(&p, 7) && fs_params_snapshot_due(&p, 4));
+    assert_false(fs_params_snapshot_due(&p, 5));
+    strcpy(p.save_at, "4,x");
+    assert_int_equal(fs_params_validate(&p, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at must be none or"));
 }
 
 int main(void)
