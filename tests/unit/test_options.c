@@ -267,7 +267,7 @@ static void params_table(void **st)
     (void)st;
     size_t n;
     const fs_opt *k = fs_params_options(&n);
-    assert_int_equal(n, 21);
+    assert_int_equal(n, 23);
     fs_params p;
     memset(&p, 0, sizeof p);
     fs_error e;
@@ -284,6 +284,38 @@ static void params_table(void **st)
     assert_true(fs_params_was_set(&p, "knife-shift"));
     assert_int_equal(fs_params_set(&p, "colour", "1", &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "unknown parameter 'colour' (known: model, L, ell"));
+    /* save-at is kept sorted without repeats; due cycles are its own and
+     * save-every's multiples */
+    assert_string_equal(p.save_at, "none");
+    assert_int_equal(fs_params_set(&p, "save-at", " 9,3 ,3,0", &e), FS_OK);
+    assert_string_equal(p.save_at, "0,3,9");
+    assert_int_equal(fs_params_set(&p, "save-every", "4", &e), FS_OK);
+    const int due[13] = {1, 0, 0, 1, 1, 0, 0, 0, 1, 1, 0, 0, 1};
+    for (int c = 0; c < 13; c++)
+        assert_int_equal(fs_params_snapshot_due(&p, c), due[c]);
+    p.cycles = 8;
+    assert_int_equal(fs_params_validate(&p, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at: every cycle must be in [0, cycles = 8], got 9"));
+    p.cycles = 9;
+    assert_int_equal(fs_params_validate(&p, &e), FS_OK);
+    assert_int_equal(fs_params_set(&p, "save-at", "3;4", &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at must be none or comma-separated cycles"));
+    assert_string_equal(p.save_at, "0,3,9"); /* a refused value changes nothing */
+    /* blanks separate too (a sweep file's commas make an axis) */
+    assert_int_equal(fs_params_set(&p, "save-at", "9 3  0", &e), FS_OK);
+    assert_string_equal(p.save_at, "0,3,9");
+    assert_int_equal(fs_params_set(&p, "save-at", "1, ,2", &e), FS_EINVAL);
+    assert_int_equal(fs_params_set(&p, "save-at", "none", &e), FS_OK);
+    assert_string_equal(p.save_at, "none");
+    /* a list filled in by a library caller is read as the parser reads it */
+    p.save_every = 0;
+    strcpy(p.save_at, "4 7");
+    assert_int_equal(fs_params_validate(&p, &e), FS_OK);
+    assert_true(fs_params_snapshot_due(&p, 7) && fs_params_snapshot_due(&p, 4));
+    assert_false(fs_params_snapshot_due(&p, 5));
+    strcpy(p.save_at, "4,x");
+    assert_int_equal(fs_params_validate(&p, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "save-at must be none or"));
 }
 
 int main(void)
