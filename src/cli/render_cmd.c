@@ -171,7 +171,7 @@ static const fs_opt cmd_table[] = {
 
 size_t fs_render_tables(fs_opt_table *t)
 {
-    t[0] = (fs_opt_table){.opt = cmd_table, .n = 1};
+    t[0] = (fs_opt_table){.opt = cmd_table, .n = CMD_NOPTS};
     t[1] = (fs_opt_table){.opt = rn_table, .n = RN_NOPTS};
     return 2;
 }
