@@ -228,8 +228,8 @@ static int hinf_in_fit(const ctx *c, const group *g)
 }
 
 /* The chapter's exponents of the collapse: its d_f and tau, except for the
- * 3D lattice, whose collapse the chapter draws with d_f^m = 1.96 (from the
- * chunk masses) instead of 2.124 (docs/model.md §13). */
+ * 3D lattice, whose collapse (the inset of the chapter's f(m) figure) uses
+ * d_f^m = 1.96, found from the chunk masses, instead of 2.124. */
 static double chapter_collapse_df(const chapter *ch)
 {
     return !strcmp(ch->model, "lattice3d") ? 1.96 : ch->df;

@@ -258,15 +258,20 @@ static void md_series_figs(FILE *f, const ctx *c, const series *s)
 {
     static const char *pre[] = {"ht", "hinf", "local", "fm", "collapse", "tau"};
     static const char *cap[] = {
-        "h(t) for each ℓ (points: mean over seeds) with the fitted relaxation",
-        "h∞/h0 versus ℓ (log–log) with the fit and the chapter's slope; inset: t_s versus ℓ with a "
-        "linear fit",
-        "local α and τ_mom between successive ℓ versus 1/ℓ_mid, their extrapolation and the "
-        "chapter's values",
-        "fragment-size distribution f(m), logarithmic bins, with the dust-range fits",
-        "data collapse m^τ f(m) versus m/ℓ^(d_f), τ = τ_col (τ_fit∞ when there is no τ_col)",
-        "τ versus 1/ℓ: τ_fit(ℓ), local τ_mom, their extrapolations, the other estimators and the "
-        "chapter's value"};
+        "h(t) for each ℓ (points: mean over seeds; t in cycles, h in particle diameters d) with "
+        "the fitted relaxation; for a dense series the needle starts at the same L too (open "
+        "symbols, dashed)",
+        "h∞/h0 versus ℓ (log–log) with the fit over the fitted ℓ and the chapter's slope (dashed); "
+        "points not in the fit grey; inset: the resolved t_s versus ℓ with its line (unresolved "
+        "t_s left out and named)",
+        "local α, β and τ_mom between successive ℓ versus 1/ℓ_mid, their extrapolation to 1/ℓ = 0 "
+        "and the chapter's values (for β: d_f (2 − τ))",
+        "fragment-size distribution f(m), logarithmic bins, with the dust-range fits (black, "
+        "dashed) and a guide m^−τ with the chapter's τ (dotted)",
+        "data collapse m^τ f(m) versus m/ℓ^(d_f): this project's headline d_f and τ, and beside it "
+        "the chapter's",
+        "τ versus 1/ℓ: τ_fit(ℓ) (grey: not in the fit), local τ_mom, their extrapolations, the "
+        "other estimators at 1/ℓ = 0 and the chapter's value"};
     const int made[] = {s->fig_ht, s->fig_hinf, s->fig_local, s->fig_fm, s->fig_col, s->fig_tau};
     char name[300];
     for (int k = 0; k < 6; k++) {
