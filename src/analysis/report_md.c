@@ -259,8 +259,8 @@ static void md_series_figs(FILE *f, const ctx *c, const series *s)
     static const char *pre[] = {"ht", "hinf", "local", "fm", "collapse", "tau"};
     static const char *cap[] = {
         "h(t) for each ℓ (points: mean over seeds; t in cycles, h in particle diameters d) with "
-        "the fitted relaxation; for a dense series the needle starts at the same L too (open "
-        "symbols, dashed)",
+        "the fitted relaxation; with a dense series the needle starts at the same L, where there "
+        "are any (open symbols, dashed)",
         "h∞/h0 versus ℓ (log–log) with the fit over the fitted ℓ and the chapter's slope (dashed); "
         "points not in the fit grey; inset: the resolved t_s versus ℓ with its line (unresolved "
         "t_s left out and named)",
