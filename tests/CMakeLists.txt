@@ -49,7 +49,7 @@ set(FS_UNIT_TESTS
   test_api
 )
 if(FS_HAVE_ANALYSIS)
-  list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
+  list(APPEND FS_UNIT_TESTS test_analysis test_local test_figures test_render test_hopper)
 endif()
 foreach(t ${FS_UNIT_TESTS})
   fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.c)
