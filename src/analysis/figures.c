@@ -60,7 +60,14 @@ static void fig_endplot(fig *fg)
     fg->curves = 0;
 }
 
-static void fig_endblock(fig *fg);
+/* End the data block being written: an empty one gets a row "NaN" (no
+ * point), so that gnuplot counts it and the indices of the later blocks
+ * stay those written in their headers. */
+static void fig_endblock(fig *fg)
+{
+    if (fg->blocks && ftell(fg->dat) == fg->block_start)
+        fprintf(fg->dat, "NaN\n");
+}
 
 /* Close both files and run gnuplot on the script (a gnuplot failure is a
  * warning and a line in report.md, not an error of the analysis). */
@@ -89,15 +96,6 @@ static fs_status fig_close(fig *fg, fs_error *e)
         fs_an_warn(c, "%s", pe.msg);
     }
     return FS_OK;
-}
-
-/* End the data block being written: an empty one gets a row "NaN" (no
- * point), so that gnuplot counts it and the indices of the later blocks
- * stay those written in their headers. */
-static void fig_endblock(fig *fg)
-{
-    if (fg->blocks && ftell(fg->dat) == fg->block_start)
-        fprintf(fg->dat, "NaN\n");
 }
 
 /* Start data block number fg->blocks (returned): two blank lines after the
@@ -401,6 +399,36 @@ static void hinf_inset(fig *fg, const series *s, const hinf_info *q)
         fig_curve(fg, "[0:*] ts0 + ts1*x with lines lw 2 lc 1");
 }
 
+/* The constants of the h_inf script (the fitted line, the chapter's slope
+ * through the centre of the fitted points, the t_s line) and its title: the
+ * fit over ell and the headline alpha, in words where they are missing. */
+static void hinf_head(fig *fg, const series *s)
+{
+    double ach = fg->ch ? fg->ch->alpha : NAN;
+    fig_const(fg, "A", s->alpha_ok ? exp(s->afit.c0) : NAN);
+    fig_const(fg, "alpha", s->alpha_ok ? s->alpha : NAN);
+    fig_const(fg, "Ach", centre_prefactor(fg->c, s, ach));
+    fig_const(fg, "alpha_ch", ach);
+    fig_const(fg, "ts0", s->ts_ok ? s->tsfit.c0 : NAN);
+    fig_const(fg, "ts1", s->ts_ok ? s->tsfit.c1 : NAN);
+    char t1[160], t2[64], hv[200], src[200];
+    gp_text(src, sizeof src, s->h_alpha.source);
+    if (s->alpha_ok)
+        snprintf(t1, sizeof t1, "α = %s (fit over ℓ = %lld–%lld)",
+                 pm(t2, sizeof t2, s->alpha, s->alpha_err, ""), (long long)s->fit_lo,
+                 (long long)s->fit_hi);
+    else
+        snprintf(t1, sizeof t1, "α: %s",
+                 !s->fit_lo               ? "no ℓ in the fit range"
+                 : s->fit_lo == s->fit_hi ? "only one ℓ"
+                                          : "no fit (fewer than two fitted h_∞)");
+    fig_set(fg,
+            "set multiplot\n  set logscale xy\n  set key top left\n  set title \"%s: "
+            "%s\\nheadline α%s%s\"",
+            s->label, t1, isfinite(s->h_alpha.v) ? " = " : ": ",
+            pm(hv, sizeof hv, s->h_alpha.v, s->h_alpha.err, src));
+}
+
 fs_status fs_an_fig_hinf(ctx *c, const series *s, const char *name, fs_error *e)
 {
     fig fg;
@@ -412,27 +440,7 @@ fs_status fs_an_fig_hinf(ctx *c, const series *s, const char *name, fs_error *e)
         return st;
     hinf_info q;
     hinf_data(&fg, s, &q);
-    double ach = fg.ch ? fg.ch->alpha : NAN;
-    fig_const(&fg, "A", s->alpha_ok ? exp(s->afit.c0) : NAN);
-    fig_const(&fg, "alpha", s->alpha_ok ? s->alpha : NAN);
-    fig_const(&fg, "Ach", centre_prefactor(c, s, ach));
-    fig_const(&fg, "alpha_ch", ach);
-    fig_const(&fg, "ts0", s->ts_ok ? s->tsfit.c0 : NAN);
-    fig_const(&fg, "ts1", s->ts_ok ? s->tsfit.c1 : NAN);
-    char t1[160], t2[64], hv[200], src[200];
-    gp_text(src, sizeof src, s->h_alpha.source);
-    if (s->alpha_ok)
-        snprintf(t1, sizeof t1, "α = %s (fit over ℓ = %lld–%lld)",
-                 pm(t2, sizeof t2, s->alpha, s->alpha_err, ""), (long long)s->fit_lo,
-                 (long long)s->fit_hi);
-    else
-        snprintf(t1, sizeof t1, "α: %s",
-                 s->fit_lo == s->fit_hi ? "only one ℓ" : "no fit (fewer than two fitted h_∞)");
-    fig_set(&fg,
-            "set multiplot\n  set logscale xy\n  set key top left\n  set title \"%s: "
-            "%s\\nheadline α%s%s\"",
-            s->label, t1, isfinite(s->h_alpha.v) ? " = " : ": ",
-            pm(hv, sizeof hv, s->h_alpha.v, s->h_alpha.err, src));
+    hinf_head(&fg, s);
     fig_axes(&fg, "fragmentation length ℓ (d)", "h_∞ / h_0");
     if (s->ng == 1) /* one point: a range around it */
         fig_set(&fg, "set xrange [%.6g:%.6g]", 0.5 * q.ell_hi, 2 * q.ell_hi);
@@ -454,11 +462,11 @@ fs_status fs_an_fig_hinf(ctx *c, const series *s, const char *name, fs_error *e)
     if (s->alpha_ok)
         fig_curve(&fg, "[%lld:%lld] A*x**alpha with lines lw 2 lc 1 title \"A ℓ^α, α = %.4g\"",
                   (long long)s->fit_lo, (long long)s->fit_hi, s->alpha);
-    if (isfinite(ach))
+    if (fg.ch)
         fig_curve(&fg,
                   "Ach*x**alpha_ch with lines dt 2 lw 2 lc rgb \"black\" title \"chapter: "
                   "slope α = %.4g\"",
-                  ach);
+                  fg.ch->alpha);
     if (q.nres)
         hinf_inset(&fg, s, &q);
     return fig_close(&fg, e);
