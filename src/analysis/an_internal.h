@@ -55,6 +55,7 @@ typedef struct chapter {
     const char *model, *variant;
     double alpha, alpha_err, df, df_err, tau, tau_err, rel;
     int64_t ell_lo, ell_hi, L;
+    double df_collapse; /* the d_f of the chapter's own collapse; 0: df */
 } chapter;
 
 /* Local exponents between successive ell of a series (ell1 < ell2), at

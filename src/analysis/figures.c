@@ -225,12 +225,10 @@ static int hinf_in_fit(const ctx *c, const group *g)
     return fs_an_in_fit_range(c->o, g->ell) && g->nfit > 0 && g->rel > 0;
 }
 
-/* The chapter's exponents of the collapse: its d_f and tau, except for the
- * 3D lattice, whose collapse (the inset of the chapter's f(m) figure) uses
- * d_f^m = 1.96, found from the chunk masses, instead of 2.124. */
+/* The chapter's d_f of the collapse (its table says where it differs). */
 static double chapter_collapse_df(const chapter *ch)
 {
-    return !strcmp(ch->model, "lattice3d") ? 1.96 : ch->df;
+    return ch->df_collapse > 0 ? ch->df_collapse : ch->df;
 }
 
 /* ----------------------------------------------------------------- h(t) */

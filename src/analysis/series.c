@@ -13,11 +13,13 @@
  * local slope (3D lattice at L = 128: 0.912, 0.877, 0.821 for 4 -> 8 -> 16 ->
  * 32, the last at L/ell = 4); for the 2D models it states none. */
 static const chapter chapter_values[] = {
-    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02, 4, 32, 128},
-    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02, 8, 16, 0},
-    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97, 0, 0, 0},
-    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00, 0, 0, 0},
-    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN, 0, 0, 0},
+    {"offlattice3d", "standard", 0.79, 0.01, 2.21, 0.01, 1.54, 0.1, 1.02, 4, 32, 128, 0},
+    /* the collapse of the chapter's 3D lattice f(m) (its inset) uses d_f^m =
+     * 1.96, found from the chunk masses, not 2.124 */
+    {"lattice3d", "standard", 0.876, 0.007, 2.124, 0.007, 1.52, 0.1, 1.02, 8, 16, 0, 1.96},
+    {"offlattice2d", "standard", 0.33, 0.03, 1.67, 0.03, 1.42, 0.05, 0.97, 0, 0, 0, 0},
+    {"lattice2d", "standard", 0.398, 0.005, 1.602, 0.005, 1.377, 0.004, 1.00, 0, 0, 0, 0},
+    {"offlattice2d", "dust-free", 0.44, 0.03, 1.56, 0.03, 1.46, 0.03, NAN, 0, 0, 0, 0},
 };
 
 const chapter *fs_an_chapter_for(const char *model, const char *variant)
