@@ -48,7 +48,7 @@ set(FS_UNIT_TESTS
   test_checkpoint
 )
 if(FS_HAVE_ANALYSIS)
-  list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper)
+  list(APPEND FS_UNIT_TESTS test_analysis test_local test_render test_hopper test_compare)
 endif()
 foreach(t ${FS_UNIT_TESTS})
   fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.c)
@@ -67,6 +67,8 @@ endif()
 if(FS_HAVE_ANALYSIS)
   fs_add_script(golden $<TARGET_FILE:fragsed>)
   fs_add_script(hwcaps $<TARGET_FILE:fragsed>)
+  # fragsed compare's exit statuses, and the chapter driver on one tiny example.
+  fs_add_script(chapter $<TARGET_FILE:fragsed>)
 endif()
 # Habits, mechanised: the fs_ prefix on every exported symbol, and no function
 # over 100 lines in src/.

@@ -17,6 +17,7 @@ if(GSL_FOUND AND PNG_FOUND)
     ${CMAKE_CURRENT_SOURCE_DIR}/fit.c
     ${CMAKE_CURRENT_SOURCE_DIR}/plot.c
     ${CMAKE_CURRENT_SOURCE_DIR}/hopper.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/compare.c
     ${CMAKE_CURRENT_SOURCE_DIR}/render.c)
   target_link_libraries(fragsed_core PUBLIC GSL::gsl PNG::PNG)
   find_program(FS_GNUPLOT gnuplot)

@@ -248,6 +248,45 @@ fs_status fs_hop_alpha_from_report(const char *report, const char *model, double
 fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, const char *dir,
                        int *plotted, fs_error *e);
 
+/* ------------------------------------------------------------- compare */
+
+/* One row of an expected.tsv (tab-separated; a header naming series,
+ * quantity, chapter_value, chapter_err, tolerance_quick, tolerance_full and
+ * optionally source; '#' lines are comments) and, after fs_cmp_eval, its
+ * outcome.  series: MODEL/VARIANT/INIT[/L], '*' for any part; of several
+ * matching series the one with the largest L is compared.  quantity: a
+ * column of summary.csv (error: its QUANTITY_err column when there is one),
+ * or needle_over_dense or ts_exponent (from groups.csv, docs/analysis.md). */
+typedef struct fs_cmp_row {
+    char series[FS_NAME_MAX], quantity[FS_NAME_MAX], source[256];
+    double chapter, chapter_err; /* chapter_err 0 when given as - */
+    double tol;                  /* the tolerance of the size chosen */
+    size_t line;                 /* in expected.tsv */
+    /* out: the measured value and error (NaN: not measured), the series it
+     * came from, |value - chapter| / sqrt(err^2 + chapter_err^2), PASS when
+     * |value - chapter| <= tol, and a note (flags, the ell used, why not
+     * measured) */
+    double value, err, z;
+    char matched[4 * FS_NAME_MAX];
+    char note[256];
+    int pass;
+} fs_cmp_row;
+typedef struct fs_cmp {
+    fs_cmp_row *row;
+    size_t n;
+    size_t npass, nmiss; /* out of fs_cmp_eval */
+} fs_cmp;
+/* Read expected.tsv; full selects tolerance_full, else tolerance_quick.
+ * FS_EINVAL naming the file and line for a missing column, a short row or a
+ * bad number (tolerances > 0, chapter_err >= 0 or -). */
+fs_status fs_cmp_read_expected(const char *path, int full, fs_cmp *out, fs_error *e);
+/* Evaluate every row against REPORT (a directory written by `fragsed analyze
+ * --out`, or its summary.csv).  FS_EINVAL when a quantity is not a column,
+ * no series matches, or a pattern matches two series at the same L;
+ * expected names the expected.tsv in messages. */
+fs_status fs_cmp_eval(const char *report, const char *expected, fs_cmp *c, fs_error *e);
+void fs_cmp_free(fs_cmp *c);
+
 /* ---------------------------------------------------------------- plot */
 
 /* 1 if a gnuplot executable is found: $FRAGSED_GNUPLOT (a path, or "none"

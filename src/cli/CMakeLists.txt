@@ -2,7 +2,7 @@
 # cluster sweep driver `fragsed-mpi`.
 set(FS_CLI_SOURCES main.c run_cmd.c progress.c deposit_cmd.c sweep_cmd.c)
 if(FS_HAVE_ANALYSIS)
-  list(APPEND FS_CLI_SOURCES analyze_cmd.c render_cmd.c hopper_cmd.c)
+  list(APPEND FS_CLI_SOURCES analyze_cmd.c render_cmd.c hopper_cmd.c compare_cmd.c)
 endif()
 add_executable(fragsed ${FS_CLI_SOURCES})
 add_dependencies(fragsed fs_version)

@@ -29,9 +29,10 @@ void fs_progress_update(fs_progress *pr, int64_t done, double h);
 void fs_progress_end(fs_progress *pr);
 
 /* The subcommands: argv[0] is the subcommand's name; the result is the exit
- * status.  analyze, render and hopper are built only with the analysis
+ * status.  analyze, render, hopper and compare are built only with the analysis
  * library (FS_HAVE_ANALYSIS). */
 typedef int fs_cmd_fn(int argc, char **argv);
-fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper;
+fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper,
+    fs_cmd_compare;
 
 #endif

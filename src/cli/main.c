@@ -21,6 +21,7 @@ static const struct command commands[] = {
     {"analyze", fs_cmd_analyze, "exponents, fits and figures from run directories"},
     {"render", fs_cmd_render, "render a packing as a PNG image"},
     {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height"},
+    {"compare", fs_cmd_compare, "compare a report with the chapter's values (expected.tsv)"},
 #endif
     {"sweep", fs_cmd_sweep, "run the product of parameter axes as jobs (fragsed sweep --help)"},
 };
