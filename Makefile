@@ -1,4 +1,4 @@
-# A thin front over CMake: make demo | test | bench | validate | clean.
+# A thin front over CMake: make demo | test | bench | chapter-quick | chapter | clean.
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
 UBSAN_BUILD ?= build-ubsan-clang
@@ -6,7 +6,7 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan test-ubsan-clang format format-check bench fuzz validate clean
+.PHONY: all deps build demo test test-release test-asan test-ubsan-clang format format-check bench fuzz chapter-quick chapter validate clean
 
 all: build
 
@@ -63,12 +63,19 @@ fuzz: deps
 bench: build
 	bench/run.sh $(BUILD)
 
-# Science checks (long: the lattice models about 5 minutes, the off-lattice
-# models about half an hour each on 2 cores).
-validate: build
-	validate/lattice.sh $(BUILD)
-	validate/offlattice3d.sh $(BUILD)
-	validate/offlattice2d.sh $(BUILD)
+# The chapter's results (examples/chapter/README.md): every example's sweep,
+# fragsed analyze and fragsed compare against its expected.tsv; a table per
+# example, exit status 1 on a miss.  Rerunning resumes (finished runs are kept,
+# in chapter-quick/ and chapter-full/).  chapter-quick: every example in under
+# 15 minutes on 2 cores; chapter (full size): about 3 hours on 2 idle cores
+# (docs/results.md).  validate is the old name of chapter.
+chapter-quick: build
+	FRAGSED=$(BUILD)/fragsed examples/chapter/run.sh quick
+
+chapter: build
+	FRAGSED=$(BUILD)/fragsed examples/chapter/run.sh full
+
+validate: chapter
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(FUZZ_BUILD)

@@ -77,8 +77,9 @@ static void fmt_pm(char *buf, size_t n, double v, double e)
 static void print_table(const fs_cmp *c, int markdown)
 {
     const char *fmt = markdown ? "| %s | %s | %s | %s | %s | %s | %s | %s |\n"
-                               : "%-34s %-20s %-20s %-18s %9s %7s %-5s %s\n";
-    printf(fmt, "series", "quantity", "measured", "chapter", "tolerance", "sigma", "", "note");
+                               : "%-34s %-20s %-20s %-18s %9s %7s %-7s %s\n";
+    printf(fmt, "series", "quantity", "measured", "chapter", "tolerance", "sigma", "verdict",
+           "note");
     if (markdown)
         printf("|---|---|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < c->n; i++) {
