@@ -329,11 +329,14 @@ static fs_status pick_summary(const table *s, const int *c, const pattern *p, co
 /* The columns of groups.csv the derived quantities use. */
 enum { G_MODEL, G_VARIANT, G_INIT, G_L, G_ELL, G_REL, G_REL_ERR, G_TS, G_TS_ERR, G_NCOL };
 static const char *const gcol_names[G_NCOL] = {
-    "model", "variant", "init", "L", "ell", "h_inf_over_h0", "h_inf_over_h0_err", "t_s", "t_s_err"};
+    "model", "variant", "init", "L", "ell", "h_steady_over_h0", "h_steady_over_h0_err",
+    "t_s",   "t_s_err"};
 
-/* needle_over_dense: h_inf/h0 of the needle start over that of the dense
- * start, at the largest L and then the largest ell where the series (its init
- * part ignored) has both. */
+/* needle_over_dense: the steady-state mean h/h0 of the needle start over that
+ * of the dense start, at the largest L and then the largest ell where the
+ * series (its init part ignored) has both.  The steady means, not the fitted
+ * h_inf: a needle falls from N to near h_inf in one cycle, and the relaxation
+ * fit of what follows is often unresolved (t_s below a cycle). */
 static void needle_over_dense(const table *g, const int *gc, const pattern *p, fs_cmp_row *r)
 {
     long long bL = -1, bell = -1;

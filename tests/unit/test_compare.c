@@ -38,12 +38,12 @@ static const char summary[] =
     "lattice2d,dust-free,dense,256,2,0.45,0.02,nan,nan,\n";
 
 /* Dense and needle at ell = 8 and 16 (L = 256); t_s resolved at 8, 16, 32
- * but not at 4 (below a cycle).  needle/dense at ell = 16: 4.2/4.0 = 1.05,
+ * but not at 4 (below a cycle).  needle/dense (steady means) at ell = 16: 4.2/4.0 = 1.05,
  * error 1.05 sqrt(0.02^2 + 0.01^2) (relative 0.08/4 and 0.042/4.2).
  * ts_exponent from ell = 16 -> 32, t_s = 3 -> 6.6: ln 2.2 / ln 2 = 1.137504,
  * error sqrt((0.3/3)^2 + (0.33/6.6)^2) / ln 2 = 0.161298. */
 static const char groups[] =
-    "model,variant,init,ell,runs,L,h_inf_over_h0,h_inf_over_h0_err,t_s,t_s_err\n"
+    "model,variant,init,ell,runs,L,h_steady_over_h0,h_steady_over_h0_err,t_s,t_s_err\n"
     "lattice2d,standard,dense,4,3,256,2.0,0.01,0.5,0.1\n"
     "lattice2d,standard,dense,8,3,256,3.0,0.01,1.5,0.2\n"
     "lattice2d,standard,dense,16,3,256,4.0,0.08,3.0,0.3\n"
