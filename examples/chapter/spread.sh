@@ -8,7 +8,10 @@
 # from each replica with `fragsed compare`, and prints per quantity the
 # replicas' values, their mean and standard deviation s, the median error that
 # analyze quoted, and the tolerance rule's value 3 sqrt(s_eff^2 + chapter_err^2)
-# with s_eff = max(s, quoted error).  Resumable like run.sh (the sweep skips
+# with s_eff = max(s, quoted error).  The rule's second term, for rows
+# flagged _two_points, is not computed here: it is |value - the last local
+# value| from the local-exponent table of each replica's report.md
+# (OUT/EXAMPLE-SIZE-rR/report.md).  Resumable like run.sh (the sweep skips
 # finished jobs).  Environment: FRAGSED, OUT (default chapter-spread), JOBS.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
