@@ -29,10 +29,11 @@ void fs_progress_update(fs_progress *pr, int64_t done, double h);
 void fs_progress_end(fs_progress *pr);
 
 /* The subcommands: argv[0] is the subcommand's name; the result is the exit
- * status.  analyze, render and hopper are built only with the analysis
+ * status.  analyze, render, hopper and compare are built only with the analysis
  * library (FS_HAVE_ANALYSIS). */
 typedef int fs_cmd_fn(int argc, char **argv);
-fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper;
+fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_render, fs_cmd_hopper,
+    fs_cmd_compare;
 
 /* The option tables of a subcommand, in the order its --help lists them (at
  * most FS_CLI_MAX_TABLES, no base), for the completion and the man page. */
@@ -40,7 +41,7 @@ fs_cmd_fn fs_cmd_run, fs_cmd_deposit, fs_cmd_sweep, fs_cmd_analyze, fs_cmd_rende
 struct fs_opt_table;
 typedef size_t fs_cmd_tables_fn(struct fs_opt_table *t);
 fs_cmd_tables_fn fs_run_tables, fs_deposit_tables, fs_sweep_tables, fs_analyze_tables,
-    fs_render_tables, fs_hopper_tables;
+    fs_render_tables, fs_hopper_tables, fs_compare_tables;
 
 /* A subcommand: its name, function, one line on what it does, its tables. */
 typedef struct fs_cli_command {

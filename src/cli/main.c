@@ -18,6 +18,8 @@ static const fs_cli_command commands[] = {
     {"render", fs_cmd_render, "render a packing as a PNG image", fs_render_tables},
     {"hopper", fs_cmd_hopper, "hopper prediction: Bond number, ell, filling height",
      fs_hopper_tables},
+    {"compare", fs_cmd_compare, "compare a report with the chapter's values (expected.tsv)",
+     fs_compare_tables},
 #endif
     {"sweep", fs_cmd_sweep, "run the product of parameter axes as jobs (fragsed sweep --help)",
      fs_sweep_tables},
