@@ -313,10 +313,18 @@ static void md_dense_needle(FILE *f, const ctx *c)
             snprintf(name, sizeof name, "ht_dense_needle_%s_%s_L%lld_ell%lld", g->model, g->variant,
                      (long long)g->L, (long long)g->ell);
             fs_an_sanitize(name);
+            /* the steady means first: a needle falls to near h_inf in its first
+             * cycle, so the fit of what follows often cannot resolve t_s and
+             * its h_inf is then the less reliable of the two */
+            fmt_pm(a, sizeof a, g->srel, g->srel_err);
+            fmt_pm(b, sizeof b, h->srel, h->srel_err);
+            fprintf(f, "%s %s, L = %lld, ℓ = %lld: steady-state h/h0 = %s (dense) and %s (needle)",
+                    g->model, g->variant, (long long)g->L, (long long)g->ell, a, b);
             fmt_pm(a, sizeof a, g->rel, g->rel_err);
             fmt_pm(b, sizeof b, h->rel, h->rel_err);
-            fprintf(f, "%s %s, L = %lld, ℓ = %lld: h∞/h0 = %s (dense) and %s (needle).\n\n",
-                    g->model, g->variant, (long long)g->L, (long long)g->ell, a, b);
+            fprintf(f, "; fitted h∞/h0 = %s and %s%s.\n\n", a, b,
+                    h->ts < 1 ? " (the needle's t_s is below a cycle: its fit is not resolved)"
+                              : "");
             md_fig(f, c, name, "h(t) from a dense and from a needle start");
         }
     }

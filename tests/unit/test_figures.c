@@ -432,6 +432,47 @@ static void check_ht(const char *rep)
     assert_non_null(strstr(gp, "t = 0 off scale (needle start)"));
 }
 
+/* The number at p and half a unit of its last printed digit. */
+static double number_at(const char *p, double *half)
+{
+    char *end;
+    double v = strtod(p, &end);
+    const char *dot = memchr(p, '.', (size_t)(end - p));
+    *half = 0.5 * pow(10, dot ? -(double)(end - dot - 1) : 0);
+    return v;
+}
+
+/* report.md's dense-versus-needle line gives the steady-state means first:
+ * groups.csv's h_steady_over_h0 (11th column) for ell = 8, to the printed
+ * digit. */
+static void check_dense_needle(const char *rep)
+{
+    char p[4400], buf[1024];
+    PATHF(p, "%s/report.md", rep);
+    const char *md = slurp(p);
+    assert_non_null(line_of(md, "ℓ = 8: steady-state h/h0 = ", buf, sizeof buf));
+    assert_non_null(strstr(buf, "; fitted h∞/h0 = "));
+    double hd, hn;
+    double dense = number_at(strstr(buf, "h/h0 = ") + 7, &hd);
+    double needle = number_at(strstr(buf, "(dense) and ") + 12, &hn);
+    PATHF(p, "%s/groups.csv", rep);
+    const char *g = slurp(p);
+    int seen = 0;
+    for (const char *l = strchr(g, '\n'); l && l[1]; l = strchr(l + 1, '\n')) {
+        char init[16];
+        long long ell;
+        double v[5];
+        if (sscanf(l + 1, "%*[^,],%*[^,],%15[^,],%lld,%*d,%*d,%*d,%lf,%lf,%lf,%lf,%lf", init, &ell,
+                   &v[0], &v[1], &v[2], &v[3], &v[4]) != 7 ||
+            ell != 8)
+            continue;
+        int is_needle = !strcmp(init, "needle");
+        assert_true(fabs((is_needle ? needle : dense) - v[3]) <= (is_needle ? hn : hd) * 1.0001);
+        seen++;
+    }
+    assert_int_equal(seen, 2);
+}
+
 /* f(m): the m^-tau guide with the chapter's tau; the dust-range fits come
  * after every data curve (drawn on top) in black. */
 static void check_fm(const char *rep)
@@ -493,6 +534,7 @@ static void test_figures_series(void **state)
     check_hinf(rep);
     check_ranges(rep);
     check_ht(rep);
+    check_dense_needle(rep);
     check_fm(rep);
     /* 6 figures of the dense series, 4 of the needle series (no local
      * exponents, tau or collapse with ell = 8, 16 and --ell-min 8: the
