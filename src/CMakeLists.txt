@@ -4,6 +4,7 @@ add_library(fragsed_core STATIC
   error.c
   fault.c
   lock.c
+  dtoa.c
   fmath.c
   params.c
   rotation.c

@@ -27,6 +27,7 @@ endfunction()
 set(FS_UNIT_TESTS
   test_assert
   test_fmath
+  test_dtoa
   test_rng
   test_rotation
   test_fragment

@@ -1,0 +1,231 @@
+/* dtoa.c: the shortest round-trip decimal of a double (dtoa.h).
+ *
+ * Fast path, for normal doubles with 1e-4 <= |v| < 1e16 (every coordinate of
+ * a packing): v = m 2^e, and the doubles that read back as v are those in the
+ * rounding interval between the midpoints (4m - d) 2^(e-2) and (4m + 2) 2^(e-2)
+ * (d = 1 below a power of two, else 2; the midpoints themselves belong to v
+ * when m is even, as strtod rounds ties to even).  Scaled by 10^j so that v
+ * has 17 or 18 integer digits, the endpoints and 2v are Y 10^j / 2^s with
+ * Y < 2^56, 10^j < 2^70 and 1 <= s < 128: exact in 128-bit integers, the
+ * division a shift, the remainder its low bits.  The interval (wider than 1
+ * at that scale) holds integers; the shortest decimal is the integer in it
+ * with the most trailing zeros, found by dividing both ends by 10 while an
+ * integer remains between them, and of the candidates at that level the one
+ * nearest to v is taken (ties to even).
+ *
+ * Elsewhere (subnormals, tiny and huge magnitudes) a slower exact path: for
+ * P = 1, 2, ..., 17 digits, printf's correctly rounded P-digit decimal of v
+ * and its P-digit neighbour on the other side of v; the first that strtod
+ * reads back as v is the answer (if any P-digit decimal lies in the rounding
+ * interval, the nearest one is one of these two). */
+#include "dtoa.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+__extension__ typedef unsigned __int128 u128;
+
+static const uint64_t pow10_u64[20] = {1ULL,
+                                       10ULL,
+                                       100ULL,
+                                       1000ULL,
+                                       10000ULL,
+                                       100000ULL,
+                                       1000000ULL,
+                                       10000000ULL,
+                                       100000000ULL,
+                                       1000000000ULL,
+                                       10000000000ULL,
+                                       100000000000ULL,
+                                       1000000000000ULL,
+                                       10000000000000ULL,
+                                       100000000000000ULL,
+                                       1000000000000000ULL,
+                                       10000000000000000ULL,
+                                       100000000000000000ULL,
+                                       1000000000000000000ULL,
+                                       10000000000000000000ULL};
+
+/* The text of the decimal D 10^E (D > 0 without trailing zeros, nd digits),
+ * sign first, in the layout of dtoa.h. */
+static int layout(char *buf, int neg, uint64_t D, int nd, int E)
+{
+    char dg[24];
+    for (int i = nd - 1; i >= 0; i--) {
+        dg[i] = (char)('0' + D % 10);
+        D /= 10;
+    }
+    char *p = buf;
+    if (neg)
+        *p++ = '-';
+    int X = E + nd - 1; /* exponent of the leading digit */
+    if (X >= -4 && X < 17) {
+        if (X < 0) {
+            *p++ = '0';
+            *p++ = '.';
+            for (int i = 0; i < -X - 1; i++)
+                *p++ = '0';
+            memcpy(p, dg, (size_t)nd);
+            p += nd;
+        } else if (nd <= X + 1) {
+            memcpy(p, dg, (size_t)nd);
+            p += nd;
+            for (int i = 0; i < X + 1 - nd; i++)
+                *p++ = '0';
+        } else {
+            memcpy(p, dg, (size_t)X + 1);
+            p += X + 1;
+            *p++ = '.';
+            memcpy(p, dg + X + 1, (size_t)(nd - X - 1));
+            p += nd - X - 1;
+        }
+    } else {
+        *p++ = dg[0];
+        if (nd > 1) {
+            *p++ = '.';
+            memcpy(p, dg + 1, (size_t)nd - 1);
+            p += nd - 1;
+        }
+        *p++ = 'e';
+        *p++ = X < 0 ? '-' : '+';
+        int ax = X < 0 ? -X : X;
+        if (ax >= 100)
+            *p++ = (char)('0' + ax / 100);
+        *p++ = (char)('0' + ax / 10 % 10);
+        *p++ = (char)('0' + ax % 10);
+    }
+    *p = 0;
+    return (int)(p - buf);
+}
+
+static int ndigits(uint64_t D)
+{
+    int n = 1;
+    while (n < 20 && D >= pow10_u64[n])
+        n++;
+    return n;
+}
+
+/* The fast path for a = |v| (normal, 1e-4 <= a < 1e16): the digits D without
+ * trailing zeros and the exponent *E of the last one. */
+static uint64_t shortest_fast(uint64_t bits, int *E)
+{
+    int be = (int)(bits >> 52 & 0x7ff);
+    uint64_t m = (bits & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1) << 52);
+    int e = be - 1075; /* a = m 2^e */
+    int s = 2 - e;     /* 1 <= s <= 66 here */
+    int e2 = be - 1023;
+    int k = (int)floor(e2 * 0.30102999566398120); /* <= floor(log10 a) */
+    int j = 16 - k;                               /* 2 <= j <= 21 */
+    u128 p10 = j <= 19 ? (u128)pow10_u64[j] : (u128)pow10_u64[19] * pow10_u64[j - 19];
+    uint64_t delta = (bits & ((UINT64_C(1) << 52) - 1)) == 0 && be > 1 ? 1 : 2;
+    u128 hi = (u128)(4 * m + 2) * p10, lo = (u128)(4 * m - delta) * p10, v2 = (u128)(4 * m) * p10;
+    u128 mask = ((u128)1 << s) - 1;
+    int incl = (m & 1) == 0;
+    uint64_t b = (uint64_t)(hi >> s), a = (uint64_t)(lo >> s);
+    if ((hi & mask) == 0 && !incl)
+        b--;
+    if ((lo & mask) != 0 || !incl)
+        a++;
+    uint64_t W = (uint64_t)(v2 >> (s - 1)); /* floor(2 v 10^j) */
+    int wexact = (v2 & (mask >> 1)) == 0;
+    int t = 0;
+    for (;;) {
+        uint64_t na = (a + 9) / 10, nb = b / 10;
+        if (na > nb)
+            break;
+        a = na;
+        b = nb;
+        t++;
+    }
+    uint64_t unit = pow10_u64[t], q = W / (2 * unit), rem = W - q * (2 * unit);
+    if (rem > unit || (rem == unit && !wexact))
+        q++;
+    else if (rem == unit)
+        q += q & 1; /* an exact tie: the even one */
+    if (q < a)
+        q = a;
+    if (q > b)
+        q = b;
+    *E = t - j;
+    return q;
+}
+
+/* Does the text read back as x? */
+static int reads_back(const char *txt, double x)
+{
+    double y = strtod(txt, NULL);
+    return memcmp(&x, &y, sizeof x) == 0;
+}
+
+/* The slow exact path for a = |v| > 0 (any finite double). */
+static uint64_t shortest_slow(double a, int *E)
+{
+    char tmp[40];
+    for (int P = 1; P < 17; P++) {
+        snprintf(tmp, sizeof tmp, "%.*e", P - 1, a);
+        /* d.ddd...e+XX: the P digits as an integer, and the exponent */
+        uint64_t D = (uint64_t)(tmp[0] - '0');
+        int i = 1;
+        if (tmp[1] == '.')
+            for (i = 2; tmp[i] != 'e'; i++)
+                D = 10 * D + (uint64_t)(tmp[i] - '0');
+        int X = atoi(tmp + i + 1), e10 = X - (P - 1);
+        if (reads_back(tmp, a)) {
+            *E = e10;
+            return D;
+        }
+        /* the P-digit neighbour on the other side of a */
+        uint64_t N = D;
+        int eN = e10;
+        if (strtod(tmp, NULL) < a) {
+            N++;
+            if (N == pow10_u64[P]) {
+                N /= 10;
+                eN++;
+            }
+        } else {
+            N--;
+            if (N < pow10_u64[P - 1]) {
+                N = pow10_u64[P] - 1;
+                eN--;
+            }
+        }
+        snprintf(tmp, sizeof tmp, "%llue%d", (unsigned long long)N, eN);
+        if (N > 0 && reads_back(tmp, a)) {
+            *E = eN;
+            return N;
+        }
+    }
+    snprintf(tmp, sizeof tmp, "%.16e", a);
+    uint64_t D = (uint64_t)(tmp[0] - '0');
+    int i;
+    for (i = 2; tmp[i] != 'e'; i++)
+        D = 10 * D + (uint64_t)(tmp[i] - '0');
+    *E = atoi(tmp + i + 1) - 16;
+    return D;
+}
+
+int fs_fmt_double(double v, char buf[32])
+{
+    uint64_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    int neg = (int)(bits >> 63);
+    if (!isfinite(v))
+        return snprintf(buf, 32, "%g", v);
+    if (v == 0) {
+        memcpy(buf, neg ? "-0" : "0", 3);
+        return 1 + neg;
+    }
+    double a = fabs(v);
+    int E;
+    uint64_t D = a >= 1e-4 && a < 1e16 ? shortest_fast(bits, &E) : shortest_slow(a, &E);
+    while (D % 10 == 0) {
+        D /= 10;
+        E++;
+    }
+    return layout(buf, neg, D, ndigits(D), E);
+}

@@ -1,0 +1,19 @@
+/* dtoa.h: the shortest decimal text of a double that reads back (strtod) to
+ * the same double, for the project's text outputs (packing.xyz rows).
+ *
+ * The digits: the fewest significant digits of any decimal that rounds to v
+ * under round-to-nearest-even, and among those the one nearest to v (an exact
+ * tie goes to the even last digit).  The layout: like printf's %g, fixed
+ * notation when the decimal exponent X of the leading digit satisfies
+ * -4 <= X < 17 (so integers below 1e17 print in full, as %.17g prints them),
+ * otherwise d.ddde+XX with at least two exponent digits; no trailing zeros
+ * after a decimal point, "-0" for negative zero, and inf, -inf, nan as printf
+ * writes them. */
+#ifndef FS_DTOA_H
+#define FS_DTOA_H
+
+/* Writes the text of v and a terminating NUL into buf; returns its length
+ * (at most 24). */
+int fs_fmt_double(double v, char buf[32]);
+
+#endif
