@@ -1,8 +1,10 @@
 /* xyz.c: extended XYZ, the format of every packing and cluster file: one
  * reader (count, comment line, rows laid out by Properties) with one set of
- * messages, and one buffered writer whose bytes printf's %.17g defines.
+ * messages, and one buffered writer whose numbers are the shortest text that
+ * reads back to the same double (src/dtoa.h).
  */
 #include "xyz.h"
+#include "dtoa.h"
 #include "parse.h"
 
 #include <errno.h>
@@ -329,9 +331,10 @@ static char *put_u64(char *p, uint64_t u)
     return p;
 }
 
-/* v as %.17g writes it.  An integer or an integer plus one half below 1e15 in
- * magnitude is exact in a double and printed in full by %.17g, so it is
- * formatted by hand; -0 and everything else go through snprintf. */
+/* v as its shortest round-trip text (fs_fmt_double).  An integer or an integer
+ * plus one half below 1e15 in magnitude is exact in a double and its text is
+ * its digits, so it takes a shorter path; -0 and everything else go through
+ * fs_fmt_double. */
 static char *put_num(char *p, double v)
 {
     double a = fabs(v);
@@ -349,7 +352,7 @@ static char *put_num(char *p, double v)
             return p;
         }
     }
-    return p + snprintf(p, 32, "%.17g", v);
+    return p + fs_fmt_double(v, p);
 }
 
 fs_status fs_xyz_write_begin(fs_xyz_writer *w, FILE *f, const fs_xyz_header *h)

@@ -60,9 +60,9 @@ typedef struct fs_xyz_header {
     const char *comment; /* appended after a blank; NULL: nothing appended */
 } fs_xyz_header;
 
-/* A buffered writer: numbers as printf's %.17g (shortest exact text of a
- * double up to 17 digits), with a fast path for integers and halves, since
- * printf dominates the cost of a 10^7-particle file. */
+/* A buffered writer: numbers as their shortest text that reads back to the
+ * same double (fs_fmt_double, src/dtoa.h; printf's %.17g was most of the cost
+ * of a 10^7-particle file), with a faster path for integers and halves. */
 typedef struct fs_xyz_writer {
     FILE *f;
     int radius;

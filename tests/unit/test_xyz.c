@@ -1,10 +1,11 @@
 /* test_xyz.c: the extended-XYZ module (xyz.c): packings of the four models
- * written and read back byte for byte, numbers as %.17g writes them, lines of
+ * written and read back byte for byte, numbers as their shortest round-trip text, lines of
  * any length, and the reader's refusals with file, line and reason. */
 #include "testutil.h"
 #include "internal.h"
 #include "sdd.h"
 #include "xyz.h"
+#include "dtoa.h"
 
 #include <float.h>
 #include <math.h>
@@ -133,7 +134,8 @@ static void offlattice_round_trip(void **st)
     round_trip("offlattice2d");
 }
 
-/* The writer's numbers are %.17g's, also on its fast path for halves. */
+/* The writer's numbers are fs_fmt_double's (shortest round-trip text, tested
+ * in test_dtoa.c), also on its fast path for halves, and read back exactly. */
 static void numbers_as_printf(void **st)
 {
     (void)st;
@@ -174,9 +176,15 @@ static void numbers_as_printf(void **st)
     size_t w = (size_t)snprintf(want, sizeof want,
                                 "18\nLattice=\"8 0 0 0 8 0 0 0 2.5\" "
                                 "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T F\"\n");
-    for (size_t i = 0; i < n; i++)
-        w += (size_t)snprintf(want + w, sizeof want - w, "X %.17g %.17g %.17g 0.5\n", pos[3 * i],
-                              pos[3 * i + 1], pos[3 * i + 2]);
+    for (size_t i = 0; i < n; i++) {
+        char t[3][32];
+        for (int a = 0; a < 3; a++) {
+            fs_fmt_double(pos[3 * i + a], t[a]);
+            double back = strtod(t[a], NULL);
+            assert_memory_equal(&back, &pos[3 * i + a], sizeof back);
+        }
+        w += (size_t)snprintf(want + w, sizeof want - w, "X %s %s %s 0.5\n", t[0], t[1], t[2]);
+    }
     size_t got_n;
     char *got = fs_test_slurp(path, &got_n);
     assert_string_equal(got, want);
