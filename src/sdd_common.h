@@ -33,6 +33,14 @@ static inline double fs_sdd_down_cross(double A, double B, double C)
     return th;
 }
 
+/* floor(x) as a long, inline (libm's floor is a call at -O2): exact for the
+ * finite, moderate arguments of the cell arithmetic. */
+static inline long fs_sdd_floor(double x)
+{
+    long i = (long)x;
+    return i - (x < (double)i);
+}
+
 /* Wrap into [0, L) by branches (no fmod): exact for the small offsets of a drop. */
 static inline double fs_sdd_wrap(double x, double L)
 {

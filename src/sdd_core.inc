@@ -45,6 +45,8 @@ typedef struct sdd_col {
     double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..] */
     uint32_t *id;
     uint32_t n, cap;
+    double top; /* the highest z (when n > 0): a query tests it without
+                 * touching the column's own, usually cold, memory */
 } sdd_col;
 
 #define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
@@ -312,6 +314,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
         CH(c, i, a) = h[a];
     c->id[i] = (uint32_t)s->n;
     c->n++;
+    c->top = CZ(c, c->n - 1);
     for (int a = 0; a < SDD_D - 1; a++)
         s->p[a][s->n] = h[a];
     s->p[SDD_Z][s->n] = z;
@@ -341,18 +344,16 @@ static int out_of_box(const double q[SDD_D], const double *b)
     return 0;
 }
 
-/* Gather the fixed particles (index < nlimit) of one column (image shift sh)
- * whose centre lies within r of p and, when b, inside the box b. */
-static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double p[SDD_D],
-                            double r, const double *b, size_t nlimit)
+/* Gather the fixed particles (index < nlimit) of one column (image shift sh,
+ * offsets o = sh L) whose centre lies within r of p (r2 = r r) and, when b,
+ * inside the box b; zlo, zhi: the heights searched. */
+static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double *o,
+                            const double p[SDD_D], double r2, double zlo, double zhi,
+                            const double *b, size_t nlimit)
 {
-    const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
     /* (the bottom of a column is cold memory: test only its top) */
-    if (c->n == 0 || CZ(c, c->n - 1) < zlo)
+    if (c->n == 0 || c->top < zlo)
         return FS_OK;
-    double o[SDD_D - 1];
-    for (int a = 0; a < SDD_D - 1; a++)
-        o[a] = sh[a] * s->L;
     for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, zlo, 0);
          i < c->n && CZ(c, i) <= zhi; i++) {
         double q[SDD_D];
@@ -362,7 +363,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         double ev[SDD_D];
         for (int a = 0; a < SDD_D; a++)
             ev[a] = p[a] - q[a];
-        if (geom_dot(ev, ev) > r * r || c->id[i] >= nlimit)
+        if (geom_dot(ev, ev) > r2 || c->id[i] >= nlimit)
             continue;
         if (b && out_of_box(q, b))
             continue;
@@ -383,12 +384,15 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
 static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b, size_t nlimit)
 {
     s->nbn = 0;
+    const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
+    const double r2 = r * r, L = s->L;
     int sh[2] = {0, 0};
+    double o[2] = {0, 0};
     size_t row = 0;
     long iy0 = 0, iy1 = 0;
 #if SDD_D == 3
-    iy0 = (long)floor((b ? b[2] : p[1] - r) * s->inv_cs);
-    iy1 = (long)floor((b ? b[3] : p[1] + r) * s->inv_cs);
+    iy0 = fs_sdd_floor((b ? b[2] : p[1] - r) * s->inv_cs);
+    iy1 = fs_sdd_floor((b ? b[3] : p[1] + r) * s->inv_cs);
 #endif
     for (long iy = iy0; iy <= iy1; iy++) {
         double hw = r;
@@ -396,18 +400,22 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
         double ylo = iy * s->cs, yhi = ylo + s->cs;
         double dy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
         /* the cells of this row that the disc of radius r reaches */
-        hw = sqrt(fmax(r * r - dy * dy, 0));
+        double h2 = r2 - dy * dy;
+        hw = sqrt(h2 > 0 ? h2 : 0);
         row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
+        o[1] = sh[1] * L;
 #endif
-        long ix0 = (long)floor((b ? b[0] : p[0] - hw) * s->inv_cs);
-        long ix1 = (long)floor((b ? b[1] : p[0] + hw) * s->inv_cs);
+        long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
+        long ix1 = fs_sdd_floor((b ? b[1] : p[0] + hw) * s->inv_cs);
         int cx = fs_sdd_wrap_cell(ix0, s->nc, &sh[0]);
+        o[0] = sh[0] * L;
         for (long ix = ix0; ix <= ix1; ix++, cx++) {
             if (cx == s->nc) {
                 cx = 0;
                 sh[0]++;
+                o[0] = sh[0] * L;
             }
-            if (gather_col(s, &s->col[row + (size_t)cx], sh, p, r, b, nlimit))
+            if (gather_col(s, &s->col[row + (size_t)cx], sh, o, p, r2, zlo, zhi, b, nlimit))
                 return FS_ENOMEM;
         }
     }
@@ -777,7 +785,8 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
                      const double p[SDD_D], sdd_fall *f)
 {
     const SDD_T *s = d->s;
-    if (c->n == 0)
+    /* (the loop below would stop at once: nothing within reach below the best) */
+    if (c->n == 0 || c->top < p[SDD_Z] - f->s - 1)
         return;
     double o[SDD_D - 1];
     for (int a = 0; a < SDD_D - 1; a++)
@@ -825,10 +834,10 @@ static void fall_one(const sdd_state *d, int k, sdd_fall *f)
     long iy0 = 0, iy1 = 0;
     double ddy = 0;
 #if SDD_D == 3
-    iy0 = (long)floor((p[1] - 1) * s->inv_cs);
-    iy1 = (long)floor((p[1] + 1) * s->inv_cs);
+    iy0 = fs_sdd_floor((p[1] - 1) * s->inv_cs);
+    iy1 = fs_sdd_floor((p[1] + 1) * s->inv_cs);
 #endif
-    long ix0 = (long)floor((p[0] - 1) * s->inv_cs), ix1 = (long)floor((p[0] + 1) * s->inv_cs);
+    long ix0 = fs_sdd_floor((p[0] - 1) * s->inv_cs), ix1 = fs_sdd_floor((p[0] + 1) * s->inv_cs);
     for (long iy = iy0; iy <= iy1; iy++) {
 #if SDD_D == 3
         double ylo = iy * s->cs, yhi = ylo + s->cs;
