@@ -1516,44 +1516,70 @@ fs_status SDD_FN(check_rest)(SDD_T *s, const fs_sdd_params *p, const double *pos
     return FS_OK;
 }
 
-/* The images within r of fixed particle i of column a (column index ca) in the
- * column b (index cb, image shift sh), from *lo up: their number, the smallest
- * squared distance into *best. */
-static int pair_col(const SDD_T *s, const sdd_col *a, size_t ca, uint32_t i, const sdd_col *b,
-                    size_t cb, const int *sh, double r, uint32_t *lo, double *best)
+/* One pair of fixed images, found from both ends: particle i of column a and
+ * particle j of column b seen with the image shift o (om = the shift back),
+ * each side tested with the window and the distance arithmetic a one-sided
+ * sweep uses from that side (heights within r, then |difference|^2 <= r2). */
+static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j, const double *o,
+                      const double *om, double r, double r2, int *count, double *best)
 {
-    double o[SDD_D - 1];
-    int self = cb == ca;
-    for (int x = 0; x < SDD_D - 1; x++) {
-        o[x] = sh[x] * s->L;
-        self = self && sh[x] == 0;
-    }
-    double pz = CZ(a, i);
-    while (*lo < b->n && CZ(b, *lo) < pz - r)
-        (*lo)++;
-    int n = 0;
-    for (uint32_t j = *lo; j < b->n && CZ(b, j) <= pz + r; j++) {
-        if (self && j == i)
-            continue;
-        double ev[SDD_D];
+    double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
+    if (qz >= pz - r && qz <= pz + r) {
         for (int x = 0; x < SDD_D - 1; x++)
             ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
-        ev[SDD_Z] = pz - CZ(b, j);
+        ev[SDD_Z] = pz - qz;
         double dd = geom_dot(ev, ev);
-        if (dd > r * r)
-            continue;
-        n++;
-        if (dd < *best)
-            *best = dd;
+        if (dd <= r2) {
+            if (count)
+                count[a->id[i]]++;
+            if (dd < *best)
+                *best = dd;
+        }
     }
-    return n;
+    if (pz >= qz - r && pz <= qz + r) {
+        for (int x = 0; x < SDD_D - 1; x++)
+            ev[x] = CH(b, j, x) - (CH(a, i, x) + om[x]);
+        ev[SDD_Z] = qz - pz;
+        double dd = geom_dot(ev, ev);
+        if (dd <= r2) {
+            if (count)
+                count[b->id[j]]++;
+            if (dd < *best)
+                *best = dd;
+        }
+    }
+}
+
+/* The pairs of column a with column b (image shift sh; self: b is a itself,
+ * unshifted, and each pair is taken once), merged by height with a pointer
+ * that only moves up; the window is widened by 1e-6 so that it holds every
+ * pair either side's own window holds. */
+static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
+                      double r, int *count, double *best)
+{
+    double o[SDD_D - 1], om[SDD_D - 1];
+    for (int x = 0; x < SDD_D - 1; x++) {
+        o[x] = sh[x] * s->L;
+        om[x] = -sh[x] * s->L;
+    }
+    const double r2 = r * r, wide = r + 1e-6;
+    uint32_t lo = 0;
+    for (uint32_t i = 0; i < a->n; i++) {
+        double pz = CZ(a, i);
+        while (lo < b->n && CZ(b, lo) < pz - wide)
+            lo++;
+        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++)
+            pair_both(a, i, b, j, o, om, r, r2, count, best);
+    }
 }
 
 /* Every pair of fixed particle images within distance r, by a sweep over the
- * columns: for each column, its neighbour columns within r, merged by height
- * with a pointer that only moves up (linear in the particles, and local in
- * memory, unlike one gather per particle).  The same predicate and arithmetic
- * as gather(): count[i] (if count) receives the number of images within r of
+ * columns: for each column, its neighbour columns within r on one side (half
+ * of the offsets, each pair once, and the column itself; corner columns out of
+ * reach skipped), merged by height (linear in the particles, and local in
+ * memory, unlike one gather per particle).  Each pair is judged from both of
+ * its ends as a sweep over every offset would judge it, so the result is
+ * that sweep's: count[i] (if count) receives the number of images within r of
  * particle i, not counting itself; *best (if best) the smallest squared
  * distance among them. */
 static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
@@ -1569,22 +1595,22 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
         if (a->n == 0)
             continue;
         long ax = (long)(ca % (size_t)s->nc), ay = (long)(ca / (size_t)s->nc);
-        for (long iy = ay - ky; iy <= ay + ky; iy++) {
+        for (long dy = 0; dy <= ky; dy++) {
             int sh[2] = {0, 0};
             size_t row = 0;
             if (SDD_D == 3)
-                row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
-            for (long ix = ax - K; ix <= ax + K; ix++) {
-                size_t cb = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+                row = (size_t)fs_sdd_wrap_cell(ay + dy, s->nc, &sh[1]) * (size_t)s->nc;
+            for (long dx = dy ? -K : 0; dx <= K; dx++) {
+                /* the gap between the two cells, less a margin for rounding */
+                double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
+                double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
+                if (gx * gx + gy * gy > r * r + 1e-6)
+                    continue;
+                size_t cb = row + (size_t)fs_sdd_wrap_cell(ax + dx, s->nc, &sh[0]);
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                uint32_t lo = 0;
-                for (uint32_t i = 0; i < a->n; i++) {
-                    int n = pair_col(s, a, ca, i, b, cb, sh, r, &lo, &bb);
-                    if (count)
-                        count[a->id[i]] += n;
-                }
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, &bb);
             }
         }
     }
