@@ -45,7 +45,7 @@ typedef struct sdd_col {
     double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..] */
     uint32_t *id;
     uint32_t n, cap;
-    double top; /* the highest z (when n > 0): a query tests it without
+    double top; /* the highest z, -inf when empty: a query tests it without
                  * touching the column's own, usually cold, memory */
 } sdd_col;
 
@@ -192,6 +192,8 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     s->inv_cs = s->nc / L;
     s->ncol = SDD_D == 3 ? (size_t)s->nc * (size_t)s->nc : (size_t)s->nc;
     s->col = calloc(s->ncol, sizeof *s->col);
+    for (size_t i = 0; s->col && i < s->ncol; i++)
+        s->col[i].top = -INFINITY;
     if (capacity < 16)
         capacity = 16;
     if (s->col)
@@ -239,8 +241,10 @@ void SDD_FN(destroy)(SDD_T *s)
 
 void SDD_FN(clear)(SDD_T *s)
 {
-    for (size_t i = 0; i < s->ncol; i++)
+    for (size_t i = 0; i < s->ncol; i++) {
         s->col[i].n = 0;
+        s->col[i].top = -INFINITY;
+    }
     s->n = 0;
     s->zmax = -INFINITY;
 }
@@ -352,7 +356,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
                             const double *b, size_t nlimit)
 {
     /* (the bottom of a column is cold memory: test only its top) */
-    if (c->n == 0 || c->top < zlo)
+    if (c->top < zlo) /* (also when empty) */
         return FS_OK;
     for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, zlo, 0);
          i < c->n && CZ(c, i) <= zhi; i++) {
@@ -786,7 +790,7 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
 {
     const SDD_T *s = d->s;
     /* (the loop below would stop at once: nothing within reach below the best) */
-    if (c->n == 0 || c->top < p[SDD_Z] - f->s - 1)
+    if (c->top < p[SDD_Z] - f->s - 1) /* (also when empty) */
         return;
     double o[SDD_D - 1];
     for (int a = 0; a < SDD_D - 1; a++)
@@ -1017,8 +1021,15 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
                       const double wp[SDD_D], const double uw[SDD_D], double r, sdd_hit *h)
 {
     const SDD_T *s = d->s;
+    const double reach2 = (r + 1.00000001) * (r + 1.00000001);
     for (size_t i = 0; i < s->nbn; i++) {
         const sdd_nb *nb = &s->nb[i];
+        const double *q = nb->q;
+        double b[SDD_D];
+        geom_offset(mo, wpar, q, b);
+        double bb = geom_dot(b, b);
+        if (bb > reach2)
+            continue; /* beyond reach (implies the test below, without the sqrt) */
         if (same_image(&d->g[mo->ga].f, nb->j, nb->sh) ||
             (mo->gb >= 0 && same_image(&d->g[mo->gb].f, nb->j, nb->sh)))
             continue; /* a support */
@@ -1027,12 +1038,6 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
             if (ci >= 0 && d->cls[ci] != 1)
                 continue; /* tangential opening: no re-entry within half a turn */
         }
-        const double *q = nb->q;
-        double b[SDD_D];
-        geom_offset(mo, wpar, q, b);
-        double bb = geom_dot(b, b);
-        if (bb > (r + 1.00000001) * (r + 1.00000001))
-            continue; /* beyond reach (implies the test below, without the sqrt) */
         /* the circle's closest approach to q */
         if (geom_approach2(mo, b, bb, r) > 1 + 1e-9)
             continue;
@@ -1084,6 +1089,47 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     return FS_OK;
 }
 
+#define SDD_SORT_MAX 1024 /* clusters up to this size are merge-sorted on the stack */
+
+/* ord = the particles by ascending height of rel, equal heights in index
+ * order (a stable sort: the one order insertion sort gives, in m log m). */
+static void height_order(const double *rel, int m, int *ord)
+{
+    if (m > SDD_SORT_MAX) {
+        for (int k = 0; k < m; k++) {
+            double zk = rel[SDD_D * k + SDD_Z];
+            int i = k;
+            while (i > 0 && rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
+                ord[i] = ord[i - 1];
+                i--;
+            }
+            ord[i] = k;
+        }
+        return;
+    }
+    int tmp[SDD_SORT_MAX], *src = ord, *dst = tmp;
+    for (int k = 0; k < m; k++)
+        ord[k] = k;
+    for (int w = 1; w < m; w *= 2) {
+        for (int lo = 0; lo < m; lo += 2 * w) {
+            int mid = lo + w < m ? lo + w : m, hi = lo + 2 * w < m ? lo + 2 * w : m;
+            int i = lo, j = mid, o = lo;
+            while (i < mid && j < hi)
+                dst[o++] = rel[SDD_D * src[j] + SDD_Z] < rel[SDD_D * src[i] + SDD_Z] ? src[j++]
+                                                                                      : src[i++];
+            while (i < mid)
+                dst[o++] = src[i++];
+            while (j < hi)
+                dst[o++] = src[j++];
+        }
+        int *sw = src;
+        src = dst;
+        dst = sw;
+    }
+    if (src != ord)
+        memcpy(ord, src, sizeof(int) * (size_t)m);
+}
+
 /* E1 of a cluster: sweep every particle's arc in steps, candidates near each
  * step.  Lowest particles first: they usually meet the sediment first, and
  * every root found shortens the sweeps of the others. */
@@ -1094,15 +1140,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
     double unbounded[2 * SDD_D];
     for (int a = 0; a < 2 * SDD_D; a++)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
-    for (int k = 0; k < d->m; k++) {
-        double zk = d->rel[SDD_D * k + SDD_Z];
-        int i = k;
-        while (i > 0 && d->rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
-            ord[i] = ord[i - 1];
-            i--;
-        }
-        ord[i] = k;
-    }
+    height_order(d->rel, d->m, ord);
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
         double wpar, wp[SDD_D], uw[SDD_D];
