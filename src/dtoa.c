@@ -53,11 +53,20 @@ static const uint64_t pow10_u64[20] = {1ULL,
  * sign first, in the layout of dtoa.h. */
 static int layout(char *buf, int neg, uint64_t D, int nd, int E)
 {
+    static const char pairs[201] = "00010203040506070809101112131415161718192021222324"
+                                   "25262728293031323334353637383940414243444546474849"
+                                   "50515253545556575859606162636465666768697071727374"
+                                   "75767778798081828384858687888990919293949596979899";
     char dg[24];
-    for (int i = nd - 1; i >= 0; i--) {
-        dg[i] = (char)('0' + D % 10);
-        D /= 10;
+    int left = nd;
+    while (left >= 2) { /* two digits per division */
+        uint64_t r = D % 100;
+        D /= 100;
+        dg[--left] = pairs[2 * r + 1];
+        dg[--left] = pairs[2 * r];
     }
+    if (left)
+        dg[0] = (char)('0' + D);
     char *p = buf;
     if (neg)
         *p++ = '-';
@@ -101,12 +110,12 @@ static int layout(char *buf, int neg, uint64_t D, int nd, int E)
     return (int)(p - buf);
 }
 
+/* Decimal digits of D > 0: about log2(D) log10(2), then one comparison. */
 static int ndigits(uint64_t D)
 {
-    int n = 1;
-    while (n < 20 && D >= pow10_u64[n])
-        n++;
-    return n;
+    int l2 = 63 - __builtin_clzll(D);
+    int t = (l2 + 1) * 1233 >> 12; /* 1233 / 4096 ~ log10(2) */
+    return t + (t < 20 && D >= pow10_u64[t]);
 }
 
 /* The fast path for a = |v| (normal, 1e-4 <= a < 1e16): the digits D without
@@ -118,7 +127,9 @@ static uint64_t shortest_fast(uint64_t bits, int *E)
     int e = be - 1075; /* a = m 2^e */
     int s = 2 - e;     /* 1 <= s <= 66 here */
     int e2 = be - 1023;
-    int k = (int)floor(e2 * 0.30102999566398120); /* <= floor(log10 a) */
+    /* k = floor(e2 log10 2) (78913 / 2^18 ~ log10 2, exact for |e2| < 1000):
+     * k <= floor(log10 a) <= k + 1 */
+    int k = e2 >= 0 ? (e2 * 78913) >> 18 : -((-e2 * 78913 + (1 << 18) - 1) >> 18);
     int j = 16 - k;                               /* 2 <= j <= 21 */
     u128 p10 = j <= 19 ? (u128)pow10_u64[j] : (u128)pow10_u64[19] * pow10_u64[j - 19];
     uint64_t delta = (bits & ((UINT64_C(1) << 52) - 1)) == 0 && be > 1 ? 1 : 2;
