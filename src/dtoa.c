@@ -130,7 +130,7 @@ static uint64_t shortest_fast(uint64_t bits, int *E)
     /* k = floor(e2 log10 2) (78913 / 2^18 ~ log10 2, exact for |e2| < 1000):
      * k <= floor(log10 a) <= k + 1 */
     int k = e2 >= 0 ? (e2 * 78913) >> 18 : -((-e2 * 78913 + (1 << 18) - 1) >> 18);
-    int j = 16 - k;                               /* 2 <= j <= 21 */
+    int j = 16 - k; /* 2 <= j <= 21 */
     u128 p10 = j <= 19 ? (u128)pow10_u64[j] : (u128)pow10_u64[19] * pow10_u64[j - 19];
     uint64_t delta = (bits & ((UINT64_C(1) << 52) - 1)) == 0 && be > 1 ? 1 : 2;
     u128 hi = (u128)(4 * m + 2) * p10, lo = (u128)(4 * m - delta) * p10, v2 = (u128)(4 * m) * p10;

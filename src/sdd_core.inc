@@ -1116,7 +1116,7 @@ static void height_order(const double *rel, int m, int *ord)
             int i = lo, j = mid, o = lo;
             while (i < mid && j < hi)
                 dst[o++] = rel[SDD_D * src[j] + SDD_Z] < rel[SDD_D * src[i] + SDD_Z] ? src[j++]
-                                                                                      : src[i++];
+                                                                                     : src[i++];
             while (i < mid)
                 dst[o++] = src[i++];
             while (j < hi)
