@@ -228,7 +228,7 @@ int fs_fmt_double(double v, char buf[32])
     if (!isfinite(v))
         return snprintf(buf, 32, "%g", v);
     if (v == 0) {
-        memcpy(buf, neg ? "-0" : "0", 3);
+        memcpy(buf, neg ? "-0" : "0", (size_t)(2 + neg));
         return 1 + neg;
     }
     double a = fabs(v);
