@@ -45,6 +45,8 @@ typedef struct sdd_col {
     double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..] */
     uint32_t *id;
     uint32_t n, cap;
+    double top; /* the highest z, -inf when empty: a query tests it without
+                 * touching the column's own, usually cold, memory */
 } sdd_col;
 
 #define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
@@ -190,6 +192,8 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     s->inv_cs = s->nc / L;
     s->ncol = SDD_D == 3 ? (size_t)s->nc * (size_t)s->nc : (size_t)s->nc;
     s->col = calloc(s->ncol, sizeof *s->col);
+    for (size_t i = 0; s->col && i < s->ncol; i++)
+        s->col[i].top = -INFINITY;
     if (capacity < 16)
         capacity = 16;
     if (s->col)
@@ -237,8 +241,10 @@ void SDD_FN(destroy)(SDD_T *s)
 
 void SDD_FN(clear)(SDD_T *s)
 {
-    for (size_t i = 0; i < s->ncol; i++)
+    for (size_t i = 0; i < s->ncol; i++) {
         s->col[i].n = 0;
+        s->col[i].top = -INFINITY;
+    }
     s->n = 0;
     s->zmax = -INFINITY;
 }
@@ -312,6 +318,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
         CH(c, i, a) = h[a];
     c->id[i] = (uint32_t)s->n;
     c->n++;
+    c->top = CZ(c, c->n - 1);
     for (int a = 0; a < SDD_D - 1; a++)
         s->p[a][s->n] = h[a];
     s->p[SDD_Z][s->n] = z;
@@ -341,18 +348,16 @@ static int out_of_box(const double q[SDD_D], const double *b)
     return 0;
 }
 
-/* Gather the fixed particles (index < nlimit) of one column (image shift sh)
- * whose centre lies within r of p and, when b, inside the box b. */
-static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double p[SDD_D],
-                            double r, const double *b, size_t nlimit)
+/* Gather the fixed particles (index < nlimit) of one column (image shift sh,
+ * offsets o = sh L) whose centre lies within r of p (r2 = r r) and, when b,
+ * inside the box b; zlo, zhi: the heights searched. */
+static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double *o,
+                            const double p[SDD_D], double r2, double zlo, double zhi,
+                            const double *b, size_t nlimit)
 {
-    const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
     /* (the bottom of a column is cold memory: test only its top) */
-    if (c->n == 0 || CZ(c, c->n - 1) < zlo)
+    if (c->top < zlo) /* (also when empty) */
         return FS_OK;
-    double o[SDD_D - 1];
-    for (int a = 0; a < SDD_D - 1; a++)
-        o[a] = sh[a] * s->L;
     for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, zlo, 0);
          i < c->n && CZ(c, i) <= zhi; i++) {
         double q[SDD_D];
@@ -362,7 +367,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         double ev[SDD_D];
         for (int a = 0; a < SDD_D; a++)
             ev[a] = p[a] - q[a];
-        if (geom_dot(ev, ev) > r * r || c->id[i] >= nlimit)
+        if (geom_dot(ev, ev) > r2 || c->id[i] >= nlimit)
             continue;
         if (b && out_of_box(q, b))
             continue;
@@ -383,12 +388,15 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
 static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b, size_t nlimit)
 {
     s->nbn = 0;
+    const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
+    const double r2 = r * r, L = s->L;
     int sh[2] = {0, 0};
+    double o[2] = {0, 0};
     size_t row = 0;
     long iy0 = 0, iy1 = 0;
 #if SDD_D == 3
-    iy0 = (long)floor((b ? b[2] : p[1] - r) * s->inv_cs);
-    iy1 = (long)floor((b ? b[3] : p[1] + r) * s->inv_cs);
+    iy0 = fs_sdd_floor((b ? b[2] : p[1] - r) * s->inv_cs);
+    iy1 = fs_sdd_floor((b ? b[3] : p[1] + r) * s->inv_cs);
 #endif
     for (long iy = iy0; iy <= iy1; iy++) {
         double hw = r;
@@ -396,18 +404,22 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
         double ylo = iy * s->cs, yhi = ylo + s->cs;
         double dy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
         /* the cells of this row that the disc of radius r reaches */
-        hw = sqrt(fmax(r * r - dy * dy, 0));
+        double h2 = r2 - dy * dy;
+        hw = sqrt(h2 > 0 ? h2 : 0);
         row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
+        o[1] = sh[1] * L;
 #endif
-        long ix0 = (long)floor((b ? b[0] : p[0] - hw) * s->inv_cs);
-        long ix1 = (long)floor((b ? b[1] : p[0] + hw) * s->inv_cs);
+        long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
+        long ix1 = fs_sdd_floor((b ? b[1] : p[0] + hw) * s->inv_cs);
         int cx = fs_sdd_wrap_cell(ix0, s->nc, &sh[0]);
+        o[0] = sh[0] * L;
         for (long ix = ix0; ix <= ix1; ix++, cx++) {
             if (cx == s->nc) {
                 cx = 0;
                 sh[0]++;
+                o[0] = sh[0] * L;
             }
-            if (gather_col(s, &s->col[row + (size_t)cx], sh, p, r, b, nlimit))
+            if (gather_col(s, &s->col[row + (size_t)cx], sh, o, p, r2, zlo, zhi, b, nlimit))
                 return FS_ENOMEM;
         }
     }
@@ -777,7 +789,8 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
                      const double p[SDD_D], sdd_fall *f)
 {
     const SDD_T *s = d->s;
-    if (c->n == 0)
+    /* (the loop below would stop at once: nothing within reach below the best) */
+    if (c->top < p[SDD_Z] - f->s - 1) /* (also when empty) */
         return;
     double o[SDD_D - 1];
     for (int a = 0; a < SDD_D - 1; a++)
@@ -825,10 +838,10 @@ static void fall_one(const sdd_state *d, int k, sdd_fall *f)
     long iy0 = 0, iy1 = 0;
     double ddy = 0;
 #if SDD_D == 3
-    iy0 = (long)floor((p[1] - 1) * s->inv_cs);
-    iy1 = (long)floor((p[1] + 1) * s->inv_cs);
+    iy0 = fs_sdd_floor((p[1] - 1) * s->inv_cs);
+    iy1 = fs_sdd_floor((p[1] + 1) * s->inv_cs);
 #endif
-    long ix0 = (long)floor((p[0] - 1) * s->inv_cs), ix1 = (long)floor((p[0] + 1) * s->inv_cs);
+    long ix0 = fs_sdd_floor((p[0] - 1) * s->inv_cs), ix1 = fs_sdd_floor((p[0] + 1) * s->inv_cs);
     for (long iy = iy0; iy <= iy1; iy++) {
 #if SDD_D == 3
         double ylo = iy * s->cs, yhi = ylo + s->cs;
@@ -1008,8 +1021,15 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
                       const double wp[SDD_D], const double uw[SDD_D], double r, sdd_hit *h)
 {
     const SDD_T *s = d->s;
+    const double reach2 = (r + 1.00000001) * (r + 1.00000001);
     for (size_t i = 0; i < s->nbn; i++) {
         const sdd_nb *nb = &s->nb[i];
+        const double *q = nb->q;
+        double b[SDD_D];
+        geom_offset(mo, wpar, q, b);
+        double bb = geom_dot(b, b);
+        if (bb > reach2)
+            continue; /* beyond reach (implies the test below, without the sqrt) */
         if (same_image(&d->g[mo->ga].f, nb->j, nb->sh) ||
             (mo->gb >= 0 && same_image(&d->g[mo->gb].f, nb->j, nb->sh)))
             continue; /* a support */
@@ -1018,12 +1038,6 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
             if (ci >= 0 && d->cls[ci] != 1)
                 continue; /* tangential opening: no re-entry within half a turn */
         }
-        const double *q = nb->q;
-        double b[SDD_D];
-        geom_offset(mo, wpar, q, b);
-        double bb = geom_dot(b, b);
-        if (bb > (r + 1.00000001) * (r + 1.00000001))
-            continue; /* beyond reach (implies the test below, without the sqrt) */
         /* the circle's closest approach to q */
         if (geom_approach2(mo, b, bb, r) > 1 + 1e-9)
             continue;
@@ -1075,6 +1089,47 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     return FS_OK;
 }
 
+#define SDD_SORT_MAX 1024 /* clusters up to this size are merge-sorted on the stack */
+
+/* ord = the particles by ascending height of rel, equal heights in index
+ * order (a stable sort: the one order insertion sort gives, in m log m). */
+static void height_order(const double *rel, int m, int *ord)
+{
+    if (m > SDD_SORT_MAX) {
+        for (int k = 0; k < m; k++) {
+            double zk = rel[SDD_D * k + SDD_Z];
+            int i = k;
+            while (i > 0 && rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
+                ord[i] = ord[i - 1];
+                i--;
+            }
+            ord[i] = k;
+        }
+        return;
+    }
+    int tmp[SDD_SORT_MAX], *src = ord, *dst = tmp;
+    for (int k = 0; k < m; k++)
+        ord[k] = k;
+    for (int w = 1; w < m; w *= 2) {
+        for (int lo = 0; lo < m; lo += 2 * w) {
+            int mid = lo + w < m ? lo + w : m, hi = lo + 2 * w < m ? lo + 2 * w : m;
+            int i = lo, j = mid, o = lo;
+            while (i < mid && j < hi)
+                dst[o++] = rel[SDD_D * src[j] + SDD_Z] < rel[SDD_D * src[i] + SDD_Z] ? src[j++]
+                                                                                     : src[i++];
+            while (i < mid)
+                dst[o++] = src[i++];
+            while (j < hi)
+                dst[o++] = src[j++];
+        }
+        int *sw = src;
+        src = dst;
+        dst = sw;
+    }
+    if (src != ord)
+        memcpy(ord, src, sizeof(int) * (size_t)m);
+}
+
 /* E1 of a cluster: sweep every particle's arc in steps, candidates near each
  * step.  Lowest particles first: they usually meet the sediment first, and
  * every root found shortens the sweeps of the others. */
@@ -1085,15 +1140,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
     double unbounded[2 * SDD_D];
     for (int a = 0; a < 2 * SDD_D; a++)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
-    for (int k = 0; k < d->m; k++) {
-        double zk = d->rel[SDD_D * k + SDD_Z];
-        int i = k;
-        while (i > 0 && d->rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
-            ord[i] = ord[i - 1];
-            i--;
-        }
-        ord[i] = k;
-    }
+    height_order(d->rel, d->m, ord);
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
         double wpar, wp[SDD_D], uw[SDD_D];
@@ -1507,44 +1554,70 @@ fs_status SDD_FN(check_rest)(SDD_T *s, const fs_sdd_params *p, const double *pos
     return FS_OK;
 }
 
-/* The images within r of fixed particle i of column a (column index ca) in the
- * column b (index cb, image shift sh), from *lo up: their number, the smallest
- * squared distance into *best. */
-static int pair_col(const SDD_T *s, const sdd_col *a, size_t ca, uint32_t i, const sdd_col *b,
-                    size_t cb, const int *sh, double r, uint32_t *lo, double *best)
+/* One pair of fixed images, found from both ends: particle i of column a and
+ * particle j of column b seen with the image shift o (om = the shift back),
+ * each side tested with the window and the distance arithmetic a one-sided
+ * sweep uses from that side (heights within r, then |difference|^2 <= r2). */
+static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j, const double *o,
+                      const double *om, double r, double r2, int *count, double *best)
 {
-    double o[SDD_D - 1];
-    int self = cb == ca;
-    for (int x = 0; x < SDD_D - 1; x++) {
-        o[x] = sh[x] * s->L;
-        self = self && sh[x] == 0;
-    }
-    double pz = CZ(a, i);
-    while (*lo < b->n && CZ(b, *lo) < pz - r)
-        (*lo)++;
-    int n = 0;
-    for (uint32_t j = *lo; j < b->n && CZ(b, j) <= pz + r; j++) {
-        if (self && j == i)
-            continue;
-        double ev[SDD_D];
+    double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
+    if (qz >= pz - r && qz <= pz + r) {
         for (int x = 0; x < SDD_D - 1; x++)
             ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
-        ev[SDD_Z] = pz - CZ(b, j);
+        ev[SDD_Z] = pz - qz;
         double dd = geom_dot(ev, ev);
-        if (dd > r * r)
-            continue;
-        n++;
-        if (dd < *best)
-            *best = dd;
+        if (dd <= r2) {
+            if (count)
+                count[a->id[i]]++;
+            if (dd < *best)
+                *best = dd;
+        }
     }
-    return n;
+    if (pz >= qz - r && pz <= qz + r) {
+        for (int x = 0; x < SDD_D - 1; x++)
+            ev[x] = CH(b, j, x) - (CH(a, i, x) + om[x]);
+        ev[SDD_Z] = qz - pz;
+        double dd = geom_dot(ev, ev);
+        if (dd <= r2) {
+            if (count)
+                count[b->id[j]]++;
+            if (dd < *best)
+                *best = dd;
+        }
+    }
+}
+
+/* The pairs of column a with column b (image shift sh; self: b is a itself,
+ * unshifted, and each pair is taken once), merged by height with a pointer
+ * that only moves up; the window is widened by 1e-6 so that it holds every
+ * pair either side's own window holds. */
+static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
+                      double r, int *count, double *best)
+{
+    double o[SDD_D - 1], om[SDD_D - 1];
+    for (int x = 0; x < SDD_D - 1; x++) {
+        o[x] = sh[x] * s->L;
+        om[x] = -sh[x] * s->L;
+    }
+    const double r2 = r * r, wide = r + 1e-6;
+    uint32_t lo = 0;
+    for (uint32_t i = 0; i < a->n; i++) {
+        double pz = CZ(a, i);
+        while (lo < b->n && CZ(b, lo) < pz - wide)
+            lo++;
+        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++)
+            pair_both(a, i, b, j, o, om, r, r2, count, best);
+    }
 }
 
 /* Every pair of fixed particle images within distance r, by a sweep over the
- * columns: for each column, its neighbour columns within r, merged by height
- * with a pointer that only moves up (linear in the particles, and local in
- * memory, unlike one gather per particle).  The same predicate and arithmetic
- * as gather(): count[i] (if count) receives the number of images within r of
+ * columns: for each column, its neighbour columns within r on one side (half
+ * of the offsets, each pair once, and the column itself; corner columns out of
+ * reach skipped), merged by height (linear in the particles, and local in
+ * memory, unlike one gather per particle).  Each pair is judged from both of
+ * its ends as a sweep over every offset would judge it, so the result is
+ * that sweep's: count[i] (if count) receives the number of images within r of
  * particle i, not counting itself; *best (if best) the smallest squared
  * distance among them. */
 static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
@@ -1560,22 +1633,22 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
         if (a->n == 0)
             continue;
         long ax = (long)(ca % (size_t)s->nc), ay = (long)(ca / (size_t)s->nc);
-        for (long iy = ay - ky; iy <= ay + ky; iy++) {
+        for (long dy = 0; dy <= ky; dy++) {
             int sh[2] = {0, 0};
             size_t row = 0;
             if (SDD_D == 3)
-                row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
-            for (long ix = ax - K; ix <= ax + K; ix++) {
-                size_t cb = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+                row = (size_t)fs_sdd_wrap_cell(ay + dy, s->nc, &sh[1]) * (size_t)s->nc;
+            for (long dx = dy ? -K : 0; dx <= K; dx++) {
+                /* the gap between the two cells, less a margin for rounding */
+                double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
+                double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
+                if (gx * gx + gy * gy > r * r + 1e-6)
+                    continue;
+                size_t cb = row + (size_t)fs_sdd_wrap_cell(ax + dx, s->nc, &sh[0]);
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                uint32_t lo = 0;
-                for (uint32_t i = 0; i < a->n; i++) {
-                    int n = pair_col(s, a, ca, i, b, cb, sh, r, &lo, &bb);
-                    if (count)
-                        count[a->id[i]] += n;
-                }
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, &bb);
             }
         }
     }
