@@ -8,6 +8,7 @@
 #include <ctype.h>
 #include <float.h>
 #include <inttypes.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Help layout: "  --NAME METAVAR" padded to this column, then the help. */
@@ -238,6 +239,17 @@ static fs_status unknown_option(const fs_opt_args *a, const char *key, fs_error 
     return fs_fail(e, FS_EINVAL, "unknown option '--%s' (options: %s)", key, list);
 }
 
+/* s reads as a number (as a value meant for a 0/1 switch, not a positional
+ * argument): all of it is taken by strtod. */
+static int looks_numeric(const char *s)
+{
+    char *end;
+    if (!*s)
+        return 0;
+    (void)strtod(s, &end);
+    return *end == 0;
+}
+
 /* The option argv[*i] (it starts with "--"), taking its value from the next
  * argument when it has none after '='. */
 static fs_status one_option(fs_opt_args *a, int argc, char **argv, int *i, fs_error *e)
@@ -261,9 +273,9 @@ static fs_status one_option(fs_opt_args *a, int argc, char **argv, int *i, fs_er
         if (val)
             return fs_fail(e, FS_EINVAL, "option --%s takes no value", o->name);
     } else if (!val) {
-        /* a 0/1 switch alone means 1; "--check 0" still reads its value */
-        if (o->kind == FS_OPT_BOOL &&
-            (*i + 1 >= argc || (strcmp(argv[*i + 1], "0") && strcmp(argv[*i + 1], "1"))))
+        /* a 0/1 switch alone means 1; "--check 0" still reads its value, and
+         * so does "--check 2", to be refused as out of range */
+        if (o->kind == FS_OPT_BOOL && (*i + 1 >= argc || !looks_numeric(argv[*i + 1])))
             val = "1";
         else if (*i + 1 < argc)
             val = argv[++*i];

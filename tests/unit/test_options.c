@@ -175,6 +175,8 @@ static void errors_name_the_option(void **st)
         {{"cmd", "--txt", "12345678"}, {"--txt must be a non-empty text of at most 7"}},
         {{"cmd", "--view", "front"}, {"--view must be one of: side, top, perspective", "front"}},
         {{"cmd", "--bool-key=2"}, {"--bool-key must be an integer in [0, 1]"}},
+        {{"cmd", "--bool-key", "2"}, {"--bool-key must be an integer in [0, 1], got '2'"}},
+        {{"cmd", "--bool-key", "-1"}, {"--bool-key must be an integer in [0, 1], got '-1'"}},
         {{"cmd", "--slab", "1"}, {"--slab: expected Z0:Z1"}},
         {{"cmd", "stray"}, {"unexpected argument 'stray'"}},
     };
