@@ -719,14 +719,16 @@ static fs_status decorate(const fs_rn_packing *p, const fs_rn_options *o, fs_rn_
     if (!o->caption && !(o->scale_bar > 0))
         return FS_OK;
     const int k = 1 + img->w / 300, pad = 3 * k, th = fs_rn_text_height(k);
-    const int bar = o->scale_bar > 0 ? (int)lround(o->scale_bar * img->scale) : 0;
+    /* the length in pixels as a double until it is known to fit in an int */
+    const double barpx = o->scale_bar > 0 ? round(o->scale_bar * img->scale) : 0;
     char label[64];
     snprintf(label, sizeof label, "%g d", o->scale_bar);
-    if (o->scale_bar > 0 && (bar < 1 || bar + pad > img->w))
+    if (o->scale_bar > 0 && (barpx < 1 || barpx + pad > img->w))
         return fs_fail(e, FS_EINVAL,
-                       "--scale-bar %g: %d pixels at this scale (%.3g pixels per d); it must "
+                       "--scale-bar %g: %.0f pixels at this scale (%.3g pixels per d); it must "
                        "fit in the picture's %d pixels",
-                       o->scale_bar, bar, img->scale, img->w);
+                       o->scale_bar, barpx, img->scale, img->w);
+    const int bar = (int)barpx;
     int h = img->h + pad + (o->caption ? th + pad : 0) + (bar ? th + pad : 0);
     unsigned char *rgb = realloc(img->rgb, (size_t)img->w * (size_t)h * 3);
     if (!rgb)

@@ -440,6 +440,11 @@ static void test_scale_bar_caption(void **state)
     o.scale_bar = 9;
     assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "--scale-bar 9"));
+    /* far too long: the message gives its true length, 10^10 pixels, not a
+     * wrapped int */
+    o.scale_bar = 1e9;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "10000000000 pixels"));
     /* the caption: the strip equals the expected text drawn on white */
     o.scale_bar = 0;
     o.caption = "{model} t={t}";
