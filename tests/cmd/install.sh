@@ -36,6 +36,10 @@ grep -q 'FS_API fs_status fs_run_positions' "$prefix/include/fragsed.h" ||
 cp -r "$src/examples/c" "$tmp/mk"
 PKG_CONFIG_PATH=$libdir/pkgconfig make -s -C "$tmp/mk" example >/dev/null ||
     fail "make with pkg-config failed"
+# ... and as its README says, with the path as a make variable
+cp -r "$src/examples/c" "$tmp/mkvar"
+env -u PKG_CONFIG_PATH make -s -C "$tmp/mkvar" PKG_CONFIG_PATH="$libdir/pkgconfig" example \
+    >/dev/null 2>&1 || fail "make PKG_CONFIG_PATH=PREFIX/lib/pkgconfig (examples/c/README.md) failed"
 # CMake's find_package, shared and static
 cmake -S "$src/examples/c" -B "$tmp/cm" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null ||
     fail "cmake with find_package(fragsed) failed"
