@@ -59,6 +59,11 @@ def _text(value):
     if isinstance(value, bool):
         return "1" if value else "0"
     if isinstance(value, float):
+        # N=1e6 is a float in Python: an integral value is written as the
+        # integer, which every key reads (repr gives '1000000.0', which an
+        # integer key refuses)
+        if value.is_integer():
+            return str(int(value))
         return repr(value)
     return os.fspath(value) if isinstance(value, os.PathLike) else str(value)
 

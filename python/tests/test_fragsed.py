@@ -107,6 +107,19 @@ def test_snapshot_and_temporary_directory(tmp_path):
     assert not os.path.exists(d)  # a temporary run directory goes with the run
 
 
+def test_integral_floats_are_integers():
+    # N=2e4, as a physicist writes it, is the run of N=20000; 1.5 is refused
+    job = dict(JOB, N=2e4, L=128.0)
+    with fragsed.Run(**job) as a, fragsed.Run(**JOB) as b:
+        assert a.N == 20000 and a.params["N"] == "20000" and a.params["L"] == "128"
+        a.step(2)
+        b.step(2)
+        assert np.array_equal(a.rows["h"], b.rows["h"])
+    with pytest.raises(fragsed.ParameterError) as e:
+        fragsed.Run(**dict(JOB, N=1.5))
+    assert e.value.param == "N" and "'1.5'" in e.value.message
+
+
 def test_errors_carry_message_and_parameter(tmp_path):
     with pytest.raises(fragsed.ParameterError) as e:
         fragsed.Run(model="lattice2d", L=100, ell=16)
