@@ -21,8 +21,9 @@ static int only_blanks(const char *end)
 
 /* s as an integer in scientific notation: [sign] digits [. digits] e|E [sign]
  * digits, blanks around.  1, with the sign in *neg and the magnitude in *mag,
- * when its value is an exact integer of at most 2^64 - 1 (1e6, 2.5e3); 0
- * otherwise (1.5e0 and 1e-3 are not integers). */
+ * when its value is an exact integer of at most 2^64 - 1 (1e6, 2.5e3); 2 when
+ * it is an integer beyond that (1e400); 0 otherwise (1.5e0 and 1e-3 are not
+ * integers, 1e3x is not a number). */
 static int sci_integer(const char *s, int *neg, uint64_t *mag)
 {
     char dig[40];
@@ -63,18 +64,20 @@ static int sci_integer(const char *s, int *neg, uint64_t *mag)
         nd--;
         shift++;
     }
-    if (nd > 0 && (shift < 0 || nd + shift > 20))
+    if (nd > 0 && shift < 0)
         return 0;
+    if (nd > 0 && nd + shift > 20)
+        return 2;
     uint64_t v = 0;
     for (int i = 0; i < nd; i++) {
         uint64_t d = (uint64_t)(dig[i] - '0');
         if (v > (UINT64_MAX - d) / 10)
-            return 0;
+            return 2;
         v = 10 * v + d;
     }
     for (; nd > 0 && shift > 0; shift--) {
         if (v > UINT64_MAX / 10)
-            return 0;
+            return 2;
         v *= 10;
     }
     *mag = v;
@@ -82,12 +85,16 @@ static int sci_integer(const char *s, int *neg, uint64_t *mag)
 }
 
 /* What the integer messages add when the text was written as a fraction or
- * with an exponent: the rule. */
+ * with an exponent and is not an integer (an integer such as 1e10 is out of
+ * the range, which the message states): the rule. */
 static const char *int_rule(const char *s)
 {
-    return s && strpbrk(s, ".eE") ? " (scientific notation is read when its value is an exact "
-                                    "integer, as 1e6 or 2.5e3 are)"
-                                  : "";
+    int neg;
+    uint64_t m;
+    return s && strpbrk(s, ".eE") && !sci_integer(s, &neg, &m)
+               ? " (scientific notation is read when its value is an exact integer, as 1e6 or "
+                 "2.5e3 are)"
+               : "";
 }
 
 fs_status fs_parse_i64(const char *s, int64_t lo, int64_t hi, const char *what, int64_t *out,
@@ -99,7 +106,7 @@ fs_status fs_parse_i64(const char *s, int64_t lo, int64_t hi, const char *what, 
         long long x = strtoll(s, &end, 10);
         int neg;
         uint64_t m;
-        if ((errno || end == s || !only_blanks(end)) && sci_integer(s, &neg, &m) &&
+        if ((errno || end == s || !only_blanks(end)) && sci_integer(s, &neg, &m) == 1 &&
             m <= (uint64_t)INT64_MAX + neg) {
             errno = 0;
             end = (char *)"";
@@ -128,7 +135,7 @@ fs_status fs_parse_u64(const char *s, uint64_t lo, uint64_t hi, const char *what
             unsigned long long x = strtoull(p, &end, 10);
             int neg;
             uint64_t m;
-            if ((errno || end == p || !only_blanks(end)) && sci_integer(p, &neg, &m)) {
+            if ((errno || end == p || !only_blanks(end)) && sci_integer(p, &neg, &m) == 1) {
                 errno = 0;
                 end = (char *)"";
                 x = m;

@@ -480,14 +480,21 @@ static void integers_in_scientific_notation(void **st)
     assert_non_null(strstr(t, "cycles = 1\n"));
     assert_non_null(strstr(t, "seed = 10\n"));
     free(t);
-    const char *bad[] = {"1.5e0", "1e-3", "2.5e0", "1e10"};
-    for (int k = 0; k < 4; k++) {
+    const char *bad[] = {"1.5e0", "1e-3", "2.5e0"};
+    for (int k = 0; k < 3; k++) {
         char args[256];
         snprintf(args, sizeof args, "run --model lattice2d --L 32 --ell 8 --N %s --out o", bad[k]);
         const char *want[] = {"--N must be an integer in [1, 1000000000]", bad[k],
                               "exact integer, as 1e6 or 2.5e3", NULL};
         says(args, 2, want);
     }
+    /* 1e10 is an exact integer, only out of range: the message says the range
+     * and not the rule, which 1e10 obeys */
+    const char *range[] = {"--N must be an integer in [1, 1000000000], got '1e10'", NULL};
+    says("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", 2, range);
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", out, sizeof out),
+                     2);
+    assert_null(strstr(out, "exact integer"));
     assert_false(exists("o"));
 }
 

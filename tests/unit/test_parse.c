@@ -92,8 +92,8 @@ static void sci_integers(void **st)
         if (v != ok[i].v)
             fail_msg("'%s' read as %lld", ok[i].s, (long long)v);
     }
-    const char *bad[] = {"1.5e0",   "1e-3",  "2.5e0", "e3",     "1e",    "1e+",
-                         "1.2.3e4", "1e3.0", "1e3x",  "9.3e18", "1e400", "--1e3"};
+    const char *bad[] = {"1.5e0", "1e-3", "2.5e0", "e3",   "1e",
+                         "1e+",   "1.2.3e4", "1e3.0", "1e3x", "--1e3"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         int64_t v = 77;
         fs_error e;
@@ -113,6 +113,17 @@ static void sci_integers(void **st)
     int64_t v;
     assert_int_equal(fs_parse_i64("1e3", 1, 5, "--ell", &v, &e), FS_EINVAL);
     assert_non_null(strstr(e.msg, "--ell must be an integer in [1, 5], got '1e3'"));
+    /* an integer out of range: the range, without the rule of exact integers,
+     * which 1e3, 9.3e18 and 1e400 obey */
+    assert_null(strstr(e.msg, "exact integer"));
+    const char *big[] = {"9.3e18", "1e400"};
+    for (size_t i = 0; i < 2; i++) {
+        assert_int_equal(fs_parse_i64(big[i], INT64_MIN, INT64_MAX, "n", &v, &e), FS_EINVAL);
+        assert_non_null(strstr(e.msg, "must be an integer in ["));
+        assert_null(strstr(e.msg, "exact integer"));
+    }
+    assert_int_equal(fs_parse_u64("2e19", 0, UINT64_MAX, "--seed", &u, &e), FS_EINVAL);
+    assert_null(strstr(e.msg, "exact integer"));
 }
 
 static void u64_range(void **st)
