@@ -566,6 +566,7 @@ static void camera_perspective(struct camera *c, int width, int maxh, double lx,
 struct shading {
     double L[3], H[3];
     int squares;
+    double flat; /* the shade of a sphere too small to show its shading */
 };
 
 /* The shade of pixel offset (dx, dy) (in particle radii) from the centre of a
@@ -602,6 +603,11 @@ static void draw_particle(fs_rn_image *img, float *zb, const struct shading *sh,
 {
     int x0 = (int)floor(px - r), x1 = (int)ceil(px + r), y0 = (int)floor(py - r),
         y1 = (int)ceil(py + r);
+    /* Below 1.5 pixels a sphere is one or a few pixels: sampling its disk and
+     * shading there would alias, on a regular packing, into a moire of false
+     * large spheres (and of gaps where pixel centres fall between disks); it
+     * is drawn as its square of pixels, in one shade. */
+    const int flat = !sh->squares && r < 1.5;
     if (x0 < 0)
         x0 = 0;
     if (y0 < 0)
@@ -614,8 +620,14 @@ static void draw_particle(fs_rn_image *img, float *zb, const struct shading *sh,
         for (int xx = x0; xx <= x1; xx++) {
             double dx = (xx + 0.5 - px) / r, dy = (py - (yy + 0.5)) / r;
             double shade, d;
-            if (!shade_at(sh, dx, dy, depth, &shade, &d))
+            if (flat) {
+                if (fabs(dx) > 1 || fabs(dy) > 1)
+                    continue;
+                shade = sh->flat;
+                d = depth - 0.5;
+            } else if (!shade_at(sh, dx, dy, depth, &shade, &d)) {
                 continue;
+            }
             size_t pix = (size_t)yy * (size_t)img->w + (size_t)xx;
             if (!(d < zb[pix]))
                 continue;
@@ -643,6 +655,8 @@ static size_t draw_packing(const fs_rn_packing *p, const fs_rn_options *o, const
     sh.H[1] = sh.L[1];
     sh.H[2] = sh.L[2] + 1;
     normalize(sh.H);
+    double d0;
+    shade_at(&sh, 0, 0, 0, &sh.flat, &d0); /* the shade at the centre */
     for (size_t i = 0; i < p->n; i++) {
         if (o->slab) {
             double dc = o->view == FS_RN_TOP ? p->z[i] : p->y[i];

@@ -198,6 +198,44 @@ static void test_sphere_depth(void **state)
     free(img);
 }
 
+/* Spheres smaller than the pixels: a block of 64 x 8 touching spheres at
+ * heights 0.5 .. 7.5 in one colour (by cluster), drawn 63 pixels wide (0.98
+ * pixels per d), is one colour without gaps; sampling the disks and their
+ * shading at the drifting offsets of the centres made a moire of bright and
+ * dark bands and white gaps that looked like a few large spheres. */
+static void test_small_spheres_flat(void **state)
+{
+    (void)state;
+    char p[128];
+    PATHF(p, "%s/row.xyz", tmpdir);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fprintf(f, "512\nLattice=\"64 0 0 0 1 0 0 0 8\" Properties=species:S:1:pos:R:3:cluster:I:1 "
+               "pbc=\"T T F\" model=offlattice3d\n");
+    for (int k = 0; k < 8; k++)
+        for (int i = 0; i < 64; i++)
+            fprintf(f, "X %d.5 0.5 %d.5 0\n", i, k);
+    fclose(f);
+    fs_rn_packing pk;
+    fs_error e;
+    assert_int_equal(fs_rn_read_xyz_column(p, "cluster", &pk, &e), FS_OK);
+    fs_rn_options o;
+    fs_rn_options_default(&o);
+    o.width = 63;
+    o.color = FS_RN_CLUSTER;
+    fs_rn_image im;
+    assert_int_equal(fs_rn_render(&pk, &o, &im, &e), FS_OK);
+    assert_int_equal(im.w, 63);
+    const unsigned char *c0 = px(im.rgb, im.w, 0, 0);
+    assert_false(near(c0, 255, 255, 255, 0));
+    for (int y = 0; y < im.h; y++)
+        for (int x = 0; x < im.w; x++)
+            if (!near(px(im.rgb, im.w, x, y), c0[0], c0[1], c0[2], 0))
+                fail_msg("pixel (%d, %d) of %dx%d differs from pixel (0, 0)", x, y, im.w, im.h);
+    fs_rn_image_free(&im);
+    fs_rn_packing_free(&pk);
+}
+
 /* Fragment colouring cuts at the knives: a row of 8 sites with ell = 4 is two
  * fragments (ids 0 and 4), a diagonal neighbour is not a contact, and a
  * fragment column in the file is used as given. */
@@ -569,7 +607,7 @@ int main(void)
         cmocka_unit_test(test_lattice2d_pixels),  cmocka_unit_test(test_sphere_depth),
         cmocka_unit_test(test_fragments),         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_perspective),       cmocka_unit_test(test_zrange_panels),
-        cmocka_unit_test(test_scale_bar_caption), cmocka_unit_test(test_slab_count),
+        cmocka_unit_test(test_scale_bar_caption), cmocka_unit_test(test_small_spheres_flat), cmocka_unit_test(test_slab_count),
         cmocka_unit_test(test_cluster_column),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
