@@ -146,6 +146,8 @@ if(NOT FS_SANITIZE AND NOT FS_FUZZ)
 endif()
 # Hostile files: refused at once with exit 2, never read forever (issue 12).
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
+# The README's commands fit together (a render reads only snapshots its runs write).
+fs_add_script(readme ${PROJECT_SOURCE_DIR})
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
 find_program(FS_PYTHON3 python3)
 if(FS_PYTHON3)
