@@ -153,6 +153,15 @@ static void print_summary(FILE *out, fs_run *r)
             "summary.txt,checkpoint}\n",
             p->out, p->save_initial ? "packing-0.xyz," : "",
             p->save_initial && p->vtk ? "packing-0.vtp," : "", p->vtk ? "packing.vtp," : "");
+    int at = strcmp(p->save_at, "none") != 0;
+    if (p->save_every > 0 || at) {
+        fprintf(out, "  snapshots:            %s/packing-T.xyz%s for T =", p->out,
+                p->vtk ? " (and .vtp)" : "");
+        if (p->save_every > 0)
+            fprintf(out, " 0, %" PRId64 ", %" PRId64 ", ... <= %" PRId64 "%s", p->save_every,
+                    2 * p->save_every, p->cycles, at ? " and" : "");
+        fprintf(out, "%s%s\n", at ? " " : "", at ? p->save_at : "");
+    }
 }
 
 /* Print the summary and write it, atomically, to DIR/summary.txt; 0 or the

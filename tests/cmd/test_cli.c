@@ -544,6 +544,30 @@ static char *summary_results(const char *text)
     return r;
 }
 
+/* The summary names the snapshots that the run wrote. */
+static void summary_names_snapshots(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 6 --quiet "
+                             "--save-at 5,1 --save-every 3 --out snapsum",
+                             out, sizeof out),
+                     0);
+    assert_non_null(strstr(out, "  snapshots:            snapsum/packing-T.xyz for T = 0, 3, 6, "
+                                "... <= 6 and 1,5\n"));
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 6 --quiet "
+                             "--save-at 2 --vtk 1 --out snapsum2",
+                             out, sizeof out),
+                     0);
+    assert_non_null(strstr(out, "snapsum2/packing-T.xyz (and .vtp) for T = 2\n"));
+    assert_true(exists("snapsum2/packing-2.vtp"));
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 2 --quiet "
+                             "--out snapsum3",
+                             out, sizeof out),
+                     0);
+    assert_null(strstr(out, "snapshots:"));
+}
+
 /* DIR/summary.txt: the printed summary, also after an interruption and resume. */
 static void summary_file(void **st)
 {
@@ -742,7 +766,7 @@ int main(void)
         cmocka_unit_test(out_makes_parents),
         cmocka_unit_test(integers_in_scientific_notation),
         cmocka_unit_test(did_you_mean),
-        cmocka_unit_test(summary_file),
+        cmocka_unit_test(summary_names_snapshots), cmocka_unit_test(summary_file),
         cmocka_unit_test(config_rerun),
         cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS
