@@ -17,6 +17,7 @@ reads any run directory; fragsed.deposit runs a sequential deposition.
 """
 
 import ctypes
+import operator
 import os
 import shutil
 import tempfile
@@ -58,6 +59,9 @@ def models():
 def _text(value):
     if isinstance(value, bool):
         return "1" if value else "0"
+    if isinstance(value, (list, tuple, range)):
+        # save_at=[0, 1, 2, 3, 50, 100]: the list the command takes
+        return ",".join(_text(v) for v in value)
     if isinstance(value, float):
         # N=1e6 is a float in Python: an integral value is written as the
         # integer, which every key reads (repr gives '1000000.0', which an
@@ -362,6 +366,22 @@ class Deposition:
             self._d = None
 
 
+def _whole(name, value, lo, hi):
+    """value as an int in [lo, hi] (the C type's range: the library checks the
+    parameter's own); an integral float (1e3) is its integer.  ctypes would
+    wrap seed=-1 or 2**64 and cut count=1.5 to 1 without a word."""
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    try:
+        v = operator.index(value)
+    except TypeError:
+        v = None
+    if v is None or not lo <= v <= hi:
+        raise ParameterError(2, "%s must be an integer in [%d, %d], got %r" % (name, lo, hi, value),
+                             name)
+    return v
+
+
 def deposit(shape=None, count=1000, L=30.0, seed=1, dim=3, dphi=0.01):
     """Sequential deposition, as `fragsed deposit`: count copies of the
     cluster shape (sphere, hexapod:n, shell:n, a path; 2D: disk, chain:n),
@@ -370,6 +390,8 @@ def deposit(shape=None, count=1000, L=30.0, seed=1, dim=3, dphi=0.01):
     h = ctypes.c_void_p()
     e = _err()
     raise_for(_lib.lib().fs_deposition_run(None if shape is None else str(shape).encode(),
-                                           int(dim), int(count), float(L), int(seed),
+                                           _whole("dim", dim, -2**31, 2**31 - 1),
+                                           _whole("count", count, -2**63, 2**63 - 1), float(L),
+                                           _whole("seed", seed, 0, 2**64 - 1),
                                            float(dphi), ctypes.byref(h), e), e)
     return Deposition(h)

@@ -176,6 +176,22 @@ def test_deposit_is_the_command(tmp_path):
     with pytest.raises(fragsed.ParameterError) as e:
         fragsed.deposit(dim=4)
     assert e.value.param == "dim"
+    # integers are checked before ctypes, which would wrap or cut them
+    assert fragsed.deposit("hexapod:2", count=6e1, L=12, seed=3).N == 420
+    for kw, param in ((dict(seed=-1), "seed"), (dict(seed=2**64), "seed"),
+                      (dict(count=1.5), "count"), (dict(count="7"), "count"),
+                      (dict(dim=2**32 + 3), "dim")):
+        with pytest.raises(fragsed.ParameterError) as e:
+            fragsed.deposit(**dict(dict(count=10, L=10), **kw))
+        assert e.value.param == param and "must be an integer" in e.value.message
+
+
+def test_save_at_as_a_list(tmp_path):
+    with fragsed.Run(out=tmp_path / "r", save_at=[3, 1], **dict(JOB, cycles=3)) as r:
+        assert r.params["save-at"] == "1,3"
+        r.run()
+    assert sorted(os.listdir(tmp_path / "r")).count("packing-1.xyz") == 1
+    assert (tmp_path / "r" / "packing-3.xyz").exists()
 
 
 def test_pandas_frame_when_installed():
