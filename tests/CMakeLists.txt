@@ -148,6 +148,8 @@ endif()
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
 # The README's commands fit together (a render reads only snapshots its runs write).
 fs_add_script(readme ${PROJECT_SOURCE_DIR})
+# docs/api.md names every function fragsed.h exports.
+fs_add_script(api_doc ${PROJECT_SOURCE_DIR})
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
 find_program(FS_PYTHON3 python3)
 if(FS_PYTHON3)
