@@ -147,7 +147,7 @@ endif()
 # Hostile files: refused at once with exit 2, never read forever (issue 12).
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
 # The README's commands fit together (a render reads only snapshots its runs write).
-fs_add_script(readme ${PROJECT_SOURCE_DIR})
+fs_add_script(readme ${PROJECT_SOURCE_DIR} $<TARGET_FILE:fragsed>)
 # docs/api.md names every function fragsed.h exports.
 fs_add_script(api_doc ${PROJECT_SOURCE_DIR})
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
