@@ -285,6 +285,28 @@ static void sort_groups(ctx *c)
     }
 }
 
+/* Two runs of a group with the same seed and N are the same draw (a rerun, a
+ * copy): pooled as two seeds they understate the scatter between seeds.  A
+ * warning names each such pair (the first of its kind per group). */
+static void warn_repeated_seeds(const ctx *c)
+{
+    for (size_t j = 0; j < c->ngroups; j++) {
+        const group *g = &c->groups[j];
+        for (size_t a = 0; a < g->nrun; a++)
+            for (size_t b = a + 1; b < g->nrun; b++) {
+                const fs_an_run *x = &c->runs[g->run[a]], *y = &c->runs[g->run[b]];
+                if (x->seed != y->seed || x->N != y->N)
+                    continue;
+                fs_an_warn(c,
+                           "group %s: %s and %s have the same seed %lld and N: the same draw, "
+                           "pooled anyway as two seeds, which understates the error bars "
+                           "(leave one out)",
+                           g->name, x->dir, y->dir, (long long)x->seed);
+                a = b = g->nrun; /* one warning per group */
+            }
+    }
+}
+
 fs_status fs_an_build_groups(ctx *c, fs_error *e)
 {
     c->groups = calloc(c->nruns, sizeof *c->groups);
@@ -330,6 +352,7 @@ fs_status fs_an_build_groups(ctx *c, fs_error *e)
         if (r->N > g->N_max)
             g->N_max = r->N;
     }
+    warn_repeated_seeds(c);
     for (size_t j = 0; j < c->ngroups; j++)
         if (c->groups[j].N_min != c->groups[j].N_max)
             fs_an_warn(c,

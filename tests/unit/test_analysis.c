@@ -958,6 +958,55 @@ static void count_warning(void *ctx, const char *msg)
         ++*(int *)ctx;
 }
 
+static void count_same_seed(void *ctx, const char *msg)
+{
+    if (strstr(msg, "same seed 1 and N") && strstr(msg, "/s1") && strstr(msg, "/s1copy"))
+        ++*(int *)ctx;
+}
+
+/* A group of three runs of which two have seed 1 and the same N (a rerun):
+ * one warning names the pair; the third, seed 2, is not named. */
+static void test_analyze_repeated_seed(void **state)
+{
+    (void)state;
+    char *root = make_tmp();
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 5);
+    const char *names[3] = {"s1", "s1copy", "s2"};
+    const int64_t seeds[3] = {1, 1, 2};
+    char dir[4200];
+    PATHF(dir, "%s/c", root);
+    assert_int_equal(mkdir(dir, 0755), 0);
+    for (int k = 0; k < 3; k++) {
+        struct synth s;
+        default_synth(&s);
+        s.seed = seeds[k];
+        s.cycles = 60;
+        s.write_xyz = 0;
+        PATHF(dir, "%s/c/%s", root, names[k]);
+        write_run(dir, &s, r);
+    }
+    char rep[4200], camp[4200];
+    PATHF(rep, "%s/report", root);
+    PATHF(camp, "%s/c", root);
+    fs_an_options o;
+    fs_an_options_default(&o);
+    o.out = rep;
+    o.snapshots = 0;
+    o.gnuplot = 0;
+    int nwarn = 0;
+    o.warn = count_same_seed;
+    o.ctx = &nwarn;
+    const char *paths[1] = {camp};
+    fs_error e;
+    if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
+        fail_msg("analyze failed: %s", e.msg);
+    assert_int_equal(nwarn, 1);
+    gsl_rng_free(r);
+    remove_tree(root);
+    free(root);
+}
+
 /* Two horizontal periods at the same ell: L = 256 with h_inf/h0 = 1.5
  * ell^0.4 and L = 512 with h_inf/h0 = 1.8 ell^0.3 (each 1% seed scatter),
  * ell = 4..32, 3 seeds.  At L = 512 N differs between the seeds (so does
@@ -1412,7 +1461,7 @@ int main(void)
         cmocka_unit_test(test_tau_powerlaw),       cmocka_unit_test(test_tau_extrapolation),
         cmocka_unit_test(test_collapse),           cmocka_unit_test(test_run_load),
         cmocka_unit_test(test_run_malformed),      cmocka_unit_test(test_run_hostile),
-        cmocka_unit_test(test_analyze_synthetic),  cmocka_unit_test(test_analyze_two_L),
+        cmocka_unit_test(test_analyze_synthetic),  cmocka_unit_test(test_analyze_two_L), cmocka_unit_test(test_analyze_repeated_seed),
         cmocka_unit_test(test_analyze_no_gnuplot), cmocka_unit_test(test_analyze_unresolved),
         cmocka_unit_test(test_analyze_real_runs),  cmocka_unit_test(test_command_errors),
         cmocka_unit_test(test_command_bad_files),
