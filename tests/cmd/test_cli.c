@@ -492,8 +492,8 @@ static void integers_in_scientific_notation(void **st)
      * and not the rule, which 1e10 obeys */
     const char *range[] = {"--N must be an integer in [1, 1000000000], got '1e10'", NULL};
     says("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", 2, range);
-    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", out, sizeof out),
-                     2);
+    assert_int_equal(
+        fragsed("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", out, sizeof out), 2);
     assert_null(strstr(out, "exact integer"));
     assert_false(exists("o"));
 }
@@ -766,7 +766,8 @@ int main(void)
         cmocka_unit_test(out_makes_parents),
         cmocka_unit_test(integers_in_scientific_notation),
         cmocka_unit_test(did_you_mean),
-        cmocka_unit_test(summary_names_snapshots), cmocka_unit_test(summary_file),
+        cmocka_unit_test(summary_names_snapshots),
+        cmocka_unit_test(summary_file),
         cmocka_unit_test(config_rerun),
         cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS

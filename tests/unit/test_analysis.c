@@ -1456,14 +1456,23 @@ static void test_command_bad_files(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_relax_fit),          cmocka_unit_test(test_relax_fit_needle),
-        cmocka_unit_test(test_line_fit),           cmocka_unit_test(test_logbin_conserves),
-        cmocka_unit_test(test_tau_powerlaw),       cmocka_unit_test(test_tau_extrapolation),
-        cmocka_unit_test(test_collapse),           cmocka_unit_test(test_run_load),
-        cmocka_unit_test(test_run_malformed),      cmocka_unit_test(test_run_hostile),
-        cmocka_unit_test(test_analyze_synthetic),  cmocka_unit_test(test_analyze_two_L), cmocka_unit_test(test_analyze_repeated_seed),
-        cmocka_unit_test(test_analyze_no_gnuplot), cmocka_unit_test(test_analyze_unresolved),
-        cmocka_unit_test(test_analyze_real_runs),  cmocka_unit_test(test_command_errors),
+        cmocka_unit_test(test_relax_fit),
+        cmocka_unit_test(test_relax_fit_needle),
+        cmocka_unit_test(test_line_fit),
+        cmocka_unit_test(test_logbin_conserves),
+        cmocka_unit_test(test_tau_powerlaw),
+        cmocka_unit_test(test_tau_extrapolation),
+        cmocka_unit_test(test_collapse),
+        cmocka_unit_test(test_run_load),
+        cmocka_unit_test(test_run_malformed),
+        cmocka_unit_test(test_run_hostile),
+        cmocka_unit_test(test_analyze_synthetic),
+        cmocka_unit_test(test_analyze_two_L),
+        cmocka_unit_test(test_analyze_repeated_seed),
+        cmocka_unit_test(test_analyze_no_gnuplot),
+        cmocka_unit_test(test_analyze_unresolved),
+        cmocka_unit_test(test_analyze_real_runs),
+        cmocka_unit_test(test_command_errors),
         cmocka_unit_test(test_command_bad_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -92,7 +92,7 @@ static void sci_integers(void **st)
         if (v != ok[i].v)
             fail_msg("'%s' read as %lld", ok[i].s, (long long)v);
     }
-    const char *bad[] = {"1.5e0", "1e-3", "2.5e0", "e3",   "1e",
+    const char *bad[] = {"1.5e0", "1e-3",    "2.5e0", "e3",   "1e",
                          "1e+",   "1.2.3e4", "1e3.0", "1e3x", "--1e3"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         int64_t v = 77;

@@ -607,8 +607,8 @@ int main(void)
         cmocka_unit_test(test_lattice2d_pixels),  cmocka_unit_test(test_sphere_depth),
         cmocka_unit_test(test_fragments),         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_perspective),       cmocka_unit_test(test_zrange_panels),
-        cmocka_unit_test(test_scale_bar_caption), cmocka_unit_test(test_small_spheres_flat), cmocka_unit_test(test_slab_count),
-        cmocka_unit_test(test_cluster_column),
+        cmocka_unit_test(test_scale_bar_caption), cmocka_unit_test(test_small_spheres_flat),
+        cmocka_unit_test(test_slab_count),        cmocka_unit_test(test_cluster_column),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
