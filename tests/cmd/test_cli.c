@@ -480,14 +480,21 @@ static void integers_in_scientific_notation(void **st)
     assert_non_null(strstr(t, "cycles = 1\n"));
     assert_non_null(strstr(t, "seed = 10\n"));
     free(t);
-    const char *bad[] = {"1.5e0", "1e-3", "2.5e0", "1e10"};
-    for (int k = 0; k < 4; k++) {
+    const char *bad[] = {"1.5e0", "1e-3", "2.5e0"};
+    for (int k = 0; k < 3; k++) {
         char args[256];
         snprintf(args, sizeof args, "run --model lattice2d --L 32 --ell 8 --N %s --out o", bad[k]);
         const char *want[] = {"--N must be an integer in [1, 1000000000]", bad[k],
                               "exact integer, as 1e6 or 2.5e3", NULL};
         says(args, 2, want);
     }
+    /* 1e10 is an exact integer, only out of range: the message says the range
+     * and not the rule, which 1e10 obeys */
+    const char *range[] = {"--N must be an integer in [1, 1000000000], got '1e10'", NULL};
+    says("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", 2, range);
+    assert_int_equal(
+        fragsed("run --model lattice2d --L 32 --ell 8 --N 1e10 --out o", out, sizeof out), 2);
+    assert_null(strstr(out, "exact integer"));
     assert_false(exists("o"));
 }
 
@@ -535,6 +542,30 @@ static char *summary_results(const char *text)
     }
     *w = 0;
     return r;
+}
+
+/* The summary names the snapshots that the run wrote. */
+static void summary_names_snapshots(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 6 --quiet "
+                             "--save-at 5,1 --save-every 3 --out snapsum",
+                             out, sizeof out),
+                     0);
+    assert_non_null(strstr(out, "  snapshots:            snapsum/packing-T.xyz for T = 0, 3, 6, "
+                                "... <= 6 and 1,5\n"));
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 6 --quiet "
+                             "--save-at 2 --vtk 1 --out snapsum2",
+                             out, sizeof out),
+                     0);
+    assert_non_null(strstr(out, "snapsum2/packing-T.xyz (and .vtp) for T = 2\n"));
+    assert_true(exists("snapsum2/packing-2.vtp"));
+    assert_int_equal(fragsed("run --model lattice2d --L 32 --ell 8 --N 400 --cycles 2 --quiet "
+                             "--out snapsum3",
+                             out, sizeof out),
+                     0);
+    assert_null(strstr(out, "snapshots:"));
 }
 
 /* DIR/summary.txt: the printed summary, also after an interruption and resume. */
@@ -735,6 +766,7 @@ int main(void)
         cmocka_unit_test(out_makes_parents),
         cmocka_unit_test(integers_in_scientific_notation),
         cmocka_unit_test(did_you_mean),
+        cmocka_unit_test(summary_names_snapshots),
         cmocka_unit_test(summary_file),
         cmocka_unit_test(config_rerun),
         cmocka_unit_test(completion_and_man_page),
