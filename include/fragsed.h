@@ -172,6 +172,11 @@ typedef struct fs_summary {
                                 * used up: the only way a fragment ends not at rest */
     uint32_t mstar;   /* dust-free: the threshold used (0: none yet) */
     int64_t dust_removed, chunks_duplicated; /* dust-free: totals over the rows */
+    /* off-lattice, parallel deposition in this process (0 on one thread):
+     * rounds of fragments settled at once, fragments settled in them, and of
+     * those the ones settled again because an earlier one changed what they
+     * read (the conflicts) */
+    int64_t parallel_rounds, parallel_computed, parallel_recomputed;
 } fs_summary;
 void fs_run_summary(const fs_run *r, fs_summary *s);
 

@@ -14,6 +14,7 @@ add_library(fragsed_core STATIC
   sdd.c
   sdd3.c
   sdd2.c
+  sdd_parallel.c
   cluster.c
   deposit.c
   observe.c

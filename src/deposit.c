@@ -41,32 +41,59 @@ fs_status fs_deposit_check(const fs_deposit_params *p, fs_error *e)
     return FS_OK;
 }
 
+/* The copies for the batch of sdd.h: copy i draws its rotation and position
+ * from its own keyed streams (deposit.h), a function of i alone. */
+typedef struct dp_ctx {
+    const fs_deposit_params *p;
+    fs_deposit_result *r;
+} dp_ctx;
+
+static int dp_mass(void *ctx, uint64_t i)
+{
+    (void)i;
+    return ((const dp_ctx *)ctx)->p->cluster->m;
+}
+
+static void dp_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *sr)
+{
+    const fs_deposit_params *p = ((const dp_ctx *)ctx)->p;
+    const int m = p->cluster->m;
+    fs_rng pr = fs_rng_key(p->seed, 0, FS_RNG_PLACE, i);
+    memcpy(body, p->cluster->xyz, sizeof(double) * 3 * (size_t)m);
+    if (p->dim == 2 && m == 1)
+        (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
+    else
+        fs_sdd_random_rotation(p->dim, &pr, body, m);
+    *x = p->L * fs_rng_uniform(&pr);
+    *y = p->dim == 3 ? p->L * fs_rng_uniform(&pr) : 0;
+    *sr = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, i);
+}
+
+static double *dp_output(void *ctx, uint64_t i)
+{
+    const dp_ctx *c = ctx;
+    return c->r->pos + 3 * (size_t)i * (size_t)c->p->cluster->m;
+}
+
 /* Drop the K copies into s, their final centres into pos; the clocks run
  * around this loop alone. */
 static fs_status dp_drops(const fs_deposit_params *p, const fs_sdd_params *par, fs_sdd *s,
-                          double *body, fs_deposit_result *r, fs_error *e)
+                          fs_deposit_result *r, fs_error *e)
 {
-    const fs_sdd_cluster *cl = p->cluster;
-    int m = cl->m;
     fs_sdd_stats_init(&r->stats);
+    dp_ctx c = {p, r};
+    const fs_sdd_batch b = {.count = (uint64_t)p->count,
+                            .mass = dp_mass,
+                            .prepare = dp_prepare,
+                            .output = dp_output,
+                            .ctx = &c,
+                            .threads = p->threads};
     double t0 = fs_now(), c0 = dp_cpu_now();
-    fs_status st = FS_OK;
-    for (int64_t i = 0; i < p->count && !st; i++) {
-        fs_rng pr = fs_rng_key(p->seed, 0, FS_RNG_PLACE, (uint64_t)i);
-        memcpy(body, cl->xyz, sizeof(double) * 3 * (size_t)m);
-        if (p->dim == 2 && m == 1)
-            (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
-        else
-            fs_sdd_random_rotation(p->dim, &pr, body, m);
-        double x = p->L * fs_rng_uniform(&pr);
-        double y = p->dim == 3 ? p->L * fs_rng_uniform(&pr) : 0;
-        fs_rng sr = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, (uint64_t)i);
-        double *out = r->pos + 3 * (size_t)i * (size_t)m;
-        st = fs_sdd_drop(s, par, body, m, x, y, &sr, out, &r->stats, e);
-        if (st && e) {
-            fs_error inner = *e;
-            fs_fail(e, st, "cluster %" PRId64 ": %s", i, inner.msg);
-        }
+    uint64_t failed = 0;
+    fs_status st = fs_sdd_drop_batch(s, par, &b, &r->stats, &r->par, &failed, e);
+    if (st && e) {
+        fs_error inner = *e;
+        fs_fail(e, st, "cluster %" PRIu64 ": %s", failed, inner.msg);
     }
     r->seconds = fs_now() - t0;
     r->cpu_seconds = dp_cpu_now() - c0;
@@ -118,10 +145,9 @@ fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_er
     int m = p->cluster->m;
     size_t N = (size_t)p->count * (size_t)m;
     fs_sdd *s = NULL;
-    double *body = malloc(sizeof(double) * 3 * (size_t)m);
     r->pos = malloc(sizeof(double) * 3 * N);
     r->n = N;
-    if (!body || !r->pos)
+    if (!r->pos)
         st = fs_fail(e, FS_ENOMEM, "out of memory for %zu %s", N, dp_word(p->dim));
     else /* touch the output before the clock starts: its page faults are not
           * deposition work */
@@ -129,11 +155,10 @@ fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_er
     if (!st)
         st = fs_sdd_create(p->dim, p->L, N, &s, e);
     if (!st)
-        st = dp_drops(p, &par, s, body, r, e);
+        st = dp_drops(p, &par, s, r, e);
     if (!st)
         st = dp_statistics(p, par.eps_c, s, r, e);
     fs_sdd_destroy(s);
-    free(body);
     if (st)
         fs_deposit_result_free(r);
     return st;

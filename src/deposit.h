@@ -3,6 +3,9 @@
  * cluster, each randomly rotated and placed, dropped one after the other onto
  * the empty floor, then the statistics of the packing.
  *
+ * Deposition is parallel when threads > 1 (fs_sdd_drop_batch), with the
+ * sequential result bit for bit.
+ *
  * Randomness: drop i draws its rotation and then its horizontal position from
  * the stream fs_rng_key(seed, 0, FS_RNG_PLACE, i) and settles with the stream
  * fs_rng_key(seed, 0, FS_RNG_SETTLE, i), so the result depends only on the
@@ -25,12 +28,14 @@ typedef struct fs_deposit_params {
     double L;                      /* horizontal period, >= 2 r + 1 for a cluster of radius r */
     uint64_t seed;
     double dphi; /* angle of one frustrated step (docs/model.md §7.6), radians */
+    int threads; /* workers (the result does not depend on them); <= 1: one */
 } fs_deposit_params;
 
 typedef struct fs_deposit_result {
     size_t n;    /* count * m particles */
     double *pos; /* 3n centres (x, y, z), copy i at pos[3 i m ...] in body order; y = 0 in 2D */
     fs_sdd_stats stats;          /* the engine's counters over all drops (events: stats.events) */
+    fs_sdd_pstats par;           /* the parallel deposition's counters (0 on one thread) */
     double h;                    /* twice the mean centre height */
     double h0;                   /* N v / L^(D-1): the height of the particles' volume as a slab */
     double phi;                  /* h0 / h */

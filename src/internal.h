@@ -241,6 +241,8 @@ typedef struct fs_cut {
     int64_t remedies;      /* settling remedies so far in the run (off-lattice) */
     int64_t redrops;       /* of which re-drops (docs/model.md §7.6) */
     int64_t freezes;       /* of which fragments frozen, not at rest (ideally 0) */
+    /* the parallel deposition since the process started (fs_sdd_pstats) */
+    int64_t par_rounds, par_computed, par_recomputed;
 } fs_cut;
 
 /* A model is an entry in this table; a new model is a new entry.  Its facts

@@ -28,6 +28,7 @@ typedef struct off_state {
     int sed_is_packing; /* 1: sed holds exactly the current packing */
     fs_sdd_params sp;
     fs_sdd_stats stats; /* accumulated over the run */
+    fs_sdd_pstats par;  /* the parallel deposition, since this process started */
 } off_state;
 
 static void off_destroy(void *sp)
@@ -266,7 +267,51 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
                     s->stats.redrops + s->stats.freezes;
     cut->redrops = s->stats.redrops;
     cut->freezes = s->stats.freezes;
+    cut->par_rounds = s->par.rounds;
+    cut->par_computed = s->par.computed;
+    cut->par_recomputed = s->par.recomputed;
     return FS_OK;
+}
+
+/* One cycle's drops, for the batch of sdd.h: cluster i is fragment order[i]. */
+typedef struct off_drops {
+    const off_state *s;
+    int64_t t;
+} off_drops;
+
+static int off_mass(void *ctx, uint64_t i)
+{
+    const off_state *s = ((const off_drops *)ctx)->s;
+    const uint32_t f = s->order[i];
+    return (int)(s->fr.start[f + 1] - s->fr.start[f]);
+}
+
+/* Body frame (box-local, unrolled centres minus their mean), rotation,
+ * position and settling stream of fragment order[i] (keyed by its canonical
+ * number: independent of the order in which the drops are computed). */
+static void off_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *rs)
+{
+    const off_drops *od = ctx;
+    const off_state *s = od->s;
+    const uint32_t f = s->order[i], a = s->fr.start[f];
+    const int m = (int)(s->fr.start[f + 1] - a);
+    double c[3] = {0, 0, 0};
+    for (int q = 0; q < m; q++) {
+        fs_off_local(&s->pk, (double)s->p.ell, s->shift, s->fr.member[a + (uint32_t)q],
+                     body + 3 * q);
+        for (int k = 0; k < 3; k++)
+            c[k] += body[3 * q + k];
+    }
+    for (int k = 0; k < 3; k++)
+        c[k] /= m;
+    for (int q = 0; q < m; q++)
+        for (int k = 0; k < 3; k++)
+            body[3 * q + k] -= c[k];
+    fs_rng rp = fs_rng_key(s->p.seed, (uint64_t)od->t, FS_RNG_PLACE, f);
+    fs_sdd_random_rotation(s->pk.dim, &rp, body, m);
+    *x = fs_rng_uniform(&rp) * s->pk.L;
+    *y = s->pk.dim == 3 ? fs_rng_uniform(&rp) * s->pk.L : 0;
+    *rs = fs_rng_key(s->p.seed, (uint64_t)od->t, FS_RNG_SETTLE, f);
 }
 
 static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
@@ -284,31 +329,12 @@ static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
     }
     fs_sdd_clear(s->sed);
     s->sed_is_packing = 0;
-    const double L = s->pk.L;
-    for (uint32_t r = 0; r < nf; r++) {
-        const uint32_t f = s->order[r], a = s->fr.start[f];
-        const int m = (int)(s->fr.start[f + 1] - a);
-        /* Body frame: box-local (unrolled) centres minus their mean. */
-        double c[3] = {0, 0, 0};
-        for (int q = 0; q < m; q++) {
-            fs_off_local(&s->pk, (double)s->p.ell, s->shift, s->fr.member[a + (uint32_t)q],
-                         s->body + 3 * q);
-            for (int k = 0; k < 3; k++)
-                c[k] += s->body[3 * q + k];
-        }
-        for (int k = 0; k < 3; k++)
-            c[k] /= m;
-        for (int q = 0; q < m; q++)
-            for (int k = 0; k < 3; k++)
-                s->body[3 * q + k] -= c[k];
-        fs_rng rp = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_PLACE, f);
-        fs_sdd_random_rotation(s->pk.dim, &rp, s->body, m);
-        double x = fs_rng_uniform(&rp) * L, y = s->pk.dim == 3 ? fs_rng_uniform(&rp) * L : 0;
-        fs_rng rs = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_SETTLE, f);
-        fs_status st = fs_sdd_drop(s->sed, &s->sp, s->body, m, x, y, &rs, s->out, &s->stats, e);
-        if (st)
-            return st;
-    }
+    off_drops od = {s, t};
+    const fs_sdd_batch b = {
+        .count = nf, .mass = off_mass, .prepare = off_prepare, .ctx = &od, .threads = s->threads};
+    fs_status st = fs_sdd_drop_batch(s->sed, &s->sp, &b, &s->stats, &s->par, NULL, e);
+    if (st)
+        return st;
     take_sediment(s);
     return FS_OK;
 }

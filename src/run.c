@@ -213,8 +213,12 @@ static fs_status write_params(fs_run *r, fs_error *e)
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
     fs_status st = r->model->ops->fragment(r->state, r->t, cut, e);
-    if (!st)
+    if (!st) {
         r->remedies = cut->remedies;
+        r->par_rounds = cut->par_rounds;
+        r->par_computed = cut->par_computed;
+        r->par_recomputed = cut->par_recomputed;
+    }
     return st;
 }
 
@@ -569,6 +573,9 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     s->redrops = r->redrops;
     s->freezes = r->freezes;
     s->mstar = r->mstar;
+    s->parallel_rounds = r->par_rounds;
+    s->parallel_computed = r->par_computed;
+    s->parallel_recomputed = r->par_recomputed;
     for (size_t i = 0; i < r->nrows; i++) {
         s->dust_removed += r->rows[i].dust_removed;
         s->chunks_duplicated += r->rows[i].chunks_duplicated;

@@ -19,8 +19,9 @@ struct fs_run {
     double seconds;           /* wall time of the cycles run in this process */
     int64_t remedies;         /* settling remedies so far (from the last cut) */
     int64_t redrops, freezes; /* of which re-drops and freezes: the sums over the rows */
-    uint32_t mstar;           /* dust threshold in use (0: not yet known) */
-    uint64_t *whist;          /* dust-free, automatic: histogram of the warm-up cuts */
+    int64_t par_rounds, par_computed, par_recomputed; /* parallel deposition (fs_cut) */
+    uint32_t mstar;                                   /* dust threshold in use (0: not yet known) */
+    uint64_t *whist; /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;
     fs_dust_out dust; /* scratch of the dust-free variant */
     int lock_fd;      /* DIR/lock, held for the life of the run (-1: none) */

@@ -165,6 +165,94 @@ fs_status fs_sdd_drop(fs_sdd *s, const fs_sdd_params *p, const double *body, int
     return FS_OK;
 }
 
+struct fs_sdd_worker {
+    fs_sdd3 *v3;
+    fs_sdd2 *v2;
+    double *pairs; /* 2D: body then out, (x, z) pairs */
+    int pcap;
+};
+
+fs_status fs_sdd_worker_create(const fs_sdd *s, fs_sdd_worker **out, fs_error *e)
+{
+    *out = NULL;
+    fs_sdd_worker *w = calloc(1, sizeof *w);
+    if (!w)
+        return fs_fail(e, FS_ENOMEM, "out of memory for a deposition worker");
+    fs_status rc = s->s3 ? fs_sdd3_view_create(s->s3, &w->v3, e)
+                         : fs_sdd2_view_create(s->s2, &w->v2, e);
+    if (rc) {
+        free(w);
+        return rc;
+    }
+    *out = w;
+    return FS_OK;
+}
+
+void fs_sdd_worker_destroy(fs_sdd_worker *w)
+{
+    if (!w)
+        return;
+    fs_sdd3_view_destroy(w->v3);
+    fs_sdd2_view_destroy(w->v2);
+    free(w->pairs);
+    free(w);
+}
+
+fs_status fs_sdd_worker_settle(fs_sdd_worker *w, const fs_sdd *s, const fs_sdd_params *p,
+                               const double *body, int m, double x, double y, fs_rng *rng,
+                               double *out, fs_sdd_stats *st, fs_sdd_reads *rd, fs_error *e)
+{
+    if (s->s3) {
+        const double h[2] = {x, y};
+        return fs_sdd3_view_settle(w->v3, s->s3, p, body, m, h, rng, out, st, rd, e);
+    }
+    if (m < 1)
+        return fs_fail(e, FS_EINVAL, "a cluster needs at least one disk (got %d)", m);
+    if (m > w->pcap) {
+        double *pr = realloc(w->pairs, 4 * sizeof(double) * (size_t)m);
+        if (!pr)
+            return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d disks", m);
+        w->pairs = pr;
+        w->pcap = m;
+    }
+    double *pb = w->pairs, *po = pb + 2 * m;
+    to_pairs(body, m, pb);
+    const double h[1] = {x};
+    fs_status rc = fs_sdd2_view_settle(w->v2, s->s2, p, pb, m, h, rng, po, st, rd, e);
+    if (rc)
+        return rc;
+    for (int k = 0; k < m; k++) {
+        out[3 * k] = po[2 * k];
+        out[3 * k + 1] = 0;
+        out[3 * k + 2] = po[2 * k + 1];
+    }
+    return FS_OK;
+}
+
+fs_status fs_sdd_add_cluster(fs_sdd *s, const double *pos, int m, fs_error *e)
+{
+    if (s->s3)
+        return fs_sdd3_add_cluster(s->s3, pos, m, e);
+    fs_status rc = pairs_for(s, m, e);
+    if (rc)
+        return rc;
+    to_pairs(pos, m, s->pairs);
+    return fs_sdd2_add_cluster(s->s2, s->pairs, m, e);
+}
+
+size_t fs_sdd_column(const fs_sdd *s, const double p[3])
+{
+    if (s->s3)
+        return fs_sdd3_column(s->s3, p);
+    const double q[2] = {p[0], p[2]};
+    return fs_sdd2_column(s->s2, q);
+}
+
+size_t fs_sdd_columns(const fs_sdd *s)
+{
+    return s->s3 ? fs_sdd3_columns(s->s3) : fs_sdd2_columns(s->s2);
+}
+
 fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos, int m,
                             size_t n_below, int *stable, fs_error *e)
 {

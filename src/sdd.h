@@ -97,6 +97,68 @@ fs_status fs_sdd_contacts(fs_sdd *s, double eps_c, int *count, fs_error *e);
 /* Smallest centre distance between two fixed particles (periodic), or +inf. */
 fs_status fs_sdd_min_distance(fs_sdd *s, double *dmin, fs_error *e);
 
+/* ------------------------------------------------ parallel deposition */
+
+/* The columns of the neighbour grid that one settling read (each once), for
+ * the parallel deposition (sdd_parallel.c); overflow: the list could not grow
+ * (the settling then counts as conflicting). */
+typedef struct fs_sdd_reads {
+    uint32_t *col;
+    size_t n, cap;
+    int overflow;
+} fs_sdd_reads;
+
+/* A worker settles clusters on a sediment as it is, without adding them, and
+ * records the columns each settling reads: several workers may settle at
+ * once on one sediment while nothing adds to it.  Its results are those of
+ * fs_sdd_drop on the same sediment. */
+typedef struct fs_sdd_worker fs_sdd_worker;
+fs_status fs_sdd_worker_create(const fs_sdd *s, fs_sdd_worker **out, fs_error *e);
+void fs_sdd_worker_destroy(fs_sdd_worker *w);
+/* fs_sdd_drop's settling on s (read only), the final centres into out[3*m],
+ * the columns read into rd (emptied first); nothing is added. */
+fs_status fs_sdd_worker_settle(fs_sdd_worker *w, const fs_sdd *s, const fs_sdd_params *p,
+                               const double *body, int m, double x, double y, fs_rng *rng,
+                               double *out, fs_sdd_stats *st, fs_sdd_reads *rd, fs_error *e);
+/* Fix the m particles settled at pos[3*m] (as fs_sdd_worker_settle wrote
+ * them): indices count .. count+m-1; all of them or none. */
+fs_status fs_sdd_add_cluster(fs_sdd *s, const double *pos, int m, fs_error *e);
+/* The neighbour-grid column of a wrapped centre p[3], and the number of columns. */
+size_t fs_sdd_column(const fs_sdd *s, const double p[3]);
+size_t fs_sdd_columns(const fs_sdd *s);
+
+/* Add the counters of a to those of to (sums; max_rise and min_dist the extremes). */
+void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a);
+
+/* count clusters dropped in index order (sdd_parallel.c): cluster i has
+ * mass(ctx, i) particles; prepare(ctx, i, ...) writes its rotated body
+ * (3 mass doubles), horizontal position and settling stream, and must be
+ * safe to call from several threads at once (a function of i); its final
+ * centres go to output(ctx, i) when output is set and returns non-NULL. */
+typedef struct fs_sdd_batch {
+    uint64_t count;
+    int (*mass)(void *ctx, uint64_t i);
+    void (*prepare)(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle);
+    double *(*output)(void *ctx, uint64_t i);
+    void *ctx;
+    int threads;  /* workers; 1: the sequential loop */
+    int inflight; /* clusters settled at once in a round; 0: adapted to the conflicts */
+} fs_sdd_batch;
+
+/* What the parallel deposition did (all 0 on the sequential loop). */
+typedef struct fs_sdd_pstats {
+    int64_t rounds;     /* rounds of clusters settled at once */
+    int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
+    int64_t recomputed; /* of which settled again: an earlier one changed what they read */
+} fs_sdd_pstats;
+
+/* Drop the clusters of b onto s as fs_sdd_drop would one after the other,
+ * with the same result bit for bit on any number of threads (sdd_parallel.c
+ * says how).  st accumulates the counters; ps (may be NULL) the parallel
+ * ones; on failure *failed (may be NULL) is the cluster at fault. */
+fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batch *b,
+                            fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t *failed, fs_error *e);
+
 /* A uniformly random rotation of body[3*m] in place: Haar on SO(3) in 3D, a
  * uniform angle in the x-z plane in 2D. */
 void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m);

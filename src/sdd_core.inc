@@ -85,6 +85,13 @@ struct SDD_T {
     int *ord;
     int mcap;
     uint32_t *pend; /* per column, arrivals of the drop being fixed */
+    /* A view (SDD_FN(view_create)) shares the columns and centres of a
+     * sediment, read only while it settles, and owns the scratch above; it
+     * records into rd every column the settling reads (mark[c] == epoch: noted
+     * already).  rd is NULL in a sediment, which records nothing. */
+    int is_view;
+    fs_sdd_reads *rd;
+    uint32_t *mark, epoch;
 };
 
 /* The state of the moving cluster during one drop. */
@@ -134,6 +141,26 @@ static size_t col_of(const SDD_T *s, const double *h)
 #else
     return (size_t)cell_of(s, h[0]);
 #endif
+}
+
+/* A view records that its settling read column c (once per settling). */
+static void note_col(const SDD_T *s, size_t c)
+{
+    if (!s->rd || s->mark[c] == s->epoch)
+        return;
+    s->mark[c] = s->epoch;
+    fs_sdd_reads *rd = s->rd;
+    if (rd->n == rd->cap) {
+        size_t nc = rd->cap ? 2 * rd->cap : 256;
+        uint32_t *x = realloc(rd->col, nc * sizeof *x);
+        if (!x) {
+            rd->overflow = 1; /* the settling then counts as conflicting */
+            return;
+        }
+        rd->col = x;
+        rd->cap = nc;
+    }
+    rd->col[rd->n++] = (uint32_t)c;
 }
 
 static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
@@ -407,6 +434,7 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
                 cx = 0;
                 sh[0]++;
             }
+            note_col(s, row + (size_t)cx);
             if (gather_col(s, &s->col[row + (size_t)cx], sh, p, r, b, nlimit))
                 return FS_ENOMEM;
         }
@@ -844,6 +872,7 @@ static void fall_one(const sdd_state *d, int k, sdd_fall *f)
                     continue;
             }
             int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+            note_col(s, row + (size_t)cx);
             fall_col(d, &s->col[row + (size_t)cx], sh, k, p, f);
         }
     }
@@ -1214,22 +1243,68 @@ static fs_status reserve(SDD_T *s, const double *pos, int m, fs_error *e)
     return rc;
 }
 
-/* Release the cluster at the horizontal position h above everything. */
-static void place(sdd_state *d, const double h[SDD_D - 1])
+/* Reach of the release footprint: every fixed particle within this distance
+ * (horizontally) of a particle of the cluster lies below its release height.
+ * More than 1 + eps_c, so that the first contact search finds nothing. */
+#define SDD_REACH 1.5
+
+/* The highest fixed particle (or the floor, 1/2) in the columns within
+ * SDD_REACH horizontally of a particle of the cluster as placed; a view notes
+ * each of them (they set the release height). */
+static double footprint_top(const sdd_state *d)
 {
     const SDD_T *s = d->s;
+    double top = 0.5, R = SDD_REACH;
+    for (int k = 0; k < d->m; k++) {
+        double p[SDD_D];
+        particle_pos(d, k, p);
+        int sh[2] = {0, 0};
+        size_t row = 0;
+        long iy0 = 0, iy1 = 0;
+        double ddy = 0;
+#if SDD_D == 3
+        iy0 = (long)floor((p[1] - R) * s->inv_cs);
+        iy1 = (long)floor((p[1] + R) * s->inv_cs);
+#endif
+        long ix0 = (long)floor((p[0] - R) * s->inv_cs), ix1 = (long)floor((p[0] + R) * s->inv_cs);
+        for (long iy = iy0; iy <= iy1; iy++) {
+#if SDD_D == 3
+            double ylo = iy * s->cs, yhi = ylo + s->cs;
+            ddy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
+            row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
+#endif
+            for (long ix = ix0; ix <= ix1; ix++) {
+                double xlo = ix * s->cs, xhi = xlo + s->cs;
+                double ddx = p[0] < xlo ? xlo - p[0] : (p[0] > xhi ? p[0] - xhi : 0);
+                if (ddx * ddx + ddy * ddy >= R * R)
+                    continue;
+                size_t ci = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+                note_col(s, ci);
+                const sdd_col *c = &s->col[ci];
+                if (c->n && CZ(c, c->n - 1) > top)
+                    top = CZ(c, c->n - 1);
+            }
+        }
+    }
+    return top;
+}
+
+/* Release the cluster at the horizontal position h, its lowest particle 3/2
+ * above the highest fixed particle of its footprint (footprint_top): above
+ * everything it could meet on the way down, and not dependent on the rest of
+ * the packing (which lets distant clusters settle independently). */
+static void place(sdd_state *d, const double h[SDD_D - 1])
+{
     geom_pose_identity(&d->pose);
     update_rel(d);
     double bmin = INFINITY;
     for (int k = 0; k < d->m; k++)
         if (d->rel[SDD_D * k + SDD_Z] < bmin)
             bmin = d->rel[SDD_D * k + SDD_Z];
-    double top = s->n ? s->zmax : 0.5;
-    if (top < 0.5)
-        top = 0.5;
     for (int a = 0; a < SDD_D - 1; a++)
         d->t[a] = h[a];
-    d->t[SDD_Z] = top + 1.5 - bmin;
+    d->t[SDD_Z] = 0;
+    d->t[SDD_Z] = footprint_top(d) + 1.5 - bmin;
     d->ncon = 0;
     d->lastok = 0;
 }
@@ -1360,10 +1435,12 @@ static fs_status settle(sdd_state *d)
     }
 }
 
-/* Drop one rigid cluster at the horizontal position h (the public drop). */
-static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int m,
-                      const double h[SDD_D - 1], fs_rng *rng, double *out, fs_sdd_stats *st,
-                      fs_error *e)
+/* Settle one rigid cluster released at the horizontal position h on s as it
+ * is (a sediment, or a view that records what it reads), its final centres
+ * (wrapped, on or above the floor) into out; nothing is added to s. */
+static fs_status settle_cluster(SDD_T *s, const fs_sdd_params *p, const double *body, int m,
+                                const double h[SDD_D - 1], fs_rng *rng, double *out,
+                                fs_sdd_stats *st, fs_error *e)
 {
     fs_sdd_stats local;
     if (!st) {
@@ -1394,7 +1471,7 @@ static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int 
     place(&d, h);
     if (settle(&d))
         return fs_fail(e, FS_ENOMEM, "out of memory in the neighbour search");
-    /* the final pose: write and fix */
+    /* the final pose */
     for (int k = 0; k < m; k++) {
         double *q = out + SDD_D * k;
         for (int a = 0; a < SDD_D; a++)
@@ -1405,8 +1482,16 @@ static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int 
             q[SDD_Z] = 0.5;
         FS_ASSERT(isfinite(q[SDD_Z]) && q[0] >= 0 && q[0] < s->L); /* a pose in the cell */
     }
+    st->drops++;
+    return FS_OK;
+}
+
+/* Fix the m particles at out (wrapped) in the sediment: all of them or none. */
+static fs_status commit(SDD_T *s, const double *out, int m, fs_error *e)
+{
+    FS_ASSERT(!s->is_view);
     /* reserve all memory first, so that the sediment gets all m particles or none */
-    rc = reserve(s, out, m, e);
+    fs_status rc = reserve(s, out, m, e);
     if (rc)
         return rc;
     for (int k = 0; k < m; k++) {
@@ -1414,9 +1499,87 @@ static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int 
         if (rc)
             return rc; /* cannot happen after reserve() */
     }
-    st->drops++;
     return FS_OK;
 }
+
+/* Drop one rigid cluster at the horizontal position h (the public drop). */
+static fs_status drop(SDD_T *s, const fs_sdd_params *p, const double *body, int m,
+                      const double h[SDD_D - 1], fs_rng *rng, double *out, fs_sdd_stats *st,
+                      fs_error *e)
+{
+    fs_status rc = settle_cluster(s, p, body, m, h, rng, out, st, e);
+    return rc ? rc : commit(s, out, m, e);
+}
+
+/* ------------------------------------------------------------- views */
+
+fs_status SDD_FN(view_create)(const SDD_T *s, SDD_T **out, fs_error *e)
+{
+    *out = NULL;
+    SDD_T *v = calloc(1, sizeof *v);
+    if (v) {
+        v->is_view = 1;
+        v->mark = calloc(s->ncol, sizeof *v->mark);
+        v->nbcap = 256;
+        v->nb = malloc(v->nbcap * sizeof *v->nb);
+    }
+    if (!v || !v->mark || !v->nb) {
+        SDD_FN(view_destroy)(v);
+        return fs_fail(e, FS_ENOMEM, "out of memory for a deposition worker");
+    }
+    *out = v;
+    return FS_OK;
+}
+
+void SDD_FN(view_destroy)(SDD_T *v)
+{
+    if (!v)
+        return;
+    free(v->nb);
+    free(v->rel);
+    free(v->bw);
+    free(v->ord);
+    free(v->mark);
+    free(v);
+}
+
+fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, const double *body,
+                              int m, const double h[SDD_D - 1], fs_rng *rng, double *out,
+                              fs_sdd_stats *st, fs_sdd_reads *rd, fs_error *e)
+{
+    FS_ASSERT(v->is_view && !s->is_view);
+    /* the sediment's geometry and storage, shared (read only until the commit) */
+    v->L = s->L;
+    v->cs = s->cs;
+    v->inv_cs = s->inv_cs;
+    v->nc = s->nc;
+    v->ncol = s->ncol;
+    v->n = s->n;
+    v->cap = s->cap;
+    for (int a = 0; a < SDD_D; a++)
+        v->p[a] = s->p[a];
+    v->col = s->col;
+    /* no shortcut above the packing's top: it depends on every column */
+    v->zmax = INFINITY;
+    if (++v->epoch == 0) {
+        memset(v->mark, 0, v->ncol * sizeof *v->mark);
+        v->epoch = 1;
+    }
+    rd->n = 0;
+    rd->overflow = 0;
+    v->rd = rd;
+    fs_status rc = settle_cluster(v, p, body, m, h, rng, out, st, e);
+    v->rd = NULL;
+    return rc;
+}
+
+fs_status SDD_FN(add_cluster)(SDD_T *s, const double *pos, int m, fs_error *e)
+{
+    return commit(s, pos, m, e);
+}
+
+size_t SDD_FN(column)(const SDD_T *s, const double *pos) { return col_of(s, pos); }
+size_t SDD_FN(columns)(const SDD_T *s) { return s->ncol; }
 
 /* ----------------------------------------------------------- checks */
 

@@ -25,6 +25,15 @@ fs_status SDD_INST_FN(check_rest)(SDD_INST_T *s, const fs_sdd_params *p, const d
                                   size_t n_below, int *stable, fs_error *e);
 fs_status SDD_INST_FN(contacts)(SDD_INST_T *s, double eps_c, int *count, fs_error *e);
 fs_status SDD_INST_FN(min_distance)(SDD_INST_T *s, double *dmin, fs_error *e);
+fs_status SDD_INST_FN(view_create)(const SDD_INST_T *s, SDD_INST_T **out, fs_error *e);
+void SDD_INST_FN(view_destroy)(SDD_INST_T *v);
+fs_status SDD_INST_FN(view_settle)(SDD_INST_T *v, const SDD_INST_T *s, const fs_sdd_params *p,
+                                   const double *body, int m, const double h[SDD_INST_D - 1],
+                                   fs_rng *rng, double *out, fs_sdd_stats *st, fs_sdd_reads *rd,
+                                   fs_error *e);
+fs_status SDD_INST_FN(add_cluster)(SDD_INST_T *s, const double *pos, int m, fs_error *e);
+size_t SDD_INST_FN(column)(const SDD_INST_T *s, const double *pos);
+size_t SDD_INST_FN(columns)(const SDD_INST_T *s);
 
 #undef SDD_INST_T
 #undef SDD_INST_FN

@@ -4,6 +4,7 @@
  * plane), then DIR/packing.xyz and DIR/summary.txt (also printed on stdout). */
 #include "deposit.h"
 #include "fragsed.h"
+#include "internal.h"
 #include "options.h"
 #include "sdd.h"
 #include "xyz.h"
@@ -56,8 +57,8 @@ static const fs_opt dep_table[] = {
     {.name = "out", .kind = FS_OPT_STR, .offset = DO(out), .metavar = "DIR",
      .help = "output directory (required; must not exist or be empty)"},
     {.name = "threads", .kind = FS_OPT_I64, .offset = DO(threads), .lo = 0, .hi = 1024,
-     .def = "1", .metavar = "T", .help = "threads (0 = all cores); deposition is sequential,\n"
-                                        "so T changes neither the results nor the speed"},
+     .def = "1", .metavar = "T", .help = "threads (0 = all cores): clusters settle in parallel,\n"
+                                        "with the same results on any T"},
     {.name = "dphi", .kind = FS_OPT_F64, .offset = DO(dphi), .flo = 1e-6, .fhi = 1,
      .def = "0.01", .metavar = "X", .help = "angle of one frustrated step, radians"},
 };
@@ -184,6 +185,9 @@ static void dep_summary(char *buf, size_t n, const dep_opts *o, int m, const fs_
         st->freezes, st->crawls);
     PUT("clusters_on_ground = %" PRId64 "\nmax_com_rise = %.3g\nmin_distance = %.17g\n", st->ground,
         st->max_rise, r->min_distance);
+    if (r->par.rounds > 0)
+        PUT("in_flight_per_round = %.6g\nrecomputed = %" PRId64 "\n",
+            (double)r->par.computed / (double)r->par.rounds, r->par.recomputed);
     double N = (double)r->n, s = r->seconds, c = r->cpu_seconds;
     PUT("seconds = %.6g\n%s_per_second = %.6g\ncpu_seconds = %.6g\n%s_per_cpu_second = %.6g\n", s,
         w, s > 0 ? N / s : 0.0, c, w, c > 0 ? N / c : 0.0);
@@ -258,7 +262,8 @@ int fs_cmd_deposit(int argc, char **argv)
                                  .count = o.count,
                                  .L = o.L,
                                  .seed = o.seed,
-                                 .dphi = o.dphi};
+                                 .dphi = o.dphi,
+                                 .threads = fs_threads_resolve(o.threads)};
     fs_error e;
     fs_deposit_result r;
     if (fs_deposit_check(&p, &e))

@@ -125,6 +125,11 @@ static void print_summary(fs_run *r)
         printf("  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
                "ideally 0)\n",
                (long long)s.redrops, (long long)s.freezes);
+        if (s.parallel_rounds > 0)
+            printf("  parallel deposition:  %.1f fragments in flight per round, %.2f %% "
+                   "settled again (conflicts)\n",
+                   (double)s.parallel_computed / (double)s.parallel_rounds,
+                   100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);

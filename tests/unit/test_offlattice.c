@@ -277,15 +277,15 @@ static void runs_checked_deterministic_resumable(void **st)
  * (mass 32) is not at rest" after cycle 13 of seed 7, when the engine still
  * used glibc's trigonometry).  docs/model.md §7.6: a crawl re-drops the
  * fragment; the checked run must pass.  The seeds are runs of this size whose
- * drops need a re-drop with the engine as it is (found by scanning seeds 1-60:
- * plain 10, 13, 37; knife-shifted 3, 43). */
+ * drops need a re-drop with the engine as it is (found by scanning seeds
+ * 1-40: plain 6, 27; knife-shifted 2, 7, 37). */
 static void crawling_fragment_is_redropped(void **st)
 {
     (void)st;
     static const struct {
         uint64_t seed;
         int knife;
-    } cases[] = {{10, 0}, {3, 1}};
+    } cases[] = {{6, 0}, {2, 1}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char a[256];
         fs_test_tmpdir(a, sizeof a, "offCrawl");
