@@ -1,24 +1,28 @@
 /* sdd_parallel.c: deterministic parallel deposition (sdd.h, fs_sdd_drop_batch).
  *
  * Clusters are dropped in index order, each settling on the particles of those
- * before it.  Most clusters of a wide cell never come near each other, so the
- * next K of them are settled at once, by several workers, on the sediment as
- * it stands at the start of the round (nothing is added to it meanwhile: the
- * workers only read it).  Each settling records the columns of the neighbour
- * grid it read (its contact searches, falls, rolls and the footprint that sets
- * its release height: nothing else of the sediment enters its result).  Then
- * the clusters are fixed strictly in index order: cluster i is fixed as it was
- * settled when no cluster fixed before it in this round landed a particle in a
- * column that it read; otherwise it is settled again, now, on the sediment as
- * it is (exactly the sediment the sequential drop would see).  Either way
- * cluster i comes to rest where fs_sdd_drop would have put it, so the sediment
- * is bit for bit the sequential one on any number of threads.
+ * before it.  Most clusters of a wide cell never come near each other, so a
+ * window of the next clusters is settled at once, by several workers, on the
+ * sediment as it stands at the start of the round (nothing is added to it
+ * meanwhile: the workers only read it).  Each settling records the columns of
+ * the neighbour grid that it read: its contact searches, falls, rolls and the
+ * footprint that sets its release height; nothing else of the sediment enters
+ * its result.  Then the clusters at the head of the window are fixed strictly
+ * in index order, each as it was settled as long as no commit since the
+ * settling's round wrote a column that it read (colver[c]: the round of the
+ * last commit into column c).  The first stale one stops the commits; it and
+ * every stale cluster behind it are settled again in the next round, on a
+ * sediment that then holds everything dropped before the head.  So every
+ * cluster comes to rest where fs_sdd_drop would have put it, on the sediment
+ * the sequential loop gives it: the result is bit for bit the sequential one
+ * on any number of threads, and every round fixes at least the head.
  *
- * The round size K adapts to the recomputation rate (a smoothed rate above
- * 1 / (4 threads) shrinks it, one well below grows it); K changes the speed,
- * never the result.  FRAGSED_SEQUENTIAL=1 in the environment forces the
- * sequential loop, FRAGSED_INFLIGHT=K a fixed round size (rounds even on one
- * thread): both for tests and measurements.
+ * The clusters settled per round (K) adapt to the recomputation rate (a
+ * smoothed rate above 15 % shrinks K, one below half of it grows K, within
+ * [2, 64] times the threads); K changes the speed, never the result.
+ * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
+ * FRAGSED_INFLIGHT=K a fixed K (rounds even on one thread): both for tests
+ * and measurements.
  */
 #include "internal.h"
 #include "sdd.h"
@@ -34,6 +38,9 @@ typedef struct pjob {
     double *body, *buf; /* 3 cap each: the rotated body, the scratch output */
     double *out;        /* where its centres go (buf or the caller's) */
     int m, cap;
+    int prepared; /* body, x, y, rng0 are set */
+    uint64_t idx; /* the cluster */
+    uint32_t ver; /* the round whose sediment it was settled on; 0: to settle */
     double x, y;
     fs_rng rng0; /* its settling stream as prepared: a recomputation restarts it */
     fs_sdd_stats st;
@@ -42,15 +49,18 @@ typedef struct pjob {
     fs_error err;
 } pjob;
 
+/* The window: clusters head .. head + nwin - 1 (ring slots) in flight. */
 typedef struct pctx {
     fs_sdd *s;
     const fs_sdd_params *p;
     const fs_sdd_batch *b;
     int threads, fixed;
     pjob *job;
-    int njob;
+    int njob, head, nwin;
+    int *todo; /* slots to settle this round */
     fs_sdd_worker **w;
-    uint32_t *dirty, epoch; /* dirty[c] == epoch: a particle was fixed in c this round */
+    uint32_t *colver; /* the round whose commits last wrote each column */
+    uint32_t round;
 } pctx;
 
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a)
@@ -123,92 +133,135 @@ static fs_status run_sequential(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_
     return FS_OK;
 }
 
-/* Prepare and settle job k of the round (clusters first + k) on worker w. */
-static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j, uint64_t i)
+/* Prepare (once) and settle job j on worker w, on the sediment of this round. */
+static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j)
 {
     const fs_sdd_batch *b = c->b;
-    b->prepare(b->ctx, i, j->body, &j->x, &j->y, &j->rng0);
+    if (!j->prepared) {
+        b->prepare(b->ctx, j->idx, j->body, &j->x, &j->y, &j->rng0);
+        j->prepared = 1;
+    }
     fs_rng r = j->rng0;
     fs_sdd_stats_init(&j->st);
     j->rc = fs_sdd_worker_settle(w, c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st,
                                  &j->rd, &j->err);
+    j->ver = c->round;
 }
 
-/* Did the settling of j read a column that a cluster fixed this round wrote? */
-static int job_stale(const pctx *c, const pjob *j)
+/* Is j's settling still the one the sequential drop would make: no column
+ * that it read was written by a commit since the round it was settled in? */
+static int job_fresh(const pctx *c, const pjob *j)
 {
-    if (j->rc || j->rd.overflow)
-        return 1;
     for (size_t q = 0; q < j->rd.n; q++)
-        if (c->dirty[j->rd.col[q]] == c->epoch)
-            return 1;
-    return 0;
+        if (c->colver[j->rd.col[q]] >= j->ver)
+            return 0;
+    return 1;
 }
 
-/* Fix the k jobs of the round in order (settling again each stale one). */
-static fs_status round_commit(pctx *c, int k, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t first,
-                              uint64_t *failed, int *stale, fs_error *e)
+/* Fix job j (at the head) in the sediment: its settling, or, when that
+ * failed or could not record its reads, the sequential drop itself (which
+ * sees exactly the sediment it must). */
+static fs_status job_commit(pctx *c, pjob *j, fs_sdd_stats *st, fs_error *e)
 {
-    if (++c->epoch == 0) {
-        memset(c->dirty, 0, fs_sdd_columns(c->s) * sizeof *c->dirty);
-        c->epoch = 1;
+    fs_status rc;
+    if (j->rc || j->rd.overflow) {
+        fs_rng r = j->rng0;
+        fs_sdd_stats_init(&j->st);
+        rc = fs_sdd_drop(c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st, e);
+    } else {
+        rc = fs_sdd_add_cluster(c->s, j->out, j->m, e);
     }
-    *stale = 0;
-    for (int q = 0; q < k; q++) {
-        pjob *j = &c->job[q];
-        *failed = first + (uint64_t)q;
-        fs_status rc;
-        if (job_stale(c, j)) {
-            ++*stale;
-            fs_rng r = j->rng0;
-            fs_sdd_stats_init(&j->st);
-            rc = fs_sdd_drop(c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st, e);
-        } else {
-            rc = fs_sdd_add_cluster(c->s, j->out, j->m, e);
-        }
-        if (rc)
-            return rc;
-        for (int a = 0; a < j->m; a++)
-            c->dirty[fs_sdd_column(c->s, j->out + 3 * a)] = c->epoch;
-        fs_sdd_stats_add(st, &j->st);
-    }
-    ps->rounds++;
-    ps->computed += k;
-    ps->recomputed += *stale;
+    if (rc)
+        return rc;
+    for (int a = 0; a < j->m; a++)
+        c->colver[fs_sdd_column(c->s, j->out + 3 * a)] = c->round;
+    fs_sdd_stats_add(st, &j->st);
     return FS_OK;
 }
 
-/* The rounds: settle K at once, fix them in order, adapt K. */
+/* Fill the window so that k clusters are to settle (or the window is full);
+ * their slots into c->todo.  Returns the number to settle. */
+static int window_fill(pctx *c, int K, uint64_t *next, uint64_t *failed, fs_error *e, fs_status *rc)
+{
+    int n = 0;
+    *rc = FS_OK;
+    for (int q = 0; q < c->nwin; q++) {
+        int slot = (c->head + q) % c->njob;
+        if (c->job[slot].ver == 0)
+            c->todo[n++] = slot;
+    }
+    while (n < K && c->nwin < c->njob && *next < c->b->count) {
+        int slot = (c->head + c->nwin) % c->njob;
+        pjob *j = &c->job[slot];
+        *failed = *next;
+        if ((*rc = job_setup(c, j, *next, e)))
+            return n;
+        j->idx = (*next)++;
+        j->ver = 0;
+        j->prepared = 0;
+        c->nwin++;
+        c->todo[n++] = slot;
+    }
+    return n;
+}
+
+/* Fix the fresh clusters at the head of the window in order; mark the stale
+ * ones behind them for settling again.  Returns those marked. */
+static int window_commit(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_error *e, fs_status *rc)
+{
+    *rc = FS_OK;
+    while (c->nwin > 0) {
+        pjob *j = &c->job[c->head];
+        if (!job_fresh(c, j))
+            break;
+        *failed = j->idx;
+        if ((*rc = job_commit(c, j, st, e)))
+            return 0;
+        c->head = (c->head + 1) % c->njob;
+        c->nwin--;
+    }
+    int stale = 0;
+    for (int q = 0; q < c->nwin; q++) {
+        pjob *j = &c->job[(c->head + q) % c->njob];
+        if (!job_fresh(c, j)) {
+            j->ver = 0;
+            stale++;
+        }
+    }
+    return stale;
+}
+
+/* The rounds: settle the window's clusters at once, fix them in order, adapt
+ * the number settled per round (K). */
 static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t *failed,
                             fs_error *e)
 {
-    const fs_sdd_batch *b = c->b;
     const int T = c->threads, kmin = c->fixed ? c->fixed : 2 * T;
-    const int kmax = c->fixed ? c->fixed : c->njob;
+    const int kmax = c->fixed ? c->fixed : c->njob / 2;
     int K = c->fixed ? c->fixed : 4 * T;
-    double rate = 0, target = 1.0 / (4.0 * T);
-    for (uint64_t i = 0; i < b->count;) {
-        int k = (uint64_t)K < b->count - i ? K : (int)(b->count - i);
-        for (int q = 0; q < k; q++) {
-            *failed = i + (uint64_t)q;
-            fs_status rc = job_setup(c, &c->job[q], i + (uint64_t)q, e);
-            if (rc)
-                return rc;
-        }
+    double rate = 0, target = 0.15;
+    uint64_t next = 0;
+    while (next < c->b->count || c->nwin > 0) {
+        fs_status rc;
+        int n = window_fill(c, K, &next, failed, e, &rc);
+        if (rc)
+            return rc;
+        c->round++; /* (below 2^32: a round fixes at least one cluster) */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(T) if (T > 1)
-        for (int q = 0; q < k; q++) {
+        for (int q = 0; q < n; q++) {
             int tid = 0;
 #ifdef FS_HAVE_OPENMP
             tid = omp_get_thread_num();
 #endif
-            job_settle(c, c->w[tid], &c->job[q], i + (uint64_t)q);
+            job_settle(c, c->w[tid], &c->job[c->todo[q]]);
         }
-        int stale;
-        fs_status rc = round_commit(c, k, st, ps, i, failed, &stale, e);
+        int stale = window_commit(c, st, failed, e, &rc);
         if (rc)
             return rc;
-        i += (uint64_t)k;
-        rate = 0.8 * rate + 0.2 * stale / k;
+        ps->rounds++;
+        ps->computed += n;
+        ps->recomputed += stale;
+        rate = 0.8 * rate + 0.2 * stale / (n ? n : 1);
         if (rate > target && K > kmin)
             K = K * 3 / 4 > kmin ? K * 3 / 4 : kmin;
         else if (rate < target / 2 && K < kmax)
@@ -225,11 +278,12 @@ static void ctx_free(pctx *c)
         free(c->job[q].rd.col);
     }
     free(c->job);
+    free(c->todo);
     if (c->w)
         for (int t = 0; t < c->threads; t++)
             fs_sdd_worker_destroy(c->w[t]);
     free(c->w);
-    free(c->dirty);
+    free(c->colver);
 }
 
 /* Threads and round size from the batch and the environment. */
@@ -259,13 +313,15 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
     *failed = 0;
     ctx_mode(&c, b);
     int rounds = c.threads > 1 || c.fixed > 0;
-    c.njob = !rounds ? 1 : c.fixed ? c.fixed : 64 * c.threads;
+    c.njob = !rounds ? 1 : 2 * (c.fixed ? c.fixed : 64 * c.threads);
     c.job = calloc((size_t)c.njob, sizeof *c.job);
-    fs_status rc = c.job ? FS_OK : fs_fail(e, FS_ENOMEM, "out of memory for the deposition");
+    c.todo = calloc((size_t)c.njob, sizeof *c.todo);
+    fs_status rc = c.job && c.todo ? FS_OK
+                                   : fs_fail(e, FS_ENOMEM, "out of memory for the deposition");
     if (!rc && rounds) {
         c.w = calloc((size_t)c.threads, sizeof *c.w);
-        c.dirty = calloc(fs_sdd_columns(s), sizeof *c.dirty);
-        if (!c.w || !c.dirty)
+        c.colver = calloc(fs_sdd_columns(s), sizeof *c.colver);
+        if (!c.w || !c.colver)
             rc = fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
         for (int t = 0; t < c.threads && !rc; t++)
             rc = fs_sdd_worker_create(s, &c.w[t], e);

@@ -37,6 +37,7 @@ set(FS_UNIT_TESTS
   test_sdd
   test_sdd3
   test_sdd2
+  test_sdd_parallel
   test_cluster
   test_deposit
   test_sweep
@@ -57,6 +58,9 @@ endforeach()
 fs_add_test(${CMAKE_CURRENT_SOURCE_DIR}/cmd/test_cli.c)
 fs_add_script(kill_resume $<TARGET_FILE:fragsed>)
 fs_add_script(sweep_kill $<TARGET_FILE:fragsed>)
+# The parallel deposition: the sequential bytes on 1, 2 and 4 threads and with
+# forced conflicts (tests/cmd/parallel.sh).
+fs_add_script(parallel $<TARGET_FILE:fragsed>)
 if(FS_HAVE_MPI AND FS_MPIRUN)
   fs_add_script(sweep_mpi ${FS_MPIRUN} $<TARGET_FILE:fragsed-mpi> $<TARGET_FILE:fragsed>)
 endif()
