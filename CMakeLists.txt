@@ -37,6 +37,13 @@ if(FS_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
                       -fno-sanitize-recover=all -g)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+elseif(FS_SANITIZE STREQUAL "thread")
+  # ThreadSanitizer (make test-tsan): the parallel deposition's workers.  With
+  # clang's OpenMP runtime and its Archer tool (found below) TSan also sees the
+  # runtime's own synchronisation; invariants on.
+  add_compile_definitions(FS_ASSERTIONS=1)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 elseif(FS_SANITIZE STREQUAL "ubsan")
   # clang's UBSan with the checks gcc lacks: float-to-integer casts out of
   # range (NaN, inf, huge values from hostile input) and implicit integer
@@ -58,6 +65,15 @@ endif()
 
 find_package(ZLIB REQUIRED)
 find_package(OpenMP COMPONENTS C)
+if(FS_SANITIZE STREQUAL "thread" AND OpenMP_C_FOUND)
+  # Archer, the OpenMP tool that tells TSan about the runtime's barriers
+  # (Debian: part of libomp-dev), beside the OpenMP runtime library.
+  foreach(lib ${OpenMP_C_LIBRARIES})
+    get_filename_component(dir ${lib} DIRECTORY)
+    list(APPEND FS_OMP_DIRS ${dir})
+  endforeach()
+  find_library(FS_ARCHER NAMES archer HINTS ${FS_OMP_DIRS})
+endif()
 
 # Version and commit, for the provenance written into every run directory:
 # regenerated at every build (cmake/version.cmake).

@@ -2,11 +2,12 @@
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
 UBSAN_BUILD ?= build-ubsan-clang
+TSAN_BUILD ?= build-tsan
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build demo test test-release test-asan test-ubsan-clang format format-check bench fuzz validate clean
+.PHONY: all deps build demo test test-release test-asan test-ubsan-clang test-tsan format format-check bench fuzz validate clean
 
 all: build
 
@@ -42,6 +43,15 @@ test-ubsan-clang: deps
 	  ctest --test-dir $(UBSAN_BUILD) --output-on-failure -j $(JOBS); \
 	else echo "make: clang not found (Debian: clang): the clang UBSan lane is skipped"; fi
 
+# ThreadSanitizer (clang, its OpenMP runtime and the Archer tool) on the
+# parallel deposition: its unit test and the command-level comparison of
+# thread counts.  Not part of make test (slow).
+test-tsan: deps
+	@command -v clang >/dev/null 2>&1 || { echo "make: test-tsan needs clang (Debian: clang, libomp-dev)"; exit 1; }
+	@CC=clang cmake -S . -B $(TSAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_SANITIZE=thread >/dev/null
+	@cmake --build $(TSAN_BUILD) -j $(JOBS) --target fragsed test_sdd_parallel test_deposit
+	ctest --test-dir $(TSAN_BUILD) --output-on-failure -R '^(test_sdd_parallel|test_deposit|parallel)$$'
+
 # The layout of the C sources (.clang-format): format rewrites them, format-check
 # (run by .ci/run) fails on any difference.
 FORMAT_FILES = $(shell git ls-files '*.c' '*.h' '*.inc' 2>/dev/null)
@@ -71,4 +81,4 @@ validate: build
 	validate/offlattice2d.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD)

@@ -97,6 +97,25 @@ static void take_sediment(off_state *s)
 }
 
 static fs_status init_count(const char *path, uint32_t *n, fs_error *e);
+
+/* The dense start's drops: single particles, each from its own streams. */
+static int init_mass(void *ctx, uint64_t i)
+{
+    (void)ctx;
+    (void)i;
+    return 1;
+}
+
+static void init_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *rs)
+{
+    const off_state *s = ctx;
+    fs_rng r = fs_rng_key(s->p.seed, 0, FS_RNG_INIT, i);
+    body[0] = body[1] = body[2] = 0;
+    *x = fs_rng_uniform(&r) * (double)s->p.L;
+    *y = fs_rng_uniform(&r) * (double)s->p.L;
+    /* its own index range: (0, SETTLE, f) serves cycle 0's fragments */
+    *rs = fs_rng_key(s->p.seed, 0, FS_RNG_INIT, ((uint64_t)1 << 40) + i);
+}
 static fs_status read_positions(off_state *s, const char *path, fs_error *e);
 
 static fs_status off_create(const fs_params *p, int dim, void **out, fs_error *e)
@@ -111,14 +130,12 @@ static fs_status off_create(const fs_params *p, int dim, void **out, fs_error *e
         return st;
     if (!strcmp(p->init, "dense")) {
         /* Sequential deposition of single particles (docs/model.md §8). */
-        double zero[3] = {0, 0, 0};
-        for (uint32_t i = 0; i < n && !st; i++) {
-            fs_rng r = fs_rng_key(p->seed, 0, FS_RNG_INIT, i);
-            double x = fs_rng_uniform(&r) * (double)p->L, y = fs_rng_uniform(&r) * (double)p->L;
-            /* its own index range: (0, SETTLE, f) serves cycle 0's fragments */
-            fs_rng rs = fs_rng_key(p->seed, 0, FS_RNG_INIT, ((uint64_t)1 << 40) + i);
-            st = fs_sdd_drop(s->sed, &s->sp, zero, 1, x, y, &rs, s->out, &s->stats, e);
-        }
+        const fs_sdd_batch b = {.count = n,
+                                .mass = init_mass,
+                                .prepare = init_prepare,
+                                .ctx = s,
+                                .threads = s->threads};
+        st = fs_sdd_drop_batch(s->sed, &s->sp, &b, &s->stats, &s->par, NULL, e);
         if (!st)
             take_sediment(s);
     } else if (!strcmp(p->init, "needle")) {

@@ -3,7 +3,7 @@
  *
  * A sediment (fs_sdd) holds fixed spheres of diameter 1 in a periodic L x L
  * cell above a hard ground (centres at z >= 1/2).  fs_sdd_drop releases one
- * rigid cluster above everything, settles it by the event-driven rules of
+ * rigid cluster above everything below it, settles it by the event-driven rules of
  * docs/model.md §7 (fall, roll on one or two supports, events E1-E4, steepest admissible
  * motion, remedies) and adds its spheres to the sediment.
  *
@@ -76,7 +76,8 @@ fs_status fs_sdd_add_fixed(fs_sdd *s, const double p[3], fs_error *e);
 
 /* Drop one rigid cluster of m particles: body[3*m] are their centres relative
  * to its centre of mass, already rotated; (x, y) the horizontal position of the
- * centre of mass.  Releases it above everything, settles it by the rules of
+ * centre of mass.  Releases it 1.5 above the highest particle within 1.5 of
+ * its own (horizontally: docs/model.md §7.1), settles it by the rules of
  * docs/model.md §7, adds its particles to the sediment (indices count .. count+m-1, in
  * body order) and writes their final centres (x, y wrapped into [0, L)) into
  * out[3*m].  rng serves tie-breaking tilts and re-drops (a re-drop takes a new

@@ -4,7 +4,7 @@
  *
  * A sediment (fs_sdd2) holds fixed disks of diameter 1 in a periodic strip
  * [0, L) above the ground (centres at z >= 1/2).  fs_sdd2_drop releases one
- * rigid cluster of disks above everything and settles it by the 2D rules of
+ * rigid cluster of disks above everything below it and settles it by the 2D rules of
  * docs/model.md §7: fall M0, roll M1 about the centre of the one fixed disk it touches in
  * the sense that lowers the centre of mass (no M2); events E1 (new contact), E2
  * (ground), E3 (lowest point), E4 (level: the supporting disk reaches the height

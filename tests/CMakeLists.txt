@@ -82,3 +82,14 @@ find_program(FS_PYTHON3 python3)
 if(FS_PYTHON3)
   fs_add_script(funclen ${PROJECT_SOURCE_DIR})
 endif()
+
+# Under ThreadSanitizer every test runs with Archer loaded as the OpenMP tool
+# (when found) and stops at the first report.
+if(FS_SANITIZE STREQUAL "thread")
+  get_property(fs_all_tests DIRECTORY PROPERTY TESTS)
+  set(fs_tsan_env "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
+  if(FS_ARCHER)
+    list(APPEND fs_tsan_env "OMP_TOOL_LIBRARIES=${FS_ARCHER}")
+  endif()
+  set_tests_properties(${fs_all_tests} PROPERTIES ENVIRONMENT "${fs_tsan_env}")
+endif()
