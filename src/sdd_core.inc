@@ -143,11 +143,9 @@ static size_t col_of(const SDD_T *s, const double *h)
 #endif
 }
 
-/* A view records that its settling read column c (once per settling). */
-static void note_col(const SDD_T *s, size_t c)
+/* Append column c to a view's read list (note_col's slow path). */
+static void note_add(const SDD_T *s, size_t c)
 {
-    if (!s->rd || s->mark[c] == s->epoch)
-        return;
     s->mark[c] = s->epoch;
     fs_sdd_reads *rd = s->rd;
     if (rd->n == rd->cap) {
@@ -161,6 +159,14 @@ static void note_col(const SDD_T *s, size_t c)
         rd->cap = nc;
     }
     rd->col[rd->n++] = (uint32_t)c;
+}
+
+/* A view records that its settling read column c (once per settling); a
+ * sediment records nothing. */
+static inline void note_col(const SDD_T *s, size_t c)
+{
+    if (s->rd && s->mark[c] != s->epoch)
+        note_add(s, c);
 }
 
 static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)

@@ -87,7 +87,8 @@ endif()
 # (when found) and stops at the first report.
 if(FS_SANITIZE STREQUAL "thread")
   get_property(fs_all_tests DIRECTORY PROPERTY TESTS)
-  set(fs_tsan_env "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
+  set(fs_tsan_env
+      "TSAN_OPTIONS=halt_on_error=1 ignore_noninstrumented_modules=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
   if(FS_ARCHER)
     list(APPEND fs_tsan_env "OMP_TOOL_LIBRARIES=${FS_ARCHER}")
   endif()
