@@ -18,8 +18,8 @@
  * on any number of threads, and every round fixes at least the head.
  *
  * The clusters settled per round (K) adapt to the recomputation rate (a
- * smoothed rate above 5 % shrinks K, one below half of it grows K, within
- * [2, 64] times the threads); K changes the speed, never the result.
+ * smoothed rate above 3 % shrinks K, one below half of it grows K, within
+ * [2, 32] times the threads); K changes the speed, never the result.
  * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
  * FRAGSED_INFLIGHT=K a fixed K (rounds even on one thread): both for tests
  * and measurements.
@@ -239,7 +239,7 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
     const int T = c->threads, kmin = c->fixed ? c->fixed : 2 * T;
     const int kmax = c->fixed ? c->fixed : c->njob / 2;
     int K = c->fixed ? c->fixed : 4 * T;
-    double rate = 0, target = 0.05;
+    double rate = 0, target = 0.03;
     uint64_t next = 0;
     while (next < c->b->count || c->nwin > 0) {
         fs_status rc;
@@ -313,7 +313,7 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
     *failed = 0;
     ctx_mode(&c, b);
     int rounds = c.threads > 1 || c.fixed > 0;
-    c.njob = !rounds ? 1 : 2 * (c.fixed ? c.fixed : 64 * c.threads);
+    c.njob = !rounds ? 1 : 2 * (c.fixed ? c.fixed : 32 * c.threads);
     c.job = calloc((size_t)c.njob, sizeof *c.job);
     c.todo = calloc((size_t)c.njob, sizeof *c.todo);
     fs_status rc = c.job && c.todo ? FS_OK
