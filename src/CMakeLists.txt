@@ -31,7 +31,9 @@ add_library(fragsed_core STATIC
 )
 target_include_directories(fragsed_core PUBLIC
   ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)
+# (the parallel deposition's workers are POSIX threads: src/sdd_parallel.c)
+find_package(Threads REQUIRED)
+target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m Threads::Threads)
 add_dependencies(fragsed_core fs_version)
 if(OpenMP_C_FOUND)
   target_link_libraries(fragsed_core PUBLIC OpenMP::OpenMP_C)

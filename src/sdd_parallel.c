@@ -27,11 +27,9 @@
 #include "internal.h"
 #include "sdd.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef FS_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 /* One cluster in flight. */
 typedef struct pjob {
@@ -61,7 +59,127 @@ typedef struct pctx {
     fs_sdd_worker **w;
     uint32_t *colver; /* the round whose commits last wrote each column */
     uint32_t round;
+    struct ppool *pool;
 } pctx;
+
+/* The workers of the rounds: threads - 1 of them beside the calling thread,
+ * blocked on a condition variable between rounds (no spinning: on a shared
+ * machine a spinning worker takes the core that the others need). */
+typedef struct ppool {
+    pthread_mutex_t mu;
+    pthread_cond_t go, done;
+    pthread_t *th;
+    int started;       /* worker threads running */
+    uint64_t gen;      /* rounds handed out */
+    int next, n, busy; /* next todo entry, entries, workers still in the round */
+    int quit;
+    pctx *c;
+} ppool;
+
+static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j);
+
+/* Settle todo entries of the round on worker w until none is left. */
+static void pool_drain(ppool *p, fs_sdd_worker *w)
+{
+    for (;;) {
+        pthread_mutex_lock(&p->mu);
+        int q = p->next < p->n ? p->next++ : -1;
+        pthread_mutex_unlock(&p->mu);
+        if (q < 0)
+            return;
+        job_settle(p->c, w, &p->c->job[p->c->todo[q]]);
+    }
+}
+
+typedef struct pworker {
+    ppool *p;
+    int id;
+} pworker;
+
+static void *pool_main(void *arg)
+{
+    pworker *pw = arg;
+    ppool *p = pw->p;
+    uint64_t seen = 0;
+    for (;;) {
+        pthread_mutex_lock(&p->mu);
+        while (p->gen == seen && !p->quit)
+            pthread_cond_wait(&p->go, &p->mu);
+        if (p->quit) {
+            pthread_mutex_unlock(&p->mu);
+            return NULL;
+        }
+        seen = p->gen;
+        pthread_mutex_unlock(&p->mu);
+        pool_drain(p, p->c->w[pw->id]);
+        pthread_mutex_lock(&p->mu);
+        if (--p->busy == 0)
+            pthread_cond_signal(&p->done);
+        pthread_mutex_unlock(&p->mu);
+    }
+}
+
+/* Settle the n todo entries with every worker, the calling thread included. */
+static void pool_round(pctx *c, int n)
+{
+    ppool *p = c->pool;
+    if (!p || p->started == 0) {
+        for (int q = 0; q < n; q++)
+            job_settle(c, c->w[0], &c->job[c->todo[q]]);
+        return;
+    }
+    pthread_mutex_lock(&p->mu);
+    p->next = 0;
+    p->n = n;
+    p->busy = p->started;
+    p->gen++;
+    pthread_cond_broadcast(&p->go);
+    pthread_mutex_unlock(&p->mu);
+    pool_drain(p, c->w[0]);
+    pthread_mutex_lock(&p->mu);
+    while (p->busy > 0)
+        pthread_cond_wait(&p->done, &p->mu);
+    pthread_mutex_unlock(&p->mu);
+}
+
+/* Start the threads - 1 workers (as many as can be started: the result does
+ * not depend on them). */
+static ppool *pool_start(pctx *c, pworker *pw)
+{
+    ppool *p = calloc(1, sizeof *p);
+    if (!p)
+        return NULL;
+    p->c = c;
+    p->th = calloc((size_t)c->threads, sizeof *p->th);
+    pthread_mutex_init(&p->mu, NULL);
+    pthread_cond_init(&p->go, NULL);
+    pthread_cond_init(&p->done, NULL);
+    for (int t = 1; t < c->threads && p->th; t++) {
+        pw[t].p = p;
+        pw[t].id = t;
+        if (pthread_create(&p->th[p->started], NULL, pool_main, &pw[t]))
+            break;
+        p->started++;
+    }
+    return p;
+}
+
+static void pool_stop(ppool *p)
+{
+    if (!p)
+        return;
+    pthread_mutex_lock(&p->mu);
+    p->quit = 1;
+    pthread_cond_broadcast(&p->go);
+    pthread_mutex_unlock(&p->mu);
+    for (int t = 0; t < p->started; t++)
+        pthread_join(p->th[t], NULL);
+    pthread_mutex_destroy(&p->mu);
+    pthread_cond_destroy(&p->go);
+    pthread_cond_destroy(&p->done);
+    free(p->th);
+    free(p);
+}
 
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a)
 {
@@ -247,14 +365,7 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
         if (rc)
             return rc;
         c->round++; /* (below 2^32: a round fixes at least one cluster) */
-#pragma omp parallel for schedule(dynamic, 1) num_threads(T) if (T > 1)
-        for (int q = 0; q < n; q++) {
-            int tid = 0;
-#ifdef FS_HAVE_OPENMP
-            tid = omp_get_thread_num();
-#endif
-            job_settle(c, c->w[tid], &c->job[c->todo[q]]);
-        }
+        pool_round(c, n);
         int stale = window_commit(c, st, failed, e, &rc);
         if (rc)
             return rc;
@@ -326,8 +437,13 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
         for (int t = 0; t < c.threads && !rc; t++)
             rc = fs_sdd_worker_create(s, &c.w[t], e);
     }
+    pworker *pw = rounds ? calloc((size_t)c.threads, sizeof *pw) : NULL;
+    if (!rc && rounds && c.threads > 1 && pw)
+        c.pool = pool_start(&c, pw);
     if (!rc)
         rc = rounds ? run_rounds(&c, st, ps, failed, e) : run_sequential(&c, st, failed, e);
+    pool_stop(c.pool);
+    free(pw);
     ctx_free(&c);
     return rc;
 }
