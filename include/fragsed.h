@@ -177,6 +177,10 @@ typedef struct fs_summary {
      * those the ones settled again because an earlier one changed what they
      * read (the conflicts) */
     int64_t parallel_rounds, parallel_computed, parallel_recomputed;
+    /* off-lattice: CPU seconds of the deposition in this process, all threads,
+     * and on its critical path (the time it takes with a free core per
+     * thread: measured per thread, so independent of the machine's load) */
+    double deposit_cpu, deposit_critical;
 } fs_summary;
 void fs_run_summary(const fs_run *r, fs_summary *s);
 

@@ -243,6 +243,7 @@ typedef struct fs_cut {
     int64_t freezes;       /* of which fragments frozen, not at rest (ideally 0) */
     /* the parallel deposition since the process started (fs_sdd_pstats) */
     int64_t par_rounds, par_computed, par_recomputed;
+    double par_cpu, par_critical; /* its CPU seconds, all threads and critical path */
 } fs_cut;
 
 /* A model is an entry in this table; a new model is a new entry.  Its facts

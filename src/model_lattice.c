@@ -200,6 +200,7 @@ static fs_status lat_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
     cut->coordination = 2.0 * (double)bonds / (double)s->pk.n;
     cut->remedies = cut->redrops = cut->freezes = 0;
     cut->par_rounds = cut->par_computed = cut->par_recomputed = 0;
+    cut->par_cpu = cut->par_critical = 0;
     return FS_OK;
 }
 

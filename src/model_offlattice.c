@@ -287,6 +287,8 @@ static fs_status off_fragment(void *sp, int64_t t, fs_cut *cut, fs_error *e)
     cut->par_rounds = s->par.rounds;
     cut->par_computed = s->par.computed;
     cut->par_recomputed = s->par.recomputed;
+    cut->par_cpu = s->par.cpu_seconds;
+    cut->par_critical = s->par.critical_seconds;
     return FS_OK;
 }
 

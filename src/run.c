@@ -218,6 +218,8 @@ static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
         r->par_rounds = cut->par_rounds;
         r->par_computed = cut->par_computed;
         r->par_recomputed = cut->par_recomputed;
+        r->par_cpu = cut->par_cpu;
+        r->par_critical = cut->par_critical;
     }
     return st;
 }
@@ -576,6 +578,8 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     s->parallel_rounds = r->par_rounds;
     s->parallel_computed = r->par_computed;
     s->parallel_recomputed = r->par_recomputed;
+    s->deposit_cpu = r->par_cpu;
+    s->deposit_critical = r->par_critical;
     for (size_t i = 0; i < r->nrows; i++) {
         s->dust_removed += r->rows[i].dust_removed;
         s->chunks_duplicated += r->rows[i].chunks_duplicated;

@@ -20,7 +20,8 @@ struct fs_run {
     int64_t remedies;         /* settling remedies so far (from the last cut) */
     int64_t redrops, freezes; /* of which re-drops and freezes: the sums over the rows */
     int64_t par_rounds, par_computed, par_recomputed; /* parallel deposition (fs_cut) */
-    uint32_t mstar;                                   /* dust threshold in use (0: not yet known) */
+    double par_cpu, par_critical;
+    uint32_t mstar;  /* dust threshold in use (0: not yet known) */
     uint64_t *whist; /* dust-free, automatic: histogram of the warm-up cuts */
     size_t nwhist;
     fs_dust_out dust; /* scratch of the dust-free variant */

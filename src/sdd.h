@@ -146,11 +146,15 @@ typedef struct fs_sdd_batch {
     int inflight; /* clusters settled at once in a round; 0: adapted to the conflicts */
 } fs_sdd_batch;
 
-/* What the parallel deposition did (all 0 on the sequential loop). */
+/* What the parallel deposition did (the counts are 0 on the sequential loop). */
 typedef struct fs_sdd_pstats {
     int64_t rounds;     /* rounds of clusters settled at once */
     int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
     int64_t recomputed; /* of which settled again: an earlier one changed what they read */
+    /* CPU seconds of all threads, and of the critical path: per round the
+     * calling thread's serial part plus the busiest worker's settlings (what
+     * the deposition takes with a free core per thread, whatever the load) */
+    double cpu_seconds, critical_seconds;
 } fs_sdd_pstats;
 
 /* Drop the clusters of b onto s as fs_sdd_drop would one after the other,

@@ -28,8 +28,10 @@
 #include "sdd.h"
 
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* One cluster in flight. */
 typedef struct pjob {
@@ -60,35 +62,59 @@ typedef struct pctx {
     uint32_t *colver; /* the round whose commits last wrote each column */
     uint32_t round;
     struct ppool *pool;
+    double *tcpu; /* CPU seconds of each worker's settlings in this round */
 } pctx;
 
-/* The workers of the rounds: threads - 1 of them beside the calling thread,
- * blocked on a condition variable between rounds (no spinning: on a shared
- * machine a spinning worker takes the core that the others need). */
+/* CPU seconds of the calling thread (not counting the time it waits for a
+ * core: the measure of the work whatever the machine's load). */
+static double thread_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The workers of the rounds: threads - 1 of them beside the calling thread.
+ * Between rounds a worker watches for the next one for about POOL_SPIN
+ * polls (a round's commits take tens of microseconds, and waking a sleeping
+ * thread costs as much), then sleeps on a condition variable (a worker that
+ * spun on would take the core that others need on a shared machine). */
+#define POOL_SPIN 2000
+
 typedef struct ppool {
     pthread_mutex_t mu;
     pthread_cond_t go, done;
     pthread_t *th;
-    int started;       /* worker threads running */
-    uint64_t gen;      /* rounds handed out */
-    int next, n, busy; /* next todo entry, entries, workers still in the round */
+    int started;           /* worker threads running */
+    uint64_t gen;          /* rounds handed out */
+    _Atomic uint64_t agen; /* gen, for the polls */
+    int next, n, busy;     /* next todo entry, entries, workers still in the round */
     int quit;
     pctx *c;
 } ppool;
 
 static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j);
 
-/* Settle todo entries of the round on worker w until none is left. */
-static void pool_drain(ppool *p, fs_sdd_worker *w)
+static inline void pool_pause(void)
 {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
+/* Settle todo entries of the round on worker w until none is left. */
+static void pool_drain(ppool *p, int id)
+{
+    double t0 = thread_cpu();
     for (;;) {
         pthread_mutex_lock(&p->mu);
         int q = p->next < p->n ? p->next++ : -1;
         pthread_mutex_unlock(&p->mu);
         if (q < 0)
-            return;
-        job_settle(p->c, w, &p->c->job[p->c->todo[q]]);
+            break;
+        job_settle(p->c, p->c->w[id], &p->c->job[p->c->todo[q]]);
     }
+    p->c->tcpu[id] = thread_cpu() - t0;
 }
 
 typedef struct pworker {
@@ -102,6 +128,8 @@ static void *pool_main(void *arg)
     ppool *p = pw->p;
     uint64_t seen = 0;
     for (;;) {
+        for (int k = 0; k < POOL_SPIN && atomic_load(&p->agen) == seen; k++)
+            pool_pause();
         pthread_mutex_lock(&p->mu);
         while (p->gen == seen && !p->quit)
             pthread_cond_wait(&p->go, &p->mu);
@@ -111,7 +139,7 @@ static void *pool_main(void *arg)
         }
         seen = p->gen;
         pthread_mutex_unlock(&p->mu);
-        pool_drain(p, p->c->w[pw->id]);
+        pool_drain(p, pw->id);
         pthread_mutex_lock(&p->mu);
         if (--p->busy == 0)
             pthread_cond_signal(&p->done);
@@ -124,8 +152,10 @@ static void pool_round(pctx *c, int n)
 {
     ppool *p = c->pool;
     if (!p || p->started == 0) {
+        double t0 = thread_cpu();
         for (int q = 0; q < n; q++)
             job_settle(c, c->w[0], &c->job[c->todo[q]]);
+        c->tcpu[0] = thread_cpu() - t0;
         return;
     }
     pthread_mutex_lock(&p->mu);
@@ -133,9 +163,10 @@ static void pool_round(pctx *c, int n)
     p->n = n;
     p->busy = p->started;
     p->gen++;
+    atomic_store(&p->agen, p->gen);
     pthread_cond_broadcast(&p->go);
     pthread_mutex_unlock(&p->mu);
-    pool_drain(p, c->w[0]);
+    pool_drain(p, 0);
     pthread_mutex_lock(&p->mu);
     while (p->busy > 0)
         pthread_cond_wait(&p->done, &p->mu);
@@ -360,6 +391,7 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
     double rate = 0, target = 0.03;
     uint64_t next = 0;
     while (next < c->b->count || c->nwin > 0) {
+        double m0 = thread_cpu();
         fs_status rc;
         int n = window_fill(c, K, &next, failed, e, &rc);
         if (rc)
@@ -372,6 +404,16 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
         ps->rounds++;
         ps->computed += n;
         ps->recomputed += stale;
+        /* the round's critical path: the calling thread's serial part, then
+         * the busiest worker */
+        double serial = thread_cpu() - m0 - c->tcpu[0], busiest = 0, all = serial;
+        for (int t = 0; t < T; t++) {
+            busiest = c->tcpu[t] > busiest ? c->tcpu[t] : busiest;
+            all += c->tcpu[t];
+            c->tcpu[t] = 0;
+        }
+        ps->critical_seconds += serial + busiest;
+        ps->cpu_seconds += all;
         rate = 0.8 * rate + 0.2 * stale / (n ? n : 1);
         if (rate > target && K > kmin)
             K = K * 3 / 4 > kmin ? K * 3 / 4 : kmin;
@@ -440,8 +482,18 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
     pworker *pw = rounds ? calloc((size_t)c.threads, sizeof *pw) : NULL;
     if (!rc && rounds && c.threads > 1 && pw)
         c.pool = pool_start(&c, pw);
-    if (!rc)
-        rc = rounds ? run_rounds(&c, st, ps, failed, e) : run_sequential(&c, st, failed, e);
+    c.tcpu = calloc((size_t)c.threads, sizeof *c.tcpu);
+    if (!rc && !c.tcpu)
+        rc = fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
+    double t0 = thread_cpu();
+    if (!rc && rounds) {
+        rc = run_rounds(&c, st, ps, failed, e);
+    } else if (!rc) {
+        rc = run_sequential(&c, st, failed, e);
+        ps->cpu_seconds += thread_cpu() - t0;
+        ps->critical_seconds += thread_cpu() - t0;
+    }
+    free(c.tcpu);
     pool_stop(c.pool);
     free(pw);
     ctx_free(&c);

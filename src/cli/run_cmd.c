@@ -130,6 +130,9 @@ static void print_summary(fs_run *r)
                    "settled again (conflicts)\n",
                    (double)s.parallel_computed / (double)s.parallel_rounds,
                    100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
+        if (s.deposit_cpu > 0)
+            printf("  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
+                   s.deposit_cpu, s.deposit_critical);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
