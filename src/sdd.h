@@ -152,8 +152,9 @@ typedef struct fs_sdd_pstats {
     int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
     int64_t recomputed; /* of which settled again: an earlier one changed what they read */
     /* CPU seconds of all threads, and of the critical path: per round the
-     * calling thread's serial part plus the busiest worker's settlings (what
-     * the deposition takes with a free core per thread, whatever the load) */
+     * calling thread's serial part plus the round's settlings (their own CPU
+     * times) spread over the threads, each to the first free one: what the
+     * deposition takes with a free core per thread, whatever the load */
     double cpu_seconds, critical_seconds;
 } fs_sdd_pstats;
 

@@ -43,6 +43,7 @@ typedef struct pjob {
     uint32_t ver; /* the round whose sediment it was settled on; 0: to settle */
     double x, y;
     fs_rng rng0; /* its settling stream as prepared: a recomputation restarts it */
+    double cpu;  /* CPU seconds of its last settling */
     fs_sdd_stats st;
     fs_sdd_reads rd;
     fs_status rc;
@@ -63,6 +64,7 @@ typedef struct pctx {
     uint32_t round;
     struct ppool *pool;
     double *tcpu; /* CPU seconds of each worker's settlings in this round */
+    double *load; /* scratch of round_span, one per thread */
 } pctx;
 
 /* CPU seconds of the calling thread (not counting the time it waits for a
@@ -292,8 +294,10 @@ static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j)
     }
     fs_rng r = j->rng0;
     fs_sdd_stats_init(&j->st);
+    double t0 = thread_cpu();
     j->rc = fs_sdd_worker_settle(w, c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st,
                                  &j->rd, &j->err);
+    j->cpu = thread_cpu() - t0;
     j->ver = c->round;
 }
 
@@ -351,6 +355,14 @@ static int window_fill(pctx *c, int K, uint64_t *next, uint64_t *failed, fs_erro
         c->nwin++;
         c->todo[n++] = slot;
     }
+    /* largest first (by mass): the round ends sooner when its longest
+     * settlings start first; the order of the settlings never changes a result */
+    for (int q = 1; q < n; q++) {
+        int slot = c->todo[q], u = q;
+        for (; u > 0 && c->job[c->todo[u - 1]].m < c->job[slot].m; u--)
+            c->todo[u] = c->todo[u - 1];
+        c->todo[u] = slot;
+    }
     return n;
 }
 
@@ -380,6 +392,25 @@ static int window_commit(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_error *
     return stale;
 }
 
+/* The round's n settlings handed, in the order the workers take them, each to
+ * the thread that is free first (by their own CPU times): how long the round
+ * lasts with a free core per thread, whichever cores the machine gave. */
+static double round_span(pctx *c, int n)
+{
+    const int T = c->threads;
+    double span = 0;
+    for (int t = 0; t < T; t++)
+        c->load[t] = 0;
+    for (int q = 0; q < n; q++) {
+        int best = 0;
+        for (int t = 1; t < T; t++)
+            best = c->load[t] < c->load[best] ? t : best;
+        c->load[best] += c->job[c->todo[q]].cpu;
+        span = c->load[best] > span ? c->load[best] : span;
+    }
+    return span;
+}
+
 /* The rounds: settle the window's clusters at once, fix them in order, adapt
  * the number settled per round (K). */
 static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t *failed,
@@ -405,14 +436,13 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
         ps->computed += n;
         ps->recomputed += stale;
         /* the round's critical path: the calling thread's serial part, then
-         * the busiest worker */
-        double serial = thread_cpu() - m0 - c->tcpu[0], busiest = 0, all = serial;
+         * its settlings spread over the threads */
+        double serial = thread_cpu() - m0 - c->tcpu[0], all = serial;
         for (int t = 0; t < T; t++) {
-            busiest = c->tcpu[t] > busiest ? c->tcpu[t] : busiest;
             all += c->tcpu[t];
             c->tcpu[t] = 0;
         }
-        ps->critical_seconds += serial + busiest;
+        ps->critical_seconds += serial + round_span(c, n);
         ps->cpu_seconds += all;
         rate = 0.8 * rate + 0.2 * stale / (n ? n : 1);
         if (rate > target && K > kmin)
@@ -483,7 +513,8 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
     if (!rc && rounds && c.threads > 1 && pw)
         c.pool = pool_start(&c, pw);
     c.tcpu = calloc((size_t)c.threads, sizeof *c.tcpu);
-    if (!rc && !c.tcpu)
+    c.load = calloc((size_t)c.threads, sizeof *c.load);
+    if (!rc && (!c.tcpu || !c.load))
         rc = fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
     double t0 = thread_cpu();
     if (!rc && rounds) {
@@ -494,6 +525,7 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
         ps->critical_seconds += thread_cpu() - t0;
     }
     free(c.tcpu);
+    free(c.load);
     pool_stop(c.pool);
     free(pw);
     ctx_free(&c);
