@@ -18,7 +18,7 @@
  * on any number of threads, and every round fixes at least the head.
  *
  * The clusters settled per round (K) adapt to the recomputation rate (a
- * smoothed rate above 3 % shrinks K, one below half of it grows K, within
+ * smoothed rate above 1.5 % shrinks K, one below half of it grows K, within
  * [2, 32] times the threads); K changes the speed, never the result.
  * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
  * FRAGSED_INFLIGHT=K a fixed K (rounds even on one thread): both for tests
@@ -419,7 +419,7 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
     const int T = c->threads, kmin = c->fixed ? c->fixed : 2 * T;
     const int kmax = c->fixed ? c->fixed : c->njob / 2;
     int K = c->fixed ? c->fixed : 4 * T;
-    double rate = 0, target = 0.03;
+    double rate = 0, target = 0.015;
     uint64_t next = 0;
     while (next < c->b->count || c->nwin > 0) {
         double m0 = thread_cpu();
