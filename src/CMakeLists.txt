@@ -18,6 +18,7 @@ add_library(fragsed_core STATIC
   sdd.c
   sdd3.c
   sdd2.c
+  sdd_parallel.c
   cluster.c
   deposit.c
   observe.c
@@ -38,7 +39,9 @@ set_target_properties(fragsed_core PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden)
 target_include_directories(fragsed_core PUBLIC
   ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m)
+# (the parallel deposition's workers are POSIX threads: src/sdd_parallel.c)
+find_package(Threads REQUIRED)
+target_link_libraries(fragsed_core PUBLIC ZLIB::ZLIB m Threads::Threads)
 add_dependencies(fragsed_core fs_version)
 if(OpenMP_C_FOUND)
   target_link_libraries(fragsed_core PUBLIC OpenMP::OpenMP_C)

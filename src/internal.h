@@ -259,6 +259,9 @@ typedef struct fs_cut {
     int64_t remedies;      /* settling remedies so far in the run (off-lattice) */
     int64_t redrops;       /* of which re-drops (docs/model.md §7.6) */
     int64_t freezes;       /* of which fragments frozen, not at rest (ideally 0) */
+    /* the parallel deposition since the process started (fs_sdd_pstats) */
+    int64_t par_rounds, par_computed, par_recomputed;
+    double par_cpu, par_critical; /* its CPU seconds, all threads and critical path */
 } fs_cut;
 
 /* What the API layer (api.c) reads of a model's state: the current packing

@@ -214,8 +214,14 @@ static fs_status write_params(fs_run *r, fs_error *e)
 static fs_status cut_current(fs_run *r, fs_cut *cut, fs_error *e)
 {
     fs_status st = r->model->ops->fragment(r->state, r->t, cut, e);
-    if (!st)
+    if (!st) {
         r->remedies = cut->remedies;
+        r->par_rounds = cut->par_rounds;
+        r->par_computed = cut->par_computed;
+        r->par_recomputed = cut->par_recomputed;
+        r->par_cpu = cut->par_cpu;
+        r->par_critical = cut->par_critical;
+    }
     return st;
 }
 
@@ -604,6 +610,11 @@ void fs_run_summary(const fs_run *r, fs_summary *s)
     s->redrops = r->redrops;
     s->freezes = r->freezes;
     s->mstar = r->mstar;
+    s->parallel_rounds = r->par_rounds;
+    s->parallel_computed = r->par_computed;
+    s->parallel_recomputed = r->par_recomputed;
+    s->deposit_cpu = r->par_cpu;
+    s->deposit_critical = r->par_critical;
     for (size_t i = 0; i < r->nrows; i++) {
         s->dust_removed += r->rows[i].dust_removed;
         s->chunks_duplicated += r->rows[i].chunks_duplicated;

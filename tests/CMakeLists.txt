@@ -38,6 +38,7 @@ set(FS_UNIT_TESTS
   test_sdd
   test_sdd3
   test_sdd2
+  test_sdd_parallel
   test_cluster
   test_deposit
   test_sweep
@@ -64,6 +65,9 @@ endif()
 fs_add_script(kill_resume $<TARGET_FILE:fragsed>)
 fs_add_script(snapshots $<TARGET_FILE:fragsed>)
 fs_add_script(sweep_kill $<TARGET_FILE:fragsed>)
+# The parallel deposition: the sequential bytes on 1, 2 and 4 threads and with
+# forced conflicts (tests/cmd/parallel.sh).
+fs_add_script(parallel $<TARGET_FILE:fragsed>)
 if(FS_HAVE_MPI AND FS_MPIRUN)
   fs_add_script(sweep_mpi ${FS_MPIRUN} $<TARGET_FILE:fragsed-mpi> $<TARGET_FILE:fragsed>)
 endif()
@@ -157,4 +161,16 @@ fs_add_script(api_doc ${PROJECT_SOURCE_DIR})
 find_program(FS_PYTHON3 python3)
 if(FS_PYTHON3)
   fs_add_script(funclen ${PROJECT_SOURCE_DIR})
+endif()
+
+# Under ThreadSanitizer every test runs with Archer loaded as the OpenMP tool
+# (when found) and stops at the first report.
+if(FS_SANITIZE STREQUAL "thread")
+  get_property(fs_all_tests DIRECTORY PROPERTY TESTS)
+  set(fs_tsan_env
+      "TSAN_OPTIONS=halt_on_error=1 ignore_noninstrumented_modules=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+  if(FS_ARCHER)
+    list(APPEND fs_tsan_env "OMP_TOOL_LIBRARIES=${FS_ARCHER}")
+  endif()
+  set_tests_properties(${fs_all_tests} PROPERTIES ENVIRONMENT "${fs_tsan_env}")
 endif()

@@ -142,6 +142,15 @@ static void print_summary(FILE *out, fs_run *r)
                 "  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
                 "ideally 0)\n",
                 (long long)s.redrops, (long long)s.freezes);
+        if (s.parallel_rounds > 0)
+            fprintf(out,
+                    "  parallel deposition:  %.1f fragments in flight per round, %.2f %% "
+                    "settled again (conflicts)\n",
+                    (double)s.parallel_computed / (double)s.parallel_rounds,
+                    100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
+        if (s.deposit_cpu > 0)
+            fprintf(out, "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
+                    s.deposit_cpu, s.deposit_critical);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
