@@ -36,7 +36,10 @@ class fs_summary(Structure):
                 ("phi_mean", c_double), ("phi_sd", c_double), ("fragments_mean", c_double),
                 ("coordination_mean", c_double), ("seconds", c_double), ("remedies", c_int64),
                 ("redrops", c_int64), ("freezes", c_int64), ("mstar", c_uint32),
-                ("dust_removed", c_int64), ("chunks_duplicated", c_int64)]
+                ("dust_removed", c_int64), ("chunks_duplicated", c_int64),
+                ("parallel_rounds", c_int64), ("parallel_computed", c_int64),
+                ("parallel_recomputed", c_int64), ("deposit_cpu", c_double),
+                ("deposit_critical", c_double)]
 
 
 class fs_model_info(Structure):
