@@ -149,7 +149,8 @@ static void print_summary(FILE *out, fs_run *r)
                     (double)s.parallel_computed / (double)s.parallel_rounds,
                     100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
         if (s.deposit_cpu > 0)
-            fprintf(out, "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
+            fprintf(out,
+                    "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
                     s.deposit_cpu, s.deposit_critical);
     }
     struct rusage ru;
