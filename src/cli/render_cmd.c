@@ -205,9 +205,14 @@ static int parse_args(int argc, char **argv, fs_rn_options *o, struct rn_cmd *c,
     int rc = fs_cli_parse(&a, argc, argv, "render", usage);
     if (rc >= 0)
         return rc;
-    if (!a.npos || !c->out) {
-        fprintf(stderr, "fragsed render: usage: fragsed render PACKING.xyz... --out FILE.png "
-                        "[options]\n");
+    const char *why = !a.npos   ? "no packing given: name one or more PACKING.xyz files"
+                      : !c->out ? "--out FILE.png is required (the image to write)"
+                                : NULL;
+    if (why) {
+        fprintf(stderr,
+                "fragsed render: %s (usage: fragsed render PACKING.xyz... --out FILE.png "
+                "[options])\n",
+                why);
         return 2;
     }
     *nin = a.npos;

@@ -653,6 +653,20 @@ static void hopper_cautions(void **st)
                          NULL};
     says(args, 0, two);
 }
+
+/* render without a packing or without --out says which is missing (exit 2). */
+static void render_says_what_is_missing(void **st)
+{
+    (void)st;
+    const char *none[] = {"fragsed render: no packing given", "name one or more PACKING.xyz files",
+                          NULL};
+    says("render", 2, none);
+    says("render --out nothing.png", 2, none);
+    assert_false(exists("nothing.png"));
+    write_file("one.xyz", "1\ncomment\nX 0.5 0.5 0.5\n");
+    const char *noout[] = {"fragsed render: --out FILE.png is required", NULL};
+    says("render one.xyz", 2, noout);
+}
 #endif
 
 /* The options a command's --help lists ("  --NAME" at the start of a line). */
@@ -772,6 +786,7 @@ int main(void)
         cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS
         cmocka_unit_test(hopper_cautions),
+        cmocka_unit_test(render_says_what_is_missing),
 #endif
     };
     return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
