@@ -157,7 +157,8 @@ static const fs_opt cmd_table[] = {
      .kind = FS_OPT_STR,
      .offset = offsetof(struct rn_cmd, out),
      .metavar = "FILE.png",
-     .help = "output image (required)"},
+     .help = "output image (required; missing parent directories\n"
+             "are made)"},
     {.name = "columns",
      .kind = FS_OPT_INT,
      .offset = offsetof(struct rn_cmd, columns),
@@ -225,6 +226,27 @@ static const char *column_of(fs_rn_color c)
     return c == FS_RN_FRAGMENT ? "fragment" : c == FS_RN_CLUSTER ? "cluster" : NULL;
 }
 
+/* The missing directories above --out, made as run and deposit make theirs
+ * (fs_mkdirs); dir[FS_PATH_MAX]: the parent ("" for none), top[FS_PATH_MAX]:
+ * the highest directory made ("" for none), to remove if the write fails. */
+static fs_status make_parents(const char *out, char *dir, char *top, fs_error *e)
+{
+    dir[0] = top[0] = '\0';
+    if (strlen(out) >= FS_PATH_MAX)
+        return fs_fail(e, FS_EINVAL, "--out must be a path of at most %d characters",
+                       FS_PATH_MAX - 1);
+    strcpy(dir, out);
+    char *slash = strrchr(dir, '/');
+    if (!slash || slash == dir) {
+        dir[0] = '\0';
+        return FS_OK;
+    }
+    *slash = '\0';
+    fs_error sub;
+    fs_status st = fs_mkdirs(dir, top, FS_PATH_MAX, &sub);
+    return st ? fs_fail(e, st, "--%s", sub.msg) : FS_OK;
+}
+
 /* Render the packings p[0 .. n) and write the PNG; prints the result line. */
 static fs_status render_write(const fs_rn_packing *p, size_t n, const fs_rn_options *o,
                               const struct rn_cmd *c, double tread, fs_error *e)
@@ -235,7 +257,10 @@ static fs_status render_write(const fs_rn_packing *p, size_t n, const fs_rn_opti
                           : fs_rn_render_panels(p, n, o, c->columns, &img, e);
     if (st)
         return st;
-    st = fs_rn_write_png(&img, c->out, e);
+    char dir[FS_PATH_MAX], top[FS_PATH_MAX];
+    st = make_parents(c->out, dir, top, e);
+    if (!st && (st = fs_rn_write_png(&img, c->out, e)))
+        fs_rmdirs(dir, top);
     if (!st) {
         size_t total = 0;
         for (size_t i = 0; i < n; i++)

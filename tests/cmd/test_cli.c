@@ -461,6 +461,21 @@ static void out_makes_parents(void **st)
     const char *init[] = {"init", NULL};
     says("run --model lattice3d --init missing.xyz --out made/for/nothing", 2, init);
     assert_false(exists("made"));
+#ifdef FS_HAVE_ANALYSIS
+    /* render and analyze make the missing parents of their --out too */
+    assert_int_equal(
+        fragsed("render runs/deep/l8/packing.xyz --out figs/deep/l8.png", out, sizeof out), 0);
+    assert_true(exists("figs/deep/l8.png"));
+    if (fragsed("analyze runs/deep --no-gnuplot --no-snapshots --quiet --out reports/deep/r1", out,
+                sizeof out) != 0)
+        fail_msg("analyze: %s", out);
+    assert_true(exists("reports/deep/r1/report.md"));
+    says("render runs/deep/l8/packing.xyz --out plain/sub/x.png", 2, nd);
+    /* an image that cannot be written (the name is a directory) leaves no parent behind */
+    assert_int_equal(fragsed("render runs/deep/l8/packing.xyz --out made/sub/", out, sizeof out),
+                     3);
+    assert_false(exists("made"));
+#endif
 }
 
 /* Integers in exact scientific notation; the rule is in the message. */
