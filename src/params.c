@@ -389,8 +389,8 @@ static fs_status save_at_parse(const char *text, int64_t *out, size_t max, size_
         num[len] = '\0';
         if (fs_parse_i64(num, 0, MAX_CYCLES, what, &out[*n], NULL))
             return fs_fail(e, FS_EINVAL,
-                           "%s must be none or comma-separated cycles in [0, %d] (e.g. "
-                           "0,1,2,3,50,100); '%s' is not one",
+                           "%s must be none or cycles in [0, %d] separated by commas or "
+                           "blanks (e.g. 0,1,2,3,50,100); '%s' is not one",
                            what, MAX_CYCLES, num);
         (*n)++;
         s += len + strspn(s + len, " \t");

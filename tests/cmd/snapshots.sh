@@ -96,13 +96,13 @@ bad() { # PATTERN then options
     ok
 }
 bad 'save-at: every cycle must be in \[0, cycles = 12\], got 13' --save-at 0,13
-bad 'save-at must be none or' --save-at 1,,2
-bad "save-at must be none or comma-separated cycles in \[0, 100000000\].*'-3'" --save-at 2,-3
-bad 'save-at must be none or' --save-at 4,
+bad 'save-at must be none or at most [0-9]* cycles in \[0, 100000000\] separated by commas or blanks' --save-at 1,,2
+bad "save-at must be none or cycles in \[0, 100000000\] separated by commas or blanks.*'-3' is not one" --save-at 2,-3
+bad 'save-at must be none or at most [0-9]* cycles in \[0, 100000000\] separated by commas or blanks' --save-at 4,
 bad 'save-every must be 0 or in \[1, cycles = 12\], got 13' --save-every 13
 bad 'save-every must be an integer in \[0, 100000000\]' --save-every -1
 printf 'model = lattice2d\nsave-at = 3,x\n' >"$tmp/bad.conf"
-bad "bad.conf:2: save-at must be none or comma-separated" --config "$tmp/bad.conf"
+bad "bad.conf:2: save-at must be none or cycles in \[0, 100000000\] separated by commas or blanks" --config "$tmp/bad.conf"
 
 # 4. render the snapshots side by side
 pngsize() { od -An -tu1 -j16 -N8 "$1" | awk '{print $1*16777216+$2*65536+$3*256+$4 "x" \

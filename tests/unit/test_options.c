@@ -301,12 +301,15 @@ static void params_table(void **st)
     p.cycles = 9;
     assert_int_equal(fs_params_validate(&p, &e), FS_OK);
     assert_int_equal(fs_params_set(&p, "save-at", "3;4", &e), FS_EINVAL);
-    assert_non_null(strstr(e.msg, "save-at must be none or comma-separated cycles"));
+    /* one wording for a bad cycle and a bad list */
+    assert_non_null(strstr(e.msg, "save-at must be none or cycles in [0, 100000000] separated by "
+                                  "commas or blanks (e.g. 0,1,2,3,50,100); '3;4' is not one"));
     assert_string_equal(p.save_at, "0,3,9"); /* a refused value changes nothing */
     /* blanks separate too (a sweep file's commas make an axis) */
     assert_int_equal(fs_params_set(&p, "save-at", "9 3  0", &e), FS_OK);
     assert_string_equal(p.save_at, "0,3,9");
     assert_int_equal(fs_params_set(&p, "save-at", "1, ,2", &e), FS_EINVAL);
+    assert_non_null(strstr(e.msg, "cycles in [0, 100000000] separated by commas or blanks"));
     assert_int_equal(fs_params_set(&p, "save-at", "none", &e), FS_OK);
     assert_string_equal(p.save_at, "none");
     /* a list filled in by a library caller is read as the parser reads it */
