@@ -72,6 +72,23 @@ def _text(value):
     return os.fspath(value) if isinstance(value, os.PathLike) else str(value)
 
 
+# The 0/1 switches of the parameter table (FS_OPT_BOOL in src/params.c): the
+# only parameters for which True and False stand for 1 and 0.
+_SWITCHES = frozenset(("check", "dust-free", "knife-shift", "save-initial", "vtk"))
+
+
+def _param_text(key, value):
+    """The text of parameter key's value.  A bool is refused except for a
+    switch: Python's True is the integer 1, so cycles=True would silently be
+    one cycle."""
+    items = value if isinstance(value, (list, tuple)) else (value,)
+    if key not in _SWITCHES and any(isinstance(v, bool) for v in items):
+        raise ParameterError(2, "%s must not be a boolean, got %r (True and False are for the "
+                             "0/1 switches: %s)" % (key, value, ", ".join(sorted(_SWITCHES))),
+                             key)
+    return _text(value)
+
+
 class Fragments:
     """The fragments of one cut: fragment f holds the particles
     members[start[f]:start[f+1]] (indices into Run.positions).  len(), [f]
@@ -127,7 +144,8 @@ class Run:
             e = _err()
             for key, value in [("out", out)] + list(params.items()):
                 k = key.replace("_", "-")
-                raise_for(L.fs_params_set(p, k.encode(), _text(value).encode(), e), e, k)
+                raise_for(L.fs_params_set(p, k.encode(), _param_text(k, value).encode(), e), e,
+                          k)
             run = ctypes.c_void_p()
             raise_for(L.fs_run_create(p, ctypes.byref(run), e), e)
         except BaseException:
@@ -369,7 +387,11 @@ class Deposition:
 def _whole(name, value, lo, hi):
     """value as an int in [lo, hi] (the C type's range: the library checks the
     parameter's own); an integral float (1e3) is its integer.  ctypes would
-    wrap seed=-1 or 2**64 and cut count=1.5 to 1 without a word."""
+    wrap seed=-1 or 2**64 and cut count=1.5 to 1 without a word; a bool is
+    not taken for 0 or 1."""
+    if isinstance(value, bool):
+        raise ParameterError(2, "%s must be an integer in [%d, %d], not a boolean, got %r"
+                             % (name, lo, hi, value), name)
     if isinstance(value, float) and value.is_integer():
         value = int(value)
     try:

@@ -186,6 +186,38 @@ def test_deposit_is_the_command(tmp_path):
         assert e.value.param == param and "must be an integer" in e.value.message
 
 
+def test_booleans_only_for_switches():
+    # Python's True is the integer 1: cycles=True must not be a run of one cycle
+    for kw in (dict(cycles=True), dict(N=False), dict(seed=True), dict(eps_c=True),
+               dict(save_at=[True, 3])):
+        key = next(iter(kw)).replace("_", "-")
+        with pytest.raises(fragsed.ParameterError) as e:
+            fragsed.Run(**dict(JOB, **kw))
+        assert e.value.param == key and "must not be a boolean" in e.value.message
+        assert e.value.status == 2
+    # the 0/1 switches take them as 1 and 0
+    with fragsed.Run(**dict(JOB, knife_shift=False, check=True, cycles=1)) as r:
+        assert r.params["knife-shift"] == "0" and r.params["check"] == "1"
+        keys = list(r.params)
+    for kw, param in ((dict(count=True), "count"), (dict(seed=False), "seed"),
+                      (dict(dim=True), "dim")):
+        with pytest.raises(fragsed.ParameterError) as e:
+            fragsed.deposit(**dict(dict(count=10, L=10), **kw))
+        assert e.value.param == param and "not a boolean" in e.value.message
+    # the module's switches are the library's: the keys that take only 0 or 1
+    L = fragsed._lib.lib()
+    p = L.fs_params_new()
+    try:
+        only01 = set()
+        for k in keys:
+            err = fragsed._lib.fs_error()
+            if L.fs_params_set(p, k.encode(), b"2", err) and b"in [0, 1]" in err.msg:
+                only01.add(k)
+    finally:
+        L.fs_params_free(p)
+    assert only01 == fragsed._SWITCHES
+
+
 def test_save_at_as_a_list(tmp_path):
     with fragsed.Run(out=tmp_path / "r", save_at=[3, 1], **dict(JOB, cycles=3)) as r:
         assert r.params["save-at"] == "1,3"
