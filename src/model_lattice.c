@@ -111,6 +111,10 @@ static fs_status lat_xyz_read(const char *path, int dim, int32_t L, fs_lat *pk, 
     fclose(f);
     if (st)
         return fs_fail(e, st, "init: %s", sub.msg);
+    if ((st = fs_xyz_check_period(&xf, path, dim, (double)L, &sub))) {
+        fs_xyz_free(&xf);
+        return fs_fail(e, st, "init: %s", sub.msg);
+    }
     size_t n = (size_t)xf.n;
     int32_t *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *z = malloc(n * sizeof *z);
     if (!x || !y || !z)

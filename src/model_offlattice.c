@@ -240,6 +240,10 @@ static fs_status read_positions(off_state *s, const char *path, fs_error *e)
     fclose(f);
     if (st)
         return fs_fail(e, st, "init: %s", rd.msg);
+    if ((st = fs_xyz_check_period(&xf, path, s->pk.dim, s->pk.L, &rd))) {
+        fs_xyz_free(&xf);
+        return fs_fail(e, st, "init: %s", rd.msg);
+    }
     st = place_positions(s, path, &xf, e);
     fs_xyz_free(&xf);
     if (st)

@@ -287,6 +287,20 @@ static fs_status body(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
     return trailing(f, name, x->n, line, cap, e);
 }
 
+fs_status fs_xyz_check_period(const fs_xyz *x, const char *name, int dim, double L, fs_error *e)
+{
+    for (int a = 0; x->has_cell && a < (dim == 3 ? 2 : 1); a++) {
+        double c = x->cell[4 * a]; /* the diagonal: cell[0], cell[4] */
+        if ((x->has_pbc && !x->pbc[a]) || !(fabs(c - L) > 1e-9 * L))
+            continue;
+        return fs_fail(e, FS_EINVAL,
+                       "%s:2: Lattice= gives the horizontal period %.17g along %c, but L = %.17g: "
+                       "a packing is periodic in its own period (run it with L = %.17g)",
+                       name, c, "xy"[a], L, c);
+    }
+    return FS_OK;
+}
+
 fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *x, fs_error *e)
 {
     memset(x, 0, sizeof *x);

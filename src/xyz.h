@@ -45,6 +45,10 @@ fs_status fs_xyz_read(FILE *f, const char *name, const fs_xyz_rules *r, fs_xyz *
 fs_status fs_xyz_read_count(FILE *f, const char *name, uint64_t nmin, uint64_t nmax, uint64_t *n,
                             fs_error *e);
 void fs_xyz_free(fs_xyz *x);
+/* A file read for a packing of horizontal period L (x, and y when dim = 3):
+ * FS_EINVAL when its Lattice= gives another period along an axis that pbc=
+ * does not mark F (a file without Lattice= states none). */
+fs_status fs_xyz_check_period(const fs_xyz *x, const char *name, int dim, double L, fs_error *e);
 
 /* The value of key=... in a comment line (quoted or bare) copied into out;
  * 0 when the key is absent or its value does not fit. */

@@ -287,6 +287,54 @@ static void check_columns(const struct pfile *p, const char *dir, int t, long cy
     assert_float_equal((double)p->n / (double)next, cycles_field(dir, t, 5), 1e-9);
 }
 
+static void says(const char *args, int code, const char *const *want);
+
+/* --init FILE: a file whose Lattice= gives another horizontal period than L is
+ * refused (its packing is periodic in its own period); a matching one runs. */
+static void init_file_period(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("deposit --count 30 --L 30 --seed 4 --out dep30", out, sizeof out), 0);
+    const char *off[] = {"init: dep30/packing.xyz:2", "horizontal period 30 along x, but L = 32",
+                         "run it with L = 30", NULL};
+    says("run --model offlattice3d --L 32 --ell 8 --init dep30/packing.xyz --cycles 1 --out o", 2,
+         off);
+    assert_false(exists("o"));
+    assert_int_equal(fragsed("run --model offlattice3d --L 30 --ell 5 --init dep30/packing.xyz "
+                             "--cycles 1 --quiet --out m30",
+                             out, sizeof out),
+                     0);
+    assert_true(exists("m30/packing.xyz"));
+    /* the lattice: 3D (x and y), 2D (x only: pbc="T F F") */
+    assert_int_equal(fragsed("run --model lattice3d --L 16 --ell 4 --N 400 --cycles 1 --quiet "
+                             "--out lat16",
+                             out, sizeof out),
+                     0);
+    const char *lat[] = {"init: lat16/packing.xyz:2", "period 16 along x, but L = 32", NULL};
+    says("run --model lattice3d --L 32 --ell 4 --init lat16/packing.xyz --cycles 1 --out o", 2,
+         lat);
+    assert_false(exists("o"));
+    write_file("y8.xyz", "1\nLattice=\"16 0 0 0 8 0 0 0 1\" pbc=\"T T F\"\nX 0.5 0.5 0.5\n");
+    const char *y[] = {"init: y8.xyz:2", "period 8 along y, but L = 16", NULL};
+    says("run --model lattice3d --L 16 --ell 4 --init y8.xyz --cycles 1 --out o", 2, y);
+    write_file("flat.xyz", "2\nLattice=\"12 0 0 0 1 0 0 0 1\" pbc=\"T F F\"\nX 0.5 0 0.5\n"
+                           "X 1.5 0 0.5\n");
+    assert_int_equal(fragsed("run --model lattice2d --L 12 --ell 4 --init flat.xyz --cycles 1 "
+                             "--quiet --out flat12",
+                             out, sizeof out),
+                     0);
+    const char *flat[] = {"period 12 along x, but L = 16", NULL};
+    says("run --model lattice2d --L 16 --ell 4 --init flat.xyz --cycles 1 --out o", 2, flat);
+    /* a file that states no period (no Lattice=) is taken as it is */
+    write_file("noperiod.xyz", "2\ncomment\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\n");
+    assert_int_equal(fragsed("run --model lattice3d --L 8 --ell 4 --init noperiod.xyz --cycles 1 "
+                             "--quiet --out np8",
+                             out, sizeof out),
+                     0);
+    assert_false(exists("o"));
+}
+
 static void packing_columns(void **st)
 {
     (void)st;
@@ -790,6 +838,7 @@ int main(void)
         cmocka_unit_test(help_lists_every_option),
         cmocka_unit_test(check_mode_runs_clean),
         cmocka_unit_test(check_from_an_init_file),
+        cmocka_unit_test(init_file_period),
         cmocka_unit_test(packing_columns),
         cmocka_unit_test(vtk_output),
         cmocka_unit_test(out_makes_parents),
