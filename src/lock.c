@@ -20,7 +20,7 @@ static void holder(int fd, char *buf, size_t n)
         snprintf(buf, n, "unknown");
 }
 
-fs_status fs_lock_dir(const char *dir, int *fd, fs_error *e)
+static fs_status lock_dir(const char *dir, int record, int *fd, fs_error *e)
 {
     char path[FS_PATH_MAX + 8];
     *fd = -1;
@@ -41,6 +41,10 @@ fs_status fs_lock_dir(const char *dir, int *fd, fs_error *e)
                            dir, who);
         return fs_fail(e, FS_EIO, "cannot lock %s: %s", path, strerror(err));
     }
+    if (!record) {
+        *fd = f;
+        return FS_OK;
+    }
     char rec[128];
     time_t now = time(NULL);
     struct tm tm;
@@ -54,6 +58,13 @@ fs_status fs_lock_dir(const char *dir, int *fd, fs_error *e)
     }
     *fd = f;
     return FS_OK;
+}
+
+fs_status fs_lock_dir(const char *dir, int *fd, fs_error *e) { return lock_dir(dir, 1, fd, e); }
+
+fs_status fs_lock_dir_quiet(const char *dir, int *fd, fs_error *e)
+{
+    return lock_dir(dir, 0, fd, e);
 }
 
 void fs_lock_release(int fd)

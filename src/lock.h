@@ -16,6 +16,9 @@
 /* Lock dir/lock; *fd is the descriptor to keep open (-1 on failure).  Held by
  * another process: FS_EINVAL with a message naming its pid. */
 fs_status fs_lock_dir(const char *dir, int *fd, fs_error *e);
+/* The same lock for a process that only reads the directory (a resume of a
+ * finished run): the holder's record in dir/lock is left as it is. */
+fs_status fs_lock_dir_quiet(const char *dir, int *fd, fs_error *e);
 /* Release the lock (fd < 0: nothing). */
 void fs_lock_release(int fd);
 

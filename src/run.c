@@ -137,6 +137,40 @@ static fs_status add_row(fs_run *r, const fs_cut *cut, double seconds, fs_error 
     return FS_OK;
 }
 
+/* 1 when f goes on with the bytes of s. */
+static int file_has(FILE *f, const char *s)
+{
+    for (size_t n = strlen(s); n > 0;) {
+        char buf[256];
+        size_t k = n < sizeof buf ? n : sizeof buf;
+        if (fread(buf, 1, k, f) != k || memcmp(buf, s, k))
+            return 0;
+        s += k;
+        n -= k;
+    }
+    return 1;
+}
+
+/* 1 when DIR/cycles.csv holds exactly the header and the rows in memory: a
+ * finished run's file, which a resume then leaves as it is. */
+static int cycles_intact(const fs_run *r)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, "cycles.csv");
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    int same = file_has(f, cycles_header(r));
+    for (size_t i = 0; same && i < r->nrows; i++) {
+        char line[256];
+        format_row(r, line, sizeof line, &r->rows[i]);
+        same = file_has(f, line);
+    }
+    same = same && fgetc(f) == EOF;
+    fclose(f);
+    return same;
+}
+
 /* cycles.csv from the rows held in memory (atomic), then open it for appending. */
 static fs_status rewrite_cycles(fs_run *r, fs_error *e)
 {
@@ -377,6 +411,12 @@ static fs_status lock_for_resume(const char *dir, int *fd, fs_error *e)
                        strerror(errno));
     if (!S_ISDIR(sb.st_mode))
         return fs_fail(e, FS_EINVAL, "resume: %s is not a resumable run (not a directory)", dir);
+    /* A finished run is only read: its lock keeps the record of the process
+     * that wrote it, so the directory stays byte for byte as it was. */
+    int64_t t;
+    int done = 0;
+    if (fs_checkpoint_peek(dir, &t, &done) == 0 && done)
+        return fs_lock_dir_quiet(dir, fd, e);
     return fs_lock_dir(dir, fd, e);
 }
 
@@ -437,7 +477,7 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
      * they are a function of the packing and the cycle, so cut again. */
     fs_cut cut;
     if ((st = cut_current(r, &cut, e)) || (st = apply_dust(r, NULL, e)) ||
-        (st = rewrite_cycles(r, e)))
+        (!(r->done && cycles_intact(r)) && (st = rewrite_cycles(r, e))))
         goto fail;
     *out = r;
     return FS_OK;
@@ -529,11 +569,42 @@ static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
     return fs_atomic_commit(&a, e);
 }
 
+/* 1 when DIR/fragments.csv holds the histogram in memory. */
+static int fragments_intact(const fs_run *r)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, "fragments.csv");
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    int same = file_has(f, "m,count\n");
+    for (size_t m = 1; same && m < r->nhist; m++) {
+        char line[64];
+        snprintf(line, sizeof line, "%zu,%" PRIu64 "\n", m, r->hist[m]);
+        same = !r->hist[m] || file_has(f, line);
+    }
+    same = same && fgetc(f) == EOF;
+    fclose(f);
+    return same;
+}
+
+/* A resumed run that was finished: its outputs are there as it wrote them
+ * (the final packing.xyz, fragments.csv, checkpoint). */
+static int finished_before(const fs_run *r)
+{
+    char path[FS_PATH_MAX + 32];
+    struct stat sb;
+    fs_path_join(path, sizeof path, r->dir, "packing.xyz");
+    return r->done && stat(path, &sb) == 0 && S_ISREG(sb.st_mode) && fragments_intact(r);
+}
+
 fs_status fs_run_finish(fs_run *r, fs_error *e)
 {
     char path[FS_PATH_MAX + 32];
     fs_atomic a;
     fs_status st;
+    if (finished_before(r))
+        return FS_OK; /* nothing to do: nothing is written */
     fs_path_join(path, sizeof path, r->dir, "fragments.csv");
     if ((st = fs_atomic_open(&a, path, e)))
         return st;

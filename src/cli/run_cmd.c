@@ -200,6 +200,27 @@ static int save_summary(fs_run *r)
     return 0;
 }
 
+/* --resume of a run that was finished and summarised: nothing to do, so
+ * nothing is written; its summary.txt is printed as it is.  1: done so. */
+static int show_finished(fs_run *r, int quiet)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, fs_run_params(r)->out, "summary.txt");
+    fs_error e;
+    FILE *f = fs_open_regular(path, &e);
+    if (!f)
+        return 0; /* killed before its summary was written: write it now */
+    char buf[4096];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+        fwrite(buf, 1, got, stdout);
+    fclose(f);
+    if (!quiet)
+        fprintf(stderr, "fragsed run: %s was finished (%" PRId64 " cycles): nothing to do\n",
+                fs_run_params(r)->out, fs_run_cycle(r));
+    return 1;
+}
+
 /* Without --out a run goes to the default directory, fragsed-run, or, when
  * that is taken (exists and is not empty), to the first of fragsed-run-2,
  * fragsed-run-3, ... that is free.  The `out` key of a --config file is not
@@ -308,8 +329,9 @@ int fs_cmd_run(int argc, char **argv)
     fs_run *r = NULL;
     if ((code = open_run(&p, &o, &r)))
         return code;
+    int finished = o.resume && fs_run_done(r);
     code = run_cycles(r, o.quiet);
-    if (code == 0)
+    if (code == 0 && !(finished && show_finished(r, o.quiet)))
         code = save_summary(r);
     fs_run_destroy(r);
     return code;

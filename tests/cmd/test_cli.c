@@ -592,6 +592,59 @@ static void did_you_mean(void **st)
     assert_false(exists("o"));
 }
 
+/* The names and bytes of every file under tmp/dir, as one text. */
+static void dir_digest(const char *dir, char *out, size_t n)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "cd '%s/%s' && find . | LC_ALL=C sort && find . -type f | LC_ALL=C sort | "
+             "xargs sha256sum",
+             tmp, dir);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(out, 1, n - 1, p);
+    out[got] = 0;
+    assert_int_equal(pclose(p), 0);
+    assert_non_null(strstr(out, "summary.txt"));
+}
+
+/* --resume of a finished run has nothing to do and writes nothing: every file
+ * (summary.txt with its peak memory, the lock's record) stays byte for byte. */
+static void resume_of_a_finished_run(void **st)
+{
+    (void)st;
+    char out[65536], before[16384], after[16384];
+    const char *runs[][2] = {
+        {"lattice2d --L 32 --ell 8 --N 300 --save-every 1", "fin-l"},
+        {"offlattice2d --L 24 --ell 6 --N 150 --dust-free 1 --dust-threshold 2", "fin-o"}};
+    for (int k = 0; k < 2; k++) {
+        char args[512];
+        snprintf(args, sizeof args, "run --model %s --cycles 3 --quiet --out %s", runs[k][0],
+                 runs[k][1]);
+        assert_int_equal(fragsed(args, out, sizeof out), 0);
+        dir_digest(runs[k][1], before, sizeof before);
+        snprintf(args, sizeof args, "run --resume %s --threads 2 --check", runs[k][1]);
+        if (fragsed(args, out, sizeof out) != 0)
+            fail_msg("%s: %s", args, out);
+        dir_digest(runs[k][1], after, sizeof after);
+        assert_string_equal(before, after);
+        assert_non_null(strstr(out, "nothing to do"));
+        /* what it prints is the stored summary */
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s/summary.txt", tmp, runs[k][1]);
+        char *sum = fs_test_slurp(path, NULL);
+        assert_non_null(sum);
+        assert_non_null(strstr(out, sum));
+        free(sum);
+    }
+    /* a run killed before its summary was written gets it on resume */
+    snprintf(before, sizeof before, "%s/fin-l/summary.txt", tmp);
+    assert_int_equal(unlink(before), 0);
+    assert_int_equal(fragsed("run --resume fin-l --quiet", out, sizeof out), 0);
+    assert_true(exists("fin-l/summary.txt"));
+    assert_null(strstr(out, "nothing to do"));
+}
+
 /* Lines of a summary without its measurements (time, memory) and its directory. */
 static char *summary_results(const char *text)
 {
@@ -846,6 +899,7 @@ int main(void)
         cmocka_unit_test(did_you_mean),
         cmocka_unit_test(summary_names_snapshots),
         cmocka_unit_test(summary_file),
+        cmocka_unit_test(resume_of_a_finished_run),
         cmocka_unit_test(config_rerun),
         cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS
