@@ -106,8 +106,15 @@ typedef struct series {
     char notes[2048];
 } series;
 
+/* The warnings of an analysis, in the order given (report.md lists them). */
+typedef struct warnings {
+    char **msg;
+    size_t n;
+} warnings;
+
 typedef struct ctx {
     const fs_an_options *o;
+    warnings *warn; /* every warning, also when o->warn is NULL */
     fs_an_run *runs;
     run_result *res;
     size_t nruns;

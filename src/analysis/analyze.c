@@ -29,14 +29,21 @@ void fs_an_progress(const ctx *c, const char *stage, size_t done, size_t total)
 
 void fs_an_warn(const ctx *c, const char *fmt, ...)
 {
-    if (!c->o->warn)
-        return;
     char buf[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    c->o->warn(c->o->ctx, buf);
+    if (c->warn) { /* kept for report.md; out of memory: only the callback has it */
+        char **m = realloc(c->warn->msg, (c->warn->n + 1) * sizeof *m);
+        if (m) {
+            c->warn->msg = m;
+            if ((m[c->warn->n] = strdup(buf)))
+                c->warn->n++;
+        }
+    }
+    if (c->o->warn)
+        c->o->warn(c->o->ctx, buf);
 }
 
 /* A file-name-safe label: letters, digits, '-', '.'; others become '_'. */
@@ -107,6 +114,10 @@ static void free_ctx(ctx *c)
     for (size_t i = 0; i < c->nskipped; i++)
         free(c->skipped[i]);
     free(c->skipped);
+    for (size_t i = 0; c->warn && i < c->warn->n; i++)
+        free(c->warn->msg[i]);
+    if (c->warn)
+        free(c->warn->msg);
 }
 
 void fs_an_options_default(fs_an_options *o)
@@ -250,6 +261,8 @@ fs_status fs_an_analyze(const char *const *paths, size_t npaths, const fs_an_opt
     ctx c;
     memset(&c, 0, sizeof c);
     c.o = o;
+    warnings w = {NULL, 0};
+    c.warn = &w;
     if (!o->out || !*o->out)
         return fs_fail(e, FS_EINVAL, "--out: a report directory is required");
     if (npaths == 0)

@@ -1,7 +1,8 @@
-/* report_md.c: report.md.  The headline numbers with their verdicts first,
- * then every other estimator labelled as such, per series the local
- * exponents, the groups and the figures, and at the end the provenance
- * (version, commit, command line, runs, seeds, T, steady window). */
+/* report_md.c: report.md.  The warnings of the analysis (when there are
+ * any) and the headline numbers with their verdicts first, then every other
+ * estimator labelled as such, per series the local exponents, the groups and
+ * the figures, and at the end the provenance (version, commit, command line,
+ * runs, seeds, T, steady window). */
 #include "an_internal.h"
 #include "fs_version.h"
 
@@ -52,6 +53,17 @@ static void md_head(FILE *f, const ctx *c)
                 c->o->gnuplot ? "not found" : "not run (--no-gnuplot)");
     else if (c->gnuplot_failed)
         fprintf(f, "> gnuplot failed on at least one figure: %s\n\n", c->gnuplot_msg);
+}
+
+/* The warnings of the analysis (also given on stderr), when there are any. */
+static void md_warnings(FILE *f, const ctx *c)
+{
+    if (!c->warn || !c->warn->n)
+        return;
+    fprintf(f, "## Warnings\n\n");
+    for (size_t i = 0; i < c->warn->n; i++)
+        fprintf(f, "- %s\n", c->warn->msg[i]);
+    fprintf(f, "\n");
 }
 
 /* One row of the headline table: the number, the chapter's, the verdict and
@@ -365,6 +377,7 @@ fs_status fs_an_write_report(ctx *c, fs_error *e)
     if (!f)
         return st;
     md_head(f, c);
+    md_warnings(f, c);
     md_headlines(f, c);
     md_estimators(f, c);
     for (size_t i = 0; i < c->nser; i++) {

@@ -958,11 +958,17 @@ static void count_warning(void *ctx, const char *msg)
         ++*(int *)ctx;
 }
 
+static char same_seed_msg[2048];
+
 static void count_same_seed(void *ctx, const char *msg)
 {
-    if (strstr(msg, "same seed 1 and N") && strstr(msg, "/s1") && strstr(msg, "/s1copy"))
+    if (strstr(msg, "same seed 1 and N") && strstr(msg, "/s1") && strstr(msg, "/s1copy")) {
         ++*(int *)ctx;
+        snprintf(same_seed_msg, sizeof same_seed_msg, "%s", msg);
+    }
 }
+
+static const char *slurp_file(const char *path);
 
 /* A group of three runs of which two have seed 1 and the same N (a rerun):
  * one warning names the pair; the third, seed 2, is not named. */
@@ -1002,6 +1008,24 @@ static void test_analyze_repeated_seed(void **state)
     if (fs_an_analyze(paths, 1, &o, &e) != FS_OK)
         fail_msg("analyze failed: %s", e.msg);
     assert_int_equal(nwarn, 1);
+    /* report.md lists it under Warnings, before the headline numbers */
+    char p[4300], item[2100];
+    PATHF(p, "%s/report.md", rep);
+    const char *text = slurp_file(p);
+    snprintf(item, sizeof item, "\n## Warnings\n\n- %s\n\n", same_seed_msg);
+    const char *at = strstr(text, item);
+    assert_non_null(at);
+    assert_true(at < strstr(text, "## Headline numbers"));
+    /* without the copy there is no warning and no Warnings section */
+    PATHF(dir, "%s/c/s1", root);
+    PATHF(camp, "%s/c/s2", root);
+    const char *two[2] = {dir, camp};
+    nwarn = 0;
+    if (fs_an_analyze(two, 2, &o, &e) != FS_OK)
+        fail_msg("analyze failed: %s", e.msg);
+    assert_int_equal(nwarn, 0);
+    PATHF(p, "%s/report.md", rep);
+    assert_null(strstr(slurp_file(p), "Warnings"));
     gsl_rng_free(r);
     remove_tree(root);
     free(root);
