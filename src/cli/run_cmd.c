@@ -149,7 +149,8 @@ static void print_summary(FILE *out, fs_run *r)
                     (double)s.parallel_computed / (double)s.parallel_rounds,
                     100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
         if (s.deposit_cpu > 0)
-            fprintf(out, "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
+            fprintf(out,
+                    "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
                     s.deposit_cpu, s.deposit_critical);
     }
     struct rusage ru;
@@ -197,6 +198,27 @@ static int save_summary(fs_run *r)
         return fs_cli_exit_code(st);
     }
     return 0;
+}
+
+/* --resume of a run that was finished and summarised: nothing to do, so
+ * nothing is written; its summary.txt is printed as it is.  1: done so. */
+static int show_finished(fs_run *r, int quiet)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, fs_run_params(r)->out, "summary.txt");
+    fs_error e;
+    FILE *f = fs_open_regular(path, &e);
+    if (!f)
+        return 0; /* killed before its summary was written: write it now */
+    char buf[4096];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+        fwrite(buf, 1, got, stdout);
+    fclose(f);
+    if (!quiet)
+        fprintf(stderr, "fragsed run: %s was finished (%" PRId64 " cycles): nothing to do\n",
+                fs_run_params(r)->out, fs_run_cycle(r));
+    return 1;
 }
 
 /* Without --out a run goes to the default directory, fragsed-run, or, when
@@ -307,8 +329,9 @@ int fs_cmd_run(int argc, char **argv)
     fs_run *r = NULL;
     if ((code = open_run(&p, &o, &r)))
         return code;
+    int finished = o.resume && fs_run_done(r);
     code = run_cycles(r, o.quiet);
-    if (code == 0)
+    if (code == 0 && !(finished && show_finished(r, o.quiet)))
         code = save_summary(r);
     fs_run_destroy(r);
     return code;

@@ -287,6 +287,54 @@ static void check_columns(const struct pfile *p, const char *dir, int t, long cy
     assert_float_equal((double)p->n / (double)next, cycles_field(dir, t, 5), 1e-9);
 }
 
+static void says(const char *args, int code, const char *const *want);
+
+/* --init FILE: a file whose Lattice= gives another horizontal period than L is
+ * refused (its packing is periodic in its own period); a matching one runs. */
+static void init_file_period(void **st)
+{
+    (void)st;
+    char out[65536];
+    assert_int_equal(fragsed("deposit --count 30 --L 30 --seed 4 --out dep30", out, sizeof out), 0);
+    const char *off[] = {"init: dep30/packing.xyz:2", "horizontal period 30 along x, but L = 32",
+                         "run it with L = 30", NULL};
+    says("run --model offlattice3d --L 32 --ell 8 --init dep30/packing.xyz --cycles 1 --out o", 2,
+         off);
+    assert_false(exists("o"));
+    assert_int_equal(fragsed("run --model offlattice3d --L 30 --ell 5 --init dep30/packing.xyz "
+                             "--cycles 1 --quiet --out m30",
+                             out, sizeof out),
+                     0);
+    assert_true(exists("m30/packing.xyz"));
+    /* the lattice: 3D (x and y), 2D (x only: pbc="T F F") */
+    assert_int_equal(fragsed("run --model lattice3d --L 16 --ell 4 --N 400 --cycles 1 --quiet "
+                             "--out lat16",
+                             out, sizeof out),
+                     0);
+    const char *lat[] = {"init: lat16/packing.xyz:2", "period 16 along x, but L = 32", NULL};
+    says("run --model lattice3d --L 32 --ell 4 --init lat16/packing.xyz --cycles 1 --out o", 2,
+         lat);
+    assert_false(exists("o"));
+    write_file("y8.xyz", "1\nLattice=\"16 0 0 0 8 0 0 0 1\" pbc=\"T T F\"\nX 0.5 0.5 0.5\n");
+    const char *y[] = {"init: y8.xyz:2", "period 8 along y, but L = 16", NULL};
+    says("run --model lattice3d --L 16 --ell 4 --init y8.xyz --cycles 1 --out o", 2, y);
+    write_file("flat.xyz", "2\nLattice=\"12 0 0 0 1 0 0 0 1\" pbc=\"T F F\"\nX 0.5 0 0.5\n"
+                           "X 1.5 0 0.5\n");
+    assert_int_equal(fragsed("run --model lattice2d --L 12 --ell 4 --init flat.xyz --cycles 1 "
+                             "--quiet --out flat12",
+                             out, sizeof out),
+                     0);
+    const char *flat[] = {"period 12 along x, but L = 16", NULL};
+    says("run --model lattice2d --L 16 --ell 4 --init flat.xyz --cycles 1 --out o", 2, flat);
+    /* a file that states no period (no Lattice=) is taken as it is */
+    write_file("noperiod.xyz", "2\ncomment\nX 0.5 0.5 0.5\nX 1.5 0.5 0.5\n");
+    assert_int_equal(fragsed("run --model lattice3d --L 8 --ell 4 --init noperiod.xyz --cycles 1 "
+                             "--quiet --out np8",
+                             out, sizeof out),
+                     0);
+    assert_false(exists("o"));
+}
+
 static void packing_columns(void **st)
 {
     (void)st;
@@ -461,6 +509,21 @@ static void out_makes_parents(void **st)
     const char *init[] = {"init", NULL};
     says("run --model lattice3d --init missing.xyz --out made/for/nothing", 2, init);
     assert_false(exists("made"));
+#ifdef FS_HAVE_ANALYSIS
+    /* render and analyze make the missing parents of their --out too */
+    assert_int_equal(
+        fragsed("render runs/deep/l8/packing.xyz --out figs/deep/l8.png", out, sizeof out), 0);
+    assert_true(exists("figs/deep/l8.png"));
+    if (fragsed("analyze runs/deep --no-gnuplot --no-snapshots --quiet --out reports/deep/r1", out,
+                sizeof out) != 0)
+        fail_msg("analyze: %s", out);
+    assert_true(exists("reports/deep/r1/report.md"));
+    says("render runs/deep/l8/packing.xyz --out plain/sub/x.png", 2, nd);
+    /* an image that cannot be written (the name is a directory) leaves no parent behind */
+    assert_int_equal(fragsed("render runs/deep/l8/packing.xyz --out made/sub/", out, sizeof out),
+                     3);
+    assert_false(exists("made"));
+#endif
 }
 
 /* Integers in exact scientific notation; the rule is in the message. */
@@ -527,6 +590,59 @@ static void did_you_mean(void **st)
     assert_int_equal(fragsed("run --zzzzzz 1 --out o", out, sizeof out), 2);
     assert_null(strstr(out, "did you mean"));
     assert_false(exists("o"));
+}
+
+/* The names and bytes of every file under tmp/dir, as one text. */
+static void dir_digest(const char *dir, char *out, size_t n)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "cd '%s/%s' && find . | LC_ALL=C sort && find . -type f | LC_ALL=C sort | "
+             "xargs sha256sum",
+             tmp, dir);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(out, 1, n - 1, p);
+    out[got] = 0;
+    assert_int_equal(pclose(p), 0);
+    assert_non_null(strstr(out, "summary.txt"));
+}
+
+/* --resume of a finished run has nothing to do and writes nothing: every file
+ * (summary.txt with its peak memory, the lock's record) stays byte for byte. */
+static void resume_of_a_finished_run(void **st)
+{
+    (void)st;
+    char out[65536], before[16384], after[16384];
+    const char *runs[][2] = {
+        {"lattice2d --L 32 --ell 8 --N 300 --save-every 1", "fin-l"},
+        {"offlattice2d --L 24 --ell 6 --N 150 --dust-free 1 --dust-threshold 2", "fin-o"}};
+    for (int k = 0; k < 2; k++) {
+        char args[512];
+        snprintf(args, sizeof args, "run --model %s --cycles 3 --quiet --out %s", runs[k][0],
+                 runs[k][1]);
+        assert_int_equal(fragsed(args, out, sizeof out), 0);
+        dir_digest(runs[k][1], before, sizeof before);
+        snprintf(args, sizeof args, "run --resume %s --threads 2 --check", runs[k][1]);
+        if (fragsed(args, out, sizeof out) != 0)
+            fail_msg("%s: %s", args, out);
+        dir_digest(runs[k][1], after, sizeof after);
+        assert_string_equal(before, after);
+        assert_non_null(strstr(out, "nothing to do"));
+        /* what it prints is the stored summary */
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s/summary.txt", tmp, runs[k][1]);
+        char *sum = fs_test_slurp(path, NULL);
+        assert_non_null(sum);
+        assert_non_null(strstr(out, sum));
+        free(sum);
+    }
+    /* a run killed before its summary was written gets it on resume */
+    snprintf(before, sizeof before, "%s/fin-l/summary.txt", tmp);
+    assert_int_equal(unlink(before), 0);
+    assert_int_equal(fragsed("run --resume fin-l --quiet", out, sizeof out), 0);
+    assert_true(exists("fin-l/summary.txt"));
+    assert_null(strstr(out, "nothing to do"));
 }
 
 /* Lines of a summary without its measurements (time, memory) and its directory. */
@@ -653,6 +769,20 @@ static void hopper_cautions(void **st)
                          NULL};
     says(args, 0, two);
 }
+
+/* render without a packing or without --out says which is missing (exit 2). */
+static void render_says_what_is_missing(void **st)
+{
+    (void)st;
+    const char *none[] = {"fragsed render: no packing given", "name one or more PACKING.xyz files",
+                          NULL};
+    says("render", 2, none);
+    says("render --out nothing.png", 2, none);
+    assert_false(exists("nothing.png"));
+    write_file("one.xyz", "1\ncomment\nX 0.5 0.5 0.5\n");
+    const char *noout[] = {"fragsed render: --out FILE.png is required", NULL};
+    says("render one.xyz", 2, noout);
+}
 #endif
 
 /* The options a command's --help lists ("  --NAME" at the start of a line). */
@@ -761,6 +891,7 @@ int main(void)
         cmocka_unit_test(help_lists_every_option),
         cmocka_unit_test(check_mode_runs_clean),
         cmocka_unit_test(check_from_an_init_file),
+        cmocka_unit_test(init_file_period),
         cmocka_unit_test(packing_columns),
         cmocka_unit_test(vtk_output),
         cmocka_unit_test(out_makes_parents),
@@ -768,10 +899,12 @@ int main(void)
         cmocka_unit_test(did_you_mean),
         cmocka_unit_test(summary_names_snapshots),
         cmocka_unit_test(summary_file),
+        cmocka_unit_test(resume_of_a_finished_run),
         cmocka_unit_test(config_rerun),
         cmocka_unit_test(completion_and_man_page),
 #ifdef FS_HAVE_ANALYSIS
         cmocka_unit_test(hopper_cautions),
+        cmocka_unit_test(render_says_what_is_missing),
 #endif
     };
     return cmocka_run_group_tests(tests, cmd_setup, cmd_teardown);
