@@ -11,7 +11,10 @@
 #   4. SIGINT after cycle 5: a checkpoint, exit 130 and a resume hint;
 #   5. a full disk at the first checkpoint (cycle 0): exit 3 with the OS
 #      reason, and the directory is gone (or, when it existed empty, empty
-#      again), so that the same command runs once the disk has room.
+#      again), so that the same command runs once the disk has room;
+#   6. the off-lattice model (parallel deposition): a run on one thread
+#      against one killed after cycle 4 and resumed on 2 threads with 8
+#      fragments in flight (rounds, recomputed conflicts).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 bin=$1
@@ -64,8 +67,20 @@ run_fault f checkpoint.write:0:enospc 3
 "$bin" run "${args[@]}" --out "$tmp/e" >/dev/null || fail "e: the rerun after the full disk failed"
 compare e "a full disk before the first checkpoint, then the same command again"
 
+off=(--model offlattice3d --L 12 --ell 4 --N 1500 --cycles 8 --seed 3 --checkpoint-every 2
+     --knife-shift 1 --quiet)
+"$bin" run "${off[@]}" --threads 1 --out "$tmp/oref" >/dev/null
+set +e
+FRAGSED_FAULT=run.after-cycle:4:kill "$bin" run "${off[@]}" --threads 1 --out "$tmp/o" \
+    >/dev/null 2>"$tmp/o.err"
+code=$?
+set -e
+[ "$code" = 137 ] || fail "o: exit status $code, expected 137"
+FRAGSED_INFLIGHT=8 "$bin" run --resume "$tmp/o" --threads 2 --quiet >/dev/null
+same_run "$tmp/oref" "$tmp/o" "off-lattice: SIGKILL after cycle 4, resume on 2 threads, 8 in flight"
+
 if [ "$fails" -gt 0 ]; then
     echo "kill_resume: $fails failed"
     exit 1
 fi
-echo "kill_resume: 5 passed, 0 failed"
+echo "kill_resume: 6 passed, 0 failed"
