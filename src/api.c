@@ -150,22 +150,7 @@ fs_status fs_run_write_packing(const fs_run *r, const char *path, fs_error *e)
     if (!path || !*path || strlen(path) >= FS_PATH_MAX)
         return fs_fail(e, FS_EINVAL, "path must be a file name of 1 to %d characters",
                        FS_PATH_MAX - 1);
-    fs_atomic a;
-    fs_status st = fs_atomic_open(&a, path, e);
-    if (st)
-        return st;
-    char comment[256];
-    snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
-             r->p.model, r->t, r->p.seed, r->p.ell);
-    /* the same writer as the run's packing.xyz and snapshots (the lattice
-     * model sorts its columns, which the later cycles do not depend on) */
-    st = r->model->ops->write_packing(r->state, r->t, a.f, NULL, comment);
-    if (st) {
-        int err = fs_stream_error(a.f);
-        fs_atomic_abort(&a);
-        return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
-    }
-    return fs_atomic_commit(&a, e);
+    return fs_run_packing_to(r, path, 0, e);
 }
 
 size_t fs_run_histogram(const fs_run *r, uint64_t *counts, size_t n)

@@ -532,41 +532,50 @@ fs_status fs_run_checkpoint(fs_run *r, fs_error *e)
 
 int fs_run_done(const fs_run *r) { return r->t >= r->p.cycles; }
 
-/* The current packing as extended XYZ, atomically, into dir/NAME.xyz, and
- * with --vtk 1 as VTK PolyData into dir/NAME.vtp. */
-static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
+fs_status fs_run_packing_to(const fs_run *r, const char *path, int vtk, fs_error *e)
 {
-    char path[FS_PATH_MAX + 32], vpath[FS_PATH_MAX + 32];
+    char vpath[FS_PATH_MAX + 32];
     fs_atomic a, v;
     fs_status st;
-    fs_path_join(path, sizeof path, r->dir, name);
     if ((st = fs_atomic_open(&a, path, e)))
         return st;
     size_t k = strlen(path);
-    memcpy(vpath, path, k - 3);
-    memcpy(vpath + k - 3, "vtp", 4);
-    if (r->p.vtk && (st = fs_atomic_open(&v, vpath, e))) {
-        fs_atomic_abort(&a);
-        return st;
+    if (vtk) {
+        /* NAME.xyz -> NAME.vtp (the callers' names end in .xyz) */
+        memcpy(vpath, path, k - 3);
+        memcpy(vpath + k - 3, "vtp", 4);
+        if ((st = fs_atomic_open(&v, vpath, e))) {
+            fs_atomic_abort(&a);
+            return st;
+        }
     }
     char comment[256];
     snprintf(comment, sizeof comment, "model=%s cycle=%" PRId64 " seed=%" PRIu64 " ell=%" PRId64,
              r->p.model, r->t, r->p.seed, r->p.ell);
-    if (r->model->ops->write_packing(r->state, r->t, a.f, r->p.vtk ? v.f : NULL, comment)) {
+    if (r->model->ops->write_packing(r->state, r->t, a.f, vtk ? v.f : NULL, comment)) {
         /* before the abort's fclose and unlink */
         int err = errno == ENOMEM ? ENOMEM : fs_stream_error(a.f);
-        if (!err && r->p.vtk)
+        if (!err && vtk)
             err = fs_stream_error(v.f);
         fs_atomic_abort(&a);
-        if (r->p.vtk)
+        if (vtk)
             fs_atomic_abort(&v);
         return fs_fail(e, FS_EIO, "cannot write %s: %s", path, strerror(err ? err : EIO));
     }
-    if (r->p.vtk && (st = fs_atomic_commit(&v, e))) {
+    if (vtk && (st = fs_atomic_commit(&v, e))) {
         fs_atomic_abort(&a);
         return st;
     }
     return fs_atomic_commit(&a, e);
+}
+
+/* The current packing as extended XYZ, atomically, into dir/NAME.xyz, and
+ * with --vtk 1 as VTK PolyData into dir/NAME.vtp. */
+static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
+{
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, name);
+    return fs_run_packing_to(r, path, (int)r->p.vtk, e);
 }
 
 /* 1 when DIR/fragments.csv holds the histogram in memory. */

@@ -29,6 +29,11 @@ struct fs_run {
 };
 
 fs_status fs_checkpoint_write(fs_run *r, fs_error *e);
+/* The current packing, atomically, as extended XYZ at path (NAME.xyz) and,
+ * when vtk, as VTK PolyData beside it (NAME.vtp): the writer of packing.xyz,
+ * the snapshots and fs_run_write_packing.  The state is only read (the
+ * lattice model sorts its columns, which the later cycles do not depend on). */
+fs_status fs_run_packing_to(const fs_run *r, const char *path, int vtk, fs_error *e);
 /* Read dir's checkpoint into r (params, t, rows, histogram); *model is left
  * at the packing block inside *blob, which the caller frees. */
 fs_status fs_checkpoint_read(const char *dir, fs_run *r, fs_cursor *model, uint8_t **blob,
