@@ -6,8 +6,10 @@
 # default: every directory here with an expected.tsv):
 #   1. fragsed sweep EXAMPLE/SIZE.sweep --out OUT/runs/KEY --resume
 #      (KEY: the sweep file's checksum, so examples with identical sweep files
-#      share their runs, and a rerun skips every finished job);
-#   2. fragsed analyze OUT/runs/KEY --out OUT/EXAMPLE/report;
+#      share their runs, and a rerun skips every finished job), and the same
+#      for each further part EXAMPLE/SIZE-*.sweep (runs that one sweep file
+#      cannot express, such as a second L with its own N);
+#   2. fragsed analyze OUT/runs/KEY... --out OUT/EXAMPLE/report (all parts);
 #   3. with EXAMPLE/hopper.args: fragsed hopper --report OUT/EXAMPLE/report ARGS;
 #   4. fragsed compare OUT/EXAMPLE/report EXAMPLE/expected.tsv --size SIZE,
 #      its table printed and kept in OUT/EXAMPLE/compare.txt (and .md).
@@ -61,19 +63,28 @@ for d in "${dirs[@]}"; do
     name=$(basename "$d")
     rep=$out/$name
     mkdir -p "$rep"
-    key=$(cksum <"$d/$size.sweep" | cut -d' ' -f1)
-    runs=$out/runs/$key
     t0=$(date +%s)
-    echo "== $name ($size): $d/$size.sweep -> runs/$key"
-    if ! "$bin" sweep "$d/$size.sweep" --out "$runs" --resume --jobs "$jobs" --quiet; then
-        echo "run.sh: $name: the sweep failed (see $runs/sweep/status.tsv; rerun to resume)" >&2
+    declare -a runs=()
+    failed=0
+    for sw in "$d/$size.sweep" "$d/$size"-*.sweep; do
+        [ -f "$sw" ] || continue
+        key=$(cksum <"$sw" | cut -d' ' -f1)
+        runs+=("$out/runs/$key")
+        echo "== $name ($size): $sw -> runs/$key"
+        if ! "$bin" sweep "$sw" --out "$out/runs/$key" --resume --jobs "$jobs" --quiet; then
+            echo "run.sh: $name: the sweep failed (see $out/runs/$key/sweep/status.tsv; rerun to resume)" >&2
+            failed=1
+            break
+        fi
+    done
+    if [ "$failed" = 1 ]; then
         summary+=("$name: sweep failed")
         status=1
         continue
     fi
     t1=$(date +%s)
     # shellcheck disable=SC2086
-    if ! "$bin" analyze "$runs" --out "$rep/report" --no-snapshots --quiet ${ANALYZE_ARGS:-} \
+    if ! "$bin" analyze "${runs[@]}" --out "$rep/report" --no-snapshots --quiet ${ANALYZE_ARGS:-} \
         >"$rep/analyze.log" 2>&1; then
         echo "run.sh: $name: fragsed analyze failed:" >&2
         tail -3 "$rep/analyze.log" >&2

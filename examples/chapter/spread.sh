@@ -24,6 +24,10 @@ out=${OUT:-chapter-spread}
 jobs=${JOBS:-2}
 sweep=$d/$size.sweep
 [ -f "$sweep" ] && [ -f "$d/expected.tsv" ] || { echo "spread.sh: $d: no $size.sweep or expected.tsv" >&2; exit 2; }
+if ls "$d/$size"-*.sweep >/dev/null 2>&1; then
+    echo "spread.sh: $d has further parts ($size-*.sweep); spread.sh replicates one sweep file only" >&2
+    exit 2
+fi
 seedline=$(grep -E '^ *seeds? *=' "$sweep") || { echo "spread.sh: $sweep has no seeds line" >&2; exit 2; }
 range=${seedline#*=}
 range=${range// /}

@@ -273,7 +273,8 @@ fs_status fs_hop_table(const fs_hop_in *in, double d1, double d2, int points, co
  * outcome.  series: MODEL/VARIANT/INIT[/L], '*' for any part; of several
  * matching series the one with the largest L is compared.  quantity: a
  * column of summary.csv (error: its QUANTITY_err column when there is one),
- * or needle_over_dense or ts_exponent (from groups.csv, docs/analysis.md). */
+ * or needle_over_dense, ts_exponent or large_over_small_L (from groups.csv,
+ * docs/analysis.md). */
 typedef struct fs_cmp_row {
     char series[FS_NAME_MAX], quantity[FS_NAME_MAX], source[256];
     double chapter, chapter_err; /* chapter_err 0 when given as - */

@@ -6,7 +6,9 @@
 #include "analysis.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -368,6 +370,61 @@ static void needle_over_dense(const table *g, const int *gc, const pattern *p, f
         snprintf(r->note, sizeof r->note, "no ell with both a dense and a needle start");
 }
 
+/* large_over_small_L: the steady-state mean h/h0 at the largest L of the
+ * series over that at the next smaller L, at the largest ell that both have
+ * (the finite-size check: 1 when L does not matter at that ell). */
+static long long gnum(const table *g, size_t i, int c) { return strtoll(cell(g, i, c), NULL, 10); }
+
+/* Row of g matching p at this ell (and init, model, variant of row like when
+ * like is not SIZE_MAX) with the largest L below Lmax, or SIZE_MAX. */
+static size_t largest_L_below(const table *g, const int *gc, const pattern *p, size_t like,
+                              long long ell, long long Lmax)
+{
+    size_t best = SIZE_MAX;
+    for (size_t j = 0; j < g->nrow; j++) {
+        int ok = row_matches(g, j, gc, p, 0) && gnum(g, j, gc[G_ELL]) == ell &&
+                 gnum(g, j, gc[G_L]) < Lmax &&
+                 (best == SIZE_MAX || gnum(g, j, gc[G_L]) > gnum(g, best, gc[G_L]));
+        for (int k = G_MODEL; ok && like != SIZE_MAX && k <= G_INIT; k++)
+            ok = !strcmp(cell(g, like, gc[k]), cell(g, j, gc[k]));
+        if (ok)
+            best = j;
+    }
+    return best;
+}
+
+/* large_over_small_L: the steady-state mean h/h0 at the largest L of the
+ * series over that at the next smaller L, at the largest ell that has two L
+ * (the finite-size check: 1 when L does not matter at that ell). */
+static void large_over_small_L(const table *g, const int *gc, const pattern *p, fs_cmp_row *r)
+{
+    size_t big = SIZE_MAX, small = SIZE_MAX;
+    for (size_t i = 0; i < g->nrow; i++) {
+        if (!row_matches(g, i, gc, p, 0))
+            continue;
+        long long ell = gnum(g, i, gc[G_ELL]);
+        if (big != SIZE_MAX && ell <= gnum(g, big, gc[G_ELL]))
+            continue;
+        size_t top = largest_L_below(g, gc, p, i, ell, LLONG_MAX);
+        size_t next = largest_L_below(g, gc, p, top, ell, gnum(g, top, gc[G_L]));
+        if (next != SIZE_MAX)
+            big = top, small = next;
+    }
+    if (big == SIZE_MAX) {
+        snprintf(r->note, sizeof r->note, "no ell at two L");
+        return;
+    }
+    double a = cell_num(g, big, gc[G_REL]), ae = cell_num(g, big, gc[G_REL_ERR]);
+    double b = cell_num(g, small, gc[G_REL]), be = cell_num(g, small, gc[G_REL_ERR]);
+    long long La = gnum(g, big, gc[G_L]), Lb = gnum(g, small, gc[G_L]);
+    r->value = a / b;
+    r->err = r->value * sqrt((ae / a) * (ae / a) + (be / b) * (be / b));
+    snprintf(r->matched, sizeof r->matched, "%s/%s/%s/%lld,%lld", cell(g, big, gc[G_MODEL]),
+             cell(g, big, gc[G_VARIANT]), cell(g, big, gc[G_INIT]), Lb, La);
+    snprintf(r->note, sizeof r->note, "at ell = %lld: L = %lld over L = %lld",
+             gnum(g, big, gc[G_ELL]), La, Lb);
+}
+
 /* ts_exponent: the local slope of ln t_s between the two largest ell of the
  * series (at its largest L) whose t_s is resolved (>= 1 cycle, error below
  * the value): 1 when t_s is proportional to ell. */
@@ -446,7 +503,10 @@ static fs_status report_paths(const char *report, char *sum, char *grp, size_t n
 /* A derived quantity, or 0 when q is not one. */
 static int derived(const char *q)
 {
-    return !strcmp(q, "needle_over_dense") ? 1 : !strcmp(q, "ts_exponent") ? 2 : 0;
+    return !strcmp(q, "needle_over_dense")    ? 1
+           : !strcmp(q, "ts_exponent")        ? 2
+           : !strcmp(q, "large_over_small_L") ? 3
+                                              : 0;
 }
 
 /* Read groups.csv once, when a derived quantity needs it. */
@@ -479,13 +539,15 @@ static fs_status eval_row(const table *s, const int *sc, table *g, int *gc, cons
         if ((st = need_groups(gpath, g, gc, e)))
             return st;
         /* gc[G_MODEL .. G_L] are the key columns row_matches expects */
-        (kind == 1 ? needle_over_dense : ts_exponent)(g, gc, &p, r);
+        (kind == 1   ? needle_over_dense
+         : kind == 2 ? ts_exponent
+                     : large_over_small_L)(g, gc, &p, r);
     } else {
         int qc = table_col(s, r->quantity);
         if (qc < 0)
             return fs_fail(e, FS_EINVAL,
                            "%s:%zu: quantity '%s' is neither a column of summary.csv nor one of "
-                           "needle_over_dense, ts_exponent",
+                           "needle_over_dense, ts_exponent, large_over_small_L",
                            epath, r->line, r->quantity);
         size_t i = 0;
         if ((st = pick_summary(s, sc, &p, r, epath, &i, e)))

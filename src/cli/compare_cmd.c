@@ -56,7 +56,8 @@ static void usage(FILE *f)
                "source\n"
                "series: MODEL/VARIANT/INIT[/L] ('*' for any part; several L: the largest);\n"
                "quantity: a column of summary.csv (alpha, d_f, tau, relation, ...; its error from\n"
-               "QUANTITY_err), or needle_over_dense or ts_exponent (from groups.csv).\n"
+               "QUANTITY_err), or needle_over_dense, ts_exponent or large_over_small_L (from\n"
+               "groups.csv: docs/analysis.md).\n"
                "Exit status: 0 every row passes, 1 a row misses, 2 bad input.\n"
                "\n"
                "options:\n");

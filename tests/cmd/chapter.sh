@@ -4,7 +4,8 @@
 # expected.tsv), and the chapter driver examples/chapter/run.sh on one tiny
 # example (a 2D lattice sweep of a few seconds): it passes on an expected.tsv
 # made from its own outputs, a rerun reruns no job, and it fails (exit 1,
-# MISS) when one value of expected.tsv is moved far outside its tolerance.
+# MISS) when one value of expected.tsv is moved far outside its tolerance;
+# an example with a second part (quick-*.sweep) analyses both parts together.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
@@ -90,6 +91,18 @@ rc=$?
 [ "$rc" = 1 ] || fail "driver on a doctored expected.tsv: exit $rc, expected 1"
 grep -q 'tiny: MISS' drive3.txt || fail "driver on a doctored expected.tsv: no 'tiny: MISS' line"
 grep -q 'alpha .*MISS' out/tiny/compare.txt || fail "doctored: the alpha row is not a MISS"
+# A second part (quick-*.sweep): a second L, analysed with the first; the
+# finite-size ratio at the largest ell run at both L.
+mkdir two
+cp tiny/quick.sweep two/quick.sweep
+printf 'model = lattice2d\nL = 128\nN = 2048\nell = 8,16\nseeds = 1..2\ncycles = 40\n' >two/quick-L128.sweep
+printf '%s\n%s\n' "$head" "lattice2d/standard/dense${tab}large_over_small_L${tab}1${tab}-${tab}1${tab}1${tab}t" >two/expected.tsv
+OUT=$tmp/out FRAGSED=$bin bash "$driver" quick "$tmp/two" >drive4.txt 2>&1 || fail "driver, two parts: $(tail -5 drive4.txt)"
+[ "$(grep -c '^== two (quick)' drive4.txt)" = 2 ] || fail "driver, two parts: not two sweeps run"
+grep -q 'at ell = 16: L = 128 over L = 64' out/two/compare.txt || fail "two parts: no ratio at ell = 16 ($(cat out/two/compare.txt))"
+grep -q '^lattice2d,standard,dense,128,' out/two/report/summary.csv || fail "two parts: the L = 128 series is not in the report"
+grep -q '^lattice2d,standard,dense,64,' out/two/report/summary.csv || fail "two parts: the L = 64 series is not in the report"
+
 # An unknown example is bad input.
 OUT=$tmp/out FRAGSED=$bin bash "$driver" quick no-such-example >/dev/null 2>&1
 [ $? = 2 ] || fail "driver: an unknown example must exit 2"

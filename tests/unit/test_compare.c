@@ -37,7 +37,10 @@ static const char summary[] =
     "lattice2d,standard,dense,256,2,0.40,0.01,1.38,0.004,alpha_few tau_two_points\n"
     "lattice2d,dust-free,dense,256,2,0.45,0.02,nan,nan,\n";
 
-/* Dense and needle at ell = 8 and 16 (L = 256); t_s resolved at 8, 16, 32
+/* Dense and needle at ell = 8 and 16 (L = 256); dense also at L = 128
+ * (ell = 16, 32) and L = 64 (ell = 32, 64): large_over_small_L takes ell = 32,
+ * the largest with two L, and there L = 256 over L = 128 (not 64): 5.0/4.8,
+ * error 5/4.8 sqrt(0.01^2 + 0.01^2); t_s resolved at 8, 16, 32
  * but not at 4 (below a cycle).  needle/dense (steady means) at ell = 16: 4.2/4.0 = 1.05,
  * error 1.05 sqrt(0.02^2 + 0.01^2) (relative 0.08/4 and 0.042/4.2).
  * ts_exponent from ell = 16 -> 32, t_s = 3 -> 6.6: ln 2.2 / ln 2 = 1.137504,
@@ -49,7 +52,11 @@ static const char groups[] =
     "lattice2d,standard,dense,16,3,256,4.0,0.08,3.0,0.3\n"
     "lattice2d,standard,dense,32,3,256,5.0,0.05,6.6,0.33\n"
     "lattice2d,standard,needle,8,3,256,3.1,0.01,2.0,0.2\n"
-    "lattice2d,standard,needle,16,3,256,4.2,0.042,3.5,0.3\n";
+    "lattice2d,standard,needle,16,3,256,4.2,0.042,3.5,0.3\n"
+    "lattice2d,standard,dense,16,3,128,3.9,0.039,2.9,0.3\n"
+    "lattice2d,standard,dense,32,3,128,4.8,0.048,6.0,0.6\n"
+    "lattice2d,standard,dense,32,3,64,4.0,0.04,5.0,0.5\n"
+    "lattice2d,standard,dense,64,3,64,5.5,0.05,9.0,0.9\n";
 
 #define HEAD                                                                                       \
     "series\tquantity\tchapter_value\tchapter_err\ttolerance_quick\ttolerance_full\tsource\n"
@@ -163,6 +170,18 @@ static void test_derived(void **state)
     assert_float_equal(c.row[1].value, 1.137504, 1e-6);
     assert_float_equal(c.row[1].err, 0.161298, 1e-6);
     assert_false(c.row[1].pass); /* 0.1375 > 0.1 */
+    fs_cmp_free(&c);
+    assert_int_equal(run(HEAD "lattice2d/standard/dense\tlarge_over_small_L\t1\t-\t0.05\t0.01\tx\n"
+                              "lattice2d/standard/needle\tlarge_over_small_L\t1\t-\t1\t1\tx\n",
+                         0, &c, &e),
+                     FS_OK);
+    assert_float_equal(c.row[0].value, 5.0 / 4.8, 1e-12);
+    assert_float_equal(c.row[0].err, 5.0 / 4.8 * sqrt(2e-4), 1e-12);
+    assert_string_equal(c.row[0].matched, "lattice2d/standard/dense/128,256");
+    assert_string_equal(c.row[0].note, "at ell = 32: L = 256 over L = 128");
+    assert_true(c.row[0].pass);  /* 0.0417 <= 0.05 */
+    assert_false(c.row[1].pass); /* the needle start ran at one L only */
+    assert_string_equal(c.row[1].note, "no ell at two L");
     fs_cmp_free(&c);
 }
 
