@@ -4,6 +4,7 @@
  * Body-frame coordinates always have their centre of mass at the origin. */
 #include "fmath.h"
 #include "internal.h"
+#include "options.h"
 #include "sdd.h"
 #include "xyz.h"
 
@@ -114,6 +115,35 @@ static fs_status cl_shell(int n, fs_sdd_cluster *c, fs_error *e)
     return FS_OK;
 }
 
+/* " (did you mean 'NAME...'?)" for a shape name of dim with a typing slip
+ * (the part before ':' against the shapes' names), or "". */
+static void cl_suggest(const char *spec, int dim, char *buf, size_t n)
+{
+    static const char *const names3[] = {"sphere", "hexapod", "shell"};
+    static const char *const names2[] = {"disk", "chain"};
+    static const char *const forms3[] = {"sphere", "hexapod:n", "shell:n"};
+    static const char *const forms2[] = {"disk", "chain:n"};
+    char word[32];
+    size_t l = strcspn(spec, ":");
+    buf[0] = '\0';
+    if (l == 0 || l >= sizeof word || strchr(spec, '/') || strchr(spec, '.'))
+        return;
+    memcpy(word, spec, l);
+    word[l] = '\0';
+    const char *const *names = dim == 3 ? names3 : names2;
+    size_t k = dim == 3 ? 3 : 2;
+    const char *sg = fs_opt_suggest(word, names, k);
+    for (size_t i = 0; sg && i < k; i++) {
+        const char *form = (dim == 3 ? forms3 : forms2)[i];
+        if (sg != names[i])
+            continue;
+        if (spec[l] == ':' && strchr(form, ':')) /* with the n given: hexapd:3 -> hexapod:3 */
+            snprintf(buf, n, " (did you mean '%s%.16s'?)", sg, spec + l);
+        else
+            snprintf(buf, n, " (did you mean '%s'?)", form);
+    }
+}
+
 /* Parse a whole decimal integer in [lo, hi]. */
 static int cl_int(const char *s, long lo, long hi, long *v)
 {
@@ -147,11 +177,14 @@ fs_status fs_sdd_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e)
                            spec);
         return cl_shell((int)n, c, e);
     }
-    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
+    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.')) {
+        char sg[64];
+        cl_suggest(spec, 3, sg, sizeof sg);
         return fs_fail(e, FS_EINVAL,
-                       "--shape %s: unknown shape; allowed: sphere, hexapod:n, shell:n or "
+                       "--shape %s: unknown shape%s; allowed: sphere, hexapod:n, shell:n or "
                        "the path of an extended XYZ file",
-                       spec);
+                       spec, sg);
+    }
     return fs_sdd_cluster_read_xyz(spec, c, e);
 }
 
@@ -274,11 +307,14 @@ static fs_status cl_read_file(const char *path, int dim, fs_sdd_cluster *c, fs_e
     c->xyz = NULL;
     fs_error sub;
     FILE *f = fs_open_regular(path, &sub); /* a FIFO or device is refused, never waited on */
-    if (!f)
-        return fs_fail(e, FS_EINVAL, "--shape %s: not a %s, and %s", path,
+    if (!f) {
+        char sg[64];
+        cl_suggest(path, dim, sg, sizeof sg);
+        return fs_fail(e, FS_EINVAL, "--shape %s: not a %s%s, and %s", path,
                        dim == 3 ? "known shape (sphere, hexapod:n, shell:n)"
                                 : "2D shape (disk, chain:n)",
-                       sub.msg);
+                       sg, sub.msg);
+    }
     const fs_xyz_rules rules = {1, CL_MAX_FILE, NULL};
     fs_xyz xf;
     fs_status st = fs_xyz_read(f, path, &rules, &xf, e);
@@ -374,11 +410,14 @@ fs_status fs_sdd2_cluster_parse(const char *spec, fs_sdd_cluster *c, fs_error *e
         free(xyz);
         return rc;
     }
-    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.'))
+    if (strchr(spec, ':') && !strchr(spec, '/') && !strchr(spec, '.')) {
+        char sg[64];
+        cl_suggest(spec, 2, sg, sizeof sg);
         return fs_fail(e, FS_EINVAL,
-                       "--shape %s: unknown 2D shape; allowed: disk, chain:n or the path of "
+                       "--shape %s: unknown 2D shape%s; allowed: disk, chain:n or the path of "
                        "an extended XYZ file",
-                       spec);
+                       spec, sg);
+    }
     fs_status rc = cl_read_file(spec, 2, c, e);
     if (rc)
         return rc;

@@ -183,12 +183,42 @@ static void test_named_shapes(void **state)
     }
 }
 
+/* A shape name with a typing slip: the message suggests the shape (with the
+ * n given), and a word far from every name gets no suggestion. */
+static void test_misspelt_shapes(void **state)
+{
+    (void)state;
+    const struct {
+        int dim;
+        const char *spec, *want;
+    } cases[] = {
+        {3, "hexapd:3", "(did you mean 'hexapod:3'?)"},
+        {3, "shel:2", "(did you mean 'shell:2'?)"},
+        {3, "sphre", "(did you mean 'sphere'?)"},
+        {3, "Sphere:1", "(did you mean 'sphere'?)"},
+        {2, "chian:4", "(did you mean 'chain:4'?)"},
+        {2, "dsk", "(did you mean 'disk'?)"},
+        {3, "zzz:1", NULL},
+        {2, "sphere", NULL}, /* a 3D name is no 2D shape */
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        fs_sdd_cluster c;
+        fs_error e;
+        assert_int_equal(parse(cases[i].dim, cases[i].spec, &c, &e), FS_EINVAL);
+        if (cases[i].want && !strstr(e.msg, cases[i].want))
+            fail_msg("%s: '%s' lacks '%s'", cases[i].spec, e.msg, cases[i].want);
+        if (!cases[i].want && strstr(e.msg, "did you mean"))
+            fail_msg("%s: unexpected suggestion in '%s'", cases[i].spec, e.msg);
+        assert_null(c.xyz);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_coincident_rejected), cmocka_unit_test(test_large_files),
         cmocka_unit_test(test_far_coordinates),     cmocka_unit_test(test_message),
-        cmocka_unit_test(test_named_shapes),
+        cmocka_unit_test(test_named_shapes),        cmocka_unit_test(test_misspelt_shapes),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
