@@ -105,8 +105,10 @@ static int parse_args(int argc, char **argv, fs_params *p, struct run_opts *o)
     return -1;
 }
 
-/* The summary: what the command prints and saves as DIR/summary.txt. */
-static void print_summary(FILE *out, fs_run *r)
+/* The summary: what the command prints and saves as DIR/summary.txt; from:
+ * the cycle this process started at (after a resume, the parallel
+ * deposition's counters and CPU times cover the cycles since). */
+static void print_summary(FILE *out, fs_run *r, int64_t from_cycle)
 {
     const fs_params *p = fs_run_params(r);
     fs_summary s;
@@ -142,16 +144,21 @@ static void print_summary(FILE *out, fs_run *r)
                 "  re-drops, freezes:    %lld, %lld (a frozen fragment may not be at rest; "
                 "ideally 0)\n",
                 (long long)s.redrops, (long long)s.freezes);
+        char since[64] = "";
+        if (from_cycle > 0)
+            snprintf(since, sizeof since, " (cycles %" PRId64 "..%" PRId64 ", since the resume)",
+                     from_cycle + 1, p->cycles);
         if (s.parallel_rounds > 0)
             fprintf(out,
                     "  parallel deposition:  %.1f fragments in flight per round, %.2f %% "
-                    "settled again (conflicts)\n",
+                    "settled again (conflicts)%s\n",
                     (double)s.parallel_computed / (double)s.parallel_rounds,
-                    100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed);
+                    100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed, since);
         if (s.deposit_cpu > 0)
             fprintf(out,
-                    "  deposition CPU:       %.3f s on all threads, %.3f s on the critical path\n",
-                    s.deposit_cpu, s.deposit_critical);
+                    "  deposition CPU:       %.3f s on all threads, %.3f s on the critical "
+                    "path%s\n",
+                    s.deposit_cpu, s.deposit_critical, since);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
@@ -176,7 +183,7 @@ static void print_summary(FILE *out, fs_run *r)
 
 /* Print the summary and write it, atomically, to DIR/summary.txt; 0 or the
  * exit status. */
-static int save_summary(fs_run *r)
+static int save_summary(fs_run *r, int64_t from_cycle)
 {
     char *text = NULL;
     size_t n = 0;
@@ -185,7 +192,7 @@ static int save_summary(fs_run *r)
         fprintf(stderr, "fragsed run: error: out of memory for the summary\n");
         return 5;
     }
-    print_summary(m, r);
+    print_summary(m, r, from_cycle);
     fclose(m);
     fputs(text, stdout);
     char path[FS_PATH_MAX + 32];
@@ -330,9 +337,10 @@ int fs_cmd_run(int argc, char **argv)
     if ((code = open_run(&p, &o, &r)))
         return code;
     int finished = o.resume && fs_run_done(r);
+    int64_t from_cycle = fs_run_cycle(r);
     code = run_cycles(r, o.quiet);
     if (code == 0 && !(finished && show_finished(r, o.quiet)))
-        code = save_summary(r);
+        code = save_summary(r, from_cycle);
     fs_run_destroy(r);
     return code;
 }

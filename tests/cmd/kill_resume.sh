@@ -78,6 +78,10 @@ set -e
 [ "$code" = 137 ] || fail "o: exit status $code, expected 137"
 FRAGSED_INFLIGHT=8 "$bin" run --resume "$tmp/o" --threads 2 --quiet >/dev/null
 same_run "$tmp/oref" "$tmp/o" "off-lattice: SIGKILL after cycle 4, resume on 2 threads, 8 in flight"
+# the resumed run's parallel counters cover the cycles since the resume, and say so
+grep -q '^  parallel deposition: .*(cycles 5\.\.8, since the resume)$' "$tmp/o/summary.txt" ||
+    fail "o: summary.txt does not say that the parallel counters cover cycles 5..8: $(grep parallel "$tmp/o/summary.txt")"
+grep -q 'since the resume' "$tmp/oref/summary.txt" && fail "oref: an uninterrupted run's summary mentions a resume"
 
 if [ "$fails" -gt 0 ]; then
     echo "kill_resume: $fails failed"
