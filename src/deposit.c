@@ -153,8 +153,11 @@ fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_er
     else /* touch the output before the clock starts: its page faults are not
           * deposition work */
         memset(r->pos, 0, sizeof(double) * 3 * N);
-    if (!st)
+    if (!st) {
         st = fs_sdd_create(p->dim, p->L, N, &s, e);
+        if (!st)
+            fs_sdd_set_threads(s, fs_threads_resolve(p->threads));
+    }
     if (!st)
         st = dp_drops(p, &par, s, r, e);
     if (!st)

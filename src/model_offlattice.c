@@ -79,6 +79,7 @@ static fs_status off_new(const fs_params *p, int dim, uint32_t n, off_state **ou
         off_destroy(s);
         return st;
     }
+    fs_sdd_set_threads(s->sed, s->threads);
     *out = s;
     return FS_OK;
 }
@@ -550,7 +551,12 @@ static fs_status off_write_packing(void *sp, int64_t t, FILE *f, FILE *vtk, cons
     return st;
 }
 
-static void off_set_threads(void *sp, int threads) { ((off_state *)sp)->threads = threads; }
+static void off_set_threads(void *sp, int threads)
+{
+    off_state *s = sp;
+    s->threads = threads;
+    fs_sdd_set_threads(s->sed, threads);
+}
 
 static int64_t off_count(void *sp) { return ((off_state *)sp)->pk.n; }
 

@@ -277,6 +277,14 @@ fs_status fs_sdd_min_distance(fs_sdd *s, double *dmin, fs_error *e)
     return s->s3 ? fs_sdd3_min_distance(s->s3, dmin, e) : fs_sdd2_min_distance(s->s2, dmin, e);
 }
 
+void fs_sdd_set_threads(fs_sdd *s, int threads)
+{
+    if (s->s3)
+        fs_sdd3_set_threads(s->s3, threads);
+    else
+        fs_sdd2_set_threads(s->s2, threads);
+}
+
 void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m)
 {
     if (dim == 3) {

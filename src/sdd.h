@@ -97,6 +97,9 @@ fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos
 fs_status fs_sdd_contacts(fs_sdd *s, double eps_c, int *count, fs_error *e);
 /* Smallest centre distance between two fixed particles (periodic), or +inf. */
 fs_status fs_sdd_min_distance(fs_sdd *s, double *dmin, fs_error *e);
+/* Threads of fs_sdd_contacts and fs_sdd_min_distance (1 at creation; the
+ * results do not depend on it). */
+void fs_sdd_set_threads(fs_sdd *s, int threads);
 
 /* ------------------------------------------------ parallel deposition */
 

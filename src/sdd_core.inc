@@ -94,6 +94,7 @@ struct SDD_T {
     int is_view;
     fs_sdd_reads *rd;
     uint32_t *mark, epoch;
+    int threads; /* of the contact count (pair_sweep); <= 1: one */
 };
 
 /* The state of the moving cluster during one drop. */
@@ -1723,12 +1724,21 @@ fs_status SDD_FN(check_rest)(SDD_T *s, const fs_sdd_params *p, const double *pos
     return FS_OK;
 }
 
+/* count[k]++, atomically when several threads count at once. */
+static inline void count_one(int *count, uint32_t k, int atomic)
+{
+    if (atomic)
+        __atomic_fetch_add(&count[k], 1, __ATOMIC_RELAXED);
+    else
+        count[k]++;
+}
+
 /* One pair of fixed images, found from both ends: particle i of column a and
  * particle j of column b seen with the image shift o (om = the shift back),
  * each side tested with the window and the distance arithmetic a one-sided
  * sweep uses from that side (heights within r, then |difference|^2 <= r2). */
 static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j, const double *o,
-                      const double *om, double r, double r2, int *count, double *best)
+                      const double *om, double r, double r2, int *count, int atomic, double *best)
 {
     double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
     if (qz >= pz - r && qz <= pz + r) {
@@ -1738,7 +1748,7 @@ static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j
         double dd = geom_dot(ev, ev);
         if (dd <= r2) {
             if (count)
-                count[a->id[i]]++;
+                count_one(count, a->id[i], atomic);
             if (dd < *best)
                 *best = dd;
         }
@@ -1750,7 +1760,7 @@ static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j
         double dd = geom_dot(ev, ev);
         if (dd <= r2) {
             if (count)
-                count[b->id[j]]++;
+                count_one(count, b->id[j], atomic);
             if (dd < *best)
                 *best = dd;
         }
@@ -1762,7 +1772,7 @@ static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j
  * that only moves up; the window is widened by 1e-6 so that it holds every
  * pair either side's own window holds. */
 static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
-                      double r, int *count, double *best)
+                      double r, int *count, int atomic, double *best)
 {
     double o[SDD_D - 1], om[SDD_D - 1];
     for (int x = 0; x < SDD_D - 1; x++) {
@@ -1776,7 +1786,7 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
         while (lo < b->n && CZ(b, lo) < pz - wide)
             lo++;
         for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++)
-            pair_both(a, i, b, j, o, om, r, r2, count, best);
+            pair_both(a, i, b, j, o, om, r, r2, count, atomic, best);
     }
 }
 
@@ -1793,10 +1803,19 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
 {
     const long K = (long)ceil(r * s->inv_cs);
     const long ky = SDD_D == 3 ? K : 0;
+    const int threads = s->threads > 1 && s->n >= 4096 ? s->threads : 1, atomic = threads > 1;
     if (count)
         for (size_t i = 0; i < s->n; i++)
             count[i] = 0;
     double bb = INFINITY;
+    (void)threads;
+    /* columns in parallel: the counts are sums and the minimum a minimum, so
+     * the result does not depend on the threads or their order */
+#ifdef FS_HAVE_OPENMP
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(dynamic, 256)              \
+    reduction(min                                                                                  \
+              : bb)
+#endif
     for (size_t ca = 0; ca < s->ncol; ca++) {
         const sdd_col *a = &s->col[ca];
         if (a->n == 0)
@@ -1817,13 +1836,15 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, &bb);
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, atomic, &bb);
             }
         }
     }
     if (best)
         *best = bb;
 }
+
+void SDD_FN(set_threads)(SDD_T *s, int threads) { s->threads = threads; }
 
 fs_status SDD_FN(contacts)(SDD_T *s, double eps_c, int *count, fs_error *e)
 {

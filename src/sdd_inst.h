@@ -25,6 +25,7 @@ fs_status SDD_INST_FN(check_rest)(SDD_INST_T *s, const fs_sdd_params *p, const d
                                   size_t n_below, int *stable, fs_error *e);
 fs_status SDD_INST_FN(contacts)(SDD_INST_T *s, double eps_c, int *count, fs_error *e);
 fs_status SDD_INST_FN(min_distance)(SDD_INST_T *s, double *dmin, fs_error *e);
+void SDD_INST_FN(set_threads)(SDD_INST_T *s, int threads);
 fs_status SDD_INST_FN(view_create)(const SDD_INST_T *s, SDD_INST_T **out, fs_error *e);
 void SDD_INST_FN(view_destroy)(SDD_INST_T *v);
 fs_status SDD_INST_FN(view_settle)(SDD_INST_T *v, const SDD_INST_T *s, const fs_sdd_params *p,

@@ -270,6 +270,58 @@ static void check_sequence(int dim, double L, uint64_t seed)
     fs_sdd_destroy(s);
 }
 
+/* The contact count and the smallest distance on several threads are those
+ * of one thread: a block of 12000 (3D) or 5000 (2D) particles, spacing 1 plus
+ * a jitter of 1e-8 (every pair distance at the edge of the contact
+ * tolerance), above a random deposit. */
+static void test_contacts_threads(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        enum { NDROP = 300 };
+        double pos[9 * NDROP];
+        size_t first[NDROP + 1];
+        fs_sdd *s = mk(dim, 40);
+        fs_sdd_stats st;
+        fs_sdd_stats_init(&st);
+        deposit(s, 5, NDROP, pos, first, &st);
+        fs_rng r = fs_rng_key(9, 0, FS_RNG_TEST, (uint64_t)dim);
+        fs_error e;
+        int nz = dim == 3 ? 15 : 125, ny = dim == 3 ? 20 : 1;
+        for (int k = 0; k < nz; k++)
+            for (int j = 0; j < ny; j++)
+                for (int i = 0; i < 40; i++) {
+                    double q[3] = {i + 0.5 + 1e-8 * fs_rng_uniform(&r),
+                                   dim == 3 ? j + 0.5 + 1e-8 * fs_rng_uniform(&r) : 0,
+                                   40 + k + 1e-8 * fs_rng_uniform(&r)};
+                    assert_int_equal(fs_sdd_add_fixed(s, q, &e), FS_OK);
+                }
+        size_t n = fs_sdd_count(s);
+        assert_true(n > 4096); /* above the size from which the count is threaded */
+        int *c1 = malloc(sizeof(int) * n), *c4 = malloc(sizeof(int) * n);
+        assert_non_null(c1);
+        assert_non_null(c4);
+        double d1, d4;
+        assert_int_equal(fs_sdd_contacts(s, 1e-8, c1, &e), FS_OK);
+        assert_int_equal(fs_sdd_min_distance(s, &d1, &e), FS_OK);
+        fs_sdd_set_threads(s, 4);
+        assert_int_equal(fs_sdd_contacts(s, 1e-8, c4, &e), FS_OK);
+        assert_int_equal(fs_sdd_min_distance(s, &d4, &e), FS_OK);
+        assert_memory_equal(c1, c4, sizeof(int) * n);
+        assert_memory_equal(&d1, &d4, sizeof d1);
+        /* each block particle touches its 2 D lattice neighbours (fewer on the
+         * block's faces): between D and 2 D on average */
+        long sum = 0;
+        for (size_t i = n - (size_t)(nz * ny * 40); i < n; i++)
+            sum += c1[i];
+        double mean = (double)sum / (double)(nz * ny * 40);
+        assert_true(mean > dim && mean < 2 * dim);
+        free(c1);
+        free(c4);
+        fs_sdd_destroy(s);
+    }
+}
+
 static void test_random_properties(void **state)
 {
     (void)state;
@@ -308,7 +360,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_on_ground), cmocka_unit_test(test_off_centre),
         cmocka_unit_test(test_periodic),  cmocka_unit_test(test_random_properties),
-        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_bad_input), cmocka_unit_test(test_contacts_threads),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
