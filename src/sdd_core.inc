@@ -21,6 +21,9 @@
  * particle (the fast path, byte for byte the general path's results) gathers
  * once the region it can reach rolling on the pivot it lands on, and that one
  * list serves the next contact searches and the roll (do_fall, roll_single).
+ * Each particle of a cluster keeps the list of a ball somewhat larger than
+ * its query and answers the next queries inside it from that list, the same
+ * lists in the same order (sdd_cache, gather_kept).
  */
 
 #include "fs_assert.h"
@@ -29,13 +32,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SDD_Z (SDD_D - 1)   /* index of the vertical coordinate */
-#define SDD_MAXC 64         /* contacts considered at one event */
-#define SDD_TILT 1e-7       /* angle of one tilt, radians */
-#define SDD_STALL 1e-10     /* an event moving the COM less than this is a stall */
-#define SDD_STALL_REDROP 20 /* consecutive stalls that trigger a re-drop */
-#define SDD_MAX_REDROPS 10  /* re-drops of one cluster before it is frozen */
-#define SDD_ROOT_MIN 1e-9   /* E4 roots closer than this to 0 count as passed */
+#define SDD_Z (SDD_D - 1)       /* index of the vertical coordinate */
+#define SDD_MAXC 64             /* contacts considered at one event */
+#define SDD_TILT 1e-7           /* angle of one tilt, radians */
+#define SDD_STALL 1e-10         /* an event moving the COM less than this is a stall */
+#define SDD_STALL_REDROP 20     /* consecutive stalls that trigger a re-drop */
+#define SDD_MAX_REDROPS 10      /* re-drops of one cluster before it is frozen */
+#define SDD_ROOT_MIN 1e-9       /* E4 roots closer than this to 0 count as passed */
+#define SDD_DEC (1 + 2 * SDD_D) /* a particle's circle: w_par, wp, uw */
 
 /* ------------------------------------------------------------ sediment */
 
@@ -53,12 +57,24 @@ typedef struct sdd_col {
 #define CH(c, i, a) ((c)->zh[SDD_D * (size_t)(i) + 1 + (a)])
 
 /* A fixed particle image found by a query: index, image shift per horizontal
- * axis, centre. */
+ * axis, the unwrapped cell it was found in (x, and y in 3D: the column plus
+ * the shift times the columns per axis), centre. */
 typedef struct sdd_nb {
     uint32_t j;
     int sh[SDD_D - 1];
+    int32_t cell[SDD_D - 1];
     double q[SDD_D];
 } sdd_nb;
+
+/* The candidates of one cluster particle: the images gather() returned for
+ * the ball of radius R about c in this settling (ok), in its order; any
+ * query ball inside it with room to spare (cache_pick) is answered from them. */
+typedef struct sdd_cache {
+    double c[SDD_D], R;
+    int ok;
+    uint32_t n, cap;
+    sdd_nb *nb;
+} sdd_cache;
 
 /* A contact: cluster particle k touches the fixed image f. */
 typedef struct sdd_contact {
@@ -85,6 +101,8 @@ struct SDD_T {
     size_t nbn, nbcap;
     double *rel, *bw;
     int *ord;
+    double *dec;   /* per cluster particle, its circle in a roll (SDD_DEC doubles) */
+    sdd_cache *pc; /* per cluster particle (mcap of them) */
     int mcap;
     uint32_t *pend; /* per column, arrivals of the drop being fixed */
     /* A view (SDD_FN(view_create)) shares the columns and centres of a
@@ -120,6 +138,8 @@ typedef struct sdd_state {
      * particle when it covers the query */
     double lastc[SDD_D], lastr, lastb[2 * SDD_D];
     int lastok;
+    int ordok;    /* s->ord holds the height order of the last roll */
+    int released; /* placed, no event since */
 } sdd_state;
 
 /* Is f the image sh of fixed particle j? */
@@ -251,6 +271,13 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     return FS_OK;
 }
 
+static void cache_free(SDD_T *s)
+{
+    for (int k = 0; s->pc && k < s->mcap; k++)
+        free(s->pc[k].nb);
+    free(s->pc);
+}
+
 void SDD_FN(destroy)(SDD_T *s)
 {
     if (!s)
@@ -268,6 +295,8 @@ void SDD_FN(destroy)(SDD_T *s)
     free(s->rel);
     free(s->bw);
     free(s->ord);
+    free(s->dec);
+    cache_free(s);
     free(s->pend);
     free(s);
 }
@@ -385,14 +414,20 @@ static int out_of_box(const double q[SDD_D], const double *b)
  * offsets o = sh L) whose centre lies within r of p (r2 = r r) and, when b,
  * inside the box b; zlo, zhi: the heights searched. */
 static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const double *o,
-                            const double p[SDD_D], double r2, double zlo, double zhi,
-                            const double *b, size_t nlimit)
+                            const int32_t *cell, const double p[SDD_D], double r2, double zlo,
+                            double zhi, const double *b, size_t nlimit)
 {
-    /* (the bottom of a column is cold memory: test only its top) */
-    if (c->top < zlo) /* (also when empty) */
+    /* the first height >= zlo: the top is one (the caller tested it), and a
+     * query near the surface meets the first within a few steps down; deeper
+     * ones search the rest */
+    if (c->n == 0)
         return FS_OK;
-    for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, zlo, 0);
-         i < c->n && CZ(c, i) <= zhi; i++) {
+    uint32_t i = c->n - 1;
+    for (int k = 0; k < 4 && i > 0 && CZ(c, i - 1) >= zlo; k++)
+        i--;
+    if (i > 0 && CZ(c, i - 1) >= zlo)
+        i = fs_sdd_zsearch_stride(c->zh, SDD_D, i, zlo, 0);
+    for (; i < c->n && CZ(c, i) <= zhi; i++) {
         double q[SDD_D];
         for (int a = 0; a < SDD_D - 1; a++)
             q[a] = CH(c, i, a) + o[a];
@@ -409,10 +444,23 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         sdd_nb *nb = &s->nb[s->nbn++];
         nb->j = c->id[i];
         memcpy(nb->sh, sh, sizeof nb->sh);
+        memcpy(nb->cell, cell, sizeof nb->cell);
         memcpy(nb->q, q, sizeof q);
     }
     return FS_OK;
 }
+
+#if SDD_D == 3
+/* Half the width of the chord that the disc of radius sqrt(r2) about p cuts
+ * from the row iy of cells (0 when it only touches it). */
+static inline double row_halfwidth(const SDD_T *s, const double p[SDD_D], double r2, long iy)
+{
+    double ylo = iy * s->cs, yhi = ylo + s->cs;
+    double dy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
+    double h2 = r2 - dy * dy;
+    return sqrt(h2 > 0 ? h2 : 0);
+}
+#endif
 
 /* Gather into s->nb the images of the fixed particles (index < nlimit) whose
  * centre lies within distance r of p, cut to the box b (low and high end per
@@ -431,32 +479,184 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
     iy0 = fs_sdd_floor((b ? b[2] : p[1] - r) * s->inv_cs);
     iy1 = fs_sdd_floor((b ? b[3] : p[1] + r) * s->inv_cs);
 #endif
+    int32_t cell[2] = {0, 0};
+    const int noting = s->rd != NULL;
     for (long iy = iy0; iy <= iy1; iy++) {
         double hw = r;
 #if SDD_D == 3
-        double ylo = iy * s->cs, yhi = ylo + s->cs;
-        double dy = p[1] < ylo ? ylo - p[1] : (p[1] > yhi ? p[1] - yhi : 0);
         /* the cells of this row that the disc of radius r reaches */
-        double h2 = r2 - dy * dy;
-        hw = sqrt(h2 > 0 ? h2 : 0);
+        hw = row_halfwidth(s, p, r2, iy);
         row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
         o[1] = sh[1] * L;
+        cell[1] = (int32_t)iy;
 #endif
         long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
         long ix1 = fs_sdd_floor((b ? b[1] : p[0] + hw) * s->inv_cs);
         int cx = fs_sdd_wrap_cell(ix0, s->nc, &sh[0]);
         o[0] = sh[0] * L;
+        const sdd_col *rc = s->col + row;
         for (long ix = ix0; ix <= ix1; ix++, cx++) {
             if (cx == s->nc) {
                 cx = 0;
                 sh[0]++;
                 o[0] = sh[0] * L;
             }
-            note_col(s, row + (size_t)cx);
-            if (gather_col(s, &s->col[row + (size_t)cx], sh, o, p, r2, zlo, zhi, b, nlimit))
+            if (noting)
+                note_col(s, row + (size_t)cx);
+            /* (the bottom of a column is cold memory: test only its top) */
+            if (rc[cx].top < zlo) /* (also when empty) */
+                continue;
+            cell[0] = (int32_t)ix;
+            if (gather_col(s, &rc[cx], sh, o, cell, p, r2, zlo, zhi, b, nlimit))
                 return FS_ENOMEM;
         }
     }
+    return FS_OK;
+}
+
+/* ------------------------------------------------- candidates reused */
+
+/* A cluster particle queries balls about nearly the same place at every event
+ * and every step of a roll, while the sediment does not change during one
+ * settling.  So the first query of particle k gathers a ball SDD_CACHE_GROW
+ * wider and keeps its list (sdd_cache); a later query whose ball lies inside
+ * it, SDD_CACHE_SAFE to spare, is answered by picking from that list.  Why
+ * the answer is gather()'s own list: every image within r of p lies within
+ * R - SDD_CACHE_SAFE of c, so the wide gather found it (its cell, heights and
+ * ball test all hold with that much room, far above rounding); cache_pick
+ * applies to each kept image exactly the tests gather() applies for (p, r)
+ * (the cells it visits, the heights, the ball test computed the same way;
+ * the index bound is the same in one settling); and gather()'s order
+ * (unwrapped cell row, cell, height) is kept by picking in the stored order.
+ * The wide gather notes every column it reads; an image a narrower query
+ * could return lies in one of them, so the columns noted still hold all that
+ * can change the result. */
+#define SDD_CACHE_GROW 0.25
+#define SDD_CACHE_SAFE 1e-6
+#define SDD_CACHE_ROOM 1e-4 /* spare radius of a kept ball, above SDD_CACHE_SAFE */
+
+/* Does the kept ball of pc hold the ball of radius r about p, with room? */
+static inline int cache_covers(const sdd_cache *pc, const double p[SDD_D], double r)
+{
+    double ev[SDD_D], room = pc->R - r - SDD_CACHE_SAFE;
+    for (int a = 0; a < SDD_D; a++)
+        ev[a] = p[a] - pc->c[a];
+    return pc->ok && room > 0 && geom_dot(ev, ev) <= room * room;
+}
+
+/* Keep the list s->nb holds as the ball of radius R about c. */
+static fs_status cache_keep(SDD_T *s, sdd_cache *pc, const double c[SDD_D], double R)
+{
+    pc->ok = 0;
+    if (s->nbn > pc->cap) {
+        uint32_t nc = pc->cap ? pc->cap : 32;
+        while (nc < s->nbn)
+            nc *= 2;
+        sdd_nb *nb = realloc(pc->nb, nc * sizeof *nb);
+        if (!nb)
+            return FS_ENOMEM;
+        pc->nb = nb;
+        pc->cap = nc;
+    }
+    memcpy(pc->nb, s->nb, s->nbn * sizeof *s->nb);
+    pc->n = (uint32_t)s->nbn;
+    memcpy(pc->c, c, sizeof pc->c);
+    pc->R = R;
+    pc->ok = 1;
+    return FS_OK;
+}
+
+/* s->nb = the images of pc that gather(s, p, r, NULL, .) would return. */
+static void pick_from(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], double r)
+{
+    s->nbn = 0;
+    if (pc->n == 0)
+        return;
+    const double zlo = p[SDD_Z] - r, zhi = p[SDD_Z] + r, r2 = r * r;
+    long iy0 = 0, iy1 = 0, ix0 = 0, ix1 = 0, iyr = 0;
+    int have = 0; /* ix0, ix1: the cells gather() visits in row iyr */
+#if SDD_D == 3
+    iy0 = fs_sdd_floor((p[1] - r) * s->inv_cs);
+    iy1 = fs_sdd_floor((p[1] + r) * s->inv_cs);
+#endif
+    for (uint32_t i = 0; i < pc->n; i++) {
+        const sdd_nb *nb = &pc->nb[i];
+        if (nb->q[SDD_Z] < zlo || nb->q[SDD_Z] > zhi)
+            continue;
+        double ev[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            ev[a] = p[a] - nb->q[a];
+        if (geom_dot(ev, ev) > r2)
+            continue;
+        long iy = SDD_D == 3 ? nb->cell[SDD_D - 2] : 0;
+        if (iy < iy0 || iy > iy1)
+            continue;
+        if (!have || iy != iyr) {
+            double hw = r;
+#if SDD_D == 3
+            hw = row_halfwidth(s, p, r2, iy);
+#endif
+            ix0 = fs_sdd_floor((p[0] - hw) * s->inv_cs);
+            ix1 = fs_sdd_floor((p[0] + hw) * s->inv_cs);
+            iyr = iy;
+            have = 1;
+        }
+        if (nb->cell[0] < ix0 || nb->cell[0] > ix1)
+            continue;
+        s->nb[s->nbn++] = *nb; /* (no more than pc holds: s->nb held them) */
+    }
+}
+
+#ifdef FS_ASSERTIONS
+/* (checking builds) s->nb holds what gather(s, p, r, NULL, nlimit) returns. */
+static void cache_check(SDD_T *s, const double p[SDD_D], double r, size_t nlimit)
+{
+    size_t n = s->nbn;
+    sdd_nb *got = malloc((n ? n : 1) * sizeof *got);
+    if (!got)
+        return;
+    memcpy(got, s->nb, n * sizeof *got);
+    if (gather(s, p, r, NULL, nlimit) == FS_OK) {
+        FS_ASSERT(s->nbn == n);
+        for (size_t i = 0; i < n; i++)
+            FS_ASSERT(same_image(&got[i], s->nb[i].j, s->nb[i].sh) &&
+                      memcmp(got[i].q, s->nb[i].q, sizeof got[i].q) == 0);
+    }
+    free(got);
+}
+#endif
+
+/* s->nb = what gather(s, p, r, NULL, nlimit) returns, picked from pc (which
+ * covers the ball): the same tests, in the same order (checking builds
+ * compare it with gather's own). */
+static void cache_pick(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], double r,
+                       size_t nlimit)
+{
+    pick_from(s, pc, p, r);
+#ifdef FS_ASSERTIONS
+    cache_check(s, p, r, nlimit);
+#else
+    (void)nlimit;
+#endif
+}
+
+
+/* s->nb = gather(s, p, r, NULL, nlimit) for particle k of a cluster: from
+ * its kept list when that covers the ball, else from the ball of radius fr
+ * about fc (which holds it), gathered and kept now. */
+static inline fs_status gather_kept(SDD_T *s, int k, const double p[SDD_D], double r,
+                                    const double fc[SDD_D], double fr, size_t nlimit)
+{
+    sdd_cache *pc = &s->pc[k];
+    if (cache_covers(pc, p, r)) {
+        cache_pick(s, pc, p, r, nlimit);
+        return FS_OK;
+    }
+    if (gather(s, fc, fr, NULL, nlimit) || cache_keep(s, pc, fc, fr))
+        return FS_ENOMEM;
+    if (!cache_covers(pc, p, r)) /* (not with the callers' balls) */
+        return gather(s, p, r, NULL, nlimit);
+    cache_pick(s, pc, p, r, nlimit);
     return FS_OK;
 }
 
@@ -559,11 +759,22 @@ static fs_status find_contacts(sdd_state *d)
     d->ng = 0;
     d->ground = 0;
     d->overflow = 0;
+    /* just placed: the footprint's columns (noted) put every fixed particle
+     * near the cluster 3/2 below its lowest particle, and the others lie 3/2
+     * away horizontally: no contact, no ground (checking builds search and
+     * assert it) */
+    const int fresh = d->released && d->m > 1;
+    d->released = 0;
+#ifndef FS_ASSERTIONS
+    if (fresh)
+        return FS_OK;
+#endif
     int reused = 0;
     for (int k = 0; k < d->m; k++) {
         double p[SDD_D];
         particle_pos(d, k, p);
         if (p[SDD_Z] <= 0.5 + ec) {
+            FS_ASSERT(!fresh);
             d->ground = 1; /* sticky: the contacts do not matter any more */
             d->ncon = 0;
             d->ng = 0;
@@ -573,8 +784,13 @@ static fs_status find_contacts(sdd_state *d)
         if (p[SDD_Z] - r > s->zmax)
             continue;
         int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
-        if (!reuse && gather(s, p, r, NULL, d->nlimit))
-            return FS_ENOMEM;
+        fs_status rc = FS_OK;
+        if (d->m > 1)
+            rc = gather_kept(s, k, p, r, p, r + SDD_CACHE_GROW, d->nlimit);
+        else if (!reuse)
+            rc = gather(s, p, r, NULL, d->nlimit);
+        if (rc)
+            return rc;
         reused = reuse;
         for (size_t i = 0; i < s->nbn; i++) {
             double v[SDD_D];
@@ -591,6 +807,7 @@ static fs_status find_contacts(sdd_state *d)
             add_contact(d, k, &s->nb[i]);
         }
     }
+    FS_ASSERT(!fresh || (d->ncon == 0 && !d->overflow));
     /* s->nb still holds the last region only when it was reused (one particle) */
     d->lastok = d->m == 1 && reused;
     return FS_OK;
@@ -1126,10 +1343,40 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
 
 #define SDD_SORT_MAX 1024 /* clusters up to this size are merge-sorted on the stack */
 
-/* ord = the particles by ascending height of rel, equal heights in index
- * order (a stable sort: the one order insertion sort gives, in m log m). */
-static void height_order(const double *rel, int m, int *ord)
+/* Re-sort ord (a permutation of the m particles, the order of the cluster's
+ * last roll) by ascending height, equal heights in index order, by insertion:
+ * the cluster turned little since, so few particles move.  0 when that would
+ * take more than a few moves per particle (ord is then some permutation). */
+static int height_resort(const double *rel, int m, int *ord)
 {
+    long budget = 4 * (long)m + 16;
+    for (int k = 1; k < m; k++) {
+        int x = ord[k], i = k;
+        double zx = rel[SDD_D * x + SDD_Z];
+        while (i > 0) {
+            int y = ord[i - 1];
+            double zy = rel[SDD_D * y + SDD_Z];
+            if (!(zy > zx || (zy == zx && y > x)))
+                break;
+            ord[i] = y;
+            i--;
+            if (--budget < 0) {
+                ord[i] = x;
+                return 0;
+            }
+        }
+        ord[i] = x;
+    }
+    return 1;
+}
+
+/* ord = the particles by ascending height of rel, equal heights in index
+ * order (a stable sort: the one order insertion sort gives, in m log m);
+ * again: ord holds the order of the cluster's last roll, usually nearly it. */
+static void height_order(const double *rel, int m, int *ord, int again)
+{
+    if (again && height_resort(rel, m, ord))
+        return;
     if (m > SDD_SORT_MAX) {
         for (int k = 0; k < m; k++) {
             double zk = rel[SDD_D * k + SDD_Z];
@@ -1165,9 +1412,30 @@ static void height_order(const double *rel, int m, int *ord)
         memcpy(ord, src, sizeof(int) * (size_t)m);
 }
 
-/* E1 of a cluster: sweep every particle's arc in steps, candidates near each
- * step.  Lowest particles first: they usually meet the sediment first, and
- * every root found shortens the sweeps of the others. */
+/* s->nb = gather(s, pm, R, NULL, nlimit) for a step of particle k's sweep
+ * (midpoint pm, radius R; thn: where the step ends when it is a whole one),
+ * from its kept list; when that does not cover it, keep a ball that holds the
+ * balls of this step and the next: their midpoints lie within arc length 1/2
+ * of the arc's point at thn, and the next step's radius is no larger. */
+static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double wpar,
+                             const double wp[SDD_D], const double uw[SDD_D], double thn,
+                             const double pm[SDD_D], double R)
+{
+    SDD_T *s = d->s;
+    if (cache_covers(&s->pc[k], pm, R)) {
+        cache_pick(s, &s->pc[k], pm, R, d->nlimit);
+        return FS_OK;
+    }
+    double pf[SDD_D], cm, sm;
+    fs_sincos(thn, &sm, &cm);
+    geom_arc_point(mo, wpar, wp, uw, cm, sm, pf);
+    return gather_kept(s, k, pm, R, pf, R + 0.5 + SDD_CACHE_ROOM, d->nlimit);
+}
+
+/* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
+ * in s->dec) in steps, candidates near each step.  Lowest particles first:
+ * they usually meet the sediment first, and every root found shortens the
+ * sweeps of the others. */
 static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 {
     SDD_T *s = d->s;
@@ -1175,11 +1443,11 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
     double unbounded[2 * SDD_D];
     for (int a = 0; a < 2 * SDD_D; a++)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
-    height_order(d->rel, d->m, ord);
+    height_order(d->rel, d->m, ord, d->ordok);
+    d->ordok = 1;
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
-        double wpar, wp[SDD_D], uw[SDD_D];
-        decompose(d, mo, k, &wpar, wp, uw);
+        const double *dk = s->dec + SDD_DEC * k, wpar = dk[0], *wp = dk + 1, *uw = dk + 1 + SDD_D;
         double r = sqrt(geom_dot(wp, wp));
         if (!(r > 1e-12))
             continue;
@@ -1195,9 +1463,11 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             double R = 1 + half + 2 * d->par->eps_c;
             if (pm[SDD_Z] - R > s->zmax)
                 continue;
-            if (gather(s, pm, R, NULL, d->nlimit))
+            if (d->m == 1 ? gather(s, pm, R, NULL, d->nlimit)
+                          : step_gather(d, mo, k, wpar, wp, uw, thm + 0.5 * step, pm, R))
                 return FS_ENOMEM;
-            remember(d, pm, R, unbounded);
+            if (d->m == 1)
+                remember(d, pm, R, unbounded); /* (what a single particle reuses) */
             roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
     }
@@ -1219,11 +1489,11 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     if (!(lev < INFINITY))
         h.th = bottom(d, mo);
     hit_take(&h, cap, EV_CAP);
-    /* E2: ground */
+    /* E2: ground (each particle's circle kept in s->dec for roll_sweep) */
     for (int k = 0; k < d->m; k++) {
-        double wpar, wp[SDD_D], uw[SDD_D];
-        decompose(d, mo, k, &wpar, wp, uw);
-        double zc = geom_axis_z(mo, wpar);
+        double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
+        decompose(d, mo, k, &dk[0], wp, uw);
+        double zc = geom_axis_z(mo, dk[0]);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
         if (hit_take(&h, fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
@@ -1264,7 +1534,15 @@ static fs_status ensure_scratch(SDD_T *s, int m, fs_error *e)
     int *ord = realloc(s->ord, sizeof(int) * (size_t)m);
     if (ord)
         s->ord = ord;
-    if (!rel || !bw || !ord)
+    double *dec = realloc(s->dec, SDD_DEC * sizeof(double) * (size_t)m);
+    if (dec)
+        s->dec = dec;
+    sdd_cache *pc = realloc(s->pc, sizeof *pc * (size_t)m);
+    if (pc) {
+        memset(pc + s->mcap, 0, sizeof *pc * (size_t)(m - s->mcap));
+        s->pc = pc;
+    }
+    if (!rel || !bw || !ord || !dec || !pc)
         return fs_fail(e, FS_ENOMEM, "out of memory for a cluster of %d " SDD_NOUN "s", m);
     s->mcap = m;
     return FS_OK;
@@ -1360,6 +1638,7 @@ static void place(sdd_state *d, const double h[SDD_D - 1])
     d->t[SDD_Z] = footprint_top(d) + 1.5 - bmin;
     d->ncon = 0;
     d->lastok = 0;
+    d->released = 1;
 }
 
 static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, size_t nlimit,
@@ -1375,6 +1654,11 @@ static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, si
     d->st = st;
     d->ncon = 0;
     d->lastok = 0;
+    d->ordok = 0;
+    d->released = 0;
+    /* the sediment (or the index bound) may have changed since the last settling */
+    for (int k = 0; k < m; k++)
+        s->pc[k].ok = 0;
 }
 
 /* One event of the settling: choose and make the motion.  *rest = 1 when the
@@ -1592,6 +1876,8 @@ void SDD_FN(view_destroy)(SDD_T *v)
     free(v->rel);
     free(v->bw);
     free(v->ord);
+    free(v->dec);
+    cache_free(v);
     free(v->mark);
     free(v);
 }
