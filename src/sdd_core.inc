@@ -558,7 +558,8 @@ static fs_status cache_keep(SDD_T *s, sdd_cache *pc, const double c[SDD_D], doub
         pc->nb = nb;
         pc->cap = nc;
     }
-    memcpy(pc->nb, s->nb, s->nbn * sizeof *s->nb);
+    if (s->nbn) /* (pc->nb may still be NULL) */
+        memcpy(pc->nb, s->nb, s->nbn * sizeof *s->nb);
     pc->n = (uint32_t)s->nbn;
     memcpy(pc->c, c, sizeof pc->c);
     pc->R = R;
