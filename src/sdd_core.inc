@@ -1596,10 +1596,10 @@ static double footprint_top(const sdd_state *d)
         long iy0 = 0, iy1 = 0;
         double ddy = 0;
 #if SDD_D == 3
-        iy0 = (long)floor((p[1] - R) * s->inv_cs);
-        iy1 = (long)floor((p[1] + R) * s->inv_cs);
+        iy0 = fs_sdd_floor((p[1] - R) * s->inv_cs);
+        iy1 = fs_sdd_floor((p[1] + R) * s->inv_cs);
 #endif
-        long ix0 = (long)floor((p[0] - R) * s->inv_cs), ix1 = (long)floor((p[0] + R) * s->inv_cs);
+        long ix0 = fs_sdd_floor((p[0] - R) * s->inv_cs), ix1 = fs_sdd_floor((p[0] + R) * s->inv_cs);
         for (long iy = iy0; iy <= iy1; iy++) {
 #if SDD_D == 3
             double ylo = iy * s->cs, yhi = ylo + s->cs;
@@ -1613,9 +1613,9 @@ static double footprint_top(const sdd_state *d)
                     continue;
                 size_t ci = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
                 note_col(s, ci);
-                const sdd_col *c = &s->col[ci];
-                if (c->n && CZ(c, c->n - 1) > top)
-                    top = CZ(c, c->n - 1);
+                /* (the cached top: the column's own memory stays cold; -inf when empty) */
+                if (s->col[ci].top > top)
+                    top = s->col[ci].top;
             }
         }
     }
