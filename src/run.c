@@ -151,23 +151,44 @@ static int file_has(FILE *f, const char *s)
     return 1;
 }
 
-/* 1 when DIR/cycles.csv holds exactly the header and the rows in memory: a
- * finished run's file, which a resume then leaves as it is. */
-static int cycles_intact(const fs_run *r)
+/* The text of cycles.csv from the rows held in memory. */
+static void put_cycles(const fs_run *r, FILE *f)
 {
-    char path[FS_PATH_MAX + 32];
-    fs_path_join(path, sizeof path, r->dir, "cycles.csv");
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return 0;
-    int same = file_has(f, cycles_header(r));
-    for (size_t i = 0; same && i < r->nrows; i++) {
+    fputs(cycles_header(r), f);
+    for (size_t i = 0; i < r->nrows; i++) {
         char line[256];
         format_row(r, line, sizeof line, &r->rows[i]);
-        same = file_has(f, line);
+        fputs(line, f);
     }
-    same = same && fgetc(f) == EOF;
-    fclose(f);
+}
+
+/* The text of fragments.csv from the histogram in memory. */
+static void put_fragments(const fs_run *r, FILE *f)
+{
+    fputs("m,count\n", f);
+    for (size_t m = 1; m < r->nhist; m++)
+        if (r->hist[m])
+            fprintf(f, "%zu,%" PRIu64 "\n", m, r->hist[m]);
+}
+
+/* 1 when DIR/name holds exactly the text put writes: a finished run's file,
+ * which a resume then leaves as it is. */
+static int file_intact(const fs_run *r, const char *name, void (*put)(const fs_run *, FILE *))
+{
+    char *text = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&text, &n);
+    if (!m)
+        return 0;
+    put(r, m);
+    int same = fclose(m) == 0;
+    char path[FS_PATH_MAX + 32];
+    fs_path_join(path, sizeof path, r->dir, name);
+    FILE *f = same ? fopen(path, "rb") : NULL;
+    same = f && file_has(f, text) && fgetc(f) == EOF;
+    if (f)
+        fclose(f);
+    free(text);
     return same;
 }
 
@@ -180,12 +201,7 @@ static fs_status rewrite_cycles(fs_run *r, fs_error *e)
     fs_status st = fs_atomic_open(&a, path, e);
     if (st)
         return st;
-    fputs(cycles_header(r), a.f);
-    for (size_t i = 0; i < r->nrows; i++) {
-        char line[256];
-        format_row(r, line, sizeof line, &r->rows[i]);
-        fputs(line, a.f);
-    }
+    put_cycles(r, a.f);
     if ((st = fs_atomic_commit(&a, e)))
         return st;
     r->cycles = fopen(path, "ab");
@@ -477,7 +493,7 @@ fs_status fs_run_resume_with(const char *dir, const fs_resume_opts *o, fs_run **
      * they are a function of the packing and the cycle, so cut again. */
     fs_cut cut;
     if ((st = cut_current(r, &cut, e)) || (st = apply_dust(r, NULL, e)) ||
-        (!(r->done && cycles_intact(r)) && (st = rewrite_cycles(r, e))))
+        (!(r->done && file_intact(r, "cycles.csv", put_cycles)) && (st = rewrite_cycles(r, e))))
         goto fail;
     *out = r;
     return FS_OK;
@@ -578,25 +594,6 @@ static fs_status write_packing(fs_run *r, const char *name, fs_error *e)
     return fs_run_packing_to(r, path, (int)r->p.vtk, e);
 }
 
-/* 1 when DIR/fragments.csv holds the histogram in memory. */
-static int fragments_intact(const fs_run *r)
-{
-    char path[FS_PATH_MAX + 32];
-    fs_path_join(path, sizeof path, r->dir, "fragments.csv");
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return 0;
-    int same = file_has(f, "m,count\n");
-    for (size_t m = 1; same && m < r->nhist; m++) {
-        char line[64];
-        snprintf(line, sizeof line, "%zu,%" PRIu64 "\n", m, r->hist[m]);
-        same = !r->hist[m] || file_has(f, line);
-    }
-    same = same && fgetc(f) == EOF;
-    fclose(f);
-    return same;
-}
-
 /* A resumed run that was finished: its outputs are there as it wrote them
  * (the final packing.xyz, fragments.csv, checkpoint). */
 static int finished_before(const fs_run *r)
@@ -604,7 +601,8 @@ static int finished_before(const fs_run *r)
     char path[FS_PATH_MAX + 32];
     struct stat sb;
     fs_path_join(path, sizeof path, r->dir, "packing.xyz");
-    return r->done && stat(path, &sb) == 0 && S_ISREG(sb.st_mode) && fragments_intact(r);
+    return r->done && stat(path, &sb) == 0 && S_ISREG(sb.st_mode) &&
+           file_intact(r, "fragments.csv", put_fragments);
 }
 
 fs_status fs_run_finish(fs_run *r, fs_error *e)
@@ -617,10 +615,7 @@ fs_status fs_run_finish(fs_run *r, fs_error *e)
     fs_path_join(path, sizeof path, r->dir, "fragments.csv");
     if ((st = fs_atomic_open(&a, path, e)))
         return st;
-    fputs("m,count\n", a.f);
-    for (size_t m = 1; m < r->nhist; m++)
-        if (r->hist[m])
-            fprintf(a.f, "%zu,%" PRIu64 "\n", m, r->hist[m]);
+    put_fragments(r, a.f);
     if ((st = fs_atomic_commit(&a, e)))
         return st;
     if ((st = write_packing(r, "packing.xyz", e)))
