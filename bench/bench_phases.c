@@ -35,7 +35,7 @@ int main(int argc, char **argv)
         double t1 = fs_now();
         fs_lat_sediment(&fr, dim, L, 1, c, top, order, dc, dz, threads);
         double t2 = fs_now();
-        fs_lat_from_columns(&pk, dc, dz);
+        fs_lat_from_columns(&pk, dc, dz, threads);
         double t3 = fs_now();
         if (c >= warm) {
             tf = t1 - t0 < tf ? t1 - t0 : tf;

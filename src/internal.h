@@ -122,8 +122,9 @@ fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, cons
                             fs_error *e);
 /* Rebuild pk (same dim, L, n) from deposited sites given as column and height
  * (a stable counting sort by column: the heights of a column stay in
- * deposition order).  Does not check occupancy. */
-void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z);
+ * deposition order).  Does not check occupancy.  threads > 1: the same
+ * result, sorted on that many threads (at most 16). */
+void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads);
 /* Sort the heights within every column (canonical form). */
 void fs_lat_sort_columns(fs_lat *pk, int threads);
 void fs_lat_dense(fs_lat *pk);  /* fill the bottom layers row by row */

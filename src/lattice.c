@@ -7,6 +7,9 @@
 
 #include <stdlib.h>
 #include <string.h>
+#ifdef FS_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 fs_status fs_lat_alloc(fs_lat *pk, int dim, int32_t L, uint32_t n, fs_error *e)
 {
@@ -56,7 +59,7 @@ void fs_lat_sort_columns(fs_lat *pk, int threads)
     }
 }
 
-void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z)
+static void from_columns_one(fs_lat *pk, const uint32_t *col, const int32_t *z)
 {
     uint32_t *cs = pk->colstart;
     memset(cs, 0, ((size_t)pk->ncol + 1) * sizeof *cs);
@@ -70,7 +73,64 @@ void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z)
     for (uint32_t c = pk->ncol; c > 0; c--)
         cs[c] = cs[c - 1];
     cs[0] = 0;
-    FS_ASSERT(cs[pk->ncol] == pk->n); /* the columns hold every particle */
+}
+
+#ifdef FS_HAVE_OPENMP
+#define LAT_SORT_THREADS 16 /* most threads of the counting sort (a histogram each) */
+
+/* The same stable counting sort on T threads: thread t counts the columns of
+ * its own contiguous part of the deposition order, the cursors of column c
+ * start, thread by thread in that order, where the ones before end, and each
+ * thread scatters its part.  So every column holds its heights in deposition
+ * order, as with one thread.  Returns 0 when the histograms cannot be had. */
+static int from_columns_threads(fs_lat *pk, const uint32_t *col, const int32_t *z, int T)
+{
+    const uint32_t nc = pk->ncol, n = pk->n;
+    uint32_t *h = calloc((size_t)T * nc, sizeof *h);
+    if (!h)
+        return 0;
+    uint32_t *cs = pk->colstart;
+#pragma omp parallel num_threads(T)
+    {
+        const int t = omp_get_thread_num();
+        const uint32_t i0 = (uint32_t)((uint64_t)n * (uint64_t)t / (uint64_t)T);
+        const uint32_t i1 = (uint32_t)((uint64_t)n * (uint64_t)(t + 1) / (uint64_t)T);
+        uint32_t *ht = h + (size_t)t * nc;
+        for (uint32_t i = i0; i < i1; i++)
+            ht[col[i]]++;
+#pragma omp barrier
+#pragma omp single
+        {
+            uint32_t run = 0;
+            for (uint32_t c = 0; c < nc; c++) {
+                cs[c] = run;
+                for (int u = 0; u < T; u++) {
+                    uint32_t k = h[(size_t)u * nc + c];
+                    h[(size_t)u * nc + c] = run;
+                    run += k;
+                }
+            }
+            cs[nc] = run;
+        }
+        for (uint32_t i = i0; i < i1; i++)
+            pk->z[ht[col[i]]++] = z[i];
+    }
+    free(h);
+    return 1;
+}
+#endif
+
+void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads)
+{
+#ifdef FS_HAVE_OPENMP
+    int T = threads < LAT_SORT_THREADS ? threads : LAT_SORT_THREADS;
+    if (!(T > 1 && pk->n >= (uint32_t)T && from_columns_threads(pk, col, z, T)))
+        from_columns_one(pk, col, z);
+#else
+    (void)threads;
+    from_columns_one(pk, col, z);
+#endif
+    FS_ASSERT(pk->colstart[pk->ncol] == pk->n); /* the columns hold every particle */
 }
 
 fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, const int32_t *z,
@@ -90,7 +150,7 @@ fs_status fs_lat_from_sites(fs_lat *pk, const int32_t *x, const int32_t *y, cons
         }
         col[i] = (uint32_t)x[i] + (uint32_t)pk->L * (uint32_t)yy;
     }
-    fs_lat_from_columns(pk, col, z);
+    fs_lat_from_columns(pk, col, z, 1);
     fs_lat_sort_columns(pk, 1);
     free(col);
     return fs_lat_check_packing(pk, pk->n, e);

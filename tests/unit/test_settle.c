@@ -165,17 +165,19 @@ static void packing_check_catches_violations(void **st)
 /* Landing on several threads (rotations in parallel, then the tops in drop
  * order) gives the columns, heights and tops of one thread, in both
  * dimensions, over cycles of a real fragmentation (many fragments, from
- * single sites to whole boxes), and the result is a valid sediment. */
+ * single sites to whole boxes), and the result is a valid sediment; so does
+ * rebuilding the columns from it on several threads. */
 static void sediment_threads_identical(void **st)
 {
     (void)st;
     for (int dim = 2; dim <= 3; dim++) {
         const int32_t L = dim == 3 ? 24 : 256, ell = dim == 3 ? 4 : 8;
         const uint32_t n = dim == 3 ? 6000 : 9000;
-        fs_lat pk;
+        fs_lat pk, p1;
         fs_frags fr = {0};
         fs_error e;
         assert_int_equal(fs_lat_alloc(&pk, dim, L, n, &e), FS_OK);
+        assert_int_equal(fs_lat_alloc(&p1, dim, L, n, &e), FS_OK);
         fs_lat_dense(&pk);
         size_t ncol = (size_t)pk.ncol;
         int32_t *top1 = malloc(ncol * sizeof *top1), *top4 = malloc(ncol * sizeof *top4);
@@ -198,10 +200,16 @@ static void sediment_threads_identical(void **st)
             for (uint32_t r = 0; r < fr.nfrag; r++)
                 size[r] = fr.start[o4[r] + 1] - fr.start[o4[r]];
             assert_int_equal(fs_lat_check_support(dim, L, n, c4, z4, size, fr.nfrag, &e), FS_OK);
-            fs_lat_from_columns(&pk, c4, z4);
+            fs_lat_from_columns(&p1, c1, z1, 1);
+            fs_lat_from_columns(&pk, c4, z4, 4);
+            assert_memory_equal(p1.colstart, pk.colstart, (ncol + 1) * sizeof *pk.colstart);
+            assert_memory_equal(p1.z, pk.z, n * sizeof *pk.z);
+            fs_lat_sort_columns(&pk, 1); /* the canonical form the check asks for */
+            assert_int_equal(fs_lat_check_packing(&pk, n, &e), FS_OK);
         }
         fs_frags_free(&fr);
         fs_lat_free(&pk);
+        fs_lat_free(&p1);
         free(top1), free(top4), free(z1), free(z4), free(c1), free(c4), free(o1), free(o4);
         free(size);
     }
