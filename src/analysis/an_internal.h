@@ -72,7 +72,8 @@ typedef struct local_exp {
 typedef struct headline {
     double v, err;
     int n_ell;
-    int two; /* an extrapolation through two points */
+    int two;   /* an extrapolation through two points */
+    int trend; /* an extrapolation against the trend of its points (fs_an_extrap) */
     char source[160];
     fs_an_verdict verdict;
 } headline;

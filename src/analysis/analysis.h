@@ -157,7 +157,12 @@ void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, doubl
  *   FS_AN_X_TWO   the line through two points, its error propagated from
  *                 theirs (no residual to check it against);
  *   FS_AN_X_FIT   weighted least squares (gsl_fit_wlinear), the covariance
- *                 scaled by chi2/(n - 2) when that exceeds 1. */
+ *                 scaled by chi2/(n - 2) when that exceeds 1.
+ * against_trend (FS_AN_X_FIT only, ell increasing): the points rise (or fall)
+ * at every step, yet the value at 1/ell = 0 lies below (above) the point of
+ * the largest ell by more than their combined error: the model y0 + c/ell does not
+ * follow how they approach their limit, and that last point (last, last_err)
+ * bounds the limit better than the extrapolation. */
 enum { FS_AN_X_NONE, FS_AN_X_ONE, FS_AN_X_TWO, FS_AN_X_FIT };
 typedef struct fs_an_extrap {
     int kind;
@@ -165,6 +170,8 @@ typedef struct fs_an_extrap {
     double value, value_err; /* at 1/ell = 0 */
     double slope, slope_err;
     double chi2_dof; /* NaN unless FS_AN_X_FIT */
+    int against_trend;
+    double last, last_err; /* the point of the largest ell */
 } fs_an_extrap;
 /* Points with a non-finite value are left out; errors must be > 0 (else
  * FS_EINVAL).  ell is where each point belongs (for a local exponent the

@@ -30,11 +30,29 @@ void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, doubl
     *err = sqrt(pow(beta_err / df, 2) + pow(beta * df_err / (df * df), 2));
 }
 
+/* Points (x = 1/ell, y, error e) in the order given: do they rise (or fall)
+ * at every step of increasing ell while the intercept y0 lies below (above)
+ * the last one by more than their combined error? */
+static int against_trend(const double *x, const double *y, const double *e, size_t k, double y0,
+                         double y0_err)
+{
+    int up = 1, down = 1;
+    for (size_t i = 1; i < k; i++) {
+        if (!(x[i] < x[i - 1]))
+            return 0; /* not in order of increasing ell */
+        up = up && y[i] > y[i - 1];
+        down = down && y[i] < y[i - 1];
+    }
+    double gap = y0 - y[k - 1], tol = sqrt(y0_err * y0_err + e[k - 1] * e[k - 1]);
+    return isfinite(gap) && isfinite(tol) && ((up && gap < -tol) || (down && gap > tol));
+}
+
 fs_status fs_an_extrapolate(const double *ell, const double *y, const double *err, size_t n,
                             fs_an_extrap *out, fs_error *e)
 {
     memset(out, 0, sizeof *out);
     out->value = out->value_err = out->slope = out->slope_err = out->chi2_dof = NAN;
+    out->last = out->last_err = NAN;
     double *x = malloc((n + 1) * sizeof *x), *v = malloc((n + 1) * sizeof *v),
            *s = malloc((n + 1) * sizeof *s);
     if (!x || !v || !s) {
@@ -72,6 +90,15 @@ fs_status fs_an_extrapolate(const double *ell, const double *y, const double *er
             out->chi2_dof = k > 2 ? l.chi2 / (double)(k - 2) : NAN;
         }
     }
+    size_t il = 0; /* the point of the largest ell */
+    for (size_t i = 1; i < k; i++)
+        il = x[i] < x[il] ? i : il;
+    if (st == FS_OK && k >= 1) {
+        out->last = v[il];
+        out->last_err = s[il];
+    }
+    if (st == FS_OK && k >= 3)
+        out->against_trend = against_trend(x, v, s, k, out->value, out->value_err);
     free(x);
     free(v);
     free(s);
@@ -241,6 +268,7 @@ static void choose_alpha(series *s, const chapter *ch)
         h->err = s->x_alpha.value_err;
         h->n_ell = (int)s->x_alpha.n + 1;
         h->two = s->x_alpha.kind == FS_AN_X_TWO;
+        h->trend = s->x_alpha.against_trend;
         snprintf(h->source, sizeof h->source, "local α extrapolated to ℓ → ∞: %s",
                  extrap_words(&s->x_alpha));
     } else if (s->alpha_ok) {
@@ -264,12 +292,14 @@ static void choose_tau(series *s)
         h->err = s->x_taumom.value_err;
         h->n_ell = (int)s->x_taumom.n + 1;
         h->two = s->x_taumom.kind == FS_AN_X_TWO;
+        h->trend = s->x_taumom.against_trend;
         snprintf(h->source, sizeof h->source, "local τ_mom extrapolated to ℓ → ∞: %s",
                  extrap_words(&s->x_taumom));
     } else if (s->x_taufit.kind == FS_AN_X_FIT) {
         h->v = s->x_taufit.value;
         h->err = s->x_taufit.value_err;
         h->n_ell = (int)s->x_taufit.n;
+        h->trend = s->x_taufit.against_trend;
         snprintf(h->source, sizeof h->source,
                  "τ_fit(ℓ) extrapolated to ℓ → ∞ (%zu ℓ with a dust range)", s->x_taufit.n);
     } else if (s->nloc == 1 && isfinite(s->loc[0].tau_mom)) {
@@ -300,11 +330,13 @@ void fs_an_series_headline(ctx *c, series *s)
     d->err = a->err;
     d->n_ell = a->n_ell;
     d->two = a->two;
+    d->trend = a->trend;
     snprintf(d->source, sizeof d->source, "D − α");
     r->v = d->v * (2 - t->v);
     r->err = sqrt(pow((2 - t->v) * d->err, 2) + pow(d->v * t->err, 2));
     r->n_ell = a->n_ell < t->n_ell ? a->n_ell : t->n_ell;
     r->two = a->two || t->two;
+    r->trend = a->trend || t->trend;
     snprintf(r->source, sizeof r->source, "d_f (2 − τ) of the headline d_f and τ");
     /* a number that is missing says why (that of alpha or tau) */
     if (!isfinite(d->v))
@@ -321,10 +353,14 @@ void fs_an_series_headline(ctx *c, series *s)
     fs_an_verdict_make(r->v, r->err, ch ? ch->rel : NAN, 0, r->n_ell, &r->verdict);
     /* a line through two points has nothing to check its error against */
     headline *all[4] = {a, d, t, r};
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < 4; k++) {
         if (all[k]->two)
             fs_an_note(all[k]->verdict.text, sizeof all[k]->verdict.text,
                        "; a line through two points");
+        if (all[k]->trend)
+            fs_an_note(all[k]->verdict.text, sizeof all[k]->verdict.text,
+                       "; the extrapolation goes against the trend of the local values");
+    }
     if (ch && !isfinite(ch->rel))
         snprintf(r->verdict.text, sizeof r->verdict.text, "the chapter: the relation fails%s",
                  r->verdict.few ? "; rests on fewer than three ℓ" : "");

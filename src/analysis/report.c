@@ -98,8 +98,9 @@ fs_status fs_an_write_group_files(ctx *c, group *g, fs_error *e)
 }
 
 /* Words for the verdicts of a series: NAME_far (> 2 sigma from the chapter)
- * NAME_few (fewer than three ell) and NAME_two_points (an extrapolation
- * through two points), space separated. */
+ * NAME_few (fewer than three ell), NAME_two_points (an extrapolation
+ * through two points) and NAME_against_trend (an extrapolation against the
+ * trend of its local values), space separated. */
 static void csv_flags(FILE *f, const series *s)
 {
     const headline *h[4] = {&s->h_alpha, &s->h_df, &s->h_tau, &s->h_rel};
@@ -113,6 +114,8 @@ static void csv_flags(FILE *f, const series *s)
             fprintf(f, "%s%s_few", any++ ? " " : "", nm[k]);
         if (h[k]->two)
             fprintf(f, "%s%s_two_points", any++ ? " " : "", nm[k]);
+        if (h[k]->trend)
+            fprintf(f, "%s%s_against_trend", any++ ? " " : "", nm[k]);
     }
 }
 

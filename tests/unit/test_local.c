@@ -91,6 +91,9 @@ static void test_curvature_recovered(void **state)
                   xa.value, xa.value_err, A_TRUE, xt.value, xt.value_err, tau_true);
     assert_true(fabs(xa.value - A_TRUE) < 3 * xa.value_err);
     assert_true(xa.value_err > 0 && xa.value_err < 0.02);
+    /* the model y0 + c/ell holds: not against the trend; last = the largest ell's */
+    assert_false(xa.against_trend);
+    assert_false(xt.against_trend);
     assert_true(fabs(xt.value - tau_true) < 3 * xt.value_err);
     assert_true(xt.value_err > 0 && xt.value_err < 0.02);
     double lx[NELL], ly[NELL], ls[NELL];
@@ -115,6 +118,51 @@ static void test_curvature_recovered(void **state)
     assert_true(in2 >= 0.85 * trials);
     assert_int_equal(in5, trials);
     gsl_rng_free(r);
+}
+
+/* Local values that rise by the same step at every doubling of ell (linear
+ * in ln ell: no limit), with errors growing with ell as in real series: the
+ * weighted line in 1/ell, pinned by the precise small-ell points, lands
+ * below the last value, and the extrapolation is flagged against the trend.
+ * Values that converge like 1/ell, or that do not move one way, are not. */
+static void test_against_trend(void **state)
+{
+    (void)state;
+    const double mid[4] = {5.66, 11.3, 22.6, 45.3};
+    const double lin[4] = {0.316, 0.335, 0.356, 0.3735}, le[4] = {0.0004, 0.0006, 0.0014, 0.0021};
+    fs_an_extrap x;
+    fs_error e;
+    assert_int_equal(fs_an_extrapolate(mid, lin, le, 4, &x, &e), FS_OK);
+    assert_int_equal(x.kind, FS_AN_X_FIT);
+    assert_true(x.value < lin[3] - sqrt(x.value_err * x.value_err + le[3] * le[3]));
+    assert_true(x.against_trend);
+    assert_true(x.last == lin[3] && x.last_err == le[3]);
+    /* falling the same way (mirror image): flagged too */
+    double fall[4];
+    for (int i = 0; i < 4; i++)
+        fall[i] = 1 - lin[i];
+    assert_int_equal(fs_an_extrapolate(mid, fall, le, 4, &x, &e), FS_OK);
+    assert_true(x.against_trend);
+    /* exactly 0.4 - 0.5/ell: the extrapolation is beyond the last value */
+    double conv[4];
+    for (int i = 0; i < 4; i++)
+        conv[i] = 0.4 - 0.5 / mid[i];
+    assert_int_equal(fs_an_extrapolate(mid, conv, le, 4, &x, &e), FS_OK);
+    assert_true(fabs(x.value - 0.4) < 1e-9);
+    assert_false(x.against_trend);
+    /* not monotone: no trend to go against */
+    const double wig[4] = {0.316, 0.335, 0.330, 0.3735};
+    assert_int_equal(fs_an_extrapolate(mid, wig, le, 4, &x, &e), FS_OK);
+    assert_false(x.against_trend);
+    /* the points not in order of increasing ell: not judged */
+    const double rmid[4] = {45.3, 22.6, 11.3, 5.66}, rlin[4] = {0.3735, 0.356, 0.335, 0.316},
+                 rle[4] = {0.0021, 0.0014, 0.0006, 0.0004};
+    assert_int_equal(fs_an_extrapolate(rmid, rlin, rle, 4, &x, &e), FS_OK);
+    assert_false(x.against_trend);
+    assert_true(x.last == rlin[0]);
+    /* two points never: their line continues the trend */
+    assert_int_equal(fs_an_extrapolate(mid + 2, lin + 2, le + 2, 2, &x, &e), FS_OK);
+    assert_false(x.against_trend);
 }
 
 /* Two points: the line through them, its error propagated from theirs;
@@ -258,11 +306,9 @@ static void test_empty_dust_range(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_curvature_recovered),
-        cmocka_unit_test(test_extrapolate_kinds),
-        cmocka_unit_test(test_verdict),
-        cmocka_unit_test(test_local_slope),
-        cmocka_unit_test(test_ts_words),
+        cmocka_unit_test(test_curvature_recovered), cmocka_unit_test(test_extrapolate_kinds),
+        cmocka_unit_test(test_against_trend),       cmocka_unit_test(test_verdict),
+        cmocka_unit_test(test_local_slope),         cmocka_unit_test(test_ts_words),
         cmocka_unit_test(test_empty_dust_range),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
