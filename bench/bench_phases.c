@@ -33,7 +33,7 @@ int main(int argc, char **argv)
         if (fs_lat_fragment(&pk, ell, shift, threads, &fr, &bonds, &e))
             return 1;
         double t1 = fs_now();
-        fs_lat_sediment(&fr, dim, L, 1, c, top, order, dc, dz, threads);
+        fs_lat_sediment(&fr, dim, L, 1, c, top, order, dc, dz);
         double t2 = fs_now();
         fs_lat_from_columns(&pk, dc, dz, threads);
         double t3 = fs_now();

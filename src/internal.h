@@ -192,8 +192,7 @@ fs_status fs_frags_ids(const fs_frags *fr, uint32_t n, int32_t *id, fs_error *e)
 /* Sediment the fragments onto an empty floor (docs/model.md §5, §6): random order,
  * random lattice rotation, random lattice translation, first vertical contact.
  * Writes the column and height of every particle in deposition order, and
- * order[r] = the fragment dropped r-th.  top: ncol scratch.  threads > 1: the
- * rotations and translations on that many threads, the same output. */
+ * order[r] = the fragment dropped r-th.  top: ncol scratch. */
 /* Land one fragment (packed sites relative to its box) rotated by R and
  * translated by (tx, ty) (any 0 <= tx < L, 0 <= ty < ny) on columns of
  * heights top[] (raised in place).  Writes the column and height of each
@@ -201,7 +200,7 @@ fs_status fs_frags_ids(const fs_frags *fr, uint32_t n, int32_t *id, fs_error *e)
 int32_t fs_lat_land(const uint32_t *member, uint32_t m, const int *R, int32_t tx, int32_t ty,
                     int32_t L, int32_t ny, int32_t *top, uint32_t *col, int32_t *z);
 void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
-                     int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z, int threads);
+                     int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z);
 
 /* Invariant checks (independent of the code that moves particles). */
 fs_status fs_lat_check_packing(const fs_lat *pk, uint32_t n_expected, fs_error *e);

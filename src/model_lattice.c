@@ -234,7 +234,7 @@ static fs_status lat_sediment(void *sp, int64_t t, fs_error *e)
     lat_state *s = sp;
     (void)e;
     fs_lat_sediment(&s->fr, s->dim, (int32_t)s->p.L, s->p.seed, t, s->top, s->order, s->dep_col,
-                    s->dep_z, s->threads);
+                    s->dep_z);
     fs_lat_from_columns(&s->pk, s->dep_col, s->dep_z, s->threads);
     return FS_OK;
 }

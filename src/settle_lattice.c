@@ -48,9 +48,15 @@ int32_t fs_lat_land(const uint32_t *restrict member, uint32_t m, const int *R, i
     return off;
 }
 
-/* The drop order of a cycle: Fisher-Yates with the cycle's ORDER stream. */
-static void drop_order(uint32_t nf, uint64_t seed, int64_t cycle, uint32_t *order)
+void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
+                     int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z)
 {
+    const uint32_t nf = fr->nfrag;
+    const int32_t ny = dim == 3 ? L : 1;
+    const int nrot = fs_rot_lattice_count(dim);
+    memset(top, 0, (size_t)L * (size_t)ny * sizeof *top);
+
+    /* Drop order: Fisher-Yates with the cycle's ORDER stream. */
     fs_rng ro = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_ORDER, 0);
     for (uint32_t i = 0; i < nf; i++)
         order[i] = i;
@@ -60,27 +66,7 @@ static void drop_order(uint32_t nf, uint64_t seed, int64_t cycle, uint32_t *orde
         order[i - 1] = order[j];
         order[j] = t;
     }
-}
 
-/* The placement of fragment f (rotation R, translation tx, ty) depends only
- * on (seed, cycle, f). */
-static const int *placement(int dim, int32_t L, uint64_t seed, int64_t cycle, uint32_t f,
-                            int32_t *tx, int32_t *ty)
-{
-    fs_rng rp = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_PLACE, f);
-    const int *R = fs_rot_lattice(dim, (int)fs_rng_below(&rp, (uint64_t)fs_rot_lattice_count(dim)));
-    *tx = (int32_t)fs_rng_below(&rp, (uint64_t)L);
-    *ty = dim == 3 ? (int32_t)fs_rng_below(&rp, (uint64_t)L) : 0;
-    return R;
-}
-
-/* One thread: land every fragment in drop order, rotation, translation and
- * landing together. */
-static void sediment_one(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
-                         int32_t *top, const uint32_t *order, uint32_t *dep_col, int32_t *dep_z)
-{
-    const uint32_t nf = fr->nfrag;
-    const int32_t ny = dim == 3 ? L : 1;
     uint32_t w = 0;
     for (uint32_t r = 0; r < nf; r++) {
         const uint32_t f = order[r];
@@ -92,120 +78,17 @@ static void sediment_one(const fs_frags *fr, int dim, int32_t L, uint64_t seed, 
             __builtin_prefetch(mp);
             __builtin_prefetch(mp + 16);
         }
-        int32_t tx, ty;
-        const int *R = placement(dim, L, seed, cycle, f, &tx, &ty);
+        /* The placement of fragment f depends only on (seed, cycle, f). */
+        fs_rng rp = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_PLACE, f);
+        const int *R = fs_rot_lattice(dim, (int)fs_rng_below(&rp, (uint64_t)nrot));
+        const int32_t tx = (int32_t)fs_rng_below(&rp, (uint64_t)L);
+        const int32_t ty = dim == 3 ? (int32_t)fs_rng_below(&rp, (uint64_t)L) : 0;
         const uint32_t a = fr->start[f], b = fr->start[f + 1];
         FS_ASSERT(b > a && b <= fr->start[nf]); /* fragments are non-empty ranges */
         fs_lat_land(fr->member + a, b - a, R, tx, ty, L, ny, top, dep_col + w, dep_z + w);
         w += b - a;
     }
     FS_ASSERT(w == fr->start[nf]); /* every particle landed exactly once */
-}
-
-#ifdef FS_HAVE_OPENMP
-#define LAT_CHUNKS 512 /* most chunks of the drop order, for the prefix sums */
-
-/* Rotate and translate the fragments of drop positions r0 .. r1-1 into
- * dep_col, dep_z from w on (heights relative to the fragment's box). */
-static void place_range(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
-                        const uint32_t *order, uint32_t r0, uint32_t r1, uint32_t w,
-                        uint32_t *dep_col, int32_t *dep_z)
-{
-    const int32_t ny = dim == 3 ? L : 1;
-    for (uint32_t r = r0; r < r1; r++) {
-        const uint32_t f = order[r];
-        int32_t tx, ty;
-        const int *R = placement(dim, L, seed, cycle, f, &tx, &ty);
-        const uint32_t a = fr->start[f], m = fr->start[f + 1] - a;
-        for (uint32_t q = 0; q < m; q++) {
-            uint32_t pv = fr->member[a + q];
-            int32_t i = (int32_t)(pv & FS_PACK_MASK);
-            int32_t j = (int32_t)((pv >> FS_PACK_BITS) & FS_PACK_MASK);
-            int32_t l = (int32_t)(pv >> (2 * FS_PACK_BITS));
-            int32_t x = R[0] * i + R[1] * j + R[2] * l + tx;
-            int32_t y = R[3] * i + R[4] * j + R[5] * l + ty;
-            x = x < 0 ? x + L : (x >= L ? x - L : x);
-            y = y < 0 ? y + ny : (y >= ny ? y - ny : y);
-            dep_col[w + q] = (uint32_t)x + (uint32_t)L * (uint32_t)y;
-            dep_z[w + q] = R[6] * i + R[7] * j + R[8] * l;
-        }
-        w += m;
-    }
-}
-
-/* Several threads: the rotation and translation of every fragment (most of
- * the work: the member sites, the placement streams) are independent and run
- * on chunks of the drop order in parallel; then one pass in drop order lands
- * them on the column tops, the only part that depends on the fragments before.
- * The same integer arithmetic as sediment_one: the same output. */
-static void sediment_threads(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
-                             int32_t *top, const uint32_t *order, uint32_t *dep_col, int32_t *dep_z,
-                             int threads)
-{
-    const uint32_t nf = fr->nfrag;
-    int nch = threads * 8 < LAT_CHUNKS ? threads * 8 : LAT_CHUNKS;
-    if ((uint32_t)nch > nf)
-        nch = (int)nf;
-    uint32_t base[LAT_CHUNKS + 1];
-    base[0] = 0;
-#pragma omp parallel num_threads(threads)
-    {
-#pragma omp for schedule(static)
-        for (int c = 0; c < nch; c++) {
-            uint32_t r0 = (uint32_t)((uint64_t)nf * (uint64_t)c / (uint64_t)nch);
-            uint32_t r1 = (uint32_t)((uint64_t)nf * (uint64_t)(c + 1) / (uint64_t)nch), w = 0;
-            for (uint32_t r = r0; r < r1; r++)
-                w += fr->start[order[r] + 1] - fr->start[order[r]];
-            base[c + 1] = w;
-        }
-#pragma omp single
-        for (int c = 0; c < nch; c++)
-            base[c + 1] += base[c];
-#pragma omp for schedule(dynamic, 1)
-        for (int c = 0; c < nch; c++)
-            place_range(fr, dim, L, seed, cycle, order,
-                        (uint32_t)((uint64_t)nf * (uint64_t)c / (uint64_t)nch),
-                        (uint32_t)((uint64_t)nf * (uint64_t)(c + 1) / (uint64_t)nch), base[c],
-                        dep_col, dep_z);
-    }
-    FS_ASSERT(base[nch] == fr->start[nf]); /* every particle placed exactly once */
-    uint32_t w = 0;
-    for (uint32_t r = 0; r < nf; r++) {
-        if (r + 16 < nf)
-            __builtin_prefetch(&fr->start[order[r + 16]]);
-        const uint32_t f = order[r], m = fr->start[f + 1] - fr->start[f];
-        const uint32_t *col = dep_col + w;
-        int32_t *z = dep_z + w;
-        int32_t off = INT32_MIN;
-        for (uint32_t q = 0; q < m; q++) {
-            int32_t need = top[col[q]] - z[q];
-            off = need > off ? need : off;
-        }
-        for (uint32_t q = 0; q < m; q++) {
-            int32_t h = z[q] + off;
-            z[q] = h;
-            if (h + 1 > top[col[q]])
-                top[col[q]] = h + 1;
-        }
-        w += m;
-    }
-}
-#endif
-
-void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int64_t cycle,
-                     int32_t *top, uint32_t *order, uint32_t *dep_col, int32_t *dep_z, int threads)
-{
-    const int32_t ny = dim == 3 ? L : 1;
-    memset(top, 0, (size_t)L * (size_t)ny * sizeof *top);
-    drop_order(fr->nfrag, seed, cycle, order);
-#ifdef FS_HAVE_OPENMP
-    if (threads > 1 && fr->nfrag > 1) {
-        sediment_threads(fr, dim, L, seed, cycle, top, order, dep_col, dep_z, threads);
-        return;
-    }
-#endif
-    (void)threads;
-    sediment_one(fr, dim, L, seed, cycle, top, order, dep_col, dep_z);
 }
 
 static int cmp_u64(const void *a, const void *b)

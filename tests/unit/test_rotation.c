@@ -87,7 +87,7 @@ static void used_uniformly(int dim)
     long count[24] = {0};
     const int draws = 2400 * (dim == 3 ? 10 : 1);
     for (int cyc = 0; cyc < draws; cyc++) {
-        fs_lat_sediment(&fr, dim, L, 5, cyc, top, order, col, z, 1);
+        fs_lat_sediment(&fr, dim, L, 5, cyc, top, order, col, z);
         /* Offsets of members 1.. relative to member 0, unwrapped. */
         int found = -1;
         for (int k = 0; k < n && found < 0; k++) {

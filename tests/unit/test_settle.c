@@ -162,12 +162,12 @@ static void packing_check_catches_violations(void **st)
     fs_lat_free(&pk);
 }
 
-/* Landing on several threads (rotations in parallel, then the tops in drop
- * order) gives the columns, heights and tops of one thread, in both
- * dimensions, over cycles of a real fragmentation (many fragments, from
- * single sites to whole boxes), and the result is a valid sediment; so does
- * rebuilding the columns from it on several threads. */
-static void sediment_threads_identical(void **st)
+/* Rebuilding the columns on several threads (a histogram per thread over its
+ * part of the deposition order) gives the packing of one thread, in both
+ * dimensions, over cycles of a real fragmentation and landing (many
+ * fragments, from single sites to whole boxes), and every landing is a valid
+ * sediment. */
+static void columns_threads_identical(void **st)
 {
     (void)st;
     for (int dim = 2; dim <= 3; dim++) {
@@ -180,28 +180,21 @@ static void sediment_threads_identical(void **st)
         assert_int_equal(fs_lat_alloc(&p1, dim, L, n, &e), FS_OK);
         fs_lat_dense(&pk);
         size_t ncol = (size_t)pk.ncol;
-        int32_t *top1 = malloc(ncol * sizeof *top1), *top4 = malloc(ncol * sizeof *top4);
-        int32_t *z1 = malloc(n * sizeof *z1), *z4 = malloc(n * sizeof *z4);
-        uint32_t *c1 = malloc(n * sizeof *c1), *c4 = malloc(n * sizeof *c4);
-        uint32_t *o1 = malloc(n * sizeof *o1), *o4 = malloc(n * sizeof *o4);
+        int32_t *top = malloc(ncol * sizeof *top), *z = malloc(n * sizeof *z);
+        uint32_t *c = malloc(n * sizeof *c), *o = malloc(n * sizeof *o);
         uint32_t *size = malloc(n * sizeof *size);
-        assert_true(top1 && top4 && z1 && z4 && c1 && c4 && o1 && o4 && size);
+        assert_true(top && z && c && o && size);
         for (int64_t cyc = 0; cyc < 6; cyc++) {
             int32_t shift[3] = {(int32_t)cyc, (int32_t)(2 * cyc), (int32_t)(3 * cyc)};
             int64_t bonds;
             assert_int_equal(fs_lat_fragment(&pk, ell, shift, 1, &fr, &bonds, &e), FS_OK);
             assert_true(fr.nfrag > 100);
-            fs_lat_sediment(&fr, dim, L, 11, cyc, top1, o1, c1, z1, 1);
-            fs_lat_sediment(&fr, dim, L, 11, cyc, top4, o4, c4, z4, 4);
-            assert_memory_equal(o1, o4, fr.nfrag * sizeof *o1);
-            assert_memory_equal(c1, c4, n * sizeof *c1);
-            assert_memory_equal(z1, z4, n * sizeof *z1);
-            assert_memory_equal(top1, top4, ncol * sizeof *top1);
+            fs_lat_sediment(&fr, dim, L, 11, cyc, top, o, c, z);
             for (uint32_t r = 0; r < fr.nfrag; r++)
-                size[r] = fr.start[o4[r] + 1] - fr.start[o4[r]];
-            assert_int_equal(fs_lat_check_support(dim, L, n, c4, z4, size, fr.nfrag, &e), FS_OK);
-            fs_lat_from_columns(&p1, c1, z1, 1);
-            fs_lat_from_columns(&pk, c4, z4, 4);
+                size[r] = fr.start[o[r] + 1] - fr.start[o[r]];
+            assert_int_equal(fs_lat_check_support(dim, L, n, c, z, size, fr.nfrag, &e), FS_OK);
+            fs_lat_from_columns(&p1, c, z, 1);
+            fs_lat_from_columns(&pk, c, z, 4);
             assert_memory_equal(p1.colstart, pk.colstart, (ncol + 1) * sizeof *pk.colstart);
             assert_memory_equal(p1.z, pk.z, n * sizeof *pk.z);
             fs_lat_sort_columns(&pk, 1); /* the canonical form the check asks for */
@@ -210,8 +203,7 @@ static void sediment_threads_identical(void **st)
         fs_frags_free(&fr);
         fs_lat_free(&pk);
         fs_lat_free(&p1);
-        free(top1), free(top4), free(z1), free(z4), free(c1), free(c4), free(o1), free(o4);
-        free(size);
+        free(top), free(z), free(c), free(o), free(size);
     }
 }
 
@@ -224,7 +216,7 @@ int main(void)
         cmocka_unit_test(rotated_landing),
         cmocka_unit_test(support_check_catches_violations),
         cmocka_unit_test(packing_check_catches_violations),
-        cmocka_unit_test(sediment_threads_identical),
+        cmocka_unit_test(columns_threads_identical),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
