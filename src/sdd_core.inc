@@ -113,6 +113,10 @@ struct SDD_T {
     fs_sdd_reads *rd;
     uint32_t *mark, epoch;
     int threads; /* of the contact count (pair_sweep); <= 1: one */
+    /* the smallest squared distance of the pairs within 1, found by the
+     * last contact count (dmin_ok) and valid until a particle is added */
+    double dmin2;
+    int dmin_ok;
 };
 
 /* The state of the moving cluster during one drop. */
@@ -310,6 +314,7 @@ void SDD_FN(clear)(SDD_T *s)
     }
     s->n = 0;
     s->zmax = -INFINITY;
+    s->dmin_ok = 0;
 }
 
 size_t SDD_FN(count)(const SDD_T *s) { return s->n; }
@@ -388,6 +393,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     s->n++;
     if (z > s->zmax)
         s->zmax = z;
+    s->dmin_ok = 0;
     return FS_OK;
 }
 
@@ -2020,61 +2026,70 @@ static inline void count_one(int *count, uint32_t k, int atomic)
         count[k]++;
 }
 
-/* One pair of fixed images, found from both ends: particle i of column a and
- * particle j of column b seen with the image shift o (om = the shift back),
- * each side tested with the window and the distance arithmetic a one-sided
- * sweep uses from that side (heights within r, then |difference|^2 <= r2). */
-static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j, const double *o,
-                      const double *om, double r, double r2, int *count, int atomic, double *best)
+/* The two radii of a sweep: r for the count (r2 = r r), and rb <= r for the
+ * smallest distance (rb2 = rb rb), each with its own window and distance test. */
+typedef struct sdd_radii {
+    double r, r2, rb, rb2;
+} sdd_radii;
+
+/* One side of a pair: particle i of column a against particle j of column b
+ * seen with the image shift o, with the window and the distance arithmetic a
+ * one-sided sweep uses from that side (heights within r, then |difference|^2
+ * <= r2).  best: NULL when the sweep of radius rb does not visit this column
+ * pair; its window and test (rb <= r) lie inside those of r, so the squared
+ * distance it takes is the one the sweep of radius rb alone computes. */
+static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
+                             const double *o, const sdd_radii *ra, int *count, int atomic,
+                             double *best)
 {
     double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
-    if (qz >= pz - r && qz <= pz + r) {
-        for (int x = 0; x < SDD_D - 1; x++)
-            ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
-        ev[SDD_Z] = pz - qz;
-        double dd = geom_dot(ev, ev);
-        if (dd <= r2) {
-            if (count)
-                count_one(count, a->id[i], atomic);
-            if (dd < *best)
-                *best = dd;
-        }
-    }
-    if (pz >= qz - r && pz <= qz + r) {
-        for (int x = 0; x < SDD_D - 1; x++)
-            ev[x] = CH(b, j, x) - (CH(a, i, x) + om[x]);
-        ev[SDD_Z] = qz - pz;
-        double dd = geom_dot(ev, ev);
-        if (dd <= r2) {
-            if (count)
-                count_one(count, b->id[j], atomic);
-            if (dd < *best)
-                *best = dd;
-        }
-    }
+    if (!(qz >= pz - ra->r && qz <= pz + ra->r))
+        return;
+    for (int x = 0; x < SDD_D - 1; x++)
+        ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
+    ev[SDD_Z] = pz - qz;
+    double dd = geom_dot(ev, ev);
+    if (dd <= ra->r2 && count)
+        count_one(count, a->id[i], atomic);
+    if (best && qz >= pz - ra->rb && qz <= pz + ra->rb && dd <= ra->rb2 && dd < *best)
+        *best = dd;
 }
 
 /* The pairs of column a with column b (image shift sh; self: b is a itself,
  * unshifted, and each pair is taken once), merged by height with a pointer
- * that only moves up; the window is widened by 1e-6 so that it holds every
- * pair either side's own window holds. */
+ * that only moves up, each pair judged from both of its ends (pair_side); the
+ * window is widened by 1e-6 so that it holds every pair either side's own
+ * window holds (for r, and so for rb <= r). */
 static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
-                      double r, int *count, int atomic, double *best)
+                      const sdd_radii *ra, int *count, int atomic, double *best)
 {
     double o[SDD_D - 1], om[SDD_D - 1];
     for (int x = 0; x < SDD_D - 1; x++) {
         o[x] = sh[x] * s->L;
         om[x] = -sh[x] * s->L;
     }
-    const double r2 = r * r, wide = r + 1e-6;
+    const double wide = ra->r + 1e-6;
     uint32_t lo = 0;
     for (uint32_t i = 0; i < a->n; i++) {
         double pz = CZ(a, i);
         while (lo < b->n && CZ(b, lo) < pz - wide)
             lo++;
-        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++)
-            pair_both(a, i, b, j, o, om, r, r2, count, atomic, best);
+        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++) {
+            pair_side(a, i, b, j, o, ra, count, atomic, best);
+            pair_side(b, j, a, i, om, ra, count, atomic, best);
+        }
     }
+}
+
+/* Is the column offset (dx, dy) within reach of radius r (K columns at most
+ * per axis; the gap between the two cells, less a margin for rounding)? */
+static inline int col_reach(const SDD_T *s, long dx, long dy, long K, double r)
+{
+    if (labs(dx) > K || dy > K)
+        return 0;
+    double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
+    double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
+    return !(gx * gx + gy * gy > r * r + 1e-6);
 }
 
 /* Every pair of fixed particle images within distance r, by a sweep over the
@@ -2085,10 +2100,12 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
  * its ends as a sweep over every offset would judge it, so the result is
  * that sweep's: count[i] (if count) receives the number of images within r of
  * particle i, not counting itself; *best (if best) the smallest squared
- * distance among them. */
-static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
+ * distance among the images within rb <= r, exactly what the sweep of radius
+ * rb alone finds (its column pairs, windows and tests are kept apart). */
+static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *best)
 {
-    const long K = (long)ceil(r * s->inv_cs);
+    const sdd_radii ra = {r, r * r, rb, rb * rb};
+    const long K = (long)ceil(r * s->inv_cs), Kb = (long)ceil(rb * s->inv_cs);
     const long ky = SDD_D == 3 ? K : 0;
     const int threads = s->threads > 1 && s->n >= 4096 ? s->threads : 1, atomic = threads > 1;
     if (count)
@@ -2114,16 +2131,16 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
             if (SDD_D == 3)
                 row = (size_t)fs_sdd_wrap_cell(ay + dy, s->nc, &sh[1]) * (size_t)s->nc;
             for (long dx = dy ? -K : 0; dx <= K; dx++) {
-                /* the gap between the two cells, less a margin for rounding */
-                double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
-                double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
-                if (gx * gx + gy * gy > r * r + 1e-6)
+                if (!col_reach(s, dx, dy, K, r))
+                    continue;
+                double *bp = best && col_reach(s, dx, dy, Kb, rb) ? &bb : NULL;
+                if (!count && !bp)
                     continue;
                 size_t cb = row + (size_t)fs_sdd_wrap_cell(ax + dx, s->nc, &sh[0]);
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, atomic, &bb);
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, &ra, count, atomic, bp);
             }
         }
     }
@@ -2133,18 +2150,28 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
 
 void SDD_FN(set_threads)(SDD_T *s, int threads) { s->threads = threads; }
 
+/* The count also finds the smallest distance of the pairs within 1 (kept for
+ * SDD_FN(min_distance) until the sediment changes): eps_c > 0, so the sweep
+ * of radius 1 + eps_c holds that of radius 1. */
 fs_status SDD_FN(contacts)(SDD_T *s, double eps_c, int *count, fs_error *e)
 {
     (void)e;
-    pair_sweep(s, 1 + eps_c, count, NULL);
+    double r = 1 + eps_c;
+    if (r >= 1) {
+        pair_sweep(s, r, count, 1, &s->dmin2);
+        s->dmin_ok = 1;
+    } else {
+        pair_sweep(s, r, count, r, NULL);
+    }
     return FS_OK;
 }
 
 fs_status SDD_FN(min_distance)(SDD_T *s, double *dmin, fs_error *e)
 {
     (void)e;
-    double best;
-    pair_sweep(s, 1, NULL, &best);
+    double best = s->dmin2;
+    if (!s->dmin_ok)
+        pair_sweep(s, 1, NULL, 1, &best);
     *dmin = sqrt(best);
     return FS_OK;
 }
