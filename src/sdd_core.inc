@@ -770,8 +770,10 @@ static fs_status find_contacts(sdd_state *d)
     /* just placed: the footprint's columns (noted) put every fixed particle
      * near the cluster 3/2 below its lowest particle, and the others lie 3/2
      * away horizontally: no contact, no ground (checking builds search and
-     * assert it) */
-    const int fresh = d->released && d->m > 1;
+     * assert it).  A single particle too: its search would gather a ball of
+     * radius 1 + eps_c inside those columns, find nothing and keep nothing
+     * (lastok stays 0, as place() left it). */
+    const int fresh = d->released;
     d->released = 0;
 #ifndef FS_ASSERTIONS
     if (fresh)
