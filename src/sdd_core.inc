@@ -448,11 +448,16 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
             continue;
         if (s->nbn == s->nbcap && !nb_grow(s))
             return FS_ENOMEM;
+        /* (element copies, not memcpy: a byte copy may alias everything and
+         * makes the compiler reload the loop's state after each one) */
         sdd_nb *nb = &s->nb[s->nbn++];
         nb->j = c->id[i];
-        memcpy(nb->sh, sh, sizeof nb->sh);
-        memcpy(nb->cell, cell, sizeof nb->cell);
-        memcpy(nb->q, q, sizeof q);
+        for (int a = 0; a < SDD_D - 1; a++) {
+            nb->sh[a] = sh[a];
+            nb->cell[a] = cell[a];
+        }
+        for (int a = 0; a < SDD_D; a++)
+            nb->q[a] = q[a];
     }
     return FS_OK;
 }
@@ -803,8 +808,14 @@ static fs_status find_contacts(sdd_state *d)
             return rc;
         reused = reuse;
         for (size_t i = 0; i < s->nbn; i++) {
+            /* the vertical component alone beyond r: dd adds non-negative terms
+             * to its square (rounding is monotonic), so dd > r r too */
+            const double *q = s->nb[i].q;
+            double vz = (d->t[SDD_Z] - q[SDD_Z]) + d->rel[SDD_D * k + SDD_Z];
+            if (vz * vz > r * r)
+                continue;
             double v[SDD_D];
-            pair_vec(d, k, s->nb[i].q, v);
+            pair_vec(d, k, q, v);
             double dd = geom_dot(v, v);
             if (dd > r * r)
                 continue;
