@@ -2074,16 +2074,32 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
  * window is widened by 1e-6 so that it holds every pair either side's own
  * window holds (for r, and so for rb <= r). */
 static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
-                      const sdd_radii *ra, int *count, int atomic, double *best)
+                      const double *cell, const sdd_radii *ra, int *count, int atomic, double *best)
 {
     double o[SDD_D - 1], om[SDD_D - 1];
     for (int x = 0; x < SDD_D - 1; x++) {
         o[x] = sh[x] * s->L;
         om[x] = -sh[x] * s->L;
     }
-    const double wide = ra->r + 1e-6;
+    const double wide = ra->r + 1e-6, wide2 = wide * wide;
     uint32_t lo = 0;
     for (uint32_t i = 0; i < a->n; i++) {
+        if (cell) {
+            /* farther than r + 1e-6 horizontally from column b's cell (low and
+             * high end per axis, in a's frame): every difference from it has a
+             * square beyond r r (the margin holds the rounding of the cell
+             * edges, of the image offsets and of the cell a centre was filed
+             * in, for L <= 1e6), so neither side takes it */
+            double h2 = 0;
+            for (int x = 0; x < SDD_D - 1; x++) {
+                double c = CH(a, i, x);
+                double g = c < cell[2 * x] ? cell[2 * x] - c
+                                           : (c > cell[2 * x + 1] ? c - cell[2 * x + 1] : 0);
+                h2 += g * g;
+            }
+            if (h2 > wide2)
+                continue;
+        }
         double pz = CZ(a, i);
         while (lo < b->n && CZ(b, lo) < pz - wide)
             lo++;
@@ -2153,7 +2169,13 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                pair_cols(s, a, b, sh, dx == 0 && dy == 0, &ra, count, atomic, bp);
+                /* column pairs not side by side (a gap, or corner to corner):
+                 * most particles of a are out of reach of b's cell */
+                double cell[4] = {(ax + dx) * s->cs, (ax + dx + 1) * s->cs, (ay + dy) * s->cs,
+                                  (ay + dy + 1) * s->cs};
+                int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0);
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, far ? cell : NULL, &ra, count, atomic,
+                          bp);
             }
         }
     }
