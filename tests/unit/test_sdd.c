@@ -322,6 +322,108 @@ static void test_contacts_threads(void **state)
     }
 }
 
+/* Brute force over the images within one period: the number of images of
+ * other particles within r of particle i, and the smallest squared distance
+ * of the pairs within 1. */
+static int brute_count(const double *pos, size_t n, int dim, double L, size_t i, double r,
+                       double *best)
+{
+    int c = 0;
+    for (size_t j = 0; j < n; j++)
+        for (int sy = dim == 3 ? -1 : 0; sy <= (dim == 3 ? 1 : 0); sy++)
+            for (int sx = -1; sx <= 1; sx++) {
+                if (i == j && sx == 0 && sy == 0)
+                    continue;
+                double ev[3] = {pos[3 * i] - (pos[3 * j] + sx * L),
+                                pos[3 * i + 1] - (pos[3 * j + 1] + sy * L),
+                                pos[3 * i + 2] - pos[3 * j + 2]};
+                double dd = ev[0] * ev[0] + ev[1] * ev[1] + ev[2] * ev[2];
+                c += dd <= r * r;
+                if (dd <= 1 && dd < *best)
+                    *best = dd;
+            }
+    return c;
+}
+
+/* The contact count and the smallest distance against brute force, with
+ * many pairs across a gap of one cell or corner to corner (the pairs the sweep
+ * prunes by their distance from a cell): half the centres within 1e-9 of the
+ * cell edges of a grid of spacing 1 (so that pairs two cells apart lie within
+ * the contact tolerance), half at random (overlaps do not matter here). */
+static void test_contacts_brute(void **state)
+{
+    (void)state;
+    for (int di = 0; di < 2; di++) {
+        const int dim = dims[di];
+        const double L = 7, eps = 1e-8;
+        enum { N = 700 };
+        double pos[3 * N];
+        fs_sdd *s = mk(dim, L);
+        fs_rng r = fs_rng_key(3, 0, FS_RNG_TEST, (uint64_t)dim);
+        fs_error e;
+        for (int k = 0; k < N; k++) {
+            double *q = pos + 3 * k;
+            for (int a = 0; a < 3; a++) {
+                double u = fs_rng_uniform(&r);
+                if (k % 2) /* near an edge: an integer +- up to 1e-9 */
+                    q[a] = floor(u * L) + (fs_rng_uniform(&r) - 0.5) * 2e-9;
+                else
+                    q[a] = u * L;
+            }
+            q[0] = fmod(q[0] + L, L);
+            q[1] = dim == 3 ? fmod(q[1] + L, L) : 0;
+            q[2] = 1 + fmod(q[2], dim == 3 ? 3 : 20);
+            assert_int_equal(fs_sdd_add_fixed(s, q, &e), FS_OK);
+        }
+        int *cnt = malloc(sizeof(int) * N);
+        assert_non_null(cnt);
+        double dmin, best = INFINITY;
+        assert_int_equal(fs_sdd_contacts(s, eps, cnt, &e), FS_OK);
+        assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+        long sum = 0, edge = 0;
+        for (size_t i = 0; i < N; i++) {
+            int c = brute_count(pos, N, dim, L, i, 1 + eps, &best);
+            if (c != cnt[i])
+                fail_msg("dim %d, particle %zu: %d contacts, brute force %d", dim, i, cnt[i], c);
+            sum += c;
+            /* pairs of edge centres two cells apart, within the tolerance */
+            double dd = INFINITY;
+            edge += i % 2 && brute_count(pos, N, dim, L, i, 1 + eps, &dd) >
+                                 brute_count(pos, N, dim, L, i, 1 - 1e-8, &dd);
+        }
+        assert_true(sum > N);       /* (the counts are not trivial) */
+        assert_true(edge > N / 20); /* (and many pairs lie at the tolerance) */
+        assert_near(dmin, sqrt(best), 1e-12);
+        free(cnt);
+        fs_sdd_destroy(s);
+    }
+}
+
+/* The smallest distance that the contact count found is kept only until a
+ * particle is added: two particles 1.5 apart, counted, then a third 0.9 from
+ * the first. */
+static void test_min_distance_kept(void **state)
+{
+    (void)state;
+    for (int di = 0; di < 2; di++) {
+        const int dim = dims[di];
+        fs_sdd *s = mk(dim, 10);
+        fs_error e;
+        int cnt[3];
+        double dmin;
+        fix(s, 2, dim == 3 ? 2 : 0, 1);
+        fix(s, 3.5, dim == 3 ? 2 : 0, 1);
+        assert_int_equal(fs_sdd_contacts(s, 1e-8, cnt, &e), FS_OK);
+        assert_int_equal(cnt[0] + cnt[1], 0);
+        assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+        assert_true(dmin == INFINITY); /* no pair within 1 */
+        fix(s, 2, dim == 3 ? 2 : 0, 1.9);
+        assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+        assert_near(dmin, 0.9, 1e-12);
+        fs_sdd_destroy(s);
+    }
+}
+
 static void test_random_properties(void **state)
 {
     (void)state;
@@ -358,9 +460,10 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_on_ground), cmocka_unit_test(test_off_centre),
-        cmocka_unit_test(test_periodic),  cmocka_unit_test(test_random_properties),
-        cmocka_unit_test(test_bad_input), cmocka_unit_test(test_contacts_threads),
+        cmocka_unit_test(test_on_ground),      cmocka_unit_test(test_off_centre),
+        cmocka_unit_test(test_periodic),       cmocka_unit_test(test_random_properties),
+        cmocka_unit_test(test_bad_input),      cmocka_unit_test(test_contacts_threads),
+        cmocka_unit_test(test_contacts_brute), cmocka_unit_test(test_min_distance_kept),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
