@@ -848,18 +848,36 @@ static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
 /* Classify contact c under the motion:  1 opens (first order),  2 opens at second
  * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
  * -3 the particle does not move. */
-static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
+/* classify() under the fall, v = -e_z, with the operations whose results
+ * differ: vv = 1 and fpp = vv exactly; vn = v.n = -n_z (the products with the
+ * zero components add zeros, which can change only the sign of a zero vn, and
+ * every use of vn and cs = vn / sqrt(nn) is a comparison, blind to it);
+ * vv nn = nn and vn vn / fpp = vn vn exactly. */
+static int classify_fall(const sdd_state *d, const sdd_contact *c)
 {
-    double n[SDD_D], v[SDD_D], w[SDD_D] = {0};
+    double n[SDD_D];
     pair_vec(d, c->k, c->f.q, n);
-    if (mo->type == MO_FALL) {
-        memset(v, 0, sizeof v);
-        v[SDD_Z] = -1;
-    } else {
-        for (int a = 0; a < SDD_D; a++)
-            w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * c->k + a];
-        geom_velocity(mo, w, v);
-    }
+    double nn = geom_dot(n, n), vn = -n[SDD_Z];
+    double cs = vn / sqrt(nn);
+    if (cs > d->par->eps_open)
+        return 1;
+    if (cs < -d->par->eps_open)
+        return -1;
+    if (vn >= 0)
+        return 2;
+    double fmin = nn - vn * vn;
+    return fmin >= 1 - 1e-10 ? 2 : -2;
+}
+
+static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
+{
+    if (mo->type == MO_FALL)
+        return classify_fall(d, c);
+    double n[SDD_D], v[SDD_D], w[SDD_D];
+    pair_vec(d, c->k, c->f.q, n);
+    for (int a = 0; a < SDD_D; a++)
+        w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * c->k + a];
+    geom_velocity(mo, w, v);
     double vv = geom_dot(v, v), nn = geom_dot(n, n);
     if (vv < 1e-28)
         return -3;
@@ -870,9 +888,7 @@ static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact 
     if (cs < -d->par->eps_open)
         return -1;
     /* second order: f(theta) = |n|^2 + 2 vn theta + fpp theta^2 */
-    double fpp = vv;
-    if (mo->type != MO_FALL)
-        fpp += geom_accel_n(mo, w, v, n);
+    double fpp = vv + geom_accel_n(mo, w, v, n);
     if (!(fpp > 0))
         return -2;
     if (vn >= 0)
