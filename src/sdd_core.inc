@@ -720,6 +720,17 @@ static void decompose(const sdd_state *d, const sdd_motion *mo, int k, double *w
     geom_perp(mo, w, wpar, wp, uw);
 }
 
+/* Particle k's circle in the roll under way, as do_roll decomposed it into
+ * s->dec (decompose() of the same state and motion: the same numbers). */
+static inline void circle_of(const sdd_state *d, int k, double *wpar, const double **wp,
+                             const double **uw)
+{
+    const double *dk = d->s->dec + SDD_DEC * k;
+    *wpar = dk[0];
+    *wp = dk + 1;
+    *uw = dk + 1 + SDD_D;
+}
+
 /* E3: the angle at which the centre of mass is lowest on its circle. */
 static double bottom(const sdd_state *d, const sdd_motion *mo)
 {
@@ -1200,8 +1211,9 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
     for (int i = 0; i < d->ncon; i++) {
         if (!((mask >> i) & 1))
             continue;
-        double wpar, wp[SDD_D], uw[SDD_D], b[SDD_D];
-        decompose(d, mo, d->c[i].k, &wpar, wp, uw);
+        double wpar, b[SDD_D];
+        const double *wp, *uw;
+        circle_of(d, d->c[i].k, &wpar, &wp, &uw);
         geom_offset(mo, wpar, d->c[i].f.q, b); /* (2D: zero, the pivot is q) */
         z[i][0] = b[SDD_Z];
         z[i][1] = wp[SDD_Z];
@@ -1246,8 +1258,9 @@ static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk,
         double dp[3];
         pair_vec(d, c->k, qk, dp);
         double H = A[2] * geom_dot(cp, dp) / P;
-        double wpar, wp[3], uw[3], b[3];
-        decompose(d, mo, c->k, &wpar, wp, uw);
+        double wpar, b[3];
+        const double *wp, *uw;
+        circle_of(d, c->k, &wpar, &wp, &uw);
         /* d'_z(theta) = (a_z - qk_z) + wpar u_z + wp_z cos + uw_z sin */
         geom_offset(mo, wpar, qk, b);
         double base = b[2];
@@ -1354,8 +1367,9 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
 {
     SDD_T *s = d->s;
     double ec2 = 2 * d->par->eps_c;
-    double wpar, wp[SDD_D], uw[SDD_D];
-    decompose(d, mo, 0, &wpar, wp, uw);
+    double wpar;
+    const double *wp, *uw;
+    circle_of(d, 0, &wpar, &wp, &uw);
     double r = sqrt(geom_dot(wp, wp));
     double R = r + 1 + ec2;
     if (mo->a[SDD_Z] - R > s->zmax)
@@ -1522,14 +1536,18 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
      * event is compared with the level angle, the same result). */
     const int single = d->m == 1 && mo->type == MO_ROLL1;
     sdd_hit h = {.th = INFINITY, .ev = EV_E3, .kb = -1};
+    /* each particle's circle, kept in s->dec for the events and the sweeps */
+    for (int k = 0; k < d->m; k++) {
+        double *dk = d->s->dec + SDD_DEC * k;
+        decompose(d, mo, k, &dk[0], dk + 1, dk + 1 + SDD_D);
+    }
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
         h.th = bottom(d, mo);
     hit_take(&h, cap, EV_CAP);
-    /* E2: ground (each particle's circle kept in s->dec for roll_sweep) */
+    /* E2: ground */
     for (int k = 0; k < d->m; k++) {
-        double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
-        decompose(d, mo, k, &dk[0], wp, uw);
+        const double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
         double zc = geom_axis_z(mo, dk[0]);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
