@@ -126,7 +126,10 @@ static inline void geom_offset(const sdd_motion *mo, double wpar, const double q
  * b_par^2 + (|b_perp| - r)^2. */
 static inline double geom_approach2(const sdd_motion *mo, const double b[3], double bb, double r)
 {
-    double bp = geom_dot(b, mo->u), bq = sqrt(fmax(bb - bp * bp, 0)) - r;
+    /* (max with 0 by a branch: fmax is a library call; the two differ at
+     * most in the sign of a zero, which sqrt keeps and "- r" removes) */
+    double bp = geom_dot(b, mo->u), b2 = bb - bp * bp;
+    double bq = sqrt(b2 > 0 ? b2 : 0) - r;
     return bp * bp + bq * bq;
 }
 
@@ -228,8 +231,10 @@ static inline void geom_single_box(const double p[3], const double q[3], double 
     if (level && p[2] >= q[2] && rho > 1e-9) {
         double e[2] = {q[0] + dx / rho, q[1] + dy / rho}; /* the end of the arc */
         for (int a = 0; a < 2; a++) {
-            b[2 * a] = fmin(p[a], e[a]) - 1 - mg;
-            b[2 * a + 1] = fmax(p[a], e[a]) + 1 + mg;
+            /* (min and max by branches: fmin and fmax are library calls; the
+             * values are finite, and a zero's sign does not survive "- 1") */
+            b[2 * a] = (p[a] < e[a] ? p[a] : e[a]) - 1 - mg;
+            b[2 * a + 1] = (p[a] > e[a] ? p[a] : e[a]) + 1 + mg;
         }
         b[4] = q[2] - 1 - mg;
         b[5] = p[2] + 1 + mg;
