@@ -135,7 +135,7 @@ typedef struct sdd_state {
     sdd_group g[SDD_MAXC];
     int ng;
     int ground;
-    int cls[SDD_MAXC]; /* classification of each contact under the chosen motion */
+    uint64_t opens; /* the contacts the chosen motion opens at first order (class 1) */
     fs_rng *rng;
     fs_sdd_stats *st;
     /* the region s->nb holds (the ball lastc, lastr cut to the box lastb: low
@@ -914,6 +914,7 @@ typedef struct sdd_cand {
     uint64_t sup;   /* contacts of its support groups */
     uint64_t block; /* contacts that forbid it */
     uint64_t tang;  /* blocking contacts that are tangential (-2) */
+    uint64_t open;  /* contacts it opens at first order (1) */
 } sdd_cand;
 
 /* The contacts of the motion's support groups. */
@@ -927,11 +928,14 @@ static void evaluate(const sdd_state *d, sdd_cand *cd)
     cd->sup = support_mask(d, &cd->mo);
     cd->block = 0;
     cd->tang = 0;
+    cd->open = 0;
     for (int i = 0; i < d->ncon; i++) {
         uint64_t bit = UINT64_C(1) << i;
         if (cd->sup & bit)
             continue;
         int cl = classify(d, &cd->mo, &d->c[i]);
+        if (cl == 1)
+            cd->open |= bit;
         if (cl < 0) {
             cd->block |= bit;
             if (cl == -2)
@@ -939,12 +943,6 @@ static void evaluate(const sdd_state *d, sdd_cand *cd)
         }
     }
     cd->adm = cd->block == 0;
-}
-
-static void set_cls(sdd_state *d, const sdd_motion *mo, uint64_t sup)
-{
-    for (int c = 0; c < d->ncon; c++)
-        d->cls[c] = (sup >> c) & 1 ? 0 : classify(d, mo, &d->c[c]);
 }
 
 #if SDD_D == 3
@@ -1002,7 +1000,7 @@ static void candidates(const sdd_state *d, sdd_cands *cs)
 #endif
 }
 
-/* Choose the motion (section 2).  Returns 1 with *best set, 0 at rest.
+/* Choose the motion (section 2).  Returns 1 with *best set (and d->opens), 0 at rest.
  * *frustrated: a steeper motion on fewer supports waits for an infinitesimal step. */
 static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_tilt)
 {
@@ -1027,7 +1025,7 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
             evaluate(d, cd);
             if (cd->adm) {
                 *best = cd->mo;
-                set_cls(d, best, cd->sup);
+                d->opens = cd->open;
                 return 1;
             }
         }
@@ -1052,7 +1050,7 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
             break;
         }
     }
-    set_cls(d, best, sb);
+    d->opens = cand[ib].open; /* (its classes, as evaluate found them) */
     return 1;
 }
 
@@ -1337,7 +1335,7 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
             continue; /* a support */
         if (d->ncon) {
             int ci = contact_index(d, k, nb->j, nb->sh);
-            if (ci >= 0 && d->cls[ci] != 1)
+            if (ci >= 0 && !((d->opens >> ci) & 1))
                 continue; /* tangential opening: no re-entry within half a turn */
         }
         /* the circle's closest approach to q */
