@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #define FS_SDD_TWO_PI 6.283185307179586476925286766559
 
@@ -26,6 +27,50 @@ static inline double fs_sdd_down_cross(double A, double B, double C)
     if (x < -1)
         x = -1;
     double th = fs_atan2(B, A) + fs_acos(x);
+    while (th < 0)
+        th += FS_SDD_TWO_PI;
+    while (th >= FS_SDD_TWO_PI)
+        th -= FS_SDD_TWO_PI;
+    return th;
+}
+
+/* The last (A, B) of fs_sdd_down_cross_memo, by their bits (a zero's sign
+ * matters to atan2), with R = sqrt(A A + B B) and, when at_ok, atan2(B, A). */
+typedef struct fs_sdd_dcm {
+    uint64_t a, b;
+    double R, at;
+    int ok, at_ok;
+} fs_sdd_dcm;
+
+/* fs_sdd_down_cross(A, B, C), reusing R and atan2(B, A) of the last call
+ * with the same A and B (a roll asks with one (A, B) for several C: the
+ * support contacts of one particle, its disconnect events): the same numbers,
+ * the same operations on them. */
+static inline double fs_sdd_down_cross_memo(fs_sdd_dcm *m, double A, double B, double C)
+{
+    uint64_t ka, kb;
+    memcpy(&ka, &A, sizeof ka);
+    memcpy(&kb, &B, sizeof kb);
+    if (!(m->ok && m->a == ka && m->b == kb)) {
+        m->a = ka;
+        m->b = kb;
+        m->ok = 1;
+        m->at_ok = 0;
+        m->R = sqrt(A * A + B * B);
+    }
+    double R = m->R;
+    if (!(R > 0) || fabs(C) > R)
+        return INFINITY;
+    double x = C / R;
+    if (x > 1)
+        x = 1;
+    if (x < -1)
+        x = -1;
+    if (!m->at_ok) {
+        m->at = fs_atan2(B, A);
+        m->at_ok = 1;
+    }
+    double th = m->at + fs_acos(x);
     while (th < 0)
         th += FS_SDD_TWO_PI;
     while (th >= FS_SDD_TWO_PI)

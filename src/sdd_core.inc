@@ -112,7 +112,8 @@ struct SDD_T {
     int is_view;
     fs_sdd_reads *rd;
     uint32_t *mark, epoch;
-    int threads; /* of the contact count (pair_sweep); <= 1: one */
+    int threads;    /* of the contact count (pair_sweep); <= 1: one */
+    fs_sdd_dcm dcm; /* the events' last (A, B) (fs_sdd_down_cross_memo) */
     /* the smallest squared distance of the pairs within 1, found by the
      * last contact count (dmin_ok) and valid until a particle is added */
     double dmin2;
@@ -854,6 +855,17 @@ static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
     return -1;
 }
 
+/* fs_sdd_down_cross for the events of a roll: a single sphere asks with its
+ * one circle's (A, B) for each support contact and disconnect event, so it
+ * reuses R and the angle (fs_sdd_down_cross_memo); elsewhere the memo would
+ * rarely hit. */
+static inline double event_cross(const sdd_state *d, double A, double B, double C)
+{
+    if (SDD_D == 3 && d->m == 1)
+        return fs_sdd_down_cross_memo(&d->s->dcm, A, B, C);
+    return fs_sdd_down_cross(A, B, C);
+}
+
 /* ------------------------------------------------------------ motions */
 
 /* Classify contact c under the motion:  1 opens (first order),  2 opens at second
@@ -1219,7 +1231,7 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
         if (z[i][0] + z[i][1] <= 0)
             continue;
         any_above = 1;
-        double th = fs_sdd_down_cross(z[i][1], z[i][2], -z[i][0]);
+        double th = event_cross(d, z[i][1], z[i][2], -z[i][0]);
         if (th > thl)
             thl = th;
     }
@@ -1267,11 +1279,11 @@ static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk,
         if (P > 0) {
             if (dz0 < H)
                 continue;
-            th = fs_sdd_down_cross(wp[2], uw[2], H - base);
+            th = event_cross(d, wp[2], uw[2], H - base);
         } else {
             if (dz0 > H)
                 continue;
-            th = fs_sdd_down_cross(-wp[2], -uw[2], base - H);
+            th = event_cross(d, -wp[2], -uw[2], base - H);
         }
         any = 1;
         if (th > thd)
@@ -1549,7 +1561,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
         double zc = geom_axis_z(mo, dk[0]);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
-        if (hit_take(&h, fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
+        if (hit_take(&h, event_cross(d, wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
             h.kb = k;
     }
     /* E4 (for a single particle: its level angle, known, when before th) */
