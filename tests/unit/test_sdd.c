@@ -416,7 +416,10 @@ static void test_min_distance_kept(void **state)
         assert_int_equal(fs_sdd_contacts(s, 1e-8, cnt, &e), FS_OK);
         assert_int_equal(cnt[0] + cnt[1], 0);
         assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
-        assert_true(dmin == INFINITY); /* no pair within 1 */
+        /* no pair within 1: above 1 (infinite, or the largest double's root
+         * where the compiler's OpenMP starts a minimum there) */
+        if (!(dmin > 1))
+            fail_msg("dim %d: smallest distance %.17g, no pair within 1", dim, dmin);
         fix(s, 2, dim == 3 ? 2 : 0, 1.9);
         assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
         assert_near(dmin, 0.9, 1e-12);
