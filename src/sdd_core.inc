@@ -112,7 +112,12 @@ struct SDD_T {
     int is_view;
     fs_sdd_reads *rd;
     uint32_t *mark, epoch;
-    int threads; /* of the contact count (pair_sweep); <= 1: one */
+    int threads;    /* of the contact count (pair_sweep); <= 1: one */
+    fs_sdd_dcm dcm; /* the events' last (A, B) (fs_sdd_down_cross_memo) */
+    /* the smallest squared distance of the pairs within 1, found by the
+     * last contact count (dmin_ok) and valid until a particle is added */
+    double dmin2;
+    int dmin_ok;
 };
 
 /* The state of the moving cluster during one drop. */
@@ -131,7 +136,7 @@ typedef struct sdd_state {
     sdd_group g[SDD_MAXC];
     int ng;
     int ground;
-    int cls[SDD_MAXC]; /* classification of each contact under the chosen motion */
+    uint64_t opens; /* the contacts the chosen motion opens at first order (class 1) */
     fs_rng *rng;
     fs_sdd_stats *st;
     /* the region s->nb holds (the ball lastc, lastr cut to the box lastb: low
@@ -310,6 +315,7 @@ void SDD_FN(clear)(SDD_T *s)
     }
     s->n = 0;
     s->zmax = -INFINITY;
+    s->dmin_ok = 0;
 }
 
 size_t SDD_FN(count)(const SDD_T *s) { return s->n; }
@@ -388,6 +394,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     s->n++;
     if (z > s->zmax)
         s->zmax = z;
+    s->dmin_ok = 0;
     return FS_OK;
 }
 
@@ -442,11 +449,16 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
             continue;
         if (s->nbn == s->nbcap && !nb_grow(s))
             return FS_ENOMEM;
+        /* (element copies, not memcpy: a byte copy may alias everything and
+         * makes the compiler reload the loop's state after each one) */
         sdd_nb *nb = &s->nb[s->nbn++];
         nb->j = c->id[i];
-        memcpy(nb->sh, sh, sizeof nb->sh);
-        memcpy(nb->cell, cell, sizeof nb->cell);
-        memcpy(nb->q, q, sizeof q);
+        for (int a = 0; a < SDD_D - 1; a++) {
+            nb->sh[a] = sh[a];
+            nb->cell[a] = cell[a];
+        }
+        for (int a = 0; a < SDD_D; a++)
+            nb->q[a] = q[a];
     }
     return FS_OK;
 }
@@ -709,6 +721,17 @@ static void decompose(const sdd_state *d, const sdd_motion *mo, int k, double *w
     geom_perp(mo, w, wpar, wp, uw);
 }
 
+/* Particle k's circle in the roll under way, as do_roll decomposed it into
+ * s->dec (decompose() of the same state and motion: the same numbers). */
+static inline void circle_of(const sdd_state *d, int k, double *wpar, const double **wp,
+                             const double **uw)
+{
+    const double *dk = d->s->dec + SDD_DEC * k;
+    *wpar = dk[0];
+    *wp = dk + 1;
+    *uw = dk + 1 + SDD_D;
+}
+
 /* E3: the angle at which the centre of mass is lowest on its circle. */
 static double bottom(const sdd_state *d, const sdd_motion *mo)
 {
@@ -764,8 +787,10 @@ static fs_status find_contacts(sdd_state *d)
     /* just placed: the footprint's columns (noted) put every fixed particle
      * near the cluster 3/2 below its lowest particle, and the others lie 3/2
      * away horizontally: no contact, no ground (checking builds search and
-     * assert it) */
-    const int fresh = d->released && d->m > 1;
+     * assert it).  A single particle too: its search would gather a ball of
+     * radius 1 + eps_c inside those columns, find nothing and keep nothing
+     * (lastok stays 0, as place() left it). */
+    const int fresh = d->released;
     d->released = 0;
 #ifndef FS_ASSERTIONS
     if (fresh)
@@ -795,8 +820,14 @@ static fs_status find_contacts(sdd_state *d)
             return rc;
         reused = reuse;
         for (size_t i = 0; i < s->nbn; i++) {
+            /* the vertical component alone beyond r: dd adds non-negative terms
+             * to its square (rounding is monotonic), so dd > r r too */
+            const double *q = s->nb[i].q;
+            double vz = (d->t[SDD_Z] - q[SDD_Z]) + d->rel[SDD_D * k + SDD_Z];
+            if (vz * vz > r * r)
+                continue;
             double v[SDD_D];
-            pair_vec(d, k, s->nb[i].q, v);
+            pair_vec(d, k, q, v);
             double dd = geom_dot(v, v);
             if (dd > r * r)
                 continue;
@@ -824,23 +855,52 @@ static int contact_index(const sdd_state *d, int k, uint32_t j, const int *sh)
     return -1;
 }
 
+/* fs_sdd_down_cross for the events of a roll: a single sphere asks with its
+ * one circle's (A, B) for each support contact and disconnect event, so it
+ * reuses R and the angle (fs_sdd_down_cross_memo); elsewhere the memo would
+ * rarely hit. */
+static inline double event_cross(const sdd_state *d, double A, double B, double C)
+{
+    if (SDD_D == 3 && d->m == 1)
+        return fs_sdd_down_cross_memo(&d->s->dcm, A, B, C);
+    return fs_sdd_down_cross(A, B, C);
+}
+
 /* ------------------------------------------------------------ motions */
 
 /* Classify contact c under the motion:  1 opens (first order),  2 opens at second
  * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
  * -3 the particle does not move. */
-static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
+/* classify() under the fall, v = -e_z, with the operations whose results
+ * differ: vv = 1 and fpp = vv exactly; vn = v.n = -n_z (the products with the
+ * zero components add zeros, which can change only the sign of a zero vn, and
+ * every use of vn and cs = vn / sqrt(nn) is a comparison, blind to it);
+ * vv nn = nn and vn vn / fpp = vn vn exactly. */
+static int classify_fall(const sdd_state *d, const sdd_contact *c)
 {
-    double n[SDD_D], v[SDD_D], w[SDD_D] = {0};
+    double n[SDD_D];
     pair_vec(d, c->k, c->f.q, n);
-    if (mo->type == MO_FALL) {
-        memset(v, 0, sizeof v);
-        v[SDD_Z] = -1;
-    } else {
-        for (int a = 0; a < SDD_D; a++)
-            w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * c->k + a];
-        geom_velocity(mo, w, v);
-    }
+    double nn = geom_dot(n, n), vn = -n[SDD_Z];
+    double cs = vn / sqrt(nn);
+    if (cs > d->par->eps_open)
+        return 1;
+    if (cs < -d->par->eps_open)
+        return -1;
+    if (vn >= 0)
+        return 2;
+    double fmin = nn - vn * vn;
+    return fmin >= 1 - 1e-10 ? 2 : -2;
+}
+
+static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
+{
+    if (mo->type == MO_FALL)
+        return classify_fall(d, c);
+    double n[SDD_D], v[SDD_D], w[SDD_D];
+    pair_vec(d, c->k, c->f.q, n);
+    for (int a = 0; a < SDD_D; a++)
+        w[a] = (d->t[a] - mo->a[a]) + d->rel[SDD_D * c->k + a];
+    geom_velocity(mo, w, v);
     double vv = geom_dot(v, v), nn = geom_dot(n, n);
     if (vv < 1e-28)
         return -3;
@@ -851,9 +911,7 @@ static int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact 
     if (cs < -d->par->eps_open)
         return -1;
     /* second order: f(theta) = |n|^2 + 2 vn theta + fpp theta^2 */
-    double fpp = vv;
-    if (mo->type != MO_FALL)
-        fpp += geom_accel_n(mo, w, v, n);
+    double fpp = vv + geom_accel_n(mo, w, v, n);
     if (!(fpp > 0))
         return -2;
     if (vn >= 0)
@@ -868,6 +926,7 @@ typedef struct sdd_cand {
     uint64_t sup;   /* contacts of its support groups */
     uint64_t block; /* contacts that forbid it */
     uint64_t tang;  /* blocking contacts that are tangential (-2) */
+    uint64_t open;  /* contacts it opens at first order (1) */
 } sdd_cand;
 
 /* The contacts of the motion's support groups. */
@@ -881,11 +940,14 @@ static void evaluate(const sdd_state *d, sdd_cand *cd)
     cd->sup = support_mask(d, &cd->mo);
     cd->block = 0;
     cd->tang = 0;
+    cd->open = 0;
     for (int i = 0; i < d->ncon; i++) {
         uint64_t bit = UINT64_C(1) << i;
         if (cd->sup & bit)
             continue;
         int cl = classify(d, &cd->mo, &d->c[i]);
+        if (cl == 1)
+            cd->open |= bit;
         if (cl < 0) {
             cd->block |= bit;
             if (cl == -2)
@@ -893,12 +955,6 @@ static void evaluate(const sdd_state *d, sdd_cand *cd)
         }
     }
     cd->adm = cd->block == 0;
-}
-
-static void set_cls(sdd_state *d, const sdd_motion *mo, uint64_t sup)
-{
-    for (int c = 0; c < d->ncon; c++)
-        d->cls[c] = (sup >> c) & 1 ? 0 : classify(d, mo, &d->c[c]);
 }
 
 #if SDD_D == 3
@@ -956,7 +1012,7 @@ static void candidates(const sdd_state *d, sdd_cands *cs)
 #endif
 }
 
-/* Choose the motion (section 2).  Returns 1 with *best set, 0 at rest.
+/* Choose the motion (section 2).  Returns 1 with *best set (and d->opens), 0 at rest.
  * *frustrated: a steeper motion on fewer supports waits for an infinitesimal step. */
 static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_tilt)
 {
@@ -981,7 +1037,7 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
             evaluate(d, cd);
             if (cd->adm) {
                 *best = cd->mo;
-                set_cls(d, best, cd->sup);
+                d->opens = cd->open;
                 return 1;
             }
         }
@@ -1006,7 +1062,7 @@ static int choose(sdd_state *d, sdd_motion *best, int *frustrated, int allow_til
             break;
         }
     }
-    set_cls(d, best, sb);
+    d->opens = cand[ib].open; /* (its classes, as evaluate found them) */
     return 1;
 }
 
@@ -1165,8 +1221,9 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
     for (int i = 0; i < d->ncon; i++) {
         if (!((mask >> i) & 1))
             continue;
-        double wpar, wp[SDD_D], uw[SDD_D], b[SDD_D];
-        decompose(d, mo, d->c[i].k, &wpar, wp, uw);
+        double wpar, b[SDD_D];
+        const double *wp, *uw;
+        circle_of(d, d->c[i].k, &wpar, &wp, &uw);
         geom_offset(mo, wpar, d->c[i].f.q, b); /* (2D: zero, the pivot is q) */
         z[i][0] = b[SDD_Z];
         z[i][1] = wp[SDD_Z];
@@ -1174,7 +1231,7 @@ static double level_event(const sdd_state *d, const sdd_motion *mo, uint64_t mas
         if (z[i][0] + z[i][1] <= 0)
             continue;
         any_above = 1;
-        double th = fs_sdd_down_cross(z[i][1], z[i][2], -z[i][0]);
+        double th = event_cross(d, z[i][1], z[i][2], -z[i][0]);
         if (th > thl)
             thl = th;
     }
@@ -1211,8 +1268,9 @@ static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk,
         double dp[3];
         pair_vec(d, c->k, qk, dp);
         double H = A[2] * geom_dot(cp, dp) / P;
-        double wpar, wp[3], uw[3], b[3];
-        decompose(d, mo, c->k, &wpar, wp, uw);
+        double wpar, b[3];
+        const double *wp, *uw;
+        circle_of(d, c->k, &wpar, &wp, &uw);
         /* d'_z(theta) = (a_z - qk_z) + wpar u_z + wp_z cos + uw_z sin */
         geom_offset(mo, wpar, qk, b);
         double base = b[2];
@@ -1221,11 +1279,11 @@ static double disconnect_event(const sdd_state *d, const sdd_motion *mo, int gk,
         if (P > 0) {
             if (dz0 < H)
                 continue;
-            th = fs_sdd_down_cross(wp[2], uw[2], H - base);
+            th = event_cross(d, wp[2], uw[2], H - base);
         } else {
             if (dz0 > H)
                 continue;
-            th = fs_sdd_down_cross(-wp[2], -uw[2], base - H);
+            th = event_cross(d, -wp[2], -uw[2], base - H);
         }
         any = 1;
         if (th > thd)
@@ -1289,7 +1347,7 @@ static void roll_hits(const sdd_state *d, const sdd_motion *mo, int k, double wp
             continue; /* a support */
         if (d->ncon) {
             int ci = contact_index(d, k, nb->j, nb->sh);
-            if (ci >= 0 && d->cls[ci] != 1)
+            if (ci >= 0 && !((d->opens >> ci) & 1))
                 continue; /* tangential opening: no re-entry within half a turn */
         }
         /* the circle's closest approach to q */
@@ -1319,8 +1377,9 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
 {
     SDD_T *s = d->s;
     double ec2 = 2 * d->par->eps_c;
-    double wpar, wp[SDD_D], uw[SDD_D];
-    decompose(d, mo, 0, &wpar, wp, uw);
+    double wpar;
+    const double *wp, *uw;
+    circle_of(d, 0, &wpar, &wp, &uw);
     double r = sqrt(geom_dot(wp, wp));
     double R = r + 1 + ec2;
     if (mo->a[SDD_Z] - R > s->zmax)
@@ -1487,18 +1546,22 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
      * event is compared with the level angle, the same result). */
     const int single = d->m == 1 && mo->type == MO_ROLL1;
     sdd_hit h = {.th = INFINITY, .ev = EV_E3, .kb = -1};
+    /* each particle's circle, kept in s->dec for the events and the sweeps */
+    for (int k = 0; k < d->m; k++) {
+        double *dk = d->s->dec + SDD_DEC * k;
+        decompose(d, mo, k, &dk[0], dk + 1, dk + 1 + SDD_D);
+    }
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
         h.th = bottom(d, mo);
     hit_take(&h, cap, EV_CAP);
-    /* E2: ground (each particle's circle kept in s->dec for roll_sweep) */
+    /* E2: ground */
     for (int k = 0; k < d->m; k++) {
-        double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
-        decompose(d, mo, k, &dk[0], wp, uw);
+        const double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
         double zc = geom_axis_z(mo, dk[0]);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
-        if (hit_take(&h, fs_sdd_down_cross(wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
+        if (hit_take(&h, event_cross(d, wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
             h.kb = k;
     }
     /* E4 (for a single particle: its level angle, known, when before th) */
@@ -2020,61 +2083,86 @@ static inline void count_one(int *count, uint32_t k, int atomic)
         count[k]++;
 }
 
-/* One pair of fixed images, found from both ends: particle i of column a and
- * particle j of column b seen with the image shift o (om = the shift back),
- * each side tested with the window and the distance arithmetic a one-sided
- * sweep uses from that side (heights within r, then |difference|^2 <= r2). */
-static void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j, const double *o,
-                      const double *om, double r, double r2, int *count, int atomic, double *best)
+/* The two radii of a sweep: r for the count (r2 = r r), and rb <= r for the
+ * smallest distance (rb2 = rb rb), each with its own window and distance test. */
+typedef struct sdd_radii {
+    double r, r2, rb, rb2;
+} sdd_radii;
+
+/* One side of a pair: particle i of column a against particle j of column b
+ * seen with the image shift o, with the window and the distance arithmetic a
+ * one-sided sweep uses from that side (heights within r, then |difference|^2
+ * <= r2).  best: NULL when the sweep of radius rb does not visit this column
+ * pair; its window and test (rb <= r) lie inside those of r, so the squared
+ * distance it takes is the one the sweep of radius rb alone computes. */
+static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
+                             const double *o, const sdd_radii *ra, int *count, int atomic,
+                             double *best)
 {
     double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
-    if (qz >= pz - r && qz <= pz + r) {
-        for (int x = 0; x < SDD_D - 1; x++)
-            ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
-        ev[SDD_Z] = pz - qz;
-        double dd = geom_dot(ev, ev);
-        if (dd <= r2) {
-            if (count)
-                count_one(count, a->id[i], atomic);
-            if (dd < *best)
-                *best = dd;
-        }
-    }
-    if (pz >= qz - r && pz <= qz + r) {
-        for (int x = 0; x < SDD_D - 1; x++)
-            ev[x] = CH(b, j, x) - (CH(a, i, x) + om[x]);
-        ev[SDD_Z] = qz - pz;
-        double dd = geom_dot(ev, ev);
-        if (dd <= r2) {
-            if (count)
-                count_one(count, b->id[j], atomic);
-            if (dd < *best)
-                *best = dd;
-        }
-    }
+    if (!(qz >= pz - ra->r && qz <= pz + ra->r))
+        return;
+    for (int x = 0; x < SDD_D - 1; x++)
+        ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
+    ev[SDD_Z] = pz - qz;
+    double dd = geom_dot(ev, ev);
+    if (dd <= ra->r2 && count)
+        count_one(count, a->id[i], atomic);
+    if (best && qz >= pz - ra->rb && qz <= pz + ra->rb && dd <= ra->rb2 && dd < *best)
+        *best = dd;
 }
 
 /* The pairs of column a with column b (image shift sh; self: b is a itself,
  * unshifted, and each pair is taken once), merged by height with a pointer
- * that only moves up; the window is widened by 1e-6 so that it holds every
- * pair either side's own window holds. */
+ * that only moves up, each pair judged from both of its ends (pair_side); the
+ * window is widened by 1e-6 so that it holds every pair either side's own
+ * window holds (for r, and so for rb <= r). */
 static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const int *sh, int self,
-                      double r, int *count, int atomic, double *best)
+                      const double *cell, const sdd_radii *ra, int *count, int atomic, double *best)
 {
     double o[SDD_D - 1], om[SDD_D - 1];
     for (int x = 0; x < SDD_D - 1; x++) {
         o[x] = sh[x] * s->L;
         om[x] = -sh[x] * s->L;
     }
-    const double r2 = r * r, wide = r + 1e-6;
+    const double wide = ra->r + 1e-6, wide2 = wide * wide;
     uint32_t lo = 0;
     for (uint32_t i = 0; i < a->n; i++) {
+        if (cell) {
+            /* farther than r + 1e-6 horizontally from column b's cell (low and
+             * high end per axis, in a's frame): every difference from it has a
+             * square beyond r r (the margin holds the rounding of the cell
+             * edges, of the image offsets and of the cell a centre was filed
+             * in, for L <= 1e6), so neither side takes it */
+            double h2 = 0;
+            for (int x = 0; x < SDD_D - 1; x++) {
+                double c = CH(a, i, x);
+                double g = c < cell[2 * x] ? cell[2 * x] - c
+                                           : (c > cell[2 * x + 1] ? c - cell[2 * x + 1] : 0);
+                h2 += g * g;
+            }
+            if (h2 > wide2)
+                continue;
+        }
         double pz = CZ(a, i);
         while (lo < b->n && CZ(b, lo) < pz - wide)
             lo++;
-        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++)
-            pair_both(a, i, b, j, o, om, r, r2, count, atomic, best);
+        for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++) {
+            pair_side(a, i, b, j, o, ra, count, atomic, best);
+            pair_side(b, j, a, i, om, ra, count, atomic, best);
+        }
     }
+}
+
+/* Is the column offset (dx, dy) within reach of radius r (K columns at most
+ * per axis; the gap between the two cells, less a margin for rounding)? */
+static inline int col_reach(const SDD_T *s, long dx, long dy, long K, double r)
+{
+    if (labs(dx) > K || dy > K)
+        return 0;
+    double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
+    double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
+    return !(gx * gx + gy * gy > r * r + 1e-6);
 }
 
 /* Every pair of fixed particle images within distance r, by a sweep over the
@@ -2085,10 +2173,12 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
  * its ends as a sweep over every offset would judge it, so the result is
  * that sweep's: count[i] (if count) receives the number of images within r of
  * particle i, not counting itself; *best (if best) the smallest squared
- * distance among them. */
-static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
+ * distance among the images within rb <= r, exactly what the sweep of radius
+ * rb alone finds (its column pairs, windows and tests are kept apart). */
+static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *best)
 {
-    const long K = (long)ceil(r * s->inv_cs);
+    const sdd_radii ra = {r, r * r, rb, rb * rb};
+    const long K = (long)ceil(r * s->inv_cs), Kb = (long)ceil(rb * s->inv_cs);
     const long ky = SDD_D == 3 ? K : 0;
     const int threads = s->threads > 1 && s->n >= 4096 ? s->threads : 1, atomic = threads > 1;
     if (count)
@@ -2114,16 +2204,22 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
             if (SDD_D == 3)
                 row = (size_t)fs_sdd_wrap_cell(ay + dy, s->nc, &sh[1]) * (size_t)s->nc;
             for (long dx = dy ? -K : 0; dx <= K; dx++) {
-                /* the gap between the two cells, less a margin for rounding */
-                double gx = (labs(dx) > 1 ? labs(dx) - 1 : 0) * s->cs;
-                double gy = (dy > 1 ? dy - 1 : 0) * s->cs;
-                if (gx * gx + gy * gy > r * r + 1e-6)
+                if (!col_reach(s, dx, dy, K, r))
+                    continue;
+                double *bp = best && col_reach(s, dx, dy, Kb, rb) ? &bb : NULL;
+                if (!count && !bp)
                     continue;
                 size_t cb = row + (size_t)fs_sdd_wrap_cell(ax + dx, s->nc, &sh[0]);
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                pair_cols(s, a, b, sh, dx == 0 && dy == 0, r, count, atomic, &bb);
+                /* column pairs not side by side (a gap, or corner to corner):
+                 * most particles of a are out of reach of b's cell */
+                double cell[4] = {(ax + dx) * s->cs, (ax + dx + 1) * s->cs, (ay + dy) * s->cs,
+                                  (ay + dy + 1) * s->cs};
+                int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0);
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, far ? cell : NULL, &ra, count, atomic,
+                          bp);
             }
         }
     }
@@ -2133,18 +2229,28 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double *best)
 
 void SDD_FN(set_threads)(SDD_T *s, int threads) { s->threads = threads; }
 
+/* The count also finds the smallest distance of the pairs within 1 (kept for
+ * SDD_FN(min_distance) until the sediment changes): eps_c > 0, so the sweep
+ * of radius 1 + eps_c holds that of radius 1. */
 fs_status SDD_FN(contacts)(SDD_T *s, double eps_c, int *count, fs_error *e)
 {
     (void)e;
-    pair_sweep(s, 1 + eps_c, count, NULL);
+    double r = 1 + eps_c;
+    if (r >= 1) {
+        pair_sweep(s, r, count, 1, &s->dmin2);
+        s->dmin_ok = 1;
+    } else {
+        pair_sweep(s, r, count, r, NULL);
+    }
     return FS_OK;
 }
 
 fs_status SDD_FN(min_distance)(SDD_T *s, double *dmin, fs_error *e)
 {
     (void)e;
-    double best;
-    pair_sweep(s, 1, NULL, &best);
+    double best = s->dmin2;
+    if (!s->dmin_ok)
+        pair_sweep(s, 1, NULL, 1, &best);
     *dmin = sqrt(best);
     return FS_OK;
 }
