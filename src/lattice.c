@@ -5,6 +5,7 @@
 #include "internal.h"
 #include "fs_assert.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef FS_HAVE_OPENMP
@@ -78,23 +79,27 @@ static void from_columns_one(fs_lat *pk, const uint32_t *col, const int32_t *z)
 #ifdef FS_HAVE_OPENMP
 #define LAT_SORT_THREADS 16 /* most threads of the counting sort (a histogram each) */
 
-/* The same stable counting sort on T threads: thread t counts the columns of
- * its own contiguous part of the deposition order, the cursors of column c
- * start, thread by thread in that order, where the ones before end, and each
- * thread scatters its part.  So every column holds its heights in deposition
- * order, as with one thread.  Returns 0 when the histograms cannot be had. */
+/* The same stable counting sort on up to T threads: thread t of the team
+ * counts the columns of its own contiguous part of the deposition order, the
+ * cursors of column c start, thread by thread in that order, where the ones
+ * before end, and each thread scatters its part.  So every column holds its
+ * heights in deposition order, as with one thread.  The parts follow the team
+ * the runtime gives (it may be smaller than asked).  Returns 0 when the
+ * histograms cannot be had. */
 static int from_columns_threads(fs_lat *pk, const uint32_t *col, const int32_t *z, int T)
 {
     const uint32_t nc = pk->ncol, n = pk->n;
+    if ((size_t)nc > SIZE_MAX / sizeof(uint32_t) / (size_t)T)
+        return 0;
     uint32_t *h = calloc((size_t)T * nc, sizeof *h);
     if (!h)
         return 0;
     uint32_t *cs = pk->colstart;
 #pragma omp parallel num_threads(T)
     {
-        const int t = omp_get_thread_num();
-        const uint32_t i0 = (uint32_t)((uint64_t)n * (uint64_t)t / (uint64_t)T);
-        const uint32_t i1 = (uint32_t)((uint64_t)n * (uint64_t)(t + 1) / (uint64_t)T);
+        const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+        const uint32_t i0 = (uint32_t)((uint64_t)n * (uint64_t)t / (uint64_t)nt);
+        const uint32_t i1 = (uint32_t)((uint64_t)n * (uint64_t)(t + 1) / (uint64_t)nt);
         uint32_t *ht = h + (size_t)t * nc;
         for (uint32_t i = i0; i < i1; i++)
             ht[col[i]]++;
@@ -104,7 +109,7 @@ static int from_columns_threads(fs_lat *pk, const uint32_t *col, const int32_t *
             uint32_t run = 0;
             for (uint32_t c = 0; c < nc; c++) {
                 cs[c] = run;
-                for (int u = 0; u < T; u++) {
+                for (int u = 0; u < nt; u++) {
                     uint32_t k = h[(size_t)u * nc + c];
                     h[(size_t)u * nc + c] = run;
                     run += k;
@@ -123,8 +128,12 @@ static int from_columns_threads(fs_lat *pk, const uint32_t *col, const int32_t *
 void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int threads)
 {
 #ifdef FS_HAVE_OPENMP
+    /* at most one histogram of ncol per ncol particles: a thin packing on a
+     * wide floor sorts faster (and with less memory) on one thread */
     int T = threads < LAT_SORT_THREADS ? threads : LAT_SORT_THREADS;
-    if (!(T > 1 && pk->n >= (uint32_t)T && from_columns_threads(pk, col, z, T)))
+    while (T > 1 && (uint64_t)T * pk->ncol > pk->n)
+        T--;
+    if (!(T > 1 && from_columns_threads(pk, col, z, T)))
         from_columns_one(pk, col, z);
 #else
     (void)threads;

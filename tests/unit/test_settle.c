@@ -2,6 +2,9 @@
  * (docs/model.md §6) and the support check, which must catch every violation. */
 #include "testutil.h"
 #include "internal.h"
+#ifdef FS_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 static const int identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 
@@ -172,7 +175,7 @@ static void columns_threads_identical(void **st)
     (void)st;
     for (int dim = 2; dim <= 3; dim++) {
         const int32_t L = dim == 3 ? 24 : 256, ell = dim == 3 ? 4 : 8;
-        const uint32_t n = dim == 3 ? 6000 : 9000;
+        const uint32_t n = dim == 3 ? 6001 : 9001; /* odd: parts of unequal size */
         fs_lat pk, p1;
         fs_frags fr = {0};
         fs_error e;
@@ -194,9 +197,25 @@ static void columns_threads_identical(void **st)
                 size[r] = fr.start[o[r] + 1] - fr.start[o[r]];
             assert_int_equal(fs_lat_check_support(dim, L, n, c, z, size, fr.nfrag, &e), FS_OK);
             fs_lat_from_columns(&p1, c, z, 1);
-            fs_lat_from_columns(&pk, c, z, 4);
+            /* thread counts that do and do not divide n, and the most used */
+            const int tc[3] = {3, 4, 16};
+            for (int k = 0; k < 3; k++) {
+                fs_lat_from_columns(&pk, c, z, tc[k]);
+                assert_memory_equal(p1.colstart, pk.colstart, (ncol + 1) * sizeof *pk.colstart);
+                assert_memory_equal(p1.z, pk.z, n * sizeof *pk.z);
+            }
+#ifdef FS_HAVE_OPENMP
+            /* inside a parallel region (no nesting) the runtime gives a team of
+             * one thread however many are asked for: the same packing */
+            omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+            {
+#pragma omp single
+                fs_lat_from_columns(&pk, c, z, 4);
+            }
             assert_memory_equal(p1.colstart, pk.colstart, (ncol + 1) * sizeof *pk.colstart);
             assert_memory_equal(p1.z, pk.z, n * sizeof *pk.z);
+#endif
             fs_lat_sort_columns(&pk, 1); /* the canonical form the check asks for */
             assert_int_equal(fs_lat_check_packing(&pk, n, &e), FS_OK);
         }
