@@ -351,6 +351,9 @@ void fs_an_series_headline(ctx *c, series *s)
                        &t->verdict);
     /* the chapter gives the relation without an error */
     fs_an_verdict_make(r->v, r->err, ch ? ch->rel : NAN, 0, r->n_ell, &r->verdict);
+    if (ch && !isfinite(ch->rel))
+        snprintf(r->verdict.text, sizeof r->verdict.text, "the chapter: the relation fails%s",
+                 r->verdict.few ? "; rests on fewer than three ℓ" : "");
     /* a line through two points has nothing to check its error against */
     headline *all[4] = {a, d, t, r};
     for (int k = 0; k < 4; k++) {
@@ -359,9 +362,6 @@ void fs_an_series_headline(ctx *c, series *s)
                        "; a line through two points");
         if (all[k]->trend)
             fs_an_note(all[k]->verdict.text, sizeof all[k]->verdict.text,
-                       "; the extrapolation goes against the trend of the local values");
+                       "; the extrapolation goes against the trend of its points");
     }
-    if (ch && !isfinite(ch->rel))
-        snprintf(r->verdict.text, sizeof r->verdict.text, "the chapter: the relation fails%s",
-                 r->verdict.few ? "; rests on fewer than three ℓ" : "");
 }

@@ -91,7 +91,7 @@ static void test_curvature_recovered(void **state)
                   xa.value, xa.value_err, A_TRUE, xt.value, xt.value_err, tau_true);
     assert_true(fabs(xa.value - A_TRUE) < 3 * xa.value_err);
     assert_true(xa.value_err > 0 && xa.value_err < 0.02);
-    /* the model y0 + c/ell holds: not against the trend; last = the largest ell's */
+    /* the model y0 + c/ell holds: not against the trend */
     assert_false(xa.against_trend);
     assert_false(xt.against_trend);
     assert_true(fabs(xt.value - tau_true) < 3 * xt.value_err);
