@@ -16,22 +16,35 @@
 
 /* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
  * decreases (the first decreasing root of docs/model.md §7.5), or +inf. */
-static inline double fs_sdd_down_cross(double A, double B, double C)
+/* The two halves of fs_sdd_down_cross: x = C / R clamped to [-1, 1] (0 when
+ * there is no root), and an angle taken into [0, 2 pi). */
+static inline int fs_sdd_dc_cos(double R, double C, double *x)
 {
-    double R = sqrt(A * A + B * B);
     if (!(R > 0) || fabs(C) > R)
-        return INFINITY;
-    double x = C / R;
-    if (x > 1)
-        x = 1;
-    if (x < -1)
-        x = -1;
-    double th = fs_atan2(B, A) + fs_acos(x);
+        return 0;
+    *x = C / R;
+    if (*x > 1)
+        *x = 1;
+    if (*x < -1)
+        *x = -1;
+    return 1;
+}
+
+static inline double fs_sdd_dc_wrap(double th)
+{
     while (th < 0)
         th += FS_SDD_TWO_PI;
     while (th >= FS_SDD_TWO_PI)
         th -= FS_SDD_TWO_PI;
     return th;
+}
+
+static inline double fs_sdd_down_cross(double A, double B, double C)
+{
+    double x;
+    if (!fs_sdd_dc_cos(sqrt(A * A + B * B), C, &x))
+        return INFINITY;
+    return fs_sdd_dc_wrap(fs_atan2(B, A) + fs_acos(x));
 }
 
 /* The last (A, B) of fs_sdd_down_cross_memo, by their bits (a zero's sign
@@ -58,24 +71,14 @@ static inline double fs_sdd_down_cross_memo(fs_sdd_dcm *m, double A, double B, d
         m->at_ok = 0;
         m->R = sqrt(A * A + B * B);
     }
-    double R = m->R;
-    if (!(R > 0) || fabs(C) > R)
+    double x;
+    if (!fs_sdd_dc_cos(m->R, C, &x))
         return INFINITY;
-    double x = C / R;
-    if (x > 1)
-        x = 1;
-    if (x < -1)
-        x = -1;
     if (!m->at_ok) {
         m->at = fs_atan2(B, A);
         m->at_ok = 1;
     }
-    double th = m->at + fs_acos(x);
-    while (th < 0)
-        th += FS_SDD_TWO_PI;
-    while (th >= FS_SDD_TWO_PI)
-        th -= FS_SDD_TWO_PI;
-    return th;
+    return fs_sdd_dc_wrap(m->at + fs_acos(x));
 }
 
 /* floor(x) as a long, inline (libm's floor is a call at -O2): exact for the
