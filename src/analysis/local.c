@@ -30,11 +30,11 @@ void fs_an_tau_mom(double beta, double beta_err, double df, double df_err, doubl
     *err = sqrt(pow(beta_err / df, 2) + pow(beta * df_err / (df * df), 2));
 }
 
-/* Points (x = 1/ell, y, error e) in the order given: do they rise (or fall)
- * at every step of increasing ell while the intercept y0 lies below (above)
- * the last one by more than their combined error? */
-static int against_trend(const double *x, const double *y, const double *e, size_t k, double y0,
-                         double y0_err)
+/* Points (x = 1/ell, y) in the order given: do they rise (or fall) at every
+ * step of increasing ell while the intercept y0 lies below (above) the last
+ * one, (last, last_err), by more than their combined error? */
+static int against_trend(const double *x, const double *y, size_t k, double y0, double y0_err,
+                         double last, double last_err)
 {
     int up = 1, down = 1;
     for (size_t i = 1; i < k; i++) {
@@ -43,7 +43,7 @@ static int against_trend(const double *x, const double *y, const double *e, size
         up = up && y[i] > y[i - 1];
         down = down && y[i] < y[i - 1];
     }
-    double gap = y0 - y[k - 1], tol = sqrt(y0_err * y0_err + e[k - 1] * e[k - 1]);
+    double gap = y0 - last, tol = sqrt(y0_err * y0_err + last_err * last_err);
     return isfinite(gap) && isfinite(tol) && ((up && gap < -tol) || (down && gap > tol));
 }
 
@@ -98,7 +98,8 @@ fs_status fs_an_extrapolate(const double *ell, const double *y, const double *er
         out->last_err = s[il];
     }
     if (st == FS_OK && k >= 3)
-        out->against_trend = against_trend(x, v, s, k, out->value, out->value_err);
+        out->against_trend = against_trend(x, v, k, out->value, out->value_err, out->last,
+                                           out->last_err);
     free(x);
     free(v);
     free(s);

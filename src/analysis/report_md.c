@@ -188,19 +188,20 @@ static void md_extrap_row(FILE *f, const char *what, const fs_an_extrap *x)
 {
     char v[64];
     fmt_pm(v, sizeof v, x->value, x->value_err);
-    if (x->kind == FS_AN_X_FIT && x->against_trend) {
-        char last[64];
-        fmt_pm(last, sizeof last, x->last, x->last_err);
-        fprintf(
-            f,
-            "| %s | %s | weighted fit of %zu local values, χ²/dof = %.2f; **against the trend**: "
-            "the local values move one way at every step, the extrapolation lies the other "
-            "side of the last one (%s), so y∞ + c/ℓ does not follow their approach |\n",
-            what, v, x->n, x->chi2_dof, last);
-    } else if (x->kind == FS_AN_X_FIT)
-        fprintf(f, "| %s | %s | weighted fit of %zu local values, χ²/dof = %.2f |\n", what, v, x->n,
+    if (x->kind == FS_AN_X_FIT) {
+        fprintf(f, "| %s | %s | weighted fit of %zu local values, χ²/dof = %.2f", what, v, x->n,
                 x->chi2_dof);
-    else if (x->kind == FS_AN_X_TWO)
+        if (x->against_trend) {
+            char last[64];
+            fmt_pm(last, sizeof last, x->last, x->last_err);
+            fprintf(f,
+                    "; **against the trend**: the local values move one way at every step, the "
+                    "extrapolation lies the other side of the last one (%s), so y∞ + c/ℓ does "
+                    "not follow their approach",
+                    last);
+        }
+        fputs(" |\n", f);
+    } else if (x->kind == FS_AN_X_TWO)
         fprintf(f,
                 "| %s | %s | a line through two points: error propagated only, nothing to check it "
                 "against |\n",
