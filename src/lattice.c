@@ -130,9 +130,10 @@ void fs_lat_from_columns(fs_lat *pk, const uint32_t *col, const int32_t *z, int 
 #ifdef FS_HAVE_OPENMP
     /* at most one histogram of ncol per ncol particles: a thin packing on a
      * wide floor sorts faster (and with less memory) on one thread */
+    uint32_t fit = pk->n / pk->ncol;
     int T = threads < LAT_SORT_THREADS ? threads : LAT_SORT_THREADS;
-    while (T > 1 && (uint64_t)T * pk->ncol > pk->n)
-        T--;
+    if ((uint32_t)T > fit)
+        T = (int)fit;
     if (!(T > 1 && from_columns_threads(pk, col, z, T)))
         from_columns_one(pk, col, z);
 #else
