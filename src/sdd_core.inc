@@ -868,9 +868,6 @@ static inline double event_cross(const sdd_state *d, double A, double B, double 
 
 /* ------------------------------------------------------------ motions */
 
-/* Classify contact c under the motion:  1 opens (first order),  2 opens at second
- * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
- * -3 the particle does not move. */
 /* classify() under the fall, v = -e_z, with the operations whose results
  * differ: vv = 1 and fpp = vv exactly; vn = v.n = -n_z (the products with the
  * zero components add zeros, which can change only the sign of a zero vn, and
@@ -892,6 +889,9 @@ static int classify_fall(const sdd_state *d, const sdd_contact *c)
     return fmin >= 1 - 1e-10 ? 2 : -2;
 }
 
+/* Classify contact c under the motion:  1 opens (first order),  2 opens at second
+ * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
+ * -3 the particle does not move. */
 static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
 {
     if (mo->type == MO_FALL)
