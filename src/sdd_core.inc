@@ -1473,13 +1473,83 @@ static void height_order(const double *rel, int m, int *ord, int again)
         memcpy(ord, src, sizeof(int) * (size_t)m);
 }
 
+/* The angles of a sweep's steps: cos and sin of the current step's midpoint
+ * (c, s), of one step (cst, sst) and half a step (chs, shs) once needed, and
+ * how many steps came by rotation since the last fs_sincos (n).  The midpoints
+ * of whole steps lie one step apart, so after the first their cosine and sine
+ * follow by angle addition, a few ulps (per step) from fs_sincos of the
+ * midpoint: a step's ball is widened by a bound of the difference (slack),
+ * so that it holds the ball about the exact point.  A sweep only gathers the
+ * candidates that roll_hits tests, and its roots do not depend on the ball,
+ * so the first hit is the same. */
+typedef struct sdd_turn {
+    double step, th, c, s, cst, sst, chs, shs;
+    int n, whole, have_st, have_hs;
+} sdd_turn;
+
+/* The cosine and sine of midpoint thm of a step (whole: th1 = th0 + step). */
+static void turn_to(sdd_turn *tn, double thm, int whole)
+{
+    if (whole && tn->whole) {
+        if (!tn->have_st) {
+            fs_sincos(tn->step, &tn->sst, &tn->cst);
+            tn->have_st = 1;
+        }
+        double c = tn->c * tn->cst - tn->s * tn->sst, s = tn->s * tn->cst + tn->c * tn->sst;
+        tn->c = c;
+        tn->s = s;
+        tn->n++;
+    } else {
+        fs_sincos(thm, &tn->s, &tn->c);
+        tn->n = 0;
+        if (whole && thm == 0.5 * tn->step) {
+            /* the first whole step: its midpoint is half a step, and one
+             * step is twice that */
+            tn->chs = tn->c;
+            tn->shs = tn->s;
+            tn->cst = 1 - 2 * tn->s * tn->s;
+            tn->sst = 2 * tn->s * tn->c;
+            tn->have_hs = tn->have_st = 1;
+        }
+    }
+    tn->th = thm;
+    tn->whole = whole;
+#ifdef FS_ASSERTIONS
+    /* (checking builds) the bound that turn_slack widens the ball by */
+    double sx, cx;
+    fs_sincos(thm, &sx, &cx);
+    FS_ASSERT(fabs(cx - tn->c) + fabs(sx - tn->s) <= 1e-13 * (tn->n + 1));
+#endif
+}
+
+/* Widening of a step's ball for the rotated angles: |(c, s)| errs by about
+ * 4e-16 per rotation and the angle by an ulp of th per step; at radius r the
+ * point moves by r times that.  50 times that bound. */
+static inline double turn_slack(const sdd_turn *tn, double r)
+{
+    return tn->n ? 1e-13 * r * (tn->n + 1) : 0;
+}
+
+/* The cosine and sine half a step after the current midpoint (where a whole
+ * step ends). */
+static void turn_half(sdd_turn *tn, double *c, double *s)
+{
+    if (!tn->have_hs) {
+        fs_sincos(0.5 * tn->step, &tn->shs, &tn->chs);
+        tn->have_hs = 1;
+    }
+    *c = tn->c * tn->chs - tn->s * tn->shs;
+    *s = tn->s * tn->chs + tn->c * tn->shs;
+}
+
 /* s->nb = gather(s, pm, R, NULL, nlimit) for a step of particle k's sweep
- * (midpoint pm, radius R; thn: where the step ends when it is a whole one),
+ * (midpoint pm, radius R; tn: its angle, half a step on is where a whole one
+ * ends),
  * from its kept list; when that does not cover it, keep a ball that holds the
  * balls of this step and the next: their midpoints lie within arc length 1/2
  * of the arc's point at thn, and the next step's radius is no larger. */
 static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double wpar,
-                             const double wp[SDD_D], const double uw[SDD_D], double thn,
+                             const double wp[SDD_D], const double uw[SDD_D], sdd_turn *tn,
                              const double pm[SDD_D], double R)
 {
     SDD_T *s = d->s;
@@ -1487,9 +1557,9 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
         cache_pick(s, &s->pc[k], pm, R, d->nlimit);
         return FS_OK;
     }
-    double pf[SDD_D], cm, sm;
-    fs_sincos(thn, &sm, &cm);
-    geom_arc_point(mo, wpar, wp, uw, cm, sm, pf);
+    double pf[SDD_D], cf, sf;
+    turn_half(tn, &cf, &sf);
+    geom_arc_point(mo, wpar, wp, uw, cf, sf, pf);
     return gather_kept(s, k, pm, R, pf, R + 0.5 + SDD_CACHE_ROOM, d->nlimit);
 }
 
@@ -1514,18 +1584,19 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             continue;
         /* steps of arc length 1: their points lie within 1/2 of the step's midpoint */
         double step = 1.0 / r;
+        sdd_turn tn = {.step = step};
         for (double th0 = 0; th0 < h->th; th0 += step) {
-            double th1 = th0 + step < h->th ? th0 + step : h->th;
+            int whole = th0 + step < h->th;
+            double th1 = whole ? th0 + step : h->th;
             double thm = 0.5 * (th0 + th1), half = 0.5 * r * (th1 - th0);
             double pm[SDD_D];
-            double cm, sm;
-            fs_sincos(thm, &sm, &cm);
-            geom_arc_point(mo, wpar, wp, uw, cm, sm, pm);
-            double R = 1 + half + 2 * d->par->eps_c;
+            turn_to(&tn, thm, whole);
+            geom_arc_point(mo, wpar, wp, uw, tn.c, tn.s, pm);
+            double R = 1 + half + 2 * d->par->eps_c + turn_slack(&tn, r);
             if (pm[SDD_Z] - R > s->zmax)
                 continue;
             if (d->m == 1 ? gather(s, pm, R, NULL, d->nlimit)
-                          : step_gather(d, mo, k, wpar, wp, uw, thm + 0.5 * step, pm, R))
+                          : step_gather(d, mo, k, wpar, wp, uw, &tn, pm, R))
                 return FS_ENOMEM;
             if (d->m == 1)
                 remember(d, pm, R, unbounded); /* (what a single particle reuses) */
