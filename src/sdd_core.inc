@@ -1542,25 +1542,42 @@ static void turn_half(sdd_turn *tn, double *c, double *s)
     *s = tn->s * tn->chs + tn->c * tn->shs;
 }
 
+/* How many steps on a kept ball of a cluster's sweep should reach (with the
+ * step it is gathered for, one more: see step_gather).  In 2D a ball is a
+ * short run of columns and the sweeps of large clusters are long, so it
+ * reaches further; in 3D the ball's cost grows faster than the steps it saves. */
+#define SDD_STEP_AHEAD (SDD_D == 2 ? 6 : 1)
+
 /* s->nb = gather(s, pm, R, NULL, nlimit) for a step of particle k's sweep
- * (midpoint pm, radius R; tn: its angle, half a step on is where a whole one
- * ends),
- * from its kept list; when that does not cover it, keep a ball that holds the
- * balls of this step and the next: their midpoints lie within arc length 1/2
- * of the arc's point at thn, and the next step's radius is no larger. */
+ * (midpoint pm, radius R; tn: its angle; the step ends at th1, the sweep at
+ * most at thend), from its kept list.  When that does not cover it, keep a
+ * ball that holds the balls of this step and of the next ones up to a
+ * steps on (a from the steps left, at most SDD_STEP_AHEAD, at least 1): the
+ * ball about the arc's point a half steps past pm, radius R + a / 2, holds
+ * every midpoint within arc length a / 2 of it; the next steps' radii are no
+ * larger (but for slack, far inside SDD_CACHE_ROOM). */
 static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double wpar,
                              const double wp[SDD_D], const double uw[SDD_D], sdd_turn *tn,
-                             const double pm[SDD_D], double R)
+                             double th1, double thend, const double pm[SDD_D], double R)
 {
     SDD_T *s = d->s;
     if (cache_covers(&s->pc[k], pm, R)) {
         cache_pick(s, &s->pc[k], pm, R, d->nlimit);
         return FS_OK;
     }
+    int a = 1;
+    if (SDD_STEP_AHEAD > 1)
+        while (a < SDD_STEP_AHEAD && th1 + a * tn->step < thend)
+            a++;
     double pf[SDD_D], cf, sf;
     turn_half(tn, &cf, &sf);
+    for (int i = 1; i < a; i++) {
+        double c = cf * tn->chs - sf * tn->shs;
+        sf = sf * tn->chs + cf * tn->shs;
+        cf = c;
+    }
     geom_arc_point(mo, wpar, wp, uw, cf, sf, pf);
-    return gather_kept(s, k, pm, R, pf, R + 0.5 + SDD_CACHE_ROOM, d->nlimit);
+    return gather_kept(s, k, pm, R, pf, R + 0.5 * a + SDD_CACHE_ROOM, d->nlimit);
 }
 
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
@@ -1596,7 +1613,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             if (pm[SDD_Z] - R > s->zmax)
                 continue;
             if (d->m == 1 ? gather(s, pm, R, NULL, d->nlimit)
-                          : step_gather(d, mo, k, wpar, wp, uw, &tn, pm, R))
+                          : step_gather(d, mo, k, wpar, wp, uw, &tn, th1, h->th, pm, R))
                 return FS_ENOMEM;
             if (d->m == 1)
                 remember(d, pm, R, unbounded); /* (what a single particle reuses) */
