@@ -1473,8 +1473,9 @@ static void height_order(const double *rel, int m, int *ord, int again)
         memcpy(ord, src, sizeof(int) * (size_t)m);
 }
 
-/* The angles of a sweep's steps: cos and sin of the current step's midpoint
- * (c, s), of one step (cst, sst) and half a step (chs, shs) once needed, and
+/* The angles of a sweep's steps (arc length arc, angle step): cos and sin of
+ * the current step's midpoint th (c, s), of one step (cst, sst) and half a
+ * step (chs, shs) once needed, and
  * how many steps came by rotation since the last fs_sincos (n).  The midpoints
  * of whole steps lie one step apart, so after the first their cosine and sine
  * follow by angle addition, a few ulps (per step) from fs_sincos of the
@@ -1483,7 +1484,7 @@ static void height_order(const double *rel, int m, int *ord, int again)
  * candidates that roll_hits tests, and its roots do not depend on the ball,
  * so the first hit is the same. */
 typedef struct sdd_turn {
-    double step, th, c, s, cst, sst, chs, shs;
+    double arc, step, th, c, s, cst, sst, chs, shs;
     int n, whole, have_st, have_hs;
 } sdd_turn;
 
@@ -1542,20 +1543,30 @@ static void turn_half(sdd_turn *tn, double *c, double *s)
     *s = tn->s * tn->chs + tn->c * tn->shs;
 }
 
-/* How many steps on a kept ball of a cluster's sweep should reach (with the
- * step it is gathered for, one more: see step_gather).  In 2D a ball is a
- * short run of columns and the sweeps of large clusters are long, so it
- * reaches further; in 3D the ball's cost grows faster than the steps it saves. */
-#define SDD_STEP_AHEAD (SDD_D == 2 ? 6 : 1)
+/* The steps of a sweep.  An arc of length l (at most, by the sweep's bound
+ * when it starts) is swept in steps of arc length l / SDD_ARC_STEPS, at least
+ * 1 and at most SDD_ARC_MAX, and a kept ball of a cluster reaches up to
+ * SDD_STEP_AHEAD steps past the one it is gathered for (see step_gather).
+ * Longer steps gather larger balls less often; the ball about a step's
+ * midpoint, radius 1 + half its arc length (+ 2 eps_c), holds every place the
+ * particle can touch in the step, whatever the length.  The values were
+ * chosen by counting instructions of steady cycles (bench/README.md): a 2D
+ * ball is a short run of columns and the sweeps of large clusters are long,
+ * so 2D steps are longer and its kept balls reach further; in 3D a ball's
+ * cost grows faster with its radius. */
+#define SDD_ARC_STEPS 2.0
+#define SDD_ARC_MAX (SDD_D == 2 ? 5.0 : 2.0)
+#define SDD_STEP_AHEAD (SDD_D == 2 ? 3 : 1)
 
 /* s->nb = gather(s, pm, R, NULL, nlimit) for a step of particle k's sweep
  * (midpoint pm, radius R; tn: its angle; the step ends at th1, the sweep at
  * most at thend), from its kept list.  When that does not cover it, keep a
  * ball that holds the balls of this step and of the next ones up to a
  * steps on (a from the steps left, at most SDD_STEP_AHEAD, at least 1): the
- * ball about the arc's point a half steps past pm, radius R + a / 2, holds
- * every midpoint within arc length a / 2 of it; the next steps' radii are no
- * larger (but for slack, far inside SDD_CACHE_ROOM). */
+ * ball about the arc's point a half steps past pm, radius R + a l / 2 (l the
+ * step's arc length), holds every midpoint within arc length a l / 2 of it;
+ * the next steps' radii are no larger (but for slack, far inside
+ * SDD_CACHE_ROOM). */
 static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double wpar,
                              const double wp[SDD_D], const double uw[SDD_D], sdd_turn *tn,
                              double th1, double thend, const double pm[SDD_D], double R)
@@ -1577,7 +1588,7 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
         cf = c;
     }
     geom_arc_point(mo, wpar, wp, uw, cf, sf, pf);
-    return gather_kept(s, k, pm, R, pf, R + 0.5 * a + SDD_CACHE_ROOM, d->nlimit);
+    return gather_kept(s, k, pm, R, pf, R + 0.5 * a * tn->arc + SDD_CACHE_ROOM, d->nlimit);
 }
 
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
@@ -1599,9 +1610,12 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         double r = sqrt(geom_dot(wp, wp));
         if (!(r > 1e-12))
             continue;
-        /* steps of arc length 1: their points lie within 1/2 of the step's midpoint */
-        double step = 1.0 / r;
-        sdd_turn tn = {.step = step};
+        /* steps of arc length arc: their points lie within arc / 2 of the
+         * step's midpoint */
+        double arc = r * h->th / SDD_ARC_STEPS;
+        arc = arc > 1 ? (arc < SDD_ARC_MAX ? arc : SDD_ARC_MAX) : 1;
+        double step = arc / r;
+        sdd_turn tn = {.arc = arc, .step = step};
         for (double th0 = 0; th0 < h->th; th0 += step) {
             int whole = th0 + step < h->th;
             double th1 = whole ? th0 + step : h->th;
