@@ -1488,6 +1488,14 @@ typedef struct sdd_turn {
     int n, whole, have_st, have_hs;
 } sdd_turn;
 
+/* (c, s) turned by the angle whose cosine and sine are (cr, sr). */
+static inline void turn_by(double *c, double *s, double cr, double sr)
+{
+    double c1 = *c * cr - *s * sr, s1 = *s * cr + *c * sr;
+    *c = c1;
+    *s = s1;
+}
+
 /* The cosine and sine of midpoint thm of a step (whole: th1 = th0 + step). */
 static void turn_to(sdd_turn *tn, double thm, int whole)
 {
@@ -1496,9 +1504,7 @@ static void turn_to(sdd_turn *tn, double thm, int whole)
             fs_sincos(tn->step, &tn->sst, &tn->cst);
             tn->have_st = 1;
         }
-        double c = tn->c * tn->cst - tn->s * tn->sst, s = tn->s * tn->cst + tn->c * tn->sst;
-        tn->c = c;
-        tn->s = s;
+        turn_by(&tn->c, &tn->s, tn->cst, tn->sst);
         tn->n++;
     } else {
         fs_sincos(thm, &tn->s, &tn->c);
@@ -1539,8 +1545,9 @@ static void turn_half(sdd_turn *tn, double *c, double *s)
         fs_sincos(0.5 * tn->step, &tn->shs, &tn->chs);
         tn->have_hs = 1;
     }
-    *c = tn->c * tn->chs - tn->s * tn->shs;
-    *s = tn->s * tn->chs + tn->c * tn->shs;
+    *c = tn->c;
+    *s = tn->s;
+    turn_by(c, s, tn->chs, tn->shs);
 }
 
 /* The steps of a sweep.  An arc of length l (at most, by the sweep's bound
@@ -1582,11 +1589,8 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
             a++;
     double pf[SDD_D], cf, sf;
     turn_half(tn, &cf, &sf);
-    for (int i = 1; i < a; i++) {
-        double c = cf * tn->chs - sf * tn->shs;
-        sf = sf * tn->chs + cf * tn->shs;
-        cf = c;
-    }
+    for (int i = 1; i < a; i++)
+        turn_by(&cf, &sf, tn->chs, tn->shs);
     geom_arc_point(mo, wpar, wp, uw, cf, sf, pf);
     return gather_kept(s, k, pm, R, pf, R + 0.5 * a * tn->arc + SDD_CACHE_ROOM, d->nlimit);
 }
