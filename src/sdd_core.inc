@@ -1474,9 +1474,9 @@ static void height_order(const double *rel, int m, int *ord, int again)
 }
 
 /* The angles of a sweep's steps (arc length arc, angle step): cos and sin of
- * the current step's midpoint th (c, s), of one step (cst, sst) and half a
- * step (chs, shs) once needed, and
- * how many steps came by rotation since the last fs_sincos (n).  The midpoints
+ * the current step's midpoint (c, s), of one step (cst, sst) and of half a
+ * step (chs, shs) once needed, and how many steps came by rotation since the
+ * last fs_sincos (n); whole: the current step is a whole one.  The midpoints
  * of whole steps lie one step apart, so after the first their cosine and sine
  * follow by angle addition, a few ulps (per step) from fs_sincos of the
  * midpoint: a step's ball is widened by a bound of the difference (slack),
@@ -1484,7 +1484,7 @@ static void height_order(const double *rel, int m, int *ord, int again)
  * candidates that roll_hits tests, and its roots do not depend on the ball,
  * so the first hit is the same. */
 typedef struct sdd_turn {
-    double arc, step, th, c, s, cst, sst, chs, shs;
+    double arc, step, c, s, cst, sst, chs, shs;
     int n, whole, have_st, have_hs;
 } sdd_turn;
 
@@ -1519,7 +1519,6 @@ static void turn_to(sdd_turn *tn, double thm, int whole)
             tn->have_hs = tn->have_st = 1;
         }
     }
-    tn->th = thm;
     tn->whole = whole;
 #ifdef FS_ASSERTIONS
     /* (checking builds) the bound that turn_slack widens the ball by */
