@@ -1473,7 +1473,7 @@ static void height_order(const double *rel, int m, int *ord, int again)
         memcpy(ord, src, sizeof(int) * (size_t)m);
 }
 
-/* The angles of a sweep's steps (arc length arc, angle step): cos and sin of
+/* The angles of a sweep's steps (arc length slen, angle step): cos and sin of
  * the current step's midpoint (c, s), of one step (cst, sst) and of half a
  * step (chs, shs) once needed, and how many steps came by rotation since the
  * last fs_sincos (n); whole: the current step is a whole one.  The midpoints
@@ -1484,8 +1484,8 @@ static void height_order(const double *rel, int m, int *ord, int again)
  * candidates that roll_hits tests, and its roots do not depend on the ball,
  * so the first hit is the same. */
 typedef struct sdd_turn {
-    double arc, step, c, s, cst, sst, chs, shs;
-    int n, whole, have_st, have_hs;
+    double slen, step, c, s, cst, sst, chs, shs;
+    int n, whole, have_hs;
 } sdd_turn;
 
 /* (c, s) turned by the angle whose cosine and sine are (cr, sr). */
@@ -1500,23 +1500,20 @@ static inline void turn_by(double *c, double *s, double cr, double sr)
 static void turn_to(sdd_turn *tn, double thm, int whole)
 {
     if (whole && tn->whole) {
-        if (!tn->have_st) {
-            fs_sincos(tn->step, &tn->sst, &tn->cst);
-            tn->have_st = 1;
-        }
         turn_by(&tn->c, &tn->s, tn->cst, tn->sst);
         tn->n++;
     } else {
         fs_sincos(thm, &tn->s, &tn->c);
         tn->n = 0;
-        if (whole && thm == 0.5 * tn->step) {
-            /* the first whole step: its midpoint is half a step, and one
-             * step is twice that */
+        if (whole) {
+            /* the first step (a whole step follows only whole ones): its
+             * midpoint is half a step, exactly, and one step is twice that */
+            FS_ASSERT(thm == 0.5 * tn->step);
             tn->chs = tn->c;
             tn->shs = tn->s;
             tn->cst = 1 - 2 * tn->s * tn->s;
             tn->sst = 2 * tn->s * tn->c;
-            tn->have_hs = tn->have_st = 1;
+            tn->have_hs = 1;
         }
     }
     tn->whole = whole;
@@ -1528,9 +1525,11 @@ static void turn_to(sdd_turn *tn, double thm, int whole)
 #endif
 }
 
-/* Widening of a step's ball for the rotated angles: |(c, s)| errs by about
- * 4e-16 per rotation and the angle by an ulp of th per step; at radius r the
- * point moves by r times that.  50 times that bound. */
+/* Widening of a step's ball for the rotated angles: (c, s) errs by about
+ * 4e-16 per rotation and the angle by an ulp of the midpoint (< pi) per step;
+ * at radius r the point moves by r times that.  1e-13 per step is about 100
+ * times that bound, and 900 times the largest difference measured (1.1e-16
+ * per step over 10^6 steps). */
 static inline double turn_slack(const sdd_turn *tn, double r)
 {
     return tn->n ? 1e-13 * r * (tn->n + 1) : 0;
@@ -1591,7 +1590,7 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
     for (int i = 1; i < a; i++)
         turn_by(&cf, &sf, tn->chs, tn->shs);
     geom_arc_point(mo, wpar, wp, uw, cf, sf, pf);
-    return gather_kept(s, k, pm, R, pf, R + 0.5 * a * tn->arc + SDD_CACHE_ROOM, d->nlimit);
+    return gather_kept(s, k, pm, R, pf, R + 0.5 * a * tn->slen + SDD_CACHE_ROOM, d->nlimit);
 }
 
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
@@ -1613,12 +1612,13 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         double r = sqrt(geom_dot(wp, wp));
         if (!(r > 1e-12))
             continue;
-        /* steps of arc length arc: their points lie within arc / 2 of the
-         * step's midpoint */
-        double arc = r * h->th / SDD_ARC_STEPS;
-        arc = arc > 1 ? (arc < SDD_ARC_MAX ? arc : SDD_ARC_MAX) : 1;
-        double step = arc / r;
-        sdd_turn tn = {.arc = arc, .step = step};
+        /* steps of angle step, arc length slen: their points lie within
+         * slen / 2 of the step's midpoint (the angle first, so that an
+         * unclamped step halves h->th exactly: two steps, no sliver) */
+        double step = h->th / SDD_ARC_STEPS, lo = 1 / r, hi = SDD_ARC_MAX / r;
+        step = step > lo ? (step < hi ? step : hi) : lo;
+        double slen = r * step;
+        sdd_turn tn = {.slen = slen, .step = step};
         for (double th0 = 0; th0 < h->th; th0 += step) {
             int whole = th0 + step < h->th;
             double th1 = whole ? th0 + step : h->th;
