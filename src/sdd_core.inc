@@ -1482,7 +1482,8 @@ static void height_order(const double *rel, int m, int *ord, int again)
  * midpoint: a step's ball is widened by a bound of the difference (slack),
  * so that it holds the ball about the exact point.  A sweep only gathers the
  * candidates that roll_hits tests, and its roots do not depend on the ball,
- * so the first hit is the same. */
+ * so the first hit is the same (but for two roots closer than their rounding,
+ * about eps r radians, which roll_hits's pruning may take in either order). */
 typedef struct sdd_turn {
     double slen, step, c, s, cst, sst, chs, shs;
     int n, whole, have_hs;
