@@ -80,7 +80,7 @@ awk -F'|' -v reps="$reps" '
             nq = 0
             for (f = 1; f <= reps; f++) eq[++nq] = e[i, f]
             for (a = 1; a <= nq; a++) for (b = a + 1; b <= nq; b++) if (eq[b] < eq[a]) { t = eq[a]; eq[a] = eq[b]; eq[b] = t }
-            med = eq[int((nq + 1) / 2)]
+            med = nq % 2 ? eq[(nq + 1) / 2] : (eq[nq / 2] + eq[nq / 2 + 1]) / 2
             se = sd > med ? sd : med
             printf "%-20s %-34s %-10.4g %-9.3g %-9.3g %-9.3g\n", q[i], vals, mean, sd, med, 3 * sqrt(se * se + ce[i] * ce[i])
         }
