@@ -14,8 +14,6 @@
 
 #define FS_SDD_TWO_PI 6.283185307179586476925286766559
 
-/* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
- * decreases (the first decreasing root of docs/model.md §7.5), or +inf. */
 /* The two halves of fs_sdd_down_cross: x = C / R clamped to [-1, 1] (0 when
  * there is no root), and an angle taken into [0, 2 pi). */
 static inline int fs_sdd_dc_cos(double R, double C, double *x)
@@ -39,6 +37,8 @@ static inline double fs_sdd_dc_wrap(double th)
     return th;
 }
 
+/* Smallest theta in [0, 2 pi) with A cos + B sin = C while the left side
+ * decreases (the first decreasing root of docs/model.md §7.5), or +inf. */
 static inline double fs_sdd_down_cross(double A, double B, double C)
 {
     double x;

@@ -1583,9 +1583,8 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
         return FS_OK;
     }
     int a = 1;
-    if (SDD_STEP_AHEAD > 1)
-        while (a < SDD_STEP_AHEAD && th1 + a * tn->step < thend)
-            a++;
+    while (a < SDD_STEP_AHEAD && th1 + a * tn->step < thend)
+        a++;
     double pf[SDD_D], cf, sf;
     turn_half(tn, &cf, &sf);
     for (int i = 1; i < a; i++)
