@@ -136,9 +136,9 @@ void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a);
 
 /* count clusters dropped in index order (sdd_parallel.c): cluster i has
  * mass(ctx, i) particles; prepare(ctx, i, ...) writes its rotated body
- * (3 mass doubles), horizontal position and settling stream, and must be
- * safe to call from several threads at once (a function of i); its final
- * centres go to output(ctx, i) when output is set and returns non-NULL. */
+ * (3 mass doubles), horizontal position and settling stream; its final
+ * centres go to output(ctx, i) when output is set and returns non-NULL.  All
+ * three must be safe to call from several threads at once (functions of i). */
 typedef struct fs_sdd_batch {
     uint64_t count;
     int (*mass)(void *ctx, uint64_t i);
@@ -154,6 +154,7 @@ typedef struct fs_sdd_pstats {
     int64_t rounds;     /* rounds of clusters settled at once */
     int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
     int64_t recomputed; /* of which settled again: an earlier one changed what they read */
+    int64_t extra;      /* of them, taken into the window by a worker that was idle */
     /* CPU seconds of all threads, and of the critical path: per round the
      * calling thread's serial part plus the round's settlings (their own CPU
      * times) spread over the threads, each to the first free one: what the

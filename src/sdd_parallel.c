@@ -19,15 +19,20 @@
  *
  * The clusters settled per round (K) adapt to the recomputation rate (a
  * smoothed rate above 1.5 % shrinks K, one below half of it grows K, within
- * [2, 32] times the threads); K changes the speed, never the result.
+ * [2, 32] times the threads); K changes the speed, never the result.  A
+ * worker that runs out of the round's clusters while another still settles
+ * one of them takes the next clusters into the window meanwhile (pool_drain),
+ * so that one large fragment does not idle the other cores.
  * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
- * FRAGSED_INFLIGHT=K a fixed K (rounds even on one thread): both for tests
- * and measurements.
+ * FRAGSED_INFLIGHT=K a fixed K (rounds even on one thread), FRAGSED_EXTEND=X
+ * X clusters added to every round on one thread (the path of the idle
+ * workers, made deterministic): all for tests and measurements.
  */
 #include "internal.h"
 #include "sdd.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,7 +63,9 @@ typedef struct pctx {
     int threads, fixed;
     pjob *job;
     int njob, head, nwin;
-    int *todo; /* slots to settle this round */
+    uint64_t next; /* the next cluster to enter the window */
+    int *todo;     /* slots to settle this round */
+    int extend;    /* FRAGSED_EXTEND: on one thread, clusters added to every round */
     fs_sdd_worker **w;
     uint32_t *colver; /* the round whose commits last wrote each column */
     uint32_t round;
@@ -77,11 +84,19 @@ static double thread_cpu(void)
 }
 
 /* The workers of the rounds: threads - 1 of them beside the calling thread.
- * Between rounds a worker watches for the next one for about POOL_SPIN
- * polls (a round's commits take tens of microseconds, and waking a sleeping
- * thread costs as much), then sleeps on a condition variable (a worker that
- * spun on would take the core that others need on a shared machine). */
-#define POOL_SPIN 2000
+ * Between rounds a worker watches for the next one for up to POOL_SPIN_US
+ * microseconds, and the calling thread as long for the end of the round (a
+ * round's commits take tens of microseconds, and waking a sleeping thread
+ * costs as much); then it sleeps on a condition variable.  The watch yields
+ * the core now and then, for a machine with more threads than cores. */
+#define POOL_SPIN_US 250.0
+
+static double mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
+}
 
 typedef struct ppool {
     pthread_mutex_t mu;
@@ -91,11 +106,14 @@ typedef struct ppool {
     uint64_t gen;          /* rounds handed out */
     _Atomic uint64_t agen; /* gen, for the polls */
     int next, n, busy;     /* next todo entry, entries, workers still in the round */
+    int core_n, core;      /* the round's own entries, and those still being settled */
+    _Atomic int abusy;     /* busy, for the calling thread's watch */
     int quit;
     pctx *c;
 } ppool;
 
 static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j);
+static int window_extend(pctx *c, int *n);
 
 static inline void pool_pause(void)
 {
@@ -104,13 +122,40 @@ static inline void pool_pause(void)
 #endif
 }
 
-/* Settle todo entries of the round on worker w until none is left. */
+/* Watch for up to POOL_SPIN_US until the next round is handed out (is_gen:
+ * agen differs from seen) or every worker is done with this one (abusy is 0);
+ * returns whether that came. */
+static int pool_watch(ppool *p, uint64_t seen, int is_gen)
+{
+    double until = mono_us() + POOL_SPIN_US;
+    for (unsigned k = 1;; k++) {
+        if (is_gen ? atomic_load(&p->agen) != seen : atomic_load(&p->abusy) == 0)
+            return 1;
+        pool_pause();
+        if (k % 64 == 0) {
+            if (mono_us() > until)
+                return 0;
+            if (k % 1024 == 0)
+                sched_yield();
+        }
+    }
+}
+
+/* Settle todo entries of the round on worker w until none is left.  A worker
+ * that finds none while one of the round's own entries is still being settled
+ * (a large cluster, mostly) takes the next cluster into the window and settles
+ * it on the same sediment rather than wait: like every other it is fixed only
+ * if it is still fresh when its turn comes, so this changes the speed, never
+ * the result. */
 static void pool_drain(ppool *p, int id)
 {
     double t0 = thread_cpu();
+    int q = -1;
     for (;;) {
         pthread_mutex_lock(&p->mu);
-        int q = p->next < p->n ? p->next++ : -1;
+        if (q >= 0 && q < p->core_n)
+            p->core--;
+        q = p->next < p->n || (p->core > 0 && window_extend(p->c, &p->n)) ? p->next++ : -1;
         pthread_mutex_unlock(&p->mu);
         if (q < 0)
             break;
@@ -130,8 +175,7 @@ static void *pool_main(void *arg)
     ppool *p = pw->p;
     uint64_t seen = 0;
     for (;;) {
-        for (int k = 0; k < POOL_SPIN && atomic_load(&p->agen) == seen; k++)
-            pool_pause();
+        pool_watch(p, seen, 1);
         pthread_mutex_lock(&p->mu);
         while (p->gen == seen && !p->quit)
             pthread_cond_wait(&p->go, &p->mu);
@@ -145,34 +189,43 @@ static void *pool_main(void *arg)
         pthread_mutex_lock(&p->mu);
         if (--p->busy == 0)
             pthread_cond_signal(&p->done);
+        atomic_store(&p->abusy, p->busy);
         pthread_mutex_unlock(&p->mu);
     }
 }
 
-/* Settle the n todo entries with every worker, the calling thread included. */
-static void pool_round(pctx *c, int n)
+/* Settle the n todo entries with every worker, the calling thread included;
+ * returns the entries settled: n and those added by idle workers (or, on one
+ * thread, by FRAGSED_EXTEND). */
+static int pool_round(pctx *c, int n)
 {
     ppool *p = c->pool;
     if (!p || p->started == 0) {
         double t0 = thread_cpu();
+        for (int x = 0; x < c->extend && window_extend(c, &n); x++)
+            ;
         for (int q = 0; q < n; q++)
             job_settle(c, c->w[0], &c->job[c->todo[q]]);
         c->tcpu[0] = thread_cpu() - t0;
-        return;
+        return n;
     }
     pthread_mutex_lock(&p->mu);
     p->next = 0;
-    p->n = n;
+    p->n = p->core_n = p->core = n;
     p->busy = p->started;
+    atomic_store(&p->abusy, p->busy);
     p->gen++;
     atomic_store(&p->agen, p->gen);
     pthread_cond_broadcast(&p->go);
     pthread_mutex_unlock(&p->mu);
     pool_drain(p, 0);
+    pool_watch(p, 0, 0);
     pthread_mutex_lock(&p->mu);
     while (p->busy > 0)
         pthread_cond_wait(&p->done, &p->mu);
+    n = p->n;
     pthread_mutex_unlock(&p->mu);
+    return n;
 }
 
 /* Start the threads - 1 workers (as many as can be started: the result does
@@ -332,9 +385,36 @@ static fs_status job_commit(pctx *c, pjob *j, fs_sdd_stats *st, fs_error *e)
     return FS_OK;
 }
 
+/* Take the next cluster into the window (at its tail), to be settled. */
+static fs_status window_add(pctx *c, fs_error *e)
+{
+    pjob *j = &c->job[(c->head + c->nwin) % c->njob];
+    fs_status rc = job_setup(c, j, c->next, e);
+    if (rc)
+        return rc;
+    j->idx = c->next++;
+    j->ver = 0;
+    j->prepared = 0;
+    c->nwin++;
+    return FS_OK;
+}
+
+/* An extra entry of the round (pool_drain, under the pool's lock): the next
+ * cluster, if the window has room, as todo entry *n (then *n is one more).  A
+ * cluster that cannot be set up is left out: the next window_fill meets the
+ * same failure and reports it. */
+static int window_extend(pctx *c, int *n)
+{
+    fs_error e;
+    if (c->nwin == c->njob || c->next >= c->b->count || window_add(c, &e))
+        return 0;
+    c->todo[(*n)++] = (c->head + c->nwin - 1) % c->njob;
+    return 1;
+}
+
 /* Fill the window so that k clusters are to settle (or the window is full);
  * their slots into c->todo.  Returns the number to settle. */
-static int window_fill(pctx *c, int K, uint64_t *next, uint64_t *failed, fs_error *e, fs_status *rc)
+static int window_fill(pctx *c, int K, uint64_t *failed, fs_error *e, fs_status *rc)
 {
     int n = 0;
     *rc = FS_OK;
@@ -343,17 +423,11 @@ static int window_fill(pctx *c, int K, uint64_t *next, uint64_t *failed, fs_erro
         if (c->job[slot].ver == 0)
             c->todo[n++] = slot;
     }
-    while (n < K && c->nwin < c->njob && *next < c->b->count) {
-        int slot = (c->head + c->nwin) % c->njob;
-        pjob *j = &c->job[slot];
-        *failed = *next;
-        if ((*rc = job_setup(c, j, *next, e)))
+    while (n < K && c->nwin < c->njob && c->next < c->b->count) {
+        *failed = c->next;
+        if ((*rc = window_add(c, e)))
             return n;
-        j->idx = (*next)++;
-        j->ver = 0;
-        j->prepared = 0;
-        c->nwin++;
-        c->todo[n++] = slot;
+        c->todo[n++] = (c->head + c->nwin - 1) % c->njob;
     }
     /* largest first (by mass): the round ends sooner when its longest
      * settlings start first; the order of the settlings never changes a result */
@@ -420,15 +494,16 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
     const int kmax = c->fixed ? c->fixed : c->njob / 2;
     int K = c->fixed ? c->fixed : 4 * T;
     double rate = 0, target = 0.015;
-    uint64_t next = 0;
-    while (next < c->b->count || c->nwin > 0) {
+    while (c->next < c->b->count || c->nwin > 0) {
         double m0 = thread_cpu();
         fs_status rc;
-        int n = window_fill(c, K, &next, failed, e, &rc);
+        int n = window_fill(c, K, failed, e, &rc);
         if (rc)
             return rc;
         c->round++; /* (below 2^32: a round fixes at least one cluster) */
-        pool_round(c, n);
+        int own = n;
+        n = pool_round(c, n);
+        ps->extra += n - own;
         int stale = window_commit(c, st, failed, e, &rc);
         if (rc)
             return rc;
@@ -473,11 +548,16 @@ static void ctx_free(pctx *c)
 static void ctx_mode(pctx *c, const fs_sdd_batch *b)
 {
     const char *seq = getenv("FRAGSED_SEQUENTIAL"), *kf = getenv("FRAGSED_INFLIGHT");
+    const char *xf = getenv("FRAGSED_EXTEND");
     c->threads = b->threads > 1 ? b->threads : 1;
     c->fixed = b->inflight > 0 ? b->inflight : 0;
     if (kf && *kf) {
         long v = strtol(kf, NULL, 10);
         c->fixed = v >= 1 && v <= 4096 ? (int)v : c->fixed;
+    }
+    if (xf && *xf) {
+        long v = strtol(xf, NULL, 10);
+        c->extend = v >= 1 && v <= 4096 ? (int)v : 0;
     }
     if (seq && !strcmp(seq, "1")) {
         c->threads = 1;

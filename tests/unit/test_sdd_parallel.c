@@ -146,6 +146,78 @@ static void same_as_sequential(void **state)
     }
 }
 
+/* The idle workers' extra clusters (pool_drain), made deterministic on one
+ * thread by FRAGSED_EXTEND: every round takes X more clusters into the window
+ * beyond its own; the sediment is still the sequential one, in a wide cell
+ * and in a narrow one where most of the extra settlings go stale. */
+static void extended_rounds(void **state)
+{
+    (void)state;
+    assert_int_equal(setenv("FRAGSED_EXTEND", "5", 1), 0);
+    for (int dim = 2; dim <= 3; dim++) {
+        const double Ls[2] = {dim == 3 ? 24 : 200, dim == 3 ? 6 : 10};
+        for (int w = 0; w < 2; w++) {
+            const tb t = {dim, Ls[w], 21 + (uint64_t)w};
+            const uint64_t count = dim == 3 ? 300 : 500;
+            fs_sdd_stats s0, s1;
+            fs_sdd_pstats ps;
+            fs_sdd *ref = sequential(&t, count, &s0);
+            fs_sdd *s = batch(&t, count, 1, 8, &s1, &ps);
+            assert_same(ref, s, &s0, &s1);
+            assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
+            /* most rounds took extra clusters (up to 5, while the window
+             * of 16 has room) */
+            assert_true(ps.extra > ps.rounds);
+            fs_sdd_destroy(s);
+            fs_sdd_destroy(ref);
+        }
+    }
+    assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
+}
+
+/* Cluster 57 has no particles: every path stops there, with the same error,
+ * the extra clusters of the idle workers included (they leave it out). */
+static int bad_mass(void *ctx, uint64_t i) { return i == 57 ? 0 : tb_mass(ctx, i); }
+
+static void bad_cluster(void **state)
+{
+    (void)state;
+    const tb t = {3, 24, 3};
+    for (int v = 0; v < 4; v++) {
+        const int threads = v == 0 || v == 1 ? 1 : v, inflight = v == 1 ? 8 : 0;
+        if (v == 1)
+            assert_int_equal(setenv("FRAGSED_EXTEND", "7", 1), 0);
+        fs_sdd *s = NULL;
+        fs_error e;
+        fs_sdd_params p;
+        fs_sdd_params_default(&p);
+        assert_int_equal(fs_sdd_create(3, t.L, 16, &s, &e), FS_OK);
+        fs_sdd_stats st;
+        fs_sdd_pstats ps;
+        fs_sdd_stats_init(&st);
+        const fs_sdd_batch b = {.count = 200,
+                                .mass = bad_mass,
+                                .prepare = tb_prepare,
+                                .ctx = (void *)&t,
+                                .threads = threads,
+                                .inflight = inflight};
+        uint64_t failed = 0;
+        assert_int_equal(fs_sdd_drop_batch(s, &p, &b, &st, &ps, &failed, &e), FS_EINVAL);
+        assert_int_equal(failed, 57);
+        assert_non_null(strstr(e.msg, "at least one particle"));
+        /* none after it was fixed (the rounds may stop with some before it
+         * still in flight) */
+        size_t want = 0;
+        for (uint64_t i = 0; i < 57; i++)
+            want += (size_t)tb_mass(NULL, i);
+        assert_true(fs_sdd_count(s) <= want);
+        if (v == 0)
+            assert_int_equal(fs_sdd_count(s), want);
+        fs_sdd_destroy(s);
+        assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
+    }
+}
+
 /* A worker's settling on a sediment, then its commit, is fs_sdd_drop; the
  * columns it read hold the footprint under its release point. */
 static void worker_is_drop(void **state)
@@ -196,6 +268,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_as_sequential),
         cmocka_unit_test(worker_is_drop),
+        cmocka_unit_test(extended_rounds),
+        cmocka_unit_test(bad_cluster),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
