@@ -31,6 +31,7 @@
 #include "internal.h"
 #include "sdd.h"
 
+#include <limits.h>
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -107,13 +108,14 @@ typedef struct ppool {
     _Atomic uint64_t agen; /* gen, for the polls */
     int next, n, busy;     /* next todo entry, entries, workers still in the round */
     int core_n, core;      /* the round's own entries, and those still being settled */
+    int core_max;          /* the largest of the round's own clusters (particles) */
     _Atomic int abusy;     /* busy, for the calling thread's watch */
     int quit;
     pctx *c;
 } ppool;
 
 static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j);
-static int window_extend(pctx *c, int *n);
+static int window_extend(pctx *c, int *n, int maxm);
 
 static inline void pool_pause(void)
 {
@@ -155,7 +157,9 @@ static void pool_drain(ppool *p, int id)
         pthread_mutex_lock(&p->mu);
         if (q >= 0 && q < p->core_n)
             p->core--;
-        q = p->next < p->n || (p->core > 0 && window_extend(p->c, &p->n)) ? p->next++ : -1;
+        q = p->next < p->n || (p->core > 0 && window_extend(p->c, &p->n, p->core_max / 4))
+                ? p->next++
+                : -1;
         pthread_mutex_unlock(&p->mu);
         if (q < 0)
             break;
@@ -202,7 +206,7 @@ static int pool_round(pctx *c, int n)
     ppool *p = c->pool;
     if (!p || p->started == 0) {
         double t0 = thread_cpu();
-        for (int x = 0; x < c->extend && window_extend(c, &n); x++)
+        for (int x = 0; x < c->extend && window_extend(c, &n, INT_MAX); x++)
             ;
         for (int q = 0; q < n; q++)
             job_settle(c, c->w[0], &c->job[c->todo[q]]);
@@ -212,6 +216,7 @@ static int pool_round(pctx *c, int n)
     pthread_mutex_lock(&p->mu);
     p->next = 0;
     p->n = p->core_n = p->core = n;
+    p->core_max = n > 0 ? c->job[c->todo[0]].m : 0; /* (window_fill: largest first) */
     p->busy = p->started;
     atomic_store(&p->abusy, p->busy);
     p->gen++;
@@ -400,13 +405,16 @@ static fs_status window_add(pctx *c, fs_error *e)
 }
 
 /* An extra entry of the round (pool_drain, under the pool's lock): the next
- * cluster, if the window has room, as todo entry *n (then *n is one more).  A
- * cluster that cannot be set up is left out: the next window_fill meets the
- * same failure and reports it. */
-static int window_extend(pctx *c, int *n)
+ * cluster, if the window has room and it has at most maxm particles, as todo
+ * entry *n (then *n is one more).  The round waits for it, so only a cluster
+ * much smaller than the round's largest is worth it.  A cluster that cannot
+ * be set up is left out: the next window_fill meets the same failure and
+ * reports it. */
+static int window_extend(pctx *c, int *n, int maxm)
 {
     fs_error e;
-    if (c->nwin == c->njob || c->next >= c->b->count || window_add(c, &e))
+    if (c->nwin == c->njob || c->next >= c->b->count || c->b->mass(c->b->ctx, c->next) > maxm ||
+        window_add(c, &e))
         return 0;
     c->todo[(*n)++] = (c->head + c->nwin - 1) % c->njob;
     return 1;
