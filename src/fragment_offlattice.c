@@ -58,7 +58,7 @@ static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by,
 struct oscratch {
     uint32_t *idx;    /* particles of the box column, by slab */
     uint32_t *slab;   /* counts per slab */
-    uint32_t *cell;   /* cell start offsets (ncell + 1) */
+    uint32_t *cell;   /* cell start offsets (padded cells + 1, box_cells) */
     uint32_t *incell; /* box-local particle numbers sorted by cell */
     uint32_t *cellof; /* cell of each box-local particle */
     uint32_t *parent;
@@ -115,13 +115,36 @@ struct ojob {
     fs_frags *fr;
 };
 
+/* The cell grid of a box, padded by one empty cell on every side that has
+ * neighbours (x and z; y in 3D), so that the 9 or 27 cells about any cell are
+ * at fixed offsets, none outside the grid. */
+struct ogrid {
+    int32_t px, py; /* padded cells along x and y (px along z too) */
+    int32_t y0;     /* the padding below y: 1 in 3D, 0 in 2D */
+    int nnb;        /* neighbour cells: 27 or 9 */
+    int32_t nb[27]; /* their offsets, dz outermost, dx innermost */
+    uint32_t ncell; /* padded cells */
+};
+
+static struct ogrid ogrid_of(int32_t nc, int32_t ncy)
+{
+    struct ogrid g = {.px = nc + 2, .py = ncy > 1 ? ncy + 2 : 1, .y0 = ncy > 1 ? 1 : 0};
+    g.ncell = (uint32_t)(g.px * g.py * g.px);
+    for (int32_t dz = -1; dz <= 1; dz++)
+        for (int32_t dy = -g.y0; dy <= g.y0; dy++)
+            for (int32_t dx = -1; dx <= 1; dx++)
+                g.nb[g.nnb++] = dx + g.px * (dy + g.py * dz);
+    return g;
+}
+
 /* The components of the k particles s->incell... of one box. */
 static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts, uint32_t k,
                      uint32_t *member, uint32_t *sizes)
 {
     const int32_t nc = jb->nc, ncy = jb->ncy;
     const double side = jb->pl.ell / nc, sidey = jb->pl.pk->dim == 3 ? jb->pl.ell / ncy : 1;
-    const uint32_t ncell = (uint32_t)(nc * ncy * nc);
+    const struct ogrid g = ogrid_of(nc, ncy);
+    const uint32_t ncell = g.ncell;
     const double r2 = (1 + jb->eps_c) * (1 + jb->eps_c);
     memset(s->cell, 0, (ncell + 1) * sizeof *s->cell);
     for (uint32_t q = 0; q < k; q++) {
@@ -132,7 +155,7 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
         cx = cx < 0 ? 0 : cx >= nc ? nc - 1 : cx;
         cy = cy < 0 ? 0 : cy >= ncy ? ncy - 1 : cy;
         cz = cz < 0 ? 0 : cz >= nc ? nc - 1 : cz;
-        s->cellof[q] = (uint32_t)(cx + nc * (cy + ncy * cz));
+        s->cellof[q] = (uint32_t)((cx + 1) + g.px * ((cy + g.y0) + g.py * (cz + 1)));
         s->cell[s->cellof[q] + 1]++;
         s->parent[q] = q;
     }
@@ -160,30 +183,22 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
         s->label[w++] = q0;
         for (uint32_t head = first; head < w; head++) {
             const uint32_t q = s->label[head];
-            const uint32_t c = s->cellof[q];
-            const int32_t cx = (int32_t)(c % (uint32_t)nc),
-                          cy = (int32_t)(c / (uint32_t)nc % (uint32_t)ncy),
-                          cz = (int32_t)(c / (uint32_t)(nc * ncy));
+            const int32_t c = (int32_t)s->cellof[q];
             const double *p = s->u + 3 * q;
-            for (int32_t dz = -1; dz <= 1; dz++)
-                for (int32_t dy = ncy > 1 ? -1 : 0; dy <= (ncy > 1 ? 1 : 0); dy++)
-                    for (int32_t dx = -1; dx <= 1; dx++) {
-                        int32_t ax = cx + dx, ay = cy + dy, az = cz + dz;
-                        if (ax < 0 || ax >= nc || ay < 0 || ay >= ncy || az < 0 || az >= nc)
-                            continue;
-                        uint32_t d = (uint32_t)(ax + nc * (ay + ncy * az));
-                        for (uint32_t i = s->cell[d]; i < s->cell[d + 1]; i++) {
-                            uint32_t o = s->incell[i];
-                            if (s->parent[o])
-                                continue;
-                            const double *r = s->u + 3 * o;
-                            double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
-                            if (ex * ex + ey * ey + ez * ez <= r2) {
-                                s->parent[o] = 1;
-                                s->label[w++] = o;
-                            }
-                        }
+            for (int t = 0; t < g.nnb; t++) {
+                const uint32_t d = (uint32_t)(c + g.nb[t]);
+                for (uint32_t i = s->cell[d]; i < s->cell[d + 1]; i++) {
+                    uint32_t o = s->incell[i];
+                    if (s->parent[o])
+                        continue;
+                    const double *r = s->u + 3 * o;
+                    double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
+                    if (ex * ex + ey * ey + ez * ez <= r2) {
+                        s->parent[o] = 1;
+                        s->label[w++] = o;
                     }
+                }
+            }
         }
         sizes[nf++] = w - first;
     }
@@ -203,8 +218,7 @@ static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
     for (uint32_t q = 0; q < n; q++)
         if (jb->slabof[jb->bysort[a + q]] > bzmax)
             bzmax = jb->slabof[jb->bysort[a + q]];
-    const uint32_t ncell = (uint32_t)(jb->nc * jb->ncy * jb->nc);
-    if (ogrow(s, n, (size_t)bzmax + 1, ncell))
+    if (ogrow(s, n, (size_t)bzmax + 1, ogrid_of(jb->nc, jb->ncy).ncell))
         return -1;
     memset(s->slab, 0, ((size_t)bzmax + 2) * sizeof *s->slab);
     for (uint32_t q = 0; q < n; q++)
