@@ -3,8 +3,9 @@
 # each binary alone on the machine, one run after the other (REPEATS times
 # each, default 2):
 #   3D off-lattice, N = 10^6, L = 128, ell = 8: one cycle from STEADY3D (a
-#   packing of such a run after a few cycles), old on 1 thread, new on 1 and
-#   on 2 threads;
+#   packing of such a run after a few cycles), old and new on 1 and on 2
+#   threads, then two 1-thread runs of new at once (what two cores give for
+#   work that needs no coordination at all: the ceiling of 2 threads here);
 #   2D off-lattice, N = 2e5, L = 1024, ell = 32: three cycles from STEADY2D,
 #   old and new on 1 thread.
 # Prints the cycle times (the seconds column of cycles.csv, t >= 1), the particle-
@@ -30,7 +31,17 @@ one() { # label bin threads model L ell cycles init
 for ((i = 0; i < rep; i++)); do
     one "3D N=1e6 old, 1 thread" "$old" 1 offlattice3d 128 8 1 "$s3"
     one "3D N=1e6 new, 1 thread" "$new" 1 offlattice3d 128 8 1 "$s3"
+    one "3D N=1e6 old, 2 threads" "$old" 2 offlattice3d 128 8 1 "$s3"
     one "3D N=1e6 new, 2 threads" "$new" 2 offlattice3d 128 8 1 "$s3"
+    # two independent 1-thread cycles at once: each one's cycle time
+    rm -rf "$work/a" "$work/b"
+    for x in a b; do
+        "$new" run --model offlattice3d --init "$s3" --L 128 --ell 8 --cycles 1 --seed 2 \
+            --threads 1 --save-initial 0 --quiet --out "$work/$x" >/dev/null &
+    done
+    wait
+    echo "3D N=1e6 new, two 1-thread runs at once: cycles $(tail -1 "$work/a/cycles.csv" | cut -d, -f9)" \
+        "and $(tail -1 "$work/b/cycles.csv" | cut -d, -f9) s"
 done
 for ((i = 0; i < rep; i++)); do
     one "2D N=2e5 old, 1 thread" "$old" 1 offlattice2d 1024 32 3 "$s2"
