@@ -69,6 +69,8 @@ struct oscratch {
 
 static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
 {
+    if (ncell >= UINT32_MAX) /* cells are numbered in 32 bits */
+        return -1;
     if (n > s->cap) {
         size_t c = 2 * n;
         free(s->idx), free(s->incell), free(s->cellof), free(s->parent), free(s->label), free(s->u);
@@ -123,13 +125,15 @@ struct ogrid {
     int32_t y0;     /* the padding below y: 1 in 3D, 0 in 2D */
     int nnb;        /* neighbour cells: 27 or 9 */
     int32_t nb[27]; /* their offsets, dz outermost, dx innermost */
-    uint32_t ncell; /* padded cells */
+    size_t ncell;   /* padded cells */
 };
 
 static struct ogrid ogrid_of(int32_t nc, int32_t ncy)
 {
     struct ogrid g = {.px = nc + 2, .py = ncy > 1 ? ncy + 2 : 1, .y0 = ncy > 1 ? 1 : 0};
-    g.ncell = (uint32_t)(g.px * g.py * g.px);
+    g.ncell = (size_t)g.px * (size_t)g.py * (size_t)g.px;
+    if (g.ncell >= UINT32_MAX)
+        return g; /* (refused by ogrow; the offsets would not fit) */
     for (int32_t dz = -1; dz <= 1; dz++)
         for (int32_t dy = -g.y0; dy <= g.y0; dy++)
             for (int32_t dx = -1; dx <= 1; dx++)
@@ -144,7 +148,7 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
     const int32_t nc = jb->nc, ncy = jb->ncy;
     const double side = jb->pl.ell / nc, sidey = jb->pl.pk->dim == 3 ? jb->pl.ell / ncy : 1;
     const struct ogrid g = ogrid_of(nc, ncy);
-    const uint32_t ncell = g.ncell;
+    const uint32_t ncell = (uint32_t)g.ncell; /* (ogrow refused more) */
     const double r2 = (1 + jb->eps_c) * (1 + jb->eps_c);
     memset(s->cell, 0, (ncell + 1) * sizeof *s->cell);
     for (uint32_t q = 0; q < k; q++) {

@@ -146,10 +146,13 @@ typedef struct fs_sdd_batch {
     double *(*output)(void *ctx, uint64_t i);
     void *ctx;
     int threads;  /* workers; 1: the sequential loop */
-    int inflight; /* clusters settled at once in a round; 0: adapted to the conflicts */
+    int inflight; /* a round's own clusters (idle workers may add smaller ones);
+                   * 0: adapted to the conflicts */
 } fs_sdd_batch;
 
-/* What the parallel deposition did (the counts are 0 on the sequential loop). */
+/* What the parallel deposition did (the counts are 0 on the sequential loop).
+ * On more than one thread they depend on the timing of the workers; the
+ * result never does. */
 typedef struct fs_sdd_pstats {
     int64_t rounds;     /* rounds of clusters settled at once */
     int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
@@ -165,7 +168,8 @@ typedef struct fs_sdd_pstats {
 /* Drop the clusters of b onto s as fs_sdd_drop would one after the other,
  * with the same result bit for bit on any number of threads (sdd_parallel.c
  * says how).  st accumulates the counters; ps (may be NULL) the parallel
- * ones; on failure *failed (may be NULL) is the cluster at fault. */
+ * ones; on failure *failed (may be NULL) is the cluster at fault, and s holds
+ * the clusters before it or, in rounds, a leading part of them. */
 fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batch *b,
                             fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t *failed, fs_error *e);
 

@@ -47,6 +47,7 @@ typedef struct pjob {
     int prepared; /* body, x, y, rng0 are set */
     uint64_t idx; /* the cluster */
     uint32_t ver; /* the round whose sediment it was settled on; 0: to settle */
+    int extra;    /* taken in by an idle worker (window_extend), not yet settled again */
     double x, y;
     fs_rng rng0; /* its settling stream as prepared: a recomputation restarts it */
     double cpu;  /* CPU seconds of its last settling */
@@ -72,6 +73,7 @@ typedef struct pctx {
     uint32_t round;
     struct ppool *pool;
     double *tcpu; /* CPU seconds of each worker's settlings in this round */
+    double wait;  /* CPU seconds the calling thread watched for the round's end */
     double *load; /* scratch of round_span, one per thread */
 } pctx;
 
@@ -107,8 +109,8 @@ typedef struct ppool {
     uint64_t gen;          /* rounds handed out */
     _Atomic uint64_t agen; /* gen, for the polls */
     int next, n, busy;     /* next todo entry, entries, workers still in the round */
-    int core_n, core;      /* the round's own entries, and those still being settled */
-    int core_max;          /* the largest of the round's own clusters (particles) */
+    int core_n;            /* the round's own entries (todo 0 .. core_n - 1) */
+    int *runm;             /* per thread, the mass of the own entry it settles (0: none) */
     _Atomic int abusy;     /* busy, for the calling thread's watch */
     int quit;
     pctx *c;
@@ -152,14 +154,15 @@ static int pool_watch(ppool *p, uint64_t seen, int is_gen)
 static void pool_drain(ppool *p, int id)
 {
     double t0 = thread_cpu();
-    int q = -1;
     for (;;) {
         pthread_mutex_lock(&p->mu);
+        p->runm[id] = 0;
+        int big = 0; /* the largest own entry still being settled */
+        for (int t = 0; t <= p->started; t++)
+            big = p->runm[t] > big ? p->runm[t] : big;
+        int q = p->next < p->n || (big > 0 && window_extend(p->c, &p->n, big / 4)) ? p->next++ : -1;
         if (q >= 0 && q < p->core_n)
-            p->core--;
-        q = p->next < p->n || (p->core > 0 && window_extend(p->c, &p->n, p->core_max / 4))
-                ? p->next++
-                : -1;
+            p->runm[id] = p->c->job[p->c->todo[q]].m;
         pthread_mutex_unlock(&p->mu);
         if (q < 0)
             break;
@@ -215,8 +218,7 @@ static int pool_round(pctx *c, int n)
     }
     pthread_mutex_lock(&p->mu);
     p->next = 0;
-    p->n = p->core_n = p->core = n;
-    p->core_max = n > 0 ? c->job[c->todo[0]].m : 0; /* (window_fill: largest first) */
+    p->n = p->core_n = n;
     p->busy = p->started;
     atomic_store(&p->abusy, p->busy);
     p->gen++;
@@ -224,12 +226,14 @@ static int pool_round(pctx *c, int n)
     pthread_cond_broadcast(&p->go);
     pthread_mutex_unlock(&p->mu);
     pool_drain(p, 0);
+    double w0 = thread_cpu();
     pool_watch(p, 0, 0);
     pthread_mutex_lock(&p->mu);
     while (p->busy > 0)
         pthread_cond_wait(&p->done, &p->mu);
     n = p->n;
     pthread_mutex_unlock(&p->mu);
+    c->wait = thread_cpu() - w0; /* (waiting, not work: not on the critical path) */
     return n;
 }
 
@@ -242,10 +246,17 @@ static ppool *pool_start(pctx *c, pworker *pw)
         return NULL;
     p->c = c;
     p->th = calloc((size_t)c->threads, sizeof *p->th);
+    p->runm = calloc((size_t)c->threads, sizeof *p->runm);
+    if (!p->th || !p->runm) {
+        free(p->th);
+        free(p->runm);
+        free(p);
+        return NULL;
+    }
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->go, NULL);
     pthread_cond_init(&p->done, NULL);
-    for (int t = 1; t < c->threads && p->th; t++) {
+    for (int t = 1; t < c->threads; t++) {
         pw[t].p = p;
         pw[t].id = t;
         if (pthread_create(&p->th[p->started], NULL, pool_main, &pw[t]))
@@ -269,6 +280,7 @@ static void pool_stop(ppool *p)
     pthread_cond_destroy(&p->go);
     pthread_cond_destroy(&p->done);
     free(p->th);
+    free(p->runm);
     free(p);
 }
 
@@ -399,6 +411,7 @@ static fs_status window_add(pctx *c, fs_error *e)
         return rc;
     j->idx = c->next++;
     j->ver = 0;
+    j->extra = 0;
     j->prepared = 0;
     c->nwin++;
     return FS_OK;
@@ -416,7 +429,9 @@ static int window_extend(pctx *c, int *n, int maxm)
     if (c->nwin == c->njob || c->next >= c->b->count || c->b->mass(c->b->ctx, c->next) > maxm ||
         window_add(c, &e))
         return 0;
-    c->todo[(*n)++] = (c->head + c->nwin - 1) % c->njob;
+    int slot = (c->head + c->nwin - 1) % c->njob;
+    c->job[slot].extra = 1;
+    c->todo[(*n)++] = slot;
     return 1;
 }
 
@@ -428,8 +443,10 @@ static int window_fill(pctx *c, int K, uint64_t *failed, fs_error *e, fs_status 
     *rc = FS_OK;
     for (int q = 0; q < c->nwin; q++) {
         int slot = (c->head + q) % c->njob;
-        if (c->job[slot].ver == 0)
+        if (c->job[slot].ver == 0) {
+            c->job[slot].extra = 0; /* (settled again as one of the round's own) */
             c->todo[n++] = slot;
+        }
     }
     while (n < K && c->nwin < c->njob && c->next < c->b->count) {
         *failed = c->next;
@@ -449,8 +466,10 @@ static int window_fill(pctx *c, int K, uint64_t *failed, fs_error *e, fs_status 
 }
 
 /* Fix the fresh clusters at the head of the window in order; mark the stale
- * ones behind them for settling again.  Returns those marked. */
-static int window_commit(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_error *e, fs_status *rc)
+ * ones behind them for settling again.  Returns those marked; *own those of
+ * them that were not an idle worker's extras. */
+static int window_commit(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_error *e, fs_status *rc,
+                         int *own)
 {
     *rc = FS_OK;
     while (c->nwin > 0) {
@@ -464,11 +483,13 @@ static int window_commit(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_error *
         c->nwin--;
     }
     int stale = 0;
+    *own = 0;
     for (int q = 0; q < c->nwin; q++) {
         pjob *j = &c->job[(c->head + q) % c->njob];
         if (!job_fresh(c, j)) {
             j->ver = 0;
             stale++;
+            *own += !j->extra;
         }
     }
     return stale;
@@ -512,22 +533,26 @@ static fs_status run_rounds(pctx *c, fs_sdd_stats *st, fs_sdd_pstats *ps, uint64
         int own = n;
         n = pool_round(c, n);
         ps->extra += n - own;
-        int stale = window_commit(c, st, failed, e, &rc);
+        int stale_own, stale = window_commit(c, st, failed, e, &rc, &stale_own);
         if (rc)
             return rc;
         ps->rounds++;
         ps->computed += n;
         ps->recomputed += stale;
-        /* the round's critical path: the calling thread's serial part, then
-         * its settlings spread over the threads */
-        double serial = thread_cpu() - m0 - c->tcpu[0], all = serial;
+        /* the round's critical path: the calling thread's serial part (not
+         * its watch for the round's end), then its settlings spread over the
+         * threads */
+        double serial = thread_cpu() - m0 - c->tcpu[0] - c->wait, all = serial;
+        c->wait = 0;
         for (int t = 0; t < T; t++) {
             all += c->tcpu[t];
             c->tcpu[t] = 0;
         }
         ps->critical_seconds += serial + round_span(c, n);
         ps->cpu_seconds += all;
-        rate = 0.8 * rate + 0.2 * stale / (n ? n : 1);
+        /* K sets the round's own clusters: their conflicts adapt it (the
+         * extras, far ahead in the window, go stale more often) */
+        rate = 0.8 * rate + 0.2 * stale_own / (own ? own : 1);
         if (rate > target && K > kmin)
             K = K * 3 / 4 > kmin ? K * 3 / 4 : kmin;
         else if (rate < target / 2 && K < kmax)

@@ -12,8 +12,10 @@
 #include "sdd.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* Clusters of 1 to 4 particles in a row (spacing 1), each rotated at random
  * and placed at random: cluster i from its own keyed streams. */
@@ -218,6 +220,102 @@ static void bad_cluster(void **state)
     }
 }
 
+/* The idle workers' path on two threads, forced at an exact point: every
+ * 25th cluster is a rod of 9, and its preparation waits until some thread
+ * asks for the mass of a cluster beyond those asked for so far, which during
+ * a round only an idle worker looking for an extra does (10 s bound, only so
+ * that a broken path fails instead of hanging).  The sediment is the
+ * sequential one, extras were taken, and no wait ran out. */
+typedef struct xb {
+    tb t;
+    int wait;                /* the rods' preparations wait (not in the reference) */
+    _Atomic uint64_t asked;  /* 1 + the highest cluster whose mass was asked for */
+    _Atomic int waits, late; /* waits done, and those that ran out */
+} xb;
+
+static int xb_big(uint64_t i) { return i % 25 == 5; }
+
+static int xb_mass(void *ctx, uint64_t i)
+{
+    xb *x = ctx;
+    uint64_t a = atomic_load(&x->asked);
+    while (a < i + 1 && !atomic_compare_exchange_weak(&x->asked, &a, i + 1))
+        ;
+    return xb_big(i) ? 9 : 1 + (int)(i % 2);
+}
+
+static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
+{
+    xb *b = ctx;
+    const int m = xb_big(i) ? 9 : 1 + (int)(i % 2);
+    if (b->wait && xb_big(i) && !atomic_load(&b->late)) {
+        uint64_t a0 = atomic_load(&b->asked);
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        for (;;) {
+            if (atomic_load(&b->asked) > a0)
+                break;
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            if (t1.tv_sec - t0.tv_sec > 10) {
+                atomic_fetch_add(&b->late, 1);
+                break;
+            }
+        }
+        atomic_fetch_add(&b->waits, 1);
+    }
+    for (int k = 0; k < m; k++) {
+        body[3 * k] = k - 0.5 * (m - 1);
+        body[3 * k + 1] = 0;
+        body[3 * k + 2] = 0;
+    }
+    fs_rng r = fs_rng_key(b->t.seed, 0, FS_RNG_TEST, i);
+    fs_sdd_random_rotation(b->t.dim, &r, body, m);
+    *x = b->t.L * fs_rng_uniform(&r);
+    *y = b->t.dim == 3 ? b->t.L * fs_rng_uniform(&r) : 0;
+    *settle = fs_rng_key(b->t.seed, 1, FS_RNG_TEST, i);
+}
+
+static fs_sdd *xb_run(xb *x, uint64_t count, int threads, fs_sdd_stats *st, fs_sdd_pstats *ps)
+{
+    fs_sdd *s = NULL;
+    fs_error e;
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    assert_int_equal(fs_sdd_create(x->t.dim, x->t.L, 16, &s, &e), FS_OK);
+    fs_sdd_stats_init(st);
+    memset(ps, 0, sizeof *ps);
+    const fs_sdd_batch b = {
+        .count = count, .mass = xb_mass, .prepare = xb_prepare, .ctx = x, .threads = threads};
+    uint64_t failed = 0;
+    if (fs_sdd_drop_batch(s, &p, &b, st, ps, &failed, &e))
+        fail_msg("batch failed at cluster %llu: %s", (unsigned long long)failed, e.msg);
+    return s;
+}
+
+static void idle_workers(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        const uint64_t count = 300;
+        xb ref = {.t = {dim, dim == 3 ? 40 : 400, 31}};
+        fs_sdd_stats s0, s1;
+        fs_sdd_pstats ps;
+        fs_sdd *r = xb_run(&ref, count, 1, &s0, &ps); /* the sequential loop */
+        assert_int_equal(ps.rounds, 0);
+        for (int threads = 2; threads <= 4; threads += 2) {
+            xb x = {.t = ref.t, .wait = 1};
+            fs_sdd *s = xb_run(&x, count, threads, &s1, &ps);
+            assert_same(r, s, &s0, &s1);
+            assert_int_equal(atomic_load(&x.late), 0);
+            assert_true(atomic_load(&x.waits) >= (int)(count / 25));
+            assert_true(ps.extra > 0);
+            assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
+            fs_sdd_destroy(s);
+        }
+        fs_sdd_destroy(r);
+    }
+}
+
 /* A worker's settling on a sediment, then its commit, is fs_sdd_drop; the
  * columns it read hold the footprint under its release point. */
 static void worker_is_drop(void **state)
@@ -266,10 +364,9 @@ static void worker_is_drop(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(same_as_sequential),
-        cmocka_unit_test(worker_is_drop),
-        cmocka_unit_test(extended_rounds),
-        cmocka_unit_test(bad_cluster),
+        cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
+        cmocka_unit_test(extended_rounds),    cmocka_unit_test(bad_cluster),
+        cmocka_unit_test(idle_workers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
