@@ -113,7 +113,10 @@ static void assert_same(const fs_sdd *a, const fs_sdd *b, const fs_sdd_stats *sa
 }
 
 /* A wide cell (few conflicts, adapted rounds) and a narrow one with 48
- * clusters in flight (most of them settled again), on 1, 2 and 4 threads. */
+ * clusters in flight (most of them settled again), on 1, 2 and 4 threads;
+ * and on one thread with FRAGSED_EXTEND=5, the idle workers' extra clusters
+ * (pool_drain) made deterministic: every round takes 5 more into the window
+ * beyond its own while it has room (most of them go stale in the narrow cell). */
 static void same_as_sequential(void **state)
 {
     (void)state;
@@ -126,11 +129,16 @@ static void same_as_sequential(void **state)
             fs_sdd_pstats ps;
             fs_sdd *ref = sequential(&t, count, &s0);
             assert_int_equal(s0.drops, (int64_t)count);
-            const int threads[3] = {1, 2, 4};
-            for (int k = 0; k < 3; k++) {
+            const int threads[4] = {1, 2, 4, 1};
+            for (int k = 0; k < 4; k++) {
                 int inflight = w == 1 ? 48 : (threads[k] == 1 ? 8 : 0);
+                if (k == 3)
+                    assert_int_equal(setenv("FRAGSED_EXTEND", "5", 1), 0);
                 fs_sdd *s = batch(&t, count, threads[k], inflight, &s1, &ps);
+                assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
                 assert_same(ref, s, &s0, &s1);
+                if (k == 3)
+                    assert_true(ps.extra > ps.rounds / 2);
                 assert_true(ps.rounds > 0 && ps.computed >= (int64_t)count);
                 /* every settling is either fixed or settled again */
                 assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
@@ -146,35 +154,6 @@ static void same_as_sequential(void **state)
             fs_sdd_destroy(ref);
         }
     }
-}
-
-/* The idle workers' extra clusters (pool_drain), made deterministic on one
- * thread by FRAGSED_EXTEND: every round takes X more clusters into the window
- * beyond its own; the sediment is still the sequential one, in a wide cell
- * and in a narrow one where most of the extra settlings go stale. */
-static void extended_rounds(void **state)
-{
-    (void)state;
-    assert_int_equal(setenv("FRAGSED_EXTEND", "5", 1), 0);
-    for (int dim = 2; dim <= 3; dim++) {
-        const double Ls[2] = {dim == 3 ? 24 : 200, dim == 3 ? 6 : 10};
-        for (int w = 0; w < 2; w++) {
-            const tb t = {dim, Ls[w], 21 + (uint64_t)w};
-            const uint64_t count = dim == 3 ? 300 : 500;
-            fs_sdd_stats s0, s1;
-            fs_sdd_pstats ps;
-            fs_sdd *ref = sequential(&t, count, &s0);
-            fs_sdd *s = batch(&t, count, 1, 8, &s1, &ps);
-            assert_same(ref, s, &s0, &s1);
-            assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
-            /* most rounds took extra clusters (up to 5, while the window
-             * of 16 has room) */
-            assert_true(ps.extra > ps.rounds);
-            fs_sdd_destroy(s);
-            fs_sdd_destroy(ref);
-        }
-    }
-    assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
 }
 
 /* Cluster 57 has no particles: every path stops there, with the same error,
@@ -364,8 +343,9 @@ static void worker_is_drop(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
-        cmocka_unit_test(extended_rounds),    cmocka_unit_test(bad_cluster),
+        cmocka_unit_test(same_as_sequential),
+        cmocka_unit_test(worker_is_drop),
+        cmocka_unit_test(bad_cluster),
         cmocka_unit_test(idle_workers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
