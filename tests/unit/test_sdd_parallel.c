@@ -199,15 +199,17 @@ static void bad_cluster(void **state)
     }
 }
 
-/* The idle workers' path on two threads, forced at an exact point: every
- * 25th cluster is a rod of 9, and its preparation waits until some thread
- * asks for the mass of a cluster beyond those asked for so far, which during
- * a round only an idle worker looking for an extra does (10 s bound, only so
- * that a broken path fails instead of hanging).  The sediment is the
- * sequential one, extras were taken, and no wait ran out. */
+/* The idle workers' path on two and four threads, forced at an exact point:
+ * every 25th cluster is a rod of 9; the first (5) is one of the first round's
+ * own clusters (0 .. 4 threads - 1, the initial round size), the only rod
+ * among them, and its preparation waits until some thread has asked for the
+ * mass of a cluster beyond them, which during that round only an idle worker
+ * looking for an extra does (10 s bound, only so that a broken path fails
+ * instead of hanging).  The sediment is the sequential one, extras were
+ * taken, and the wait did not run out. */
 typedef struct xb {
     tb t;
-    int wait;                /* the rods' preparations wait (not in the reference) */
+    int wait;                /* cluster 5 waits for an extra beyond this (0: not at all) */
     _Atomic uint64_t asked;  /* 1 + the highest cluster whose mass was asked for */
     _Atomic int waits, late; /* waits done, and those that ran out */
 } xb;
@@ -227,8 +229,8 @@ static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
 {
     xb *b = ctx;
     const int m = xb_big(i) ? 9 : 1 + (int)(i % 2);
-    if (b->wait && xb_big(i) && !atomic_load(&b->late)) {
-        uint64_t a0 = atomic_load(&b->asked);
+    if (b->wait && i == 5) {
+        const uint64_t a0 = (uint64_t)b->wait;
         struct timespec t0, t1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
         for (;;) {
@@ -282,11 +284,12 @@ static void idle_workers(void **state)
         fs_sdd *r = xb_run(&ref, count, 1, &s0, &ps); /* the sequential loop */
         assert_int_equal(ps.rounds, 0);
         for (int threads = 2; threads <= 4; threads += 2) {
-            xb x = {.t = ref.t, .wait = 1};
+            /* the first round's own clusters: 0 .. 4 threads - 1 (its K) */
+            xb x = {.t = ref.t, .wait = 4 * threads};
             fs_sdd *s = xb_run(&x, count, threads, &s1, &ps);
             assert_same(r, s, &s0, &s1);
             assert_int_equal(atomic_load(&x.late), 0);
-            assert_true(atomic_load(&x.waits) >= (int)(count / 25));
+            assert_int_equal(atomic_load(&x.waits), 1);
             assert_true(ps.extra > 0);
             assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
             fs_sdd_destroy(s);
