@@ -31,7 +31,11 @@ int main(int argc, char **argv)
         return 1;
     }
     fclose(f);
-    fs_off pk = {dim, L, (uint32_t)n, malloc(n * sizeof(double)), malloc(n * sizeof(double)),
+    fs_off pk = {dim,
+                 L,
+                 (uint32_t)n,
+                 malloc(n * sizeof(double)),
+                 malloc(n * sizeof(double)),
                  malloc(n * sizeof(double))};
     if (!pk.x || !pk.y || !pk.z)
         return 1;
