@@ -420,9 +420,9 @@ static fs_status window_add(pctx *c, fs_error *e)
 /* An extra entry of the round (pool_drain, under the pool's lock): the next
  * cluster, if the window has room and it has at most maxm particles, as todo
  * entry *n (then *n is one more).  The round waits for it, so only a cluster
- * much smaller than the round's largest is worth it.  A cluster that cannot
- * be set up is left out: the next window_fill meets the same failure and
- * reports it. */
+ * much smaller than the largest own one still being settled is worth it
+ * (pool_drain's maxm: a quarter of that).  A cluster that cannot be set up is
+ * left out: the next window_fill meets the same failure and reports it. */
 static int window_extend(pctx *c, int *n, int maxm)
 {
     fs_error e;
