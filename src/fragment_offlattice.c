@@ -58,7 +58,7 @@ static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by,
 struct oscratch {
     uint32_t *idx;    /* particles of the box column, by slab */
     uint32_t *slab;   /* counts per slab */
-    uint32_t *cell;   /* cell start offsets (padded cells + 1, box_cells) */
+    uint32_t *cell;   /* cell start offsets (the padded cells of ogrid_of, + 1) */
     uint32_t *incell; /* box-local particle numbers sorted by cell */
     uint32_t *cellof; /* cell of each box-local particle */
     uint32_t *parent;
