@@ -31,10 +31,9 @@ static int tb_mass(void *ctx, uint64_t i)
     return 1 + (int)(i % 4);
 }
 
-static void tb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
+/* Cluster i of t: a rod of m particles, rotated and placed from its streams. */
+static void rod(const tb *t, uint64_t i, int m, double *body, double *x, double *y, fs_rng *settle)
 {
-    const tb *t = ctx;
-    int m = tb_mass(ctx, i);
     for (int k = 0; k < m; k++) {
         body[3 * k] = k - 0.5 * (m - 1);
         body[3 * k + 1] = 0;
@@ -45,6 +44,11 @@ static void tb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
     *x = t->L * fs_rng_uniform(&r);
     *y = t->dim == 3 ? t->L * fs_rng_uniform(&r) : 0;
     *settle = fs_rng_key(t->seed, 1, FS_RNG_TEST, i);
+}
+
+static void tb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
+{
+    rod(ctx, i, tb_mass(ctx, i), body, x, y, settle);
 }
 
 /* The sediment of count clusters dropped one by one (fs_sdd_drop). */
@@ -66,8 +70,8 @@ static fs_sdd *sequential(const tb *t, uint64_t count, fs_sdd_stats *st)
     return s;
 }
 
-static fs_sdd *batch(const tb *t, uint64_t count, int threads, int inflight, fs_sdd_stats *st,
-                     fs_sdd_pstats *ps)
+/* The sediment of the clusters of b dropped by fs_sdd_drop_batch in the cell of t. */
+static fs_sdd *run_batch(const tb *t, const fs_sdd_batch *b, fs_sdd_stats *st, fs_sdd_pstats *ps)
 {
     fs_sdd *s = NULL;
     fs_error e;
@@ -76,16 +80,22 @@ static fs_sdd *batch(const tb *t, uint64_t count, int threads, int inflight, fs_
     assert_int_equal(fs_sdd_create(t->dim, t->L, 16, &s, &e), FS_OK);
     fs_sdd_stats_init(st);
     memset(ps, 0, sizeof *ps);
+    uint64_t failed = 99;
+    if (fs_sdd_drop_batch(s, &p, b, st, ps, &failed, &e))
+        fail_msg("batch failed at cluster %llu: %s", (unsigned long long)failed, e.msg);
+    return s;
+}
+
+static fs_sdd *batch(const tb *t, uint64_t count, int threads, int inflight, fs_sdd_stats *st,
+                     fs_sdd_pstats *ps)
+{
     const fs_sdd_batch b = {.count = count,
                             .mass = tb_mass,
                             .prepare = tb_prepare,
                             .ctx = (void *)t,
                             .threads = threads,
                             .inflight = inflight};
-    uint64_t failed = 99;
-    if (fs_sdd_drop_batch(s, &p, &b, st, ps, &failed, &e))
-        fail_msg("batch failed at cluster %llu: %s", (unsigned long long)failed, e.msg);
-    return s;
+    return run_batch(t, &b, st, ps);
 }
 
 static void assert_same(const fs_sdd *a, const fs_sdd *b, const fs_sdd_stats *sa,
@@ -214,7 +224,7 @@ typedef struct xb {
     _Atomic int waits, late; /* waits done, and those that ran out */
 } xb;
 
-static int xb_big(uint64_t i) { return i % 25 == 5; }
+static int xb_m(uint64_t i) { return i % 25 == 5 ? 9 : 1 + (int)(i % 2); }
 
 static int xb_mass(void *ctx, uint64_t i)
 {
@@ -222,13 +232,12 @@ static int xb_mass(void *ctx, uint64_t i)
     uint64_t a = atomic_load(&x->asked);
     while (a < i + 1 && !atomic_compare_exchange_weak(&x->asked, &a, i + 1))
         ;
-    return xb_big(i) ? 9 : 1 + (int)(i % 2);
+    return xb_m(i);
 }
 
 static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
 {
     xb *b = ctx;
-    const int m = xb_big(i) ? 9 : 1 + (int)(i % 2);
     if (b->wait && i == 5) {
         const uint64_t a0 = (uint64_t)b->wait;
         struct timespec t0, t1;
@@ -244,33 +253,14 @@ static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
         }
         atomic_fetch_add(&b->waits, 1);
     }
-    for (int k = 0; k < m; k++) {
-        body[3 * k] = k - 0.5 * (m - 1);
-        body[3 * k + 1] = 0;
-        body[3 * k + 2] = 0;
-    }
-    fs_rng r = fs_rng_key(b->t.seed, 0, FS_RNG_TEST, i);
-    fs_sdd_random_rotation(b->t.dim, &r, body, m);
-    *x = b->t.L * fs_rng_uniform(&r);
-    *y = b->t.dim == 3 ? b->t.L * fs_rng_uniform(&r) : 0;
-    *settle = fs_rng_key(b->t.seed, 1, FS_RNG_TEST, i);
+    rod(&b->t, i, xb_m(i), body, x, y, settle);
 }
 
 static fs_sdd *xb_run(xb *x, uint64_t count, int threads, fs_sdd_stats *st, fs_sdd_pstats *ps)
 {
-    fs_sdd *s = NULL;
-    fs_error e;
-    fs_sdd_params p;
-    fs_sdd_params_default(&p);
-    assert_int_equal(fs_sdd_create(x->t.dim, x->t.L, 16, &s, &e), FS_OK);
-    fs_sdd_stats_init(st);
-    memset(ps, 0, sizeof *ps);
     const fs_sdd_batch b = {
         .count = count, .mass = xb_mass, .prepare = xb_prepare, .ctx = x, .threads = threads};
-    uint64_t failed = 0;
-    if (fs_sdd_drop_batch(s, &p, &b, st, ps, &failed, &e))
-        fail_msg("batch failed at cluster %llu: %s", (unsigned long long)failed, e.msg);
-    return s;
+    return run_batch(&x->t, &b, st, ps);
 }
 
 static void idle_workers(void **state)
