@@ -147,10 +147,11 @@ static int pool_watch(ppool *p, uint64_t seen, int is_gen)
 
 /* Settle todo entries of the round on worker w until none is left.  A worker
  * that finds none while one of the round's own entries is still being settled
- * (a large cluster, mostly) takes the next cluster into the window and settles
- * it on the same sediment rather than wait: like every other it is fixed only
- * if it is still fresh when its turn comes, so this changes the speed, never
- * the result. */
+ * (a large cluster, mostly) takes the next cluster into the window, if it has
+ * at most a quarter of the particles of the largest such entry (the round
+ * waits for it too), and settles it on the same sediment rather than wait:
+ * like every other it is fixed only if it is still fresh when its turn comes,
+ * so this changes the speed, never the result. */
 static void pool_drain(ppool *p, int id)
 {
     double t0 = thread_cpu();
