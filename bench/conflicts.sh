@@ -41,7 +41,7 @@ for c in "${cases[@]}"; do
         # (the first cut of a file start is that packing: one steady deposit)
         FRAGSED_INFLIGHT=$K "$bin" run --model offlattice3d --L "$L" --ell "$ell" \
             --init "$d/packing.xyz" --cycles 1 --seed 2 --threads 1 --quiet --out "$o" >"$o.txt"
-        sed -n 's/.*parallel deposition: *\([0-9.]*\) fragments in flight per round, \([0-9.]*\) %.*/\1 \2/p' \
+        sed -n 's/.*parallel deposition: *\([0-9.]*\) fragments in flight, \([0-9.]*\) %.*/\1 \2/p' \
             "$o.txt" >>"$tmp/rows"
         tail -1 "$tmp/rows" | awk -v L="$L" -v ell="$ell" -v N="$N" -v K="$K" \
             '{ printf "| %s | %s | %s | %d | %.1f | %.4f |\n", L, ell, N, K, $1, $2 / 100 }'

@@ -253,6 +253,38 @@ size_t fs_sdd_columns(const fs_sdd *s)
     return s->s3 ? fs_sdd3_columns(s->s3) : fs_sdd2_columns(s->s2);
 }
 
+void fs_sdd_share(fs_sdd *s, int on)
+{
+    if (s->s3)
+        fs_sdd3_share(s->s3, on);
+    else
+        fs_sdd2_share(s->s2, on);
+}
+
+void fs_sdd_retire_tag(fs_sdd *s, uint64_t tag)
+{
+    if (s->s3)
+        fs_sdd3_retire_tag(s->s3, tag);
+    else
+        fs_sdd2_retire_tag(s->s2, tag);
+}
+
+void fs_sdd_worker_limit(fs_sdd_worker *w, size_t n)
+{
+    if (w->v3)
+        fs_sdd3_view_limit(w->v3, n);
+    else
+        fs_sdd2_view_limit(w->v2, n);
+}
+
+void fs_sdd_reclaim(fs_sdd *s, uint64_t safe)
+{
+    if (s->s3)
+        fs_sdd3_reclaim(s->s3, safe);
+    else
+        fs_sdd2_reclaim(s->s2, safe);
+}
+
 fs_status fs_sdd_check_rest(fs_sdd *s, const fs_sdd_params *p, const double *pos, int m,
                             size_t n_below, int *stable, fs_error *e)
 {

@@ -130,6 +130,18 @@ fs_status fs_sdd_add_cluster(fs_sdd *s, const double *pos, int m, fs_error *e);
 /* The neighbour-grid column of a wrapped centre p[3], and the number of columns. */
 size_t fs_sdd_column(const fs_sdd *s, const double p[3]);
 size_t fs_sdd_columns(const fs_sdd *s);
+/* Sharing (the stream of sdd_parallel.c): while on, workers may settle on s
+ * while its commits (fs_sdd_add_cluster, fs_sdd_drop) run on one thread,
+ * each on the particles fixed when it began (fs_sdd_worker_limit); a
+ * column array a commit replaces is kept, tagged with the last
+ * fs_sdd_retire_tag, until fs_sdd_reclaim(s, safe) with safe >= its tag (no
+ * reader started before that commit still runs).  Off frees all of them. */
+void fs_sdd_share(fs_sdd *s, int on);
+void fs_sdd_retire_tag(fs_sdd *s, uint64_t tag);
+void fs_sdd_reclaim(fs_sdd *s, uint64_t safe);
+/* A worker on a shared sediment settles on its first n particles only (those
+ * fixed when the settling began: the columns may hold more by then). */
+void fs_sdd_worker_limit(fs_sdd_worker *w, size_t n);
 
 /* Add the counters of a to those of to (sums; max_rise and min_dist the extremes). */
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a);
@@ -146,22 +158,22 @@ typedef struct fs_sdd_batch {
     double *(*output)(void *ctx, uint64_t i);
     void *ctx;
     int threads;  /* workers; 1: the sequential loop */
-    int inflight; /* a round's own clusters (idle workers may add smaller ones);
-                   * 0: adapted to the conflicts */
+    int inflight; /* the clusters in flight at most (the window); 0: adapted
+                   * to the conflicts */
 } fs_sdd_batch;
 
 /* What the parallel deposition did (the counts are 0 on the sequential loop).
  * On more than one thread they depend on the timing of the workers; the
  * result never does. */
 typedef struct fs_sdd_pstats {
-    int64_t rounds;     /* rounds of clusters settled at once */
-    int64_t computed;   /* clusters settled in them (in flight, summed over the rounds) */
-    int64_t recomputed; /* of which settled again: an earlier one changed what they read */
-    int64_t extra;      /* of them, taken into the window by a worker that was idle */
-    /* CPU seconds of all threads, and of the critical path: per round the
-     * calling thread's serial part plus the round's settlings (their own CPU
-     * times) spread over the threads, each to the first free one: what the
-     * deposition takes with a free core per thread, whatever the load */
+    /* there are no rounds: the settlings over the mean number of clusters in
+     * flight (so that computed / rounds is that mean) */
+    int64_t rounds;
+    int64_t computed;   /* settlings, the drops again of stale ones included */
+    int64_t recomputed; /* of which drops again: an earlier cluster changed what they read */
+    /* CPU seconds of all threads (their settlings and commits, not their
+     * waits), and of the busiest thread: about what the deposition takes with
+     * a free core per thread, whatever the load */
     double cpu_seconds, critical_seconds;
 } fs_sdd_pstats;
 
@@ -169,7 +181,7 @@ typedef struct fs_sdd_pstats {
  * with the same result bit for bit on any number of threads (sdd_parallel.c
  * says how).  st accumulates the counters; ps (may be NULL) the parallel
  * ones; on failure *failed (may be NULL) is the cluster at fault, and s holds
- * the clusters before it or, in rounds, a leading part of them. */
+ * the clusters before it, as after the sequential loop. */
 fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batch *b,
                             fs_sdd_stats *st, fs_sdd_pstats *ps, uint64_t *failed, fs_error *e);
 

@@ -56,6 +56,66 @@ typedef struct sdd_col {
 #define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
 #define CH(c, i, a) ((c)->zh[SDD_D * (size_t)(i) + 1 + (a)])
 
+/* A column's arrays are one block: its capacity and count, then the centres
+ * (zh), then the indices (id).  The reads of a settling may run while a
+ * commit writes (sdd_parallel.c's stream, SDD_FN(share)): a commit fills a
+ * block's entries before it publishes the block's count (release), and a
+ * block before it publishes its pointer (release); a reader takes the
+ * pointer, then that block's own count (acquire), so that what it reads is
+ * one consistent, fully written state of the column.  The top is a hint (a
+ * settling that saw it change is stale anyway).  Outside the stream these are
+ * plain loads. */
+#define SDD_BLK_HEAD 16
+static inline const double *col_zh(const sdd_col *c)
+{
+    return __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
+}
+static inline uint32_t blk_n(const double *zh)
+{
+    return zh ? __atomic_load_n((const uint32_t *)(const void *)((const char *)zh - SDD_BLK_HEAD) +
+                                    1,
+                                __ATOMIC_ACQUIRE)
+              : 0;
+}
+/* Set column c's count, in the struct and in its block (published). */
+static inline void col_setn(sdd_col *c, uint32_t n)
+{
+    c->n = n;
+    if (c->zh)
+        __atomic_store_n((uint32_t *)(void *)((char *)c->zh - SDD_BLK_HEAD) + 1, n,
+                         __ATOMIC_RELEASE);
+}
+static double *blk_new(uint32_t cap)
+{
+    char *b = malloc(SDD_BLK_HEAD + (size_t)cap * (SDD_D * sizeof(double) + sizeof(uint32_t)));
+    if (!b)
+        return NULL;
+    const uint32_t head[2] = {cap, 0};
+    memcpy(b, head, sizeof head);
+    return (double *)(void *)(b + SDD_BLK_HEAD);
+}
+static inline uint32_t blk_cap(const double *zh)
+{
+    uint32_t cap;
+    memcpy(&cap, (const char *)zh - SDD_BLK_HEAD, sizeof cap);
+    return cap;
+}
+static inline uint32_t *blk_id(double *zh)
+{
+    return (uint32_t *)(void *)(zh + SDD_D * (size_t)blk_cap(zh));
+}
+static inline const uint32_t *col_id(const double *zh)
+{
+    return (const uint32_t *)(const void *)(zh + SDD_D * (size_t)blk_cap(zh));
+}
+static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
+static inline double col_top(const sdd_col *c)
+{
+    double v;
+    __atomic_load(&c->top, &v, __ATOMIC_RELAXED);
+    return v;
+}
+
 /* A fixed particle image found by a query: index, image shift per horizontal
  * axis, the unwrapped cell it was found in (x, and y in 3D: the column plus
  * the shift times the columns per axis), centre. */
@@ -118,6 +178,25 @@ struct SDD_T {
      * last contact count (dmin_ok) and valid until a particle is added */
     double dmin2;
     int dmin_ok;
+    /* shared (SDD_FN(share)): readers may settle on the columns while commits
+     * write them; copies replaced by a commit wait in ret[] (tagged) for
+     * SDD_FN(reclaim) */
+    int shared;
+    size_t limit; /* a view of a shared sediment: the particles it sees (SDD_FN(view_limit)) */
+    uint64_t rtag;
+    struct sdd_ret {
+        void *p;
+        uint64_t tag;
+    } * ret;
+    size_t nret, retcap, ret0;
+    struct sdd_draft {
+        size_t ci;
+        uint32_t n, cap;
+        double *zh, zlast;
+        uint32_t *id;
+        int copy;
+    } * dr;
+    int drcap;
 };
 
 /* The state of the moving cluster during one drop. */
@@ -204,15 +283,19 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     uint32_t nc = c->cap ? c->cap : 8;
     while (nc < need)
         nc *= 2;
-    double *zh = realloc(c->zh, SDD_D * (size_t)nc * sizeof(double));
-    if (zh)
-        c->zh = zh;
-    uint32_t *id = realloc(c->id, nc * sizeof(uint32_t));
-    if (id)
-        c->id = id;
-    if (!zh || !id)
+    double *zh = blk_new(nc);
+    if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
+    uint32_t *id = blk_id(zh);
+    if (c->n) {
+        memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
+        memcpy(id, c->id, (size_t)c->n * sizeof(uint32_t));
+    }
+    free(blk_base(c->zh));
+    c->zh = zh;
+    c->id = id;
     c->cap = nc;
+    col_setn(c, c->n);
     return FS_OK;
 }
 
@@ -290,8 +373,7 @@ void SDD_FN(destroy)(SDD_T *s)
         return;
     if (s->col) {
         for (size_t i = 0; i < s->ncol; i++) {
-            free(s->col[i].zh);
-            free(s->col[i].id);
+            free(blk_base(s->col[i].zh));
         }
     }
     free(s->col);
@@ -304,13 +386,16 @@ void SDD_FN(destroy)(SDD_T *s)
     free(s->dec);
     cache_free(s);
     free(s->pend);
+    SDD_FN(reclaim)(s, UINT64_MAX);
+    free(s->ret);
+    free(s->dr);
     free(s);
 }
 
 void SDD_FN(clear)(SDD_T *s)
 {
     for (size_t i = 0; i < s->ncol; i++) {
-        s->col[i].n = 0;
+        col_setn(&s->col[i], 0);
         s->col[i].top = -INFINITY;
     }
     s->n = 0;
@@ -386,7 +471,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     for (int a = 0; a < SDD_D - 1; a++)
         CH(c, i, a) = h[a];
     c->id[i] = (uint32_t)s->n;
-    c->n++;
+    col_setn(c, c->n + 1);
     c->top = CZ(c, c->n - 1);
     for (int a = 0; a < SDD_D - 1; a++)
         s->p[a][s->n] = h[a];
@@ -428,22 +513,25 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
     /* the first height >= zlo: the top is one (the caller tested it), and a
      * query near the surface meets the first within a few steps down; deeper
      * ones search the rest */
-    if (c->n == 0)
+    const double *zh = col_zh(c);
+    const uint32_t n = blk_n(zh);
+    if (n == 0)
         return FS_OK;
-    uint32_t i = c->n - 1;
-    for (int k = 0; k < 4 && i > 0 && CZ(c, i - 1) >= zlo; k++)
+    const uint32_t *id = col_id(zh);
+    uint32_t i = n - 1;
+    for (int k = 0; k < 4 && i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo; k++)
         i--;
-    if (i > 0 && CZ(c, i - 1) >= zlo)
-        i = fs_sdd_zsearch_stride(c->zh, SDD_D, i, zlo, 0);
-    for (; i < c->n && CZ(c, i) <= zhi; i++) {
+    if (i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo)
+        i = fs_sdd_zsearch_stride(zh, SDD_D, i, zlo, 0);
+    for (; i < n && zh[SDD_D * (size_t)i] <= zhi; i++) {
         double q[SDD_D];
         for (int a = 0; a < SDD_D - 1; a++)
-            q[a] = CH(c, i, a) + o[a];
-        q[SDD_Z] = CZ(c, i);
+            q[a] = zh[SDD_D * (size_t)i + 1 + a] + o[a];
+        q[SDD_Z] = zh[SDD_D * (size_t)i];
         double ev[SDD_D];
         for (int a = 0; a < SDD_D; a++)
             ev[a] = p[a] - q[a];
-        if (geom_dot(ev, ev) > r2 || c->id[i] >= nlimit)
+        if (geom_dot(ev, ev) > r2 || id[i] >= nlimit)
             continue;
         if (b && out_of_box(q, b))
             continue;
@@ -452,7 +540,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         /* (element copies, not memcpy: a byte copy may alias everything and
          * makes the compiler reload the loop's state after each one) */
         sdd_nb *nb = &s->nb[s->nbn++];
-        nb->j = c->id[i];
+        nb->j = id[i];
         for (int a = 0; a < SDD_D - 1; a++) {
             nb->sh[a] = sh[a];
             nb->cell[a] = cell[a];
@@ -517,7 +605,7 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
             if (noting)
                 note_col(s, row + (size_t)cx);
             /* (the bottom of a column is cold memory: test only its top) */
-            if (rc[cx].top < zlo) /* (also when empty) */
+            if (col_top(&rc[cx]) < zlo) /* (also when empty) */
                 continue;
             cell[0] = (int32_t)ix;
             if (gather_col(s, &rc[cx], sh, o, cell, p, r2, zlo, zhi, b, nlimit))
@@ -1099,24 +1187,29 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
 {
     const SDD_T *s = d->s;
     /* (the loop below would stop at once: nothing within reach below the best) */
-    if (c->top < p[SDD_Z] - f->s - 1) /* (also when empty) */
+    if (col_top(c) < p[SDD_Z] - f->s - 1) /* (also when empty) */
         return;
     double o[SDD_D - 1];
     for (int a = 0; a < SDD_D - 1; a++)
         o[a] = sh[a] * s->L;
+    const double *zh = col_zh(c);
+    const uint32_t n = blk_n(zh);
+    if (n == 0)
+        return;
+    const uint32_t *id = col_id(zh);
     /* from the highest particle below p_z downwards, stop below the best */
-    for (uint32_t i = fs_sdd_zsearch_stride(c->zh, SDD_D, c->n, p[SDD_Z], 1); i-- > 0;) {
-        double qz = CZ(c, i);
+    for (uint32_t i = fs_sdd_zsearch_stride(zh, SDD_D, n, p[SDD_Z], 1); i-- > 0;) {
+        double qz = zh[SDD_D * (size_t)i];
         if (qz < p[SDD_Z] - f->s - 1)
             break;
         double rho2 = 0;
         for (int a = 0; a < SDD_D - 1; a++) {
-            double da = (d->t[a] - (CH(c, i, a) + o[a])) + d->rel[SDD_D * k + a];
+            double da = (d->t[a] - (zh[SDD_D * (size_t)i + 1 + a] + o[a])) + d->rel[SDD_D * k + a];
             rho2 += da * da;
         }
         if (rho2 >= 1)
             continue;
-        uint32_t j = c->id[i];
+        uint32_t j = id[i];
         if (!f->all && j >= d->nlimit)
             continue;
         double dz = (d->t[SDD_Z] - qz) + d->rel[SDD_D * k + SDD_Z];
@@ -1131,7 +1224,7 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
         f->kb = k;
         f->hit = 1;
         for (int a = 0; a < SDD_D - 1; a++)
-            f->qb[a] = CH(c, i, a) + o[a];
+            f->qb[a] = zh[SDD_D * (size_t)i + 1 + a] + o[a];
         f->qb[SDD_Z] = qz;
     }
 }
@@ -1180,7 +1273,7 @@ static fs_status do_fall(sdd_state *d)
 {
     SDD_T *s = d->s;
     /* first the ground (min of z - 1/2 is min z - 1/2: rounding is monotonic) */
-    sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = d->nlimit >= s->n};
+    sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = !s->is_view && d->nlimit >= s->n};
     for (int k = 0; k < d->m; k++)
         fall_one(d, k, &f);
     d->t[SDD_Z] -= f.s;
@@ -1782,8 +1875,8 @@ static double footprint_top(const sdd_state *d)
                 size_t ci = row + (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
                 note_col(s, ci);
                 /* (the cached top: the column's own memory stays cold; -inf when empty) */
-                if (s->col[ci].top > top)
-                    top = s->col[ci].top;
+                double ct = col_top(&s->col[ci]);
+                top = ct > top ? ct : top;
             }
         }
     }
@@ -1993,10 +2086,218 @@ static fs_status settle_cluster(SDD_T *s, const fs_sdd_params *p, const double *
     return FS_OK;
 }
 
+/* ------------------------------------------------- shared columns */
+
+/* Room for n drafts and for n more retired arrays. */
+static fs_status shared_room(SDD_T *s, int n, fs_error *e)
+{
+    if (n > s->drcap) {
+        struct sdd_draft *d = realloc(s->dr, (size_t)n * sizeof *d);
+        if (!d)
+            return fs_fail(e, FS_ENOMEM, "out of memory for a commit");
+        s->dr = d;
+        s->drcap = n;
+    }
+    if (s->nret + 2 * (size_t)n > s->retcap) {
+        size_t nc = s->retcap ? s->retcap : 256;
+        while (nc < s->nret + 2 * (size_t)n)
+            nc *= 2;
+        struct sdd_ret *r = realloc(s->ret, nc * sizeof *r);
+        if (!r)
+            return fs_fail(e, FS_ENOMEM, "out of memory for a commit");
+        s->ret = r;
+        s->retcap = nc;
+    }
+    return FS_OK;
+}
+
+static void retire(SDD_T *s, void *p)
+{
+    s->ret[s->nret].p = p;
+    s->ret[s->nret].tag = s->rtag;
+    s->nret++;
+}
+
+/* The columns the m particles at out enter, as drafts (s->dr, pend[c]: the
+ * draft's index + 1); each one copied (with room for its arrivals) unless its
+ * arrivals, in order, lie at or above its top and each other and fit.
+ * Returns the drafts, or -1 (pend cleared, nothing changed) when the memory
+ * for the copies is not there. */
+static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
+{
+    int nd = 0;
+    for (int k = 0; k < m; k++) {
+        double q[SDD_D];
+        for (int a = 0; a < SDD_D - 1; a++)
+            q[a] = fs_sdd_wrap(out[SDD_D * k + a], s->L);
+        q[SDD_Z] = out[SDD_D * k + SDD_Z];
+        size_t ci = col_of(s, q);
+        struct sdd_draft *d;
+        if (s->pend[ci] == 0) {
+            d = &s->dr[nd];
+            s->pend[ci] = (uint32_t)++nd;
+            const sdd_col *c = &s->col[ci];
+            *d = (struct sdd_draft){.ci = ci, .n = c->n, .zlast = c->n ? c->top : -INFINITY};
+        } else {
+            d = &s->dr[s->pend[ci] - 1];
+        }
+        if (q[SDD_Z] < d->zlast)
+            d->copy = 1;
+        else
+            d->zlast = q[SDD_Z];
+        d->n++; /* (the count it will have) */
+    }
+    int ok = 1;
+    for (int q = 0; q < nd && ok; q++) {
+        struct sdd_draft *d = &s->dr[q];
+        const sdd_col *c = &s->col[d->ci];
+        d->cap = c->cap;
+        if (d->n > c->cap)
+            d->copy = 1;
+        if (!d->copy)
+            continue;
+        uint32_t cap = c->cap ? c->cap : 8;
+        while (cap < d->n)
+            cap *= 2;
+        d->cap = cap;
+        d->zh = blk_new(cap);
+        d->id = d->zh ? blk_id(d->zh) : NULL;
+        ok = d->zh != NULL;
+        if (ok && c->n) {
+            memcpy(d->zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
+            memcpy(d->id, c->id, (size_t)c->n * sizeof(uint32_t));
+        }
+    }
+    for (int q = 0; q < nd; q++)
+        if (!ok) {
+            free(blk_base(s->dr[q].zh));
+            s->pend[s->dr[q].ci] = 0;
+        } else {
+            s->dr[q].n = s->col[s->dr[q].ci].n;
+        }
+    if (!ok)
+        fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
+    return ok ? nd : -1;
+}
+
+/* Put the m particles at out into their drafts, in order, as add_fixed puts
+ * them: sorted in (a copy) or appended beyond the published count. */
+static void shared_place(SDD_T *s, const double *out, int m)
+{
+    for (int k = 0; k < m; k++) {
+        const double *pk = out + SDD_D * k;
+        double h[SDD_D - 1], z = pk[SDD_Z];
+        for (int a = 0; a < SDD_D - 1; a++)
+            h[a] = fs_sdd_wrap(pk[a], s->L);
+        struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
+        double *zh = d->copy ? d->zh : s->col[d->ci].zh;
+        uint32_t *id = d->copy ? d->id : s->col[d->ci].id;
+        uint32_t i = d->n;
+        while (d->copy && i > 0 && zh[SDD_D * (size_t)(i - 1)] > z) {
+            memcpy(&zh[SDD_D * (size_t)i], &zh[SDD_D * (size_t)(i - 1)], SDD_D * sizeof(double));
+            id[i] = id[i - 1];
+            i--;
+        }
+        zh[SDD_D * (size_t)i] = z;
+        for (int a = 0; a < SDD_D - 1; a++)
+            zh[SDD_D * (size_t)i + 1 + a] = h[a];
+        id[i] = (uint32_t)s->n;
+        d->n++;
+        for (int a = 0; a < SDD_D - 1; a++)
+            s->p[a][s->n] = h[a];
+        s->p[SDD_Z][s->n] = z;
+        s->n++;
+        if (z > s->zmax)
+            s->zmax = z;
+    }
+}
+
+/* Publish the nd drafts: a copy's arrays (the old ones retired), then each
+ * column's top and, last, its count. */
+static void shared_publish(SDD_T *s, int nd)
+{
+    for (int q = 0; q < nd; q++) {
+        struct sdd_draft *d = &s->dr[q];
+        sdd_col *c = &s->col[d->ci];
+        s->pend[d->ci] = 0;
+        if (d->copy) {
+            uint32_t *bn = (uint32_t *)(void *)((char *)d->zh - SDD_BLK_HEAD) + 1;
+            *bn = d->n; /* (the block is not seen yet) */
+            if (c->zh)
+                retire(s, blk_base(c->zh));
+            c->id = d->id; /* (readers take it from zh) */
+            __atomic_store_n(&c->zh, d->zh, __ATOMIC_RELEASE);
+            c->cap = d->cap;
+            c->n = d->n;
+        } else {
+            col_setn(c, d->n);
+        }
+        double top = c->zh[SDD_D * (size_t)(d->n - 1)];
+        __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
+    }
+}
+
+/* The commit of a shared sediment: readers may be settling on the columns
+ * meanwhile, so an entry they can see is never moved or changed.  A column
+ * whose arrivals (in order) all lie at or above its top and each other, with
+ * room left, gets them appended in place beyond its published count; any other
+ * is copied with its arrivals sorted in as add_fixed sorts them, and the copy
+ * replaces it (the old arrays wait for SDD_FN(reclaim)).  The counts are
+ * published last.  The result is add_fixed's, particle by particle; memory is
+ * taken first, so the sediment gets all m particles or none. */
+static fs_status commit_shared(SDD_T *s, const double *out, int m, fs_error *e)
+{
+    fs_status rc = reserve_n(s, s->n + (size_t)m, e);
+    if (rc || (rc = shared_room(s, m, e)))
+        return rc;
+    if (s->n + (size_t)m >= UINT32_MAX - 1)
+        return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s", UINT32_MAX - 1);
+    for (int k = 0; k < m; k++)
+        for (int a = 0; a < SDD_D; a++)
+            if (!isfinite(out[SDD_D * k + a]) || out[SDD_D * k + SDD_Z] < 0.5 - 1e-9)
+                return SDD_FN(add_fixed)(s, out + SDD_D * k, e); /* its message */
+    int nd = shared_plan(s, out, m, e);
+    if (nd < 0)
+        return FS_ENOMEM;
+    shared_place(s, out, m);
+    shared_publish(s, nd);
+    s->dmin_ok = 0;
+    return FS_OK;
+}
+
+void SDD_FN(share)(SDD_T *s, int on)
+{
+    FS_ASSERT(!s->is_view);
+    SDD_FN(reclaim)(s, UINT64_MAX);
+    s->shared = on;
+}
+
+void SDD_FN(view_limit)(SDD_T *v, size_t n) { v->limit = n; }
+
+void SDD_FN(retire_tag)(SDD_T *s, uint64_t tag) { s->rtag = tag; }
+
+void SDD_FN(reclaim)(SDD_T *s, uint64_t safe)
+{
+    while (s->ret0 < s->nret && s->ret[s->ret0].tag <= safe)
+        free(s->ret[s->ret0++].p);
+    if (s->ret0 == s->nret)
+        s->ret0 = s->nret = 0;
+    else if (s->ret0 > 4096) {
+        memmove(s->ret, s->ret + s->ret0, (s->nret - s->ret0) * sizeof *s->ret);
+        s->nret -= s->ret0;
+        s->ret0 = 0;
+    }
+}
+
 /* Fix the m particles at out (wrapped) in the sediment: all of them or none. */
 static fs_status commit(SDD_T *s, const double *out, int m, fs_error *e)
 {
     FS_ASSERT(!s->is_view);
+    if (s->shared) {
+        if (!s->pend && !(s->pend = calloc(s->ncol, sizeof(uint32_t))))
+            return fs_fail(e, FS_ENOMEM, "out of memory for the neighbour grid");
+        return commit_shared(s, out, m, e);
+    }
     /* reserve all memory first, so that the sediment gets all m particles or none */
     fs_status rc = reserve(s, out, m, e);
     if (rc)
@@ -2063,10 +2364,13 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
     v->inv_cs = s->inv_cs;
     v->nc = s->nc;
     v->ncol = s->ncol;
-    v->n = s->n;
-    v->cap = s->cap;
+    /* (shared: the columns may hold particles fixed since the settling began;
+     * every query leaves out those beyond the limit, the count of fixed
+     * particles when it began, so that it settles on that sediment) */
+    v->n = s->shared ? v->limit : s->n;
+    v->cap = 0;
     for (int a = 0; a < SDD_D; a++)
-        v->p[a] = s->p[a];
+        v->p[a] = NULL;
     v->col = s->col;
     /* no shortcut above the packing's top: it depends on every column */
     v->zmax = INFINITY;

@@ -150,7 +150,7 @@ static void print_summary(FILE *out, fs_run *r, int64_t from_cycle)
                      from_cycle + 1, p->cycles);
         if (s.parallel_rounds > 0)
             fprintf(out,
-                    "  parallel deposition:  %.1f fragments in flight per round, %.2f %% "
+                    "  parallel deposition:  %.1f fragments in flight, %.2f %% "
                     "settled again (conflicts)%s\n",
                     (double)s.parallel_computed / (double)s.parallel_rounds,
                     100.0 * (double)s.parallel_recomputed / (double)s.parallel_computed, since);

@@ -2,7 +2,7 @@
 # parallel.sh FRAGSED: the parallel deposition gives the sequential bytes.
 # Off-lattice runs (3D plain, knife shift, dust-free, needle start; 2D) and
 # `fragsed deposit` (3D and 2D) on 1, 2 and 4 threads (oversubscribed on a
-# small machine: that is fine), with the round size forced large in a narrow
+# small machine: that is fine), with the window forced large in a narrow
 # cell (FRAGSED_INFLIGHT: most settlings conflict and are settled again), all
 # compared byte for byte with the sequential loop (FRAGSED_SEQUENTIAL=1).
 set -uo pipefail
@@ -27,20 +27,23 @@ run() {
     FRAGSED_SEQUENTIAL=1 "$bin" run "${o[@]}" "$work/$name-seq" --threads 4 "$@" >"$work/$name-seq.txt" ||
         fail "$name: sequential run failed"
     grep -q "parallel deposition" "$work/$name-seq.txt" &&
-        fail "$name: FRAGSED_SEQUENTIAL=1 still settled in rounds"
+        fail "$name: FRAGSED_SEQUENTIAL=1 still settled in parallel"
     for t in 1 2 4; do
         "$bin" run "${o[@]}" "$work/$name-t$t" --threads "$t" "$@" >"$work/$name-t$t.txt" ||
             fail "$name: run on $t threads failed"
         same_all "$work/$name-seq" "$work/$name-t$t" "$name, $t threads"
     done
     grep -q "parallel deposition" "$work/$name-t2.txt" ||
-        fail "$name: 2 threads did not settle in rounds"
-    FRAGSED_INFLIGHT=64 "$bin" run "${o[@]}" "$work/$name-k64" --threads 2 "$@" >"$work/$name-k64.txt" ||
-        fail "$name: run with 64 in flight failed"
-    same_all "$work/$name-seq" "$work/$name-k64" "$name, 64 in flight"
-    # the narrow cell with 64 in flight: conflicts must have been recomputed
+        fail "$name: 2 threads did not settle in parallel"
+    for t in 1 2; do
+        FRAGSED_INFLIGHT=64 "$bin" run "${o[@]}" "$work/$name-k64t$t" --threads $t "$@" \
+            >"$work/$name-k64t$t.txt" || fail "$name: run with 64 in flight on $t threads failed"
+        same_all "$work/$name-seq" "$work/$name-k64t$t" "$name, 64 in flight, $t threads"
+    done
+    # the narrow cell with 64 in flight on one thread (the window settled
+    # whole, then fixed: no timing): conflicts must have been recomputed
     local pct
-    pct=$(sed -n 's/.*flight per round, \([0-9.]*\) % settled again.*/\1/p' "$work/$name-k64.txt")
+    pct=$(sed -n 's/.*fragments in flight, \([0-9.]*\) % settled again.*/\1/p' "$work/$name-k64t1.txt")
     awk -v p="${pct:-0}" 'BEGIN { exit !(p > 10) }' ||
         fail "$name: 64 in flight in a narrow cell settled only ${pct:-no} % again"
 }
@@ -62,9 +65,10 @@ dep() {
     local keep='^(seconds|cpu_seconds|[a-z]+_per_second|[a-z]+_per_cpu_second|threads|in_flight_per_round|recomputed) ='
     FRAGSED_SEQUENTIAL=1 "$bin" deposit --out "$work/$name-seq" --threads 4 "$@" >/dev/null ||
         fail "$name: sequential deposit failed"
-    for v in t1 t2 t4 k64; do
+    for v in t1 t2 t4 k64 k64t2; do
         local t=${v#t} env=()
-        [ "$v" = k64 ] && t=2 env=(FRAGSED_INFLIGHT=64)
+        [ "$v" = k64 ] && t=1 env=(FRAGSED_INFLIGHT=64)
+        [ "$v" = k64t2 ] && t=2 env=(FRAGSED_INFLIGHT=64)
         env "${env[@]}" "$bin" deposit --out "$work/$name-$v" --threads "$t" "$@" >/dev/null ||
             fail "$name: deposit ($v) failed"
         cmp -s "$work/$name-seq/packing.xyz" "$work/$name-$v/packing.xyz" ||
@@ -73,7 +77,7 @@ dep() {
             <(grep -Ev "$keep" "$work/$name-$v/summary.txt") || fail "$name ($v): summary differs"
     done
     grep -q '^recomputed = [1-9]' "$work/$name-k64/summary.txt" ||
-        fail "$name: 64 in flight recomputed nothing"
+        fail "$name: 64 in flight on one thread recomputed nothing"
 }
 dep hexapod --shape hexapod:3 --count 300 --L 12 --seed 2
 dep sphere --shape sphere --count 2000 --L 10 --seed 1

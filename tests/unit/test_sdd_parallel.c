@@ -122,11 +122,9 @@ static void assert_same(const fs_sdd *a, const fs_sdd *b, const fs_sdd_stats *sa
     assert_true(memcmp(&sa->min_dist, &sb->min_dist, sizeof sa->min_dist) == 0);
 }
 
-/* A wide cell (few conflicts, adapted rounds) and a narrow one with 48
- * clusters in flight (most of them settled again), on 1, 2 and 4 threads;
- * and on one thread with FRAGSED_EXTEND=5, the idle workers' extra clusters
- * (pool_drain) made deterministic: every round takes 5 more into the window
- * beyond its own while it has room (most of them go stale in the narrow cell). */
+/* A wide cell (few conflicts, the window adapted) and a narrow one with 48
+ * clusters in flight (most of them settled again), on 1, 2, 4 and 3 threads
+ * (on one thread the window of 8 or 48 is settled whole, then fixed). */
 static void same_as_sequential(void **state)
 {
     (void)state;
@@ -139,20 +137,18 @@ static void same_as_sequential(void **state)
             fs_sdd_pstats ps;
             fs_sdd *ref = sequential(&t, count, &s0);
             assert_int_equal(s0.drops, (int64_t)count);
-            const int threads[4] = {1, 2, 4, 1};
+            const int threads[4] = {1, 2, 4, 3};
             for (int k = 0; k < 4; k++) {
                 int inflight = w == 1 ? 48 : (threads[k] == 1 ? 8 : 0);
-                if (k == 3)
-                    assert_int_equal(setenv("FRAGSED_EXTEND", "5", 1), 0);
                 fs_sdd *s = batch(&t, count, threads[k], inflight, &s1, &ps);
-                assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
                 assert_same(ref, s, &s0, &s1);
-                if (k == 3)
-                    assert_true(ps.extra > ps.rounds / 2);
                 assert_true(ps.rounds > 0 && ps.computed >= (int64_t)count);
                 /* every settling is either fixed or settled again */
                 assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
-                if (w == 1) /* the narrow cell: conflicts must have happened */
+                /* the narrow cell: conflicts must have happened (on one
+                 * thread, where the window is settled whole; on more their
+                 * number depends on the timing, settle_across_commit forces one) */
+                if (w == 1 && threads[k] == 1)
                     assert_true(ps.recomputed > (int64_t)count / 4);
                 fs_sdd_destroy(s);
             }
@@ -166,8 +162,8 @@ static void same_as_sequential(void **state)
     }
 }
 
-/* Cluster 57 has no particles: every path stops there, with the same error,
- * the extra clusters of the idle workers included (they leave it out). */
+/* Cluster 57 has no particles: every path stops there, with the same error
+ * and the sediment of the 57 before it (the window never passes it). */
 static int bad_mass(void *ctx, uint64_t i) { return i == 57 ? 0 : tb_mass(ctx, i); }
 
 static void bad_cluster(void **state)
@@ -176,8 +172,6 @@ static void bad_cluster(void **state)
     const tb t = {3, 24, 3};
     for (int v = 0; v < 4; v++) {
         const int threads = v == 0 || v == 1 ? 1 : v, inflight = v == 1 ? 8 : 0;
-        if (v == 1)
-            assert_int_equal(setenv("FRAGSED_EXTEND", "7", 1), 0);
         fs_sdd *s = NULL;
         fs_error e;
         fs_sdd_params p;
@@ -196,35 +190,33 @@ static void bad_cluster(void **state)
         assert_int_equal(fs_sdd_drop_batch(s, &p, &b, &st, &ps, &failed, &e), FS_EINVAL);
         assert_int_equal(failed, 57);
         assert_non_null(strstr(e.msg, "at least one particle"));
-        /* none after it was fixed (the rounds may stop with some before it
-         * still in flight) */
         size_t want = 0;
         for (uint64_t i = 0; i < 57; i++)
             want += (size_t)tb_mass(NULL, i);
-        assert_true(fs_sdd_count(s) <= want);
-        if (v == 0)
-            assert_int_equal(fs_sdd_count(s), want);
+        assert_int_equal(fs_sdd_count(s), want);
         fs_sdd_destroy(s);
-        assert_int_equal(unsetenv("FRAGSED_EXTEND"), 0);
     }
 }
 
-/* The idle workers' path on two and four threads, forced at an exact point:
- * every 25th cluster is a rod of 9; the first (5) is one of the first round's
- * own clusters (0 .. 4 threads - 1, the initial round size), the only rod
- * among them, and its preparation waits until some thread has asked for the
- * mass of a cluster beyond them, which during that round only an idle worker
- * looking for an extra does (10 s bound, only so that a broken path fails
- * instead of hanging).  The sediment is the sequential one, extras were
- * taken, and the wait did not run out. */
+/* A settling that runs across a commit, forced at an exact point on two and
+ * four threads: clusters 0 and 1 are rods of 9 dropped at the same place (1
+ * lands on 0).  The preparation of 0 waits until 1's has begun (so two threads
+ * hold them, and 1's settling began, its count of fixed clusters taken,
+ * before 0 was fixed), and 1's waits until some thread has asked for the mass
+ * of cluster W0, which the window (W0 clusters at the start) reaches only once
+ * 0 is fixed.  So 0 was written into the columns that 1 reads while 1 was
+ * being settled: 1 must be found stale and dropped again, and the sediment is
+ * the sequential one.  (The waits' 10 s bound exists only so that a broken
+ * path fails instead of hanging.) */
 typedef struct xb {
     tb t;
-    int wait;                /* cluster 5 waits for an extra beyond this (0: not at all) */
-    _Atomic uint64_t asked;  /* 1 + the highest cluster whose mass was asked for */
-    _Atomic int waits, late; /* waits done, and those that ran out */
+    int wait;               /* the mass asked for beyond which 1 goes on (0: no waits) */
+    _Atomic uint64_t asked; /* 1 + the highest cluster whose mass was asked for */
+    _Atomic int started1;   /* the preparation of 1 has begun */
+    _Atomic int late;       /* waits that ran out */
 } xb;
 
-static int xb_m(uint64_t i) { return i % 25 == 5 ? 9 : 1 + (int)(i % 2); }
+static int xb_m(uint64_t i) { return i < 2 ? 9 : 1 + (int)(i % 2); }
 
 static int xb_mass(void *ctx, uint64_t i)
 {
@@ -235,25 +227,30 @@ static int xb_mass(void *ctx, uint64_t i)
     return xb_m(i);
 }
 
+/* Wait (bounded) until *u (or *f) >= v. */
+static void xb_wait(xb *b, _Atomic uint64_t *u, _Atomic int *f, uint64_t v)
+{
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    while (u ? atomic_load(u) < v : (uint64_t)atomic_load(f) < v) {
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        if (t1.tv_sec - t0.tv_sec > 10) {
+            atomic_fetch_add(&b->late, 1);
+            return;
+        }
+    }
+}
+
 static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
 {
     xb *b = ctx;
-    if (b->wait && i == 5) {
-        const uint64_t a0 = (uint64_t)b->wait;
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
-        for (;;) {
-            if (atomic_load(&b->asked) > a0)
-                break;
-            clock_gettime(CLOCK_MONOTONIC, &t1);
-            if (t1.tv_sec - t0.tv_sec > 10) {
-                atomic_fetch_add(&b->late, 1);
-                break;
-            }
-        }
-        atomic_fetch_add(&b->waits, 1);
+    if (b->wait && i == 0)
+        xb_wait(b, NULL, &b->started1, 1);
+    if (b->wait && i == 1) {
+        atomic_store(&b->started1, 1);
+        xb_wait(b, &b->asked, NULL, (uint64_t)b->wait + 1);
     }
-    rod(&b->t, i, xb_m(i), body, x, y, settle);
+    rod(&b->t, i < 2 ? 0 : i, xb_m(i), body, x, y, settle);
 }
 
 static fs_sdd *xb_run(xb *x, uint64_t count, int threads, fs_sdd_stats *st, fs_sdd_pstats *ps)
@@ -263,7 +260,7 @@ static fs_sdd *xb_run(xb *x, uint64_t count, int threads, fs_sdd_stats *st, fs_s
     return run_batch(&x->t, &b, st, ps);
 }
 
-static void idle_workers(void **state)
+static void settle_across_commit(void **state)
 {
     (void)state;
     for (int dim = 2; dim <= 3; dim++) {
@@ -274,13 +271,11 @@ static void idle_workers(void **state)
         fs_sdd *r = xb_run(&ref, count, 1, &s0, &ps); /* the sequential loop */
         assert_int_equal(ps.rounds, 0);
         for (int threads = 2; threads <= 4; threads += 2) {
-            /* the first round's own clusters: 0 .. 4 threads - 1 (its K) */
-            xb x = {.t = ref.t, .wait = 4 * threads};
+            xb x = {.t = ref.t, .wait = 4 * threads}; /* the window at the start */
             fs_sdd *s = xb_run(&x, count, threads, &s1, &ps);
             assert_same(r, s, &s0, &s1);
             assert_int_equal(atomic_load(&x.late), 0);
-            assert_int_equal(atomic_load(&x.waits), 1);
-            assert_true(ps.extra > 0);
+            assert_true(ps.recomputed >= 1);
             assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
             fs_sdd_destroy(s);
         }
@@ -339,7 +334,7 @@ int main(void)
         cmocka_unit_test(same_as_sequential),
         cmocka_unit_test(worker_is_drop),
         cmocka_unit_test(bad_cluster),
-        cmocka_unit_test(idle_workers),
+        cmocka_unit_test(settle_across_commit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
