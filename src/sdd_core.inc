@@ -70,20 +70,21 @@ static inline const double *col_zh(const sdd_col *c)
 {
     return __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
 }
+/* The block's header: capacity, count. */
+static inline uint32_t *blk_head(const double *zh)
+{
+    return (uint32_t *)(void *)((char *)(uintptr_t)zh - SDD_BLK_HEAD);
+}
 static inline uint32_t blk_n(const double *zh)
 {
-    return zh ? __atomic_load_n((const uint32_t *)(const void *)((const char *)zh - SDD_BLK_HEAD) +
-                                    1,
-                                __ATOMIC_ACQUIRE)
-              : 0;
+    return zh ? __atomic_load_n(blk_head(zh) + 1, __ATOMIC_ACQUIRE) : 0;
 }
 /* Set column c's count, in the struct and in its block (published). */
 static inline void col_setn(sdd_col *c, uint32_t n)
 {
     c->n = n;
     if (c->zh)
-        __atomic_store_n((uint32_t *)(void *)((char *)c->zh - SDD_BLK_HEAD) + 1, n,
-                         __ATOMIC_RELEASE);
+        __atomic_store_n(blk_head(c->zh) + 1, n, __ATOMIC_RELEASE);
 }
 static double *blk_new(uint32_t cap)
 {
@@ -94,21 +95,40 @@ static double *blk_new(uint32_t cap)
     memcpy(b, head, sizeof head);
     return (double *)(void *)(b + SDD_BLK_HEAD);
 }
-static inline uint32_t blk_cap(const double *zh)
+static inline uint32_t blk_cap(const double *zh) { return blk_head(zh)[0]; }
+static inline uint32_t *blk_id(const double *zh)
 {
-    uint32_t cap;
-    memcpy(&cap, (const char *)zh - SDD_BLK_HEAD, sizeof cap);
-    return cap;
-}
-static inline uint32_t *blk_id(double *zh)
-{
-    return (uint32_t *)(void *)(zh + SDD_D * (size_t)blk_cap(zh));
-}
-static inline const uint32_t *col_id(const double *zh)
-{
-    return (const uint32_t *)(const void *)(zh + SDD_D * (size_t)blk_cap(zh));
+    return (uint32_t *)(void *)((char *)(uintptr_t)zh + SDD_D * sizeof(double) * blk_cap(zh));
 }
 static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
+/* A new block of capacity cap holding column c's entries (count not set);
+ * NULL when out of memory. */
+static double *blk_copy(const sdd_col *c, uint32_t cap)
+{
+    double *zh = blk_new(cap);
+    if (zh && c->n) {
+        memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
+        memcpy(blk_id(zh), c->id, (size_t)c->n * sizeof(uint32_t));
+    }
+    return zh;
+}
+/* Put particle idx at height z, horizontal centre h, into the sorted arrays
+ * (zh, id) holding n entries (room for one more): after every entry not
+ * above it (new particles usually land on top). */
+static inline void col_put(double *zh, uint32_t *id, uint32_t n, double z, const double *h,
+                           uint32_t idx)
+{
+    uint32_t i = n;
+    while (i > 0 && zh[SDD_D * (size_t)(i - 1)] > z) {
+        memcpy(&zh[SDD_D * (size_t)i], &zh[SDD_D * (size_t)(i - 1)], SDD_D * sizeof(double));
+        id[i] = id[i - 1];
+        i--;
+    }
+    zh[SDD_D * (size_t)i] = z;
+    for (int a = 0; a < SDD_D - 1; a++)
+        zh[SDD_D * (size_t)i + 1 + a] = h[a];
+    id[i] = idx;
+}
 static inline double col_top(const sdd_col *c)
 {
     double v;
@@ -283,17 +303,12 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     uint32_t nc = c->cap ? c->cap : 8;
     while (nc < need)
         nc *= 2;
-    double *zh = blk_new(nc);
+    double *zh = blk_copy(c, nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
-    uint32_t *id = blk_id(zh);
-    if (c->n) {
-        memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
-        memcpy(id, c->id, (size_t)c->n * sizeof(uint32_t));
-    }
     free(blk_base(c->zh));
     c->zh = zh;
-    c->id = id;
+    c->id = blk_id(zh);
     c->cap = nc;
     col_setn(c, c->n);
     return FS_OK;
@@ -433,7 +448,9 @@ static fs_status reserve_n(SDD_T *s, size_t need, fs_error *e)
     return FS_OK;
 }
 
-fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
+/* A fixed particle's centre must be finite and on or above the floor, and
+ * the sediment must have room for `more` particles. */
+static fs_status fixed_ok(const SDD_T *s, const double p[SDD_D], size_t more, fs_error *e)
 {
     int finite = 1;
     for (int a = 0; a < SDD_D; a++)
@@ -448,10 +465,26 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
         return fs_fail(e, FS_EINVAL, "fixed disk at (%g, %g): needs finite x and z >= 1/2", p[0],
                        p[1]);
 #endif
-    if (s->n >= UINT32_MAX - 1)
+    if (s->n + more > UINT32_MAX - 1)
         return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s", UINT32_MAX - 1);
-    fs_status rc = reserve_n(s, s->n + 1, e);
-    if (rc)
+    return FS_OK;
+}
+
+/* Particle s->n at (h, z) into the centres and the top height. */
+static inline void put_centre(SDD_T *s, const double *h, double z)
+{
+    for (int a = 0; a < SDD_D - 1; a++)
+        s->p[a][s->n] = h[a];
+    s->p[SDD_Z][s->n] = z;
+    s->n++;
+    if (z > s->zmax)
+        s->zmax = z;
+}
+
+fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
+{
+    fs_status rc = fixed_ok(s, p, 1, e);
+    if (rc || (rc = reserve_n(s, s->n + 1, e)))
         return rc;
     double h[SDD_D - 1], z = p[SDD_Z];
     for (int a = 0; a < SDD_D - 1; a++)
@@ -460,25 +493,10 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     rc = col_reserve(c, c->n + 1, e);
     if (rc)
         return rc;
-    /* keep the column sorted by height; new particles usually land on top */
-    uint32_t i = c->n;
-    while (i > 0 && CZ(c, i - 1) > z) {
-        memcpy(&CZ(c, i), &CZ(c, i - 1), SDD_D * sizeof(double));
-        c->id[i] = c->id[i - 1];
-        i--;
-    }
-    CZ(c, i) = z;
-    for (int a = 0; a < SDD_D - 1; a++)
-        CH(c, i, a) = h[a];
-    c->id[i] = (uint32_t)s->n;
+    col_put(c->zh, c->id, c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
     col_setn(c, c->n + 1);
     c->top = CZ(c, c->n - 1);
-    for (int a = 0; a < SDD_D - 1; a++)
-        s->p[a][s->n] = h[a];
-    s->p[SDD_Z][s->n] = z;
-    s->n++;
-    if (z > s->zmax)
-        s->zmax = z;
+    put_centre(s, h, z);
     s->dmin_ok = 0;
     return FS_OK;
 }
@@ -517,7 +535,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
     const uint32_t n = blk_n(zh);
     if (n == 0)
         return FS_OK;
-    const uint32_t *id = col_id(zh);
+    const uint32_t *id = blk_id(zh);
     uint32_t i = n - 1;
     for (int k = 0; k < 4 && i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo; k++)
         i--;
@@ -1196,7 +1214,7 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
     const uint32_t n = blk_n(zh);
     if (n == 0)
         return;
-    const uint32_t *id = col_id(zh);
+    const uint32_t *id = blk_id(zh);
     /* from the highest particle below p_z downwards, stop below the best */
     for (uint32_t i = fs_sdd_zsearch_stride(zh, SDD_D, n, p[SDD_Z], 1); i-- > 0;) {
         double qz = zh[SDD_D * (size_t)i];
@@ -2088,7 +2106,7 @@ static fs_status settle_cluster(SDD_T *s, const fs_sdd_params *p, const double *
 
 /* ------------------------------------------------- shared columns */
 
-/* Room for n drafts and for n more retired arrays. */
+/* Room for n drafts and for n more retired blocks (one per draft at most). */
 static fs_status shared_room(SDD_T *s, int n, fs_error *e)
 {
     if (n > s->drcap) {
@@ -2098,9 +2116,9 @@ static fs_status shared_room(SDD_T *s, int n, fs_error *e)
         s->dr = d;
         s->drcap = n;
     }
-    if (s->nret + 2 * (size_t)n > s->retcap) {
+    if (s->nret + (size_t)n > s->retcap) {
         size_t nc = s->retcap ? s->retcap : 256;
-        while (nc < s->nret + 2 * (size_t)n)
+        while (nc < s->nret + (size_t)n)
             nc *= 2;
         struct sdd_ret *r = realloc(s->ret, nc * sizeof *r);
         if (!r)
@@ -2160,13 +2178,9 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
         while (cap < d->n)
             cap *= 2;
         d->cap = cap;
-        d->zh = blk_new(cap);
+        d->zh = blk_copy(c, cap);
         d->id = d->zh ? blk_id(d->zh) : NULL;
         ok = d->zh != NULL;
-        if (ok && c->n) {
-            memcpy(d->zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
-            memcpy(d->id, c->id, (size_t)c->n * sizeof(uint32_t));
-        }
     }
     for (int q = 0; q < nd; q++)
         if (!ok) {
@@ -2190,25 +2204,11 @@ static void shared_place(SDD_T *s, const double *out, int m)
         for (int a = 0; a < SDD_D - 1; a++)
             h[a] = fs_sdd_wrap(pk[a], s->L);
         struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
-        double *zh = d->copy ? d->zh : s->col[d->ci].zh;
-        uint32_t *id = d->copy ? d->id : s->col[d->ci].id;
-        uint32_t i = d->n;
-        while (d->copy && i > 0 && zh[SDD_D * (size_t)(i - 1)] > z) {
-            memcpy(&zh[SDD_D * (size_t)i], &zh[SDD_D * (size_t)(i - 1)], SDD_D * sizeof(double));
-            id[i] = id[i - 1];
-            i--;
-        }
-        zh[SDD_D * (size_t)i] = z;
-        for (int a = 0; a < SDD_D - 1; a++)
-            zh[SDD_D * (size_t)i + 1 + a] = h[a];
-        id[i] = (uint32_t)s->n;
+        /* (in place its arrivals lie on top: col_put appends them) */
+        sdd_col *c = &s->col[d->ci];
+        col_put(d->copy ? d->zh : c->zh, d->copy ? d->id : c->id, d->n, z, h, (uint32_t)s->n);
         d->n++;
-        for (int a = 0; a < SDD_D - 1; a++)
-            s->p[a][s->n] = h[a];
-        s->p[SDD_Z][s->n] = z;
-        s->n++;
-        if (z > s->zmax)
-            s->zmax = z;
+        put_centre(s, h, z);
     }
 }
 
@@ -2221,8 +2221,7 @@ static void shared_publish(SDD_T *s, int nd)
         sdd_col *c = &s->col[d->ci];
         s->pend[d->ci] = 0;
         if (d->copy) {
-            uint32_t *bn = (uint32_t *)(void *)((char *)d->zh - SDD_BLK_HEAD) + 1;
-            *bn = d->n; /* (the block is not seen yet) */
+            blk_head(d->zh)[1] = d->n; /* (the block is not seen yet) */
             if (c->zh)
                 retire(s, blk_base(c->zh));
             c->id = d->id; /* (readers take it from zh) */
@@ -2247,15 +2246,11 @@ static void shared_publish(SDD_T *s, int nd)
  * taken first, so the sediment gets all m particles or none. */
 static fs_status commit_shared(SDD_T *s, const double *out, int m, fs_error *e)
 {
-    fs_status rc = reserve_n(s, s->n + (size_t)m, e);
-    if (rc || (rc = shared_room(s, m, e)))
+    fs_status rc = FS_OK;
+    for (int k = 0; k < m && !rc; k++)
+        rc = fixed_ok(s, out + SDD_D * k, (size_t)m, e);
+    if (rc || (rc = reserve_n(s, s->n + (size_t)m, e)) || (rc = shared_room(s, m, e)))
         return rc;
-    if (s->n + (size_t)m >= UINT32_MAX - 1)
-        return fs_fail(e, FS_EINVAL, "the sediment holds at most %u " SDD_NOUN "s", UINT32_MAX - 1);
-    for (int k = 0; k < m; k++)
-        for (int a = 0; a < SDD_D; a++)
-            if (!isfinite(out[SDD_D * k + a]) || out[SDD_D * k + SDD_Z] < 0.5 - 1e-9)
-                return SDD_FN(add_fixed)(s, out + SDD_D * k, e); /* its message */
     int nd = shared_plan(s, out, m, e);
     if (nd < 0)
         return FS_ENOMEM;

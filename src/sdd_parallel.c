@@ -172,7 +172,7 @@ static fs_status run_sequential(pctx *c, fs_sdd_stats *st, uint64_t *failed, fs_
     return FS_OK;
 }
 
-/* Prepare (once) and settle job j on worker w, on the sediment of this round. */
+/* Prepare (once) and settle job j on worker w, on the sediment as it is. */
 static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j)
 {
     const fs_sdd_batch *b = c->b;
@@ -241,9 +241,10 @@ static void stream_poke(sctl *q)
         pthread_cond_broadcast(&q->cv);
 }
 
-static void stream_fail(sctl *q, fs_status rc, uint64_t at, const fs_error *e)
+/* (under the lock) stop every thread with the failure of cluster at, unless
+ * an earlier failure stopped them already */
+static void stream_stop(sctl *q, fs_status rc, uint64_t at, const fs_error *e)
 {
-    pthread_mutex_lock(&q->mu);
     if (!q->stop) {
         q->stop = 1;
         q->rc = rc;
@@ -251,6 +252,12 @@ static void stream_fail(sctl *q, fs_status rc, uint64_t at, const fs_error *e)
         *q->err = *e;
     }
     stream_poke(q);
+}
+
+static void stream_fail(sctl *q, fs_status rc, uint64_t at, const fs_error *e)
+{
+    pthread_mutex_lock(&q->mu);
+    stream_stop(q, rc, at, e);
     pthread_mutex_unlock(&q->mu);
 }
 
@@ -343,9 +350,7 @@ static pjob *stream_pick(sctl *q)
         stream_poke(q);
         return NULL;
     }
-    pjob *j = &c->job[(c->head + c->nwin - 1) % c->njob];
-    j->state = SJ_TODO;
-    return j;
+    return &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
 }
 
 static void stream_settle(sctl *q, int id, pjob *j)
@@ -371,12 +376,8 @@ static void stream_work(sctl *q, int id)
     pctx *c = q->c;
     pthread_mutex_lock(&q->mu);
     for (;;) {
-        if (!q->stop && q->closed && c->nwin == 0) {
-            q->stop = 1;
-            q->rc = q->setup_rc;
-            *q->failed = q->setup_at;
-            *q->err = q->setup_err;
-        }
+        if (q->closed && c->nwin == 0)
+            stream_stop(q, q->setup_rc, q->setup_at, &q->setup_err);
         if (q->stop || (c->nwin == 0 && c->next >= c->b->count))
             break;
         pjob *j = q->lazy ? stream_pick(q) : NULL;
