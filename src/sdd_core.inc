@@ -101,16 +101,13 @@ static inline uint32_t *blk_id(const double *zh)
     return (uint32_t *)(void *)((char *)(uintptr_t)zh + SDD_D * sizeof(double) * blk_cap(zh));
 }
 static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
-/* A new block of capacity cap holding column c's entries (count not set);
- * NULL when out of memory. */
-static double *blk_copy(const sdd_col *c, uint32_t cap)
+/* Column c's entries into the block zh (room for them; its count not set). */
+static void blk_fill(double *zh, const sdd_col *c)
 {
-    double *zh = blk_new(cap);
-    if (zh && c->n) {
+    if (c->n) {
         memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
         memcpy(blk_id(zh), c->id, (size_t)c->n * sizeof(uint32_t));
     }
-    return zh;
 }
 /* Put particle idx at height z, horizontal centre h, into the sorted arrays
  * (zh, id) holding n entries (room for one more): after every entry not
@@ -209,6 +206,12 @@ struct SDD_T {
         uint64_t tag;
     } * ret;
     size_t nret, retcap, ret0;
+    /* freed blocks of capacity pcap kept for the next copies (SDD_POOL at
+     * most): the threads take turns at committing, and blocks freed by one
+     * and taken anew by another would spread over both threads' malloc arenas */
+    void **pool;
+    size_t npool;
+    uint32_t pcap;
     struct sdd_draft {
         size_t ci;
         uint32_t n, cap;
@@ -303,9 +306,10 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     uint32_t nc = c->cap ? c->cap : 8;
     while (nc < need)
         nc *= 2;
-    double *zh = blk_copy(c, nc);
+    double *zh = blk_new(nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
+    blk_fill(zh, c);
     free(blk_base(c->zh));
     c->zh = zh;
     c->id = blk_id(zh);
@@ -401,7 +405,7 @@ void SDD_FN(destroy)(SDD_T *s)
     free(s->dec);
     cache_free(s);
     free(s->pend);
-    SDD_FN(reclaim)(s, UINT64_MAX);
+    SDD_FN(share)(s, 0); /* (frees the retired blocks and the pool) */
     free(s->ret);
     free(s->dr);
     free(s);
@@ -2129,6 +2133,30 @@ static fs_status shared_room(SDD_T *s, int n, fs_error *e)
     return FS_OK;
 }
 
+#define SDD_POOL 1024
+
+/* A block of capacity cap for a copy: from the pool when it has one. */
+static double *blk_take(SDD_T *s, uint32_t cap)
+{
+    if (cap != s->pcap || s->npool == 0)
+        return blk_new(cap);
+    double *zh = (double *)(void *)((char *)s->pool[--s->npool] + SDD_BLK_HEAD);
+    blk_head(zh)[1] = 0;
+    return zh;
+}
+
+/* Free a retired block, or keep it in the pool. */
+static void blk_drop(SDD_T *s, void *p)
+{
+    uint32_t cap = blk_cap((const double *)(const void *)((char *)p + SDD_BLK_HEAD));
+    if (!s->pool && (s->pool = malloc(SDD_POOL * sizeof *s->pool)))
+        s->pcap = cap;
+    if (s->pool && cap == s->pcap && s->npool < SDD_POOL)
+        s->pool[s->npool++] = p;
+    else
+        free(p);
+}
+
 static void retire(SDD_T *s, void *p)
 {
     s->ret[s->nret].p = p;
@@ -2178,9 +2206,11 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
         while (cap < d->n)
             cap *= 2;
         d->cap = cap;
-        d->zh = blk_copy(c, cap);
+        d->zh = blk_take(s, cap);
         d->id = d->zh ? blk_id(d->zh) : NULL;
         ok = d->zh != NULL;
+        if (ok)
+            blk_fill(d->zh, c);
     }
     for (int q = 0; q < nd; q++)
         if (!ok) {
@@ -2260,10 +2290,20 @@ static fs_status commit_shared(SDD_T *s, const double *out, int m, fs_error *e)
     return FS_OK;
 }
 
+/* Free the pool's blocks. */
+static void pool_free(SDD_T *s)
+{
+    while (s->npool)
+        free(s->pool[--s->npool]);
+    free(s->pool);
+    s->pool = NULL;
+}
+
 void SDD_FN(share)(SDD_T *s, int on)
 {
     FS_ASSERT(!s->is_view);
     SDD_FN(reclaim)(s, UINT64_MAX);
+    pool_free(s);
     s->shared = on;
 }
 
@@ -2274,7 +2314,7 @@ void SDD_FN(retire_tag)(SDD_T *s, uint64_t tag) { s->rtag = tag; }
 void SDD_FN(reclaim)(SDD_T *s, uint64_t safe)
 {
     while (s->ret0 < s->nret && s->ret[s->ret0].tag <= safe)
-        free(s->ret[s->ret0++].p);
+        blk_drop(s, s->ret[s->ret0++].p);
     if (s->ret0 == s->nret)
         s->ret0 = s->nret = 0;
     else if (s->ret0 > 4096) {
