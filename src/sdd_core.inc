@@ -29,6 +29,7 @@
 #include "fs_assert.h"
 
 #include <math.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,45 +47,32 @@
 /* One column of the neighbour grid: its particles sorted by height, with their
  * horizontal centres beside the heights. */
 typedef struct sdd_col {
-    double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..] */
-    uint32_t *id;
+    double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..]; then the
+                 * indices (col_id) */
     uint32_t n, cap;
-    double top; /* the highest z, -inf when empty: a query tests it without
-                 * touching the column's own, usually cold, memory */
+    uint32_t ver; /* shared: odd while a commit changes zh, n, cap (col_read) */
+    double top;   /* the highest z, -inf when empty: a query tests it without
+                   * touching the column's own, usually cold, memory */
 } sdd_col;
 
 #define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
 #define CH(c, i, a) ((c)->zh[SDD_D * (size_t)(i) + 1 + (a)])
 
-/* A column's arrays are one block: its capacity and count, then the centres
- * (zh), then the indices (id).  The reads of a settling may run while a
- * commit writes (sdd_parallel.c's stream, SDD_FN(share)): a commit fills a
- * block's entries before it publishes the block's count (release), and a
- * block before it publishes its pointer (release); a reader takes the
- * pointer, then that block's own count (acquire), so that what it reads is
- * one consistent, fully written state of the column.  The top is a hint (a
+/* A column's arrays are one block: a header with its capacity, then the
+ * centres (zh), then the indices.  The reads of a settling may run while a
+ * commit writes (sdd_parallel.c's stream, SDD_FN(share)): a commit fills
+ * the entries beyond a column's count, or a new block, and then publishes
+ * the column's zh, n and cap inside a version count (ver odd while it
+ * writes them, release stores); a reader takes the three between two reads
+ * of an even, unchanged ver (col_read), so that what it reads is one
+ * consistent, fully written state of the column.  The top is a hint (a
  * settling that saw it change is stale anyway).  Outside the stream these are
  * plain loads. */
 #define SDD_BLK_HEAD 16
-static inline const double *col_zh(const sdd_col *c)
-{
-    return __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
-}
-/* The block's header: capacity, count. */
+/* The block's header: its capacity. */
 static inline uint32_t *blk_head(const double *zh)
 {
     return (uint32_t *)(void *)((char *)(uintptr_t)zh - SDD_BLK_HEAD);
-}
-static inline uint32_t blk_n(const double *zh)
-{
-    return zh ? __atomic_load_n(blk_head(zh) + 1, __ATOMIC_ACQUIRE) : 0;
-}
-/* Set column c's count, in the struct and in its block (published). */
-static inline void col_setn(sdd_col *c, uint32_t n)
-{
-    c->n = n;
-    if (c->zh)
-        __atomic_store_n(blk_head(c->zh) + 1, n, __ATOMIC_RELEASE);
 }
 static double *blk_new(uint32_t cap)
 {
@@ -96,17 +84,19 @@ static double *blk_new(uint32_t cap)
     return (double *)(void *)(b + SDD_BLK_HEAD);
 }
 static inline uint32_t blk_cap(const double *zh) { return blk_head(zh)[0]; }
-static inline uint32_t *blk_id(const double *zh)
+/* The indices of the block zh of capacity cap. */
+static inline uint32_t *blk_ids(const double *zh, uint32_t cap)
 {
-    return (uint32_t *)(void *)((char *)(uintptr_t)zh + SDD_D * sizeof(double) * blk_cap(zh));
+    return (uint32_t *)(void *)((char *)(uintptr_t)zh + SDD_D * sizeof(double) * cap);
 }
+static inline uint32_t *col_id(const sdd_col *c) { return c->zh ? blk_ids(c->zh, c->cap) : NULL; }
 static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
-/* Column c's entries into the block zh (room for them; its count not set). */
-static void blk_fill(double *zh, const sdd_col *c)
+/* Column c's entries into the block zh of capacity cap (room for them). */
+static void blk_fill(double *zh, uint32_t cap, const sdd_col *c)
 {
     if (c->n) {
         memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
-        memcpy(blk_id(zh), c->id, (size_t)c->n * sizeof(uint32_t));
+        memcpy(blk_ids(zh, cap), col_id(c), (size_t)c->n * sizeof(uint32_t));
     }
 }
 /* Put particle idx at height z, horizontal centre h, into the sorted arrays
@@ -309,12 +299,10 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     double *zh = blk_new(nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
-    blk_fill(zh, c);
+    blk_fill(zh, nc, c);
     free(blk_base(c->zh));
     c->zh = zh;
-    c->id = blk_id(zh);
     c->cap = nc;
-    col_setn(c, c->n);
     return FS_OK;
 }
 
@@ -333,7 +321,7 @@ static void presize(SDD_T *s, size_t capacity)
         if (col_reserve(&s->col[i], want, &ign))
             break; /* they grow on demand instead */
         memset(s->col[i].zh, 0, SDD_D * sizeof(double) * s->col[i].cap);
-        memset(s->col[i].id, 0, sizeof(uint32_t) * s->col[i].cap);
+        memset(col_id(&s->col[i]), 0, sizeof(uint32_t) * s->col[i].cap);
     }
 }
 
@@ -414,7 +402,7 @@ void SDD_FN(destroy)(SDD_T *s)
 void SDD_FN(clear)(SDD_T *s)
 {
     for (size_t i = 0; i < s->ncol; i++) {
-        col_setn(&s->col[i], 0);
+        s->col[i].n = 0;
         s->col[i].top = -INFINITY;
     }
     s->n = 0;
@@ -497,8 +485,8 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     rc = col_reserve(c, c->n + 1, e);
     if (rc)
         return rc;
-    col_put(c->zh, c->id, c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
-    col_setn(c, c->n + 1);
+    col_put(c->zh, col_id(c), c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
+    c->n++;
     c->top = CZ(c, c->n - 1);
     put_centre(s, h, z);
     s->dmin_ok = 0;
@@ -525,6 +513,38 @@ static int out_of_box(const double q[SDD_D], const double *b)
     return 0;
 }
 
+/* The entries of column c as a settling on s reads them: a view (which may
+ * run while a commit writes, sdd_parallel.c) takes them through the block
+ * (between two reads of its version), a sediment, the only writer of its columns, from the
+ * column's own fields, which sit in the line of its top and save the
+ * dependent read of the block's header. */
+static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t *n,
+                                     const uint32_t **id)
+{
+    if (!s->is_view) {
+        *n = c->n;
+        *id = col_id(c);
+        return c->zh;
+    }
+    for (unsigned k = 1;; k++) {
+        uint32_t v = __atomic_load_n(&c->ver, __ATOMIC_ACQUIRE);
+        const double *zh = __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
+        uint32_t cn = __atomic_load_n(&c->n, __ATOMIC_ACQUIRE);
+        uint32_t cap = __atomic_load_n(&c->cap, __ATOMIC_ACQUIRE);
+        if ((v & 1) == 0 && __atomic_load_n(&c->ver, __ATOMIC_RELAXED) == v) {
+            *n = cn;
+            *id = zh ? blk_ids(zh, cap) : NULL;
+            return zh;
+        }
+        /* a commit is publishing this column (a few stores), unless its
+         * thread lost the core meanwhile */
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+        if (k % 1024 == 0)
+            sched_yield();
+    }
+}
 /* Gather the fixed particles (index < nlimit) of one column (image shift sh,
  * offsets o = sh L) whose centre lies within r of p (r2 = r r) and, when b,
  * inside the box b; zlo, zhi: the heights searched. */
@@ -535,11 +555,11 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
     /* the first height >= zlo: the top is one (the caller tested it), and a
      * query near the surface meets the first within a few steps down; deeper
      * ones search the rest */
-    const double *zh = col_zh(c);
-    const uint32_t n = blk_n(zh);
+    uint32_t n;
+    const uint32_t *id;
+    const double *zh = col_read(s, c, &n, &id);
     if (n == 0)
         return FS_OK;
-    const uint32_t *id = blk_id(zh);
     uint32_t i = n - 1;
     for (int k = 0; k < 4 && i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo; k++)
         i--;
@@ -1214,11 +1234,11 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
     double o[SDD_D - 1];
     for (int a = 0; a < SDD_D - 1; a++)
         o[a] = sh[a] * s->L;
-    const double *zh = col_zh(c);
-    const uint32_t n = blk_n(zh);
+    uint32_t n;
+    const uint32_t *id;
+    const double *zh = col_read(s, c, &n, &id);
     if (n == 0)
         return;
-    const uint32_t *id = blk_id(zh);
     /* from the highest particle below p_z downwards, stop below the best */
     for (uint32_t i = fs_sdd_zsearch_stride(zh, SDD_D, n, p[SDD_Z], 1); i-- > 0;) {
         double qz = zh[SDD_D * (size_t)i];
@@ -2140,9 +2160,7 @@ static double *blk_take(SDD_T *s, uint32_t cap)
 {
     if (cap != s->pcap || s->npool == 0)
         return blk_new(cap);
-    double *zh = (double *)(void *)((char *)s->pool[--s->npool] + SDD_BLK_HEAD);
-    blk_head(zh)[1] = 0;
-    return zh;
+    return (double *)(void *)((char *)s->pool[--s->npool] + SDD_BLK_HEAD);
 }
 
 /* Free a retired block, or keep it in the pool. */
@@ -2207,10 +2225,10 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
             cap *= 2;
         d->cap = cap;
         d->zh = blk_take(s, cap);
-        d->id = d->zh ? blk_id(d->zh) : NULL;
+        d->id = d->zh ? blk_ids(d->zh, cap) : NULL;
         ok = d->zh != NULL;
         if (ok)
-            blk_fill(d->zh, c);
+            blk_fill(d->zh, cap, c);
     }
     for (int q = 0; q < nd; q++)
         if (!ok) {
@@ -2236,7 +2254,7 @@ static void shared_place(SDD_T *s, const double *out, int m)
         struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
         /* (in place its arrivals lie on top: col_put appends them) */
         sdd_col *c = &s->col[d->ci];
-        col_put(d->copy ? d->zh : c->zh, d->copy ? d->id : c->id, d->n, z, h, (uint32_t)s->n);
+        col_put(d->copy ? d->zh : c->zh, d->copy ? d->id : col_id(c), d->n, z, h, (uint32_t)s->n);
         d->n++;
         put_centre(s, h, z);
     }
@@ -2250,17 +2268,16 @@ static void shared_publish(SDD_T *s, int nd)
         struct sdd_draft *d = &s->dr[q];
         sdd_col *c = &s->col[d->ci];
         s->pend[d->ci] = 0;
+        const uint32_t v = c->ver;
+        __atomic_store_n(&c->ver, v + 1, __ATOMIC_RELAXED);
         if (d->copy) {
-            blk_head(d->zh)[1] = d->n; /* (the block is not seen yet) */
             if (c->zh)
                 retire(s, blk_base(c->zh));
-            c->id = d->id; /* (readers take it from zh) */
             __atomic_store_n(&c->zh, d->zh, __ATOMIC_RELEASE);
-            c->cap = d->cap;
-            c->n = d->n;
-        } else {
-            col_setn(c, d->n);
+            __atomic_store_n(&c->cap, d->cap, __ATOMIC_RELEASE);
         }
+        __atomic_store_n(&c->n, d->n, __ATOMIC_RELEASE);
+        __atomic_store_n(&c->ver, v + 2, __ATOMIC_RELEASE);
         double top = c->zh[SDD_D * (size_t)(d->n - 1)];
         __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
     }
@@ -2551,7 +2568,7 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
     ev[SDD_Z] = pz - qz;
     double dd = geom_dot(ev, ev);
     if (dd <= ra->r2 && count)
-        count_one(count, a->id[i], atomic);
+        count_one(count, col_id(a)[i], atomic);
     if (best && qz >= pz - ra->rb && qz <= pz + ra->rb && dd <= ra->rb2 && dd < *best)
         *best = dd;
 }
