@@ -18,7 +18,9 @@
  * would have put it, on the sediment the sequential loop gives it: the result
  * is bit for bit the sequential one on any number of threads, whatever the
  * timing.  There is no barrier: a large cluster at the head holds up the
- * commits, not the other threads, which settle further ahead meanwhile.
+ * commits, not the other threads, which settle further ahead meanwhile.  A
+ * settling that is stale already when it ends is settled again at once by its
+ * thread (job_stale), in parallel, rather than later by the committing thread.
  *
  * Each thread announces in slot[] the c0 of the settling it runs, so that a
  * column array replaced by a commit is freed (fs_sdd_reclaim) only when no
@@ -218,6 +220,7 @@ typedef struct sctl {
     int lazy;                 /* one thread, fixed W: settle the whole window first */
     int64_t gen_n, gen_stale; /* commits and stale heads since W last changed */
     int64_t commits, settled, stale, occupied; /* occupied: the window summed over commits */
+    _Atomic int64_t early; /* settlings found stale as they ended, and done again at once */
     /* a cluster that could not be set up (window_add): reported when every
      * cluster before it is fixed, as the sequential loop reports it */
     int closed;
@@ -301,8 +304,8 @@ static void stream_commit(sctl *q, int id)
             stream_fail(q, rc, j->idx, &e);
             return;
         }
-        for (int a = 0; a < j->m; a++)
-            q->cver[fs_sdd_column(c->s, j->out + 3 * a)] = w;
+        for (int a = 0; a < j->m; a++) /* (read by job_stale meanwhile) */
+            __atomic_store_n(&q->cver[fs_sdd_column(c->s, j->out + 3 * a)], w, __ATOMIC_RELAXED);
         fs_sdd_stats_add(c->st, &j->st);
         atomic_store(&q->committed, w << 32 | (uint64_t)fs_sdd_count(c->s));
         fs_sdd_reclaim(c->s, stream_safe(q));
@@ -353,22 +356,41 @@ static pjob *stream_pick(sctl *q)
     return &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
 }
 
+/* Has a commit since job j's settling began written a column it read?  (A
+ * commit under way may be missed: the head's own test in stream_commit is
+ * the one that decides.) */
+static int job_stale(const sctl *q, const pjob *j)
+{
+    for (size_t k = 0; k < j->rd.n; k++)
+        if (__atomic_load_n(&q->cver[j->rd.col[k]], __ATOMIC_RELAXED) > j->c0)
+            return 1;
+    return 0;
+}
+
+/* Settle job j on the sediment as it is; again at once while commits made
+ * during the settling leave it stale, so that fewer heads are dropped again
+ * by the committing thread alone. */
 static void stream_settle(sctl *q, int id, pjob *j)
 {
     pctx *c = q->c;
-    uint64_t g = atomic_load(&q->committed);
-    for (;;) { /* announce, then check that nothing was fixed meanwhile */
-        atomic_store(&q->slot[id], g >> 32);
-        uint64_t g2 = atomic_load(&q->committed);
-        if (g2 == g)
-            break;
-        g = g2;
+    for (;;) {
+        uint64_t g = atomic_load(&q->committed);
+        for (;;) { /* announce, then check that nothing was fixed meanwhile */
+            atomic_store(&q->slot[id], g >> 32);
+            uint64_t g2 = atomic_load(&q->committed);
+            if (g2 == g)
+                break;
+            g = g2;
+        }
+        j->c0 = g >> 32;
+        fs_sdd_worker_limit(c->w[id], (size_t)(g & 0xffffffffu));
+        job_settle(c, c->w[id], j);
+        atomic_store(&q->slot[id], UINT64_MAX);
+        q->busy[id] += j->cpu;
+        if (q->lazy || j->rc || j->rd.overflow || !job_stale(q, j))
+            return;
+        atomic_fetch_add(&q->early, 1);
     }
-    j->c0 = g >> 32;
-    fs_sdd_worker_limit(c->w[id], (size_t)(g & 0xffffffffu));
-    job_settle(c, c->w[id], j);
-    atomic_store(&q->slot[id], UINT64_MAX);
-    q->busy[id] += j->cpu;
 }
 
 static void stream_work(sctl *q, int id)
@@ -483,8 +505,9 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     ps->critical_seconds += most;
     /* no rounds: the rounds of the mean window that the settlings amount to,
      * so that computed / rounds is the clusters in flight */
-    ps->computed += q.settled;
-    ps->recomputed += q.stale;
+    const int64_t early = atomic_load(&q.early);
+    ps->computed += q.settled + early;
+    ps->recomputed += q.stale + early;
     if (q.commits > 0 && q.occupied > 0)
         ps->rounds += (int64_t)((double)q.settled * (double)q.commits / (double)q.occupied + 0.5);
     ps->rounds += ps->rounds == 0 && q.settled > 0;
