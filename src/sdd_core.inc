@@ -44,31 +44,47 @@
 
 /* ------------------------------------------------------------ sediment */
 
-/* One column of the neighbour grid: its particles sorted by height, with their
- * horizontal centres beside the heights. */
+/* One column of the neighbour grid: its particles sorted by height, each
+ * entry SDD_E doubles: the height, the horizontal centre and the particle's
+ * index (ent_id), so that a query reads one entry from one place. */
+#define SDD_E (SDD_D + 1)
 typedef struct sdd_col {
-    double *zh; /* z ascending at [D i], x (and y) at [D i + 1 ..]; then the
-                 * indices (col_id) */
+    double *zh; /* z ascending at [E i], x (and y) at [E i + 1 ..], the index
+                 * at [E i + D] */
     uint32_t n, cap;
-    uint32_t ver; /* shared: odd while a commit changes zh, n, cap (col_read) */
+    uint32_t ver; /* shared: odd while a commit changes zh and n (col_read) */
     double top;   /* the highest z, -inf when empty: a query tests it without
                    * touching the column's own, usually cold, memory */
 } sdd_col;
 
-#define CZ(c, i) ((c)->zh[SDD_D * (size_t)(i)])
-#define CH(c, i, a) ((c)->zh[SDD_D * (size_t)(i) + 1 + (a)])
+#define CZ(c, i) ((c)->zh[SDD_E * (size_t)(i)])
+#define CH(c, i, a) ((c)->zh[SDD_E * (size_t)(i) + 1 + (a)])
 
-/* A column's arrays are one block: a header with its capacity, then the
- * centres (zh), then the indices.  The reads of a settling may run while a
- * commit writes (sdd_parallel.c's stream, SDD_FN(share)): a commit fills
- * the entries beyond a column's count, or a new block, and then publishes
- * the column's zh, n and cap inside a version count (ver odd while it
- * writes them, release stores); a reader takes the three between two reads
- * of an even, unchanged ver (col_read), so that what it reads is one
- * consistent, fully written state of the column.  The top is a hint (a
- * settling that saw it change is stale anyway).  Outside the stream these are
- * plain loads. */
-#define SDD_BLK_HEAD 16
+/* The index of entry i of the entries zh (in the low 4 bytes of its last
+ * double's place), and setting it. */
+static inline uint32_t ent_id(const double *zh, size_t i)
+{
+    uint32_t v;
+    memcpy(&v, &zh[SDD_E * i + SDD_D], sizeof v);
+    return v;
+}
+static inline void ent_set_id(double *zh, size_t i, uint32_t v)
+{
+    const uint64_t w = v; /* (the other 4 bytes zero: no uninitialised bytes) */
+    memcpy(&zh[SDD_E * i + SDD_D], &w, sizeof w);
+}
+
+/* A column's entries are one block, after a header with its capacity (32
+ * bytes, and the block so aligned: no 32-byte entry of 3D straddles two
+ * cache lines).  The reads of a settling may run while a commit writes
+ * (sdd_parallel.c's stream, SDD_FN(share)): a commit fills the entries
+ * beyond a column's count, or a new block, and then publishes the column's
+ * zh, n (and cap) inside a version count (ver odd while it writes them,
+ * release stores); a reader takes zh and n between two reads of an even,
+ * unchanged ver (col_read), so that what it reads is one consistent, fully
+ * written state of the column.  The top is a hint (a settling that saw it
+ * change is stale anyway).  Outside the stream these are plain loads. */
+#define SDD_BLK_HEAD 32
 /* The block's header: its capacity. */
 static inline uint32_t *blk_head(const double *zh)
 {
@@ -76,45 +92,36 @@ static inline uint32_t *blk_head(const double *zh)
 }
 static double *blk_new(uint32_t cap)
 {
-    char *b = malloc(SDD_BLK_HEAD + (size_t)cap * (SDD_D * sizeof(double) + sizeof(uint32_t)));
-    if (!b)
+    void *v = NULL;
+    if (posix_memalign(&v, SDD_BLK_HEAD, SDD_BLK_HEAD + (size_t)cap * SDD_E * sizeof(double)))
         return NULL;
+    char *b = v;
     const uint32_t head[2] = {cap, 0};
     memcpy(b, head, sizeof head);
     return (double *)(void *)(b + SDD_BLK_HEAD);
 }
 static inline uint32_t blk_cap(const double *zh) { return blk_head(zh)[0]; }
-/* The indices of the block zh of capacity cap. */
-static inline uint32_t *blk_ids(const double *zh, uint32_t cap)
-{
-    return (uint32_t *)(void *)((char *)(uintptr_t)zh + SDD_D * sizeof(double) * cap);
-}
-static inline uint32_t *col_id(const sdd_col *c) { return c->zh ? blk_ids(c->zh, c->cap) : NULL; }
 static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
-/* Column c's entries into the block zh of capacity cap (room for them). */
-static void blk_fill(double *zh, uint32_t cap, const sdd_col *c)
+/* Column c's entries into the block zh (room for them). */
+static void blk_fill(double *zh, const sdd_col *c)
 {
-    if (c->n) {
-        memcpy(zh, c->zh, SDD_D * (size_t)c->n * sizeof(double));
-        memcpy(blk_ids(zh, cap), col_id(c), (size_t)c->n * sizeof(uint32_t));
-    }
+    if (c->n)
+        memcpy(zh, c->zh, SDD_E * (size_t)c->n * sizeof(double));
 }
-/* Put particle idx at height z, horizontal centre h, into the sorted arrays
- * (zh, id) holding n entries (room for one more): after every entry not
- * above it (new particles usually land on top). */
-static inline void col_put(double *zh, uint32_t *id, uint32_t n, double z, const double *h,
-                           uint32_t idx)
+/* Put particle idx at height z, horizontal centre h, into the sorted entries
+ * zh holding n (room for one more): after every entry not above it (new
+ * particles usually land on top). */
+static inline void col_put(double *zh, uint32_t n, double z, const double *h, uint32_t idx)
 {
     uint32_t i = n;
-    while (i > 0 && zh[SDD_D * (size_t)(i - 1)] > z) {
-        memcpy(&zh[SDD_D * (size_t)i], &zh[SDD_D * (size_t)(i - 1)], SDD_D * sizeof(double));
-        id[i] = id[i - 1];
+    while (i > 0 && zh[SDD_E * (size_t)(i - 1)] > z) {
+        memcpy(&zh[SDD_E * (size_t)i], &zh[SDD_E * (size_t)(i - 1)], SDD_E * sizeof(double));
         i--;
     }
-    zh[SDD_D * (size_t)i] = z;
+    zh[SDD_E * (size_t)i] = z;
     for (int a = 0; a < SDD_D - 1; a++)
-        zh[SDD_D * (size_t)i + 1 + a] = h[a];
-    id[i] = idx;
+        zh[SDD_E * (size_t)i + 1 + a] = h[a];
+    ent_set_id(zh, i, idx);
 }
 static inline double col_top(const sdd_col *c)
 {
@@ -206,7 +213,6 @@ struct SDD_T {
         size_t ci;
         uint32_t n, cap;
         double *zh, zlast;
-        uint32_t *id;
         int copy;
     } * dr;
     int drcap;
@@ -299,7 +305,7 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     double *zh = blk_new(nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
-    blk_fill(zh, nc, c);
+    blk_fill(zh, c);
     free(blk_base(c->zh));
     c->zh = zh;
     c->cap = nc;
@@ -320,8 +326,7 @@ static void presize(SDD_T *s, size_t capacity)
     for (size_t i = 0; i < s->ncol; i++) {
         if (col_reserve(&s->col[i], want, &ign))
             break; /* they grow on demand instead */
-        memset(s->col[i].zh, 0, SDD_D * sizeof(double) * s->col[i].cap);
-        memset(col_id(&s->col[i]), 0, sizeof(uint32_t) * s->col[i].cap);
+        memset(s->col[i].zh, 0, SDD_E * sizeof(double) * s->col[i].cap);
     }
 }
 
@@ -485,7 +490,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     rc = col_reserve(c, c->n + 1, e);
     if (rc)
         return rc;
-    col_put(c->zh, col_id(c), c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
+    col_put(c->zh, c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
     c->n++;
     c->top = CZ(c, c->n - 1);
     put_centre(s, h, z);
@@ -513,27 +518,22 @@ static int out_of_box(const double q[SDD_D], const double *b)
     return 0;
 }
 
-/* The entries of column c as a settling on s reads them: a view (which may
- * run while a commit writes, sdd_parallel.c) takes them through the block
- * (between two reads of its version), a sediment, the only writer of its columns, from the
- * column's own fields, which sit in the line of its top and save the
- * dependent read of the block's header. */
-static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t *n,
-                                     const uint32_t **id)
+/* The entries of column c and their count as a settling on s reads them: a
+ * view (which may run while a commit writes, sdd_parallel.c) between two
+ * reads of the column's version, a sediment (the only writer of its
+ * columns) plainly. */
+static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t *n)
 {
     if (!s->is_view) {
         *n = c->n;
-        *id = col_id(c);
         return c->zh;
     }
     for (unsigned k = 1;; k++) {
         uint32_t v = __atomic_load_n(&c->ver, __ATOMIC_ACQUIRE);
         const double *zh = __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
         uint32_t cn = __atomic_load_n(&c->n, __ATOMIC_ACQUIRE);
-        uint32_t cap = __atomic_load_n(&c->cap, __ATOMIC_ACQUIRE);
         if ((v & 1) == 0 && __atomic_load_n(&c->ver, __ATOMIC_RELAXED) == v) {
             *n = cn;
-            *id = zh ? blk_ids(zh, cap) : NULL;
             return zh;
         }
         /* a commit is publishing this column (a few stores), unless its
@@ -556,24 +556,26 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
      * query near the surface meets the first within a few steps down; deeper
      * ones search the rest */
     uint32_t n;
-    const uint32_t *id;
-    const double *zh = col_read(s, c, &n, &id);
+    const double *zh = col_read(s, c, &n);
     if (n == 0)
         return FS_OK;
     uint32_t i = n - 1;
-    for (int k = 0; k < 4 && i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo; k++)
+    for (int k = 0; k < 4 && i > 0 && zh[SDD_E * (size_t)(i - 1)] >= zlo; k++)
         i--;
-    if (i > 0 && zh[SDD_D * (size_t)(i - 1)] >= zlo)
-        i = fs_sdd_zsearch_stride(zh, SDD_D, i, zlo, 0);
-    for (; i < n && zh[SDD_D * (size_t)i] <= zhi; i++) {
+    if (i > 0 && zh[SDD_E * (size_t)(i - 1)] >= zlo)
+        i = fs_sdd_zsearch_stride(zh, SDD_E, i, zlo, 0);
+    for (; i < n && zh[SDD_E * (size_t)i] <= zhi; i++) {
         double q[SDD_D];
         for (int a = 0; a < SDD_D - 1; a++)
-            q[a] = zh[SDD_D * (size_t)i + 1 + a] + o[a];
-        q[SDD_Z] = zh[SDD_D * (size_t)i];
+            q[a] = zh[SDD_E * (size_t)i + 1 + a] + o[a];
+        q[SDD_Z] = zh[SDD_E * (size_t)i];
         double ev[SDD_D];
         for (int a = 0; a < SDD_D; a++)
             ev[a] = p[a] - q[a];
-        if (geom_dot(ev, ev) > r2 || id[i] >= nlimit)
+        if (geom_dot(ev, ev) > r2)
+            continue;
+        const uint32_t id = ent_id(zh, i);
+        if (id >= nlimit)
             continue;
         if (b && out_of_box(q, b))
             continue;
@@ -582,7 +584,7 @@ static fs_status gather_col(SDD_T *s, const sdd_col *c, const int *sh, const dou
         /* (element copies, not memcpy: a byte copy may alias everything and
          * makes the compiler reload the loop's state after each one) */
         sdd_nb *nb = &s->nb[s->nbn++];
-        nb->j = id[i];
+        nb->j = id;
         for (int a = 0; a < SDD_D - 1; a++) {
             nb->sh[a] = sh[a];
             nb->cell[a] = cell[a];
@@ -1235,23 +1237,22 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
     for (int a = 0; a < SDD_D - 1; a++)
         o[a] = sh[a] * s->L;
     uint32_t n;
-    const uint32_t *id;
-    const double *zh = col_read(s, c, &n, &id);
+    const double *zh = col_read(s, c, &n);
     if (n == 0)
         return;
     /* from the highest particle below p_z downwards, stop below the best */
-    for (uint32_t i = fs_sdd_zsearch_stride(zh, SDD_D, n, p[SDD_Z], 1); i-- > 0;) {
-        double qz = zh[SDD_D * (size_t)i];
+    for (uint32_t i = fs_sdd_zsearch_stride(zh, SDD_E, n, p[SDD_Z], 1); i-- > 0;) {
+        double qz = zh[SDD_E * (size_t)i];
         if (qz < p[SDD_Z] - f->s - 1)
             break;
         double rho2 = 0;
         for (int a = 0; a < SDD_D - 1; a++) {
-            double da = (d->t[a] - (zh[SDD_D * (size_t)i + 1 + a] + o[a])) + d->rel[SDD_D * k + a];
+            double da = (d->t[a] - (zh[SDD_E * (size_t)i + 1 + a] + o[a])) + d->rel[SDD_D * k + a];
             rho2 += da * da;
         }
         if (rho2 >= 1)
             continue;
-        uint32_t j = id[i];
+        uint32_t j = ent_id(zh, i);
         if (!f->all && j >= d->nlimit)
             continue;
         double dz = (d->t[SDD_Z] - qz) + d->rel[SDD_D * k + SDD_Z];
@@ -1266,7 +1267,7 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
         f->kb = k;
         f->hit = 1;
         for (int a = 0; a < SDD_D - 1; a++)
-            f->qb[a] = zh[SDD_D * (size_t)i + 1 + a] + o[a];
+            f->qb[a] = zh[SDD_E * (size_t)i + 1 + a] + o[a];
         f->qb[SDD_Z] = qz;
     }
 }
@@ -2225,10 +2226,9 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
             cap *= 2;
         d->cap = cap;
         d->zh = blk_take(s, cap);
-        d->id = d->zh ? blk_ids(d->zh, cap) : NULL;
         ok = d->zh != NULL;
         if (ok)
-            blk_fill(d->zh, cap, c);
+            blk_fill(d->zh, c);
     }
     for (int q = 0; q < nd; q++)
         if (!ok) {
@@ -2254,7 +2254,7 @@ static void shared_place(SDD_T *s, const double *out, int m)
         struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
         /* (in place its arrivals lie on top: col_put appends them) */
         sdd_col *c = &s->col[d->ci];
-        col_put(d->copy ? d->zh : c->zh, d->copy ? d->id : col_id(c), d->n, z, h, (uint32_t)s->n);
+        col_put(d->copy ? d->zh : c->zh, d->n, z, h, (uint32_t)s->n);
         d->n++;
         put_centre(s, h, z);
     }
@@ -2278,7 +2278,7 @@ static void shared_publish(SDD_T *s, int nd)
         }
         __atomic_store_n(&c->n, d->n, __ATOMIC_RELEASE);
         __atomic_store_n(&c->ver, v + 2, __ATOMIC_RELEASE);
-        double top = c->zh[SDD_D * (size_t)(d->n - 1)];
+        double top = c->zh[SDD_E * (size_t)(d->n - 1)];
         __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
     }
 }
@@ -2568,7 +2568,7 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
     ev[SDD_Z] = pz - qz;
     double dd = geom_dot(ev, ev);
     if (dd <= ra->r2 && count)
-        count_one(count, col_id(a)[i], atomic);
+        count_one(count, ent_id(a->zh, i), atomic);
     if (best && qz >= pz - ra->rb && qz <= pz + ra->rb && dd <= ra->rb2 && dd < *best)
         *best = dd;
 }
