@@ -60,17 +60,17 @@ typedef struct sdd_col {
 #define CZ(c, i) ((c)->zh[SDD_E * (size_t)(i)])
 #define CH(c, i, a) ((c)->zh[SDD_E * (size_t)(i) + 1 + (a)])
 
-/* The index of entry i of the entries zh (in the low 4 bytes of its last
- * double's place), and setting it. */
+/* The index of entry i of the entries zh (its last double's place holds it
+ * as a 64-bit integer, whatever the byte order), and setting it. */
 static inline uint32_t ent_id(const double *zh, size_t i)
 {
-    uint32_t v;
-    memcpy(&v, &zh[SDD_E * i + SDD_D], sizeof v);
-    return v;
+    uint64_t w;
+    memcpy(&w, &zh[SDD_E * i + SDD_D], sizeof w);
+    return (uint32_t)w;
 }
 static inline void ent_set_id(double *zh, size_t i, uint32_t v)
 {
-    const uint64_t w = v; /* (the other 4 bytes zero: no uninitialised bytes) */
+    const uint64_t w = v;
     memcpy(&zh[SDD_E * i + SDD_D], &w, sizeof w);
 }
 
@@ -79,8 +79,8 @@ static inline void ent_set_id(double *zh, size_t i, uint32_t v)
  * cache lines).  The reads of a settling may run while a commit writes
  * (sdd_parallel.c's stream, SDD_FN(share)): a commit fills the entries
  * beyond a column's count, or a new block, and then publishes the column's
- * zh, n (and cap) inside a version count (ver odd while it writes them,
- * release stores); a reader takes zh and n between two reads of an even,
+ * zh and n inside a version count (ver odd while it writes them, release
+ * stores); a reader takes zh and n between two reads of an even,
  * unchanged ver (col_read), so that what it reads is one consistent, fully
  * written state of the column.  The top is a hint (a settling that saw it
  * change is stale anyway).  Outside the stream these are plain loads. */
@@ -480,6 +480,7 @@ static inline void put_centre(SDD_T *s, const double *h, double z)
 
 fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
 {
+    FS_ASSERT(!s->shared); /* (it may replace a block a view reads: commit_shared does that) */
     fs_status rc = fixed_ok(s, p, 1, e);
     if (rc || (rc = reserve_n(s, s->n + 1, e)))
         return rc;
@@ -540,6 +541,8 @@ static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t 
          * thread lost the core meanwhile */
 #if defined(__x86_64__) || defined(__i386__)
         __builtin_ia32_pause();
+#elif defined(__aarch64__)
+        __asm__ __volatile__("yield");
 #endif
         if (k % 1024 == 0)
             sched_yield();
@@ -2260,8 +2263,8 @@ static void shared_place(SDD_T *s, const double *out, int m)
     }
 }
 
-/* Publish the nd drafts: a copy's arrays (the old ones retired), then each
- * column's top and, last, its count. */
+/* Publish the nd drafts: each column's block (a copy, the old one retired)
+ * and count inside its version count, then its top (a hint). */
 static void shared_publish(SDD_T *s, int nd)
 {
     for (int q = 0; q < nd; q++) {
@@ -2274,7 +2277,7 @@ static void shared_publish(SDD_T *s, int nd)
             if (c->zh)
                 retire(s, blk_base(c->zh));
             __atomic_store_n(&c->zh, d->zh, __ATOMIC_RELEASE);
-            __atomic_store_n(&c->cap, d->cap, __ATOMIC_RELEASE);
+            c->cap = d->cap; /* (not read by views) */
         }
         __atomic_store_n(&c->n, d->n, __ATOMIC_RELEASE);
         __atomic_store_n(&c->ver, v + 2, __ATOMIC_RELEASE);

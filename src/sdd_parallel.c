@@ -24,10 +24,11 @@
  *
  * Each thread announces in slot[] the c0 of the settling it runs, so that a
  * column array replaced by a commit is freed (fs_sdd_reclaim) only when no
- * settling that may still read it runs.  W adapts to the conflicts (a share of
- * stale heads above 1.5 % over the last W commits shrinks it, below half of
- * that grows it, within [2, 32] times the threads); W changes the speed, never
- * the result.  FRAGSED_SEQUENTIAL=1 in the environment forces the sequential
+ * settling that may still read it runs.  W adapts to the conflicts that cost
+ * serial time (a share of stale heads, dropped again by the committing
+ * thread, above 1.5 % over the last W commits shrinks it, below half of that
+ * grows it, within [2, 32] times the threads; the settlings done again early,
+ * in parallel, do not count); W changes the speed, never the result.  FRAGSED_SEQUENTIAL=1 in the environment forces the sequential
  * loop, FRAGSED_INFLIGHT=K a fixed W = K: on one thread the window is then
  * settled whole before its clusters are fixed (rounds of K, the conflicts
  * made deterministic for tests and for bench/conflicts.sh).
@@ -505,12 +506,12 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     ps->critical_seconds += most;
     /* no rounds: the rounds of the mean window that the settlings amount to,
      * so that computed / rounds is the clusters in flight */
-    const int64_t early = atomic_load(&q.early);
-    ps->computed += q.settled + early;
+    const int64_t early = atomic_load(&q.early), all_settled = q.settled + early;
+    ps->computed += all_settled;
     ps->recomputed += q.stale + early;
     if (q.commits > 0 && q.occupied > 0)
-        ps->rounds += (int64_t)((double)q.settled * (double)q.commits / (double)q.occupied + 0.5);
-    ps->rounds += ps->rounds == 0 && q.settled > 0;
+        ps->rounds += (int64_t)((double)all_settled * (double)q.commits / (double)q.occupied + 0.5);
+    ps->rounds += ps->rounds == 0 && all_settled > 0;
     free(q.slot);
     free(q.cver);
     free(q.busy);
