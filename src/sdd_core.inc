@@ -548,6 +548,7 @@ static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t 
             sched_yield();
     }
 }
+
 /* Gather the fixed particles (index < nlimit) of one column (image shift sh,
  * offsets o = sh L) whose centre lies within r of p (r2 = r r) and, when b,
  * inside the box b; zlo, zhi: the heights searched. */

@@ -28,8 +28,9 @@
  * serial time (a share of stale heads, dropped again by the committing
  * thread, above 1.5 % over the last W commits shrinks it, below half of that
  * grows it, within [2, 32] times the threads; the settlings done again early,
- * in parallel, do not count); W changes the speed, never the result.  FRAGSED_SEQUENTIAL=1 in the environment forces the sequential
- * loop, FRAGSED_INFLIGHT=K a fixed W = K: on one thread the window is then
+ * in parallel, do not count); W changes the speed, never the result.
+ * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
+ * FRAGSED_INFLIGHT=K a fixed W = K: on one thread the window is then
  * settled whole before its clusters are fixed (rounds of K, the conflicts
  * made deterministic for tests and for bench/conflicts.sh).
  */
