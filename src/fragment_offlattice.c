@@ -3,7 +3,8 @@
  * particles are bucketed by box column, then by box (height slab); inside a
  * box a cell grid of side >= 1 + eps_c finds the contacts (centre distance
  * <= 1 + eps_c, in the box's unrolled coordinates, so a fragment never wraps
- * around the periodic cell), and a breadth-first search the components.  A box
+ * around the periodic cell), each pair once from half of the neighbour cells
+ * (ocontacts), and a breadth-first search the components.  A box
  * column writes into a range of the member array known in advance, so the
  * canonical order (box column, box, smallest member index) does not depend on
  * the number of threads.
@@ -64,7 +65,14 @@ struct oscratch {
     uint32_t *parent;
     uint32_t *label; /* fragment number of each root */
     double *u;       /* local positions, 3 per box-local particle */
+    uint32_t *adj;   /* contacts by particle: adj[adj0[q] ..] (adj0: k + 1) */
+    uint32_t *adj0;
     size_t cap, slabcap;
+    /* the contacts of a box as found, two per pair: owner, other, and the
+     * order key of the other in the owner's scan (neighbour cell, place) */
+    uint32_t *eown, *eoth;
+    uint64_t *ekey, *akey; /* akey: the keys of adj, in its order */
+    size_t ecap;
 };
 
 static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
@@ -74,6 +82,8 @@ static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
     if (n > s->cap) {
         size_t c = 2 * n;
         free(s->idx), free(s->incell), free(s->cellof), free(s->parent), free(s->label), free(s->u);
+        free(s->adj0);
+        s->adj0 = malloc((c + 1) * sizeof *s->adj0);
         s->idx = malloc(c * sizeof *s->idx);
         s->incell = malloc(c * sizeof *s->incell);
         s->cellof = malloc(c * sizeof *s->cellof);
@@ -81,7 +91,8 @@ static int ogrow(struct oscratch *s, size_t n, size_t nslab, size_t ncell)
         s->label = malloc(c * sizeof *s->label);
         s->u = malloc(3 * c * sizeof *s->u);
         /* the capacity counts only once every array is there */
-        s->cap = s->idx && s->incell && s->cellof && s->parent && s->label && s->u ? c : 0;
+        s->cap = s->idx && s->incell && s->cellof && s->parent && s->label && s->u && s->adj0 ? c
+                                                                                              : 0;
         if (!s->cap)
             return -1;
     }
@@ -104,6 +115,35 @@ static void ofree(struct oscratch *s)
 {
     free(s->idx), free(s->slab), free(s->cell), free(s->incell), free(s->cellof), free(s->parent),
         free(s->label), free(s->u);
+    free(s->adj0), free(s->adj), free(s->eown), free(s->eoth), free(s->ekey);
+    free(s->akey);
+}
+
+/* Room for one more pair of contacts (two entries); 0 when there is none. */
+static int oedge_room(struct oscratch *s, size_t ne)
+{
+    if (ne + 2 <= s->ecap)
+        return 1;
+    size_t c = s->ecap ? 2 * s->ecap : 4096;
+    uint32_t *o = realloc(s->eown, c * sizeof *o);
+    if (o)
+        s->eown = o;
+    uint32_t *t = realloc(s->eoth, c * sizeof *t);
+    if (t)
+        s->eoth = t;
+    uint64_t *k = realloc(s->ekey, c * sizeof *k);
+    if (k)
+        s->ekey = k;
+    uint32_t *a = realloc(s->adj, c * sizeof *a);
+    if (a)
+        s->adj = a;
+    uint64_t *ak = realloc(s->akey, c * sizeof *ak);
+    if (ak)
+        s->akey = ak;
+    if (!o || !t || !k || !a || !ak)
+        return 0;
+    s->ecap = c;
+    return 1;
 }
 
 struct ojob {
@@ -141,9 +181,72 @@ static struct ogrid ogrid_of(int32_t nc, int32_t ncy)
     return g;
 }
 
-/* The components of the k particles s->incell... of one box. */
-static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts, uint32_t k,
-                     uint32_t *member, uint32_t *sizes)
+/* The contacts of the k particles of a box (centre distance <= r, r2 = r r,
+ * with a particle of the same or a neighbouring cell of the grid g) into
+ * s->adj0, s->adj; -1 when memory ran out. */
+static int ocontacts(struct oscratch *s, const struct ogrid *g, uint32_t k, double r2)
+{
+    /* Each pair is found once: from the lower of two cells (the neighbour
+     * offsets after the cell's own), or from the earlier of two particles of
+     * one cell.  Each particle's list is then put in the order in which a
+     * scan of its own 9 or 27 cells (offsets in g->nb order, then places in
+     * incell) meets them: the key (offset, place).  The difference of two
+     * centres is the same number with either sign first, so the test is the
+     * scan's own. */
+    const int mid = g->nnb / 2; /* the offset 0 */
+    size_t ne = 0;
+    for (uint32_t i = 0; i < k; i++) {
+        const uint32_t q = s->incell[i];
+        const int32_t c = (int32_t)s->cellof[q];
+        const double *p = s->u + 3 * q;
+        for (int t = mid; t < g->nnb; t++) {
+            const uint32_t d = (uint32_t)(c + g->nb[t]);
+            for (uint32_t j = t == mid ? i + 1 : s->cell[d]; j < s->cell[d + 1]; j++) {
+                const uint32_t o = s->incell[j];
+                const double *r = s->u + 3 * o;
+                double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
+                if (ex * ex + ey * ey + ez * ez > r2)
+                    continue;
+                if (!oedge_room(s, ne))
+                    return -1;
+                s->eown[ne] = q;
+                s->eoth[ne] = o;
+                s->ekey[ne++] = (uint64_t)t << 32 | j;
+                s->eown[ne] = o;
+                s->eoth[ne] = q;
+                s->ekey[ne++] = (uint64_t)(g->nnb - 1 - t) << 32 | i;
+            }
+        }
+    }
+    for (uint32_t q = 0; q <= k; q++)
+        s->adj0[q] = 0;
+    for (size_t x = 0; x < ne; x++)
+        s->adj0[s->eown[x] + 1]++;
+    for (uint32_t q = 0; q < k; q++)
+        s->adj0[q + 1] += s->adj0[q];
+    /* (parent[] as the fill cursor; the keys sorted with the others: few) */
+    for (uint32_t q = 0; q < k; q++)
+        s->parent[q] = s->adj0[q];
+    for (size_t x = 0; x < ne; x++) {
+        const uint32_t q = s->eown[x];
+        uint32_t at = s->parent[q]++;
+        const uint64_t key = s->ekey[x];
+        /* insert in key order among the entries of q filled so far */
+        while (at > s->adj0[q] && s->akey[at - 1] > key) {
+            s->adj[at] = s->adj[at - 1];
+            s->akey[at] = s->akey[at - 1];
+            at--;
+        }
+        s->adj[at] = s->eoth[x];
+        s->akey[at] = key;
+    }
+    return 0;
+}
+
+/* The components of the k particles parts[] of one box into member[] and
+ * sizes[] (*nfo of them); -1 when memory ran out. */
+static int obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts, uint32_t k,
+                uint32_t *member, uint32_t *sizes, uint32_t *nfo)
 {
     const int32_t nc = jb->nc, ncy = jb->ncy;
     const double side = jb->pl.ell / nc, sidey = jb->pl.pk->dim == 3 ? jb->pl.ell / ncy : 1;
@@ -170,12 +273,13 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
     for (uint32_t c = ncell; c > 0; c--)
         s->cell[c] = s->cell[c - 1];
     s->cell[0] = 0;
-    /* Breadth-first search over the contacts (centre distance <= 1 + eps_c
-     * with a particle of the same or a neighbouring cell).  Fragments come in
-     * the order of their smallest member, and the members of each in
-     * breadth-first order, so every leading part of a fragment is connected
-     * (the dust-free variant relies on it).  s->parent marks the particles
-     * found, s->label is the queue. */
+    if (ocontacts(s, &g, k, r2))
+        return -1;
+    /* Breadth-first search over the contacts.  Fragments come in the order of
+     * their smallest member, and the members of each in breadth-first order,
+     * so every leading part of a fragment is connected (the dust-free variant
+     * relies on it).  s->parent marks the particles found, s->label is the
+     * queue. */
     uint32_t nf = 0, w = 0;
     for (uint32_t q = 0; q < k; q++)
         s->parent[q] = 0;
@@ -187,20 +291,11 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
         s->label[w++] = q0;
         for (uint32_t head = first; head < w; head++) {
             const uint32_t q = s->label[head];
-            const int32_t c = (int32_t)s->cellof[q];
-            const double *p = s->u + 3 * q;
-            for (int t = 0; t < g.nnb; t++) {
-                const uint32_t d = (uint32_t)(c + g.nb[t]);
-                for (uint32_t i = s->cell[d]; i < s->cell[d + 1]; i++) {
-                    uint32_t o = s->incell[i];
-                    if (s->parent[o])
-                        continue;
-                    const double *r = s->u + 3 * o;
-                    double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
-                    if (ex * ex + ey * ey + ez * ez <= r2) {
-                        s->parent[o] = 1;
-                        s->label[w++] = o;
-                    }
+            for (uint32_t x = s->adj0[q]; x < s->adj0[q + 1]; x++) {
+                const uint32_t o = s->adj[x];
+                if (!s->parent[o]) {
+                    s->parent[o] = 1;
+                    s->label[w++] = o;
                 }
             }
         }
@@ -208,7 +303,8 @@ static uint32_t obox(const struct ojob *jb, struct oscratch *s, const uint32_t *
     }
     for (uint32_t i = 0; i < k; i++)
         member[i] = parts[s->label[i]];
-    return nf;
+    *nfo = nf;
+    return 0;
 }
 
 static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
@@ -238,8 +334,10 @@ static int ocolumn(const struct ojob *jb, struct oscratch *s, int32_t bc)
     uint32_t *member = jb->fr->member + a, *sizes = jb->fr->sizebuf + a;
     for (int32_t b = 0; b <= bzmax; b++) {
         uint32_t k = s->slab[b] - first;
-        if (k)
-            nf += obox(jb, s, s->idx + first, k, member + first, sizes + nf);
+        uint32_t got = 0;
+        if (k && obox(jb, s, s->idx + first, k, member + first, sizes + nf, &got))
+            return -1;
+        nf += got;
         first = s->slab[b];
     }
     jb->nf[bc] = nf;
