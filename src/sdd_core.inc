@@ -123,6 +123,20 @@ static inline void col_put(double *zh, uint32_t n, double z, const double *h, ui
         zh[SDD_E * (size_t)i + 1 + a] = h[a];
     ent_set_id(zh, i, idx);
 }
+/* Ask for the lines of column c's two top entries, which the settling of a
+ * cluster released above it reads soon (its fall, its first contacts): a
+ * hint, so the fields are read as such (relaxed: in the stream a commit may
+ * be changing them, and a stale hint costs one useless prefetch). */
+static inline void col_prefetch(const sdd_col *c)
+{
+    const double *zh = __atomic_load_n(&c->zh, __ATOMIC_RELAXED);
+    const uint32_t n = __atomic_load_n(&c->n, __ATOMIC_RELAXED);
+    if (n > 0) {
+        __builtin_prefetch(zh + SDD_E * (size_t)(n - 1));
+        if (n > 1)
+            __builtin_prefetch(zh + SDD_E * (size_t)(n - 2));
+    }
+}
 static inline double col_top(const sdd_col *c)
 {
     double v;
@@ -1924,6 +1938,8 @@ static double footprint_top(const sdd_state *d)
                 /* (the cached top: the column's own memory stays cold; -inf when empty) */
                 double ct = col_top(&s->col[ci]);
                 top = ct > top ? ct : top;
+                if (d->m > 1) /* (a single particle reads few of them) */
+                    col_prefetch(&s->col[ci]);
             }
         }
     }
