@@ -1938,8 +1938,7 @@ static double footprint_top(const sdd_state *d)
                 /* (the cached top: the column's own memory stays cold; -inf when empty) */
                 double ct = col_top(&s->col[ci]);
                 top = ct > top ? ct : top;
-                if (d->m > 1) /* (a single particle reads few of them) */
-                    col_prefetch(&s->col[ci]);
+                col_prefetch(&s->col[ci]);
             }
         }
     }
