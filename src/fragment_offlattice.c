@@ -119,31 +119,30 @@ static void ofree(struct oscratch *s)
     free(s->akey);
 }
 
+/* p grown to bytes (realloc), or p as it was and *ok cleared. */
+static void *oregrow(void *p, size_t bytes, int *ok)
+{
+    void *q = realloc(p, bytes);
+    if (!q)
+        *ok = 0;
+    return q ? q : p;
+}
+
 /* Room for one more pair of contacts (two entries); 0 when there is none. */
 static int oedge_room(struct oscratch *s, size_t ne)
 {
     if (ne + 2 <= s->ecap)
         return 1;
-    size_t c = s->ecap ? 2 * s->ecap : 4096;
-    uint32_t *o = realloc(s->eown, c * sizeof *o);
-    if (o)
-        s->eown = o;
-    uint32_t *t = realloc(s->eoth, c * sizeof *t);
-    if (t)
-        s->eoth = t;
-    uint64_t *k = realloc(s->ekey, c * sizeof *k);
-    if (k)
-        s->ekey = k;
-    uint32_t *a = realloc(s->adj, c * sizeof *a);
-    if (a)
-        s->adj = a;
-    uint64_t *ak = realloc(s->akey, c * sizeof *ak);
-    if (ak)
-        s->akey = ak;
-    if (!o || !t || !k || !a || !ak)
-        return 0;
-    s->ecap = c;
-    return 1;
+    const size_t c = s->ecap ? 2 * s->ecap : 4096;
+    int ok = 1;
+    s->eown = oregrow(s->eown, c * sizeof *s->eown, &ok);
+    s->eoth = oregrow(s->eoth, c * sizeof *s->eoth, &ok);
+    s->ekey = oregrow(s->ekey, c * sizeof *s->ekey, &ok);
+    s->adj = oregrow(s->adj, c * sizeof *s->adj, &ok);
+    s->akey = oregrow(s->akey, c * sizeof *s->akey, &ok);
+    if (ok) /* (the capacity counts only once every array has it) */
+        s->ecap = c;
+    return ok;
 }
 
 struct ojob {
