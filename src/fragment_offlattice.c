@@ -204,7 +204,7 @@ static int ocontacts(struct oscratch *s, const struct ogrid *g, uint32_t k, doub
                 const uint32_t o = s->incell[j];
                 const double *r = s->u + 3 * o;
                 double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
-                if (ex * ex + ey * ey + ez * ez > r2)
+                if (!(ex * ex + ey * ey + ez * ez <= r2)) /* (the scan's test, NaN too) */
                     continue;
                 if (!oedge_room(s, ne))
                     return -1;
