@@ -14,6 +14,17 @@
 
 #define FS_SDD_TWO_PI 6.283185307179586476925286766559
 
+/* One step of a spin wait: tell the core (x86 pause, arm64 yield), so that
+ * it serves the other hardware thread or saves power meanwhile. */
+static inline void fs_sdd_spin_pause(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    __asm__ __volatile__("yield");
+#endif
+}
+
 /* The two halves of fs_sdd_down_cross: x = C / R clamped to [-1, 1] (0 when
  * there is no root), and an angle taken into [0, 2 pi). */
 static inline int fs_sdd_dc_cos(double R, double C, double *x)

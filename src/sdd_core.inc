@@ -553,11 +553,7 @@ static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t 
         }
         /* a commit is publishing this column (a few stores), unless its
          * thread lost the core meanwhile */
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#elif defined(__aarch64__)
-        __asm__ __volatile__("yield");
-#endif
+        fs_sdd_spin_pause();
         if (k % 1024 == 0)
             sched_yield();
     }

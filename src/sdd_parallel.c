@@ -36,6 +36,7 @@
  */
 #include "internal.h"
 #include "sdd.h"
+#include "sdd_common.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -97,13 +98,6 @@ static double mono_us(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
-}
-
-static inline void pool_pause(void)
-{
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
 }
 
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a)
@@ -430,7 +424,7 @@ static void stream_work(sctl *q, int id)
         pthread_mutex_unlock(&q->mu);
         double until = mono_us() + POOL_SPIN_US;
         for (unsigned k = 1; atomic_load(&q->ev) == seen; k++) {
-            pool_pause();
+            fs_sdd_spin_pause();
             if (k % 64 == 0 && mono_us() > until)
                 break;
             if (k % 1024 == 0)
