@@ -87,18 +87,11 @@ static double thread_cpu(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* A thread with nothing to do watches for a change for up to POOL_SPIN_US
- * microseconds (a settling takes tens of microseconds, and waking a sleeping
+/* A thread with nothing to do watches for a change for up to POOL_SPIN
+ * seconds (a settling takes tens of microseconds, and waking a sleeping
  * thread costs as much), yielding the core now and then for a machine with
  * more threads than cores; then it sleeps on a condition variable. */
-#define POOL_SPIN_US 250.0
-
-static double mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
-}
+#define POOL_SPIN 250e-6
 
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a)
 {
@@ -422,10 +415,10 @@ static void stream_work(sctl *q, int id)
         }
         const uint64_t seen = atomic_load(&q->ev);
         pthread_mutex_unlock(&q->mu);
-        double until = mono_us() + POOL_SPIN_US;
+        double until = fs_now() + POOL_SPIN;
         for (unsigned k = 1; atomic_load(&q->ev) == seen; k++) {
             fs_sdd_spin_pause();
-            if (k % 64 == 0 && mono_us() > until)
+            if (k % 64 == 0 && fs_now() > until)
                 break;
             if (k % 1024 == 0)
                 sched_yield();
