@@ -263,6 +263,17 @@ static uint64_t stream_safe(const sctl *q)
     return m;
 }
 
+/* Has a commit since job j's settling began written a column it read?  (By
+ * a settling thread, a commit under way may be missed: the committing
+ * thread's own test of the head is the one that decides.) */
+static int job_stale(const sctl *q, const pjob *j)
+{
+    for (size_t k = 0; k < j->rd.n; k++)
+        if (__atomic_load_n(&q->cver[j->rd.col[k]], __ATOMIC_RELAXED) > j->c0)
+            return 1;
+    return 0;
+}
+
 /* Fix the head while it is settled (the committing thread, unlocked). */
 static void stream_commit(sctl *q, int id)
 {
@@ -277,9 +288,7 @@ static void stream_commit(sctl *q, int id)
         double t0 = thread_cpu();
         const uint64_t w = (atomic_load(&q->committed) >> 32) + 1;
         fs_sdd_retire_tag(c->s, w);
-        int fresh = !j->rc && !j->rd.overflow;
-        for (size_t k = 0; fresh && k < j->rd.n; k++)
-            fresh = q->cver[j->rd.col[k]] <= j->c0;
+        const int fresh = !j->rc && !j->rd.overflow && !job_stale(q, j);
         fs_error e;
         fs_status rc;
         if (fresh) {
@@ -343,17 +352,6 @@ static pjob *stream_pick(sctl *q)
         return NULL;
     }
     return &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
-}
-
-/* Has a commit since job j's settling began written a column it read?  (A
- * commit under way may be missed: the head's own test in stream_commit is
- * the one that decides.) */
-static int job_stale(const sctl *q, const pjob *j)
-{
-    for (size_t k = 0; k < j->rd.n; k++)
-        if (__atomic_load_n(&q->cver[j->rd.col[k]], __ATOMIC_RELAXED) > j->c0)
-            return 1;
-    return 0;
 }
 
 /* Settle job j on the sediment as it is; again at once while commits made
