@@ -309,13 +309,21 @@ static inline void note_col(const SDD_T *s, size_t c)
         note_add(s, c);
 }
 
+/* The capacity a column of capacity cap grows to for need entries: doubled
+ * from cap (8 when none) until it holds them. */
+static uint32_t cap_for(uint32_t cap, uint32_t need)
+{
+    uint32_t nc = cap ? cap : 8;
+    while (nc < need)
+        nc *= 2;
+    return nc;
+}
+
 static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
 {
     if (c->cap >= need)
         return FS_OK;
-    uint32_t nc = c->cap ? c->cap : 8;
-    while (nc < need)
-        nc *= 2;
+    const uint32_t nc = cap_for(c->cap, need);
     double *zh = blk_new(nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
@@ -2236,9 +2244,7 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
             d->copy = 1;
         if (!d->copy)
             continue;
-        uint32_t cap = c->cap ? c->cap : 8;
-        while (cap < d->n)
-            cap *= 2;
+        const uint32_t cap = cap_for(c->cap, d->n);
         d->cap = cap;
         d->zh = blk_take(s, cap);
         ok = d->zh != NULL;
