@@ -263,7 +263,6 @@ static int obox(const struct ojob *jb, struct oscratch *s, const uint32_t *parts
         cz = cz < 0 ? 0 : cz >= nc ? nc - 1 : cz;
         s->cellof[q] = (uint32_t)((cx + 1) + g.px * ((cy + g.y0) + g.py * (cz + 1)));
         s->cell[s->cellof[q] + 1]++;
-        s->parent[q] = q;
     }
     for (uint32_t c = 0; c < ncell; c++)
         s->cell[c + 1] += s->cell[c];
