@@ -560,10 +560,11 @@ fs_status fs_sdd_drop_batch(fs_sdd *s, const fs_sdd_params *p, const fs_sdd_batc
     if (!rc && stream) {
         rc = run_stream(&c, ps, failed, e);
     } else if (!rc) {
-        double t0 = thread_cpu();
+        const double t0 = thread_cpu();
         rc = run_sequential(&c, st, failed, e);
-        ps->cpu_seconds += thread_cpu() - t0;
-        ps->critical_seconds += thread_cpu() - t0;
+        const double cpu = thread_cpu() - t0; /* (one thread: all of it critical) */
+        ps->cpu_seconds += cpu;
+        ps->critical_seconds += cpu;
     }
     ctx_free(&c);
     return rc;
