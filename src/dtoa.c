@@ -20,6 +20,8 @@
  * interval, the nearest one is one of these two). */
 #include "dtoa.h"
 
+#include "pow5.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -239,4 +241,113 @@ int fs_fmt_double(double v, char buf[32])
         E++;
     }
     return layout(buf, neg, D, ndigits(D), E);
+}
+
+/* ------------------------------------------------------------ reading */
+
+/* The decimal w 10^q (w > 0) as a double: exact, or 0 when this path cannot
+ * tell (the caller asks strtod).
+ *
+ * Short ones (w <= 2^53, |q| <= 22): w and 10^|q| are exact doubles, so one
+ * correctly rounded product or quotient is the nearest double (Clinger's fast
+ * path).  The others: with w normalised (w 2^lz in [2^63, 2^64)) and 5^q =
+ * (T + d) 2^(f - 127) from pow5.h (0 <= d < 1), w 10^q = w (T + d)
+ * 2^(f - 127 + q - lz).  The 192-bit product P = w T lies below the exact
+ * w (T + d) by less than w < 2^64.  Its 54 leading bits (from bit 191 or
+ * 190: the top word shifted by 10 or 9) are the 53 bits of the double and
+ * the rounding bit; the bits below them, R, decide the rest.  If
+ * R's bits from 2^64 up are neither all zeros nor all ones, adding less than
+ * 2^64 cannot carry into the leading bits, and the exact R is not zero: the
+ * rounding bit alone rounds (up when set, no tie possible).  Otherwise (about
+ * 2^-72 of random decimals, and exact values such as ties) strtod decides. */
+static int decimal_value(uint64_t w, int q, double *out)
+{
+    static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                   1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                   1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    if (w <= (UINT64_C(1) << 53) && q >= -22 && q <= 22) {
+        double x = (double)w;
+        *out = q < 0 ? x / p10[-q] : x * p10[q];
+        return 1;
+    }
+    if (q < FS_POW5_QMIN || q > FS_POW5_QMAX)
+        return 0;
+    const struct fs_pow5 *t = &fs_pow5[q - FS_POW5_QMIN];
+    int lz = __builtin_clzll(w);
+    w <<= lz;
+    u128 a = (u128)w * t->hi, b = (u128)w * t->lo;
+    uint64_t a0 = (uint64_t)a, b1 = (uint64_t)(b >> 64);
+    uint64_t x1 = a0 + b1, x2 = (uint64_t)(a >> 64) + (x1 < a0);
+    int upper = (int)(x2 >> 63), sh = 9 + upper;
+    uint64_t mask = (UINT64_C(1) << sh) - 1, rh = x2 & mask;
+    if ((rh == 0 && x1 == 0) || (rh == mask && x1 == UINT64_MAX))
+        return 0;
+    uint64_t m54 = x2 >> sh, m = (m54 >> 1) + (m54 & 1);
+    int e2 = 11 + upper + t->f + q - lz;
+    if (m == (UINT64_C(1) << 53)) {
+        m >>= 1;
+        e2++;
+    }
+    int biased = e2 + 52 + 1023;
+    if (biased < 1 || biased > 2046)
+        return 0; /* subnormal, zero or beyond: strtod (and its ERANGE) */
+    uint64_t bits = (uint64_t)biased << 52 | (m & ((UINT64_C(1) << 52) - 1));
+    memcpy(out, &bits, sizeof bits);
+    return 1;
+}
+
+int fs_parse_decimal(const char *s, double *out, const char **end)
+{
+    const char *p = s;
+    while (*p == ' ' || (*p >= '\t' && *p <= '\r'))
+        p++;
+    int neg = *p == '-';
+    if (*p == '-' || *p == '+')
+        p++;
+    uint64_t w = 0;
+    int nd = 0, q = 0, any = 0;
+    for (; *p >= '0' && *p <= '9'; p++) {
+        any = 1;
+        if (w == 0 && *p == '0')
+            continue; /* (leading zeros) */
+        if (nd == 19)
+            return 0; /* more digits than a uint64_t holds */
+        w = 10 * w + (uint64_t)(*p - '0');
+        nd++;
+    }
+    if (*p == '.') {
+        for (p++; *p >= '0' && *p <= '9'; p++) {
+            any = 1;
+            q--;
+            if (w == 0 && *p == '0')
+                continue;
+            if (nd == 19)
+                return 0;
+            w = 10 * w + (uint64_t)(*p - '0');
+            nd++;
+        }
+    }
+    if (!any)
+        return 0;
+    if (*p == 'e' || *p == 'E') {
+        const char *x = p + 1;
+        int eneg = *x == '-';
+        if (*x == '-' || *x == '+')
+            x++;
+        if (!(*x >= '0' && *x <= '9'))
+            return 0; /* ("1e": strtod reads 1 and stops at the e) */
+        int ex = 0;
+        for (; *x >= '0' && *x <= '9'; x++)
+            ex = ex < 100000 ? 10 * ex + (*x - '0') : ex;
+        q += eneg ? -ex : ex;
+        p = x;
+    }
+    if (!(*p == '\0' || *p == ' ' || (*p >= '\t' && *p <= '\r')))
+        return 0; /* (not a whole token: 0x1p3, 1.5f, ...) */
+    double v = 0;
+    if (w != 0 && !decimal_value(w, q, &v))
+        return 0;
+    *out = neg ? -v : v;
+    *end = p;
+    return 1;
 }

@@ -4,6 +4,8 @@
  */
 #include "parse.h"
 
+#include "dtoa.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <inttypes.h>
@@ -154,9 +156,17 @@ fs_status fs_parse_f64(const char *s, double lo, double hi, const char *what, do
                        fs_error *e)
 {
     if (s) {
+        /* most numbers by the fast exact reader, the rest by strtod (the
+         * same value for every number the reader takes) */
+        double x;
+        const char *fend;
+        if (fs_parse_decimal(s, &x, &fend) && only_blanks(fend) && x >= lo && x <= hi) {
+            *out = x;
+            return FS_OK;
+        }
         char *end;
         errno = 0;
-        double x = strtod(s, &end);
+        x = strtod(s, &end);
         /* errno: overflow and underflow (ERANGE) are refused, as before */
         if (!errno && end != s && only_blanks(end) && isfinite(x) && x >= lo && x <= hi) {
             *out = x;

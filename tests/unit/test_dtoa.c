@@ -5,7 +5,15 @@
  * neighbour, strtod, bisection over P) decides both, on a million random
  * doubles of the fast path's range, on random bit patterns of the whole range,
  * and on edge cases (zeros, subnormals, powers of two and of ten and their
- * neighbours, the extremes); the layout is checked on literal strings. */
+ * neighbours, the extremes); the layout is checked on literal strings.
+ *
+ * The reader (fs_parse_decimal): every number it takes must give strtod's
+ * bits and end, on the formatter's texts, %.17g, random decimals of 1 to 19
+ * digits over the whole exponent range, decimals next to the midpoints
+ * between doubles (where rounding is hardest) and fixed notation; it must take
+ * nearly all of the formatter's texts, and refuse what it cannot decide or
+ * does not read (subnormals, overflow, hexadecimal, inf, nan, too many
+ * digits, malformed text). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -272,13 +280,150 @@ static void t_random_all(void **st)
     fprintf(stderr, "test_dtoa: %ld doubles checked against the oracle\n", checked);
 }
 
+/* ------------------------------------------------------------ reading */
+
+static long read_taken, read_tried;
+
+/* When the reader takes t, its value and end are strtod's; returns whether
+ * it took it. */
+static int read_one(const char *t)
+{
+    double a = 0;
+    const char *end = NULL;
+    read_tried++;
+    if (!fs_parse_decimal(t, &a, &end))
+        return 0;
+    char *e2;
+    double b = strtod(t, &e2);
+    if (!same_bits(a, b) || end != e2)
+        fprintf(stderr, "read \"%s\": %.17g (end %td), strtod %.17g (end %td)\n", t, a, end - t, b,
+                e2 - t);
+    assert_true(same_bits(a, b));
+    assert_ptr_equal(end, e2);
+    read_taken++;
+    return 1;
+}
+
+static void t_read_random(void **st)
+{
+    (void)st;
+    char t[64];
+    /* the formatter's own texts of coordinates: nearly all taken */
+    long taken = 0, n = 300000;
+    for (long i = 0; i < n; i++) {
+        double x = 1000.0 * (double)(next64() >> 11) / 9007199254740992.0;
+        fs_fmt_double(i % 2 ? x : -x / 7, t);
+        taken += read_one(t);
+    }
+    fprintf(stderr, "test_dtoa: the reader took %ld of %ld formatted coordinates\n", taken, n);
+    assert_true(taken >= n - n / 1000);
+    for (long i = 0; i < 1000000; i++) {
+        uint64_t r = next64();
+        double x = from_bits(r);
+        switch (i % 5) {
+        case 0: /* whole range, shortest and 17 digits */
+            if (!isfinite(x))
+                continue;
+            fs_fmt_double(x, t);
+            read_one(t);
+            snprintf(t, sizeof t, "%.17g", x);
+            break;
+        case 1: /* 1 to 19 digits, any exponent */
+            snprintf(t, sizeof t, "%llue%d",
+                     (unsigned long long)((next64() % 10000000000000000000ULL) >> (r % 64)),
+                     (int)(r >> 8 & 1023) - 360);
+            break;
+        case 2: /* next to the midpoint between x and the next double up */
+            if (!isfinite(x) || x == 0 || !isfinite(nextafter(x, INFINITY)))
+                continue;
+            snprintf(t, sizeof t, "%.*Le", 14 + (int)(r % 5),
+                     ((long double)x + (long double)nextafter(x, INFINITY)) / 2);
+            break;
+        case 3: /* fixed notation */
+            snprintf(t, sizeof t, "%.*f", (int)(r % 20),
+                     300.0 * (double)(next64() >> 11) / 9007199254740992.0);
+            break;
+        default: /* signs, blanks, leading zeros, exponent forms */
+            snprintf(t, sizeof t, "%s%s00%llu.%03lluE%+d", r & 1 ? " \t" : "", r & 2 ? "-" : "+",
+                     (unsigned long long)(next64() % 1000000000ULL),
+                     (unsigned long long)(next64() % 1000), (int)(r >> 20 & 63) - 32);
+            break;
+        }
+        read_one(t);
+    }
+    fprintf(stderr, "test_dtoa: the reader took %ld of %ld texts, each as strtod\n", read_taken,
+            read_tried);
+}
+
+static void t_read_edges(void **st)
+{
+    (void)st;
+    /* taken: each as strtod reads it */
+    static const char *yes[] = {"0",
+                                "-0",
+                                "+0.0",
+                                "0.000",
+                                "1",
+                                "-1",
+                                "1.",
+                                ".5",
+                                "  \t12.5",
+                                "12.5 ",
+                                "0.1",
+                                "3.0",
+                                "1e22",
+                                "1e-22",
+                                "1.5e-5",
+                                "1E+3",
+                                "9007199254740991",
+                                "9007199254740992",
+                                "2.2250738585072014e-308",
+                                "1.7976931348623157e308",
+                                "1234567890123456789",
+                                "0.000000000000000000000000001",
+                                "7.2057594037927933e16"};
+    for (size_t i = 0; i < sizeof yes / sizeof *yes; i++) {
+        if (!read_one(yes[i]))
+            fprintf(stderr, "the reader did not take \"%s\"\n", yes[i]);
+        assert_true(read_one(yes[i]));
+    }
+    double z = 1;
+    const char *end;
+    assert_true(fs_parse_decimal("-0", &z, &end) && z == 0 && signbit(z));
+    /* refused (strtod decides): beyond the normal range, not decimal, too
+     * many digits, malformed, and an exact tie */
+    static const char *no[] = {"",
+                               "-",
+                               ".",
+                               "e5",
+                               "1e",
+                               "1e+",
+                               "0x10",
+                               "inf",
+                               "nan",
+                               "-inf",
+                               "1.5f",
+                               "1,5",
+                               "1.8e308",
+                               "1e400",
+                               "4.9e-324",
+                               "2.2250738585072011e-308",
+                               "1e-400",
+                               "12345678901234567890",
+                               "9007199254740993"};
+    for (size_t i = 0; i < sizeof no / sizeof *no; i++) {
+        if (read_one(no[i]))
+            fprintf(stderr, "the reader took \"%s\"\n", no[i]);
+        assert_false(read_one(no[i]));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(t_layout),
-        cmocka_unit_test(t_edges),
-        cmocka_unit_test(t_random_fast),
-        cmocka_unit_test(t_random_all),
+        cmocka_unit_test(t_layout),      cmocka_unit_test(t_edges),
+        cmocka_unit_test(t_random_fast), cmocka_unit_test(t_random_all),
+        cmocka_unit_test(t_read_random), cmocka_unit_test(t_read_edges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -162,6 +162,16 @@ static void f64_accepts(void **st)
     /* an unbounded range */
     assert_int_equal(fs_parse_f64("1e300", -INFINITY, INFINITY, "x", &v, &e), FS_OK);
     assert_true(v == 1e300);
+    /* what the fast reader leaves to strtod reads as before: hexadecimal, an
+     * exact tie, more than 19 digits, the smallest normal's neighbour below */
+    assert_int_equal(fs_parse_f64("0x1.8p1", -INFINITY, INFINITY, "x", &v, &e), FS_OK);
+    assert_true(v == 3);
+    assert_int_equal(fs_parse_f64("9007199254740993", -INFINITY, INFINITY, "x", &v, &e), FS_OK);
+    assert_true(v == 9007199254740992.0);
+    assert_int_equal(fs_parse_f64("0.12345678901234567890123", 0, 1, "x", &v, &e), FS_OK);
+    assert_true(v == 0.12345678901234567890123);
+    /* a number the fast reader takes but the range refuses: refused */
+    assert_int_equal(fs_parse_f64("1.25", 0, 1, "x", &v, &e), FS_EINVAL);
 }
 
 static void f64_rejects(void **st)
