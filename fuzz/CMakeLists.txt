@@ -3,7 +3,7 @@
 # crash input found so far (fuzz/crashes/TARGET) as a ctest test.  With
 # -DFS_FUZZ=ON and clang, each is also built as a libFuzzer binary
 # (fuzz-TARGET) for `make fuzz`.
-set(FS_FUZZ_TARGETS params sweep checkpoint xyz cluster)
+set(FS_FUZZ_TARGETS params sweep checkpoint xyz cluster decimal)
 if(FS_HAVE_ANALYSIS)
   list(APPEND FS_FUZZ_TARGETS rundir)
 endif()
