@@ -22,6 +22,7 @@
 
 #include "pow5.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -246,30 +247,41 @@ int fs_fmt_double(double v, char buf[32])
 /* ------------------------------------------------------------ reading */
 
 /* The decimal w 10^q (w > 0) as a double: exact, or 0 when this path cannot
- * tell (the caller asks strtod).
+ * tell (the caller asks strtod).  Round to nearest, ties to even: the
+ * project never changes the rounding mode.
  *
  * Short ones (w <= 2^53, |q| <= 22): w and 10^|q| are exact doubles, so one
  * correctly rounded product or quotient is the nearest double (Clinger's fast
- * path).  The others: with w normalised (w 2^lz in [2^63, 2^64)) and 5^q =
- * (T + d) 2^(f - 127) from pow5.h (0 <= d < 1), w 10^q = w (T + d)
- * 2^(f - 127 + q - lz).  The 192-bit product P = w T lies below the exact
- * w (T + d) by less than w < 2^64.  Its 54 leading bits (from bit 191 or
- * 190: the top word shifted by 10 or 9) are the 53 bits of the double and
- * the rounding bit; the bits below them, R, decide the rest.  If
- * R's bits from 2^64 up are neither all zeros nor all ones, adding less than
- * 2^64 cannot carry into the leading bits, and the exact R is not zero: the
- * rounding bit alone rounds (up when set, no tie possible).  Otherwise (about
- * 2^-72 of random decimals, and exact values such as ties) strtod decides. */
+ * path; only where doubles are evaluated as doubles, FLT_EVAL_METHOD 0).
+ *
+ * The others: with W = w 2^lz in [2^63, 2^64) and 5^q = (T + d) 2^(f - 127)
+ * from pow5.h (0 <= d < 1), w 10^q = W (T + d) 2^(f - 127 + q - lz).  The
+ * 192-bit product P = W T lies below the exact W (T + d) by less than
+ * W < 2^64; the code keeps P's top 128 bits (x2, x1), floor(P / 2^64), and
+ * what that leaves out, the low word of P and W d, is below 2^65 in all, so
+ * that at most one carry reaches bit 64.  The 54 leading bits of P (from bit
+ * 191 or 190: the top word shifted by 10 or 9) are the 53 bits of the double
+ * and the rounding bit; the bits below them, R, decide the rest.  If R's bits
+ * from 2^64 up are neither all zeros nor all ones, that carry cannot reach
+ * the leading bits, and the exact R is not zero: the rounding bit alone
+ * rounds (up when set, no tie possible).  Otherwise (about 2^-72 of random
+ * decimals, and exact values such as ties) strtod decides.  So does a result
+ * that rounds up to the smallest normal double (whether strtod calls it an
+ * underflow depends on the platform), and anything outside the normal range. */
 static int decimal_value(uint64_t w, int q, double *out)
 {
     static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                    1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+#if FLT_EVAL_METHOD == 0
     if (w <= (UINT64_C(1) << 53) && q >= -22 && q <= 22) {
         double x = (double)w;
         *out = q < 0 ? x / p10[-q] : x * p10[q];
         return 1;
     }
+#else
+    (void)p10;
+#endif
     if (q < FS_POW5_QMIN || q > FS_POW5_QMAX)
         return 0;
     const struct fs_pow5 *t = &fs_pow5[q - FS_POW5_QMIN];
@@ -284,17 +296,22 @@ static int decimal_value(uint64_t w, int q, double *out)
         return 0;
     uint64_t m54 = x2 >> sh, m = (m54 >> 1) + (m54 & 1);
     int e2 = 11 + upper + t->f + q - lz;
+    int biased = e2 + 52 + 1023;
     if (m == (UINT64_C(1) << 53)) {
         m >>= 1;
-        e2++;
+        if (++biased == 1)
+            return 0; /* (rounded up to the smallest normal) */
     }
-    int biased = e2 + 52 + 1023;
     if (biased < 1 || biased > 2046)
         return 0; /* subnormal, zero or beyond: strtod (and its ERANGE) */
     uint64_t bits = (uint64_t)biased << 52 | (m & ((UINT64_C(1) << 52) - 1));
     memcpy(out, &bits, sizeof bits);
     return 1;
 }
+
+/* The longest fraction and largest exponent the reader takes (digits and
+ * powers of ten far beyond any double's; beyond them strtod reads it). */
+#define DEC_EXP_MAX 100000
 
 int fs_parse_decimal(const char *s, double *out, const char **end)
 {
@@ -318,7 +335,8 @@ int fs_parse_decimal(const char *s, double *out, const char **end)
     if (*p == '.') {
         for (p++; *p >= '0' && *p <= '9'; p++) {
             any = 1;
-            q--;
+            if (--q < -DEC_EXP_MAX)
+                return 0; /* (a fraction this long: strtod) */
             if (w == 0 && *p == '0')
                 continue;
             if (nd == 19)
@@ -337,8 +355,11 @@ int fs_parse_decimal(const char *s, double *out, const char **end)
         if (!(*x >= '0' && *x <= '9'))
             return 0; /* ("1e": strtod reads 1 and stops at the e) */
         int ex = 0;
-        for (; *x >= '0' && *x <= '9'; x++)
-            ex = ex < 100000 ? 10 * ex + (*x - '0') : ex;
+        for (; *x >= '0' && *x <= '9'; x++) {
+            if (ex >= DEC_EXP_MAX)
+                return 0; /* (so |q| stays below 2 DEC_EXP_MAX, exact) */
+            ex = 10 * ex + (*x - '0');
+        }
         q += eneg ? -ex : ex;
         p = x;
     }

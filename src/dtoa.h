@@ -19,8 +19,9 @@ int fs_fmt_double(double v, char buf[32]);
 
 /* Reads a decimal number at the start of s (after blanks): [+|-] digits
  * [. digits] [e|E [+|-] digits], with at least one digit and at most 19
- * significant ones, followed by the end or a blank, whose value is zero or
- * a normal double.  Returns 1 with
+ * from the first nonzero one on (trailing zeros count), a fraction of at
+ * most 10^5 digits and an exponent below 10^6, followed by the end or a
+ * blank, whose value is zero or a normal double.  Returns 1 with
  * *out the nearest double (ties to even: what strtod returns) and *end just
  * past the number; 0 for anything else (more digits, hexadecimal, inf, nan,
  * subnormal, overflow, a malformed number, and the few values whose rounding

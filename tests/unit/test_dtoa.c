@@ -410,12 +410,29 @@ static void t_read_edges(void **st)
                                "2.2250738585072011e-308",
                                "1e-400",
                                "12345678901234567890",
-                               "9007199254740993"};
+                               "9007199254740993",
+                               "2.2250738585072013e-308",
+                               "1e1000000",
+                               "0e999999999"};
     for (size_t i = 0; i < sizeof no / sizeof *no; i++) {
         if (read_one(no[i]))
             fprintf(stderr, "the reader took \"%s\"\n", no[i]);
         assert_false(read_one(no[i]));
     }
+    /* a fraction of 10^5 digits and an exponent of 10^6 or more (the exponent
+     * must not be capped into range: 0.0...01e1000000 overflows) */
+    const size_t nz = 99999;
+    char *t = malloc(nz + 32);
+    assert_non_null(t);
+    memcpy(t, "0.", 2);
+    memset(t + 2, '0', nz);
+    strcpy(t + 2 + nz, "1e1000000");
+    assert_false(read_one(t));
+    strcpy(t + 2 + nz, "15e1000001");
+    assert_false(read_one(t));
+    strcpy(t + 2 + nz, "1e99999"); /* 0.1, exactly as strtod reads it */
+    read_one(t);
+    free(t);
 }
 
 int main(void)
