@@ -309,8 +309,9 @@ static int decimal_value(uint64_t w, int q, double *out)
     return 1;
 }
 
-/* The longest fraction and largest exponent the reader takes (digits and
- * powers of ten far beyond any double's; beyond them strtod reads it). */
+/* A fraction of more than DEC_EXP_MAX digits, or an exponent of 10
+ * DEC_EXP_MAX or more, goes to strtod: far beyond any double, and q stays
+ * within -DEC_EXP_MAX - 1 .. 11 DEC_EXP_MAX. */
 #define DEC_EXP_MAX 100000
 
 int fs_parse_decimal(const char *s, double *out, const char **end)
@@ -357,7 +358,7 @@ int fs_parse_decimal(const char *s, double *out, const char **end)
         int ex = 0;
         for (; *x >= '0' && *x <= '9'; x++) {
             if (ex >= DEC_EXP_MAX)
-                return 0; /* (so |q| stays below 2 DEC_EXP_MAX, exact) */
+                return 0; /* (an exponent of 10^6 or more) */
             ex = 10 * ex + (*x - '0');
         }
         q += eneg ? -ex : ex;
