@@ -421,18 +421,15 @@ static void t_read_edges(void **st)
     }
     /* a fraction of 10^5 digits and an exponent of 10^6 or more (the exponent
      * must not be capped into range: 0.0...01e1000000 overflows) */
-    const size_t nz = 99999;
-    char *t = malloc(nz + 32);
-    assert_non_null(t);
-    memcpy(t, "0.", 2);
-    memset(t + 2, '0', nz);
-    strcpy(t + 2 + nz, "1e1000000");
-    assert_false(read_one(t));
-    strcpy(t + 2 + nz, "15e1000001");
-    assert_false(read_one(t));
-    strcpy(t + 2 + nz, "1e99999"); /* 0.1, exactly as strtod reads it */
-    read_one(t);
-    free(t);
+    static const char *tail[] = {"1e1000000", "15e1000001", "1e99999"};
+    static char t[100040];
+    for (int i = 0; i < 3; i++) {
+        snprintf(t, sizeof t, "0.%0*d%s", 99999, 0, tail[i]); /* 99999 zeros */
+        if (i < 2)
+            assert_false(read_one(t));
+        else
+            read_one(t); /* (0.1: when taken, strtod's bits) */
+    }
 }
 
 int main(void)

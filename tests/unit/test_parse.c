@@ -174,19 +174,12 @@ static void f64_accepts(void **st)
     assert_int_equal(fs_parse_f64("0.12345678901234567890123", 0, 1, "x", &v, &e), FS_OK);
     assert_true(v == 0.12345678901234567890123);
     /* a long fraction with a huge exponent overflows, as strtod says */
-    {
-        const size_t nz = 99999;
-        char *t = malloc(nz + 32);
-        assert_non_null(t);
-        memcpy(t, "0.", 2);
-        memset(t + 2, '0', nz);
-        strcpy(t + 2 + nz, "1e1000000");
-        assert_int_equal(fs_parse_f64(t, -DBL_MAX, DBL_MAX, "x", &v, NULL), FS_EINVAL);
-        strcpy(t + 2 + nz, "1e99999");
-        assert_int_equal(fs_parse_f64(t, -DBL_MAX, DBL_MAX, "x", &v, &e), FS_OK);
-        assert_true(v == 0.1);
-        free(t);
-    }
+    static char t[100040];
+    snprintf(t, sizeof t, "0.%0*d1e1000000", 99999, 0); /* (99999 zeros) */
+    assert_int_equal(fs_parse_f64(t, -DBL_MAX, DBL_MAX, "x", &v, NULL), FS_EINVAL);
+    snprintf(t, sizeof t, "0.%0*d1e99999", 99999, 0);
+    assert_int_equal(fs_parse_f64(t, -DBL_MAX, DBL_MAX, "x", &v, &e), FS_OK);
+    assert_true(v == 0.1);
     /* a number the fast reader takes but the range refuses: refused */
     assert_int_equal(fs_parse_f64("1.25", 0, 1, "x", &v, &e), FS_EINVAL);
 }
