@@ -200,15 +200,36 @@ static int coordinate(const char *tok, double *out)
     return 0;
 }
 
+/* The next column of a row at *p, ended by a NUL in the line, and *p past
+ * it; NULL when none is left.  strtok_r with the blanks " \t" does the same,
+ * with a search for each column that costs more than the numbers' reading. */
+static char *next_column(char **p)
+{
+    char *t = *p;
+    while (*t == ' ' || *t == '\t')
+        t++;
+    if (*t == '\0') {
+        *p = t;
+        return NULL;
+    }
+    char *u = t;
+    while (*u != ' ' && *u != '\t' && *u != '\0')
+        u++;
+    if (*u != '\0')
+        *u++ = '\0';
+    *p = u;
+    return t;
+}
+
 /* Particle i from its line: the ncols blank-separated columns. */
 static fs_status row(const char *name, char *line, uint64_t i, int cpos, int cprop, fs_xyz *x,
                      fs_error *e)
 {
     static const char *axis[3] = {"x", "y", "z"};
     unsigned long long ln = (unsigned long long)i + 3;
-    char *save = NULL, *tok = strtok_r(line, " \t", &save);
+    char *rest = line, *tok = next_column(&rest);
     int c = 0;
-    for (; tok && c < x->ncols; tok = strtok_r(NULL, " \t", &save), c++) {
+    for (; tok && c < x->ncols; tok = next_column(&rest), c++) {
         if (c >= cpos && c < cpos + 3) {
             if (coordinate(tok, &x->pos[3 * i + (c - cpos)]))
                 return fs_fail(e, FS_EINVAL,
