@@ -314,10 +314,13 @@ static int decimal_value(uint64_t w, int q, double *out)
  * within -DEC_EXP_MAX - 1 .. 11 DEC_EXP_MAX. */
 #define DEC_EXP_MAX 100000
 
+/* A blank as strtod and isspace see them in the C locale. */
+static inline int is_blank(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 int fs_parse_decimal(const char *s, double *out, const char **end)
 {
     const char *p = s;
-    while (*p == ' ' || (*p >= '\t' && *p <= '\r'))
+    while (is_blank(*p))
         p++;
     int neg = *p == '-';
     if (*p == '-' || *p == '+')
@@ -364,7 +367,7 @@ int fs_parse_decimal(const char *s, double *out, const char **end)
         q += eneg ? -ex : ex;
         p = x;
     }
-    if (!(*p == '\0' || *p == ' ' || (*p >= '\t' && *p <= '\r')))
+    if (!(*p == '\0' || is_blank(*p)))
         return 0; /* (not a whole token: 0x1p3, 1.5f, ...) */
     double v = 0;
     if (w != 0 && !decimal_value(w, q, &v))

@@ -90,18 +90,22 @@ static inline uint32_t *blk_head(const double *zh)
 {
     return (uint32_t *)(void *)((char *)(uintptr_t)zh - SDD_BLK_HEAD);
 }
+/* The entries of the block that starts at base, and the other way round. */
+static inline double *blk_entries(void *base)
+{
+    return (double *)(void *)((char *)base + SDD_BLK_HEAD);
+}
+static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
 static double *blk_new(uint32_t cap)
 {
     void *v = NULL;
     if (posix_memalign(&v, SDD_BLK_HEAD, SDD_BLK_HEAD + (size_t)cap * SDD_E * sizeof(double)))
         return NULL;
-    char *b = v;
     const uint32_t head[2] = {cap, 0};
-    memcpy(b, head, sizeof head);
-    return (double *)(void *)(b + SDD_BLK_HEAD);
+    memcpy(v, head, sizeof head);
+    return blk_entries(v);
 }
 static inline uint32_t blk_cap(const double *zh) { return blk_head(zh)[0]; }
-static inline void *blk_base(double *zh) { return zh ? (char *)zh - SDD_BLK_HEAD : NULL; }
 /* Column c's entries into the block zh (room for them). */
 static void blk_fill(double *zh, const sdd_col *c)
 {
@@ -2184,13 +2188,13 @@ static double *blk_take(SDD_T *s, uint32_t cap)
 {
     if (cap != s->pcap || s->npool == 0)
         return blk_new(cap);
-    return (double *)(void *)((char *)s->pool[--s->npool] + SDD_BLK_HEAD);
+    return blk_entries(s->pool[--s->npool]);
 }
 
 /* Free a retired block, or keep it in the pool. */
 static void blk_drop(SDD_T *s, void *p)
 {
-    uint32_t cap = blk_cap((const double *)(const void *)((char *)p + SDD_BLK_HEAD));
+    uint32_t cap = blk_cap(blk_entries(p));
     if (!s->pool && (s->pool = malloc(SDD_POOL * sizeof *s->pool)))
         s->pcap = cap;
     if (s->pool && cap == s->pcap && s->npool < SDD_POOL)
