@@ -253,6 +253,8 @@ size_t fs_sdd_columns(const fs_sdd *s)
     return s->s3 ? fs_sdd3_columns(s->s3) : fs_sdd2_columns(s->s2);
 }
 
+double fs_sdd_top(const fs_sdd *s) { return s->s3 ? fs_sdd3_top(s->s3) : fs_sdd2_top(s->s2); }
+
 void fs_sdd_share(fs_sdd *s, int on)
 {
     if (s->s3)

@@ -105,11 +105,15 @@ void fs_sdd_set_threads(fs_sdd *s, int threads);
 
 /* The columns of the neighbour grid that one settling read (each once), for
  * the parallel deposition (sdd_parallel.c); overflow: the list could not grow
- * (the settling then counts as conflicting). */
+ * (the settling then counts as conflicting); zlow: the lowest bottom of the
+ * searches it left out as lying wholly above the sediment's top when it
+ * began (INFINITY: none), so that it stays valid while fs_sdd_top stays
+ * below zlow. */
 typedef struct fs_sdd_reads {
     uint32_t *col;
     size_t n, cap;
     int overflow;
+    double zlow;
 } fs_sdd_reads;
 
 /* A worker settles clusters on a sediment as it is, without adding them, and
@@ -130,6 +134,9 @@ fs_status fs_sdd_add_cluster(fs_sdd *s, const double *pos, int m, fs_error *e);
 /* The neighbour-grid column of a wrapped centre p[3], and the number of columns. */
 size_t fs_sdd_column(const fs_sdd *s, const double p[3]);
 size_t fs_sdd_columns(const fs_sdd *s);
+/* The height of the highest fixed centre (-INFINITY when none); while shared,
+ * readable while a commit runs. */
+double fs_sdd_top(const fs_sdd *s);
 /* Sharing (the stream of sdd_parallel.c): while on, workers may settle on s
  * while its commits (fs_sdd_add_cluster, fs_sdd_drop) run on one thread,
  * each on the particles fixed when it began (fs_sdd_worker_limit); a

@@ -442,6 +442,14 @@ void SDD_FN(clear)(SDD_T *s)
 }
 
 size_t SDD_FN(count)(const SDD_T *s) { return s->n; }
+
+double SDD_FN(top)(const SDD_T *s)
+{
+    double z;
+    __atomic_load(&s->zmax, &z, __ATOMIC_RELAXED);
+    return z;
+}
+
 double SDD_FN(period)(const SDD_T *s) { return s->L; }
 
 void SDD_FN(position)(const SDD_T *s, size_t i, double p[SDD_D])
@@ -500,8 +508,20 @@ static inline void put_centre(SDD_T *s, const double *h, double z)
         s->p[a][s->n] = h[a];
     s->p[SDD_Z][s->n] = z;
     s->n++;
-    if (z > s->zmax)
-        s->zmax = z;
+    if (z > s->zmax) /* (read by the views of a shared sediment meanwhile) */
+        __atomic_store(&s->zmax, &z, __ATOMIC_RELAXED);
+}
+
+/* Does a search whose lowest height is bottom lie wholly above the top of
+ * the sediment, so that it finds nothing?  A view records the lowest such
+ * bottom (its settling's result depends on no particle reaching it). */
+static inline int above_top(const SDD_T *s, double bottom)
+{
+    if (!(bottom > s->zmax))
+        return 0;
+    if (s->rd && bottom < s->rd->zlow)
+        s->rd->zlow = bottom;
+    return 1;
 }
 
 fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
@@ -966,7 +986,7 @@ static fs_status find_contacts(sdd_state *d)
             d->lastok = 0;
             return FS_OK;
         }
-        if (p[SDD_Z] - r > s->zmax)
+        if (above_top(s, p[SDD_Z] - r))
             continue;
         int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
         fs_status rc = FS_OK;
@@ -1544,7 +1564,7 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     circle_of(d, 0, &wpar, &wp, &uw);
     double r = sqrt(geom_dot(wp, wp));
     double R = r + 1 + ec2;
-    if (mo->a[SDD_Z] - R > s->zmax)
+    if (above_top(s, mo->a[SDD_Z] - R))
         return FS_OK;
     double b[2 * SDD_D], p0[SDD_D];
     particle_pos(d, 0, p0);
@@ -1789,7 +1809,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             turn_to(&tn, thm, whole);
             geom_arc_point(mo, wpar, wp, uw, tn.c, tn.s, pm);
             double R = 1 + half + 2 * d->par->eps_c + turn_slack(&tn, r);
-            if (pm[SDD_Z] - R > s->zmax)
+            if (above_top(s, pm[SDD_Z] - R))
                 continue;
             if (d->m == 1 ? gather(s, pm, R, NULL, d->nlimit)
                           : step_gather(d, mo, k, wpar, wp, uw, &tn, th1, h->th, pm, R))
@@ -2449,14 +2469,20 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
     for (int a = 0; a < SDD_D; a++)
         v->p[a] = NULL;
     v->col = s->col;
-    /* no shortcut above the packing's top: it depends on every column */
-    v->zmax = INFINITY;
+    /* the shortcut above the sediment's top: the top read now is at least
+     * that of the particles it sees (they were fixed before the count that
+     * set the limit was published, and the top only grows); a search it
+     * leaves out reads no column, so the settling records the lowest one
+     * instead (rd->zlow), and it is stale once a particle reaches that
+     * height (fs_sdd_top) */
+    __atomic_load(&s->zmax, &v->zmax, __ATOMIC_RELAXED);
     if (++v->epoch == 0) {
         memset(v->mark, 0, v->ncol * sizeof *v->mark);
         v->epoch = 1;
     }
     rd->n = 0;
     rd->overflow = 0;
+    rd->zlow = INFINITY;
     v->rd = rd;
     fs_status rc = settle_cluster(v, p, body, m, h, rng, out, st, e);
     v->rd = NULL;

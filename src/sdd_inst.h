@@ -35,6 +35,7 @@ fs_status SDD_INST_FN(view_settle)(SDD_INST_T *v, const SDD_INST_T *s, const fs_
 fs_status SDD_INST_FN(add_cluster)(SDD_INST_T *s, const double *pos, int m, fs_error *e);
 size_t SDD_INST_FN(column)(const SDD_INST_T *s, const double *pos);
 size_t SDD_INST_FN(columns)(const SDD_INST_T *s);
+double SDD_INST_FN(top)(const SDD_INST_T *s);
 void SDD_INST_FN(share)(SDD_INST_T *s, int on);
 void SDD_INST_FN(retire_tag)(SDD_INST_T *s, uint64_t tag);
 void SDD_INST_FN(reclaim)(SDD_INST_T *s, uint64_t safe);

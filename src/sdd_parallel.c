@@ -9,10 +9,12 @@
  * shared (fs_sdd_share): a commit never moves or changes what a settling can
  * see, and publishes its columns last.  Each settling records the columns of
  * the neighbour grid that it read (its contact searches, falls, rolls and the
- * footprint that sets its release height: nothing else of the sediment enters
- * its result) and c0, the clusters fixed when it began.  At its turn it is
- * fixed as it was settled if no commit after the c0-th wrote a column that it
- * read (cver[c]: the number of the last commit into column c); otherwise the
+ * footprint that sets its release height), the lowest of the searches it
+ * left out as lying wholly above the sediment's top (fs_sdd_reads.zlow:
+ * nothing else of the sediment enters its result) and c0, the clusters fixed
+ * when it began.  At its turn it is fixed as it was settled if no commit
+ * after the c0-th wrote a column that it read (cver[c]: the number of the
+ * last commit into column c) and the top is still below zlow; otherwise the
  * committing thread drops it again (fs_sdd_drop) on the sediment that now holds
  * everything before it.  So every cluster comes to rest where fs_sdd_drop
  * would have put it, on the sediment the sequential loop gives it: the result
@@ -268,6 +270,8 @@ static uint64_t stream_safe(const sctl *q)
  * thread's own test of the head is the one that decides.) */
 static int job_stale(const sctl *q, const pjob *j)
 {
+    if (fs_sdd_top(q->c->s) >= j->rd.zlow)
+        return 1; /* a particle fixed since reaches a search it left out */
     for (size_t k = 0; k < j->rd.n; k++)
         if (__atomic_load_n(&q->cver[j->rd.col[k]], __ATOMIC_RELAXED) > j->c0)
             return 1;

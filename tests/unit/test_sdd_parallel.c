@@ -283,6 +283,86 @@ static void settle_across_commit(void **state)
     }
 }
 
+/* A settling leaves out the searches that lie wholly above the sediment's top
+ * as it began, and reads no column for them: it must be found stale when a
+ * commit since reaches their height.  2D, one disk fixed at x = 10 on the
+ * floor.  Cluster 0 is a tower of 3 standing on the floor at x = 14.33 (its
+ * top at 2.5); cluster 1, a rod of 5 tilted 0.02 from upright, lands on the
+ * fixed disk and tips towards the tower, so that in the sequential order its
+ * upper end comes to rest on the tower's top.  Settled on the sediment
+ * without the tower (one thread, a window of 2: both settle first), its
+ * upper disks sweep over the tower's columns higher than anything there was,
+ * so that only the rule of the top (fs_sdd_reads.zlow) finds it stale; without
+ * it, cluster 1 would be fixed through the tower. */
+static int at_mass(void *ctx, uint64_t i)
+{
+    (void)ctx;
+    return i == 0 ? 3 : 5;
+}
+
+static void at_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
+{
+    (void)ctx;
+    const int m = at_mass(NULL, i);
+    const double tilt = i == 0 ? 0 : 0.02;
+    for (int k = 0; k < m; k++) {
+        double u = k - 0.5 * (m - 1);
+        body[3 * k] = u * sin(tilt);
+        body[3 * k + 1] = 0;
+        body[3 * k + 2] = u * cos(tilt);
+    }
+    *x = i == 0 ? 14.33 : 10.71;
+    *y = 0;
+    *settle = fs_rng_key(1, 1, FS_RNG_TEST, i);
+}
+
+static fs_sdd *at_run(int threads, int inflight, fs_sdd_stats *st, fs_sdd_pstats *ps)
+{
+    fs_sdd *s = NULL;
+    fs_error e;
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    assert_int_equal(fs_sdd_create(2, 40, 16, &s, &e), FS_OK);
+    const double fixed[3] = {10, 0, 0.5};
+    assert_int_equal(fs_sdd_add_fixed(s, fixed, &e), FS_OK);
+    fs_sdd_stats_init(st);
+    memset(ps, 0, sizeof *ps);
+    const fs_sdd_batch b = {.count = 2,
+                            .mass = at_mass,
+                            .prepare = at_prepare,
+                            .threads = threads,
+                            .inflight = inflight};
+    uint64_t failed = 99;
+    if (fs_sdd_drop_batch(s, &p, &b, st, ps, &failed, &e))
+        fail_msg("batch failed at cluster %llu: %s", (unsigned long long)failed, e.msg);
+    return s;
+}
+
+static void above_the_top(void **state)
+{
+    (void)state;
+    fs_sdd_stats s0, s1;
+    fs_sdd_pstats ps;
+    fs_sdd *ref = at_run(1, 0, &s0, &ps); /* the sequential loop */
+    assert_int_equal(fs_sdd_count(ref), 9);
+    /* the rod's upper end rests on the tower's top (index 3), not beside it */
+    double top[3], end[3];
+    fs_sdd_position(ref, 3, top);
+    fs_sdd_position(ref, 8, end);
+    const double d = hypot(end[0] - top[0], end[2] - top[2]);
+    assert_true(fabs(d - 1) < 1e-6);
+    assert_true(end[2] > top[2]);
+    const int threads[3] = {1, 2, 4};
+    for (int k = 0; k < 3; k++) {
+        fs_sdd *s = at_run(threads[k], threads[k] == 1 ? 2 : 0, &s1, &ps);
+        assert_same(ref, s, &s0, &s1);
+        if (threads[k] == 1)
+            assert_int_equal(ps.recomputed, 1); /* cluster 1, found stale */
+        fs_sdd_destroy(s);
+    }
+    fs_sdd_destroy(ref);
+}
+
 /* A worker's settling on a sediment, then its commit, is fs_sdd_drop; the
  * columns it read hold the footprint under its release point. */
 static void worker_is_drop(void **state)
@@ -331,10 +411,9 @@ static void worker_is_drop(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(same_as_sequential),
-        cmocka_unit_test(worker_is_drop),
-        cmocka_unit_test(bad_cluster),
-        cmocka_unit_test(settle_across_commit),
+        cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
+        cmocka_unit_test(bad_cluster),        cmocka_unit_test(settle_across_commit),
+        cmocka_unit_test(above_the_top),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
