@@ -230,7 +230,7 @@ struct SDD_T {
     struct sdd_draft {
         size_t ci;
         uint32_t n, cap;
-        double *zh, zlast;
+        double *zh, ztop; /* ztop: the published top */
         int copy;
     } * dr;
     int drcap;
@@ -2249,14 +2249,13 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
             d = &s->dr[nd];
             s->pend[ci] = (uint32_t)++nd;
             const sdd_col *c = &s->col[ci];
-            *d = (struct sdd_draft){.ci = ci, .n = c->n, .zlast = c->n ? c->top : -INFINITY};
+            *d = (struct sdd_draft){.ci = ci, .n = c->n, .ztop = c->n ? c->top : -INFINITY};
         } else {
             d = &s->dr[s->pend[ci] - 1];
         }
-        if (q[SDD_Z] < d->zlast)
+        /* an arrival below the published top would move entries readers see */
+        if (q[SDD_Z] < d->ztop)
             d->copy = 1;
-        else
-            d->zlast = q[SDD_Z];
         d->n++; /* (the count it will have) */
     }
     int ok = 1;
@@ -2297,7 +2296,9 @@ static void shared_place(SDD_T *s, const double *out, int m)
         for (int a = 0; a < SDD_D - 1; a++)
             h[a] = fs_sdd_wrap(pk[a], s->L);
         struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
-        /* (in place its arrivals lie on top: col_put appends them) */
+        /* (in place its arrivals lie at or above the published top: col_put
+         * sorts each in among the earlier arrivals, moving none of the
+         * entries that readers see) */
         sdd_col *c = &s->col[d->ci];
         col_put(d->copy ? d->zh : c->zh, d->n, z, h, (uint32_t)s->n);
         d->n++;
@@ -2330,10 +2331,10 @@ static void shared_publish(SDD_T *s, int nd)
 
 /* The commit of a shared sediment: readers may be settling on the columns
  * meanwhile, so an entry they can see is never moved or changed.  A column
- * whose arrivals (in order) all lie at or above its top and each other, with
- * room left, gets them appended in place beyond its published count; any other
- * is copied with its arrivals sorted in as add_fixed sorts them, and the copy
- * replaces it (the old arrays wait for SDD_FN(reclaim)).  The counts are
+ * whose arrivals all lie at or above its top, with room left, gets them
+ * sorted in place beyond its published count (as add_fixed sorts them: only
+ * arrivals move); any other is copied with its arrivals sorted in, and the
+ * copy replaces it (the old arrays wait for SDD_FN(reclaim)).  The counts are
  * published last.  The result is add_fixed's, particle by particle; memory is
  * taken first, so the sediment gets all m particles or none. */
 static fs_status commit_shared(SDD_T *s, const double *out, int m, fs_error *e)
