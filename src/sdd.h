@@ -117,14 +117,15 @@ typedef struct fs_sdd_reads {
 } fs_sdd_reads;
 
 /* A worker settles clusters on a sediment as it is, without adding them, and
- * records the columns each settling reads: several workers may settle at
+ * records what each settling read (fs_sdd_reads): several workers may settle at
  * once on one sediment while nothing adds to it.  Its results are those of
  * fs_sdd_drop on the same sediment. */
 typedef struct fs_sdd_worker fs_sdd_worker;
 fs_status fs_sdd_worker_create(const fs_sdd *s, fs_sdd_worker **out, fs_error *e);
 void fs_sdd_worker_destroy(fs_sdd_worker *w);
 /* fs_sdd_drop's settling on s (read only), the final centres into out[3*m],
- * the columns read into rd (emptied first); nothing is added. */
+ * the columns read and the lowest search left out above the top into rd
+ * (emptied first); nothing is added. */
 fs_status fs_sdd_worker_settle(fs_sdd_worker *w, const fs_sdd *s, const fs_sdd_params *p,
                                const double *body, int m, double x, double y, fs_rng *rng,
                                double *out, fs_sdd_stats *st, fs_sdd_reads *rd, fs_error *e);

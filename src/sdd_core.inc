@@ -987,7 +987,9 @@ static fs_status find_contacts(sdd_state *d)
             d->lastok = 0;
             return FS_OK;
         }
-        if (above_top(s, p[SDD_Z] - r))
+        /* (the checking builds' search of a fresh cluster records nothing: it
+         * must not make the settling stale where the release builds' does not) */
+        if (fresh ? p[SDD_Z] - r > s->zmax : above_top(s, p[SDD_Z] - r))
             continue;
         int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
         fs_status rc = FS_OK;
@@ -2233,7 +2235,7 @@ static void retire(SDD_T *s, void *p)
 
 /* The columns the m particles at out enter, as drafts (s->dr, pend[c]: the
  * draft's index + 1); each one copied (with room for its arrivals) unless its
- * arrivals, in order, lie at or above its top and each other and fit.
+ * arrivals all lie at or above its top and fit.
  * Returns the drafts, or -1 (pend cleared, nothing changed) when the memory
  * for the copies is not there. */
 static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
@@ -2288,7 +2290,7 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
 }
 
 /* Put the m particles at out into their drafts, in order, as add_fixed puts
- * them: sorted in (a copy) or appended beyond the published count. */
+ * them: sorted in, in a copy or beyond the published count. */
 static void shared_place(SDD_T *s, const double *out, int m)
 {
     for (int k = 0; k < m; k++) {

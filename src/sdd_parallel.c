@@ -265,8 +265,9 @@ static uint64_t stream_safe(const sctl *q)
     return m;
 }
 
-/* Has a commit since job j's settling began written a column it read?  (By
- * a settling thread, a commit under way may be missed: the committing
+/* Has a commit since job j's settling began written a column it read, or
+ * fixed a particle as high as a search it left out above the top?  (By a
+ * settling thread, a commit under way may be missed: the committing
  * thread's own test of the head is the one that decides.) */
 static int job_stale(const sctl *q, const pjob *j)
 {
@@ -405,6 +406,8 @@ static void stream_work(sctl *q, int id)
         }
         if (!j)
             j = stream_pick(q);
+        if (!j && q->closed && c->nwin == 0)
+            continue; /* (a setup failed with the window empty: stop, not wait) */
         if (j) {
             j->state = SJ_RUN;
             q->settled++;

@@ -16,7 +16,9 @@ function(fs_add_test src)
   target_compile_definitions(${name} PRIVATE
     FS_BIN="$<TARGET_FILE:fragsed>" FS_SRC_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+  # (a bound on a hang, far above any test's time in the slowest lane)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout"
+                                          TIMEOUT 900)
 endfunction()
 
 # A shell test: tests/cmd/NAME.sh, given the command (and more arguments).

@@ -163,15 +163,16 @@ static void same_as_sequential(void **state)
 }
 
 /* Cluster 57 has no particles: every path stops there, with the same error
- * and the sediment of the 57 before it (the window never passes it). */
+ * and the sediment of the 57 before it (the window never passes it), also
+ * when the window is empty as its setup fails (one thread, a window of 1). */
 static int bad_mass(void *ctx, uint64_t i) { return i == 57 ? 0 : tb_mass(ctx, i); }
 
 static void bad_cluster(void **state)
 {
     (void)state;
     const tb t = {3, 24, 3};
-    for (int v = 0; v < 4; v++) {
-        const int threads = v == 0 || v == 1 ? 1 : v, inflight = v == 1 ? 8 : 0;
+    for (int v = 0; v < 5; v++) {
+        const int threads = v <= 1 || v == 4 ? 1 : v, inflight = v == 1 ? 8 : (v == 4 ? 1 : 0);
         fs_sdd *s = NULL;
         fs_error e;
         fs_sdd_params p;
@@ -410,6 +411,10 @@ static void worker_is_drop(void **state)
 
 int main(void)
 {
+    /* (the environment's overrides of the window would change what the
+     * tests force) */
+    unsetenv("FRAGSED_INFLIGHT");
+    unsetenv("FRAGSED_SEQUENTIAL");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
         cmocka_unit_test(bad_cluster),        cmocka_unit_test(settle_across_commit),
