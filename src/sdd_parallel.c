@@ -36,6 +36,7 @@
  * settled whole before its clusters are fixed (rounds of K, the conflicts
  * made deterministic for tests and for bench/conflicts.sh).
  */
+#include "fs_assert.h"
 #include "internal.h"
 #include "sdd.h"
 #include "sdd_common.h"
@@ -279,6 +280,30 @@ static int job_stale(const sctl *q, const pjob *j)
     return 0;
 }
 
+#ifdef FS_ASSERTIONS
+/* (checking builds) a settling found fresh is the one fs_sdd_drop gives on
+ * the sediment as it now is: settled again there by the committing thread's
+ * own worker (idle while it commits), the centres and the counters equal. */
+static void check_fresh(pctx *c, int id, const pjob *j)
+{
+    fs_sdd_worker *w = c->w[id];
+    double *o = malloc(3 * sizeof(double) * (size_t)j->m);
+    fs_sdd_reads rd = {0};
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    fs_rng r = j->rng0;
+    fs_error e;
+    fs_sdd_worker_limit(w, fs_sdd_count(c->s));
+    if (o && fs_sdd_worker_settle(w, c->s, c->p, j->body, j->m, j->x, j->y, &r, o, &st, &rd, &e) ==
+                 FS_OK) {
+        FS_ASSERT(memcmp(o, j->out, 3 * sizeof(double) * (size_t)j->m) == 0);
+        FS_ASSERT(st.events == j->st.events && st.redrops == j->st.redrops);
+    }
+    free(rd.col);
+    free(o);
+}
+#endif
+
 /* Fix the head while it is settled (the committing thread, unlocked). */
 static void stream_commit(sctl *q, int id)
 {
@@ -297,6 +322,9 @@ static void stream_commit(sctl *q, int id)
         fs_error e;
         fs_status rc;
         if (fresh) {
+#ifdef FS_ASSERTIONS
+            check_fresh(c, id, j);
+#endif
             rc = fs_sdd_add_cluster(c->s, j->out, j->m, &e);
         } else {
             fs_rng r = j->rng0;
