@@ -294,7 +294,8 @@ static void settle_across_commit(void **state)
  * without the tower (one thread, a window of 2: both settle first), its
  * upper disks sweep over the tower's columns higher than anything there was,
  * so that only the rule of the top (fs_sdd_reads.zlow) finds it stale; without
- * it, cluster 1 would be fixed through the tower. */
+ * it, cluster 1 would be fixed through the tower.  The same in 3D, in the
+ * plane y = 10. */
 static int at_mass(void *ctx, uint64_t i)
 {
     (void)ctx;
@@ -303,7 +304,7 @@ static int at_mass(void *ctx, uint64_t i)
 
 static void at_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
 {
-    (void)ctx;
+    const int dim = *(const int *)ctx;
     const int m = at_mass(NULL, i);
     const double tilt = i == 0 ? 0 : 0.02;
     for (int k = 0; k < m; k++) {
@@ -313,24 +314,25 @@ static void at_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
         body[3 * k + 2] = u * cos(tilt);
     }
     *x = i == 0 ? 14.33 : 10.71;
-    *y = 0;
+    *y = dim == 3 ? 10 : 0;
     *settle = fs_rng_key(1, 1, FS_RNG_TEST, i);
 }
 
-static fs_sdd *at_run(int threads, int inflight, fs_sdd_stats *st, fs_sdd_pstats *ps)
+static fs_sdd *at_run(int dim, int threads, int inflight, fs_sdd_stats *st, fs_sdd_pstats *ps)
 {
     fs_sdd *s = NULL;
     fs_error e;
     fs_sdd_params p;
     fs_sdd_params_default(&p);
-    assert_int_equal(fs_sdd_create(2, 40, 16, &s, &e), FS_OK);
-    const double fixed[3] = {10, 0, 0.5};
+    assert_int_equal(fs_sdd_create(dim, 40, 16, &s, &e), FS_OK);
+    const double fixed[3] = {10, dim == 3 ? 10 : 0, 0.5};
     assert_int_equal(fs_sdd_add_fixed(s, fixed, &e), FS_OK);
     fs_sdd_stats_init(st);
     memset(ps, 0, sizeof *ps);
     const fs_sdd_batch b = {.count = 2,
                             .mass = at_mass,
                             .prepare = at_prepare,
+                            .ctx = &dim,
                             .threads = threads,
                             .inflight = inflight};
     uint64_t failed = 99;
@@ -342,26 +344,30 @@ static fs_sdd *at_run(int threads, int inflight, fs_sdd_stats *st, fs_sdd_pstats
 static void above_the_top(void **state)
 {
     (void)state;
-    fs_sdd_stats s0, s1;
-    fs_sdd_pstats ps;
-    fs_sdd *ref = at_run(1, 0, &s0, &ps); /* the sequential loop */
-    assert_int_equal(fs_sdd_count(ref), 9);
-    /* the rod's upper end rests on the tower's top (index 3), not beside it */
-    double top[3], end[3];
-    fs_sdd_position(ref, 3, top);
-    fs_sdd_position(ref, 8, end);
-    const double d = hypot(end[0] - top[0], end[2] - top[2]);
-    assert_true(fabs(d - 1) < 1e-6);
-    assert_true(end[2] > top[2]);
-    const int threads[3] = {1, 2, 4};
-    for (int k = 0; k < 3; k++) {
-        fs_sdd *s = at_run(threads[k], threads[k] == 1 ? 2 : 0, &s1, &ps);
-        assert_same(ref, s, &s0, &s1);
-        if (threads[k] == 1)
-            assert_int_equal(ps.recomputed, 1); /* cluster 1, found stale */
-        fs_sdd_destroy(s);
+    for (int dim = 2; dim <= 3; dim++) {
+        fs_sdd_stats s0, s1;
+        fs_sdd_pstats ps;
+        fs_sdd *ref = at_run(dim, 1, 0, &s0, &ps); /* the sequential loop */
+        assert_int_equal(fs_sdd_count(ref), 9);
+        /* the rod's upper end rests on the tower's top (index 3), not beside it */
+        double top[3], end[3];
+        fs_sdd_position(ref, 3, top);
+        fs_sdd_position(ref, 8, end);
+        double d2 = 0;
+        for (int a = 0; a < 3; a++)
+            d2 += (end[a] - top[a]) * (end[a] - top[a]);
+        assert_true(fabs(sqrt(d2) - 1) < 1e-6);
+        assert_true(end[2] > top[2]);
+        const int threads[3] = {1, 2, 4};
+        for (int k = 0; k < 3; k++) {
+            fs_sdd *s = at_run(dim, threads[k], threads[k] == 1 ? 2 : 0, &s1, &ps);
+            assert_same(ref, s, &s0, &s1);
+            if (threads[k] == 1)
+                assert_int_equal(ps.recomputed, 1); /* cluster 1, found stale */
+            fs_sdd_destroy(s);
+        }
+        fs_sdd_destroy(ref);
     }
-    fs_sdd_destroy(ref);
 }
 
 /* A worker's settling on a sediment, then its commit, is fs_sdd_drop; the
