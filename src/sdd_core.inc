@@ -29,6 +29,7 @@
 #include "fs_assert.h"
 
 #include <math.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -48,11 +49,12 @@
  * index (ent_id), so that a query reads one entry from one place. */
 #define SDD_E (SDD_D + 1)
 typedef struct sdd_col {
-    /* z ascending at [E i], x (and y) at [E i + 1 ..], the index at [E i + D] */
-    double *zh;
-    uint32_t n, cap; /* (n also in the block's header, blk_count) */
-    double top;      /* the highest z, -inf when empty: a query tests it without
-                      * touching the column's own, usually cold, memory */
+    double *zh; /* z ascending at [E i], x (and y) at [E i + 1 ..], the index
+                 * at [E i + D] */
+    uint32_t n, cap;
+    uint32_t ver; /* shared: odd while a commit changes zh and n (col_read) */
+    double top;   /* the highest z, -inf when empty: a query tests it without
+                   * touching the column's own, usually cold, memory */
 } sdd_col;
 
 #define CZ(c, i) ((c)->zh[SDD_E * (size_t)(i)])
@@ -72,20 +74,18 @@ static inline void ent_set_id(double *zh, size_t i, uint32_t v)
     memcpy(&zh[SDD_E * i + SDD_D], &w, sizeof w);
 }
 
-/* A column's entries are one block, after a header with its capacity and
- * its count (32 bytes, and the block so aligned: no 32-byte entry of 3D
- * straddles two cache lines).  The reads of a settling may run while a
- * commit writes (sdd_parallel.c's stream, SDD_FN(share)): a commit fills the
- * entries beyond a block's count and then publishes the count in the block
- * (a release store), or fills a new block with its entries and count and
- * then publishes the block as the column's zh (a release store).  A reader
- * takes zh, then the count in that block (acquire loads, col_read): what it
- * reads is one consistent, fully written state of the column, whichever
- * block it got.  The column's own n is the writer's copy of the count, and
- * the top a hint (a settling that saw it change is stale anyway).  Outside
- * the stream these are plain loads. */
+/* A column's entries are one block, after a header with its capacity (32
+ * bytes, and the block so aligned: no 32-byte entry of 3D straddles two
+ * cache lines).  The reads of a settling may run while a commit writes
+ * (sdd_parallel.c's stream, SDD_FN(share)): a commit fills the entries
+ * beyond a column's count, or a new block, and then publishes the column's
+ * zh and n inside a version count (ver odd while it writes them, release
+ * stores); a reader takes zh and n between two reads of an even,
+ * unchanged ver (col_read), so that what it reads is one consistent, fully
+ * written state of the column.  The top is a hint (a settling that saw it
+ * change is stale anyway).  Outside the stream these are plain loads. */
 #define SDD_BLK_HEAD 32
-/* The block's header: its capacity, then its count. */
+/* The block's header: its capacity. */
 static inline uint32_t *blk_head(const double *zh)
 {
     return (uint32_t *)(void *)((char *)(uintptr_t)zh - SDD_BLK_HEAD);
@@ -106,15 +106,6 @@ static double *blk_new(uint32_t cap)
     return blk_entries(v);
 }
 static inline uint32_t blk_cap(const double *zh) { return blk_head(zh)[0]; }
-/* The block's count, as a reader in the stream takes it, and setting it. */
-static inline uint32_t blk_count(const double *zh)
-{
-    return __atomic_load_n(&blk_head(zh)[1], __ATOMIC_ACQUIRE);
-}
-static inline void blk_set_count(double *zh, uint32_t n)
-{
-    __atomic_store_n(&blk_head(zh)[1], n, __ATOMIC_RELEASE);
-}
 /* Column c's entries into the block zh (room for them). */
 static void blk_fill(double *zh, const sdd_col *c)
 {
@@ -341,7 +332,6 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
     blk_fill(zh, c);
-    blk_set_count(zh, c->n);
     free(blk_base(c->zh));
     c->zh = zh;
     c->cap = nc;
@@ -444,8 +434,6 @@ void SDD_FN(clear)(SDD_T *s)
 {
     for (size_t i = 0; i < s->ncol; i++) {
         s->col[i].n = 0;
-        if (s->col[i].zh)
-            blk_set_count(s->col[i].zh, 0);
         s->col[i].top = -INFINITY;
     }
     s->n = 0;
@@ -551,7 +539,6 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
         return rc;
     col_put(c->zh, c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
     c->n++;
-    blk_set_count(c->zh, c->n);
     c->top = CZ(c, c->n - 1);
     put_centre(s, h, z);
     s->dmin_ok = 0;
@@ -579,17 +566,29 @@ static int out_of_box(const double q[SDD_D], const double *b)
 }
 
 /* The entries of column c and their count as a settling on s reads them: a
- * view (which may run while a commit writes, sdd_parallel.c) the block, then
- * the count it holds, a sediment (the only writer of its columns) plainly. */
+ * view (which may run while a commit writes, sdd_parallel.c) between two
+ * reads of the column's version, a sediment (the only writer of its
+ * columns) plainly. */
 static inline const double *col_read(const SDD_T *s, const sdd_col *c, uint32_t *n)
 {
     if (!s->is_view) {
         *n = c->n;
         return c->zh;
     }
-    const double *zh = __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
-    *n = zh ? blk_count(zh) : 0;
-    return zh;
+    for (unsigned k = 1;; k++) {
+        uint32_t v = __atomic_load_n(&c->ver, __ATOMIC_ACQUIRE);
+        const double *zh = __atomic_load_n(&c->zh, __ATOMIC_ACQUIRE);
+        uint32_t cn = __atomic_load_n(&c->n, __ATOMIC_ACQUIRE);
+        if ((v & 1) == 0 && __atomic_load_n(&c->ver, __ATOMIC_RELAXED) == v) {
+            *n = cn;
+            return zh;
+        }
+        /* a commit is publishing this column (a few stores), unless its
+         * thread lost the core meanwhile */
+        fs_sdd_spin_pause();
+        if (k % 1024 == 0)
+            sched_yield();
+    }
 }
 
 /* Gather the fixed particles (index < nlimit) of one column (image shift sh,
@@ -2317,17 +2316,16 @@ static void shared_publish(SDD_T *s, int nd)
         struct sdd_draft *d = &s->dr[q];
         sdd_col *c = &s->col[d->ci];
         s->pend[d->ci] = 0;
+        const uint32_t v = c->ver;
+        __atomic_store_n(&c->ver, v + 1, __ATOMIC_RELAXED);
         if (d->copy) {
-            /* the new block whole, then the column's */
-            blk_set_count(d->zh, d->n);
             if (c->zh)
                 retire(s, blk_base(c->zh));
             __atomic_store_n(&c->zh, d->zh, __ATOMIC_RELEASE);
             c->cap = d->cap; /* (not read by views) */
-        } else {
-            blk_set_count(c->zh, d->n); /* (its new entries were written before) */
         }
-        __atomic_store_n(&c->n, d->n, __ATOMIC_RELAXED); /* (col_prefetch's hint) */
+        __atomic_store_n(&c->n, d->n, __ATOMIC_RELEASE);
+        __atomic_store_n(&c->ver, v + 2, __ATOMIC_RELEASE);
         double top = c->zh[SDD_E * (size_t)(d->n - 1)];
         __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
     }
