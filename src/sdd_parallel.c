@@ -34,7 +34,10 @@
  * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
  * FRAGSED_INFLIGHT=K a fixed W = K: on one thread the window is then
  * settled whole before its clusters are fixed (rounds of K, the conflicts
- * made deterministic for tests and for bench/conflicts.sh).
+ * made deterministic for tests and for bench/conflicts.sh), or, with
+ * FRAGSED_SLIDING=1 as well, the head fixed and one more cluster settled in
+ * turn, so that each settling begins with K - 1 settled but unfixed before
+ * it (the window of the stream, deterministic).
  */
 #include "fs_assert.h"
 #include "internal.h"
@@ -73,7 +76,7 @@ typedef struct pctx {
     fs_sdd *s;
     const fs_sdd_params *p;
     const fs_sdd_batch *b;
-    int threads, fixed;
+    int threads, fixed, sliding;
     pjob *job;
     int njob, head, nwin;
     uint64_t next; /* the next cluster to enter the window */
@@ -210,6 +213,7 @@ typedef struct sctl {
     uint64_t *cver;         /* per column: the commit that last wrote it */
     int committing, stop, W, wmin, wmax;
     int lazy;                 /* one thread, fixed W: settle the whole window first */
+    int sliding;              /* (lazy) then fix one head and settle one more, in turn */
     int64_t gen_n, gen_stale; /* commits and stale heads since W last changed */
     int64_t commits, settled, stale, occupied; /* occupied: the window summed over commits */
     _Atomic int64_t early; /* settlings found stale as they ended, and done again at once */
@@ -360,6 +364,8 @@ static void stream_commit(sctl *q, int id)
         }
         stream_poke(q);
         pthread_mutex_unlock(&q->mu);
+        if (q->sliding)
+            return; /* (one head, then one more settling) */
     }
 }
 
@@ -502,6 +508,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     q.wmax = c->fixed ? c->fixed : c->njob;
     q.W = c->fixed ? c->fixed : 4 * T;
     q.lazy = T == 1;
+    q.sliding = q.lazy && c->sliding;
     pthread_mutex_init(&q.mu, NULL);
     pthread_cond_init(&q.cv, NULL);
     fs_sdd_share(c->s, 1);
@@ -558,13 +565,15 @@ static void ctx_free(pctx *c)
 /* Threads and window from the batch and the environment. */
 static void ctx_mode(pctx *c, const fs_sdd_batch *b)
 {
-    const char *seq = getenv("FRAGSED_SEQUENTIAL"), *kf = getenv("FRAGSED_INFLIGHT");
+    const char *seq = getenv("FRAGSED_SEQUENTIAL"), *kf = getenv("FRAGSED_INFLIGHT"),
+               *sl = getenv("FRAGSED_SLIDING");
     c->threads = b->threads > 1 ? b->threads : 1;
     c->fixed = b->inflight > 0 ? b->inflight : 0;
     if (kf && *kf) {
         long v = strtol(kf, NULL, 10);
         c->fixed = v >= 1 && v <= 4096 ? (int)v : c->fixed;
     }
+    c->sliding = sl && !strcmp(sl, "1");
     if (seq && !strcmp(seq, "1")) {
         c->threads = 1;
         c->fixed = 0;

@@ -162,6 +162,39 @@ static void same_as_sequential(void **state)
     }
 }
 
+/* One thread with a fixed window of K, in rounds (the window settled whole,
+ * then fixed) and sliding (FRAGSED_SLIDING=1: the head fixed, then one more
+ * settled): both give the sequential sediment; in rounds about (K + 1) / 2
+ * clusters are in flight at a commit, sliding nearly K, so that sliding
+ * settles more again. */
+static void sliding_window(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        const tb t = {dim, dim == 3 ? 8 : 40, 21};
+        const uint64_t count = 300;
+        const int K = 8;
+        fs_sdd_stats s0, s1;
+        fs_sdd_pstats pr, psl;
+        fs_sdd *ref = sequential(&t, count, &s0);
+        fs_sdd *a = batch(&t, count, 1, K, &s1, &pr);
+        assert_same(ref, a, &s0, &s1);
+        setenv("FRAGSED_SLIDING", "1", 1);
+        fs_sdd *b = batch(&t, count, 1, K, &s1, &psl);
+        unsetenv("FRAGSED_SLIDING");
+        assert_same(ref, b, &s0, &s1);
+        const double in_rounds = (double)pr.computed / (double)pr.rounds;
+        const double in_sliding = (double)psl.computed / (double)psl.rounds;
+        assert_true(in_rounds > 0.4 * K && in_rounds < 0.7 * K);
+        assert_true(in_sliding > 0.9 * K && in_sliding <= K);
+        assert_true(psl.recomputed > pr.recomputed);
+        assert_int_equal(psl.computed - psl.recomputed, (int64_t)count);
+        fs_sdd_destroy(a);
+        fs_sdd_destroy(b);
+        fs_sdd_destroy(ref);
+    }
+}
+
 /* Cluster 57 has no particles: every path stops there, with the same error
  * and the sediment of the 57 before it (the window never passes it), also
  * when the window is empty as its setup fails (one thread, a window of 1). */
@@ -424,7 +457,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
         cmocka_unit_test(bad_cluster),        cmocka_unit_test(settle_across_commit),
-        cmocka_unit_test(above_the_top),
+        cmocka_unit_test(above_the_top),      cmocka_unit_test(sliding_window),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
