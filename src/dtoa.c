@@ -317,6 +317,19 @@ static int decimal_value(uint64_t w, int q, double *out)
 /* A blank as strtod and isspace see them in the C locale. */
 static inline int is_blank(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
 
+/* Digit c onto the significand w of nd digits (leading zeros left out); 0
+ * when it would be a 20th, more than a uint64_t holds. */
+static inline int take_digit(uint64_t *w, int *nd, char c)
+{
+    if (*w == 0 && c == '0')
+        return 1;
+    if (*nd == 19)
+        return 0;
+    *w = 10 * *w + (uint64_t)(c - '0');
+    (*nd)++;
+    return 1;
+}
+
 int fs_parse_decimal(const char *s, double *out, const char **end)
 {
     const char *p = s;
@@ -329,24 +342,14 @@ int fs_parse_decimal(const char *s, double *out, const char **end)
     int nd = 0, q = 0, any = 0;
     for (; *p >= '0' && *p <= '9'; p++) {
         any = 1;
-        if (w == 0 && *p == '0')
-            continue; /* (leading zeros) */
-        if (nd == 19)
-            return 0; /* more digits than a uint64_t holds */
-        w = 10 * w + (uint64_t)(*p - '0');
-        nd++;
+        if (!take_digit(&w, &nd, *p))
+            return 0;
     }
     if (*p == '.') {
         for (p++; *p >= '0' && *p <= '9'; p++) {
             any = 1;
-            if (--q < -DEC_EXP_MAX)
-                return 0; /* (a fraction this long: strtod) */
-            if (w == 0 && *p == '0')
-                continue;
-            if (nd == 19)
-                return 0;
-            w = 10 * w + (uint64_t)(*p - '0');
-            nd++;
+            if (--q < -DEC_EXP_MAX || !take_digit(&w, &nd, *p))
+                return 0; /* (a fraction this long, or too many digits: strtod) */
         }
     }
     if (!any)
