@@ -2478,7 +2478,7 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
      * leaves out reads no column, so the settling records the lowest one
      * instead (rd->zlow), and it is stale once a particle reaches that
      * height (fs_sdd_top) */
-    __atomic_load(&s->zmax, &v->zmax, __ATOMIC_RELAXED);
+    v->zmax = SDD_FN(top)(s);
     if (++v->epoch == 0) {
         memset(v->mark, 0, v->ncol * sizeof *v->mark);
         v->epoch = 1;

@@ -76,7 +76,8 @@ typedef struct pctx {
     fs_sdd *s;
     const fs_sdd_params *p;
     const fs_sdd_batch *b;
-    int threads, fixed, sliding;
+    int threads, fixed;
+    int sliding; /* (one thread, fixed W) fix one head, then settle one more, in turn */
     pjob *job;
     int njob, head, nwin;
     uint64_t next; /* the next cluster to enter the window */
@@ -213,7 +214,6 @@ typedef struct sctl {
     uint64_t *cver;         /* per column: the commit that last wrote it */
     int committing, stop, W, wmin, wmax;
     int lazy;                 /* one thread, fixed W: settle the whole window first */
-    int sliding;              /* (lazy) then fix one head and settle one more, in turn */
     int64_t gen_n, gen_stale; /* commits and stale heads since W last changed */
     int64_t commits, settled, stale, occupied; /* occupied: the window summed over commits */
     _Atomic int64_t early; /* settlings found stale as they ended, and done again at once */
@@ -364,7 +364,7 @@ static void stream_commit(sctl *q, int id)
         }
         stream_poke(q);
         pthread_mutex_unlock(&q->mu);
-        if (q->sliding)
+        if (q->lazy && c->sliding)
             return; /* (one head, then one more settling) */
     }
 }
@@ -508,7 +508,6 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     q.wmax = c->fixed ? c->fixed : c->njob;
     q.W = c->fixed ? c->fixed : 4 * T;
     q.lazy = T == 1;
-    q.sliding = q.lazy && c->sliding;
     pthread_mutex_init(&q.mu, NULL);
     pthread_cond_init(&q.cv, NULL);
     fs_sdd_share(c->s, 1);
