@@ -6,8 +6,9 @@
 # cent, more than most changes to the engine.  So each round runs every build
 # once, in an order that rotates from round to round, and the builds are
 # compared round by round: for each build after the first, the mean over the
-# rounds of its time divided by the first build's time in the same round, and
-# in how many rounds it was slower.  A case is one cycle of MODEL
+# rounds of its time divided by the first build's time in the same round, the
+# median of those ratios (a round disturbed by other work moves the mean, not
+# the median), and in how many rounds it was slower.  A case is one cycle of MODEL
 # (offlattice3d or offlattice2d; `fragsed run --cycles 1 --seed 2`) from the
 # packing INIT (an .xyz file, e.g. a steady state written by an earlier run)
 # in a cell of period L cut on the length ELL.  The time is the cycle's
@@ -41,8 +42,12 @@ for ((i = 0; i < rounds; i++)); do
 done
 for ((b = 1; b < n; b++)); do
     awk -v c=$((b + 3)) -v name="${bins[$b]}" -v ref="${bins[0]}" '
-        { s += $c / $3; slower += $c > $3; k++ }
-        END { printf "%s over %s: mean ratio %.3f, slower in %d of %d rounds\n", name, ref, s / k, slower, k }' \
+        { r[NR - 1] = $c / $3; s += $c / $3; slower += $c > $3; k++ }
+        END {
+            for (i = 1; i < k; i++) # (the ratios sorted, for the median)
+                for (j = i; j > 0 && r[j - 1] > r[j]; j--) { x = r[j]; r[j] = r[j - 1]; r[j - 1] = x }
+            med = k % 2 ? r[(k - 1) / 2] : (r[k / 2 - 1] + r[k / 2]) / 2
+            printf "%s over %s: mean ratio %.3f, median %.3f, slower in %d of %d rounds\n", name, ref, s / k, med, slower, k }' \
         "$tmp/rounds"
     [ "${hash[$b]}" = "${hash[0]}" ] || echo "note: the packings differ (${hash[0]} against ${hash[$b]})"
 done

@@ -64,7 +64,6 @@ typedef struct pjob {
     uint64_t c0;  /* the clusters fixed when its settling began */
     double x, y;
     fs_rng rng0; /* its settling stream as prepared: a recomputation restarts it */
-    double cpu;  /* CPU seconds of its last settling */
     fs_sdd_stats st;
     fs_sdd_reads rd;
     fs_status rc;
@@ -180,10 +179,8 @@ static void job_settle(pctx *c, fs_sdd_worker *w, pjob *j)
     }
     fs_rng r = j->rng0;
     fs_sdd_stats_init(&j->st);
-    double t0 = thread_cpu();
     j->rc = fs_sdd_worker_settle(w, c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st,
                                  &j->rd, &j->err);
-    j->cpu = thread_cpu() - t0;
 }
 
 /* Take the next cluster into the window (at its tail), to be settled. */
@@ -223,7 +220,10 @@ typedef struct sctl {
     fs_status setup_rc;
     uint64_t setup_at;
     fs_error setup_err;
-    double *busy; /* per thread: CPU seconds of its settlings and commits */
+    /* per thread: CPU seconds of its part of the deposition, waits left out
+     * (read at its start and end and about each wait: the thread's CPU
+     * clock is a system call, too dear to read about each settling) */
+    double *busy;
     fs_status rc;
     fs_error *err;
     uint64_t *failed;
@@ -308,10 +308,11 @@ static void check_fresh(pctx *c, int id, const pjob *j)
 }
 #endif
 
-/* Fix the head while it is settled (the committing thread, unlocked). */
+/* Fix the head while it is settled (the committing thread id, unlocked). */
 static void stream_commit(sctl *q, int id)
 {
     pctx *c = q->c;
+    (void)id; /* (its worker checks the fresh heads in checking builds) */
     for (;;) {
         pthread_mutex_lock(&q->mu);
         pjob *j = !q->stop && c->nwin > 0 && c->job[c->head].state == SJ_DONE ? &c->job[c->head]
@@ -319,7 +320,6 @@ static void stream_commit(sctl *q, int id)
         pthread_mutex_unlock(&q->mu);
         if (!j)
             return;
-        double t0 = thread_cpu();
         const uint64_t w = (atomic_load(&q->committed) >> 32) + 1;
         fs_sdd_retire_tag(c->s, w);
         const int fresh = !j->rc && !j->rd.overflow && !job_stale(q, j);
@@ -344,7 +344,6 @@ static void stream_commit(sctl *q, int id)
         fs_sdd_stats_add(c->st, &j->st);
         atomic_store(&q->committed, w << 32 | (uint64_t)fs_sdd_count(c->s));
         fs_sdd_reclaim(c->s, stream_safe(q));
-        q->busy[id] += thread_cpu() - t0;
         pthread_mutex_lock(&q->mu);
         q->commits++;
         q->stale += !fresh;
@@ -412,7 +411,6 @@ static void stream_settle(sctl *q, int id, pjob *j)
         fs_sdd_worker_limit(c->w[id], (size_t)(g & 0xffffffffu));
         job_settle(c, c->w[id], j);
         atomic_store(&q->slot[id], UINT64_MAX);
-        q->busy[id] += j->cpu;
         if (q->lazy || j->rc || j->rd.overflow || !job_stale(q, j))
             return;
         atomic_fetch_add(&q->early, 1);
@@ -422,6 +420,8 @@ static void stream_settle(sctl *q, int id, pjob *j)
 static void stream_work(sctl *q, int id)
 {
     pctx *c = q->c;
+    const double cpu0 = thread_cpu();
+    double waited = 0;
     pthread_mutex_lock(&q->mu);
     for (;;) {
         if (q->closed && c->nwin == 0)
@@ -454,6 +454,7 @@ static void stream_work(sctl *q, int id)
         }
         const uint64_t seen = atomic_load(&q->ev);
         pthread_mutex_unlock(&q->mu);
+        const double w0 = thread_cpu();
         double until = fs_now() + POOL_SPIN;
         for (unsigned k = 1; atomic_load(&q->ev) == seen; k++) {
             fs_sdd_spin_pause();
@@ -467,9 +468,11 @@ static void stream_work(sctl *q, int id)
         while (atomic_load(&q->ev) == seen)
             pthread_cond_wait(&q->cv, &q->mu);
         q->sleepers--;
+        waited += thread_cpu() - w0;
     }
     stream_poke(q);
     pthread_mutex_unlock(&q->mu);
+    q->busy[id] = thread_cpu() - cpu0 - waited;
 }
 
 typedef struct sworker {
