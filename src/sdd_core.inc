@@ -1668,9 +1668,14 @@ static void height_order(const double *rel, int m, int *ord, int again)
  * candidates that roll_hits tests, and its roots do not depend on the ball,
  * so the first hit is the same (but for two roots closer than their rounding,
  * about eps r radians, which roll_hits's pruning may take in either order). */
+typedef struct sdd_sc {
+    double th, s, c; /* fs_sincos(th) (th NaN: none yet) */
+} sdd_sc;
+
 typedef struct sdd_turn {
     double slen, step, c, s, cst, sst, chs, shs;
     int n, whole, have_hs;
+    sdd_sc *memo; /* the last midpoint of the roll's sweeps given by fs_sincos */
 } sdd_turn;
 
 /* (c, s) turned by the angle whose cosine and sine are (cr, sr). */
@@ -1688,7 +1693,15 @@ static void turn_to(sdd_turn *tn, double thm, int whole)
         turn_by(&tn->c, &tn->s, tn->cst, tn->sst);
         tn->n++;
     } else {
-        fs_sincos(thm, &tn->s, &tn->c);
+        /* (the particles whose steps have one length share their first
+         * midpoint: its sine and cosine are the same numbers) */
+        sdd_sc *mz = tn->memo;
+        if (thm != mz->th) {
+            fs_sincos(thm, &mz->s, &mz->c);
+            mz->th = thm;
+        }
+        tn->s = mz->s;
+        tn->c = mz->c;
         tn->n = 0;
         if (whole) {
             /* the first step (a whole step follows only whole ones): its
@@ -1790,6 +1803,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
     height_order(d->rel, d->m, ord, d->ordok);
     d->ordok = 1;
+    sdd_sc memo = {.th = NAN};
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
         const double *dk = s->dec + SDD_DEC * k, wpar = dk[0], *wp = dk + 1, *uw = dk + 1 + SDD_D;
@@ -1802,7 +1816,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         double step = h->th / SDD_ARC_STEPS, lo = 1 / r, hi = SDD_ARC_MAX / r;
         step = step > lo ? (step < hi ? step : hi) : lo;
         double slen = r * step;
-        sdd_turn tn = {.slen = slen, .step = step};
+        sdd_turn tn = {.slen = slen, .step = step, .memo = &memo};
         for (double th0 = 0; th0 < h->th; th0 += step) {
             int whole = th0 + step < h->th;
             double th1 = whole ? th0 + step : h->th;
