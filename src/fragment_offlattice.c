@@ -10,6 +10,7 @@
  * the number of threads.
  */
 #include "internal.h"
+#include "sdd_common.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -48,9 +49,10 @@ static void locate(const struct place *pl, uint32_t i, int32_t *bx, int32_t *by,
         *by = 0;
         u[1] = 0;
     }
-    /* Knife planes at z = shift + k ell; slab 0 is the one below z = shift. */
+    /* Knife planes at z = shift + k ell; slab 0 is the one below z = shift.
+     * (floor inline: libm's is a call, and this runs twice per particle) */
     double c = pl->pk->z[i] - pl->shift[2];
-    int32_t iz = (int32_t)floor(c / ell);
+    int32_t iz = (int32_t)fs_sdd_floor(c / ell);
     *bz = iz + 1;
     u[2] = c - iz * ell;
 }
