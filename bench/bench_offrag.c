@@ -4,10 +4,7 @@
  * against other load on the machine), the fragments and a checksum of their
  * members (equal before and after a change that must keep the cut).
  * usage: bench_offrag DIM L ELL FILE REPS THREADS */
-#include "internal.h"
-#include "xyz.h"
-
-#include <stdlib.h>
+#include "bench_util.h"
 
 int main(int argc, char **argv)
 {
@@ -18,33 +15,10 @@ int main(int argc, char **argv)
     const int dim = atoi(argv[1]), reps = atoi(argv[5]), threads = atoi(argv[6]);
     const double L = atof(argv[2]), ell = atof(argv[3]);
     fs_error e;
-    FILE *f = fopen(argv[4], "rb");
-    uint64_t n = 0;
-    if (!f || fs_xyz_read_count(f, argv[4], 1, UINT32_MAX - 1, &n, &e) || fseek(f, 0, SEEK_SET)) {
-        fprintf(stderr, "bench_offrag: cannot read %s\n", argv[4]);
+    fs_off pk;
+    if (bench_read_packing("bench_offrag", argv[4], dim, L, &pk))
         return 1;
-    }
-    const fs_xyz_rules rules = {n, n, NULL};
-    fs_xyz xf;
-    if (fs_xyz_read(f, argv[4], &rules, &xf, &e)) {
-        fprintf(stderr, "bench_offrag: %s\n", e.msg);
-        return 1;
-    }
-    fclose(f);
-    fs_off pk = {dim,
-                 L,
-                 (uint32_t)n,
-                 malloc(n * sizeof(double)),
-                 malloc(n * sizeof(double)),
-                 malloc(n * sizeof(double))};
-    if (!pk.x || !pk.y || !pk.z)
-        return 1;
-    for (uint64_t i = 0; i < n; i++) {
-        pk.x[i] = xf.pos[3 * i];
-        pk.y[i] = dim == 3 ? xf.pos[3 * i + 1] : 0;
-        pk.z[i] = xf.pos[3 * i + 2];
-    }
-    fs_xyz_free(&xf);
+    const uint32_t n = pk.n;
     const double shift[3] = {0, 0, 0};
     double best = 1e9;
     uint64_t sum = 0;

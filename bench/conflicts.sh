@@ -23,8 +23,9 @@
 # again in that window (c_s, of all settlings; a cluster is then stale with
 # probability p = c_s / (1 - c_s), since a stale one is settled twice).  With
 # W = 2T in flight (what keeps T threads busy) and a fresh commit costing R
-# times a settling (R = t_c / t_d, 0.05 by default as measured in
-# bench/README.md; RATIO=... to change it), the stream fixes at most
+# times a settling (R = t_c / t_d, 0.05 by default; RATIO=... to change it;
+# build/bench/bench_commit measures it on one thread, where a commit is
+# cheapest: bench/README.md), the stream fixes at most
 # T / (1 + p) clusters per settling time on its threads and (1 + R) / (R + p)
 # on its one committing thread (a stale head is settled again there):
 # S_stream(T) = min(T / (1 + p), (1 + R) / (R + p)), c_s at K = 2T.
