@@ -34,8 +34,8 @@ int main(int argc, char **argv)
     fs_frags fr = {0};
     fs_sdd *s = NULL;
     fs_sdd_worker *w = NULL;
-    if (fs_off_fragment(&pk, ell, shift, 1e-8, 1, &fr, &e) ||
-        fs_sdd_create(dim, L, pk.n, &s, &e) || fs_sdd_worker_create(s, &w, &e)) {
+    if (fs_off_fragment(&pk, ell, shift, 1e-8, 1, &fr, &e) || fs_sdd_create(dim, L, pk.n, &s, &e) ||
+        fs_sdd_worker_create(s, &w, &e)) {
         fprintf(stderr, "bench_commit: %s\n", e.msg);
         return 1;
     }
