@@ -260,7 +260,6 @@ typedef struct sdd_state {
      * particle when it covers the query */
     double lastc[SDD_D], lastr, lastb[2 * SDD_D];
     int lastok;
-    int ordok;    /* s->ord holds the height order of the last roll */
     int released; /* placed, no event since */
 } sdd_state;
 
@@ -1586,75 +1585,34 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     return FS_OK;
 }
 
-#define SDD_SORT_MAX 1024 /* clusters up to this size are merge-sorted on the stack */
-
-/* Re-sort ord (a permutation of the m particles, the order of the cluster's
- * last roll) by ascending height, equal heights in index order, by insertion:
- * the cluster turned little since, so few particles move.  0 when that would
- * take more than a few moves per particle (ord is then some permutation). */
-static int height_resort(const double *rel, int m, int *ord)
+/* ord = the particles of the cluster lowest first: by ascending height of rel
+ * in m bins of equal height, index order within a bin; cnt: room for m + 1
+ * counts.  The sweep takes the same first root in any order (roll_sweep);
+ * the lowest particles usually meet the sediment first, and each root found
+ * shortens the sweeps after it, so the order only saves work, and this
+ * counting sort (four passes) costs less than sorting the heights exactly
+ * (m log m, or an insertion sort after each roll). */
+static void height_order(const double *rel, int m, int *ord, int *cnt)
 {
-    long budget = 4 * (long)m + 16;
-    for (int k = 1; k < m; k++) {
-        int x = ord[k], i = k;
-        double zx = rel[SDD_D * x + SDD_Z];
-        while (i > 0) {
-            int y = ord[i - 1];
-            double zy = rel[SDD_D * y + SDD_Z];
-            if (!(zy > zx || (zy == zx && y > x)))
-                break;
-            ord[i] = y;
-            i--;
-            if (--budget < 0) {
-                ord[i] = x;
-                return 0;
-            }
-        }
-        ord[i] = x;
+    double zlo = INFINITY, zhi = -INFINITY;
+    for (int k = 0; k < m; k++) {
+        double z = rel[SDD_D * k + SDD_Z];
+        zlo = z < zlo ? z : zlo;
+        zhi = z > zhi ? z : zhi;
     }
-    return 1;
-}
-
-/* ord = the particles by ascending height of rel, equal heights in index
- * order (a stable sort: the one order insertion sort gives, in m log m);
- * again: ord holds the order of the cluster's last roll, usually nearly it. */
-static void height_order(const double *rel, int m, int *ord, int again)
-{
-    if (again && height_resort(rel, m, ord))
-        return;
-    if (m > SDD_SORT_MAX) {
-        for (int k = 0; k < m; k++) {
-            double zk = rel[SDD_D * k + SDD_Z];
-            int i = k;
-            while (i > 0 && rel[SDD_D * ord[i - 1] + SDD_Z] > zk) {
-                ord[i] = ord[i - 1];
-                i--;
-            }
-            ord[i] = k;
-        }
-        return;
+    const double iw = zhi > zlo ? m / (zhi - zlo) : 0;
+    for (int b = 0; b <= m; b++)
+        cnt[b] = 0;
+    for (int k = 0; k < m; k++) {
+        int b = (int)((rel[SDD_D * k + SDD_Z] - zlo) * iw);
+        cnt[(b < m ? b : m - 1) + 1]++;
     }
-    int tmp[SDD_SORT_MAX], *src = ord, *dst = tmp;
-    for (int k = 0; k < m; k++)
-        ord[k] = k;
-    for (int w = 1; w < m; w *= 2) {
-        for (int lo = 0; lo < m; lo += 2 * w) {
-            int mid = lo + w < m ? lo + w : m, hi = lo + 2 * w < m ? lo + 2 * w : m;
-            int i = lo, j = mid, o = lo;
-            while (i < mid && j < hi)
-                dst[o++] = rel[SDD_D * src[j] + SDD_Z] < rel[SDD_D * src[i] + SDD_Z] ? src[j++]
-                                                                                     : src[i++];
-            while (i < mid)
-                dst[o++] = src[i++];
-            while (j < hi)
-                dst[o++] = src[j++];
-        }
-        int *sw = src;
-        src = dst;
-        dst = sw;
+    for (int b = 0; b < m; b++)
+        cnt[b + 1] += cnt[b];
+    for (int k = 0; k < m; k++) {
+        int b = (int)((rel[SDD_D * k + SDD_Z] - zlo) * iw);
+        ord[cnt[b < m ? b : m - 1]++] = k;
     }
-    if (src != ord)
-        memcpy(ord, src, sizeof(int) * (size_t)m);
 }
 
 /* The angles of a sweep's steps (arc length slen, angle step): cos and sin of
@@ -1791,9 +1749,12 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
 }
 
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
- * in s->dec) in steps, candidates near each step.  Lowest particles first:
- * they usually meet the sediment first, and every root found shortens the
- * sweeps of the others. */
+ * in s->dec) in steps, candidates near each step.  Lowest particles first
+ * (height_order): they usually meet the sediment first, and every root found
+ * shortens the sweeps of the others.  The first root is the same in any
+ * order: a pair's root does not depend on the steps, and a pair with a root
+ * below the angle at which a particle's sweep begins lies in one of its
+ * step balls (only two equal roots, taken in the order met, could differ). */
 static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 {
     SDD_T *s = d->s;
@@ -1801,8 +1762,7 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
     double unbounded[2 * SDD_D];
     for (int a = 0; a < 2 * SDD_D; a++)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
-    height_order(d->rel, d->m, ord, d->ordok);
-    d->ordok = 1;
+    height_order(d->rel, d->m, ord, ord + d->m);
     sdd_sc memo = {.th = NAN};
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
@@ -1899,7 +1859,7 @@ static fs_status ensure_scratch(SDD_T *s, int m, fs_error *e)
     double *bw = realloc(s->bw, SDD_D * sizeof(double) * (size_t)m);
     if (bw)
         s->bw = bw;
-    int *ord = realloc(s->ord, sizeof(int) * (size_t)m);
+    int *ord = realloc(s->ord, sizeof(int) * (2 * (size_t)m + 1)); /* (and height_order's counts) */
     if (ord)
         s->ord = ord;
     double *dec = realloc(s->dec, SDD_DEC * sizeof(double) * (size_t)m);
@@ -2023,7 +1983,6 @@ static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, si
     d->st = st;
     d->ncon = 0;
     d->lastok = 0;
-    d->ordok = 0;
     d->released = 0;
     /* the sediment (or the index bound) may have changed since the last settling */
     for (int k = 0; k < m; k++)
