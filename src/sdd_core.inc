@@ -1387,10 +1387,16 @@ static fs_status do_fall(sdd_state *d)
     return FS_OK;
 }
 
-/* Rotate the cluster by th about the motion's axis: orientation and COM. */
-static void rotate_state(sdd_state *d, const sdd_motion *mo, double th)
+/* Rotate the cluster by th about the motion's axis: orientation and COM
+ * ((sn, c): fs_sincos of th, which the roll has at hand). */
+static void rotate_state(sdd_state *d, const sdd_motion *mo, double th, double sn, double c)
 {
-    geom_rotate(&d->pose, d->t, mo, th);
+#ifdef FS_ASSERTIONS
+    double sx, cx;
+    fs_sincos(th, &sx, &cx);
+    FS_ASSERT(sx == sn && cx == c);
+#endif
+    geom_rotate(&d->pose, d->t, mo, th, sn, c);
     update_rel(d);
 }
 
@@ -1837,7 +1843,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     if (rc)
         return rc;
     if (h.th > 0)
-        rotate_state(d, mo, h.th);
+        rotate_state(d, mo, h.th, h.sth, h.cth); /* (sincos of h.th: roll_hits keeps them so) */
     if (h.ev == EV_E1) {
         snap(d, h.kb, h.qb);
     } else if (h.ev == EV_E2) {

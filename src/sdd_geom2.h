@@ -53,12 +53,12 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
     }
 }
 
-/* Rotate the centre of mass t by th about the motion's pivot, and the pose. */
-static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th)
+/* Rotate the centre of mass t by th about the motion's pivot, and the pose;
+ * (sn, c): fs_sincos of th. */
+static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th,
+                               double sn, double c)
 {
     double wx = t[0] - mo->a[0], wz = t[1] - mo->a[1];
-    double c, sn;
-    fs_sincos(th, &sn, &c);
     sn *= mo->om;
     t[0] = mo->a[0] + (c * wx - sn * wz);
     t[1] = mo->a[1] + (sn * wx + c * wz);

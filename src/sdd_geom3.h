@@ -65,13 +65,13 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
     fs_sdd_rotate(R, body, m, rel);
 }
 
-/* Rotate the centre of mass t by th about the axis (u through a), and the pose. */
-static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, double th)
+/* Rotate the centre of mass t by th about the axis (u through a), and the
+ * pose; (sn, c): fs_sincos of th. */
+static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, double th,
+                               double sn, double c)
 {
     const double *u = mo->u, *a = mo->a;
     double w[3] = {t[0] - a[0], t[1] - a[1], t[2] - a[2]};
-    double c, sn;
-    fs_sincos(th, &sn, &c);
     double uw[3];
     geom_cross(u, w, uw);
     double ud = geom_dot(u, w);
