@@ -28,6 +28,7 @@
 
 #include "fs_assert.h"
 
+#include <limits.h>
 #include <math.h>
 #include <sched.h>
 #include <stdlib.h>
@@ -260,6 +261,7 @@ typedef struct sdd_state {
      * particle when it covers the query */
     double lastc[SDD_D], lastr, lastb[2 * SDD_D];
     int lastok;
+    int ordok;    /* s->ord holds the height order of the last roll */
     int released; /* placed, no event since */
 } sdd_state;
 
@@ -1591,15 +1593,52 @@ static fs_status roll_single(sdd_state *d, const sdd_motion *mo, int had, double
     return FS_OK;
 }
 
-/* ord = the particles of the cluster lowest first: by ascending height of rel
- * in m bins of equal height, index order within a bin; cnt: room for m + 1
- * counts.  The sweep takes the same first root in any order (roll_sweep);
- * the lowest particles usually meet the sediment first, and each root found
- * shortens the sweeps after it, so the order only saves work, and this
- * counting sort (four passes) costs less than sorting the heights exactly
- * (m log m, or an insertion sort after each roll). */
-static void height_order(const double *rel, int m, int *ord, int *cnt)
+/* Sort ord (a permutation of the m particles) by ascending height of rel,
+ * equal heights in index order, by insertion; 0 when that would take more
+ * than budget moves (ord is then some permutation). */
+static int height_insert(const double *rel, int m, int *ord, long budget)
 {
+    for (int k = 1; k < m; k++) {
+        const int x = ord[k];
+        const double zx = rel[SDD_D * x + SDD_Z];
+        int i = k;
+        while (i > 0) {
+            const int y = ord[i - 1];
+            const double zy = rel[SDD_D * y + SDD_Z];
+            if (!(zy > zx || (zy == zx && y > x)))
+                break;
+            ord[i--] = y;
+            if (--budget < 0) {
+                ord[i] = x;
+                return 0;
+            }
+        }
+        ord[i] = x;
+    }
+    return 1;
+}
+
+/* The bin of height z: clamped as a double (an infinite iw, from a spread
+ * below m / DBL_MAX, gives inf or NaN, which go to the last bin). */
+static inline int height_bin(double z, double zlo, double iw, int m)
+{
+    const double x = (z - zlo) * iw;
+    return x < m ? (int)x : m - 1;
+}
+
+/* ord = the particles of the cluster by ascending height of rel, equal
+ * heights in index order; cnt: room for m + 1 counts; again: ord holds the
+ * order of the cluster's last roll, which turned it little, so insertion
+ * usually sorts it within m + 16 moves (tried first).  Otherwise a counting sort
+ * into m bins of equal height (a bin index does not decrease with the
+ * height), then insertion within the bins: the same order in fewer steps
+ * than a merge sort.  The order is not free: two roots closer than their
+ * rounding can be taken in either order by roll_hits's pruning, so the
+ * sweep must meet the particles in this one. */
+static void height_order(const double *rel, int m, int *ord, int *cnt, int again)
+{
+    if (again && height_insert(rel, m, ord, (long)m + 16))
+        return;
     double zlo = INFINITY, zhi = -INFINITY;
     for (int k = 0; k < m; k++) {
         double z = rel[SDD_D * k + SDD_Z];
@@ -1609,16 +1648,13 @@ static void height_order(const double *rel, int m, int *ord, int *cnt)
     const double iw = zhi > zlo ? m / (zhi - zlo) : 0;
     for (int b = 0; b <= m; b++)
         cnt[b] = 0;
-    for (int k = 0; k < m; k++) {
-        int b = (int)((rel[SDD_D * k + SDD_Z] - zlo) * iw);
-        cnt[(b < m ? b : m - 1) + 1]++;
-    }
+    for (int k = 0; k < m; k++)
+        cnt[height_bin(rel[SDD_D * k + SDD_Z], zlo, iw, m) + 1]++;
     for (int b = 0; b < m; b++)
         cnt[b + 1] += cnt[b];
-    for (int k = 0; k < m; k++) {
-        int b = (int)((rel[SDD_D * k + SDD_Z] - zlo) * iw);
-        ord[cnt[b < m ? b : m - 1]++] = k;
-    }
+    for (int k = 0; k < m; k++)
+        ord[cnt[height_bin(rel[SDD_D * k + SDD_Z], zlo, iw, m)]++] = k;
+    height_insert(rel, m, ord, LONG_MAX);
 }
 
 /* The angles of a sweep's steps (arc length slen, angle step): cos and sin of
@@ -1757,10 +1793,10 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
  * in s->dec) in steps, candidates near each step.  Lowest particles first
  * (height_order): they usually meet the sediment first, and every root found
- * shortens the sweeps of the others.  The first root is the same in any
- * order: a pair's root does not depend on the steps, and a pair with a root
- * below the angle at which a particle's sweep begins lies in one of its
- * step balls (only two equal roots, taken in the order met, could differ). */
+ * shortens the sweeps of the others.  (Every root below the angle at which
+ * a particle's sweep begins is met, in one of its step balls; but two roots
+ * closer than their rounding, or equal, are taken in the order met, so the
+ * order is part of the result.) */
 static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
 {
     SDD_T *s = d->s;
@@ -1768,7 +1804,8 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
     double unbounded[2 * SDD_D];
     for (int a = 0; a < 2 * SDD_D; a++)
         unbounded[a] = a % 2 ? INFINITY : -INFINITY;
-    height_order(d->rel, d->m, ord, ord + d->m);
+    height_order(d->rel, d->m, ord, ord + d->m, d->ordok);
+    d->ordok = 1;
     sdd_sc memo = {.th = NAN};
     for (int ik = 0; ik < d->m; ik++) {
         int k = ord[ik];
@@ -1989,6 +2026,7 @@ static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, si
     d->st = st;
     d->ncon = 0;
     d->lastok = 0;
+    d->ordok = 0;
     d->released = 0;
     /* the sediment (or the index bound) may have changed since the last settling */
     for (int k = 0; k < m; k++)

@@ -37,6 +37,13 @@ for m in lat3 lat2 off3 off2; do
     run "$m-shift" "${opts[@]}" --knife-shift 1
     run "$m-needle" "${opts[@]}" --init needle
 done
+# 2D needle starts whose rolls meet two roots closer than their rounding (or
+# equal): which one a roll takes depends on the order in which its sweep
+# meets the particles (docs/design.md, the SDD engine), which must not change.
+for c in 8:13 16:7 16:14; do
+    run "off2-tie-${c%:*}-${c#*:}" --model offlattice2d --L 64 --N 3000 --cycles 10 \
+        --ell "${c%:*}" --seed "${c#*:}" --init needle
+done
 # A small series for analyze: 2D lattice, three ell, two seeds.
 for ell in 4 8 16; do
     for seed in 1 2; do

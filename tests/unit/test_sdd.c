@@ -436,6 +436,44 @@ static void test_random_properties(void **state)
             check_sequence(dims[i], Ls[l], (uint64_t)(10 * l + dims[i]));
 }
 
+/* A cluster whose particles' heights differ by a subnormal amount: the sweep
+ * orders them by height in bins of width spread / m, here an infinite
+ * number per unit (it wrote out of bounds).  A horizontal dimer onto one
+ * fixed particle: at rest, rigid, no overlap. */
+static void test_subnormal_heights(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 2; i++) {
+        int dim = dims[i];
+        fs_sdd *s = mk(dim, 20);
+        fix(s, 10, 10, 0.5);
+        double d = 1e-310, body[6] = {-0.5, 0, -d, 0.5, 0, d}, out[6];
+        fs_sdd_params p;
+        fs_sdd_params_default(&p);
+        fs_rng r = fs_rng_key(1, 1, FS_RNG_TEST, 0);
+        fs_sdd_stats st;
+        fs_sdd_stats_init(&st);
+        fs_error e;
+        if (fs_sdd_drop(s, &p, body, 2, 11.0, 10.2, &r, out, &st, &e))
+            fail_msg("drop failed: %s", e.msg);
+        assert_true(st.rolls1 + st.rolls2 >= 1); /* (it rolled: the sweep ran) */
+        double dx = out[3] - out[0], dy = dim == 3 ? out[4] - out[1] : 0, dz = out[5] - out[2];
+        dx -= 20 * round(dx / 20);
+        dy -= 20 * round(dy / 20);
+        assert_near(sqrt(dx * dx + dy * dy + dz * dz), 1, TOL);
+        for (int k = 0; k < 2; k++) {
+            const double *q = out + 3 * k;
+            double ex = q[0] - 10, ey = dim == 3 ? q[1] - 10 : 0, ez = q[2] - 0.5;
+            assert_true(q[2] >= 0.5 - TOL);
+            assert_true(sqrt(ex * ex + ey * ey + ez * ez) >= 1 - TOL);
+        }
+        int stable = 0;
+        assert_int_equal(fs_sdd_check_rest(s, &p, out, 2, 1, &stable, &e), FS_OK);
+        assert_true(stable);
+        fs_sdd_destroy(s);
+    }
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -463,10 +501,11 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_on_ground),      cmocka_unit_test(test_off_centre),
-        cmocka_unit_test(test_periodic),       cmocka_unit_test(test_random_properties),
-        cmocka_unit_test(test_bad_input),      cmocka_unit_test(test_contacts_threads),
-        cmocka_unit_test(test_contacts_brute), cmocka_unit_test(test_min_distance_kept),
+        cmocka_unit_test(test_on_ground),         cmocka_unit_test(test_off_centre),
+        cmocka_unit_test(test_periodic),          cmocka_unit_test(test_random_properties),
+        cmocka_unit_test(test_bad_input),         cmocka_unit_test(test_contacts_threads),
+        cmocka_unit_test(test_contacts_brute),    cmocka_unit_test(test_min_distance_kept),
+        cmocka_unit_test(test_subnormal_heights),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
