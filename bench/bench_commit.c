@@ -40,7 +40,11 @@ int main(int argc, char **argv)
         return 1;
     }
     const uint32_t nf = fr.nfrag;
-    uint32_t *order = malloc(nf * sizeof *order), mmax = 0;
+    uint32_t *order = malloc((nf ? nf : 1) * sizeof *order), mmax = 1;
+    if (!order) {
+        fprintf(stderr, "bench_commit: out of memory\n");
+        return 1;
+    }
     for (uint32_t f = 0; f < nf; f++) {
         order[f] = f;
         mmax = fr.start[f + 1] - fr.start[f] > mmax ? fr.start[f + 1] - fr.start[f] : mmax;
@@ -53,7 +57,7 @@ int main(int argc, char **argv)
     }
     double *body = malloc(3 * sizeof(double) * mmax), *out = malloc(3 * sizeof(double) * mmax);
     uint64_t *cver = calloc(fs_sdd_columns(s), sizeof *cver);
-    if (!order || !body || !out || !cver) {
+    if (!body || !out || !cver) {
         fprintf(stderr, "bench_commit: out of memory\n");
         return 1;
     }
@@ -72,8 +76,10 @@ int main(int argc, char **argv)
         for (int q = 0; q < m; q++) {
             fs_off_local(&pk, ell, shift, fr.member[a + (uint32_t)q], body + 3 * q);
             for (int k = 0; k < 3; k++)
-                c[k] += body[3 * q + k] / m;
+                c[k] += body[3 * q + k];
         }
+        for (int k = 0; k < 3; k++) /* (as model_offlattice.c: the sum, then over m) */
+            c[k] /= m;
         for (int q = 0; q < m; q++)
             for (int k = 0; k < 3; k++)
                 body[3 * q + k] -= c[k];

@@ -12,7 +12,8 @@
 /* The centres of the extended-XYZ file path into pk (dimension dim, period
  * L; in 2D y is 0); 0 on success, else a message on stderr (who: the
  * program) and 1. */
-static int bench_read_packing(const char *who, const char *path, int dim, double L, fs_off *pk)
+static inline int bench_read_packing(const char *who, const char *path, int dim, double L,
+                                     fs_off *pk)
 {
     fs_error e;
     FILE *f = fopen(path, "rb");

@@ -7,11 +7,11 @@
 # for each job the median over the rounds of either build and the ratio of
 # the medians.  The jobs (all `--threads 1` unless said):
 #   fragsed deposit, whole command as a user times it (wall seconds) and the
-#   loop's rate from summary.txt: 2e5 spheres and 5000 hexapod:3 at L = 30,
-#   5000 shell:3 (the rate only), 2e5 disks (`--dim 2`, L = 1000), seed 1;
+#   loop's rate from summary.txt: 2e5 spheres, 5000 hexapod:3 and 5000
+#   shell:3 at L = 30, 2e5 disks (`--dim 2`, L = 1000), seed 1;
 #   one steady 3D off-lattice cycle from STEADY3D (N = 1e6, L = 128, ell = 8)
 #   on 1 and 2 threads (the cycle's seconds in cycles.csv) and its memory per
-#   particle (summary.txt);
+#   particle (the summary `fragsed run` prints);
 #   three steady 2D cycles from STEADY2D (N = 2e5, L = 1024, ell = 32) on 1 and
 #   2 threads, in particle-cycles per second.
 # STEADY3D and STEADY2D: packings of such runs after a few cycles (.xyz).
@@ -43,7 +43,7 @@ cycle() { # build, model, init, L, ell, cycles, threads
     rm -rf "$tmp/r"
     "${bins[$1]}" run --model "$2" --init "$3" --L "$4" --ell "$5" --cycles "$6" --seed 2 \
         --threads "$7" --save-initial 0 --quiet --out "$tmp/r" >"$tmp/out.txt"
-    awk -F, 'NR > 2 { s += $NF; k++ } END { print s / k }' "$tmp/r/cycles.csv"
+    awk -F, 'NR > 2 { s += $NF; k++ } END { print k ? s / k : 0 }' "$tmp/r/cycles.csv"
 }
 
 for ((i = 0; i < rounds; i++)); do
