@@ -684,23 +684,23 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
 #endif
         long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
         long ix1 = fs_sdd_floor((b ? b[1] : p[0] + hw) * s->inv_cs);
-        int cx = fs_sdd_wrap_cell(ix0, s->nc, &sh[0]);
-        o[0] = sh[0] * L;
-        const sdd_col *rc = s->col + row;
-        for (long ix = ix0; ix <= ix1; ix++, cx++) {
-            if (cx == s->nc) {
-                cx = 0;
-                sh[0]++;
-                o[0] = sh[0] * L;
+        /* in runs of columns between wraps of the cell */
+        for (long ix = ix0; ix <= ix1;) {
+            const int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
+            const long end = ix1 - ix < s->nc - cx ? ix1 : ix + (s->nc - cx - 1);
+            const sdd_col *rc = s->col + row + cx; /* (rc[j - ix]: column j) */
+            o[0] = sh[0] * L;
+            for (long j = ix; j <= end; j++) {
+                if (noting)
+                    note_col(s, row + (size_t)(cx + (j - ix)));
+                /* (the bottom of a column is cold memory: test only its top) */
+                if (col_top(&rc[j - ix]) < zlo) /* (also when empty) */
+                    continue;
+                cell[0] = (int32_t)j;
+                if (gather_col(s, &rc[j - ix], sh, o, cell, p, r2, zlo, zhi, b, nlimit))
+                    return FS_ENOMEM;
             }
-            if (noting)
-                note_col(s, row + (size_t)cx);
-            /* (the bottom of a column is cold memory: test only its top) */
-            if (col_top(&rc[cx]) < zlo) /* (also when empty) */
-                continue;
-            cell[0] = (int32_t)ix;
-            if (gather_col(s, &rc[cx], sh, o, cell, p, r2, zlo, zhi, b, nlimit))
-                return FS_ENOMEM;
+            ix = end + 1;
         }
     }
     return FS_OK;
