@@ -454,6 +454,7 @@ int main(void)
      * tests force) */
     unsetenv("FRAGSED_INFLIGHT");
     unsetenv("FRAGSED_SEQUENTIAL");
+    unsetenv("FRAGSED_SLIDING");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
         cmocka_unit_test(bad_cluster),        cmocka_unit_test(settle_across_commit),
