@@ -15,8 +15,6 @@
 #include "rng.h"
 #include "sdd.h"
 
-#include <string.h>
-
 int main(int argc, char **argv)
 {
     if (argc != 5 && argc != 6) {
@@ -45,16 +43,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_commit: out of memory\n");
         return 1;
     }
-    for (uint32_t f = 0; f < nf; f++) {
-        order[f] = f;
+    for (uint32_t f = 0; f < nf; f++)
         mmax = fr.start[f + 1] - fr.start[f] > mmax ? fr.start[f + 1] - fr.start[f] : mmax;
-    }
-    fs_rng ro = fs_rng_key(seed, 1, FS_RNG_ORDER, 0);
-    for (uint32_t i = nf; i > 1; i--) {
-        uint32_t j = (uint32_t)fs_rng_below(&ro, i), t = order[i - 1];
-        order[i - 1] = order[j];
-        order[j] = t;
-    }
+    fs_frag_drop_order(seed, 1, nf, order);
     double *body = malloc(3 * sizeof(double) * mmax), *out = malloc(3 * sizeof(double) * mmax);
     uint64_t *cver = calloc(fs_sdd_columns(s), sizeof *cver);
     if (!body || !out || !cver) {
@@ -70,23 +61,11 @@ int main(int argc, char **argv)
     double td = 0, tc = 0;
     uint64_t stale = 0;
     for (uint32_t i = 0; i < nf; i++) {
-        const uint32_t f = order[i], a = fr.start[f];
-        const int m = (int)(fr.start[f + 1] - a);
-        double c[3] = {0, 0, 0};
-        for (int q = 0; q < m; q++) {
-            fs_off_local(&pk, ell, shift, fr.member[a + (uint32_t)q], body + 3 * q);
-            for (int k = 0; k < 3; k++)
-                c[k] += body[3 * q + k];
-        }
-        for (int k = 0; k < 3; k++) /* (as model_offlattice.c: the sum, then over m) */
-            c[k] /= m;
-        for (int q = 0; q < m; q++)
-            for (int k = 0; k < 3; k++)
-                body[3 * q + k] -= c[k];
-        fs_rng rp = fs_rng_key(seed, 1, FS_RNG_PLACE, f);
-        fs_sdd_random_rotation(dim, &rp, body, m);
-        const double x = fs_rng_uniform(&rp) * L, y = dim == 3 ? fs_rng_uniform(&rp) * L : 0;
-        fs_rng rs = fs_rng_key(seed, 1, FS_RNG_SETTLE, f);
+        const uint32_t f = order[i];
+        const int m = (int)(fr.start[f + 1] - fr.start[f]);
+        double x, y;
+        fs_rng rs;
+        fs_off_drop_body(&pk, ell, shift, &fr, f, seed, 1, body, &x, &y, &rs);
         const double t0 = fs_now();
         fs_sdd_worker_limit(w, fs_sdd_count(s));
         if (fs_sdd_worker_settle(w, s, &p, body, m, x, y, &rs, out, &st, &rd, &e)) {

@@ -401,6 +401,18 @@ static void box_column(const struct job *jb, struct box_scratch *s, int32_t bc)
     jb->bonds[bc] = bonds;
 }
 
+void fs_frag_drop_order(uint64_t seed, int64_t cycle, uint32_t n, uint32_t *order)
+{
+    fs_rng ro = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_ORDER, 0);
+    for (uint32_t i = 0; i < n; i++)
+        order[i] = i;
+    for (uint32_t i = n; i > 1; i--) {
+        uint32_t j = (uint32_t)fs_rng_below(&ro, i), t = order[i - 1];
+        order[i - 1] = order[j];
+        order[j] = t;
+    }
+}
+
 uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
                          const uint32_t *sizebuf, uint32_t *start)
 {

@@ -169,6 +169,10 @@ static inline uint32_t fs_lat_pack(uint32_t i, uint32_t j, uint32_t k)
  * return the number of fragments. */
 uint32_t fs_frag_offsets(int32_t nbc, const uint32_t *bcoff, const uint32_t *nf,
                          const uint32_t *sizebuf, uint32_t *start);
+/* Both models: the order in which cycle `cycle` of a run with this seed drops
+ * its n fragments (order[r]: the fragment dropped r-th), a Fisher-Yates
+ * shuffle with the cycle's ORDER stream. */
+void fs_frag_drop_order(uint64_t seed, int64_t cycle, uint32_t n, uint32_t *order);
 /* Cut the packing with knives of period ell whose planes pass through
  * shift[a] (mod ell) along each axis; the fragments are the connected
  * components inside each box.  Canonical order: boxes by (box column, height),
@@ -228,6 +232,14 @@ fs_status fs_off_fragment(const fs_off *pk, double ell, const double shift[3], d
                           int threads, fs_frags *fr, fs_error *e);
 /* Position of particle i in the unrolled coordinates of its box. */
 void fs_off_local(const fs_off *pk, double ell, const double shift[3], uint32_t i, double u[3]);
+/* Fragment f of fr (cut from pk on ell, knives at shift) as cycle `cycle` of
+ * a run with this seed drops it: body[3 m] its centres in the box's unrolled
+ * coordinates less their mean, turned by its random rotation; (x, y) its
+ * horizontal position; settle its settling stream (all keyed by f, not by
+ * when it is dropped). */
+void fs_off_drop_body(const fs_off *pk, double ell, const double shift[3], const fs_frags *fr,
+                      uint32_t f, uint64_t seed, int64_t cycle, double *body, double *x, double *y,
+                      fs_rng *settle);
 
 /* -------------------------------------------------------- dust-free variant */
 

@@ -316,19 +316,15 @@ static int off_mass(void *ctx, uint64_t i)
     return (int)(s->fr.start[f + 1] - s->fr.start[f]);
 }
 
-/* Body frame (box-local, unrolled centres minus their mean), rotation,
- * position and settling stream of fragment order[i] (keyed by its canonical
- * number: independent of the order in which the drops are computed). */
-static void off_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *rs)
+void fs_off_drop_body(const fs_off *pk, double ell, const double shift[3], const fs_frags *fr,
+                      uint32_t f, uint64_t seed, int64_t cycle, double *body, double *x, double *y,
+                      fs_rng *settle)
 {
-    const off_drops *od = ctx;
-    const off_state *s = od->s;
-    const uint32_t f = s->order[i], a = s->fr.start[f];
-    const int m = (int)(s->fr.start[f + 1] - a);
+    const uint32_t a = fr->start[f];
+    const int m = (int)(fr->start[f + 1] - a);
     double c[3] = {0, 0, 0};
     for (int q = 0; q < m; q++) {
-        fs_off_local(&s->pk, (double)s->p.ell, s->shift, s->fr.member[a + (uint32_t)q],
-                     body + 3 * q);
+        fs_off_local(pk, ell, shift, fr->member[a + (uint32_t)q], body + 3 * q);
         for (int k = 0; k < 3; k++)
             c[k] += body[3 * q + k];
     }
@@ -337,26 +333,28 @@ static void off_prepare(void *ctx, uint64_t i, double *body, double *x, double *
     for (int q = 0; q < m; q++)
         for (int k = 0; k < 3; k++)
             body[3 * q + k] -= c[k];
-    fs_rng rp = fs_rng_key(s->p.seed, (uint64_t)od->t, FS_RNG_PLACE, f);
-    fs_sdd_random_rotation(s->pk.dim, &rp, body, m);
-    *x = fs_rng_uniform(&rp) * s->pk.L;
-    *y = s->pk.dim == 3 ? fs_rng_uniform(&rp) * s->pk.L : 0;
-    *rs = fs_rng_key(s->p.seed, (uint64_t)od->t, FS_RNG_SETTLE, f);
+    fs_rng rp = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_PLACE, f);
+    fs_sdd_random_rotation(pk->dim, &rp, body, m);
+    *x = fs_rng_uniform(&rp) * pk->L;
+    *y = pk->dim == 3 ? fs_rng_uniform(&rp) * pk->L : 0;
+    *settle = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_SETTLE, f);
+}
+
+/* Fragment order[i], as fs_off_drop_body gives it (keyed by its canonical
+ * number: independent of the order in which the drops are computed). */
+static void off_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *rs)
+{
+    const off_drops *od = ctx;
+    const off_state *s = od->s;
+    fs_off_drop_body(&s->pk, (double)s->p.ell, s->shift, &s->fr, s->order[i], s->p.seed, od->t,
+                     body, x, y, rs);
 }
 
 static fs_status off_sediment(void *sp, int64_t t, fs_error *e)
 {
     off_state *s = sp;
     const uint32_t nf = s->fr.nfrag;
-    fs_rng ro = fs_rng_key(s->p.seed, (uint64_t)t, FS_RNG_ORDER, 0);
-    for (uint32_t i = 0; i < nf; i++)
-        s->order[i] = i;
-    for (uint32_t i = nf; i > 1; i--) {
-        uint32_t j = (uint32_t)fs_rng_below(&ro, i);
-        uint32_t tmp = s->order[i - 1];
-        s->order[i - 1] = s->order[j];
-        s->order[j] = tmp;
-    }
+    fs_frag_drop_order(s->p.seed, t, nf, s->order);
     fs_sdd_clear(s->sed);
     s->sed_is_packing = 0;
     off_drops od = {s, t};

@@ -56,16 +56,7 @@ void fs_lat_sediment(const fs_frags *fr, int dim, int32_t L, uint64_t seed, int6
     const int nrot = fs_rot_lattice_count(dim);
     memset(top, 0, (size_t)L * (size_t)ny * sizeof *top);
 
-    /* Drop order: Fisher-Yates with the cycle's ORDER stream. */
-    fs_rng ro = fs_rng_key(seed, (uint64_t)cycle, FS_RNG_ORDER, 0);
-    for (uint32_t i = 0; i < nf; i++)
-        order[i] = i;
-    for (uint32_t i = nf; i > 1; i--) {
-        uint32_t j = (uint32_t)fs_rng_below(&ro, i);
-        uint32_t t = order[i - 1];
-        order[i - 1] = order[j];
-        order[j] = t;
-    }
+    fs_frag_drop_order(seed, cycle, nf, order);
 
     uint32_t w = 0;
     for (uint32_t r = 0; r < nf; r++) {
