@@ -17,6 +17,7 @@
 #
 #   bench/ab_cycle.sh 10 2 offlattice3d steady1e6.xyz 128 8 old/fragsed build/fragsed
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 if [ $# -lt 8 ]; then
     sed -n 2,17p "$0" >&2
     exit 2
@@ -41,13 +42,10 @@ for ((i = 0; i < rounds; i++)); do
     echo "round $i: ${t[*]}" | tee -a "$tmp/rounds"
 done
 for ((b = 1; b < n; b++)); do
-    awk -v c=$((b + 3)) -v name="${bins[$b]}" -v ref="${bins[0]}" '
-        { r[NR - 1] = $c / $3; s += $c / $3; slower += $c > $3; k++ }
+    awk -v c=$((b + 3)) -v name="${bins[$b]}" -v ref="${bins[0]}" "$(cat "$here/median.awk")"'
+        { r[++k] = $c / $3; s += $c / $3; slower += $c > $3 }
         END {
-            for (i = 1; i < k; i++) # (the ratios sorted, for the median)
-                for (j = i; j > 0 && r[j - 1] > r[j]; j--) { x = r[j]; r[j] = r[j - 1]; r[j - 1] = x }
-            med = k % 2 ? r[(k - 1) / 2] : (r[k / 2 - 1] + r[k / 2]) / 2
-            printf "%s over %s: mean ratio %.3f, median %.3f, slower in %d of %d rounds\n", name, ref, s / k, med, slower, k }' \
-        "$tmp/rounds"
+            printf "%s over %s: mean ratio %.3f, median %.3f, slower in %d of %d rounds\n",
+                name, ref, s / k, median(r, k), slower, k }' "$tmp/rounds"
     [ "${hash[$b]}" = "${hash[0]}" ] || echo "note: the packings differ (${hash[0]} against ${hash[$b]})"
 done

@@ -18,6 +18,7 @@
 #
 #   bench/targets.sh 5 old/fragsed build/fragsed steady1e6.xyz steady2d.xyz
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 if [ $# -ne 5 ]; then
     sed -n 2,19p "$0" >&2
     exit 2
@@ -68,20 +69,15 @@ for ((i = 0; i < rounds; i++)); do
 done
 
 # the medians, in the jobs' order
-awk -F'|' -v old="${bins[0]}" -v new="${bins[1]}" '
-    function median(key,   n, i, j, x, a) {
-        n = split(v[key], a, " ")
-        for (i = 2; i <= n; i++)
-            for (j = i; j > 1 && a[j - 1] + 0 > a[j] + 0; j--) { x = a[j]; a[j] = a[j - 1]; a[j - 1] = x }
-        return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2
-    }
+awk -F'|' -v old="${bins[0]}" -v new="${bins[1]}" "$(cat "$here/median.awk")"'
+    function median_of(key,   a) { return median(a, split(v[key], a, " ")) }
     { if (!($1 in seen)) { seen[$1] = 1; order[++nj] = $1 }
       v[$1 SUBSEP $2] = v[$1 SUBSEP $2] " " $3 }
     END {
         printf "old = %s, new = %s, medians of the rounds\n", old, new
         printf "| %-40s | %12s | %12s | %9s |\n", "job", "old", "new", "new / old"
         for (k = 1; k <= nj; k++) {
-            o = median(order[k] SUBSEP 0); m = median(order[k] SUBSEP 1)
+            o = median_of(order[k] SUBSEP 0); m = median_of(order[k] SUBSEP 1)
             if (o > 0 && m > 0)
                 printf "| %-40s | %12.4g | %12.4g | %9.3f |\n", order[k], o, m, m / o
             else # (an older build may not report it)
