@@ -25,7 +25,10 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
                     -Wmissing-prototypes -Werror -ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
-set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
+# Release at -O3: the same bytes as -O2 (IEEE arithmetic either way; no fast
+# math, no contraction), and the SDD engine runs 5-10 % faster
+# (bench/README.md, thirteenth session).  The sanitizer builds stay at -O2 -g.
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 if(FS_FUZZ)
   # Coverage for libFuzzer in every object (the fuzz binaries link the runtime),
