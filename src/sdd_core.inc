@@ -2640,7 +2640,8 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
     double dd = geom_dot(ev, ev);
     if (dd <= ra->r2 && count)
         count_one(count, ent_id(a->zh, i), atomic);
-    if (best && qz >= pz - ra->rb && qz <= pz + ra->rb && dd <= ra->rb2 && dd < *best)
+    /* (the same conjunction, the test that rarely holds first) */
+    if (best && dd < *best && dd <= ra->rb2 && qz >= pz - ra->rb && qz <= pz + ra->rb)
         *best = dd;
 }
 
@@ -2686,6 +2687,23 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
     }
 }
 
+/* Is the box of column a's centres (low and high end per horizontal axis)
+ * farther than wide from the cell of column b, by pair_cols' own test
+ * (wide2 = wide wide)?  Each of a's centres lies inside the box, so its gap
+ * to the cell on every axis is at least the box's (rounding is monotonic):
+ * pair_cols would then pass over every one of them. */
+static inline int box_far(const double *box, const double *cell, double wide2)
+{
+    double h2 = 0;
+    for (int x = 0; x < SDD_D - 1; x++) {
+        double g = box[2 * x + 1] < cell[2 * x]
+                       ? cell[2 * x] - box[2 * x + 1]
+                       : (box[2 * x] > cell[2 * x + 1] ? box[2 * x] - cell[2 * x + 1] : 0);
+        h2 += g * g;
+    }
+    return h2 > wide2;
+}
+
 /* Is the column offset (dx, dy) within reach of radius r (K columns at most
  * per axis; the gap between the two cells, less a margin for rounding)? */
 static inline int col_reach(const SDD_T *s, long dx, long dy, long K, double r)
@@ -2718,6 +2736,25 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
             count[i] = 0;
     double bb = INFINITY;
     (void)threads;
+    /* the box of each column's centres: a column pair not side by side is
+     * passed over when the whole box is out of reach (most are, with r just
+     * above the column width); without the memory, each centre is tested */
+    const double wide = r + 1e-6, wide2 = wide * wide;
+    double *box = malloc(s->ncol * 2 * (SDD_D - 1) * sizeof *box);
+    for (size_t ca = 0; box && ca < s->ncol; ca++) {
+        const sdd_col *a = &s->col[ca];
+        double *bx = box + 2 * (SDD_D - 1) * ca;
+        for (int x = 0; x < SDD_D - 1; x++) {
+            bx[2 * x] = INFINITY;
+            bx[2 * x + 1] = -INFINITY;
+        }
+        for (uint32_t i = 0; i < a->n; i++)
+            for (int x = 0; x < SDD_D - 1; x++) {
+                const double c = CH(a, i, x);
+                bx[2 * x] = c < bx[2 * x] ? c : bx[2 * x];
+                bx[2 * x + 1] = c > bx[2 * x + 1] ? c : bx[2 * x + 1];
+            }
+    }
     /* columns in parallel: the counts are sums and the minimum a minimum, so
      * the result does not depend on the threads or their order */
 #ifdef FS_HAVE_OPENMP
@@ -2750,11 +2787,14 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
                 double cell[4] = {(ax + dx) * s->cs, (ax + dx + 1) * s->cs, (ay + dy) * s->cs,
                                   (ay + dy + 1) * s->cs};
                 int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0);
+                if (far && box && box_far(box + 2 * (SDD_D - 1) * ca, cell, wide2))
+                    continue;
                 pair_cols(s, a, b, sh, dx == 0 && dy == 0, far ? cell : NULL, &ra, count, atomic,
                           bp);
             }
         }
     }
+    free(box);
     if (best)
         *best = bb;
 }
