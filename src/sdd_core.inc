@@ -658,13 +658,38 @@ static inline double row_halfwidth(const SDD_T *s, const double p[SDD_D], double
  * centre lies within distance r of p, cut to the box b (low and high end per
  * axis) when b is not NULL: columns within r horizontally, heights by binary
  * search, then the exact ball test. */
+#if SDD_D == 3
+/* A column that passed gather()'s top test, to be searched. */
+typedef struct sdd_gcol {
+    const sdd_col *c;
+    int sh[2];
+    int32_t cell[2];
+} sdd_gcol;
+#define SDD_GPEND 32
+
+/* Search the n columns of g in turn (gather_col). */
+static fs_status gather_flush(SDD_T *s, const sdd_gcol *g, int n, const double p[SDD_D],
+                              double r2, double zlo, double zhi, const double *b, size_t nlimit)
+{
+    for (int k = 0; k < n; k++) {
+        const double o[2] = {g[k].sh[0] * s->L, g[k].sh[1] * s->L}; /* (as gather's) */
+        if (gather_col(s, g[k].c, g[k].sh, o, g[k].cell, p, r2, zlo, zhi, b, nlimit))
+            return FS_ENOMEM;
+    }
+    return FS_OK;
+}
+#endif
+
 static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double *b, size_t nlimit)
 {
     s->nbn = 0;
     const double zlo = b ? b[2 * SDD_Z] : p[SDD_Z] - r, zhi = b ? b[2 * SDD_Z + 1] : p[SDD_Z] + r;
-    const double r2 = r * r, L = s->L;
+    const double r2 = r * r;
     int sh[2] = {0, 0};
+#if SDD_D == 2
+    const double L = s->L;
     double o[2] = {0, 0};
+#endif
     size_t row = 0;
     long iy0 = 0, iy1 = 0;
 #if SDD_D == 3
@@ -673,13 +698,19 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
 #endif
     int32_t cell[2] = {0, 0};
     const int noting = s->rd != NULL;
+#if SDD_D == 3
+    /* the columns that pass the top test are listed first (without a branch
+     * on the test: its outcome is hard to predict), then searched in the
+     * same order */
+    sdd_gcol pend[SDD_GPEND + 1];
+    int np = 0;
+#endif
     for (long iy = iy0; iy <= iy1; iy++) {
         double hw = r;
 #if SDD_D == 3
         /* the cells of this row that the disc of radius r reaches */
         hw = row_halfwidth(s, p, r2, iy);
         row = (size_t)fs_sdd_wrap_cell(iy, s->nc, &sh[1]) * (size_t)s->nc;
-        o[1] = sh[1] * L;
         cell[1] = (int32_t)iy;
 #endif
         long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
@@ -689,21 +720,40 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
             const int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
             const long end = ix1 - ix < s->nc - cx ? ix1 : ix + (s->nc - cx - 1);
             const sdd_col *rc = s->col + row + cx; /* (rc[j - ix]: column j) */
+#if SDD_D == 2
             o[0] = sh[0] * L;
+#endif
             for (long j = ix; j <= end; j++) {
                 if (noting)
                     note_col(s, row + (size_t)(cx + (j - ix)));
-                /* (the bottom of a column is cold memory: test only its top) */
-                if (col_top(&rc[j - ix]) < zlo) /* (also when empty) */
+                /* (the bottom of a column is cold memory: test only its top;
+                 * an empty column's is -inf) */
+#if SDD_D == 3
+                pend[np] = (sdd_gcol){.c = &rc[j - ix], .sh = {sh[0], sh[1]},
+                                      .cell = {(int32_t)j, cell[1]}};
+                np += !(col_top(&rc[j - ix]) < zlo);
+                if (np == SDD_GPEND) {
+                    if (gather_flush(s, pend, np, p, r2, zlo, zhi, b, nlimit))
+                        return FS_ENOMEM;
+                    np = 0;
+                }
+#else
+                /* (2D: a run of few columns, each searched at once) */
+                if (col_top(&rc[j - ix]) < zlo)
                     continue;
                 cell[0] = (int32_t)j;
                 if (gather_col(s, &rc[j - ix], sh, o, cell, p, r2, zlo, zhi, b, nlimit))
                     return FS_ENOMEM;
+#endif
             }
             ix = end + 1;
         }
     }
+#if SDD_D == 3
+    return gather_flush(s, pend, np, p, r2, zlo, zhi, b, nlimit);
+#else
     return FS_OK;
+#endif
 }
 
 /* ------------------------------------------------- candidates reused */
