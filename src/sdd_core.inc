@@ -668,8 +668,8 @@ typedef struct sdd_gcol {
 #define SDD_GPEND 32
 
 /* Search the n columns of g in turn (gather_col). */
-static fs_status gather_flush(SDD_T *s, const sdd_gcol *g, int n, const double p[SDD_D],
-                              double r2, double zlo, double zhi, const double *b, size_t nlimit)
+static fs_status gather_flush(SDD_T *s, const sdd_gcol *g, int n, const double p[SDD_D], double r2,
+                              double zlo, double zhi, const double *b, size_t nlimit)
 {
     for (int k = 0; k < n; k++) {
         const double o[2] = {g[k].sh[0] * s->L, g[k].sh[1] * s->L}; /* (as gather's) */
@@ -726,11 +726,11 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
             for (long j = ix; j <= end; j++) {
                 if (noting)
                     note_col(s, row + (size_t)(cx + (j - ix)));
+#if SDD_D == 3
                 /* (the bottom of a column is cold memory: test only its top;
                  * an empty column's is -inf) */
-#if SDD_D == 3
-                pend[np] = (sdd_gcol){.c = &rc[j - ix], .sh = {sh[0], sh[1]},
-                                      .cell = {(int32_t)j, cell[1]}};
+                pend[np] = (sdd_gcol){
+                    .c = &rc[j - ix], .sh = {sh[0], sh[1]}, .cell = {(int32_t)j, cell[1]}};
                 np += !(col_top(&rc[j - ix]) < zlo);
                 if (np == SDD_GPEND) {
                     if (gather_flush(s, pend, np, p, r2, zlo, zhi, b, nlimit))
