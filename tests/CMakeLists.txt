@@ -157,6 +157,9 @@ endif()
 fs_add_script(hostile $<TARGET_FILE:fragsed>)
 # The README's commands fit together (a render reads only snapshots its runs write).
 fs_add_script(readme ${PROJECT_SOURCE_DIR} $<TARGET_FILE:fragsed>)
+# The bench's counting patch still applies to the engine (tests/cmd/bench_patch.sh).
+fs_add_script(bench_patch ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench_patch PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
 # docs/api.md names every function fragsed.h exports.
 fs_add_script(api_doc ${PROJECT_SOURCE_DIR})
 # No function over 100 lines in src/ (issue 9: long functions hid the twins).
