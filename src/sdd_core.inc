@@ -15,8 +15,9 @@
  * the second order of the distance along the motion: this is what lets a
  * support that reached the level of its pivot (E4) release the fall.
  *
- * Neighbour search (section 6): columns of width about 1 over the horizontal
- * period (a line in 2D, a square grid in 3D) hold their particles sorted by
+ * Neighbour search (section 6): columns of width about SDD_CELLW (2 in 3D, 1
+ * in 2D) over the horizontal period (a line in 2D, a square grid in 3D) hold
+ * their particles sorted by
  * height, (z, x[, y]) interleaved so that a query touches one place.  A single
  * particle (the fast path, byte for byte the general path's results) gathers
  * once the region it can reach rolling on the pivot it lands on, and that one
@@ -366,7 +367,10 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     if (!s)
         return fs_fail(e, FS_ENOMEM, "out of memory for the sediment");
     s->L = L;
-    s->nc = (int)floor(L);
+    /* columns of width SDD_CELLW or a little more, at least two */
+    s->nc = (int)floor(L / SDD_CELLW);
+    if (s->nc < 2)
+        s->nc = 2;
     if (s->nc > SDD_MAX_NC)
         s->nc = SDD_MAX_NC;
     s->cs = L / s->nc;

@@ -11,7 +11,10 @@
 
 #define SDD_D 2
 #define SDD_NOUN "disk"
-#define SDD_MAXG 64       /* support groups: every contact may be one (no M2) */
+#define SDD_MAXG 64 /* support groups: every contact may be one (no M2) */
+/* The neighbour grid's columns are at least this wide (diameters); wider ones
+ * made the 2D jobs slower (bench/README.md). */
+#define SDD_CELLW 1.0
 #define SDD_MAX_NC 262144 /* columns of the neighbour grid at most */
 
 enum { MO_FALL = 0, MO_ROLL1 = 1 };

@@ -13,7 +13,13 @@
 
 #define SDD_D 3
 #define SDD_NOUN "sphere"
-#define SDD_MAXG 16     /* support groups used for M2 pairs */
+#define SDD_MAXG 16 /* support groups used for M2 pairs */
+/* The neighbour grid's columns are at least this wide (diameters).  Wider
+ * than a particle: a query then visits a few columns, each with more
+ * particles, and the cost per column visited (its search by height) is what
+ * dominated.  The steady cycles gain most at 2.5 to 3, a deposit of single
+ * spheres loses beyond 2 (bench/README.md). */
+#define SDD_CELLW 2.0
 #define SDD_MAX_NC 4096 /* columns of the neighbour grid at most, per axis */
 
 enum { MO_FALL = 0, MO_ROLL1 = 1, MO_ROLL2 = 2 };

@@ -278,14 +278,16 @@ static void runs_checked_deterministic_resumable(void **st)
  * used glibc's trigonometry).  docs/model.md §7.6: a crawl re-drops the
  * fragment; the checked run must pass.  The seeds are runs of this size whose
  * drops need a re-drop with the engine as it is (found by scanning seeds
- * 1-40: plain 6, 27; knife-shifted 2, 7, 37). */
+ * 1-40 with the neighbour grid's 2-wide columns: plain 4, 7, 9, 25, 33;
+ * knife-shifted 21, 36; with the 1-wide columns before they were plain 6, 27
+ * and knife-shifted 2, 7, 37). */
 static void crawling_fragment_is_redropped(void **st)
 {
     (void)st;
     static const struct {
         uint64_t seed;
         int knife;
-    } cases[] = {{6, 0}, {2, 1}};
+    } cases[] = {{4, 0}, {21, 1}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char a[256];
         fs_test_tmpdir(a, sizeof a, "offCrawl");
