@@ -2794,6 +2794,7 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
      * passed over when the whole box is out of reach (most are, with r just
      * above the column width); without the memory, each centre is tested */
     const double wide = r + 1e-6, wide2 = wide * wide;
+    const int edge = s->cs > wide;
     double *box = malloc(s->ncol * 2 * (SDD_D - 1) * sizeof *box);
     for (size_t ca = 0; box && ca < s->ncol; ca++) {
         const sdd_col *a = &s->col[ca];
@@ -2843,7 +2844,10 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
                 int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0);
                 if (far && box && box_far(box + 2 * (SDD_D - 1) * ca, cell, wide2))
                     continue;
-                pair_cols(s, a, b, sh, dx == 0 && dy == 0, far ? cell : NULL, &ra, count, atomic,
+                /* (columns wider than the reach: a side-by-side pair has many
+                 * particles out of reach too) */
+                const int test = far || (edge && (dx != 0 || dy != 0));
+                pair_cols(s, a, b, sh, dx == 0 && dy == 0, test ? cell : NULL, &ra, count, atomic,
                           bp);
             }
         }
