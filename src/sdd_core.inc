@@ -2699,6 +2699,13 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
         *best = dd;
 }
 
+/* The gap along one axis between the interval [lo, hi] and the cell's
+ * interval cell[0..1] (0 when they overlap). */
+static inline double cell_gap(double lo, double hi, const double *cell)
+{
+    return hi < cell[0] ? cell[0] - hi : (lo > cell[1] ? lo - cell[1] : 0);
+}
+
 /* The pairs of column a with column b (image shift sh; self: b is a itself,
  * unshifted, and each pair is taken once), merged by height with a pointer
  * that only moves up, each pair judged from both of its ends (pair_side); the
@@ -2723,9 +2730,7 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
              * in, for L <= 1e6), so neither side takes it */
             double h2 = 0;
             for (int x = 0; x < SDD_D - 1; x++) {
-                double c = CH(a, i, x);
-                double g = c < cell[2 * x] ? cell[2 * x] - c
-                                           : (c > cell[2 * x + 1] ? c - cell[2 * x + 1] : 0);
+                const double g = cell_gap(CH(a, i, x), CH(a, i, x), cell + 2 * x);
                 h2 += g * g;
             }
             if (h2 > wide2)
@@ -2750,9 +2755,7 @@ static inline int box_far(const double *box, const double *cell, double wide2)
 {
     double h2 = 0;
     for (int x = 0; x < SDD_D - 1; x++) {
-        double g = box[2 * x + 1] < cell[2 * x]
-                       ? cell[2 * x] - box[2 * x + 1]
-                       : (box[2 * x] > cell[2 * x + 1] ? box[2 * x] - cell[2 * x + 1] : 0);
+        const double g = cell_gap(box[2 * x], box[2 * x + 1], cell + 2 * x);
         h2 += g * g;
     }
     return h2 > wide2;
@@ -2837,16 +2840,16 @@ static void pair_sweep(const SDD_T *s, double r, int *count, double rb, double *
                 const sdd_col *b = &s->col[cb];
                 if (b->n == 0)
                     continue;
-                /* column pairs not side by side (a gap, or corner to corner):
-                 * most particles of a are out of reach of b's cell */
+                /* column pairs not side by side (a gap, or corner to corner),
+                 * and with columns wider than the reach any pair of two
+                 * columns: most particles of a are out of reach of b's cell,
+                 * and often the box of them all */
                 double cell[4] = {(ax + dx) * s->cs, (ax + dx + 1) * s->cs, (ay + dy) * s->cs,
                                   (ay + dy + 1) * s->cs};
-                int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0);
-                if (far && box && box_far(box + 2 * (SDD_D - 1) * ca, cell, wide2))
+                const int far = labs(dx) > 1 || dy > 1 || (dx != 0 && dy != 0),
+                          test = far || (edge && (dx != 0 || dy != 0));
+                if (test && box && box_far(box + 2 * (SDD_D - 1) * ca, cell, wide2))
                     continue;
-                /* (columns wider than the reach: a side-by-side pair has many
-                 * particles out of reach too) */
-                const int test = far || (edge && (dx != 0 || dy != 0));
                 pair_cols(s, a, b, sh, dx == 0 && dy == 0, test ? cell : NULL, &ra, count, atomic,
                           bp);
             }
