@@ -8,7 +8,6 @@ add_library(fragsed_core STATIC
   fault.c
   lock.c
   dtoa.c
-  fmath.c
   params.c
   rotation.c
   lattice.c

@@ -1,4 +1,4 @@
-/* test_fmath.c: the engine's own sin, cos, atan2 and acos (src/fmath.c) agree
+/* test_fmath.c: the engine's own sin, cos, atan2 and acos (src/fmath.h) agree
  * with glibc within 4 ulp over a million arguments each (measured worst: 2, 2
  * and 3 ulp), and are exact at the
  * special points the engine relies on. */
