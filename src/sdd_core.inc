@@ -325,11 +325,9 @@ static uint32_t cap_for(uint32_t cap, uint32_t need)
     return nc;
 }
 
-static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
+/* Give column c room for exactly nc entries (nc >= its count). */
+static fs_status col_resize(sdd_col *c, uint32_t nc, fs_error *e)
 {
-    if (c->cap >= need)
-        return FS_OK;
-    const uint32_t nc = cap_for(c->cap, need);
     double *zh = blk_new(nc);
     if (!zh)
         return fs_fail(e, FS_ENOMEM, "out of memory for a neighbour column");
@@ -340,10 +338,19 @@ static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
     return FS_OK;
 }
 
-/* Size the columns for their expected share of capacity (so that a deposit of
- * that many particles does not keep reallocating them) and touch the pages now
- * rather than one fault at a time while depositing.  Sparse grids (fewer than
- * 8 particles a column expected, as in a wide 3D cell) grow on demand. */
+static fs_status col_reserve(sdd_col *c, uint32_t need, fs_error *e)
+{
+    if (c->cap >= need)
+        return FS_OK;
+    return col_resize(c, cap_for(c->cap, need), e);
+}
+
+/* Size the columns for their expected share of capacity and a quarter more
+ * (so that a deposit of that many particles rarely reallocates them; exactly
+ * that, not rounded up to a power of two, and untouched: a page is faulted in
+ * when the deposit reaches it, and the room no column needs never is).
+ * Sparse grids (fewer than 8 particles a column expected, as in a wide 3D
+ * cell) grow on demand. */
 static void presize(SDD_T *s, size_t capacity)
 {
     size_t per = capacity / s->ncol;
@@ -351,11 +358,9 @@ static void presize(SDD_T *s, size_t capacity)
         return;
     uint32_t want = per > 1000000 ? 1250000 : (uint32_t)(per + per / 4 + 8);
     fs_error ign;
-    for (size_t i = 0; i < s->ncol; i++) {
-        if (col_reserve(&s->col[i], want, &ign))
+    for (size_t i = 0; i < s->ncol; i++)
+        if (s->col[i].cap < want && col_resize(&s->col[i], want, &ign))
             break; /* they grow on demand instead */
-        memset(s->col[i].zh, 0, SDD_E * sizeof(double) * s->col[i].cap);
-    }
 }
 
 fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
