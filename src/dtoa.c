@@ -52,24 +52,42 @@ static const uint64_t pow10_u64[20] = {1ULL,
                                        1000000000000000000ULL,
                                        10000000000000000000ULL};
 
+/* The digit pairs 00 to 99. */
+static const char pairs[201] = "00010203040506070809101112131415161718192021222324"
+                               "25262728293031323334353637383940414243444546474849"
+                               "50515253545556575859606162636465666768697071727374"
+                               "75767778798081828384858687888990919293949596979899";
+
+/* The n lowest decimal digits of v < 10^n (leading zeros included), ending
+ * just before end: two at a time, in 32-bit arithmetic (a 64-bit division by
+ * 100 costs a wide multiply per pair). */
+static void digits32(char *end, uint32_t v, int n)
+{
+    while (n >= 2) {
+        uint32_t r = v % 100;
+        v /= 100;
+        end -= 2;
+        memcpy(end, pairs + 2 * r, 2);
+        n -= 2;
+    }
+    if (n)
+        end[-1] = (char)('0' + v);
+}
+
 /* The text of the decimal D 10^E (D > 0 without trailing zeros, nd digits),
  * sign first, in the layout of dtoa.h. */
 static int layout(char *buf, int neg, uint64_t D, int nd, int E)
 {
-    static const char pairs[201] = "00010203040506070809101112131415161718192021222324"
-                                   "25262728293031323334353637383940414243444546474849"
-                                   "50515253545556575859606162636465666768697071727374"
-                                   "75767778798081828384858687888990919293949596979899";
     char dg[24];
+    /* the digits in blocks of eight from the right, each block in 32 bits */
     int left = nd;
-    while (left >= 2) { /* two digits per division */
-        uint64_t r = D % 100;
-        D /= 100;
-        dg[--left] = pairs[2 * r + 1];
-        dg[--left] = pairs[2 * r];
+    while (left > 8) {
+        uint64_t q = D / 100000000;
+        digits32(dg + left, (uint32_t)(D - q * 100000000), 8);
+        D = q;
+        left -= 8;
     }
-    if (left)
-        dg[0] = (char)('0' + D);
+    digits32(dg + left, (uint32_t)D, left);
     char *p = buf;
     if (neg)
         *p++ = '-';
