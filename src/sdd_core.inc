@@ -1449,7 +1449,9 @@ static fs_status do_fall(sdd_state *d)
 }
 
 /* Rotate the cluster by th about the motion's axis: orientation and COM
- * ((sn, c): fs_sincos of th, which the roll has at hand). */
+ * ((sn, c): fs_sincos of th, which the roll has at hand).  A single
+ * particle's offset from the COM is zero in every orientation (place() set
+ * it so), and its orientation is never read: only its centre moves. */
 static void rotate_state(sdd_state *d, const sdd_motion *mo, double th, double sn, double c)
 {
 #ifdef FS_ASSERTIONS
@@ -1457,6 +1459,10 @@ static void rotate_state(sdd_state *d, const sdd_motion *mo, double th, double s
     fs_sincos(th, &sx, &cx);
     FS_ASSERT(sx == sn && cx == c);
 #endif
+    if (d->m == 1) {
+        geom_rotate_com(d->t, mo, sn, c);
+        return;
+    }
     geom_rotate(&d->pose, d->t, mo, th, sn, c);
     update_rel(d);
 }

@@ -56,15 +56,21 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
     }
 }
 
-/* Rotate the centre of mass t by th about the motion's pivot, and the pose;
- * (sn, c): fs_sincos of th. */
-static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th,
-                               double sn, double c)
+/* Rotate the centre of mass t by th about the motion's pivot; (sn, c):
+ * fs_sincos of th. */
+static inline void geom_rotate_com(double t[2], const sdd_motion *mo, double sn, double c)
 {
     double wx = t[0] - mo->a[0], wz = t[1] - mo->a[1];
     sn *= mo->om;
     t[0] = mo->a[0] + (c * wx - sn * wz);
     t[1] = mo->a[1] + (sn * wx + c * wz);
+}
+
+/* Rotate the centre of mass t by th about the pivot, and the pose. */
+static inline void geom_rotate(sdd_pose *po, double t[2], const sdd_motion *mo, double th,
+                               double sn, double c)
+{
+    geom_rotate_com(t, mo, sn, c);
     po->psi = fs_sdd_wrap(po->psi + mo->om * th, FS_SDD_TWO_PI);
 }
 

@@ -71,10 +71,9 @@ static inline void geom_pose_rel(const sdd_pose *po, const double *body, int m, 
     fs_sdd_rotate(R, body, m, rel);
 }
 
-/* Rotate the centre of mass t by th about the axis (u through a), and the
- * pose; (sn, c): fs_sincos of th. */
-static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, double th,
-                               double sn, double c)
+/* Rotate the centre of mass t by th about the axis (u through a); (sn, c):
+ * fs_sincos of th. */
+static inline void geom_rotate_com(double t[3], const sdd_motion *mo, double sn, double c)
 {
     const double *u = mo->u, *a = mo->a;
     double w[3] = {t[0] - a[0], t[1] - a[1], t[2] - a[2]};
@@ -83,6 +82,14 @@ static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, 
     double ud = geom_dot(u, w);
     for (int i = 0; i < 3; i++)
         t[i] = a[i] + (w[i] * c + uw[i] * sn + u[i] * ud * (1 - c));
+}
+
+/* Rotate the centre of mass t by th about the axis, and the pose. */
+static inline void geom_rotate(sdd_pose *po, double t[3], const sdd_motion *mo, double th,
+                               double sn, double c)
+{
+    const double *u = mo->u;
+    geom_rotate_com(t, mo, sn, c);
     double ch, sh;
     fs_sincos(0.5 * th, &sh, &ch);
     double dq[4] = {ch, u[0] * sh, u[1] * sh, u[2] * sh};
