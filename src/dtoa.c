@@ -173,7 +173,17 @@ static uint64_t shortest_fast(uint64_t bits, int *E)
         b = nb;
         t++;
     }
-    uint64_t unit = pow10_u64[t], q = W / (2 * unit), rem = W - q * (2 * unit);
+    /* q = W / (2 unit); the usual levels by constant divisors (a multiply,
+     * where a division by a variable takes tens of cycles) */
+    uint64_t unit = pow10_u64[t], q;
+    switch (t) {
+    case 0: q = W / 2; break;
+    case 1: q = W / 20; break;
+    case 2: q = W / 200; break;
+    case 3: q = W / 2000; break;
+    default: q = W / (2 * unit); break;
+    }
+    uint64_t rem = W - q * (2 * unit);
     if (rem > unit || (rem == unit && !wexact))
         q++;
     else if (rem == unit)
