@@ -61,10 +61,7 @@ static void dp_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
     const int m = p->cluster->m;
     fs_rng pr = fs_rng_key(p->seed, 0, FS_RNG_PLACE, i);
     memcpy(body, p->cluster->xyz, sizeof(double) * 3 * (size_t)m);
-    if (p->dim == 2 && m == 1)
-        (void)fs_rng_uniform(&pr); /* the angle of a disk: drawn, not needed */
-    else
-        fs_sdd_random_rotation(p->dim, &pr, body, m);
+    fs_sdd_random_rotation(p->dim, &pr, body, m);
     *x = p->L * fs_rng_uniform(&pr);
     *y = p->dim == 3 ? p->L * fs_rng_uniform(&pr) : 0;
     *sr = fs_rng_key(p->seed, 0, FS_RNG_SETTLE, i);

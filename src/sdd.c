@@ -321,6 +321,14 @@ void fs_sdd_set_threads(fs_sdd *s, int threads)
 
 void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m)
 {
+    if (m == 1) {
+        /* a single particle at its centre stays there in every rotation: the
+         * rotation's numbers are drawn (3 in 3D, 1 in 2D), so that what the
+         * generator gives next is unchanged, and nothing is computed */
+        for (int k = 0; k < (dim == 3 ? 3 : 1); k++)
+            (void)fs_rng_uniform(r);
+        return;
+    }
     if (dim == 3) {
         double R[9];
         fs_sdd_haar_rotation(r, R);
