@@ -7,7 +7,10 @@
  * an event angle that differs in the last bit changes a packing.  These
  * versions use only IEEE double additions, multiplications, divisions and
  * sqrt, compiled without contraction (-ffp-contract=off), so they give the
- * same bits on every x86-64 machine.  Accuracy: within 4 ulp of glibc over a
+ * same bits on every x86-64 machine.  Being inline, they are compiled with
+ * the flags of each file that includes them: the top-level CMakeLists.txt
+ * sets -ffp-contract=off for every target, and a target without it could
+ * change the bits.  Accuracy: within 4 ulp of glibc over a
  * million arguments each (tests/unit/test_fmath.c; worst seen 2, 2 and 3 ulp
  * for sin/cos, atan2 and acos), far below the engine's tolerances (1e-8).
  *
@@ -23,6 +26,7 @@
 #ifndef FS_FMATH_H
 #define FS_FMATH_H
 
+#include <float.h>
 #include <math.h>
 
 /* pi/2 = C1 + C2 + C3, C1 and C2 with 33 significant bits, so that k * C1 and
@@ -169,9 +173,15 @@ static inline double fs_fm_katan(double t)
 
 static inline double fs_atan2(double y, double x)
 {
-    if (isnan(x) || isnan(y))
-        return x + y;
     double ax = fabs(x), ay = fabs(y);
+    if (!(ax <= DBL_MAX && ay <= DBL_MAX)) { /* NaN or infinite */
+        if (isnan(x) || isnan(y))
+            return x + y;
+        if (ax == ay) { /* two infinities: the diagonal, as atan2 */
+            double d = signbit(x) ? 2.356194490192345 : 0.7853981633974483;
+            return signbit(y) ? -d : d;
+        }
+    }
     double a;
     if (ay == 0.0 && ax == 0.0)
         a = 0.0;

@@ -3,6 +3,7 @@
  * core for its dimension (sdd3.c, or sdd2.c on (x, z) pairs); and the
  * parameters and counters both instances share. */
 #include "sdd.h"
+#include "fs_assert.h"
 #include "sdd2.h"
 #include "sdd3.h"
 
@@ -322,9 +323,11 @@ void fs_sdd_set_threads(fs_sdd *s, int threads)
 void fs_sdd_random_rotation(int dim, fs_rng *r, double *body, int m)
 {
     if (m == 1) {
-        /* a single particle at its centre stays there in every rotation: the
-         * rotation's numbers are drawn (3 in 3D, 1 in 2D), so that what the
-         * generator gives next is unchanged, and nothing is computed */
+        /* a single particle at its centre (a body is centred on its centre
+         * of mass) stays there in every rotation: the rotation's numbers are
+         * drawn (3 in 3D, 1 in 2D), so that what the generator gives next is
+         * unchanged, and nothing is computed */
+        FS_ASSERT(body[0] == 0 && body[1] == 0 && body[2] == 0);
         for (int k = 0; k < (dim == 3 ? 3 : 1); k++)
             (void)fs_rng_uniform(r);
         return;

@@ -9,7 +9,8 @@
  *
  * Guarantees: no two spheres overlap by more than 1e-9; a cluster moves by one
  * accumulated rigid transform (unit quaternion plus translation) applied to its
- * body-frame coordinates, so its internal distances are kept to rounding;
+ * body-frame coordinates, so its internal distances are kept to rounding (a
+ * single sphere, whose body is its centre, moves by the translation alone);
  * results depend only on the inputs and the rng stream (no globals, no
  * dependence on threads).  Functions never print and never exit.
  */

@@ -1450,14 +1450,17 @@ static fs_status do_fall(sdd_state *d)
 
 /* Rotate the cluster by th about the motion's axis: orientation and COM
  * ((sn, c): fs_sincos of th, which the roll has at hand).  A single
- * particle's offset from the COM is zero in every orientation (place() set
- * it so), and its orientation is never read: only its centre moves. */
+ * particle's offset from the COM is zero in every orientation (every caller
+ * gives a body centred on its COM, sdd.h, which place() makes the offset),
+ * and its orientation is never read: only its centre moves. */
 static void rotate_state(sdd_state *d, const sdd_motion *mo, double th, double sn, double c)
 {
 #ifdef FS_ASSERTIONS
     double sx, cx;
     fs_sincos(th, &sx, &cx);
     FS_ASSERT(sx == sn && cx == c);
+    for (int a = 0; d->m == 1 && a < SDD_D; a++)
+        FS_ASSERT(d->rel[a] == 0);
 #endif
     if (d->m == 1) {
         geom_rotate_com(d->t, mo, sn, c);

@@ -60,6 +60,12 @@ static void test_atan2(void **state)
     assert_true(fs_atan2(-1.0, 0.0) == -PI / 2);
     assert_true(fs_atan2(1.0, 1.0) == PI / 4);
     assert_true(isnan(fs_atan2(NAN, 1.0)));
+    /* infinities, exactly as glibc (no caller passes one; they must not
+     * index the table with a NaN) */
+    const double inf[6][2] = {{INFINITY, INFINITY},   {INFINITY, -INFINITY}, {-INFINITY, INFINITY},
+                              {-INFINITY, -INFINITY}, {INFINITY, 2.0},       {-3.0, -INFINITY}};
+    for (int i = 0; i < 6; i++)
+        assert_true(fs_atan2(inf[i][0], inf[i][1]) == atan2(inf[i][0], inf[i][1]));
 }
 
 static void test_acos(void **state)
