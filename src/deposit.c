@@ -143,7 +143,7 @@ fs_status fs_deposit_run(const fs_deposit_params *p, fs_deposit_result *r, fs_er
     int m = p->cluster->m;
     size_t N = (size_t)p->count * (size_t)m;
     fs_sdd *s = NULL;
-    r->pos = malloc(sizeof(double) * 3 * N);
+    r->pos = fs_alloc_filled(sizeof(double) * 3 * N);
     r->n = N;
     if (!r->pos)
         st = fs_fail(e, FS_ENOMEM, "out of memory for %zu %s", N, dp_word(p->dim));

@@ -71,6 +71,12 @@ void fs_hms(char *buf, size_t n, double s);
 /* *empty = 1 when directory dir holds no entry (FS_EINVAL when it cannot be read). */
 fs_status fs_dir_empty(const char *dir, int *empty, fs_error *e);
 double fs_now(void); /* monotonic seconds */
+/* malloc for an array that will be filled to its end (a sediment's centres, a
+ * deposit's positions): from 2 MiB on, aligned to 2 MiB and offered to the
+ * kernel as transparent huge pages (Linux's madvise; elsewhere, or when the
+ * kernel declines, ordinary pages), so that filling it costs one page fault
+ * per 2 MiB instead of one per 4 KiB.  Release it with free(). */
+void *fs_alloc_filled(size_t bytes);
 /* Worker threads for --threads requested (0: one per core), at most
  * FS_THREADS_PER_CORE per core; 1 without OpenMP. */
 #define FS_THREADS_PER_CORE 4

@@ -28,6 +28,7 @@
  */
 
 #include "fs_assert.h"
+#include "internal.h"
 
 #include <limits.h>
 #include <math.h>
@@ -390,7 +391,7 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
         presize(s, capacity);
     int ok = s->col != NULL;
     for (int a = 0; a < SDD_D; a++) {
-        s->p[a] = malloc(capacity * sizeof(double));
+        s->p[a] = fs_alloc_filled(capacity * sizeof(double));
         if (s->p[a])
             memset(s->p[a], 0, capacity * sizeof(double));
         else

@@ -1,4 +1,6 @@
-/* util.c: byte buffers, whole-file reads, atomic writes, time, threads. */
+/* util.c: byte buffers, whole-file reads, atomic writes, time, threads, large
+ * arrays. */
+#define _DEFAULT_SOURCE /* madvise */
 #include "internal.h"
 
 #include <dirent.h>
@@ -7,6 +9,7 @@
 #include <libgen.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -371,4 +374,19 @@ int fs_threads_resolve(int64_t requested)
     (void)requested;
     return 1;
 #endif
+}
+
+void *fs_alloc_filled(size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= huge) {
+        void *p = NULL;
+        if (posix_memalign(&p, huge, bytes))
+            return NULL;
+        (void)madvise(p, bytes & ~(size_t)4095, MADV_HUGEPAGE); /* (advice only) */
+        return p;
+    }
+#endif
+    return malloc(bytes);
 }

@@ -427,6 +427,42 @@ static void test_min_distance_kept(void **state)
     }
 }
 
+/* A sediment sized for 3e5 particles, whose centre arrays (2.4 MB each) come
+ * from the large-array allocator (huge pages where the kernel gives them),
+ * filled to capacity with a simple cubic (square in 2D) lattice of spacing 1:
+ * every particle has 6 (4) contacts but those of the bottom and top layers
+ * one fewer (the ground is not a contact), and the smallest distance is 1. */
+static void test_full_lattice(void **state)
+{
+    (void)state;
+    for (int di = 0; di < 2; di++) {
+        const int dim = dims[di];
+        const int side = dim == 3 ? 50 : 1000, layers = dim == 3 ? 120 : 300;
+        const size_t per = dim == 3 ? (size_t)side * side : (size_t)side;
+        const size_t n = per * (size_t)layers;
+        fs_sdd *s = NULL;
+        fs_error e;
+        assert_int_equal(fs_sdd_create(dim, side, n, &s, &e), FS_OK);
+        for (int k = 0; k < layers; k++)
+            for (int j = 0; j < (dim == 3 ? side : 1); j++)
+                for (int i = 0; i < side; i++)
+                    fix(s, i + 0.5, dim == 3 ? j + 0.5 : 0, k + 0.5);
+        assert_int_equal(fs_sdd_count(s), n);
+        int *cnt = malloc(n * sizeof *cnt);
+        assert_non_null(cnt);
+        assert_int_equal(fs_sdd_contacts(s, 1e-6, cnt, &e), FS_OK);
+        long total = 0;
+        for (size_t i = 0; i < n; i++)
+            total += cnt[i];
+        assert_int_equal(total, (long)n * 2 * dim - 2 * (long)per);
+        double dmin;
+        assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+        assert_true(dmin == 1.0);
+        free(cnt);
+        fs_sdd_destroy(s);
+    }
+}
+
 static void test_random_properties(void **state)
 {
     (void)state;
@@ -505,7 +541,7 @@ int main(void)
         cmocka_unit_test(test_periodic),          cmocka_unit_test(test_random_properties),
         cmocka_unit_test(test_bad_input),         cmocka_unit_test(test_contacts_threads),
         cmocka_unit_test(test_contacts_brute),    cmocka_unit_test(test_min_distance_kept),
-        cmocka_unit_test(test_subnormal_heights),
+        cmocka_unit_test(test_subnormal_heights), cmocka_unit_test(test_full_lattice),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
