@@ -40,35 +40,38 @@
 #define FS_FM_PIO2_HI 1.5707963267948966
 #define FS_FM_PIO2_LO 6.123233995736766e-17
 
+/* c[0] z^(n-1) + c[1] z^(n-2) + ... + c[n-1] by Horner's rule: p = c[0], then
+ * p = p z + c[i] in order (the polynomials below, each the same operations as
+ * when it was written out). */
+static inline double fs_fm_horner(const double *c, int n, double z)
+{
+    double p = c[0];
+    for (int i = 1; i < n; i++)
+        p = p * z + c[i];
+    return p;
+}
+
 /* sin r = r + r^3 (S3 + r^2 (S5 + ...)), Taylor coefficients (-1)^n / (2n+1)!. */
 static inline double fs_fm_ksin(double r)
 {
+    static const double s[9] = {
+        -8.22063524662433e-18,  2.8114572543455206e-15, -7.647163731819816e-13,
+        1.6059043836821613e-10, -2.505210838544172e-08, 2.7557319223985893e-06,
+        -0.0001984126984126984, 0.008333333333333333,   -0.16666666666666666};
     double z = r * r;
-    double p = -8.22063524662433e-18;
-    p = p * z + 2.8114572543455206e-15;
-    p = p * z + -7.647163731819816e-13;
-    p = p * z + 1.6059043836821613e-10;
-    p = p * z + -2.505210838544172e-08;
-    p = p * z + 2.7557319223985893e-06;
-    p = p * z + -0.0001984126984126984;
-    p = p * z + 0.008333333333333333;
-    p = p * z + -0.16666666666666666;
+    double p = fs_fm_horner(s, 9, z);
     return r + r * z * p;
 }
 
 /* cos r = 1 - r^2/2 + r^4 (C4 + r^2 (C6 + ...)), coefficients (-1)^n / (2n)!. */
 static inline double fs_fm_kcos(double r)
 {
+    static const double c[9] = {
+        4.110317623312165e-19,   -1.5619206968586225e-16, 4.779477332387385e-14,
+        -1.1470745597729725e-11, 2.08767569878681e-09,    -2.755731922398589e-07,
+        2.48015873015873e-05,    -0.001388888888888889,   0.041666666666666664};
     double z = r * r;
-    double p = 4.110317623312165e-19;
-    p = p * z + -1.5619206968586225e-16;
-    p = p * z + 4.779477332387385e-14;
-    p = p * z + -1.1470745597729725e-11;
-    p = p * z + 2.08767569878681e-09;
-    p = p * z + -2.755731922398589e-07;
-    p = p * z + 2.48015873015873e-05;
-    p = p * z + -0.001388888888888889;
-    p = p * z + 0.041666666666666664;
+    double p = fs_fm_horner(c, 9, z);
     double h = 0.5 * z;
     return (1.0 - h) + ((1.0 - (1.0 - h)) - h + z * z * p);
 }
@@ -160,14 +163,11 @@ static inline double fs_fm_katan(double t)
     double k = fs_fm_round_even(t * 8.0);
     double c = k * 0.125;
     double u = (t - c) / (1.0 + t * c);
+    /* atan u = u - u^3/3 + u^5/5 - ... */
+    static const double a[7] = {-1.0 / 15.0, 1.0 / 13.0, -1.0 / 11.0, 1.0 / 9.0,
+                                -1.0 / 7.0,  1.0 / 5.0,  -1.0 / 3.0};
     double z = u * u;
-    double p = -1.0 / 15.0;
-    p = p * z + 1.0 / 13.0;
-    p = p * z + -1.0 / 11.0;
-    p = p * z + 1.0 / 9.0;
-    p = p * z + -1.0 / 7.0;
-    p = p * z + 1.0 / 5.0;
-    p = p * z + -1.0 / 3.0;
+    double p = fs_fm_horner(a, 7, z);
     return atan_k8[(int)k] + (u + u * z * p);
 }
 
