@@ -24,9 +24,18 @@
  * settling that is stale already when it ends is settled again at once by its
  * thread (job_stale), in parallel, rather than later by the committing thread.
  *
- * Each thread announces in slot[] the c0 of the settling it runs, so that a
- * column array replaced by a commit is freed (fs_sdd_reclaim) only when no
- * settling that may still read it runs.  W adapts to the conflicts that cost
+ * A small cluster settles in about a microsecond, as long as a few round
+ * trips of a cache line between two cores, so the coordination is kept to
+ * few of them per cluster: a thread takes a run of clusters from the window
+ * at once (up to SJ_TAKE_MAX, SJ_TAKE_MASS particles together) and hands
+ * them back together, the committing thread fixes the whole run of settled
+ * heads between two takings of the lock, and each count a thread writes
+ * often has a cache line of its own.  Each thread announces in slot[] the
+ * c0 of the first settling of its run (the later ones begin on as many
+ * commits or more), so that a column array replaced by a commit is freed
+ * (fs_sdd_reclaim) only when no settling that may still read it runs; the
+ * committing thread publishes its counts without a fence and fences once
+ * per run, before it reads the announcements.  W adapts to the conflicts that cost
  * serial time (a share of stale heads, dropped again by the committing
  * thread, above 1.5 % over the last W commits shrinks it, below half of that
  * grows it, within [2, 32] times the threads; the settlings done again early,
@@ -98,6 +107,15 @@ static double thread_cpu(void)
  * thread costs as much), yielding the core now and then for a machine with
  * more threads than cores; then it sleeps on a condition variable. */
 #define POOL_SPIN 250e-6
+
+/* The heads one commit run fixes at most (the run goes on after it); the
+ * clusters one thread takes from the window at once, at most, and the
+ * particles they may hold together (the first is taken whatever its size):
+ * a small cluster settles in about a microsecond, which is what taking it
+ * and handing it back alone cost in round trips of the lock. */
+#define SJ_RUN_MAX 64
+#define SJ_TAKE_MAX 8
+#define SJ_TAKE_MASS 16
 
 void fs_sdd_stats_add(fs_sdd_stats *to, const fs_sdd_stats *a)
 {
@@ -199,16 +217,34 @@ static fs_status window_add(pctx *c, fs_error *e)
 
 /* ------------------------------------------------------------ the stream */
 
+/* The fields that threads write often, each in a cache line of its own: a
+ * line shared by the lock, the watched count and the commits' count would
+ * move between the cores at each of them. */
+#define SJ_LINE 64
+/* (slot[SJ_SLOT t]: thread t's announcement, one line each) */
+#define SJ_SLOT (SJ_LINE / sizeof(uint64_t))
+
+/* bytes zeroed bytes, starting a cache line (freed with free) */
+static void *lines_zalloc(size_t bytes)
+{
+    void *p = NULL;
+    if (posix_memalign(&p, SJ_LINE, bytes))
+        return NULL;
+    memset(p, 0, bytes);
+    return p;
+}
+
 typedef struct sctl {
-    pthread_mutex_t mu;
+    _Alignas(SJ_LINE) pthread_mutex_t mu;
     pthread_cond_t cv;
     int sleepers;
-    _Atomic uint64_t ev; /* changes of the window (for the watch) */
+    _Alignas(SJ_LINE) _Atomic uint64_t ev; /* changes of the window (for the watch) */
     /* clusters fixed (high 32 bits) and their particles (low 32): both below
      * 2^32, since every cluster has a particle and a sediment fewer than 2^32 */
-    _Atomic uint64_t committed;
-    _Atomic uint64_t *slot; /* per thread: c0 of its settling; UINT64_MAX: none */
-    uint64_t *cver;         /* per column: the commit that last wrote it */
+    _Alignas(SJ_LINE) _Atomic uint64_t committed;
+    _Alignas(SJ_LINE) _Atomic uint64_t *slot; /* per thread (slot[SJ_SLOT t]): c0 of its
+                                               * settling; UINT64_MAX: none */
+    uint64_t *cver;                           /* per column: the commit that last wrote it */
     int committing, stop, W, wmin, wmax;
     int lazy;                 /* one thread, fixed W: settle the whole window first */
     int64_t gen_n, gen_stale; /* commits and stale heads since W last changed */
@@ -264,7 +300,7 @@ static uint64_t stream_safe(const sctl *q)
 {
     uint64_t m = UINT64_MAX;
     for (int t = 0; t < q->c->threads; t++) {
-        uint64_t v = atomic_load(&q->slot[t]);
+        uint64_t v = atomic_load(&q->slot[SJ_SLOT * (size_t)t]);
         m = v < m ? v : m;
     }
     return m;
@@ -308,63 +344,103 @@ static void check_fresh(pctx *c, int id, const pjob *j)
 }
 #endif
 
-/* Fix the head while it is settled (the committing thread id, unlocked). */
-static void stream_commit(sctl *q, int id)
+/* Fix job j, the head, as it was settled or dropped again (fresh: whether it
+ * was fresh; the committing thread, unlocked).  Returns 0 on failure (the
+ * stream stopped). */
+static int commit_one(sctl *q, int id, pjob *j, int *fresh_out)
 {
     pctx *c = q->c;
     (void)id; /* (its worker checks the fresh heads in checking builds) */
+    const uint64_t w = (atomic_load(&q->committed) >> 32) + 1;
+    fs_sdd_retire_tag(c->s, w);
+    const int fresh = !j->rc && !j->rd.overflow && !job_stale(q, j);
+    fs_error e;
+    fs_status rc;
+    if (fresh) {
+#ifdef FS_ASSERTIONS
+        check_fresh(c, id, j);
+#endif
+        rc = fs_sdd_add_cluster(c->s, j->out, j->m, &e);
+    } else {
+        fs_rng r = j->rng0;
+        fs_sdd_stats_init(&j->st);
+        rc = fs_sdd_drop(c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st, &e);
+    }
+    if (rc) {
+        stream_fail(q, rc, j->idx, &e);
+        return 0;
+    }
+    for (int a = 0; a < j->m; a++) /* (read by job_stale meanwhile) */
+        __atomic_store_n(&q->cver[fs_sdd_column(c->s, j->out + 3 * a)], w, __ATOMIC_RELAXED);
+    fs_sdd_stats_add(c->st, &j->st);
+    /* (a release store: no fence per commit; stream_commit fences once per
+     * run before it reads the announcements) */
+    atomic_store_explicit(&q->committed, w << 32 | (uint64_t)fs_sdd_count(c->s),
+                          memory_order_release);
+    *fresh_out = fresh;
+    return 1;
+}
+
+/* (under the lock) the head fixed (fresh: as it was settled) leaves the
+ * window; W follows the share of stale heads. */
+static void window_advance(sctl *q, int fresh)
+{
+    pctx *c = q->c;
+    q->commits++;
+    q->stale += !fresh;
+    q->settled += !fresh; /* (the drop again) */
+    q->occupied += c->nwin;
+    c->head = (c->head + 1) % c->njob;
+    c->nwin--;
+    q->gen_n++;
+    q->gen_stale += !fresh;
+    if (q->gen_n >= q->W && q->wmin < q->wmax) {
+        double rate = (double)q->gen_stale / (double)q->gen_n;
+        if (rate > 0.015 && q->W > q->wmin)
+            q->W = q->W * 3 / 4 > q->wmin ? q->W * 3 / 4 : q->wmin;
+        else if (rate < 0.0075 && q->W < q->wmax)
+            q->W = q->W + q->W / 4 + 1 < q->wmax ? q->W + q->W / 4 + 1 : q->wmax;
+        q->gen_n = q->gen_stale = 0;
+    }
+}
+
+/* Fix the heads while they are settled (the committing thread id, unlocked):
+ * the run of settled clusters at the head of the window, one after the
+ * other, with the lock taken once before the run and once after it (a
+ * settling of a single particle takes about as long as a round trip of the
+ * lock between two cores). */
+static void stream_commit(sctl *q, int id)
+{
+    pctx *c = q->c;
+    const int one = q->lazy && c->sliding; /* (one head, then one more settling) */
     for (;;) {
         pthread_mutex_lock(&q->mu);
-        pjob *j = !q->stop && c->nwin > 0 && c->job[c->head].state == SJ_DONE ? &c->job[c->head]
-                                                                              : NULL;
+        int run = 0;
+        while (!q->stop && run < c->nwin && (run == 0 || !one) &&
+               c->job[(c->head + run) % c->njob].state == SJ_DONE)
+            run++;
         pthread_mutex_unlock(&q->mu);
-        if (!j)
+        if (run == 0)
             return;
-        const uint64_t w = (atomic_load(&q->committed) >> 32) + 1;
-        fs_sdd_retire_tag(c->s, w);
-        const int fresh = !j->rc && !j->rd.overflow && !job_stale(q, j);
-        fs_error e;
-        fs_status rc;
-        if (fresh) {
-#ifdef FS_ASSERTIONS
-            check_fresh(c, id, j);
-#endif
-            rc = fs_sdd_add_cluster(c->s, j->out, j->m, &e);
-        } else {
-            fs_rng r = j->rng0;
-            fs_sdd_stats_init(&j->st);
-            rc = fs_sdd_drop(c->s, c->p, j->body, j->m, j->x, j->y, &r, j->out, &j->st, &e);
-        }
-        if (rc) {
-            stream_fail(q, rc, j->idx, &e);
-            return;
-        }
-        for (int a = 0; a < j->m; a++) /* (read by job_stale meanwhile) */
-            __atomic_store_n(&q->cver[fs_sdd_column(c->s, j->out + 3 * a)], w, __ATOMIC_RELAXED);
-        fs_sdd_stats_add(c->st, &j->st);
-        atomic_store(&q->committed, w << 32 | (uint64_t)fs_sdd_count(c->s));
+        int fresh[SJ_RUN_MAX], done = 0;
+        if (run > SJ_RUN_MAX)
+            run = SJ_RUN_MAX;
+        while (done < run && commit_one(q, id, &c->job[(c->head + done) % c->njob], &fresh[done]))
+            done++;
+        /* the arrays replaced by the run's commits are freed once no
+         * settling that began before them runs: the fence orders the
+         * counts published above before the reads of the announcements,
+         * as stream_settle's orders its announcement before its read of
+         * the count (one of the two sees the other) */
+        atomic_thread_fence(memory_order_seq_cst);
         fs_sdd_reclaim(c->s, stream_safe(q));
         pthread_mutex_lock(&q->mu);
-        q->commits++;
-        q->stale += !fresh;
-        q->settled += !fresh; /* (the drop again) */
-        q->occupied += c->nwin;
-        c->head = (c->head + 1) % c->njob;
-        c->nwin--;
-        q->gen_n++;
-        q->gen_stale += !fresh;
-        if (q->gen_n >= q->W && q->wmin < q->wmax) {
-            double rate = (double)q->gen_stale / (double)q->gen_n;
-            if (rate > 0.015 && q->W > q->wmin)
-                q->W = q->W * 3 / 4 > q->wmin ? q->W * 3 / 4 : q->wmin;
-            else if (rate < 0.0075 && q->W < q->wmax)
-                q->W = q->W + q->W / 4 + 1 < q->wmax ? q->W + q->W / 4 + 1 : q->wmax;
-            q->gen_n = q->gen_stale = 0;
-        }
+        for (int k = 0; k < done; k++)
+            window_advance(q, fresh[k]);
         stream_poke(q);
         pthread_mutex_unlock(&q->mu);
-        if (q->lazy && c->sliding)
-            return; /* (one head, then one more settling) */
+        if (done < run || one)
+            return;
     }
 }
 
@@ -392,28 +468,70 @@ static pjob *stream_pick(sctl *q)
     return &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
 }
 
-/* Settle job j on the sediment as it is; again at once while commits made
+/* Announce in slot[id] the clusters fixed now, checking that nothing was
+ * fixed meanwhile: the arrays that a settling beginning now may read stay
+ * allocated until the announcement is withdrawn.  Returns the committed
+ * count read. */
+static uint64_t stream_announce(sctl *q, int id)
+{
+    uint64_t g = atomic_load(&q->committed);
+    for (;;) {
+        atomic_store(&q->slot[SJ_SLOT * (size_t)id], g >> 32);
+        uint64_t g2 = atomic_load(&q->committed);
+        if (g2 == g)
+            return g;
+        g = g2;
+    }
+}
+
+/* Settle job j on the sediment as it is, with g the committed count read
+ * at or after the thread's announcement; again at once while commits made
  * during the settling leave it stale, so that fewer heads are dropped again
  * by the committing thread alone. */
-static void stream_settle(sctl *q, int id, pjob *j)
+static void stream_settle(sctl *q, int id, pjob *j, uint64_t g)
 {
     pctx *c = q->c;
     for (;;) {
-        uint64_t g = atomic_load(&q->committed);
-        for (;;) { /* announce, then check that nothing was fixed meanwhile */
-            atomic_store(&q->slot[id], g >> 32);
-            uint64_t g2 = atomic_load(&q->committed);
-            if (g2 == g)
-                break;
-            g = g2;
-        }
         j->c0 = g >> 32;
         fs_sdd_worker_limit(c->w[id], (size_t)(g & 0xffffffffu));
         job_settle(c, c->w[id], j);
-        atomic_store(&q->slot[id], UINT64_MAX);
         if (q->lazy || j->rc || j->rd.overflow || !job_stale(q, j))
             return;
         atomic_fetch_add(&q->early, 1);
+        g = atomic_load_explicit(&q->committed, memory_order_acquire);
+    }
+}
+
+/* (under the lock) the clusters this thread settles next, in window order:
+ * j (still to settle) and those right after it that are still to settle,
+ * taken into the window when they are new, up to SJ_TAKE_MAX and
+ * SJ_TAKE_MASS particles, and to a share of W that leaves the other threads
+ * their part (one when the window is settled whole first).  Marks them as
+ * running; returns how many. */
+static int stream_take(sctl *q, pjob *j, pjob **run)
+{
+    pctx *c = q->c;
+    int most = q->lazy ? 1 : q->W / (2 * c->threads);
+    most = most < 1 ? 1 : (most > SJ_TAKE_MAX ? SJ_TAKE_MAX : most);
+    int n = 0, mass = 0;
+    int k = (int)(((j - c->job) - c->head + c->njob) % c->njob); /* (its place in the window) */
+    for (;;) {
+        j->state = SJ_RUN;
+        q->settled++;
+        run[n++] = j;
+        mass += j->m;
+        if (n == most || mass >= SJ_TAKE_MASS)
+            return n;
+        /* the next one: in the window, or new (every one before it is taken) */
+        if (++k < c->nwin) {
+            j = &c->job[(c->head + k) % c->njob];
+            if (j->state != SJ_TODO)
+                return n;
+        } else if (!(j = stream_pick(q))) {
+            return n;
+        }
+        if (mass + j->m > SJ_TAKE_MASS)
+            return n;
     }
 }
 
@@ -443,12 +561,22 @@ static void stream_work(sctl *q, int id)
         if (!j && q->closed && c->nwin == 0)
             continue; /* (a setup failed with the window empty: stop, not wait) */
         if (j) {
-            j->state = SJ_RUN;
-            q->settled++;
+            pjob *run[SJ_TAKE_MAX];
+            const int n = stream_take(q, j, run);
             pthread_mutex_unlock(&q->mu);
-            stream_settle(q, id, j);
+            /* one announcement for the run: it holds for the later
+             * settlings, which begin on as many commits or more */
+            uint64_t g = stream_announce(q, id);
+            for (int k = 0; k < n; k++) {
+                if (k > 0)
+                    g = atomic_load_explicit(&q->committed, memory_order_acquire);
+                stream_settle(q, id, run[k], g);
+            }
+            /* (release: a committer that still sees the announcement frees less) */
+            atomic_store_explicit(&q->slot[SJ_SLOT * (size_t)id], UINT64_MAX, memory_order_release);
             pthread_mutex_lock(&q->mu);
-            j->state = SJ_DONE;
+            for (int k = 0; k < n; k++)
+                run[k]->state = SJ_DONE;
             stream_poke(q);
             continue;
         }
@@ -491,7 +619,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
 {
     const int T = c->threads;
     sctl q = {.c = c, .err = e, .failed = failed};
-    q.slot = calloc((size_t)T, sizeof *q.slot);
+    q.slot = lines_zalloc((size_t)T * SJ_LINE);
     q.cver = calloc(fs_sdd_columns(c->s), sizeof *q.cver);
     q.busy = calloc((size_t)T, sizeof *q.busy);
     q.th = calloc((size_t)T, sizeof *q.th);
@@ -505,7 +633,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
         return fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
     }
     for (int t = 0; t < T; t++)
-        atomic_store(&q.slot[t], UINT64_MAX);
+        atomic_store(&q.slot[SJ_SLOT * (size_t)t], UINT64_MAX);
     atomic_store(&q.committed, (uint64_t)fs_sdd_count(c->s)); /* (none fixed yet) */
     q.wmin = c->fixed ? c->fixed : 2 * T;
     q.wmax = c->fixed ? c->fixed : c->njob;
