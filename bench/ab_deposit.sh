@@ -4,10 +4,10 @@
 #
 # The deposit counterpart of ab_cycle.sh, for the same reason: on a shared
 # machine consecutive runs drift by tens of per cent.  Each round runs every
-# build once (`--threads 1`), in an order that rotates from round to round;
-# for each build the script prints the median over the rounds of the
-# deposition loop's rate (the *_per_second line of summary.txt) and of the
-# whole command's wall time as a user sees it (start-up, contact count and
+# build once (`--threads 1`; THREADS=T for T), in an order that rotates from
+# round to round; for each build the script prints the median over the
+# rounds of the deposition loop's rate (the *_per_second line of
+# summary.txt) and of the whole command's wall time as a user sees it (start-up, contact count and
 # writing included), then for each build after the first the median of its
 # round-by-round ratios to the first build.  It says when the builds'
 # packings differ.  With PIN=CPU each run is pinned to that CPU (taskset),
@@ -44,7 +44,7 @@ for ((i = 0; i < rounds; i++)); do
         b=$(((i + k) % n))
         rm -rf "$tmp/d"
         t0=$(date +%s.%N)
-        "${pin[@]}" "${bins[$b]}" deposit --threads 1 --out "$tmp/d" "$@" >/dev/null
+        "${pin[@]}" "${bins[$b]}" deposit --threads "${THREADS:-1}" --out "$tmp/d" "$@" >/dev/null
         t1=$(date +%s.%N)
         wall[$b]=$(echo "$t0 $t1" | awk '{ printf "%.4f", $2 - $1 }')
         rate[$b]=$(awk -F' = ' '$1 ~ /^[a-z]+_per_second$/ { print $2 }' "$tmp/d/summary.txt")

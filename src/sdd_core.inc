@@ -2318,6 +2318,21 @@ static void retire(SDD_T *s, void *p)
     s->nret++;
 }
 
+/* The draft of column ci among the nd of a commit of m particles, or NULL.
+ * A small commit searches them (a single disk settles in about a
+ * microsecond, and the committing thread changes: a per-column array would
+ * be a cache miss at each commit); a larger one looks it up in pend[]. */
+#define SDD_DRAFT_SCAN 16
+static inline struct sdd_draft *draft_of(const SDD_T *s, size_t ci, int nd, int m)
+{
+    if (m > SDD_DRAFT_SCAN)
+        return s->pend[ci] ? &s->dr[s->pend[ci] - 1] : NULL;
+    for (int q = 0; q < nd; q++)
+        if (s->dr[q].ci == ci)
+            return &s->dr[q];
+    return NULL;
+}
+
 /* The columns the m particles at out enter, as drafts (s->dr, pend[c]: the
  * draft's index + 1); each one copied (with room for its arrivals) unless its
  * arrivals all lie at or above its top and fit.
@@ -2332,14 +2347,13 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
             q[a] = fs_sdd_wrap(out[SDD_D * k + a], s->L);
         q[SDD_Z] = out[SDD_D * k + SDD_Z];
         size_t ci = col_of(s, q);
-        struct sdd_draft *d;
-        if (s->pend[ci] == 0) {
-            d = &s->dr[nd];
-            s->pend[ci] = (uint32_t)++nd;
+        struct sdd_draft *d = draft_of(s, ci, nd, m);
+        if (!d) {
+            d = &s->dr[nd++];
+            if (m > SDD_DRAFT_SCAN)
+                s->pend[ci] = (uint32_t)nd;
             const sdd_col *c = &s->col[ci];
             *d = (struct sdd_draft){.ci = ci, .n = c->n, .ztop = c->n ? c->top : -INFINITY};
-        } else {
-            d = &s->dr[s->pend[ci] - 1];
         }
         /* an arrival below the published top would move entries readers see */
         if (q[SDD_Z] < d->ztop)
@@ -2365,7 +2379,8 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
     for (int q = 0; q < nd; q++)
         if (!ok) {
             free(blk_base(s->dr[q].zh));
-            s->pend[s->dr[q].ci] = 0;
+            if (m > SDD_DRAFT_SCAN)
+                s->pend[s->dr[q].ci] = 0;
         } else {
             s->dr[q].n = s->col[s->dr[q].ci].n;
         }
@@ -2374,16 +2389,16 @@ static int shared_plan(SDD_T *s, const double *out, int m, fs_error *e)
     return ok ? nd : -1;
 }
 
-/* Put the m particles at out into their drafts, in order, as add_fixed puts
- * them: sorted in, in a copy or beyond the published count. */
-static void shared_place(SDD_T *s, const double *out, int m)
+/* Put the m particles at out into their nd drafts, in order, as add_fixed
+ * puts them: sorted in, in a copy or beyond the published count. */
+static void shared_place(SDD_T *s, const double *out, int m, int nd)
 {
     for (int k = 0; k < m; k++) {
         const double *pk = out + SDD_D * k;
         double h[SDD_D - 1], z = pk[SDD_Z];
         for (int a = 0; a < SDD_D - 1; a++)
             h[a] = fs_sdd_wrap(pk[a], s->L);
-        struct sdd_draft *d = &s->dr[s->pend[col_of(s, h)] - 1];
+        struct sdd_draft *d = draft_of(s, col_of(s, h), nd, m);
         /* (in place its arrivals lie at or above the published top: col_put
          * sorts each in among the earlier arrivals, moving none of the
          * entries that readers see) */
@@ -2394,14 +2409,16 @@ static void shared_place(SDD_T *s, const double *out, int m)
     }
 }
 
-/* Publish the nd drafts: each column's block (a copy, the old one retired)
- * and count inside its version count, then its top (a hint). */
-static void shared_publish(SDD_T *s, int nd)
+/* Publish the nd drafts of a commit of m particles: each column's block (a
+ * copy, the old one retired) and count inside its version count, then its
+ * top (a hint). */
+static void shared_publish(SDD_T *s, int nd, int m)
 {
     for (int q = 0; q < nd; q++) {
         struct sdd_draft *d = &s->dr[q];
         sdd_col *c = &s->col[d->ci];
-        s->pend[d->ci] = 0;
+        if (m > SDD_DRAFT_SCAN)
+            s->pend[d->ci] = 0;
         const uint32_t v = c->ver;
         __atomic_store_n(&c->ver, v + 1, __ATOMIC_RELAXED);
         if (d->copy) {
@@ -2435,8 +2452,8 @@ static fs_status commit_shared(SDD_T *s, const double *out, int m, fs_error *e)
     int nd = shared_plan(s, out, m, e);
     if (nd < 0)
         return FS_ENOMEM;
-    shared_place(s, out, m);
-    shared_publish(s, nd);
+    shared_place(s, out, m, nd);
+    shared_publish(s, nd, m);
     s->dmin_ok = 0;
     return FS_OK;
 }
