@@ -506,12 +506,12 @@ static void stream_settle(sctl *q, int id, pjob *j, uint64_t g)
  * j (still to settle) and those right after it that are still to settle,
  * taken into the window when they are new, up to SJ_TAKE_MAX and
  * SJ_TAKE_MASS particles, and to a share of W that leaves the other threads
- * their part (one when the window is settled whole first).  Marks them as
+ * their part (one in the sliding window of FRAGSED_SLIDING).  Marks them as
  * running; returns how many. */
 static int stream_take(sctl *q, pjob *j, pjob **run)
 {
     pctx *c = q->c;
-    int most = q->lazy ? 1 : q->W / (2 * c->threads);
+    int most = q->lazy && c->sliding ? 1 : q->W / (2 * c->threads);
     most = most < 1 ? 1 : (most > SJ_TAKE_MAX ? SJ_TAKE_MAX : most);
     int n = 0, mass = 0;
     int k = (int)(((j - c->job) - c->head + c->njob) % c->njob); /* (its place in the window) */
