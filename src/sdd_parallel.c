@@ -245,11 +245,16 @@ typedef struct sctl {
     _Alignas(SJ_LINE) _Atomic uint64_t *slot; /* per thread (slot[SJ_SLOT t]): c0 of its
                                                * settling; UINT64_MAX: none */
     uint64_t *cver;                           /* per column: the commit that last wrote it */
-    int committing, stop, W, wmin, wmax;
-    int lazy;                 /* one thread, fixed W: settle the whole window first */
-    int64_t gen_n, gen_stale; /* commits and stale heads since W last changed */
+    int lazy; /* one thread, fixed W: settle the whole window first */
+    /* (the fields above are read without the lock and not written while
+     * the stream runs; those below, written under the lock, begin a line) */
+    _Alignas(SJ_LINE) int committing;
+    int stop, W, wmin, wmax;
+    int64_t gen_n, gen_stale;                  /* commits and stale heads since W last changed */
     int64_t commits, settled, stale, occupied; /* occupied: the window summed over commits */
-    _Atomic int64_t early; /* settlings found stale as they ended, and done again at once */
+    /* settlings found stale as they ended, and done again at once (counted
+     * without the lock) */
+    _Alignas(SJ_LINE) _Atomic int64_t early;
     /* a cluster that could not be set up (window_add): reported when every
      * cluster before it is fixed, as the sequential loop reports it */
     int closed;
@@ -430,7 +435,7 @@ static void stream_commit(sctl *q, int id)
         /* the arrays replaced by the run's commits are freed once no
          * settling that began before them runs: the fence orders the
          * counts published above before the reads of the announcements,
-         * as stream_settle's orders its announcement before its read of
+         * as stream_announce orders its announcement before its read of
          * the count (one of the two sees the other) */
         atomic_thread_fence(memory_order_seq_cst);
         fs_sdd_reclaim(c->s, stream_safe(q));
