@@ -31,8 +31,8 @@
  * them back together, the committing thread fixes the whole run of settled
  * heads between two takings of the lock, and each count a thread writes
  * often has a cache line of its own.  Each thread announces in slot[] the
- * c0 of the first settling of its run (the later ones begin on as many
- * commits or more), so that a column array replaced by a commit is freed
+ * clusters fixed when it begins a run (each settling of the run begins on
+ * as many commits or more), so that a column array replaced by a commit is freed
  * (fs_sdd_reclaim) only when no settling that may still read it runs; the
  * committing thread publishes its counts without a fence and fences once
  * per run, before it reads the announcements.  W adapts to the conflicts that cost
@@ -301,11 +301,17 @@ static void stream_fail(sctl *q, fs_status rc, uint64_t at, const fs_error *e)
     pthread_mutex_unlock(&q->mu);
 }
 
+/* Thread t's announcement (a cache line each). */
+static inline _Atomic uint64_t *slot_of(const sctl *q, int t)
+{
+    return &q->slot[SJ_SLOT * (size_t)t];
+}
+
 static uint64_t stream_safe(const sctl *q)
 {
     uint64_t m = UINT64_MAX;
     for (int t = 0; t < q->c->threads; t++) {
-        uint64_t v = atomic_load(&q->slot[SJ_SLOT * (size_t)t]);
+        uint64_t v = atomic_load(slot_of(q, t));
         m = v < m ? v : m;
     }
     return m;
@@ -474,36 +480,35 @@ static pjob *stream_pick(sctl *q)
 }
 
 /* Announce in slot[id] the clusters fixed now, checking that nothing was
- * fixed meanwhile: the arrays that a settling beginning now may read stay
- * allocated until the announcement is withdrawn.  Returns the committed
- * count read. */
-static uint64_t stream_announce(sctl *q, int id)
+ * fixed meanwhile: the arrays that a settling beginning now, or on a later
+ * count, may read stay allocated until the announcement is withdrawn. */
+static void stream_announce(sctl *q, int id)
 {
     uint64_t g = atomic_load(&q->committed);
     for (;;) {
-        atomic_store(&q->slot[SJ_SLOT * (size_t)id], g >> 32);
+        atomic_store(slot_of(q, id), g >> 32);
         uint64_t g2 = atomic_load(&q->committed);
         if (g2 == g)
-            return g;
+            return;
         g = g2;
     }
 }
 
-/* Settle job j on the sediment as it is, with g the committed count read
- * at or after the thread's announcement; again at once while commits made
- * during the settling leave it stale, so that fewer heads are dropped again
- * by the committing thread alone. */
-static void stream_settle(sctl *q, int id, pjob *j, uint64_t g)
+/* Settle job j on the sediment as it is (the thread announced as many
+ * commits or fewer); again at once while commits made during the settling
+ * leave it stale, so that fewer heads are dropped again by the committing
+ * thread alone. */
+static void stream_settle(sctl *q, int id, pjob *j)
 {
     pctx *c = q->c;
     for (;;) {
+        const uint64_t g = atomic_load_explicit(&q->committed, memory_order_acquire);
         j->c0 = g >> 32;
         fs_sdd_worker_limit(c->w[id], (size_t)(g & 0xffffffffu));
         job_settle(c, c->w[id], j);
         if (q->lazy || j->rc || j->rd.overflow || !job_stale(q, j))
             return;
         atomic_fetch_add(&q->early, 1);
-        g = atomic_load_explicit(&q->committed, memory_order_acquire);
     }
 }
 
@@ -569,16 +574,13 @@ static void stream_work(sctl *q, int id)
             pjob *run[SJ_TAKE_MAX];
             const int n = stream_take(q, j, run);
             pthread_mutex_unlock(&q->mu);
-            /* one announcement for the run: it holds for the later
+            /* one announcement for the run: it holds for each of its
              * settlings, which begin on as many commits or more */
-            uint64_t g = stream_announce(q, id);
-            for (int k = 0; k < n; k++) {
-                if (k > 0)
-                    g = atomic_load_explicit(&q->committed, memory_order_acquire);
-                stream_settle(q, id, run[k], g);
-            }
+            stream_announce(q, id);
+            for (int k = 0; k < n; k++)
+                stream_settle(q, id, run[k]);
             /* (release: a committer that still sees the announcement frees less) */
-            atomic_store_explicit(&q->slot[SJ_SLOT * (size_t)id], UINT64_MAX, memory_order_release);
+            atomic_store_explicit(slot_of(q, id), UINT64_MAX, memory_order_release);
             pthread_mutex_lock(&q->mu);
             for (int k = 0; k < n; k++)
                 run[k]->state = SJ_DONE;
@@ -638,7 +640,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
         return fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
     }
     for (int t = 0; t < T; t++)
-        atomic_store(&q.slot[SJ_SLOT * (size_t)t], UINT64_MAX);
+        atomic_store(slot_of(&q, t), UINT64_MAX);
     atomic_store(&q.committed, (uint64_t)fs_sdd_count(c->s)); /* (none fixed yet) */
     q.wmin = c->fixed ? c->fixed : 2 * T;
     q.wmax = c->fixed ? c->fixed : c->njob;
