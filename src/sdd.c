@@ -26,8 +26,8 @@ void fs_sdd_params_default(fs_sdd_params *p)
     p->eps_g = 1e-12;
     p->dphi = 0.01;
     p->max_events = 1000000;
-    p->crawl_window = 10000;
-    p->crawl_descent = 0.01;
+    p->crawl_window = 2000;
+    p->crawl_descent = 0.002;
 }
 
 fs_status fs_sdd_params_check(const fs_sdd_params *p, fs_error *e)

@@ -32,8 +32,8 @@ typedef struct fs_sdd_params {
     double eps_g;         /* descent threshold on the steepness (1e-12) */
     double dphi;          /* angle of one frustrated step, radians (0.01) */
     int64_t max_events;   /* events without descending by a diameter before a re-drop (1e6) */
-    int64_t crawl_window; /* crawl check: every this many events (1e4; 0: off) the COM */
-    double crawl_descent; /* must have descended by this much, else re-drop (0.01) */
+    int64_t crawl_window; /* crawl check: every this many events (2000; 0: off) the COM */
+    double crawl_descent; /* must have descended by this much, else re-drop (0.002) */
 } fs_sdd_params;
 
 /* Counters, accumulated over the drops given the same stats object. */
