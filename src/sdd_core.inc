@@ -823,15 +823,10 @@ static fs_status cache_keep(SDD_T *s, sdd_cache *pc, const double c[SDD_D], doub
 static void pick_from(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], double r)
 {
     s->nbn = 0;
-    if (pc->n == 0)
-        return;
     const double zlo = p[SDD_Z] - r, zhi = p[SDD_Z] + r, r2 = r * r;
     long iy0 = 0, iy1 = 0, ix0 = 0, ix1 = 0, iyr = 0;
     int have = 0; /* ix0, ix1: the cells gather() visits in row iyr */
-#if SDD_D == 3
-    iy0 = fs_sdd_floor((p[1] - r) * s->inv_cs);
-    iy1 = fs_sdd_floor((p[1] + r) * s->inv_cs);
-#endif
+    int rows = 0; /* iy0, iy1 set (at the first image in the ball) */
     for (uint32_t i = 0; i < pc->n; i++) {
         const sdd_nb *nb = &pc->nb[i];
         if (nb->q[SDD_Z] < zlo || nb->q[SDD_Z] > zhi)
@@ -841,6 +836,15 @@ static void pick_from(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], doub
             ev[a] = p[a] - nb->q[a];
         if (geom_dot(ev, ev) > r2)
             continue;
+#if SDD_D == 3
+        if (!rows) {
+            iy0 = fs_sdd_floor((p[1] - r) * s->inv_cs);
+            iy1 = fs_sdd_floor((p[1] + r) * s->inv_cs);
+            rows = 1;
+        }
+#else
+        (void)rows;
+#endif
         long iy = SDD_D == 3 ? nb->cell[SDD_D - 2] : 0;
         if (iy < iy0 || iy > iy1)
             continue;
@@ -882,10 +886,14 @@ static void cache_check(SDD_T *s, const double p[SDD_D], double r, size_t nlimit
 /* s->nb = what gather(s, p, r, NULL, nlimit) returns, picked from pc (which
  * covers the ball): the same tests, in the same order (checking builds
  * compare it with gather's own). */
-static void cache_pick(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], double r,
-                       size_t nlimit)
+static inline void cache_pick(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], double r,
+                              size_t nlimit)
 {
-    pick_from(s, pc, p, r);
+    /* (an empty list, common, without the call) */
+    if (pc->n == 0)
+        s->nbn = 0;
+    else
+        pick_from(s, pc, p, r);
 #ifdef FS_ASSERTIONS
     cache_check(s, p, r, nlimit);
 #else
@@ -2731,6 +2739,35 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
         *best = dd;
 }
 
+/* Both sides of a pair of columns seen without an image shift, as the two
+ * pair_side calls judge them, with the distance computed once: the offsets
+ * are +0 and -0, which change no centre coordinate but the sign of a zero,
+ * and the difference from the other side is the exact negation (rounding is
+ * symmetric), so both sides square the same numbers; only the windows, which
+ * subtract and add r from different ends, are tested apart. */
+static inline void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
+                             const sdd_radii *ra, int *count, int atomic, double *best)
+{
+    const double pz = CZ(a, i), qz = CZ(b, j);
+    const int wa = qz >= pz - ra->r && qz <= pz + ra->r, wb = pz >= qz - ra->r && pz <= qz + ra->r;
+    if (!wa && !wb)
+        return;
+    double ev[SDD_D];
+    for (int x = 0; x < SDD_D - 1; x++)
+        ev[x] = CH(a, i, x) - CH(b, j, x);
+    ev[SDD_Z] = pz - qz;
+    const double dd = geom_dot(ev, ev);
+    if (dd <= ra->r2 && count) {
+        if (wa)
+            count_one(count, ent_id(a->zh, i), atomic);
+        if (wb)
+            count_one(count, ent_id(b->zh, j), atomic);
+    }
+    if (best && dd < *best && dd <= ra->rb2 &&
+        ((qz >= pz - ra->rb && qz <= pz + ra->rb) || (pz >= qz - ra->rb && pz <= qz + ra->rb)))
+        *best = dd;
+}
+
 /* The gap along one axis between the interval [lo, hi] and the cell's
  * interval cell[0..1] (0 when they overlap). */
 static inline double cell_gap(double lo, double hi, const double *cell)
@@ -2752,6 +2789,9 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
         om[x] = -sh[x] * s->L;
     }
     const double wide = ra->r + 1e-6, wide2 = wide * wide;
+    int plain = 1; /* no image shift: pair_both */
+    for (int x = 0; x < SDD_D - 1; x++)
+        plain = plain && sh[x] == 0;
     uint32_t lo = 0;
     for (uint32_t i = 0; i < a->n; i++) {
         if (cell) {
@@ -2772,6 +2812,10 @@ static void pair_cols(const SDD_T *s, const sdd_col *a, const sdd_col *b, const 
         while (lo < b->n && CZ(b, lo) < pz - wide)
             lo++;
         for (uint32_t j = self && lo <= i ? i + 1 : lo; j < b->n && CZ(b, j) <= pz + wide; j++) {
+            if (plain) {
+                pair_both(a, i, b, j, ra, count, atomic, best);
+                continue;
+            }
             pair_side(a, i, b, j, o, ra, count, atomic, best);
             pair_side(b, j, a, i, om, ra, count, atomic, best);
         }
