@@ -279,8 +279,9 @@ static void runs_checked_deterministic_resumable(void **st)
  * fragment; the checked run must pass.  The seeds are runs of this size whose
  * drops need a re-drop with the engine as it is (found by scanning seeds
  * 1-40 with the neighbour grid's 2-wide columns: plain 4, 7, 9, 25, 33;
- * knife-shifted 21, 36; with the 1-wide columns before they were plain 6, 27
- * and knife-shifted 2, 7, 37). */
+ * knife-shifted 21, 36, and 24 too since the crawl check's window of 2000
+ * events; with the 1-wide columns before they were plain 6, 27 and
+ * knife-shifted 2, 7, 37). */
 static void crawling_fragment_is_redropped(void **st)
 {
     (void)st;
