@@ -2741,10 +2741,13 @@ static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uin
 
 /* Both sides of a pair of columns seen without an image shift, as the two
  * pair_side calls judge them, with the distance computed once: the offsets
- * are +0 and -0, which change no centre coordinate but the sign of a zero,
- * and the difference from the other side is the exact negation (rounding is
+ * are zeros, which change no centre coordinate but the sign of a zero, and
+ * the difference from the other side is the exact negation (rounding is
  * symmetric), so both sides square the same numbers; only the windows, which
- * subtract and add r from different ends, are tested apart. */
+ * subtract and add r from different ends, are tested apart.  (The smallest
+ * distance's test asks for either side's rb window alone: with rb <= r, as
+ * pair_sweep's callers give it, that window lies inside the side's r window,
+ * which pair_side tests first.) */
 static inline void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
                              const sdd_radii *ra, int *count, int atomic, double *best)
 {
