@@ -195,14 +195,24 @@ static int ocontacts(struct oscratch *s, const struct ogrid *g, uint32_t k, doub
      * centres is the same number with either sign first, so the test is the
      * scan's own. */
     const int mid = g->nnb / 2; /* the offset 0 */
+    /* The offsets after it, in g->nb order, are the cell to the right, then
+     * rows of three neighbouring cells (dx = -1, 0, 1 innermost): cells
+     * next to each other, whose places in incell follow each other too.  So
+     * each row is one run of places, and a place's offset is the first of
+     * its row plus its cell's distance from the row's first cell.  The same
+     * pairs in the same order as a loop over the offsets one by one. */
+    const int nrow = (g->nnb - mid - 2) / 3;
     size_t ne = 0;
     for (uint32_t i = 0; i < k; i++) {
         const uint32_t q = s->incell[i];
         const int32_t c = (int32_t)s->cellof[q];
         const double *p = s->u + 3 * q;
-        for (int t = mid; t < g->nnb; t++) {
-            const uint32_t d = (uint32_t)(c + g->nb[t]);
-            for (uint32_t j = t == mid ? i + 1 : s->cell[d]; j < s->cell[d + 1]; j++) {
+        for (int w = -1; w < nrow; w++) {
+            /* w = -1: the cell's own (from the next place on) and the one to its right */
+            const int t0 = w < 0 ? mid : mid + 2 + 3 * w;
+            const int32_t c0 = c + g->nb[t0];
+            const uint32_t jend = s->cell[c0 + (w < 0 ? 2 : 3)];
+            for (uint32_t j = w < 0 ? i + 1 : s->cell[c0]; j < jend; j++) {
                 const uint32_t o = s->incell[j];
                 const double *r = s->u + 3 * o;
                 double ex = r[0] - p[0], ey = r[1] - p[1], ez = r[2] - p[2];
@@ -210,6 +220,7 @@ static int ocontacts(struct oscratch *s, const struct ogrid *g, uint32_t k, doub
                     continue;
                 if (!oedge_room(s, ne))
                     return -1;
+                const int t = t0 + (int)((int32_t)s->cellof[o] - c0);
                 s->eown[ne] = q;
                 s->eoth[ne] = o;
                 s->ekey[ne++] = (uint64_t)t << 32 | j;
