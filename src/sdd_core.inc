@@ -2715,60 +2715,71 @@ typedef struct sdd_radii {
     double r, r2, rb, rb2;
 } sdd_radii;
 
+/* Is qz within r of pz, as a one-sided sweep from pz's side tests it? */
+static inline int pair_window(double pz, double qz, double r)
+{
+    return qz >= pz - r && qz <= pz + r;
+}
+
+/* The verdict on a pair whose squared distance is dd, from the side of
+ * particle ia (at height pz; the other, ib, at qz) when wa, and from the side
+ * of ib when wb (each side's window of r passed): a side counts the pair for
+ * its particle when dd <= r2, and *best takes dd when the sweep of radius rb
+ * takes it from either side (as two sides judged in turn do).  best: NULL
+ * when the sweep of radius rb does not visit this column pair; its window
+ * and test (rb <= r) lie inside those of r, so the squared distance it takes
+ * is the one the sweep of radius rb alone computes. */
+static inline void pair_take(double pz, double qz, double dd, uint32_t ia, uint32_t ib, int wa,
+                             int wb, const sdd_radii *ra, int *count, int atomic, double *best)
+{
+    if (dd <= ra->r2 && count) {
+        if (wa)
+            count_one(count, ia, atomic);
+        if (wb)
+            count_one(count, ib, atomic);
+    }
+    /* (the same conjunction, the test that rarely holds first) */
+    if (best && dd < *best && dd <= ra->rb2 &&
+        ((wa && pair_window(pz, qz, ra->rb)) || (wb && pair_window(qz, pz, ra->rb))))
+        *best = dd;
+}
+
 /* One side of a pair: particle i of column a against particle j of column b
  * seen with the image shift o, with the window and the distance arithmetic a
  * one-sided sweep uses from that side (heights within r, then |difference|^2
- * <= r2).  best: NULL when the sweep of radius rb does not visit this column
- * pair; its window and test (rb <= r) lie inside those of r, so the squared
- * distance it takes is the one the sweep of radius rb alone computes. */
+ * <= r2). */
 static inline void pair_side(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
                              const double *o, const sdd_radii *ra, int *count, int atomic,
                              double *best)
 {
     double pz = CZ(a, i), qz = CZ(b, j), ev[SDD_D];
-    if (!(qz >= pz - ra->r && qz <= pz + ra->r))
+    if (!pair_window(pz, qz, ra->r))
         return;
     for (int x = 0; x < SDD_D - 1; x++)
         ev[x] = CH(a, i, x) - (CH(b, j, x) + o[x]);
     ev[SDD_Z] = pz - qz;
-    double dd = geom_dot(ev, ev);
-    if (dd <= ra->r2 && count)
-        count_one(count, ent_id(a->zh, i), atomic);
-    /* (the same conjunction, the test that rarely holds first) */
-    if (best && dd < *best && dd <= ra->rb2 && qz >= pz - ra->rb && qz <= pz + ra->rb)
-        *best = dd;
+    pair_take(pz, qz, geom_dot(ev, ev), ent_id(a->zh, i), 0, 1, 0, ra, count, atomic, best);
 }
 
 /* Both sides of a pair of columns seen without an image shift, as the two
  * pair_side calls judge them, with the distance computed once: the offsets
  * are zeros, which change no centre coordinate but the sign of a zero, and
  * the difference from the other side is the exact negation (rounding is
- * symmetric), so both sides square the same numbers; only the windows, which
- * subtract and add r from different ends, are tested apart.  (The smallest
- * distance's test asks for either side's rb window alone: with rb <= r, as
- * pair_sweep's callers give it, that window lies inside the side's r window,
- * which pair_side tests first.) */
+ * symmetric), so both sides square the same numbers; each side keeps its
+ * own window, which subtracts and adds r from its own end. */
 static inline void pair_both(const sdd_col *a, uint32_t i, const sdd_col *b, uint32_t j,
                              const sdd_radii *ra, int *count, int atomic, double *best)
 {
     const double pz = CZ(a, i), qz = CZ(b, j);
-    const int wa = qz >= pz - ra->r && qz <= pz + ra->r, wb = pz >= qz - ra->r && pz <= qz + ra->r;
+    const int wa = pair_window(pz, qz, ra->r), wb = pair_window(qz, pz, ra->r);
     if (!wa && !wb)
         return;
     double ev[SDD_D];
     for (int x = 0; x < SDD_D - 1; x++)
         ev[x] = CH(a, i, x) - CH(b, j, x);
     ev[SDD_Z] = pz - qz;
-    const double dd = geom_dot(ev, ev);
-    if (dd <= ra->r2 && count) {
-        if (wa)
-            count_one(count, ent_id(a->zh, i), atomic);
-        if (wb)
-            count_one(count, ent_id(b->zh, j), atomic);
-    }
-    if (best && dd < *best && dd <= ra->rb2 &&
-        ((qz >= pz - ra->rb && qz <= pz + ra->rb) || (pz >= qz - ra->rb && pz <= qz + ra->rb)))
-        *best = dd;
+    pair_take(pz, qz, geom_dot(ev, ev), ent_id(a->zh, i), ent_id(b->zh, j), wa, wb, ra, count,
+              atomic, best);
 }
 
 /* The gap along one axis between the interval [lo, hi] and the cell's
