@@ -836,15 +836,11 @@ static void pick_from(SDD_T *s, const sdd_cache *pc, const double p[SDD_D], doub
             ev[a] = p[a] - nb->q[a];
         if (geom_dot(ev, ev) > r2)
             continue;
-#if SDD_D == 3
-        if (!rows) {
+        if (SDD_D == 3 && !rows) { /* (in 2D one row, 0) */
             iy0 = fs_sdd_floor((p[1] - r) * s->inv_cs);
             iy1 = fs_sdd_floor((p[1] + r) * s->inv_cs);
             rows = 1;
         }
-#else
-        (void)rows;
-#endif
         long iy = SDD_D == 3 ? nb->cell[SDD_D - 2] : 0;
         if (iy < iy0 || iy > iy1)
             continue;
