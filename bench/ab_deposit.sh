@@ -5,13 +5,13 @@
 # The deposit counterpart of ab_cycle.sh, for the same reason: on a shared
 # machine consecutive runs drift by tens of per cent.  Each round runs every
 # build once (`--threads 1`; THREADS=T for T), in an order that rotates from
-# round to round; for each build the script prints the median over the
-# rounds of the deposition loop's rate (the *_per_second line of
-# summary.txt) and of the whole command's wall time as a user sees it (start-up, contact count and
+# round to round; for each build the script prints the median over the rounds
+# of the deposition loop's rate (the *_per_second line of summary.txt) and of
+# the whole command's wall time as a user sees it (start-up, contact count and
 # writing included), then for each build after the first the median of its
-# round-by-round ratios to the first build.  It says when the builds'
-# packings differ.  With PIN=CPU each run is pinned to that CPU (taskset),
-# which keeps a VM's unequal vCPUs out of the comparison.
+# round-by-round ratios to the first build.  It says when the builds' packings
+# differ.  With PIN=CPU each run is pinned to that CPU (taskset), which keeps
+# a VM's unequal vCPUs out of the comparison.
 #
 #   PIN=0 bench/ab_deposit.sh 7 old/fragsed build/fragsed -- --count 200000 --L 30 --seed 1
 set -euo pipefail
