@@ -1908,7 +1908,8 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
                 return FS_ENOMEM;
             if (d->m == 1)
                 remember(d, pm, R, unbounded); /* (what a single particle reuses) */
-            roll_hits(d, mo, k, wpar, wp, uw, r, h);
+            if (s->nbn) /* (most steps of a cluster find nothing: no call) */
+                roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
     }
     return FS_OK;
