@@ -151,6 +151,24 @@ static inline double col_top(const sdd_col *c)
     return v;
 }
 
+#if SDD_D == 2
+/* 2D: the columns in blocks of SDD_BLKW, each with the highest top of its
+ * columns (-inf when all are empty), so that a gather above the surface
+ * (most of a cluster's sweep steps) learns from a few blocks that no column
+ * reaches it.  Like a column's top, a hint that only grows (until clear):
+ * the commit that raises it (the only writer) stores it after the columns'
+ * tops. */
+#define SDD_BLKW 8
+#define SDD_NBLK(nc) (((size_t)(nc) + SDD_BLKW - 1) / SDD_BLKW)
+
+static inline void blk_raise(double *bmax, size_t ci, double top)
+{
+    double *b = &bmax[ci / SDD_BLKW];
+    if (top > *b)
+        __atomic_store(b, &top, __ATOMIC_RELAXED);
+}
+#endif
+
 /* A fixed particle image found by a query: index, image shift per horizontal
  * axis, the unwrapped cell it was found in (x, and y in 3D: the column plus
  * the shift times the columns per axis), centre. */
@@ -190,6 +208,9 @@ struct SDD_T {
     size_t n, cap;
     double *p[SDD_D]; /* centres, one array per coordinate */
     sdd_col *col;
+#if SDD_D == 2
+    double *bmax; /* per block of SDD_BLKW columns, the highest top (blk_raise) */
+#endif
     double zmax;
     /* scratch */
     sdd_nb *nb;
@@ -385,11 +406,19 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     s->col = calloc(s->ncol, sizeof *s->col);
     for (size_t i = 0; s->col && i < s->ncol; i++)
         s->col[i].top = -INFINITY;
+#if SDD_D == 2
+    s->bmax = malloc(SDD_NBLK(s->nc) * sizeof *s->bmax);
+    for (size_t i = 0; s->bmax && i < SDD_NBLK(s->nc); i++)
+        s->bmax[i] = -INFINITY;
+#endif
     if (capacity < 16)
         capacity = 16;
     if (s->col)
         presize(s, capacity);
     int ok = s->col != NULL;
+#if SDD_D == 2
+    ok = ok && s->bmax != NULL;
+#endif
     for (int a = 0; a < SDD_D; a++) {
         s->p[a] = fs_alloc_filled(capacity * sizeof(double));
         if (s->p[a])
@@ -426,6 +455,9 @@ void SDD_FN(destroy)(SDD_T *s)
         }
     }
     free(s->col);
+#if SDD_D == 2
+    free(s->bmax);
+#endif
     for (int a = 0; a < SDD_D; a++)
         free(s->p[a]);
     free(s->nb);
@@ -447,6 +479,10 @@ void SDD_FN(clear)(SDD_T *s)
         s->col[i].n = 0;
         s->col[i].top = -INFINITY;
     }
+#if SDD_D == 2
+    for (size_t i = 0; i < SDD_NBLK(s->nc); i++)
+        s->bmax[i] = -INFINITY;
+#endif
     s->n = 0;
     s->zmax = -INFINITY;
     s->dmin_ok = 0;
@@ -544,13 +580,19 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     double h[SDD_D - 1], z = p[SDD_Z];
     for (int a = 0; a < SDD_D - 1; a++)
         h[a] = fs_sdd_wrap(p[a], s->L);
-    sdd_col *c = &s->col[col_of(s, h)];
+    const size_t ci = col_of(s, h);
+    sdd_col *c = &s->col[ci];
     rc = col_reserve(c, c->n + 1, e);
     if (rc)
         return rc;
     col_put(c->zh, c->n, z, h, (uint32_t)s->n); /* (the column stays sorted) */
     c->n++;
     c->top = CZ(c, c->n - 1);
+#if SDD_D == 2
+    blk_raise(s->bmax, ci, c->top);
+#else
+    (void)ci;
+#endif
     put_centre(s, h, z);
     s->dmin_ok = 0;
     return FS_OK;
@@ -664,6 +706,32 @@ static inline double row_halfwidth(const SDD_T *s, const double p[SDD_D], double
 }
 #endif
 
+#if SDD_D == 2
+/* Does the top of a block holding one of the columns ix0 .. ix1 (unwrapped)
+ * reach zlo? */
+static inline int blk_reach(const SDD_T *s, long ix0, long ix1, double zlo)
+{
+    for (long ix = ix0; ix <= ix1;) {
+        int sh;
+        const int cx = fs_sdd_wrap_cell(ix, s->nc, &sh);
+        double top;
+        __atomic_load(&s->bmax[cx / SDD_BLKW], &top, __ATOMIC_RELAXED);
+        if (!(top < zlo))
+            return 1;
+        /* the next block, or the first column after the wrap */
+        const int ahead = SDD_BLKW - cx % SDD_BLKW;
+        ix += ahead < s->nc - cx ? ahead : s->nc - cx;
+    }
+#ifdef FS_ASSERTIONS
+    for (long ix = ix0; ix <= ix1; ix++) { /* (checking builds: every column below) */
+        int sh;
+        FS_ASSERT(col_top(&s->col[fs_sdd_wrap_cell(ix, s->nc, &sh)]) < zlo);
+    }
+#endif
+    return 0;
+}
+#endif
+
 /* Gather into s->nb the images of the fixed particles (index < nlimit) whose
  * centre lies within distance r of p, cut to the box b (low and high end per
  * axis) when b is not NULL: columns within r horizontally, heights by binary
@@ -725,6 +793,14 @@ static fs_status gather(SDD_T *s, const double p[SDD_D], double r, const double 
 #endif
         long ix0 = fs_sdd_floor((b ? b[0] : p[0] - hw) * s->inv_cs);
         long ix1 = fs_sdd_floor((b ? b[1] : p[0] + hw) * s->inv_cs);
+#if SDD_D == 2
+        /* no column reaches zlo when no block of the range does: asked of
+         * a ball (a cluster's queries, most of them above the surface; a
+         * box is a single particle's, deep in it) on a sediment (a view
+         * notes every column of the range) */
+        if (!noting && !b && !blk_reach(s, ix0, ix1, zlo))
+            return FS_OK;
+#endif
         /* in runs of columns between wraps of the cell */
         for (long ix = ix0; ix <= ix1;) {
             const int cx = fs_sdd_wrap_cell(ix, s->nc, &sh[0]);
@@ -2436,6 +2512,9 @@ static void shared_publish(SDD_T *s, int nd, int m)
         __atomic_store_n(&c->ver, v + 2, __ATOMIC_RELEASE);
         double top = c->zh[SDD_E * (size_t)(d->n - 1)];
         __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
+#if SDD_D == 2
+        blk_raise(s->bmax, d->ci, top);
+#endif
     }
 }
 
@@ -2580,6 +2659,9 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
     for (int a = 0; a < SDD_D; a++)
         v->p[a] = NULL;
     v->col = s->col;
+#if SDD_D == 2
+    v->bmax = s->bmax;
+#endif
     /* the shortcut above the sediment's top: the top read now is at least
      * that of the particles it sees (they were fixed before the count that
      * set the limit was published, and the top only grows); a search it
