@@ -869,7 +869,8 @@ static inline int cache_covers(const sdd_cache *pc, const double p[SDD_D], doubl
     double ev[SDD_D], room = pc->R - r - SDD_CACHE_SAFE;
     for (int a = 0; a < SDD_D; a++)
         ev[a] = p[a] - pc->c[a];
-    return pc->ok && room > 0 && geom_dot(ev, ev) <= room * room;
+    /* (without branches: the outcome is hard to predict) */
+    return (pc->ok != 0) & (room > 0) & (geom_dot(ev, ev) <= room * room);
 }
 
 /* Keep the list s->nb holds as the ball of radius R about c. */
