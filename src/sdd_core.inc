@@ -267,6 +267,7 @@ typedef struct sdd_state {
     int m;
     const double *body; /* body frame, D*m */
     double *rel;        /* R b_k, D*m */
+    double rbody;       /* the largest |b_k| */
     sdd_pose pose;
     double t[SDD_D]; /* centre of mass */
     size_t nlimit;   /* only fixed particles with index < nlimit */
@@ -2012,12 +2013,29 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     if (!(lev < INFINITY))
         h.th = bottom(d, mo);
     hit_take(&h, cap, EV_CAP);
-    /* E2: ground */
-    for (int k = 0; k < d->m; k++) {
+    /* E2: ground.  Every particle of a cluster stays at its distance from
+     * the point a of the axis, at most |t - a| + rbody (a re-drop's rotated
+     * body keeps its lengths but for rounding, far inside the 1e-9 added):
+     * none within reach of the ground when a lies higher above it (checking
+     * builds look anyway, and assert it). */
+    int near_ground = 1;
+    if (d->m > 1) {
+        double ta[SDD_D];
+        for (int a = 0; a < SDD_D; a++)
+            ta[a] = d->t[a] - mo->a[a];
+        near_ground = mo->a[SDD_Z] - (sqrt(geom_dot(ta, ta)) + d->rbody + 1e-9) <= 0.5;
+    }
+#ifdef FS_ASSERTIONS
+    const int look = 1;
+#else
+    const int look = near_ground;
+#endif
+    for (int k = 0; look && k < d->m; k++) {
         const double *dk = d->s->dec + SDD_DEC * k, *wp = dk + 1, *uw = dk + 1 + SDD_D;
         double zc = geom_axis_z(mo, dk[0]);
         if (zc - sqrt(wp[SDD_Z] * wp[SDD_Z] + uw[SDD_Z] * uw[SDD_Z]) > 0.5)
             continue;
+        FS_ASSERT(near_ground);
         if (hit_take(&h, event_cross(d, wp[SDD_Z], uw[SDD_Z], 0.5 - zc), EV_E2))
             h.kb = k;
     }
@@ -2172,6 +2190,11 @@ static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, si
     d->m = m;
     d->body = s->bw;
     d->rel = s->rel;
+    d->rbody = 0; /* (used for clusters only) */
+    for (int k = 0; m > 1 && k < m; k++) {
+        const double bk = sqrt(geom_dot(s->bw + SDD_D * k, s->bw + SDD_D * k));
+        d->rbody = bk > d->rbody ? bk : d->rbody;
+    }
     d->nlimit = nlimit;
     d->rng = rng;
     d->st = st;
