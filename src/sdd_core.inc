@@ -1986,7 +1986,8 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
                 return FS_ENOMEM;
             if (d->m == 1)
                 remember(d, pm, R, unbounded); /* (what a single particle reuses) */
-            if (s->nbn) /* (most steps of a cluster find nothing: no call) */
+            /* (most steps of a cluster find nothing: no call then) */
+            if (s->nbn)
                 roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
     }
