@@ -1258,7 +1258,7 @@ static uint64_t support_mask(const sdd_state *d, const sdd_motion *mo)
     return (mo->ga >= 0 ? d->g[mo->ga].mask : 0) | (mo->gb >= 0 ? d->g[mo->gb].mask : 0);
 }
 
-static void evaluate(const sdd_state *d, sdd_cand *cd)
+static inline void evaluate(const sdd_state *d, sdd_cand *cd)
 {
     cd->sup = support_mask(d, &cd->mo);
     cd->block = 0;
