@@ -581,8 +581,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     double h[SDD_D - 1], z = p[SDD_Z];
     for (int a = 0; a < SDD_D - 1; a++)
         h[a] = fs_sdd_wrap(p[a], s->L);
-    const size_t ci = col_of(s, h);
-    sdd_col *c = &s->col[ci];
+    sdd_col *c = &s->col[col_of(s, h)];
     rc = col_reserve(c, c->n + 1, e);
     if (rc)
         return rc;
@@ -590,9 +589,7 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     c->n++;
     c->top = CZ(c, c->n - 1);
 #if SDD_D == 2
-    blk_raise(s->bmax, ci, c->top);
-#else
-    (void)ci;
+    blk_raise(s->bmax, (size_t)(c - s->col), c->top);
 #endif
     put_centre(s, h, z);
     s->dmin_ok = 0;
