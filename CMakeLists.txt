@@ -21,9 +21,16 @@ endif()
 
 # Warnings are errors.  No -march=native and no FMA contraction: the same seed
 # must give the same bytes on every x86-64 machine, and contraction changes the
-# rounding of floating-point expressions.
+# rounding of floating-point expressions.  No auto-vectorisation either: with
+# an instruction set that has FMA (CFLAGS=-march=native, x86-64-v3), GCC 12's
+# vectorisers fuse the products of a rotation (x c - y s, x s + y c: they take
+# it for a complex product) into vfmaddsub despite -ffp-contract=off, and
+# every run with clusters then has other bytes.  Without vectorisation the
+# golden test's 115 files are the same with -march=x86-64, x86-64-v3 and
+# native; the default build's speed is unchanged within 1 % (bench/README.md,
+# nineteenth session).
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
-                    -Wmissing-prototypes -Werror -ffp-contract=off)
+                    -Wmissing-prototypes -Werror -ffp-contract=off -fno-tree-vectorize)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 # Release at -O3: the same bytes as -O2 (IEEE arithmetic either way; no fast
 # math, no contraction), and the SDD engine runs 5-10 % faster
