@@ -3,11 +3,12 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 UBSAN_BUILD ?= build-ubsan-clang
 TSAN_BUILD ?= build-tsan
+NATIVE_BUILD ?= build-native
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build install demo test test-release test-asan test-ubsan-clang test-tsan format format-check bench fuzz chapter-quick chapter validate clean
+.PHONY: all deps build install demo test test-release test-asan test-ubsan-clang test-native test-tsan format format-check bench fuzz chapter-quick chapter validate clean
 
 all: build
 
@@ -43,7 +44,7 @@ demo: deps
 
 # All tests: in the release build, under AddressSanitizer + UBSan (gcc), and
 # under clang's UBSan with float-cast-overflow (which gcc does not check).
-test: test-release test-asan test-ubsan-clang
+test: test-release test-asan test-ubsan-clang test-native
 
 test-release: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
@@ -59,6 +60,14 @@ test-ubsan-clang: deps
 	  cmake --build $(UBSAN_BUILD) -j $(JOBS) && \
 	  ctest --test-dir $(UBSAN_BUILD) --output-on-failure -j $(JOBS); \
 	else echo "make: clang not found (Debian: clang): the clang UBSan lane is skipped"; fi
+
+# The same bytes from a build for this machine's own instruction set
+# (-march=native: FMA, AVX2, AVX-512 where it has them): the golden test on
+# that build (CMakeLists.txt says why vectorisation is off).
+test-native: deps
+	@cmake -S . -B $(NATIVE_BUILD) -DCMAKE_BUILD_TYPE=Release -DFS_TESTS=OFF -DCMAKE_C_FLAGS=-march=native >/dev/null
+	@cmake --build $(NATIVE_BUILD) -j $(JOBS) --target fragsed
+	bash tests/cmd/golden.sh $(NATIVE_BUILD)/fragsed
 
 # ThreadSanitizer (clang, its OpenMP runtime and the Archer tool) on the
 # parallel deposition: its unit test and the command-level comparison of
@@ -105,4 +114,4 @@ chapter: build
 validate: chapter
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(UBSAN_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD) $(NATIVE_BUILD)
