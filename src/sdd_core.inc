@@ -1938,6 +1938,54 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
     return gather_kept(s, k, pm, R, pf, R + 0.5 * a * tn->slen + SDD_CACHE_ROOM, d->nlimit);
 }
 
+#if SDD_D == 2
+/* Does no column top come within reach of a cluster particle's arc (its
+ * circle wp, uw about the pivot, from 0 to h->th)?  When no column within 1
+ * of the arc horizontally holds a disk 1 below the arc's lowest point, no
+ * fixed disk lies within 1 of any point of it, and its steps would find
+ * nothing.  A sediment asks the blocks of those columns; a view asks their
+ * tops and notes them (its result depends on them, as its steps' gathers'
+ * would).  The arc's extent along each axis is that of its ends, or the
+ * circle's whole where a turning point may lie inside (f' = uw cos - wp sin
+ * changes sign at most once in an angle below pi); 1e-6 to spare covers the
+ * rounding of the steps' points (turn_slack: below 1e-13 per step).  (In 3D
+ * the columns' tests cost more than the steps they spare: +6.7 %
+ * instructions on a steady cycle, bench/README.md.) */
+static int arc_clear(const SDD_T *s, const sdd_motion *mo, const double wp[SDD_D],
+                     const double uw[SDD_D], const sdd_hit *h)
+{
+    double lo[SDD_D], hi[SDD_D];
+    for (int a = 0; a < SDD_D; a++) {
+        const double f0 = wp[a], f1 = wp[a] * h->cth + uw[a] * h->sth;
+        const double ra = sqrt(wp[a] * wp[a] + uw[a] * uw[a]);
+        if (h->th <= 3) {
+            const double d0 = uw[a], d1 = uw[a] * h->cth - wp[a] * h->sth;
+            lo[a] = d0 < 0 && d1 > 0 ? -ra : (f0 < f1 ? f0 : f1);
+            hi[a] = d0 > 0 && d1 < 0 ? ra : (f0 > f1 ? f0 : f1);
+        } else {
+            lo[a] = -ra;
+            hi[a] = ra;
+        }
+    }
+    const double room = 1 + 1e-6;
+    const double zlo = mo->a[SDD_Z] + lo[SDD_Z] - room;
+    if (above_top(s, zlo))
+        return 1;
+    const long ix0 = fs_sdd_floor((mo->a[0] + lo[0] - room) * s->inv_cs);
+    const long ix1 = fs_sdd_floor((mo->a[0] + hi[0] + room) * s->inv_cs);
+    if (!s->rd)
+        return !blk_reach(s, ix0, ix1, zlo);
+    for (long ix = ix0; ix <= ix1; ix++) {
+        int sh;
+        const size_t c = (size_t)fs_sdd_wrap_cell(ix, s->nc, &sh);
+        note_col(s, c);
+        if (!(col_top(&s->col[c]) < zlo))
+            return 0;
+    }
+    return 1;
+}
+#endif
+
 /* E1 of a cluster: sweep every particle's arc (its circle as do_roll left it
  * in s->dec) in steps, candidates near each step.  Lowest particles first
  * (height_order): they usually meet the sediment first, and every root found
@@ -1961,6 +2009,16 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         double r = sqrt(geom_dot(wp, wp));
         if (!(r > 1e-12))
             continue;
+#if SDD_D == 2
+        /* (checking builds sweep it anyway, and assert that it met nothing) */
+        const int clear = arc_clear(s, mo, wp, uw, h);
+#ifdef FS_ASSERTIONS
+        const double th_clear = h->th;
+#else
+        if (clear)
+            continue;
+#endif
+#endif
         /* steps of angle step, arc length slen: their points lie within
          * slen / 2 of the step's midpoint (the angle first, so that an
          * unclamped step halves h->th exactly: two steps, no sliver) */
@@ -1987,6 +2045,9 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
             if (s->nbn)
                 roll_hits(d, mo, k, wpar, wp, uw, r, h);
         }
+#if SDD_D == 2 && defined(FS_ASSERTIONS)
+        FS_ASSERT(!clear || h->th == th_clear);
+#endif
     }
     return FS_OK;
 }
