@@ -181,11 +181,15 @@ typedef struct sdd_nb {
 
 /* The candidates of one cluster particle: the images gather() returned for
  * the ball of radius R about c in this settling (ok), in its order; any
- * query ball inside it with room to spare (cache_pick) is answered from them. */
+ * query ball inside it with room to spare (cache_pick) is answered from them.
+ * alone: the roll just made found no column top within reach of the
+ * particle's arc (arc_clear), so the next contact search finds nothing near
+ * it (set by roll_sweep, read and reset by that search; place() resets it). */
 typedef struct sdd_cache {
     double c[SDD_D], R;
     int ok;
     uint32_t n, cap;
+    int alone;
     sdd_nb *nb;
 } sdd_cache;
 
@@ -1116,6 +1120,9 @@ static fs_status find_contacts(sdd_state *d)
 #endif
     int reused = 0;
     for (int k = 0; k < d->m; k++) {
+        /* (the roll just made left it alone: nothing near) */
+        const int alone = s->pc[k].alone;
+        s->pc[k].alone = 0;
         double p[SDD_D];
         particle_pos(d, k, p);
         if (p[SDD_Z] <= 0.5 + ec) {
@@ -1130,6 +1137,10 @@ static fs_status find_contacts(sdd_state *d)
          * must not make the settling stale where the release builds' does not) */
         if (fresh ? p[SDD_Z] - r > s->zmax : above_top(s, p[SDD_Z] - r))
             continue;
+#ifndef FS_ASSERTIONS
+        if (alone)
+            continue;
+#endif
         int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
         fs_status rc = FS_OK;
         if (d->m > 1)
@@ -1151,6 +1162,7 @@ static fs_status find_contacts(sdd_state *d)
             double dd = geom_dot(v, v);
             if (dd > r * r)
                 continue;
+            FS_ASSERT(!alone);
             if (d->st && sqrt(dd) < d->st->min_dist)
                 d->st->min_dist = sqrt(dd);
             if (d->ncon == SDD_MAXC) {
@@ -1505,8 +1517,10 @@ static fs_status do_fall(sdd_state *d)
     SDD_T *s = d->s;
     /* first the ground (min of z - 1/2 is min z - 1/2: rounding is monotonic) */
     sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = !s->is_view && d->nlimit >= s->n};
-    for (int k = 0; k < d->m; k++)
+    for (int k = 0; k < d->m; k++) {
         fall_one(d, k, &f);
+        s->pc[k].alone = 0; /* (every motion sets or resets it) */
+    }
     d->t[SDD_Z] -= f.s;
     if (!f.hit)
         return FS_OK;
@@ -1940,19 +1954,18 @@ static fs_status step_gather(sdd_state *d, const sdd_motion *mo, int k, double w
 
 #if SDD_D == 2
 /* Does no column top come within reach of a cluster particle's arc (its
- * circle wp, uw about the pivot, from 0 to h->th)?  When no column within 1
- * of the arc horizontally holds a disk 1 below the arc's lowest point, no
- * fixed disk lies within 1 of any point of it, and its steps would find
- * nothing.  A sediment asks the blocks of those columns; a view asks their
- * tops and notes them (its result depends on them, as its steps' gathers'
- * would).  The arc's extent along each axis is that of its ends, or the
- * circle's whole where a turning point may lie inside (f' = uw cos - wp sin
- * changes sign at most once in an angle below pi); 1e-6 to spare covers the
- * rounding of the steps' points (turn_slack: below 1e-13 per step).  (In 3D
- * the columns' tests cost more than the steps they spare: +6.7 %
- * instructions on a steady cycle, bench/README.md.) */
+ * circle wp, uw about the pivot, from 0 to h->th)?  When no column within
+ * room of the arc horizontally holds a disk room below the arc's lowest
+ * point, no fixed disk lies within room of any point of it.  A sediment
+ * asks the blocks of those columns; a view asks their tops and notes them
+ * (its result depends on them, as its steps' gathers' would).  The arc's
+ * extent along each axis is that of its ends, or the circle's whole where a
+ * turning point may lie inside (f' = uw cos - wp sin changes sign at most
+ * once in an angle below pi).  (In 3D the columns' tests cost more than the
+ * steps they spare: +2.9 % instructions on a steady L = 32 cycle,
+ * bench/README.md.) */
 static int arc_clear(const SDD_T *s, const sdd_motion *mo, const double wp[SDD_D],
-                     const double uw[SDD_D], const sdd_hit *h)
+                     const double uw[SDD_D], const sdd_hit *h, double room)
 {
     double lo[SDD_D], hi[SDD_D];
     for (int a = 0; a < SDD_D; a++) {
@@ -1967,7 +1980,6 @@ static int arc_clear(const SDD_T *s, const sdd_motion *mo, const double wp[SDD_D
             hi[a] = ra;
         }
     }
-    const double room = 1 + 1e-6;
     const double zlo = mo->a[SDD_Z] + lo[SDD_Z] - room;
     if (above_top(s, zlo))
         return 1;
@@ -2010,8 +2022,15 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         if (!(r > 1e-12))
             continue;
 #if SDD_D == 2
-        /* (checking builds sweep it anyway, and assert that it met nothing) */
-        const int clear = arc_clear(s, mo, wp, uw, h);
+        /* No disk within 1 of the arc: its steps would meet nothing.  And none
+         * within 1 + eps_c of where the roll leaves the particle (on the arc,
+         * or eps_c off it after the snap of an E1): its next contact search
+         * finds nothing.  1e-6 to spare covers the rounding of the steps'
+         * points (turn_slack: below 1e-13 per step) and of the rotated
+         * pose.  (Checking builds sweep it anyway and assert that it met
+         * nothing; find_contacts asserts the other half.) */
+        const int clear = arc_clear(s, mo, wp, uw, h, 1 + 2 * d->par->eps_c + 1e-6);
+        s->pc[k].alone = clear;
 #ifdef FS_ASSERTIONS
         const double th_clear = h->th;
 #else
@@ -2067,6 +2086,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     for (int k = 0; k < d->m; k++) {
         double *dk = d->s->dec + SDD_DEC * k;
         decompose(d, mo, k, &dk[0], dk + 1, dk + 1 + SDD_D);
+        d->s->pc[k].alone = 0; /* (every motion resets it; roll_sweep may set it) */
     }
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
@@ -2239,6 +2259,8 @@ static void place(sdd_state *d, const double h[SDD_D - 1])
     d->ncon = 0;
     d->lastok = 0;
     d->released = 1;
+    for (int k = 0; k < d->m; k++)
+        d->s->pc[k].alone = 0;
 }
 
 static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, size_t nlimit,
