@@ -1531,6 +1531,21 @@ static fs_status do_fall(sdd_state *d)
         return FS_OK;
     }
     snap(d, f.kb, f.qb);
+#if SDD_D == 2
+    /* a cluster's disks that no block's top reaches within 1 + eps_c (1e-6
+     * to spare) are alone where the fall left them (a sediment: a view does
+     * not read the blocks) */
+    if (d->m > 1 && !s->rd) {
+        const double room = 1 + d->par->eps_c + 1e-6;
+        for (int k = 0; k < d->m; k++) {
+            double p[SDD_D];
+            particle_pos(d, k, p);
+            const long ix0 = fs_sdd_floor((p[0] - room) * s->inv_cs);
+            const long ix1 = fs_sdd_floor((p[0] + room) * s->inv_cs);
+            s->pc[k].alone = !blk_reach(s, ix0, ix1, p[SDD_Z] - room);
+        }
+    }
+#endif
     if (d->m == 1) {
         double R = 2 + 4 * d->par->eps_c, p0[SDD_D], b[2 * SDD_D];
         particle_pos(d, 0, p0);
