@@ -182,9 +182,10 @@ typedef struct sdd_nb {
 /* The candidates of one cluster particle: the images gather() returned for
  * the ball of radius R about c in this settling (ok), in its order; any
  * query ball inside it with room to spare (cache_pick) is answered from them.
- * alone: the roll just made found no column top within reach of the
- * particle's arc (arc_clear), so the next contact search finds nothing near
- * it (set by roll_sweep, read and reset by that search; place() resets it). */
+ * alone (2D clusters): the motion just made left no fixed disk within reach
+ * of the particle (a roll whose arc no top reached, arc_clear, or a fall),
+ * so the next contact search finds nothing near it (set by roll_sweep and
+ * do_fall, cleared by alone_clear). */
 typedef struct sdd_cache {
     double c[SDD_D], R;
     int ok;
@@ -1024,6 +1025,19 @@ static double lowest_z(const sdd_state *d)
     return z;
 }
 
+/* Forget that the last motion left particle k alone (sdd_cache.alone): at
+ * the start of every settling, placement and motion, before roll_sweep or
+ * do_fall marks it again (2D only: nothing marks a 3D particle). */
+static inline void alone_clear(sdd_state *d, int k)
+{
+#if SDD_D == 2
+    d->s->pc[k].alone = 0;
+#else
+    (void)d;
+    (void)k;
+#endif
+}
+
 /* Record that s->nb holds the ball of radius r about c cut to the box b. */
 static void remember(sdd_state *d, const double c[SDD_D], double r, const double *b)
 {
@@ -1120,9 +1134,12 @@ static fs_status find_contacts(sdd_state *d)
 #endif
     int reused = 0;
     for (int k = 0; k < d->m; k++) {
-        /* (the roll just made left it alone: nothing near) */
+        /* (the motion just made left it alone: nothing near) */
+#if SDD_D == 2
         const int alone = s->pc[k].alone;
-        s->pc[k].alone = 0;
+#else
+        const int alone = 0;
+#endif
         double p[SDD_D];
         particle_pos(d, k, p);
         if (p[SDD_Z] <= 0.5 + ec) {
@@ -1519,7 +1536,7 @@ static fs_status do_fall(sdd_state *d)
     sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = !s->is_view && d->nlimit >= s->n};
     for (int k = 0; k < d->m; k++) {
         fall_one(d, k, &f);
-        s->pc[k].alone = 0; /* (every motion sets or resets it) */
+        alone_clear(d, k);
     }
     d->t[SDD_Z] -= f.s;
     if (!f.hit)
@@ -2101,7 +2118,7 @@ static fs_status do_roll(sdd_state *d, const sdd_motion *mo, double cap)
     for (int k = 0; k < d->m; k++) {
         double *dk = d->s->dec + SDD_DEC * k;
         decompose(d, mo, k, &dk[0], dk + 1, dk + 1 + SDD_D);
-        d->s->pc[k].alone = 0; /* (every motion resets it; roll_sweep may set it) */
+        alone_clear(d, k);
     }
     double lev = single ? level_event(d, mo, d->g[mo->ga].mask, INFINITY) : INFINITY;
     if (!(lev < INFINITY))
@@ -2275,7 +2292,7 @@ static void place(sdd_state *d, const double h[SDD_D - 1])
     d->lastok = 0;
     d->released = 1;
     for (int k = 0; k < d->m; k++)
-        d->s->pc[k].alone = 0;
+        alone_clear(d, k);
 }
 
 static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, size_t nlimit,
@@ -2299,8 +2316,10 @@ static void state_init(sdd_state *d, SDD_T *s, const fs_sdd_params *p, int m, si
     d->ordok = 0;
     d->released = 0;
     /* the sediment (or the index bound) may have changed since the last settling */
-    for (int k = 0; k < m; k++)
+    for (int k = 0; k < m; k++) {
         s->pc[k].ok = 0;
+        alone_clear(d, k);
+    }
 }
 
 /* One event of the settling: choose and make the motion.  *rest = 1 when the

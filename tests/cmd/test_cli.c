@@ -880,6 +880,18 @@ static void check_mode_runs_clean(void **st)
                 "--quiet --out ck",
                 out, sizeof out),
         0);
+    /* Thin 2D off-lattice packings, whose fragments may reach the ground:
+     * the check of each fragment's rest must see all its contacts (a mark
+     * left by the last settling once hid one, and the first of these runs
+     * failed its check after cycle 1). */
+    for (int seed = 1; seed <= 4; seed++) {
+        char args[256];
+        snprintf(args, sizeof args,
+                 "run --model offlattice2d --L 32 --ell 8 --N 50 --cycles 6 --seed %d --check "
+                 "--quiet --out ck2d-%d",
+                 seed, seed);
+        assert_int_equal(fragsed(args, out, sizeof out), 0);
+    }
 }
 
 int main(void)
