@@ -2057,10 +2057,11 @@ static fs_status roll_sweep(sdd_state *d, const sdd_motion *mo, sdd_hit *h)
         /* No disk within 1 of the arc: its steps would meet nothing.  And none
          * within 1 + eps_c of where the roll leaves the particle (on the arc,
          * or eps_c off it after the snap of an E1): its next contact search
-         * finds nothing.  1e-6 to spare covers the rounding of the steps'
-         * points (turn_slack: below 1e-13 per step) and of the rotated
-         * pose.  (Checking builds sweep it anyway and assert that it met
-         * nothing; find_contacts asserts the other half.) */
+         * finds nothing.  1e-6 to spare covers the tolerance of a root's
+         * closest approach (roll_hits: 1e-9) and the rounding of the column
+         * indices and of the rotated pose.  (Checking builds sweep it anyway
+         * and assert that it met nothing; find_contacts asserts the other
+         * half.) */
         const int clear = arc_clear(s, mo, wp, uw, h, 1 + 2 * d->par->eps_c + 1e-6);
         s->pc[k].alone = clear;
 #ifdef FS_ASSERTIONS
