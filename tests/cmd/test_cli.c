@@ -892,6 +892,14 @@ static void check_mode_runs_clean(void **st)
                  seed, seed);
         assert_int_equal(fragsed(args, out, sizeof out), 0);
     }
+    /* A wide contact tolerance: a roll's 'alone' mark must allow for it
+     * (the checking builds assert that a marked disk has no contact; a
+     * margin without eps_c fails here, found by a review). */
+    assert_int_equal(
+        fragsed("run --model offlattice2d --L 6 --ell 2 --N 1000 --cycles 3 --seed "
+                "145831444 --eps-c 1e-3 --knife-shift 1 --check --quiet --out ck2d-eps",
+                out, sizeof out),
+        0);
 }
 
 int main(void)
