@@ -43,7 +43,8 @@ demo: deps
 	@$(BUILD)/fragsed run --out demo $(DEMO_ARGS)
 
 # All tests: in the release build, under AddressSanitizer + UBSan (gcc), and
-# under clang's UBSan with float-cast-overflow (which gcc does not check).
+# under clang's UBSan with float-cast-overflow (which gcc does not check); then
+# the golden test on a -march=native build.
 test: test-release test-asan test-ubsan-clang test-native
 
 test-release: build
