@@ -180,6 +180,7 @@ typedef struct fs_sdd_pstats {
     int64_t rounds;
     int64_t computed;   /* settlings, the drops again of stale ones included */
     int64_t recomputed; /* of which drops again: an earlier cluster changed what they read */
+    int64_t deferred;   /* clusters that waited to be the head (far heavier than the mean) */
     /* CPU seconds of all threads (their settlings and commits, not their
      * waits), and of the busiest thread: about what the deposition takes with
      * a free core per thread, whatever the load */

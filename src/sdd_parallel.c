@@ -36,10 +36,14 @@
  * (fs_sdd_reclaim) only when no settling that may still read it runs; the
  * committing thread publishes its counts without a fence and fences once
  * per run, before it reads the announcements.  W adapts to the conflicts that cost
- * serial time (a share of stale heads, dropped again by the committing
- * thread, above 1.5 % over the last W commits shrinks it, below half of that
- * grows it, within [2, 32] times the threads; the settlings done again early,
- * in parallel, do not count); W changes the speed, never the result.
+ * serial time (a share of the particles fixed in stale heads, dropped again
+ * by the committing thread, above 1.5 % over the last W commits shrinks it,
+ * below half of that grows it, within [2, 32] times the threads; the
+ * settlings done again early, in parallel, do not count).  A cluster far
+ * heavier than the batch's mean is settled only once it is the head (one
+ * that settles for long is nearly always made stale by the commits meanwhile,
+ * and dropped again alone); the lighter ones after it are settled meanwhile.
+ * W and the deferral change the speed, never the result.
  * FRAGSED_SEQUENTIAL=1 in the environment forces the sequential loop,
  * FRAGSED_INFLIGHT=K a fixed W = K: on one thread the window is then
  * settled whole before its clusters are fixed (rounds of K, the conflicts
@@ -68,6 +72,7 @@ typedef struct pjob {
     double *out;        /* where its centres go (buf or the caller's) */
     int m, cap;
     int prepared; /* body, x, y, rng0 are set */
+    int waited;   /* it was passed over to wait until it is the head (counted) */
     uint64_t idx; /* the cluster */
     int state;    /* SJ_TODO, SJ_RUN, SJ_DONE */
     uint64_t c0;  /* the clusters fixed when its settling began */
@@ -85,7 +90,8 @@ typedef struct pctx {
     const fs_sdd_params *p;
     const fs_sdd_batch *b;
     int threads, fixed;
-    int sliding; /* (one thread, fixed W) fix one head, then settle one more, in turn */
+    int sliding;  /* (one thread, fixed W) fix one head, then settle one more, in turn */
+    int64_t msum; /* the particles of the clusters taken into the window so far */
     pjob *job;
     int njob, head, nwin;
     uint64_t next; /* the next cluster to enter the window */
@@ -209,8 +215,10 @@ static fs_status window_add(pctx *c, fs_error *e)
     if (rc)
         return rc;
     j->idx = c->next++;
+    c->msum += j->m;
     j->state = SJ_TODO;
     j->prepared = 0;
+    j->waited = 0;
     c->nwin++;
     return FS_OK;
 }
@@ -250,8 +258,11 @@ typedef struct sctl {
      * the stream runs; those below, written under the lock, begin a line) */
     _Alignas(SJ_LINE) int committing;
     int stop, W, wmin, wmax;
-    int64_t gen_n, gen_stale;                  /* commits and stale heads since W last changed */
+    /* since W last changed: the commits, their particles and those of the
+     * stale heads */
+    int64_t gen_n, gen_mass, gen_smass;
     int64_t commits, settled, stale, occupied; /* occupied: the window summed over commits */
+    int64_t deferred;                          /* jobs passed over to wait for the head */
     /* settlings found stale as they ended, and done again at once (counted
      * without the lock) */
     _Alignas(SJ_LINE) _Atomic int64_t early;
@@ -393,10 +404,14 @@ static int commit_one(sctl *q, int id, pjob *j, int *fresh_out)
 }
 
 /* (under the lock) the head fixed (fresh: as it was settled) leaves the
- * window; W follows the share of stale heads. */
+ * window; W follows the share of the particles fixed that came in stale
+ * heads (what the committing thread drops again alone costs about as much as
+ * their particles; by counts, a window of many light clusters and a few
+ * heavy ones shrank for cheap drops again). */
 static void window_advance(sctl *q, int fresh)
 {
     pctx *c = q->c;
+    const int m = c->job[c->head].m;
     q->commits++;
     q->stale += !fresh;
     q->settled += !fresh; /* (the drop again) */
@@ -404,14 +419,15 @@ static void window_advance(sctl *q, int fresh)
     c->head = (c->head + 1) % c->njob;
     c->nwin--;
     q->gen_n++;
-    q->gen_stale += !fresh;
+    q->gen_mass += m;
+    q->gen_smass += fresh ? 0 : m;
     if (q->gen_n >= q->W && q->wmin < q->wmax) {
-        double rate = (double)q->gen_stale / (double)q->gen_n;
+        double rate = (double)q->gen_smass / (double)q->gen_mass;
         if (rate > 0.015 && q->W > q->wmin)
             q->W = q->W * 3 / 4 > q->wmin ? q->W * 3 / 4 : q->wmin;
         else if (rate < 0.0075 && q->W < q->wmax)
             q->W = q->W + q->W / 4 + 1 < q->wmax ? q->W + q->W / 4 + 1 : q->wmax;
-        q->gen_n = q->gen_stale = 0;
+        q->gen_n = q->gen_mass = q->gen_smass = 0;
     }
 }
 
@@ -455,28 +471,54 @@ static void stream_commit(sctl *q, int id)
     }
 }
 
-/* (under the lock) the lowest cluster of the window still to settle, or the
- * next one into the window; NULL when there is none (or on failure). */
+/* (under the lock) is job j one that waits to be the head before it is
+ * settled?  A cluster of more than 25 times the mean mass of the clusters
+ * taken into the window so far (none of a batch of equal clusters) settles
+ * for long, reading many columns, so that the commits made meanwhile nearly
+ * always leave it stale, and the committing thread then drops it again
+ * alone: settled as the head it is settled once, while the other threads
+ * settle the lighter ones after it.  (In a 3D cycle at L = 128, ell = 32,
+ * mean mass 46, the 1426 clusters above 1000 particles took 53 % of the
+ * deposition, and two threads were slower than one until they waited:
+ * bench/README.md.)  Not in the deterministic windows of FRAGSED_INFLIGHT on
+ * one thread. */
+static inline int deferred(sctl *q, pjob *j)
+{
+    const pctx *c = q->c;
+    if (q->lazy || !((double)j->m * (double)c->next > 25.0 * (double)c->msum))
+        return 0;
+    q->deferred += !j->waited;
+    j->waited = 1;
+    return 1;
+}
+
+/* (under the lock) the lowest cluster of the window still to settle (one
+ * that is deferred only when it is the head), or the next ones into the
+ * window until one need not wait; NULL when there is none (or on failure). */
 static pjob *stream_pick(sctl *q)
 {
     pctx *c = q->c;
     for (int k = 0; k < c->nwin; k++) {
         pjob *j = &c->job[(c->head + k) % c->njob];
-        if (j->state == SJ_TODO)
+        if (j->state == SJ_TODO && (k == 0 || !deferred(q, j)))
             return j;
     }
-    if (q->closed || c->nwin >= q->W || c->nwin >= c->njob || c->next >= c->b->count)
-        return NULL;
-    uint64_t at = c->next;
-    fs_status rc = window_add(c, &q->setup_err);
-    if (rc) {
-        q->closed = 1;
-        q->setup_rc = rc;
-        q->setup_at = at;
-        stream_poke(q);
-        return NULL;
+    for (;;) {
+        if (q->closed || c->nwin >= q->W || c->nwin >= c->njob || c->next >= c->b->count)
+            return NULL;
+        uint64_t at = c->next;
+        fs_status rc = window_add(c, &q->setup_err);
+        if (rc) {
+            q->closed = 1;
+            q->setup_rc = rc;
+            q->setup_at = at;
+            stream_poke(q);
+            return NULL;
+        }
+        pjob *j = &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
+        if (c->nwin == 1 || !deferred(q, j))
+            return j;
     }
-    return &c->job[(c->head + c->nwin - 1) % c->njob]; /* (SJ_TODO) */
 }
 
 /* Announce in slot[id] the clusters fixed now, checking that nothing was
@@ -532,10 +574,11 @@ static int stream_take(sctl *q, pjob *j, pjob **run)
         mass += j->m;
         if (n == most || mass >= SJ_TAKE_MASS)
             return n;
-        /* the next one: in the window, or new (every one before it is taken) */
+        /* the next one: in the window, or new (every one before it is taken, or
+         * waits to be the head) */
         if (++k < c->nwin) {
             j = &c->job[(c->head + k) % c->njob];
-            if (j->state != SJ_TODO)
+            if (j->state != SJ_TODO || deferred(q, j))
                 return n;
         } else if (!(j = stream_pick(q))) {
             return n;
@@ -674,6 +717,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     const int64_t early = atomic_load(&q.early), all_settled = q.settled + early;
     ps->computed += all_settled;
     ps->recomputed += q.stale + early;
+    ps->deferred += q.deferred;
     if (q.commits > 0 && q.occupied > 0)
         ps->rounds += (int64_t)((double)all_settled * (double)q.commits / (double)q.occupied + 0.5);
     ps->rounds += ps->rounds == 0 && all_settled > 0;

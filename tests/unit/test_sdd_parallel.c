@@ -2,7 +2,8 @@
  * workers of sdd.h) gives the sequential sediment bit for bit: centres,
  * their order and the engine's counters, in both dimensions, on 1 to 4
  * threads, with the round size adapted or forced so large in a narrow cell
- * that most settlings conflict and are settled again. */
+ * that most settlings conflict and are settled again, and with a few heavy
+ * clusters among light ones, which wait until they are the head. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -317,6 +318,115 @@ static void settle_across_commit(void **state)
     }
 }
 
+/* Heavy clusters among light ones wait until they are the head.  Single
+ * particles, but clusters 60 and 130 are cubes of 4 x 4 x 4 (2D: squares of
+ * 8 x 8), 64 particles: when cluster 60 is taken into the window, the mean
+ * mass so far is 124 / 61, and 64 is above 25 times that.  The preparation of
+ * cluster 0 waits until the mass of cluster 60 has been asked for, so that 60
+ * joins a window whose head is 0 (a fixed window of 64 on 2 and 4 threads):
+ * it must wait (pstats.deferred), and the sediment is the sequential one.
+ * The rods of 1 to 4 particles of tb (mean 2.5) never wait, nor does a
+ * fixed window on one thread.  (The wait's 10 s bound exists only so that a
+ * broken path fails instead of hanging.) */
+typedef struct hb {
+    tb t;
+    int wait;               /* 1: cluster 0 waits for the mass of 60 to be asked for */
+    _Atomic uint64_t asked; /* 1 + the highest cluster whose mass was asked for */
+    _Atomic int late;
+} hb;
+
+static int hb_m(uint64_t i) { return i == 60 || i == 130 ? 64 : 1; }
+
+static int hb_mass(void *ctx, uint64_t i)
+{
+    hb *h = ctx;
+    uint64_t a = atomic_load(&h->asked);
+    while (a < i + 1 && !atomic_compare_exchange_weak(&h->asked, &a, i + 1))
+        ;
+    return hb_m(i);
+}
+
+static void hb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
+{
+    hb *h = ctx;
+    if (h->wait && i == 0) {
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        while (atomic_load(&h->asked) < 61) {
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            if (t1.tv_sec - t0.tv_sec > 10) {
+                atomic_fetch_add(&h->late, 1);
+                break;
+            }
+        }
+    }
+    const int m = hb_m(i);
+    if (m == 1) {
+        rod(&h->t, i, 1, body, x, y, settle);
+        return;
+    }
+    for (int k = 0; k < m; k++) {
+        const int three = h->t.dim == 3;
+        body[3 * k] = three ? k % 4 - 1.5 : k % 8 - 3.5;
+        body[3 * k + 1] = three ? k / 4 % 4 - 1.5 : 0;
+        body[3 * k + 2] = three ? k / 16 - 1.5 : k / 8 - 3.5;
+    }
+    fs_rng r = fs_rng_key(h->t.seed, 0, FS_RNG_TEST, i);
+    fs_sdd_random_rotation(h->t.dim, &r, body, m);
+    *x = h->t.L * fs_rng_uniform(&r);
+    *y = h->t.dim == 3 ? h->t.L * fs_rng_uniform(&r) : 0;
+    *settle = fs_rng_key(h->t.seed, 1, FS_RNG_TEST, i);
+}
+
+static void heavy_clusters_wait(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        const uint64_t count = 200;
+        hb ref = {.t = {dim, dim == 3 ? 24 : 200, 41}};
+        fs_sdd_stats s0, s1;
+        fs_sdd_pstats ps;
+        const fs_sdd_batch b0 = {
+            .count = count, .mass = hb_mass, .prepare = hb_prepare, .ctx = &ref, .threads = 1};
+        fs_sdd *r = run_batch(&ref.t, &b0, &s0, &ps); /* the sequential loop */
+        assert_int_equal(fs_sdd_count(r), count - 2 + 2 * 64);
+        assert_int_equal(ps.deferred, 0);
+        for (int threads = 2; threads <= 4; threads += 2) {
+            hb h = {.t = ref.t, .wait = 1};
+            const fs_sdd_batch b = {.count = count,
+                                    .mass = hb_mass,
+                                    .prepare = hb_prepare,
+                                    .ctx = &h,
+                                    .threads = threads,
+                                    .inflight = 64};
+            fs_sdd *s = run_batch(&h.t, &b, &s1, &ps);
+            assert_same(r, s, &s0, &s1);
+            assert_int_equal(atomic_load(&h.late), 0);
+            assert_true(ps.deferred >= 1 && ps.deferred <= 2);
+            assert_int_equal(ps.computed - ps.recomputed, (int64_t)count);
+            fs_sdd_destroy(s);
+        }
+        /* one thread, a fixed window: settled whole, nothing waits */
+        hb h1 = {.t = ref.t};
+        const fs_sdd_batch b1 = {.count = count,
+                                 .mass = hb_mass,
+                                 .prepare = hb_prepare,
+                                 .ctx = &h1,
+                                 .threads = 1,
+                                 .inflight = 64};
+        fs_sdd *s = run_batch(&h1.t, &b1, &s1, &ps);
+        assert_same(r, s, &s0, &s1);
+        assert_int_equal(ps.deferred, 0);
+        fs_sdd_destroy(s);
+        fs_sdd_destroy(r);
+        /* equal-ish clusters (rods of 1 to 4) on two threads: none waits */
+        const tb t = {dim, dim == 3 ? 24 : 200, 43};
+        s = batch(&t, 300, 2, 0, &s1, &ps);
+        assert_int_equal(ps.deferred, 0);
+        fs_sdd_destroy(s);
+    }
+}
+
 /* A settling leaves out the searches that lie wholly above the sediment's top
  * as it began, and reads no column for them: it must be found stale when a
  * commit since reaches their height.  2D, one disk fixed at x = 10 on the
@@ -456,9 +566,10 @@ int main(void)
     unsetenv("FRAGSED_SEQUENTIAL");
     unsetenv("FRAGSED_SLIDING");
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(same_as_sequential), cmocka_unit_test(worker_is_drop),
-        cmocka_unit_test(bad_cluster),        cmocka_unit_test(settle_across_commit),
-        cmocka_unit_test(above_the_top),      cmocka_unit_test(sliding_window),
+        cmocka_unit_test(same_as_sequential),  cmocka_unit_test(worker_is_drop),
+        cmocka_unit_test(bad_cluster),         cmocka_unit_test(settle_across_commit),
+        cmocka_unit_test(above_the_top),       cmocka_unit_test(sliding_window),
+        cmocka_unit_test(heavy_clusters_wait),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
