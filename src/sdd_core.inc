@@ -1239,7 +1239,8 @@ static int classify_fall(const sdd_state *d, const sdd_contact *c)
 }
 
 /* Classify contact c under the motion:  1 opens (first order),  2 opens at second
- * order (tangential), -1 closes, -2 tangential but closes or dips too deep,
+ * order (tangential), 3 stays closed exactly (3D: its fixed centre lies on the
+ * rotation's axis), -1 closes, -2 tangential but closes or dips too deep,
  * -3 the particle does not move. */
 static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_contact *c)
 {
@@ -1259,6 +1260,20 @@ static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_c
         return 1;
     if (cs < -d->par->eps_open)
         return -1;
+#if SDD_D == 3
+    /* A fixed centre within 1e-9 of the axis keeps its distance to every
+     * point of the cluster: the contact is held exactly, as a support's is
+     * (a rod rolling about a rod it lies along; the second order below would
+     * be rounding noise there, and the settling and --check could disagree). */
+    {
+        double e[3];
+        for (int a = 0; a < 3; a++)
+            e[a] = c->f.q[a] - mo->a[a];
+        const double eu = geom_dot(e, mo->u);
+        if (geom_dot(e, e) - eu * eu < 1e-18)
+            return 3;
+    }
+#endif
     /* second order: f(theta) = |n|^2 + 2 vn theta + fpp theta^2 */
     double fpp = vv + geom_accel_n(mo, w, v, n);
     if (!(fpp > 0))

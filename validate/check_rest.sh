@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # check_rest.sh [BUILD]: every fragment of every off-lattice cycle ends at rest
 # by the rule of docs/model.md §7.4, and `--check 1` agrees (issue 12).
-#   - 400+ small runs with --check 1: seeds 1..SEEDS (default 200) of the 3D
+#   - 1200 small runs with --check 1: seeds 1..SEEDS (default 200) of the 3D
 #     model with and without knife shift, of the 2D model, and of the 2D
-#     dust-free variant (L = 16 or 48, ell = 4, 15 cycles);
+#     dust-free variant (L = 16 or 48, ell = 4, 15 cycles), and of both
+#     models from the needle start, whose straight rods come to lie along
+#     each other (3D L = 32, ell = 8, N = 20000, 3 cycles; 2D L = 128,
+#     ell = 8, N = 4000, 5 cycles);
 #   - one long run of more than 10^6 fragment drops with --check 1 (3D,
 #     L = 64, ell = 4, N = 60000, 100 cycles).
 # Prints the failures, the remedies (re-drops, freezes) and the fragment drops,
@@ -39,6 +42,8 @@ list() {
         echo "o3k-$s --model offlattice3d --L 16 --ell 4 --N 2000 --cycles 15 --seed $s --knife-shift 1"
         echo "o2-$s --model offlattice2d --L 48 --ell 4 --N 1200 --cycles 15 --seed $s"
         echo "o2d-$s --model offlattice2d --L 48 --ell 4 --N 1200 --cycles 15 --seed $s --dust-free 1"
+        echo "o3n-$s --model offlattice3d --L 32 --ell 8 --N 20000 --cycles 3 --seed $s --init needle"
+        echo "o2n-$s --model offlattice2d --L 128 --ell 8 --N 4000 --cycles 5 --seed $s --init needle"
     done
     echo "long --model offlattice3d --L 64 --ell 4 --N 60000 --cycles 100 --seed 1"
 }

@@ -900,6 +900,16 @@ static void check_mode_runs_clean(void **st)
                 "145831444 --eps-c 1e-3 --knife-shift 1 --check --quiet --out ck2d-eps",
                 out, sizeof out),
         0);
+    /* Rods of a needle start that come to lie along rods (four collinear
+     * contacts): the contacts between the two pivots of the roll about the
+     * fixed rod are held exactly, and their second order was rounding noise,
+     * so the settling could stop where --check found the roll admissible
+     * (cycle 1 of this run failed, found by a review; 6 of 60 seeds at this
+     * size did). */
+    assert_int_equal(fragsed("run --model offlattice3d --L 32 --ell 8 --N 20000 --cycles 2 "
+                             "--seed 214890063 --init needle --check --quiet --out ck3d-rods",
+                             out, sizeof out),
+                     0);
 }
 
 int main(void)
