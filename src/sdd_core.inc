@@ -1266,11 +1266,13 @@ static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_c
      * (a rod rolling about a rod it lies along; the second order below would
      * be rounding noise there, and the settling and --check could disagree). */
     {
-        double e[3];
+        /* (its distance |e x u| from the axis; |e|^2 - (e.u)^2 would lose it
+         * to rounding, about 1e-16 for |e| ~ 1) */
+        double e[3], x[3];
         for (int a = 0; a < 3; a++)
             e[a] = c->f.q[a] - mo->a[a];
-        const double eu = geom_dot(e, mo->u);
-        if (geom_dot(e, e) - eu * eu < 1e-18)
+        geom_cross(e, mo->u, x);
+        if (geom_dot(x, x) < 1e-18)
             return 3;
     }
 #endif

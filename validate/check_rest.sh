@@ -52,7 +52,7 @@ start=$(date +%s)
 list | xargs -P "$jobs" -L 1 bash -c 'one "$@"' _ >"$tmp/results.txt"
 elapsed=$(($(date +%s) - start))
 sort -V "$tmp/results.txt" >"$tmp/sorted.txt"
-summary=$(awk '{ runs++; if ($2 != 0) bad++; r += $3; f += $4; d += $5 }
+summary=$(awk '/^ / { next } { runs++; if ($2 != 0) bad++; r += $3; f += $4; d += $5 }
     END { printf "%d runs, %d failed, %d fragment drops, %d re-drops, %d freezes", runs, bad, d, r, f }' \
     "$tmp/sorted.txt")
 long=$(grep '^long ' "$tmp/sorted.txt")
@@ -69,4 +69,4 @@ long=$(grep '^long ' "$tmp/sorted.txt")
     awk '$2 != 0 { print "- " $0 }' "$tmp/sorted.txt"
 } >"$here/results-check-rest.md"
 cat "$here/results-check-rest.md"
-awk '$2 != 0 { bad = 1 } END { exit bad }' "$tmp/sorted.txt"
+awk '!/^ / && $2 != 0 { bad = 1 } END { exit bad }' "$tmp/sorted.txt"
