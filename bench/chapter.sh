@@ -20,7 +20,7 @@
 # N and L may be set in the environment, FRAGSED the binary (default
 # build/fragsed).
 #
-#   bench/chapter.sh /scratch/chapter            # both cases, about 1 hour here
+#   bench/chapter.sh /scratch/chapter            # both cases, about 25 minutes here
 #   THREADS=2 bench/chapter.sh /scratch/chapter 8:12
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
