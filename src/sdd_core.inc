@@ -1260,22 +1260,12 @@ static inline int classify(const sdd_state *d, const sdd_motion *mo, const sdd_c
         return 1;
     if (cs < -d->par->eps_open)
         return -1;
-#if SDD_D == 3
-    /* A fixed centre within 1e-9 of the axis keeps its distance to every
-     * point of the cluster: the contact is held exactly, as a support's is
-     * (a rod rolling about a rod it lies along; the second order below would
-     * be rounding noise there, and the settling and --check could disagree). */
-    {
-        /* (its distance |e x u| from the axis; |e|^2 - (e.u)^2 would lose it
-         * to rounding, about 1e-16 for |e| ~ 1) */
-        double e[3], x[3];
-        for (int a = 0; a < 3; a++)
-            e[a] = c->f.q[a] - mo->a[a];
-        geom_cross(e, mo->u, x);
-        if (geom_dot(x, x) < 1e-18)
-            return 3;
-    }
-#endif
+    /* A fixed centre on the axis keeps its distance to every point of the
+     * cluster: the contact is held exactly, as a support's is (a rod rolling
+     * about a rod it lies along; the second order below would be rounding
+     * noise there, and the settling and --check could disagree). */
+    if (geom_on_axis(mo, c->f.q))
+        return 3;
     /* second order: f(theta) = |n|^2 + 2 vn theta + fpp theta^2 */
     double fpp = vv + geom_accel_n(mo, w, v, n);
     if (!(fpp > 0))

@@ -132,6 +132,14 @@ static inline double geom_accel_n(const sdd_motion *mo, const double w[2], const
     return -geom_dot(w, n);
 }
 
+/* Does the fixed centre q lie on the rotation's axis?  In the plane the axis
+ * is the pivot, whose contacts are the roll's support. */
+static inline int geom_on_axis(const sdd_motion *mo, const double q[2])
+{
+    (void)mo, (void)q;
+    return 0;
+}
+
 /* M1 about the fixed disk at mo->a for the centre of mass t: 0 ok,
  * 1 degenerate (t above the pivot), -1 unusable. */
 static inline int geom_roll1(const double t[2], sdd_motion *mo)

@@ -162,6 +162,16 @@ static inline double geom_accel_n(const sdd_motion *mo, const double w[3], const
     return geom_dot(acc, n);
 }
 
+/* Does the fixed centre q lie on the rotation's axis (within 1e-9)?  Then
+ * the rotation keeps its distance to every point.  (By |e x u|, e = q - a:
+ * |e|^2 - (e.u)^2 would lose it to rounding, about 1e-16 for |e| ~ 1.) */
+static inline int geom_on_axis(const sdd_motion *mo, const double q[3])
+{
+    double e[3] = {q[0] - mo->a[0], q[1] - mo->a[1], q[2] - mo->a[2]}, x[3];
+    geom_cross(e, mo->u, x);
+    return geom_dot(x, x) < 1e-18;
+}
+
 /* M1 about the fixed sphere at mo->a for the centre of mass t: 0 ok,
  * 1 degenerate (t above the pivot), -1 unusable. */
 static inline int geom_roll1(const double t[3], sdd_motion *mo)
