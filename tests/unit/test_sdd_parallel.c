@@ -32,6 +32,18 @@ static int tb_mass(void *ctx, uint64_t i)
     return 1 + (int)(i % 4);
 }
 
+/* Cluster i of t, its m particles in body (centred on their mean): rotated
+ * and placed from its streams. */
+static void place_body(const tb *t, uint64_t i, int m, double *body, double *x, double *y,
+                       fs_rng *settle)
+{
+    fs_rng r = fs_rng_key(t->seed, 0, FS_RNG_TEST, i);
+    fs_sdd_random_rotation(t->dim, &r, body, m);
+    *x = t->L * fs_rng_uniform(&r);
+    *y = t->dim == 3 ? t->L * fs_rng_uniform(&r) : 0;
+    *settle = fs_rng_key(t->seed, 1, FS_RNG_TEST, i);
+}
+
 /* Cluster i of t: a rod of m particles, rotated and placed from its streams. */
 static void rod(const tb *t, uint64_t i, int m, double *body, double *x, double *y, fs_rng *settle)
 {
@@ -40,11 +52,7 @@ static void rod(const tb *t, uint64_t i, int m, double *body, double *x, double 
         body[3 * k + 1] = 0;
         body[3 * k + 2] = 0;
     }
-    fs_rng r = fs_rng_key(t->seed, 0, FS_RNG_TEST, i);
-    fs_sdd_random_rotation(t->dim, &r, body, m);
-    *x = t->L * fs_rng_uniform(&r);
-    *y = t->dim == 3 ? t->L * fs_rng_uniform(&r) : 0;
-    *settle = fs_rng_key(t->seed, 1, FS_RNG_TEST, i);
+    place_body(t, i, m, body, x, y, settle);
 }
 
 static void tb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
@@ -253,24 +261,29 @@ typedef struct xb {
 
 static int xb_m(uint64_t i) { return i < 2 ? 9 : 1 + (int)(i % 2); }
 
+/* *asked = max(*asked, i + 1): the mass of cluster i was asked for. */
+static void note_asked(_Atomic uint64_t *asked, uint64_t i)
+{
+    uint64_t a = atomic_load(asked);
+    while (a < i + 1 && !atomic_compare_exchange_weak(asked, &a, i + 1))
+        ;
+}
+
 static int xb_mass(void *ctx, uint64_t i)
 {
-    xb *x = ctx;
-    uint64_t a = atomic_load(&x->asked);
-    while (a < i + 1 && !atomic_compare_exchange_weak(&x->asked, &a, i + 1))
-        ;
+    note_asked(&((xb *)ctx)->asked, i);
     return xb_m(i);
 }
 
-/* Wait (bounded) until *u (or *f) >= v. */
-static void xb_wait(xb *b, _Atomic uint64_t *u, _Atomic int *f, uint64_t v)
+/* Wait (bounded) until *u (or *f) >= v; a wait that runs out counts in *late. */
+static void wait_for(_Atomic uint64_t *u, _Atomic int *f, uint64_t v, _Atomic int *late)
 {
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     while (u ? atomic_load(u) < v : (uint64_t)atomic_load(f) < v) {
         clock_gettime(CLOCK_MONOTONIC, &t1);
         if (t1.tv_sec - t0.tv_sec > 10) {
-            atomic_fetch_add(&b->late, 1);
+            atomic_fetch_add(late, 1);
             return;
         }
     }
@@ -280,10 +293,10 @@ static void xb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
 {
     xb *b = ctx;
     if (b->wait && i == 0)
-        xb_wait(b, NULL, &b->started1, 1);
+        wait_for(NULL, &b->started1, 1, &b->late);
     if (b->wait && i == 1) {
         atomic_store(&b->started1, 1);
-        xb_wait(b, &b->asked, NULL, (uint64_t)b->wait + 1);
+        wait_for(&b->asked, NULL, (uint64_t)b->wait + 1, &b->late);
     }
     rod(&b->t, i < 2 ? 0 : i, xb_m(i), body, x, y, settle);
 }
@@ -339,27 +352,15 @@ static int hb_m(uint64_t i) { return i == 60 || i == 130 ? 64 : 1; }
 
 static int hb_mass(void *ctx, uint64_t i)
 {
-    hb *h = ctx;
-    uint64_t a = atomic_load(&h->asked);
-    while (a < i + 1 && !atomic_compare_exchange_weak(&h->asked, &a, i + 1))
-        ;
+    note_asked(&((hb *)ctx)->asked, i);
     return hb_m(i);
 }
 
 static void hb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y, fs_rng *settle)
 {
     hb *h = ctx;
-    if (h->wait && i == 0) {
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
-        while (atomic_load(&h->asked) < 61) {
-            clock_gettime(CLOCK_MONOTONIC, &t1);
-            if (t1.tv_sec - t0.tv_sec > 10) {
-                atomic_fetch_add(&h->late, 1);
-                break;
-            }
-        }
-    }
+    if (h->wait && i == 0)
+        wait_for(&h->asked, NULL, 61, &h->late);
     const int m = hb_m(i);
     if (m == 1) {
         rod(&h->t, i, 1, body, x, y, settle);
@@ -371,11 +372,7 @@ static void hb_prepare(void *ctx, uint64_t i, double *body, double *x, double *y
         body[3 * k + 1] = three ? k / 4 % 4 - 1.5 : 0;
         body[3 * k + 2] = three ? k / 16 - 1.5 : k / 8 - 3.5;
     }
-    fs_rng r = fs_rng_key(h->t.seed, 0, FS_RNG_TEST, i);
-    fs_sdd_random_rotation(h->t.dim, &r, body, m);
-    *x = h->t.L * fs_rng_uniform(&r);
-    *y = h->t.dim == 3 ? h->t.L * fs_rng_uniform(&r) : 0;
-    *settle = fs_rng_key(h->t.seed, 1, FS_RNG_TEST, i);
+    place_body(&h->t, i, m, body, x, y, settle);
 }
 
 static void heavy_clusters_wait(void **state)
