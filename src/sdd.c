@@ -264,6 +264,14 @@ void fs_sdd_share(fs_sdd *s, int on)
         fs_sdd2_share(s->s2, on);
 }
 
+void fs_sdd_versions(fs_sdd *s, uint64_t *ver)
+{
+    if (s->s3)
+        fs_sdd3_versions(s->s3, ver);
+    else
+        fs_sdd2_versions(s->s2, ver);
+}
+
 void fs_sdd_retire_tag(fs_sdd *s, uint64_t tag)
 {
     if (s->s3)

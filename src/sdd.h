@@ -133,7 +133,10 @@ fs_status fs_sdd_worker_settle(fs_sdd_worker *w, const fs_sdd *s, const fs_sdd_p
 /* Fix the m particles settled at pos[3*m] (as fs_sdd_worker_settle wrote
  * them): indices count .. count+m-1; all of them or none. */
 fs_status fs_sdd_add_cluster(fs_sdd *s, const double *pos, int m, fs_error *e);
-/* The neighbour-grid column of a wrapped centre p[3], and the number of columns. */
+/* The neighbour-grid column of a wrapped centre p[3], and the number of read
+ * ids: what fs_sdd_reads.col can hold, the columns (0 .. columns - 1, the
+ * ids of fs_sdd_column) and in 3D, after them, each column's highest top of
+ * the 3 x 3 columns about it. */
 size_t fs_sdd_column(const fs_sdd *s, const double p[3]);
 size_t fs_sdd_columns(const fs_sdd *s);
 /* The height of the highest fixed centre (-INFINITY when none); while shared,
@@ -147,6 +150,11 @@ double fs_sdd_top(const fs_sdd *s);
  * reader started before that commit still runs).  Off frees all of them. */
 void fs_sdd_share(fs_sdd *s, int on);
 void fs_sdd_retire_tag(fs_sdd *s, uint64_t tag);
+/* Versions of the read ids beyond the columns: a commit that raises one
+ * stores the last fs_sdd_retire_tag into ver[id] (ver: fs_sdd_columns
+ * entries; the caller sets those of the columns it commits into).  NULL:
+ * not kept. */
+void fs_sdd_versions(fs_sdd *s, uint64_t *ver);
 void fs_sdd_reclaim(fs_sdd *s, uint64_t safe);
 /* A worker on a shared sediment settles on its first n particles only (those
  * fixed when the settling began: the columns may hold more by then). */

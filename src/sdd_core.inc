@@ -215,6 +215,8 @@ struct SDD_T {
     sdd_col *col;
 #if SDD_D == 2
     double *bmax; /* per block of SDD_BLKW columns, the highest top (blk_raise) */
+#else
+    double *dtop; /* per column, the highest top of the 3 x 3 about it (dtop_raise) */
 #endif
     double zmax;
     /* scratch */
@@ -245,6 +247,12 @@ struct SDD_T {
     int shared;
     size_t limit; /* a view of a shared sediment: the particles it sees (SDD_FN(view_limit)) */
     uint64_t rtag;
+#if SDD_D == 3
+    /* per column, the tag of the commit that last raised its dtop (the
+     * stream's versions of what settlings read, SDD_FN(versions)); NULL:
+     * not kept */
+    uint64_t *dver;
+#endif
     struct sdd_ret {
         void *p;
         uint64_t tag;
@@ -343,6 +351,86 @@ static inline void note_col(const SDD_T *s, size_t c)
         note_add(s, c);
 }
 
+#if SDD_D == 3
+/* 3D: per column, the highest top of the 3 x 3 columns about it (-inf when
+ * all are empty: dtop).  A ball of radius below the column width about a
+ * point of a column reaches no column outside those 3 x 3, so it holds no
+ * fixed centre when its bottom lies above that top: one read, where
+ * gather() would test the tops of 4 to 9 columns (and four reads for a
+ * radius below twice the width).  The balls a cluster particle keeps
+ * (gather_kept) and the falls of its particles are asked so: most of a
+ * large fragment's particles lie high above the surface under them, but
+ * below the sediment's highest point elsewhere, where the whole sediment's
+ * top cannot rule them out.  Like a column's top, a value that only grows
+ * (until clear), raised by the commit that raises a top (the only writer)
+ * after that top. */
+static void dtop_raise(const SDD_T *s, size_t ci, double top)
+{
+    const long nc = s->nc, iy = (long)(ci / (size_t)nc), ix = (long)(ci % (size_t)nc);
+    for (long y = iy - 1; y <= iy + 1; y++) {
+        int sh;
+        const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)nc;
+        for (long x = ix - 1; x <= ix + 1; x++) {
+            const size_t c = row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh);
+            if (top > s->dtop[c]) {
+                __atomic_store(&s->dtop[c], &top, __ATOMIC_RELAXED);
+                if (s->dver)
+                    __atomic_store_n(&s->dver[c], s->rtag, __ATOMIC_RELAXED);
+            }
+        }
+    }
+}
+
+/* Do the columns within reach of p horizontally (reach below twice the
+ * column width, with room for the rounding of the cells) all have their
+ * tops below zlo, by the 3 x 3 tops of one column or of four?  A view notes
+ * the dtop values it read (read id ncol + c for column c's: the answer
+ * depends on them alone, and a commit that raises one tags it, dver), not
+ * the 9 or 25 columns under them, which would cost more than the gather
+ * spared and make more settlings stale. */
+static inline int dtop_below(const SDD_T *s, const double p[SDD_D], double reach, double zlo)
+{
+    const int wide = !(reach < 0.999 * s->cs);
+    if (wide && !(reach < 1.998 * s->cs))
+        return 0;
+    int sh;
+    const long ix = fs_sdd_floor(p[0] * s->inv_cs), iy = fs_sdd_floor(p[1] * s->inv_cs);
+    for (long y = iy - wide; y <= iy + wide; y += 2) {
+        const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)s->nc;
+        for (long x = ix - wide; x <= ix + wide; x += 2) {
+            double top;
+            __atomic_load(&s->dtop[row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh)], &top,
+                          __ATOMIC_RELAXED);
+            if (!(top < zlo))
+                return 0;
+            if (!wide)
+                break;
+        }
+        if (!wide)
+            break;
+    }
+    if (s->rd)
+        for (long y = iy - wide; y <= iy + wide; y += 2) {
+            const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)s->nc;
+            for (long x = ix - wide; x <= ix + wide; x += 2) {
+                note_col(s, s->ncol + row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh));
+                if (!wide)
+                    break;
+            }
+            if (!wide)
+                break;
+        }
+    return 1;
+}
+
+/* Does the ball of radius r about p hold no fixed centre, by the dilated tops?
+ * (gather()'s own test of each column it would visit: top below p_z - r) */
+static inline int dtop_clear(const SDD_T *s, const double p[SDD_D], double r)
+{
+    return dtop_below(s, p, r, p[SDD_Z] - r);
+}
+#endif
+
 /* The capacity a column of capacity cap grows to for need entries: doubled
  * from cap (8 when none) until it holds them. */
 static uint32_t cap_for(uint32_t cap, uint32_t need)
@@ -416,6 +504,10 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     s->bmax = malloc(SDD_NBLK(s->nc) * sizeof *s->bmax);
     for (size_t i = 0; s->bmax && i < SDD_NBLK(s->nc); i++)
         s->bmax[i] = -INFINITY;
+#else
+    s->dtop = malloc(s->ncol * sizeof *s->dtop);
+    for (size_t i = 0; s->dtop && i < s->ncol; i++)
+        s->dtop[i] = -INFINITY;
 #endif
     if (capacity < 16)
         capacity = 16;
@@ -424,6 +516,8 @@ fs_status SDD_FN(create)(double L, size_t capacity, SDD_T **out, fs_error *e)
     int ok = s->col != NULL;
 #if SDD_D == 2
     ok = ok && s->bmax != NULL;
+#else
+    ok = ok && s->dtop != NULL;
 #endif
     for (int a = 0; a < SDD_D; a++) {
         s->p[a] = fs_alloc_filled(capacity * sizeof(double));
@@ -463,6 +557,8 @@ void SDD_FN(destroy)(SDD_T *s)
     free(s->col);
 #if SDD_D == 2
     free(s->bmax);
+#else
+    free(s->dtop);
 #endif
     for (int a = 0; a < SDD_D; a++)
         free(s->p[a]);
@@ -488,6 +584,9 @@ void SDD_FN(clear)(SDD_T *s)
 #if SDD_D == 2
     for (size_t i = 0; i < SDD_NBLK(s->nc); i++)
         s->bmax[i] = -INFINITY;
+#else
+    for (size_t i = 0; i < s->ncol; i++)
+        s->dtop[i] = -INFINITY;
 #endif
     s->n = 0;
     s->zmax = -INFINITY;
@@ -595,6 +694,8 @@ fs_status SDD_FN(add_fixed)(SDD_T *s, const double p[SDD_D], fs_error *e)
     c->top = CZ(c, c->n - 1);
 #if SDD_D == 2
     blk_raise(s->bmax, (size_t)(c - s->col), c->top);
+#else
+    dtop_raise(s, (size_t)(c - s->col), c->top);
 #endif
     put_centre(s, h, z);
     s->dmin_ok = 0;
@@ -989,7 +1090,20 @@ static inline fs_status gather_kept(SDD_T *s, int k, const double p[SDD_D], doub
         cache_pick(s, pc, p, r, nlimit);
         return FS_OK;
     }
-    if (gather(s, fc, fr, NULL, nlimit) || cache_keep(s, pc, fc, fr))
+#if SDD_D == 3
+    /* (a kept ball that holds nothing, by the dilated tops: kept empty
+     * without the gather; checking builds gather and assert it) */
+    if (dtop_clear(s, fc, fr)) {
+#ifdef FS_ASSERTIONS
+        if (gather(s, fc, fr, NULL, nlimit) == FS_OK)
+            FS_ASSERT(s->nbn == 0);
+#endif
+        s->nbn = 0;
+    } else
+#endif
+        if (gather(s, fc, fr, NULL, nlimit))
+        return FS_ENOMEM;
+    if (cache_keep(s, pc, fc, fr))
         return FS_ENOMEM;
     if (!cache_covers(pc, p, r)) /* (not with the callers' balls) */
         return gather(s, p, r, NULL, nlimit);
@@ -1137,8 +1251,6 @@ static fs_status find_contacts(sdd_state *d)
         /* (the motion just made left it alone: nothing near) */
 #if SDD_D == 2
         const int alone = s->pc[k].alone;
-#else
-        const int alone = 0;
 #endif
         double p[SDD_D];
         particle_pos(d, k, p);
@@ -1154,9 +1266,11 @@ static fs_status find_contacts(sdd_state *d)
          * must not make the settling stale where the release builds' does not) */
         if (fresh ? p[SDD_Z] - r > s->zmax : above_top(s, p[SDD_Z] - r))
             continue;
+#if SDD_D == 2
 #ifndef FS_ASSERTIONS
         if (alone)
             continue;
+#endif
 #endif
         int reuse = d->lastok && d->m == 1 && last_covers(d, p, r);
         fs_status rc = FS_OK;
@@ -1179,7 +1293,9 @@ static fs_status find_contacts(sdd_state *d)
             double dd = geom_dot(v, v);
             if (dd > r * r)
                 continue;
+#if SDD_D == 2
             FS_ASSERT(!alone);
+#endif
             if (d->st && sqrt(dd) < d->st->min_dist)
                 d->st->min_dist = sqrt(dd);
             if (d->ncon == SDD_MAXC) {
@@ -1542,8 +1658,28 @@ static fs_status do_fall(sdd_state *d)
     /* first the ground (min of z - 1/2 is min z - 1/2: rounding is monotonic) */
     sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = !s->is_view && d->nlimit >= s->n};
     for (int k = 0; k < d->m; k++) {
-        fall_one(d, k, &f);
         alone_clear(d, k);
+#if SDD_D == 3
+        /* (every column within 1 of it below the reach of the best fall:
+         * fall_col's own test of each, which would return at once; checking
+         * builds make the fall anyway and assert that it found nothing) */
+        int clear = 0;
+        if (d->m > 1) {
+            double p[SDD_D];
+            particle_pos(d, k, p);
+            clear = dtop_below(s, p, 1, p[SDD_Z] - f.s - 1);
+        }
+#ifdef FS_ASSERTIONS
+        const sdd_fall f0 = f;
+#else
+        if (clear)
+            continue;
+#endif
+#endif
+        fall_one(d, k, &f);
+#if SDD_D == 3 && defined(FS_ASSERTIONS)
+        FS_ASSERT(!clear || (f.s == f0.s && f.kb == f0.kb));
+#endif
     }
     d->t[SDD_Z] -= f.s;
     if (!f.hit)
@@ -2661,6 +2797,8 @@ static void shared_publish(SDD_T *s, int nd, int m)
         __atomic_store(&c->top, &top, __ATOMIC_RELAXED);
 #if SDD_D == 2
         blk_raise(s->bmax, d->ci, top);
+#else
+        dtop_raise(s, d->ci, top);
 #endif
     }
 }
@@ -2709,6 +2847,16 @@ void SDD_FN(share)(SDD_T *s, int on)
 void SDD_FN(view_limit)(SDD_T *v, size_t n) { v->limit = n; }
 
 void SDD_FN(retire_tag)(SDD_T *s, uint64_t tag) { s->rtag = tag; }
+
+void SDD_FN(versions)(SDD_T *s, uint64_t *ver)
+{
+#if SDD_D == 3
+    s->dver = ver ? ver + s->ncol : NULL;
+#else
+    (void)s;
+    (void)ver;
+#endif
+}
 
 void SDD_FN(reclaim)(SDD_T *s, uint64_t safe)
 {
@@ -2761,7 +2909,7 @@ fs_status SDD_FN(view_create)(const SDD_T *s, SDD_T **out, fs_error *e)
     SDD_T *v = calloc(1, sizeof *v);
     if (v) {
         v->is_view = 1;
-        v->mark = calloc(s->ncol, sizeof *v->mark);
+        v->mark = calloc(SDD_FN(columns)(s), sizeof *v->mark);
         v->nbcap = 256;
         v->nb = malloc(v->nbcap * sizeof *v->nb);
     }
@@ -2808,6 +2956,8 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
     v->col = s->col;
 #if SDD_D == 2
     v->bmax = s->bmax;
+#else
+    v->dtop = s->dtop;
 #endif
     /* the shortcut above the sediment's top: the top read now is at least
      * that of the particles it sees (they were fixed before the count that
@@ -2817,7 +2967,7 @@ fs_status SDD_FN(view_settle)(SDD_T *v, const SDD_T *s, const fs_sdd_params *p, 
      * height (fs_sdd_top) */
     v->zmax = SDD_FN(top)(s);
     if (++v->epoch == 0) {
-        memset(v->mark, 0, v->ncol * sizeof *v->mark);
+        memset(v->mark, 0, SDD_FN(columns)(s) * sizeof *v->mark);
         v->epoch = 1;
     }
     rd->n = 0;
@@ -2835,7 +2985,8 @@ fs_status SDD_FN(add_cluster)(SDD_T *s, const double *pos, int m, fs_error *e)
 }
 
 size_t SDD_FN(column)(const SDD_T *s, const double *pos) { return col_of(s, pos); }
-size_t SDD_FN(columns)(const SDD_T *s) { return s->ncol; }
+/* (the read ids: the columns, then in 3D each column's dtop) */
+size_t SDD_FN(columns)(const SDD_T *s) { return SDD_D == 3 ? 2 * s->ncol : s->ncol; }
 
 /* ----------------------------------------------------------- checks */
 

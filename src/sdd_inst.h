@@ -38,6 +38,7 @@ size_t SDD_INST_FN(columns)(const SDD_INST_T *s);
 double SDD_INST_FN(top)(const SDD_INST_T *s);
 void SDD_INST_FN(share)(SDD_INST_T *s, int on);
 void SDD_INST_FN(retire_tag)(SDD_INST_T *s, uint64_t tag);
+void SDD_INST_FN(versions)(SDD_INST_T *s, uint64_t *ver);
 void SDD_INST_FN(reclaim)(SDD_INST_T *s, uint64_t safe);
 void SDD_INST_FN(view_limit)(SDD_INST_T *v, size_t n);
 

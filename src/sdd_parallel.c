@@ -392,6 +392,7 @@ static int commit_one(sctl *q, int id, pjob *j, int *fresh_out)
         stream_fail(q, rc, j->idx, &e);
         return 0;
     }
+    /* (the dilated tops the commit raised are tagged w by it, fs_sdd_versions) */
     for (int a = 0; a < j->m; a++) /* (read by job_stale meanwhile) */
         __atomic_store_n(&q->cver[fs_sdd_column(c->s, j->out + 3 * a)], w, __ATOMIC_RELAXED);
     fs_sdd_stats_add(c->st, &j->st);
@@ -682,6 +683,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
         free(sw);
         return fs_fail(e, FS_ENOMEM, "out of memory for the deposition workers");
     }
+    fs_sdd_versions(c->s, q.cver);
     for (int t = 0; t < T; t++)
         atomic_store(slot_of(&q, t), UINT64_MAX);
     atomic_store(&q.committed, (uint64_t)fs_sdd_count(c->s)); /* (none fixed yet) */
@@ -721,6 +723,7 @@ static fs_status run_stream(pctx *c, fs_sdd_pstats *ps, uint64_t *failed, fs_err
     if (q.commits > 0 && q.occupied > 0)
         ps->rounds += (int64_t)((double)all_settled * (double)q.commits / (double)q.occupied + 0.5);
     ps->rounds += ps->rounds == 0 && all_settled > 0;
+    fs_sdd_versions(c->s, NULL);
     free(q.slot);
     free(q.cver);
     free(q.busy);

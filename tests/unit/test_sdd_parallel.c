@@ -3,7 +3,8 @@
  * their order and the engine's counters, in both dimensions, on 1 to 4
  * threads, with the round size adapted or forced so large in a narrow cell
  * that most settlings conflict and are settled again, and with a few heavy
- * clusters among light ones, which wait until they are the head. */
+ * clusters among light ones, which wait until they are the head; and the
+ * 3D dilated tops, read ids of their own. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -555,6 +556,82 @@ static void worker_is_drop(void **state)
     }
 }
 
+/* 3D: each column's highest top of the 3 x 3 columns about it is a read of
+ * its own (id columns/2 + c): a settling that ruled a ball out by it lists
+ * it, and a commit that raises it tags it with the commit's retire tag
+ * (fs_sdd_versions), so that such a settling is stale after that commit
+ * although it read none of the columns the commit wrote.  A tower of three
+ * at x = 10 (cell width 2: column 5); a horizontal rod of 9 comes to rest
+ * on it, its end at x = 14 over columns where the 3 x 3 holds nothing. */
+static void dilated_tops(void **state)
+{
+    (void)state;
+    fs_sdd *s = NULL;
+    fs_error e;
+    assert_int_equal(fs_sdd_create(3, 40, 64, &s, &e), FS_OK);
+    const size_t ids = fs_sdd_columns(s), nc = ids / 2;
+    assert_int_equal(nc, 20 * 20);
+    uint64_t *ver = calloc(ids, sizeof *ver);
+    assert_non_null(ver);
+    fs_sdd_versions(s, ver);
+    for (int k = 0; k < 3; k++) {
+        const double q[3] = {10, 10, 0.5 + k};
+        fs_sdd_retire_tag(s, 1);
+        assert_int_equal(fs_sdd_add_fixed(s, q, &e), FS_OK);
+    }
+    /* a particle at x = 20.5 (column 10 of row 5) raises the 3 x 3 about it */
+    const double a[3] = {20.5, 10, 0.5}, b[3] = {21.6, 10, 0.5};
+    fs_sdd_retire_tag(s, 7);
+    assert_int_equal(fs_sdd_add_cluster(s, a, 1, &e), FS_OK);
+    for (size_t c = 0; c < nc; c++) {
+        const long ix = (long)(c % 20), iy = (long)(c / 20);
+        const int near_a = labs(ix - 10) <= 1 && labs(iy - 5) <= 1;
+        const int near_t = labs(ix - 5) <= 1 && labs(iy - 5) <= 1;
+        assert_int_equal(ver[nc + c], near_a ? 7 : near_t ? 1 : 0);
+        assert_int_equal(ver[c], 0); /* (the columns' own: the caller's) */
+    }
+    /* a particle of the same column no higher raises none: no tag */
+    fs_sdd_retire_tag(s, 8);
+    assert_int_equal(fs_sdd_add_cluster(s, b, 1, &e), FS_OK);
+    for (size_t c = 0; c < nc; c++)
+        assert_true(ver[nc + c] != 8);
+    fs_sdd_versions(s, NULL);
+    /* the rod on the tower lists the dilated top of its far end's column */
+    fs_sdd_worker *w = NULL;
+    assert_int_equal(fs_sdd_worker_create(s, &w, &e), FS_OK);
+    double body[27], out[27];
+    for (int k = 0; k < 9; k++) {
+        body[3 * k] = k - 4;
+        body[3 * k + 1] = 0;
+        body[3 * k + 2] = 0;
+    }
+    fs_sdd_params p;
+    fs_sdd_params_default(&p);
+    fs_sdd_stats st;
+    fs_sdd_stats_init(&st);
+    fs_sdd_reads rd = {0};
+    fs_rng r = fs_rng_key(3, 1, FS_RNG_TEST, 0);
+    assert_int_equal(fs_sdd_worker_settle(w, s, &p, body, 9, 10, 10, &r, out, &st, &rd, &e), FS_OK);
+    assert_false(rd.overflow);
+    const double end[3] = {14, 10, 0};
+    const size_t far = nc + fs_sdd_column(s, end);
+    int found = 0;
+    for (size_t q = 0; q < rd.n; q++) {
+        assert_true(rd.col[q] < ids);
+        found |= rd.col[q] == far;
+    }
+    assert_true(found);
+    /* fixed, it overlaps nothing */
+    assert_int_equal(fs_sdd_add_cluster(s, out, 9, &e), FS_OK);
+    double dmin = 0;
+    assert_int_equal(fs_sdd_min_distance(s, &dmin, &e), FS_OK);
+    assert_true(dmin > 1 - 1e-6);
+    free(rd.col);
+    fs_sdd_worker_destroy(w);
+    fs_sdd_destroy(s);
+    free(ver);
+}
+
 int main(void)
 {
     /* (the environment's overrides of the window would change what the
@@ -566,7 +643,7 @@ int main(void)
         cmocka_unit_test(same_as_sequential),  cmocka_unit_test(worker_is_drop),
         cmocka_unit_test(bad_cluster),         cmocka_unit_test(settle_across_commit),
         cmocka_unit_test(above_the_top),       cmocka_unit_test(sliding_window),
-        cmocka_unit_test(heavy_clusters_wait),
+        cmocka_unit_test(heavy_clusters_wait), cmocka_unit_test(dilated_tops),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
