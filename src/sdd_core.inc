@@ -367,6 +367,19 @@ static inline void note_col(const SDD_T *s, size_t c)
 static void dtop_raise(const SDD_T *s, size_t ci, double top)
 {
     const long nc = s->nc, iy = (long)(ci / (size_t)nc), ix = (long)(ci % (size_t)nc);
+    if (ix > 0 && ix < nc - 1 && iy > 0 && iy < nc - 1) {
+        /* (no wrap) */
+        for (long y = iy - 1; y <= iy + 1; y++)
+            for (long x = ix - 1; x <= ix + 1; x++) {
+                const size_t c = (size_t)(y * nc + x);
+                if (top > s->dtop[c]) {
+                    __atomic_store(&s->dtop[c], &top, __ATOMIC_RELAXED);
+                    if (s->dver)
+                        __atomic_store_n(&s->dver[c], s->rtag, __ATOMIC_RELAXED);
+                }
+            }
+        return;
+    }
     for (long y = iy - 1; y <= iy + 1; y++) {
         int sh;
         const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)nc;
@@ -388,7 +401,8 @@ static void dtop_raise(const SDD_T *s, size_t ci, double top)
  * depends on them alone, and a commit that raises one tags it, dver), not
  * the 9 or 25 columns under them, which would cost more than the gather
  * spared and make more settlings stale. */
-static inline int dtop_below(const SDD_T *s, const double p[SDD_D], double reach, double zlo)
+static __attribute__((noinline)) int dtop_below(const SDD_T *s, const double p[SDD_D], double reach,
+                                                double zlo)
 {
     const int wide = !(reach < 0.999 * s->cs);
     if (wide && !(reach < 1.998 * s->cs))
@@ -1092,8 +1106,10 @@ static inline fs_status gather_kept(SDD_T *s, int k, const double p[SDD_D], doub
     }
 #if SDD_D == 3
     /* (a kept ball that holds nothing, by the dilated tops: kept empty
-     * without the gather; checking builds gather and assert it) */
-    if (dtop_clear(s, fc, fr)) {
+     * without the gather; checking builds gather and assert it.  Asked when
+     * the particle's last kept list was empty, or it has none: one that
+     * held something was near the sediment, and usually still is) */
+    if ((!pc->ok || pc->n == 0) && dtop_clear(s, fc, fr)) {
 #ifdef FS_ASSERTIONS
         if (gather(s, fc, fr, NULL, nlimit) == FS_OK)
             FS_ASSERT(s->nbn == 0);
