@@ -367,31 +367,21 @@ static inline void note_col(const SDD_T *s, size_t c)
 static void dtop_raise(const SDD_T *s, size_t ci, double top)
 {
     const long nc = s->nc, iy = (long)(ci / (size_t)nc), ix = (long)(ci % (size_t)nc);
-    if (ix > 0 && ix < nc - 1 && iy > 0 && iy < nc - 1) {
-        /* (no wrap) */
-        for (long y = iy - 1; y <= iy + 1; y++)
-            for (long x = ix - 1; x <= ix + 1; x++) {
-                const size_t c = (size_t)(y * nc + x);
-                if (top > s->dtop[c]) {
-                    __atomic_store(&s->dtop[c], &top, __ATOMIC_RELAXED);
-                    if (s->dver)
-                        __atomic_store_n(&s->dver[c], s->rtag, __ATOMIC_RELAXED);
-                }
-            }
-        return;
-    }
-    for (long y = iy - 1; y <= iy + 1; y++) {
+    size_t row[3], col[3];
+    for (int i = 0; i < 3; i++) {
         int sh;
-        const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)nc;
-        for (long x = ix - 1; x <= ix + 1; x++) {
-            const size_t c = row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh);
+        row[i] = (size_t)fs_sdd_wrap_cell(iy - 1 + i, s->nc, &sh) * (size_t)nc;
+        col[i] = (size_t)fs_sdd_wrap_cell(ix - 1 + i, s->nc, &sh);
+    }
+    for (int dy = 0; dy < 3; dy++)
+        for (int dx = 0; dx < 3; dx++) {
+            const size_t c = row[dy] + col[dx];
             if (top > s->dtop[c]) {
                 __atomic_store(&s->dtop[c], &top, __ATOMIC_RELAXED);
                 if (s->dver)
                     __atomic_store_n(&s->dver[c], s->rtag, __ATOMIC_RELAXED);
             }
         }
-    }
 }
 
 /* Do the columns within reach of p horizontally (reach below twice the
@@ -407,33 +397,22 @@ static __attribute__((noinline)) int dtop_below(const SDD_T *s, const double p[S
     const int wide = !(reach < 0.999 * s->cs);
     if (wide && !(reach < 1.998 * s->cs))
         return 0;
-    int sh;
+    /* the dtops asked: of p's column, or of the four diagonal to it */
     const long ix = fs_sdd_floor(p[0] * s->inv_cs), iy = fs_sdd_floor(p[1] * s->inv_cs);
-    for (long y = iy - wide; y <= iy + wide; y += 2) {
-        const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)s->nc;
-        for (long x = ix - wide; x <= ix + wide; x += 2) {
-            double top;
-            __atomic_load(&s->dtop[row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh)], &top,
-                          __ATOMIC_RELAXED);
-            if (!(top < zlo))
-                return 0;
-            if (!wide)
-                break;
-        }
-        if (!wide)
-            break;
+    const int n = wide ? 4 : 1;
+    size_t c[4];
+    for (int i = 0; i < n; i++) {
+        int sh;
+        const long y = wide ? iy - 1 + 2 * (i / 2) : iy, x = wide ? ix - 1 + 2 * (i % 2) : ix;
+        c[i] = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)s->nc +
+               (size_t)fs_sdd_wrap_cell(x, s->nc, &sh);
+        double top;
+        __atomic_load(&s->dtop[c[i]], &top, __ATOMIC_RELAXED);
+        if (!(top < zlo))
+            return 0;
     }
-    if (s->rd)
-        for (long y = iy - wide; y <= iy + wide; y += 2) {
-            const size_t row = (size_t)fs_sdd_wrap_cell(y, s->nc, &sh) * (size_t)s->nc;
-            for (long x = ix - wide; x <= ix + wide; x += 2) {
-                note_col(s, s->ncol + row + (size_t)fs_sdd_wrap_cell(x, s->nc, &sh));
-                if (!wide)
-                    break;
-            }
-            if (!wide)
-                break;
-        }
+    for (int i = 0; s->rd && i < n; i++)
+        note_col(s, s->ncol + c[i]);
     return 1;
 }
 
@@ -1628,12 +1607,10 @@ static void fall_col(const sdd_state *d, const sdd_col *c, const int *sh, int k,
     }
 }
 
-/* The fall of particle k: the columns within 1 of it horizontally. */
-static void fall_one(const sdd_state *d, int k, sdd_fall *f)
+/* The fall of particle k (at p): the columns within 1 of it horizontally. */
+static void fall_one(const sdd_state *d, int k, const double p[SDD_D], sdd_fall *f)
 {
     const SDD_T *s = d->s;
-    double p[SDD_D];
-    particle_pos(d, k, p);
     int sh[2] = {0, 0};
     size_t row = 0;
     long iy0 = 0, iy1 = 0;
@@ -1675,16 +1652,13 @@ static fs_status do_fall(sdd_state *d)
     sdd_fall f = {.s = lowest_z(d) - 0.5, .kb = -1, .all = !s->is_view && d->nlimit >= s->n};
     for (int k = 0; k < d->m; k++) {
         alone_clear(d, k);
+        double p[SDD_D];
+        particle_pos(d, k, p);
 #if SDD_D == 3
         /* (every column within 1 of it below the reach of the best fall:
          * fall_col's own test of each, which would return at once; checking
          * builds make the fall anyway and assert that it found nothing) */
-        int clear = 0;
-        if (d->m > 1) {
-            double p[SDD_D];
-            particle_pos(d, k, p);
-            clear = dtop_below(s, p, 1, p[SDD_Z] - f.s - 1);
-        }
+        const int clear = d->m > 1 && dtop_below(s, p, 1, p[SDD_Z] - f.s - 1);
 #ifdef FS_ASSERTIONS
         const sdd_fall f0 = f;
 #else
@@ -1692,7 +1666,7 @@ static fs_status do_fall(sdd_state *d)
             continue;
 #endif
 #endif
-        fall_one(d, k, &f);
+        fall_one(d, k, p, &f);
 #if SDD_D == 3 && defined(FS_ASSERTIONS)
         FS_ASSERT(!clear || (f.s == f0.s && f.kb == f0.kb));
 #endif
