@@ -1083,21 +1083,23 @@ static inline fs_status gather_kept(SDD_T *s, int k, const double p[SDD_D], doub
         cache_pick(s, pc, p, r, nlimit);
         return FS_OK;
     }
-#if SDD_D == 3
-    /* (a kept ball that holds nothing, by the dilated tops: kept empty
-     * without the gather; checking builds gather and assert it.  Asked when
-     * the particle's last kept list was empty, or it has none: one that
+    /* (3D: a kept ball that holds nothing, by the dilated tops, is kept
+     * empty without the gather; checking builds gather and assert it.  Asked
+     * when the particle's last kept list was empty, or it has none: one that
      * held something was near the sediment, and usually still is) */
-    if ((!pc->ok || pc->n == 0) && dtop_clear(s, fc, fr)) {
+    int empty = 0;
+#if SDD_D == 3
+    empty = (!pc->ok || pc->n == 0) && dtop_clear(s, fc, fr);
+#endif
+    if (empty) {
 #ifdef FS_ASSERTIONS
         if (gather(s, fc, fr, NULL, nlimit) == FS_OK)
             FS_ASSERT(s->nbn == 0);
 #endif
         s->nbn = 0;
-    } else
-#endif
-        if (gather(s, fc, fr, NULL, nlimit))
+    } else if (gather(s, fc, fr, NULL, nlimit)) {
         return FS_ENOMEM;
+    }
     if (cache_keep(s, pc, fc, fr))
         return FS_ENOMEM;
     if (!cache_covers(pc, p, r)) /* (not with the callers' balls) */
