@@ -18,6 +18,8 @@
 #   bench/ab_cycle.sh 10 2 offlattice3d steady1e6.xyz 128 8 old/fragsed build/fragsed
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=bench/cycle_case.sh
+. "$here/cycle_case.sh"
 if [ $# -lt 8 ]; then
     sed -n 2,17p "$0" >&2
     exit 2
@@ -33,10 +35,7 @@ for ((i = 0; i < rounds; i++)); do
     declare -a t=()
     for ((k = 0; k < n; k++)); do
         b=$(((i + k) % n))
-        rm -rf "$tmp/r"
-        "${bins[$b]}" run --model "$model" --init "$init" --L "$L" --ell "$ell" --cycles 1 \
-            --seed 2 --threads "$threads" --save-initial 0 --quiet --out "$tmp/r" >/dev/null
-        t[$b]=$(awk -F, 'NR > 2 { s += $NF } END { print s }' "$tmp/r/cycles.csv")
+        t[$b]=$(cycle_case "${bins[$b]}" "$model" "$init" "$L" "$ell" "$threads" "$tmp/r")
         hash[$b]=$(sha256sum "$tmp/r/packing.xyz" | cut -c1-12)
     done
     echo "round $i: ${t[*]}" | tee -a "$tmp/rounds"

@@ -3,10 +3,11 @@
 # threads, side by side: the speed-up of the parallel deposition on one
 # steady off-lattice cycle.
 #
-# The same case as ab_cycle.sh (one cycle of MODEL from the packing INIT in a
-# cell of period L cut on ELL; `fragsed run --cycles 1 --seed 2`, the cycle's
-# seconds in cycles.csv), run alternately on 1 and on T threads, the order
-# turning from round to round, so that the host's drift meets both alike.
+# The case of ab_cycle.sh (cycle_case.sh: one cycle of MODEL from the packing
+# INIT in a cell of period L cut on ELL, `fragsed run --cycles 1 --seed 2`,
+# the cycle's seconds in cycles.csv), run alternately on 1 and on T threads,
+# the order turning from round to round, so that the host's drift meets both
+# alike.
 # Prints each round's times and ratio (1 thread over T), then the median of the
 # ratios, their range and the ratio of the median times.  It says when the
 # packings differ (they must not: the result does not depend on the threads).
@@ -15,8 +16,10 @@
 #   bench/threads.sh 9 2 offlattice3d steady1e6.xyz 128 8
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=bench/cycle_case.sh
+. "$here/cycle_case.sh"
 if [ $# -lt 6 ]; then
-    sed -n 2,15p "$0" >&2
+    sed -n 2,16p "$0" >&2
     exit 2
 fi
 rounds=$1 threads=$2 model=$3 init=$4 L=$5 ell=$6
@@ -25,12 +28,7 @@ bin=${7:-$here/../build}
 [ -x "$bin" ] || { echo "threads.sh: no fragsed binary at $bin" >&2; exit 2; }
 tmp=$(mktemp -d /tmp/fragsed-threads-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-one() { # one cycle on $1 threads into $tmp/t$1; prints its seconds
-    rm -rf "$tmp/t$1"
-    "$bin" run --model "$model" --init "$init" --L "$L" --ell "$ell" --cycles 1 --seed 2 \
-        --threads "$1" --save-initial 0 --quiet --out "$tmp/t$1" >/dev/null
-    awk -F, 'NR > 2 { s += $NF } END { print s }' "$tmp/t$1/cycles.csv"
-}
+one() { cycle_case "$bin" "$model" "$init" "$L" "$ell" "$1" "$tmp/t$1"; } # on $1 threads
 for ((i = 0; i < rounds; i++)); do
     if ((i % 2 == 0)); then
         a=$(one 1)
